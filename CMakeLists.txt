@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(dgkit VERSION 0.1.0 LANGUAGES CXX)
+
+# Layer order (a lower layer never includes a higher one):
+#   core -> convert, align, rasterize -> train -> metrics -> tools
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DGKIT_WERROR "Treat warnings as errors" OFF)
+option(DGKIT_BUILD_TESTS "Build the test suite" ON)
+option(DGKIT_BUILD_BENCH "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake" /usr/share/cmake/geographiclib)
+
+# Warnings for our own targets only (imported targets keep their flags).
+add_library(dgkit_warnings INTERFACE)
+target_compile_options(dgkit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion $<$<BOOL:${DGKIT_WERROR}>:-Werror>)
+
+# --- dependencies, each found once here and linked by imported target ---------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GeographicLib REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+# GeographicLib's find module defines variables, not a target: wrap it once.
+add_library(dgkit_geographiclib INTERFACE)
+target_include_directories(dgkit_geographiclib SYSTEM INTERFACE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(dgkit_geographiclib INTERFACE ${GeographicLib_LIBRARIES})
+add_library(GeographicLib::GeographicLib ALIAS dgkit_geographiclib)
+
+configure_file(core/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/dgkit/core/version.hpp" @ONLY)
+
+add_subdirectory(core)
+add_subdirectory(convert)
+add_subdirectory(metrics)
+add_subdirectory(tools)
+
+if(DGKIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DGKIT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

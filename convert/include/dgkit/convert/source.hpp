@@ -1,0 +1,62 @@
+#pragma once
+// One interface for every raw source: a reader turns one input (a drive, a run, a log) into
+// pose and image records of the common schema; projection, interpolation, QA, image
+// processing and writing are shared (convert/pipeline.hpp).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dgkit/core/dataset.hpp"
+#include "dgkit/core/geodesy.hpp"
+
+namespace dgkit::convert {
+
+// A pose measurement: geodetic position and attitude/velocity in the local ENU axes at that
+// position (the pipeline rotates them into the dataset frame).
+struct PoseRecord {
+  std::int64_t t_ns = 0;
+  GeoPoint geo;
+  Eigen::Quaterniond q_local = Eigen::Quaterniond::Identity();  // body -> local ENU
+  Eigen::Vector3d v_local = Eigen::Vector3d::Zero();            // m/s, local ENU
+  std::int64_t record = 0;  // source record number, for messages
+};
+
+struct ImageRecord {
+  std::int64_t t_ns = 0;
+  std::filesystem::path file;  // absolute or relative to the working folder
+  std::int64_t record = 0;
+};
+
+struct SourceSequence {
+  std::string name;    // sequence name in the dataset
+  std::string env;     // environment label
+  std::string source;  // input path as given
+  std::filesystem::path image_root;  // folder the image files live in (reference mode)
+  std::vector<PoseRecord> poses;
+  std::vector<ImageRecord> images;
+  std::optional<CameraModel> camera;  // of the source images (native size)
+  std::vector<QaFinding> qa;          // reader-specific findings
+};
+
+struct ReaderInfo {
+  std::string_view name;         // subcommand name, e.g. "kitti"
+  std::string_view description;  // one line, used for --help
+  std::string_view doc;          // documentation page, e.g. "docs/source-kitti.md"
+};
+
+class SourceReader {
+ public:
+  virtual ~SourceReader() = default;
+  virtual ReaderInfo info() const = 0;
+  // Reads one input; throws DataError (file, line) on malformed data, records recoverable
+  // problems (missing files, count mismatches) as QA findings.
+  virtual SourceSequence read(const std::filesystem::path& input) const = 0;
+};
+
+}  // namespace dgkit::convert

@@ -1,0 +1,384 @@
+#include "dgkit/convert/pipeline.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "dgkit/core/checksum.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/pose.hpp"
+#include "dgkit/core/progress.hpp"
+#include "dgkit/core/text.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace dgkit::convert {
+
+namespace {
+
+constexpr const char* kJournal = ".dgkit-journal.json";
+
+std::string recipe_of(const json& provenance, const std::vector<SourceSequence>& seqs,
+                      const std::string& kind) {
+  json r{{"source_kind", kind}, {"options", provenance.value("options", json::object())}};
+  json inputs = json::array();
+  for (const auto& s : seqs) inputs.push_back(fs::absolute(s.source).lexically_normal().string());
+  r["inputs"] = std::move(inputs);
+  const std::string d = r.dump();
+  return sha256_hex({reinterpret_cast<const std::uint8_t*>(d.data()), d.size()});
+}
+
+std::string recipe_in(const fs::path& file) {
+  try {
+    const json j = json::parse(read_file(file));
+    if (j.contains("provenance")) return j["provenance"].value("recipe", "");
+    return j.value("recipe", "");
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// Decides between a fresh run, a resumed one, and a refusal. Returns true when resuming.
+bool prepare_output(const fs::path& out, const std::string& recipe, bool overwrite) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return false;
+  if (!fs::is_directory(out, ec))
+    throw UsageError("output '" + out.string() + "' exists and is not a folder");
+  if (fs::is_empty(out, ec)) return false;
+  const fs::path manifest = out / kManifestName;
+  const fs::path journal = out / kJournal;
+  const bool has_manifest = fs::exists(manifest, ec);
+  const bool has_journal = fs::exists(journal, ec);
+  if (!has_manifest && !has_journal)
+    throw UsageError("output folder '" + out.string() +
+                     "' is not empty and holds no dgkit dataset; choose an empty or new folder");
+  const std::string existing = has_journal ? recipe_in(journal) : recipe_in(manifest);
+  if (!existing.empty() && existing == recipe) return true;
+  if (!overwrite)
+    throw UsageError("output '" + out.string() + "' holds " +
+                     (has_manifest ? "a dataset" : "an interrupted conversion") +
+                     " made with different inputs or options; use --overwrite to replace it");
+  fs::remove(manifest, ec);  // first, so a kill from here on leaves no valid-looking dataset
+  fs::remove(out / kFramesName, ec);
+  fs::remove_all(out / kImagesDir, ec);
+  fs::remove(journal, ec);
+  return false;
+}
+
+struct Pending {
+  std::size_t seq = 0;
+  Frame frame;
+  fs::path src;
+  std::int64_t record = 0;
+};
+
+}  // namespace
+
+std::string ConvertOptions::check() const {
+  if (images != "copy" && images != "reference")
+    return "--images: expected 'copy' or 'reference', got '" + images + "'";
+  if (width < 8 || width > 8192 || height < 8 || height > 8192)
+    return "--width/--height: expected 8..8192 pixels, got " + std::to_string(width) + "x" +
+           std::to_string(height);
+  if (!(gap_factor > 1.0) || !std::isfinite(gap_factor))
+    return "--gap-factor: expected a number > 1";
+  if (!(pose_tolerance_s >= 0.0) || !std::isfinite(pose_tolerance_s))
+    return "--pose-tolerance: expected a non-negative number of seconds";
+  if (!(max_pose_gap_s > 0.0) || !std::isfinite(max_pose_gap_s))
+    return "--max-pose-gap: expected a positive number of seconds";
+  if (threads < 0) return "--threads: expected 0 (all cores) or a positive count";
+  if (origin && (std::abs(origin->lat) > 90 || std::abs(origin->lon) > 180 ||
+                 !std::isfinite(origin->alt)))
+    return "--origin: latitude/longitude out of range";
+  return {};
+}
+
+std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t,
+                                      const std::string& sequence, const std::string& stream,
+                                      double gap_factor, std::vector<QaFinding>& qa) {
+  std::vector<std::size_t> kept;
+  kept.reserve(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!kept.empty() && t[i] <= t[kept.back()]) {
+      qa.push_back({sequence, t[i] == t[kept.back()] ? "duplicate_time" : "non_monotonic_time",
+                    static_cast<std::int64_t>(i),
+                    stream + " record " + std::to_string(i) + " at " + std::to_string(t[i]) +
+                        " ns is not after " + std::to_string(t[kept.back()]) + " ns; dropped"});
+      continue;
+    }
+    kept.push_back(i);
+  }
+  if (kept.size() < 3) return kept;
+  std::vector<std::int64_t> steps;
+  for (std::size_t k = 1; k < kept.size(); ++k) steps.push_back(t[kept[k]] - t[kept[k - 1]]);
+  std::vector<std::int64_t> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                   sorted.end());
+  const double median = static_cast<double>(sorted[sorted.size() / 2]);
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    if (static_cast<double>(steps[k]) > gap_factor * median) {
+      qa.push_back({sequence, "gap", static_cast<std::int64_t>(kept[k + 1]),
+                    stream + ": " + text::format_double(static_cast<double>(steps[k]) * 1e-9) +
+                        " s before record " + std::to_string(kept[k + 1]) + " (median " +
+                        text::format_double(median * 1e-9) + " s)"});
+    }
+  }
+  return kept;
+}
+
+ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& source_kind,
+                       const fs::path& out, const ConvertOptions& opts,
+                       const std::string& provenance_in) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (const std::string err = opts.check(); !err.empty()) throw UsageError(err);
+  if (seqs.empty()) throw UsageError("no input given");
+  {
+    std::set<std::string> names;
+    for (const auto& s : seqs) {
+      if (!text::is_safe_name(s.env))
+        throw UsageError("--env: '" + s.env + "' is not a valid label ([A-Za-z0-9_.+-])");
+      if (!names.insert(s.name).second)
+        throw UsageError("sequence '" + s.name + "' is given twice");
+    }
+  }
+  json provenance = json::parse(provenance_in);
+  const std::string recipe = recipe_of(provenance, seqs, source_kind);
+  provenance["recipe"] = recipe;
+
+  ConvertSummary summary;
+  std::vector<QaFinding>& qa = summary.qa;
+
+  // Origin: explicit, else the first pose of the first sequence that has one.
+  std::optional<GeoPoint> origin = opts.origin;
+  for (const auto& s : seqs)
+    if (!origin && !s.poses.empty()) origin = s.poses.front().geo;
+  if (!origin) throw DataError(seqs.front().source, 0, "no pose records in any input");
+  const LocalFrame frame(opts.frame, *origin);
+
+  // Pose and image streams -> frames at image times.
+  std::vector<Sequence> out_seqs;
+  std::vector<Pending> pending;
+  for (std::size_t si = 0; si < seqs.size(); ++si) {
+    SourceSequence& s = seqs[si];
+    qa.insert(qa.end(), s.qa.begin(), s.qa.end());
+    std::vector<std::int64_t> pt, it;
+    for (const auto& p : s.poses) pt.push_back(p.t_ns);
+    for (const auto& im : s.images) it.push_back(im.t_ns);
+    const auto pk = check_stream(pt, s.name, "poses", opts.gap_factor, qa);
+    const auto ik = check_stream(it, s.name, "images", opts.gap_factor, qa);
+
+    std::vector<std::int64_t> ts;
+    std::vector<PoseSample> poses;
+    for (std::size_t k : pk) {
+      const PoseRecord& r = s.poses[k];
+      const Eigen::Matrix3d R = frame.enu_to_frame(r.geo);
+      PoseSample ps;
+      ps.p = frame.forward(r.geo);
+      ps.q = (Eigen::Quaterniond(R) * r.q_local).normalized();
+      ps.v = R * r.v_local;
+      ts.push_back(r.t_ns);
+      poses.push_back(ps);
+    }
+    Sequence seq;
+    seq.info.name = s.name;
+    seq.info.env = s.env;
+    seq.info.source = s.source;
+    const auto tol = static_cast<std::int64_t>(std::llround(opts.pose_tolerance_s * 1e9));
+    const auto max_gap = static_cast<std::int64_t>(std::llround(opts.max_pose_gap_s * 1e9));
+    for (std::size_t k : ik) {
+      const ImageRecord& im = s.images[k];
+      const std::int64_t t = im.t_ns;
+      PoseSample ps;
+      if (ts.empty()) {
+        qa.push_back({s.name, "no_pose", im.record, "no pose records; frame dropped"});
+        continue;
+      }
+      const auto up = std::upper_bound(ts.begin(), ts.end(), t);
+      if (up == ts.begin() || (up == ts.end() && t > ts.back())) {
+        const std::size_t n = up == ts.begin() ? 0 : ts.size() - 1;
+        const std::int64_t dt = t - ts[n];
+        if (std::abs(dt) > tol) {
+          qa.push_back({s.name, "no_pose", im.record,
+                        "image time " + std::to_string(t) + " ns is " +
+                            text::format_double(static_cast<double>(dt) * 1e-9) +
+                            " s outside the pose range; frame dropped"});
+          continue;
+        }
+        ps = poses[n];
+        ps.p += ps.v * (static_cast<double>(dt) * 1e-9);
+      } else {
+        const std::size_t b = static_cast<std::size_t>(up - ts.begin());
+        const std::size_t a = b - 1;
+        if (ts[a] == t) {
+          ps = poses[a];
+        } else {
+          if (ts[b] - ts[a] > max_gap) {
+            qa.push_back({s.name, "pose_gap", im.record,
+                          "image time falls in a " +
+                              text::format_double(static_cast<double>(ts[b] - ts[a]) * 1e-9) +
+                              " s gap between poses; frame dropped"});
+            continue;
+          }
+          const double w = static_cast<double>(t - ts[a]) / static_cast<double>(ts[b] - ts[a]);
+          ps = interpolate(poses[a], poses[b], w);
+        }
+      }
+      Frame f;
+      f.t_ns = t;
+      f.p = ps.p;
+      const Eigen::Vector3d rpy = rpy_from_quat(ps.q);
+      f.roll = rpy.x();
+      f.pitch = rpy.y();
+      f.yaw = rpy.z();
+      f.v = ps.v;
+      f.speed = ps.v.norm();
+      f.geo = frame.reverse(ps.p);
+      Pending pend;
+      pend.seq = si;
+      pend.frame = f;
+      pend.src = im.file;
+      pend.record = im.record;
+      pending.push_back(std::move(pend));
+    }
+    out_seqs.push_back(std::move(seq));
+  }
+
+  if (opts.strict && !qa.empty()) {
+    std::string msg = std::to_string(qa.size()) + " QA finding(s) with --strict; first: ";
+    msg += qa.front().sequence + ": " + qa.front().kind + ": " + qa.front().detail;
+    throw DataError(msg);
+  }
+
+  // Output.
+  const bool resuming = prepare_output(out, recipe, opts.overwrite);
+  DatasetWriter writer(out);
+  write_file_atomic(out / kJournal, json{{"recipe", recipe}}.dump() + "\n");
+
+  const bool copy = opts.images == "copy";
+  std::vector<int> failed(pending.size(), 0);  // 1 unreadable
+  std::vector<std::string> fail_msg(pending.size());
+  std::vector<cv::Size> native(pending.size());
+  std::atomic<std::int64_t> reused{0}, written{0};
+  {
+    Progress progress("dgconvert " + source_kind, static_cast<std::int64_t>(pending.size()),
+                      opts.progress && copy);
+    const int threads = opts.threads > 0 ? opts.threads : static_cast<int>(tbb::info::default_concurrency());
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
+                           static_cast<std::size_t>(threads));
+    const int cv_threads = cv::getNumThreads();
+    cv::setNumThreads(1);  // parallel over images instead of inside each resize
+    tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t i) {
+      Pending& p = pending[i];
+      const std::string& seqname = out_seqs[p.seq].info.name;
+      if (!copy) {
+        p.frame.image = fs::relative(p.src, seqs[p.seq].image_root).generic_string();
+        return;
+      }
+      const std::string rel = std::string(kImagesDir) + "/" + seqname + "/" +
+                              p.src.stem().string() + ".png";
+      p.frame.image = rel;
+      if (resuming && writer.adopt_existing(rel)) {
+        ++reused;
+        progress.tick();
+        return;
+      }
+      cv::Mat img = cv::imread(p.src.string(), cv::IMREAD_COLOR);
+      if (img.empty()) {
+        failed[i] = 1;
+        fail_msg[i] = p.src.string() + ": not a readable image";
+        progress.tick();
+        return;
+      }
+      native[i] = img.size();
+      cv::Mat small;
+      cv::resize(img, small, cv::Size(opts.width, opts.height), 0, 0, cv::INTER_AREA);
+      std::vector<std::uint8_t> png;
+      if (!cv::imencode(".png", small, png))
+        throw DataError(p.src.string(), 0, "PNG encoding failed");
+      writer.put_file(rel, png);
+      ++written;
+      progress.tick();
+    });
+    cv::setNumThreads(cv_threads);
+    progress.finish();
+  }
+  summary.images_reused = reused;
+  summary.images_written = written;
+
+  for (std::size_t i = 0; i < pending.size(); ++i)
+    if (failed[i])
+      qa.push_back({out_seqs[pending[i].seq].info.name, "unreadable_image", pending[i].record,
+                    fail_msg[i] + "; frame dropped"});
+
+  // Camera models of the stored images, from each sequence's native model.
+  for (std::size_t si = 0; si < seqs.size(); ++si) {
+    if (!seqs[si].camera) continue;
+    CameraModel c = *seqs[si].camera;
+    if (copy) {
+      const double sx = static_cast<double>(opts.width) / c.width;
+      const double sy = static_cast<double>(opts.height) / c.height;
+      c.fx *= sx;
+      c.fy *= sy;
+      c.cx = (c.cx + 0.5) * sx - 0.5;  // pixel centres at integer coordinates
+      c.cy = (c.cy + 0.5) * sy - 0.5;
+      c.width = opts.width;
+      c.height = opts.height;
+    }
+    out_seqs[si].info.camera = c;
+  }
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    if (failed[i]) continue;
+    const auto& cam = seqs[pending[i].seq].camera;
+    if (copy && cam && native[i] != cv::Size() &&
+        (native[i].width != cam->width || native[i].height != cam->height))
+      qa.push_back({out_seqs[pending[i].seq].info.name, "image_size", pending[i].record,
+                    pending[i].src.string() + " is " + std::to_string(native[i].width) + "x" +
+                        std::to_string(native[i].height) + ", calibration says " +
+                        std::to_string(cam->width) + "x" + std::to_string(cam->height)});
+  }
+  if (opts.strict && !qa.empty())
+    throw DataError(std::to_string(qa.size()) + " QA finding(s) with --strict; first: " +
+                    qa.front().sequence + ": " + qa.front().kind + ": " + qa.front().detail);
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    if (failed[i]) continue;
+    Sequence& s = out_seqs[pending[i].seq];
+    pending[i].frame.index = static_cast<std::int64_t>(s.frames.size());
+    s.frames.push_back(std::move(pending[i].frame));
+  }
+
+  Manifest m;
+  m.source_kind = source_kind;
+  m.frame = opts.frame;
+  m.origin = *origin;
+  m.image_mode = opts.images;
+  m.image_width = copy ? opts.width : 0;
+  m.image_height = copy ? opts.height : 0;
+  for (std::size_t si = 0; si < out_seqs.size(); ++si) {
+    out_seqs[si].info.frames = static_cast<std::int64_t>(out_seqs[si].frames.size());
+    if (!copy) out_seqs[si].info.image_root = fs::absolute(seqs[si].image_root).lexically_normal().string();
+    m.sequences.push_back(out_seqs[si].info);
+    summary.frames += out_seqs[si].info.frames;
+  }
+  m.qa = qa;
+  m.provenance_json = provenance.dump();
+  writer.commit(std::move(m), out_seqs);
+  std::error_code ec;
+  fs::remove(out / kJournal, ec);
+  summary.sequences = static_cast<std::int64_t>(out_seqs.size());
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return summary;
+}
+
+}  // namespace dgkit::convert

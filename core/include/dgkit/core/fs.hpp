@@ -1,0 +1,28 @@
+#pragma once
+// Atomic file output: write to "<name>.dgkit-tmp", fsync-free rename over the final name.
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace dgkit {
+
+inline constexpr std::string_view kTempSuffix = ".dgkit-tmp";
+
+// Writes bytes to path atomically (temporary name, then rename). Throws DataError on failure
+// (disk full, permissions), leaving any previous file at path untouched.
+void write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
+void write_file_atomic(const std::filesystem::path& path, std::string_view text);
+
+// Reads a whole file; throws DataError naming it.
+std::string read_file(const std::filesystem::path& path);
+
+// Removes temporary files left by a killed run below root. Returns how many were removed.
+std::size_t remove_stale_temporaries(const std::filesystem::path& root);
+
+// True if rel is a relative path that cannot leave its root: not absolute, no "..", no empty
+// or "." components, no backslashes.
+bool is_contained_relative_path(std::string_view rel);
+
+}  // namespace dgkit

@@ -1,0 +1,42 @@
+#pragma once
+// The one definition of a frame's ground-truth future, shared by training and evaluation.
+#include <cstdint>
+#include <vector>
+
+#include "dgkit/core/dataset.hpp"
+
+namespace dgkit {
+
+struct FutureOptions {
+  int points = 16;          // number of query times
+  double horizon_s = 3.0;   // last query time; t_k = horizon * k / points, k = 1..points
+  double max_gap_s = 0.3;   // a step between frames longer than this cannot be interpolated
+  // Returns an empty string when valid, else a message naming the field and rule.
+  std::string check() const;
+};
+
+std::vector<double> query_times(const FutureOptions& opts);
+
+struct FuturePoint {
+  double t = 0.0;        // s after the frame
+  double x = 0.0;        // m, ego frame: forward (longitudinal w.r.t. the current heading)
+  double y = 0.0;        // m, ego frame: left (lateral w.r.t. the current heading)
+  double yaw = 0.0;      // rad, heading at that time relative to the current heading
+  bool valid = false;    // false past the sequence end or inside a gap > max_gap_s
+};
+
+// Future of frame i of seq at the given query times (seconds after the frame): positions by
+// linear interpolation in time, heading by slerp of the full orientation; ego frame is the
+// ground-plane frame of the current pose (x along the heading, y to the left, z ignored).
+std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i,
+                                   const std::vector<double>& times, double max_gap_s);
+
+// Split of an error vector (pred - truth, ego frame) into the component along and across the
+// ground-truth heading at that point (point.yaw): {longitudinal, lateral}.
+struct LonLat {
+  double lon = 0.0;
+  double lat = 0.0;
+};
+LonLat split_along_heading(double ex, double ey, double heading);
+
+}  // namespace dgkit

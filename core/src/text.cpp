@@ -1,0 +1,116 @@
+#include "dgkit/core/text.hpp"
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <system_error>
+
+namespace dgkit::text {
+
+std::string_view trim(std::string_view s) {
+  const auto is_blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_ws(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  while (i < line.size()) {
+    while (i < line.size() && blank(line[i])) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && !blank(line[i])) ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+  return out;
+}
+
+std::vector<std::string_view> split(std::string_view line, char delim) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t pos = line.find(delim, start);
+    if (pos == std::string_view::npos) {
+      out.push_back(line.substr(start));
+      return out;
+    }
+    out.push_back(line.substr(start, pos - start));
+    start = pos + 1;
+  }
+}
+
+bool parse_double(std::string_view token, double& out) {
+  if (token.empty()) return false;
+  if (token.front() == '+') token.remove_prefix(1);
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
+  return ec == std::errc() && ptr == token.data() + token.size();
+}
+
+bool parse_int64(std::string_view token, std::int64_t& out) {
+  if (token.empty()) return false;
+  if (token.front() == '+') token.remove_prefix(1);
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
+  return ec == std::errc() && ptr == token.data() + token.size();
+}
+
+std::string format_double(double v) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, ec == std::errc() ? ptr : buf);
+}
+
+namespace {
+bool digits(std::string_view s, std::size_t pos, std::size_t n, int& out) {
+  if (pos + n > s.size()) return false;
+  int v = 0;
+  for (std::size_t i = pos; i < pos + n; ++i) {
+    if (s[i] < '0' || s[i] > '9') return false;
+    v = v * 10 + (s[i] - '0');
+  }
+  out = v;
+  return true;
+}
+}  // namespace
+
+bool parse_datetime_ns(std::string_view s, std::int64_t& ns) {
+  // YYYY-MM-DD HH:MM:SS[.f{1,9}]
+  int Y, M, D, h, m, sec;
+  if (!digits(s, 0, 4, Y) || s.size() < 19 || s[4] != '-' || !digits(s, 5, 2, M) ||
+      s[7] != '-' || !digits(s, 8, 2, D) || (s[10] != ' ' && s[10] != 'T') ||
+      !digits(s, 11, 2, h) || s[13] != ':' || !digits(s, 14, 2, m) || s[16] != ':' ||
+      !digits(s, 17, 2, sec))
+    return false;
+  std::int64_t frac = 0;
+  if (s.size() > 19) {
+    if (s[19] != '.') return false;
+    const std::size_t n = s.size() - 20;
+    if (n < 1 || n > 9) return false;
+    for (std::size_t i = 20; i < s.size(); ++i) {
+      if (s[i] < '0' || s[i] > '9') return false;
+      frac = frac * 10 + (s[i] - '0');
+    }
+    for (std::size_t i = n; i < 9; ++i) frac *= 10;
+  }
+  using namespace std::chrono;
+  const year_month_day ymd{year{Y}, month{static_cast<unsigned>(M)},
+                           day{static_cast<unsigned>(D)}};
+  if (!ymd.ok() || h > 23 || m > 59 || sec > 60) return false;
+  const std::int64_t days = sys_days{ymd}.time_since_epoch().count();
+  ns = ((days * 24 + h) * 60 + m) * 60 + sec;
+  ns = ns * 1'000'000'000 + frac;
+  return true;
+}
+
+bool is_safe_name(std::string_view s) {
+  if (s.empty() || s.size() > 128 || s == "." || s == "..") return false;
+  for (char c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.' || c == '+';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+}  // namespace dgkit::text

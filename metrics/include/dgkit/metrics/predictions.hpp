@@ -1,0 +1,38 @@
+#pragma once
+// Predictions file (docs/predictions.md): long CSV, one row per trajectory point,
+//   sequence,index,t,x,y[,mode,prob]
+// t in seconds after the frame, x forward and y left in the ego frame (metres). mode (int)
+// and prob identify the hypotheses of multi-modal output; without them there is one mode.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace dgkit::metrics {
+
+struct PredictionPoint {
+  double t = 0.0, x = 0.0, y = 0.0;
+  std::int64_t line = 0;  // 1-based line in the file (0 if made in memory)
+};
+
+struct PredictionSample {
+  std::string sequence;
+  std::int64_t index = 0;
+  std::int64_t mode = 0;
+  double prob = 1.0;
+  std::vector<PredictionPoint> points;  // sorted by t
+};
+
+struct Predictions {
+  std::string file;  // for messages
+  bool has_modes = false;
+  std::vector<PredictionSample> samples;  // in order of first appearance
+};
+
+// Reads and validates; throws DataError(file, line) on a malformed row, a duplicate point,
+// NaN/inf, a missing column, or a prob that differs between rows of one mode.
+Predictions read_predictions(const std::filesystem::path& file);
+// Writes atomically in the documented layout (mode/prob columns when has_modes).
+void write_predictions(const std::filesystem::path& file, const Predictions& preds);
+
+}  // namespace dgkit::metrics

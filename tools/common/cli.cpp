@@ -1,0 +1,58 @@
+#include "cli.hpp"
+
+#include <cstdio>
+#include <iostream>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/version.hpp"
+
+namespace dgkit::tools {
+
+namespace {
+std::vector<std::string> g_argv;
+}
+
+const std::vector<std::string>& command_line() { return g_argv; }
+
+nlohmann::json provenance(const nlohmann::json& options) {
+  return {{"dgkit_version", kVersion}, {"command_line", g_argv}, {"options", options}};
+}
+
+void emit(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+  } else {
+    write_file_atomic(path, text);
+  }
+}
+
+int run_app(CLI::App& app, int argc, char** argv) {
+  g_argv.assign(argv, argv + argc);
+  const std::string name = app.get_name();
+  try {
+    app.parse(argc, argv);
+    return 0;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name << ": error: " << e.what() << "\n(run '" << name << " --help' for usage)\n";
+    return static_cast<int>(ExitCode::kUsage);
+  } catch (const UsageError& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::kUsage);
+  } catch (const DataError& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::kData);
+  } catch (const std::exception& e) {
+    std::cerr << name << ": internal error: " << e.what() << "\n";
+    return 3;
+  }
+}
+
+}  // namespace dgkit::tools

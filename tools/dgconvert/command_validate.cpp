@@ -1,0 +1,72 @@
+// dgconvert validate DIR and dgconvert info DIR
+#include <iostream>
+#include <memory>
+
+#include "../common/cli.hpp"
+#include "commands.hpp"
+#include "dgkit/core/dataset.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/summary.hpp"
+
+namespace dgkit::tools::dgconvert {
+
+namespace {
+struct DirArgs {
+  std::string dir;
+  bool json = false;
+  bool no_checksums = false;
+};
+}  // namespace
+
+void add_validate(CLI::App& app) {
+  auto a = std::make_shared<DirArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate", "check a dgkit dataset: manifest, frames.csv, paths, checksums (exit 1 if invalid)");
+  cmd->add_option("dataset", a->dir, "dataset folder")->required();
+  cmd->add_flag("--json", a->json, "print the result as JSON");
+  cmd->add_flag("--no-checksums", a->no_checksums, "skip hashing the images (frames.csv is still checked)");
+  cmd->callback([a] {
+    ReadOptions ro;
+    ro.verify_checksums = !a->no_checksums;
+    try {
+      const Dataset ds = read_dataset(a->dir, ro);
+      std::int64_t frames = 0;
+      for (const auto& s : ds.sequences) frames += static_cast<std::int64_t>(s.frames.size());
+      if (a->json)
+        std::cout << nlohmann::json{{"valid", true}, {"dataset", a->dir},
+                                    {"sequences", ds.sequences.size()}, {"frames", frames},
+                                    {"files_checked", ds.manifest.files.size()},
+                                    {"checksums", !a->no_checksums}}
+                         .dump(2)
+                  << "\n";
+      else
+        std::cout << a->dir << ": valid dgkit dataset v" << ds.manifest.format_version << ", "
+                  << ds.sequences.size() << " sequence(s), " << frames << " frames, "
+                  << ds.manifest.files.size() << " files"
+                  << (a->no_checksums ? " (images not hashed)" : " checksummed") << "\n";
+    } catch (const DataError& e) {
+      if (a->json)
+        std::cout << nlohmann::json{{"valid", false}, {"dataset", a->dir}, {"error", e.what()},
+                                    {"file", e.file()}, {"line", e.line()}}
+                         .dump(2)
+                  << "\n";
+      throw;
+    }
+  });
+}
+
+void add_info(CLI::App& app) {
+  auto a = std::make_shared<DirArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "info", "summarise a dataset: sequences, frames, duration, distance, speeds, envs, QA");
+  cmd->add_option("dataset", a->dir, "dataset folder")->required();
+  cmd->add_flag("--json", a->json, "print the summary as JSON");
+  cmd->callback([a] {
+    ReadOptions ro;
+    ro.verify_checksums = false;
+    const DatasetSummary s = summarize(read_dataset(a->dir, ro));
+    std::cout << (a->json ? summary_json(s) : summary_text(s));
+  });
+}
+
+}  // namespace dgkit::tools::dgconvert

@@ -1,0 +1,13 @@
+#pragma once
+// dgconvert subcommands; each lives in command_<name>.cpp and is registered in main.cpp.
+namespace CLI {
+class App;
+}
+
+namespace dgkit::tools::dgconvert {
+
+void add_kitti(CLI::App& app);
+void add_validate(CLI::App& app);
+void add_info(CLI::App& app);
+
+}  // namespace dgkit::tools::dgconvert
