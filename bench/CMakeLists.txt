@@ -1,1 +1,6 @@
-
+# Benchmarks: each prints its speed as a ratio against a baseline measured in the same run.
+find_package(benchmark REQUIRED)
+add_executable(bench_convert bench_convert.cpp)
+target_link_libraries(bench_convert PRIVATE dgkit::convert benchmark::benchmark
+  opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
+target_compile_definitions(bench_convert PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

@@ -1,9 +1,13 @@
 # dgkit::convert — source readers (one per raw format) and the shared conversion pipeline.
 add_library(dgkit_convert
   src/kitti.cpp
-  src/pipeline.cpp)
+  src/pipeline.cpp
+  src/robotcar.cpp)
 add_library(dgkit::convert ALIAS dgkit_convert)
 target_include_directories(dgkit_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Bundled reference files (RobotCar SDK models/extrinsics), found in the source tree.
+target_compile_definitions(dgkit_convert PRIVATE
+  DGKIT_CONVERT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(dgkit_convert
   PUBLIC dgkit::core
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb dgkit_warnings)

@@ -1,1 +1,47 @@
+# Three tiers: unit tests of each layer (one GTest binary), golden command-line tests that run
+# the real tools on fixtures (tests/cli/*.cmake), and broken fixtures with expected messages.
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(dgkit_tests
+  unit/test_main.cpp
+  unit/test_text.cpp
+  unit/test_geodesy.cpp
+  unit/test_pose.cpp
+  unit/test_dataset.cpp
+  unit/test_future.cpp
+  unit/test_kitti.cpp
+  unit/test_pipeline.cpp
+  unit/test_metrics.cpp
+  unit/test_robotcar.cpp)
+target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics
+  GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+target_compile_definitions(dgkit_tests PRIVATE
+  DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+gtest_discover_tests(dgkit_tests DISCOVERY_TIMEOUT 60)
+
+# --- golden command-line tests -------------------------------------------------
+# dgkit_cli_test(NAME <name> COMMAND <tool> <args...> [EXIT <code>] [STDOUT <file>]
+#                [STDOUT_MATCH <regex>] [STDERR_MATCH <regex>])
+# Runs the tool in a fresh work folder (${WORK}); fails on a different exit code, on any stderr
+# unless STDERR_MATCH is given (which then must match), and on stdout differing from STDOUT.
+set(DGKIT_CLI_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+function(dgkit_cli_test)
+  cmake_parse_arguments(T "" "NAME;EXIT;STDOUT;STDOUT_MATCH;STDERR_MATCH;SETUP" "COMMAND" ${ARGN})
+  if(NOT DEFINED T_EXIT)
+    set(T_EXIT 0)
+  endif()
+  string(REPLACE ";" "@;@" cmd "${T_COMMAND}")  # list separator that survives -D
+  add_test(NAME cli.${T_NAME}
+    COMMAND ${CMAKE_COMMAND}
+      "-DCMD=${cmd}" "-DEXIT=${T_EXIT}" "-DSTDOUT=${T_STDOUT}" "-DSTDOUT_MATCH=${T_STDOUT_MATCH}"
+      "-DSTDERR_MATCH=${T_STDERR_MATCH}" "-DSETUP=${T_SETUP}"
+      "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/${T_NAME}"
+      "-DSRC=${PROJECT_SOURCE_DIR}" "-DBIN=${PROJECT_BINARY_DIR}/tools"
+      -P ${DGKIT_CLI_RUNNER})
+endfunction()
+
+include(cli/kitti.cmake)
+include(cli/eval.cmake)
+include(cli/robotcar.cmake)

@@ -6,6 +6,9 @@ target_link_libraries(dgkit_cli PUBLIC dgkit::core CLI11::CLI11 nlohmann_json::n
 add_executable(dgconvert
   dgconvert/main.cpp
   dgconvert/command_kitti.cpp
+  dgconvert/command_robotcar.cpp
+  dgconvert/command_carla.cpp
+  dgconvert/source_command.cpp
   dgconvert/command_validate.cpp)
 target_link_libraries(dgconvert PRIVATE dgkit_cli dgkit::convert dgkit_warnings)
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -69,11 +70,108 @@ bool prepare_output(const fs::path& out, const std::string& recipe, bool overwri
     throw UsageError("output '" + out.string() + "' holds " +
                      (has_manifest ? "a dataset" : "an interrupted conversion") +
                      " made with different inputs or options; use --overwrite to replace it");
-  fs::remove(manifest, ec);  // first, so a kill from here on leaves no valid-looking dataset
+  // The new journal first, then the old manifest, so a kill from here on leaves a folder
+  // that the same command resumes and nothing that looks like a valid dataset.
+  write_file_atomic(journal, nlohmann::json{{"recipe", recipe}}.dump() + "\n");
+  fs::remove(manifest, ec);
   fs::remove(out / kFramesName, ec);
   fs::remove_all(out / kImagesDir, ec);
-  fs::remove(journal, ec);
   return false;
+}
+
+// An undistortion look-up table as OpenCV remap maps (output pixel -> source u, v).
+struct Lut {
+  cv::Mat map_u, map_v;  // CV_32FC1, native size
+};
+
+// Loads a RobotCar-SDK-layout LUT: width*height float64 u values, then as many v values,
+// row-major over the output image.
+Lut load_lut(const fs::path& file, const std::optional<CameraModel>& camera) {
+  if (!camera)
+    throw DataError(file.string(), 0, "an undistortion LUT needs the camera model's native image size");
+  const std::string body = read_file(file);
+  const std::size_t n = static_cast<std::size_t>(camera->width) * static_cast<std::size_t>(camera->height);
+  if (body.size() != 2 * n * sizeof(double))
+    throw DataError(file.string(), 0, "undistortion LUT: expected " + std::to_string(2 * n * sizeof(double)) +
+                                          " bytes (float64 u and v planes of " +
+                                          std::to_string(camera->width) + "x" +
+                                          std::to_string(camera->height) + "), found " +
+                                          std::to_string(body.size()));
+  Lut lut;
+  lut.map_u.create(camera->height, camera->width, CV_32FC1);
+  lut.map_v.create(camera->height, camera->width, CV_32FC1);
+  for (std::size_t i = 0; i < n; ++i) {
+    double u, v;
+    std::memcpy(&u, body.data() + i * sizeof(double), sizeof(double));
+    std::memcpy(&v, body.data() + (n + i) * sizeof(double), sizeof(double));
+    if (!std::isfinite(u) || !std::isfinite(v))
+      throw DataError(file.string(), 0, "undistortion LUT: entry " + std::to_string(i) + " is not finite");
+    lut.map_u.at<float>(static_cast<int>(i)) = static_cast<float>(u);
+    lut.map_v.at<float>(static_cast<int>(i)) = static_cast<float>(v);
+  }
+  return lut;
+}
+
+// OpenCV names Bayer conversions after the second row's second and third pixels, not after
+// the sensor pattern read from the top-left: GBRG (row 0 "G B", row 1 "R G") is BayerGR.
+int bayer_code(const std::string& pattern) {
+  if (pattern == "GBRG") return cv::COLOR_BayerGR2BGR;
+  if (pattern == "RGGB") return cv::COLOR_BayerBG2BGR;
+  if (pattern == "BGGR") return cv::COLOR_BayerRG2BGR;
+  if (pattern == "GRBG") return cv::COLOR_BayerGB2BGR;
+  return -1;
+}
+
+// Reads and decodes one source image; empty with err set when it cannot be used.
+cv::Mat decode_image(const fs::path& file, const ImageDecode& d, const Lut* lut, cv::Size& native,
+                     std::string& err) {
+  if (d.bayer.empty() && !lut && d.crop_w == 0) {
+    cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+    if (img.empty()) err = file.string() + ": not a readable image";
+    native = img.size();
+    return img;
+  }
+  cv::Mat img = cv::imread(file.string(), d.bayer.empty() ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
+  if (img.empty()) {
+    err = file.string() + ": not a readable image";
+    return {};
+  }
+  native = img.size();
+  if (!d.bayer.empty()) {
+    if (img.channels() != 1) {
+      err = file.string() + ": expected a 1-channel " + d.bayer + " Bayer image, found " +
+            std::to_string(img.channels()) + " channels";
+      return {};
+    }
+    if (img.depth() != CV_8U && img.depth() != CV_16U) {
+      err = file.string() + ": Bayer image must be 8 or 16 bits per pixel";
+      return {};
+    }
+    cv::Mat bgr;
+    cv::cvtColor(img, bgr, bayer_code(d.bayer));
+    img = bgr;
+  }
+  if (lut) {
+    if (lut->map_u.size() != img.size()) {
+      err = file.string() + ": image size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+            " differs from the undistortion LUT's";
+      return {};
+    }
+    cv::Mat und;
+    cv::remap(img, und, lut->map_u, lut->map_v, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    img = und;
+  }
+  if (d.crop_w > 0) {
+    const cv::Rect r(d.crop_x, d.crop_y, d.crop_w, d.crop_h);
+    if ((r & cv::Rect(0, 0, img.cols, img.rows)) != r) {
+      err = file.string() + ": crop " + std::to_string(d.crop_x) + "," + std::to_string(d.crop_y) + "," +
+            std::to_string(d.crop_w) + "," + std::to_string(d.crop_h) + " does not fit the " +
+            std::to_string(img.cols) + "x" + std::to_string(img.rows) + " image";
+      return {};
+    }
+    img = img(r).clone();
+  }
+  return img;
 }
 
 struct Pending {
@@ -105,6 +203,7 @@ std::string ConvertOptions::check() const {
 }
 
 std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t,
+                                      const std::vector<std::int64_t>& records,
                                       const std::string& sequence, const std::string& stream,
                                       double gap_factor, std::vector<QaFinding>& qa) {
   std::vector<std::size_t> kept;
@@ -112,8 +211,8 @@ std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t,
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!kept.empty() && t[i] <= t[kept.back()]) {
       qa.push_back({sequence, t[i] == t[kept.back()] ? "duplicate_time" : "non_monotonic_time",
-                    static_cast<std::int64_t>(i),
-                    stream + " record " + std::to_string(i) + " at " + std::to_string(t[i]) +
+                    records[i],
+                    stream + " record " + std::to_string(records[i]) + " at " + std::to_string(t[i]) +
                         " ns is not after " + std::to_string(t[kept.back()]) + " ns; dropped"});
       continue;
     }
@@ -128,9 +227,9 @@ std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t,
   const double median = static_cast<double>(sorted[sorted.size() / 2]);
   for (std::size_t k = 0; k < steps.size(); ++k) {
     if (static_cast<double>(steps[k]) > gap_factor * median) {
-      qa.push_back({sequence, "gap", static_cast<std::int64_t>(kept[k + 1]),
+      qa.push_back({sequence, "gap", records[kept[k + 1]],
                     stream + ": " + text::format_double(static_cast<double>(steps[k]) * 1e-9) +
-                        " s before record " + std::to_string(kept[k + 1]) + " (median " +
+                        " s before record " + std::to_string(records[kept[k + 1]]) + " (median " +
                         text::format_double(median * 1e-9) + " s)"});
     }
   }
@@ -159,8 +258,11 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   ConvertSummary summary;
   std::vector<QaFinding>& qa = summary.qa;
 
-  // Origin: explicit, else the first pose of the first sequence that has one.
+  // Origin: explicit, else a reader's hint (map georeference), else the first pose of the
+  // first sequence that has one.
   std::optional<GeoPoint> origin = opts.origin;
+  for (const auto& s : seqs)
+    if (!origin && s.origin_hint) origin = s.origin_hint;
   for (const auto& s : seqs)
     if (!origin && !s.poses.empty()) origin = s.poses.front().geo;
   if (!origin) throw DataError(seqs.front().source, 0, "no pose records in any input");
@@ -172,11 +274,17 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   for (std::size_t si = 0; si < seqs.size(); ++si) {
     SourceSequence& s = seqs[si];
     qa.insert(qa.end(), s.qa.begin(), s.qa.end());
-    std::vector<std::int64_t> pt, it;
-    for (const auto& p : s.poses) pt.push_back(p.t_ns);
-    for (const auto& im : s.images) it.push_back(im.t_ns);
-    const auto pk = check_stream(pt, s.name, "poses", opts.gap_factor, qa);
-    const auto ik = check_stream(it, s.name, "images", opts.gap_factor, qa);
+    std::vector<std::int64_t> pt, it, pr, ir;
+    for (const auto& p : s.poses) {
+      pt.push_back(p.t_ns);
+      pr.push_back(p.record);
+    }
+    for (const auto& im : s.images) {
+      it.push_back(im.t_ns);
+      ir.push_back(im.record);
+    }
+    const auto pk = check_stream(pt, pr, s.name, "poses", opts.gap_factor, qa);
+    const auto ik = check_stream(it, ir, s.name, "images", opts.gap_factor, qa);
 
     std::vector<std::int64_t> ts;
     std::vector<PoseSample> poses;
@@ -270,6 +378,15 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   std::vector<std::string> fail_msg(pending.size());
   std::vector<cv::Size> native(pending.size());
   std::atomic<std::int64_t> reused{0}, written{0};
+  std::vector<std::optional<Lut>> luts(seqs.size());
+  for (std::size_t si = 0; si < seqs.size(); ++si) {
+    const ImageDecode& d = seqs[si].decode;
+    if (!d.bayer.empty() && bayer_code(d.bayer) < 0)
+      throw UsageError("unknown Bayer pattern '" + d.bayer + "' (GBRG, RGGB, BGGR or GRBG)");
+    if (d.crop_w < 0 || d.crop_h < 0 || d.crop_x < 0 || d.crop_y < 0 || (d.crop_w == 0) != (d.crop_h == 0))
+      throw UsageError("--crop: expected X,Y,W,H with X, Y >= 0 and W, H > 0");
+    if (copy && !d.lut.empty()) luts[si] = load_lut(d.lut, seqs[si].camera);
+  }
   {
     Progress progress("dgconvert " + source_kind, static_cast<std::int64_t>(pending.size()),
                       opts.progress && copy);
@@ -293,14 +410,13 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
         progress.tick();
         return;
       }
-      cv::Mat img = cv::imread(p.src.string(), cv::IMREAD_COLOR);
+      const auto& lut = luts[p.seq];
+      cv::Mat img = decode_image(p.src, seqs[p.seq].decode, lut ? &*lut : nullptr, native[i], fail_msg[i]);
       if (img.empty()) {
         failed[i] = 1;
-        fail_msg[i] = p.src.string() + ": not a readable image";
         progress.tick();
         return;
       }
-      native[i] = img.size();
       cv::Mat small;
       cv::resize(img, small, cv::Size(opts.width, opts.height), 0, 0, cv::INTER_AREA);
       std::vector<std::uint8_t> png;
@@ -325,6 +441,13 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   for (std::size_t si = 0; si < seqs.size(); ++si) {
     if (!seqs[si].camera) continue;
     CameraModel c = *seqs[si].camera;
+    const ImageDecode& d = seqs[si].decode;
+    if (copy && d.crop_w > 0) {
+      c.cx -= d.crop_x;
+      c.cy -= d.crop_y;
+      c.width = d.crop_w;
+      c.height = d.crop_h;
+    }
     if (copy) {
       const double sx = static_cast<double>(opts.width) / c.width;
       const double sy = static_cast<double>(opts.height) / c.height;

@@ -7,6 +7,8 @@ class App;
 namespace dgkit::tools::dgconvert {
 
 void add_kitti(CLI::App& app);
+void add_robotcar(CLI::App& app);
+void add_carla(CLI::App& app);
 void add_validate(CLI::App& app);
 void add_info(CLI::App& app);
 

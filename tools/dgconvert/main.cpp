@@ -8,6 +8,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", dgkit::kVersion);
   app.require_subcommand(1);
   dgkit::tools::dgconvert::add_kitti(app);
+  dgkit::tools::dgconvert::add_robotcar(app);
+  dgkit::tools::dgconvert::add_carla(app);
   dgkit::tools::dgconvert::add_validate(app);
   dgkit::tools::dgconvert::add_info(app);
   return dgkit::tools::run_app(app, argc, argv);

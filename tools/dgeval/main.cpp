@@ -27,8 +27,10 @@ struct Args {
   metrics::EvalOptions eval;
 };
 
-nlohmann::json metrics_json(const metrics::Metrics& m) {
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+nlohmann::ordered_json metrics_json(const metrics::Metrics& m) {
+  const auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
   return {{"ade", num(m.ade)},
           {"fde", num(m.fde)},
           {"long_err", num(m.long_err)},
@@ -49,9 +51,9 @@ std::string render(const Args& a, const metrics::EvalReport& r, const std::strin
   std::vector<std::pair<std::string, const metrics::Metrics*>> rows{{"all", &r.all}};
   for (const auto& [g, m] : r.groups) rows.emplace_back(to_string(r.by) + "=" + g, &m);
   if (a.format == "json") {
-    nlohmann::json by = nlohmann::json::object();
+    nlohmann::ordered_json by = nlohmann::ordered_json::object();
     for (const auto& [g, m] : r.groups) by[g] = metrics_json(m);
-    nlohmann::json j = metrics_json(r.all);
+    nlohmann::ordered_json j = metrics_json(r.all);
     j["group_by"] = to_string(r.by);
     j["by"] = by;
     j["frames_without_prediction"] = r.frames_without_prediction;

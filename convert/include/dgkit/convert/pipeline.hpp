@@ -40,8 +40,10 @@ struct ConvertSummary {
 };
 
 // QA of one time stream: drops non-increasing stamps (recording them) and records gaps.
-// Returns the kept positions.
+// records[i] is the source record number of t_ns[i] (used in findings). Returns the kept
+// positions.
 std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t_ns,
+                                      const std::vector<std::int64_t>& records,
                                       const std::string& sequence, const std::string& stream,
                                       double gap_factor, std::vector<QaFinding>& qa);
 

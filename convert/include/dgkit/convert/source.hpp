@@ -33,6 +33,17 @@ struct ImageRecord {
   std::int64_t record = 0;
 };
 
+// How the pipeline turns a source image file into a colour image before resizing (copy mode).
+// Steps in order: read (unchanged depth/channels when bayer is set), demosaic, undistortion
+// LUT, crop. The camera model is adjusted for the crop before the resize scaling.
+struct ImageDecode {
+  std::string bayer;  // "" (already colour), or the sensor's 2x2 pattern from the top-left
+                      // pixel: "GBRG", "RGGB", "BGGR", "GRBG"
+  int crop_x = 0, crop_y = 0, crop_w = 0, crop_h = 0;  // pixels of the native image; w = 0: none
+  std::filesystem::path lut;  // undistortion LUT: float64 u plane then v plane, native size
+                              // (RobotCar SDK layout); empty: none
+};
+
 struct SourceSequence {
   std::string name;    // sequence name in the dataset
   std::string env;     // environment label
@@ -42,6 +53,10 @@ struct SourceSequence {
   std::vector<ImageRecord> images;
   std::optional<CameraModel> camera;  // of the source images (native size)
   std::vector<QaFinding> qa;          // reader-specific findings
+  ImageDecode decode;                 // how to decode the image files (default: colour files)
+  // Dataset origin to use when --origin is not given (e.g. the map georeference of a
+  // simulator); the first sequence that has one wins, before any first pose.
+  std::optional<GeoPoint> origin_hint;
 };
 
 struct ReaderInfo {

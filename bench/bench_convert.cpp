@@ -1,0 +1,143 @@
+// Conversion throughput of `dgconvert kitti` (the library pipeline the tool runs) against a
+// bare single-threaded OpenCV loop over the same images: imread -> resize (INTER_AREA) ->
+// imencode PNG -> write. Prints frames/s of both and their ratio.
+//
+//   bench_convert [--frames N] [google-benchmark flags]
+//
+// The drive is synthesised in a temporary folder from the bundled sample's real OXTS packets
+// with photo-like 1242x375 images (smooth noise texture, so PNGs decode like real ones).
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "dgkit/convert/kitti.hpp"
+#include "dgkit/convert/pipeline.hpp"
+#include "dgkit/core/fs.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path g_drive;
+fs::path g_work;
+int g_frames = 154;
+
+void make_drive() {
+  const fs::path sample = fs::path(DGKIT_SAMPLES_DIR) / "kitti/2011_09_26";
+  g_work = fs::temp_directory_path() / ("dgkit-bench-" + std::to_string(::getpid()));
+  fs::remove_all(g_work);
+  fs::copy(sample, g_work / "2011_09_26", fs::copy_options::recursive);
+  g_drive = g_work / "2011_09_26/2011_09_26_drive_0000_sync";
+  std::mt19937 rng(7);
+  const auto files = [&] {
+    std::vector<fs::path> v;
+    for (const auto& e : fs::directory_iterator(g_drive / "image_02/data")) v.push_back(e.path());
+    std::sort(v.begin(), v.end());
+    return v;
+  }();
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (static_cast<int>(i) >= g_frames) {
+      fs::remove(files[i]);
+      continue;
+    }
+    cv::Mat img = cv::imread(files[i].string(), cv::IMREAD_COLOR);
+    cv::Mat noise(img.size(), CV_8UC3);
+    cv::randu(noise, cv::Scalar::all(0), cv::Scalar::all(60));
+    cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.2);
+    img += noise;
+    cv::imwrite(files[i].string(), img);
+  }
+}
+
+void bare_loop(benchmark::State& state) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(g_drive / "image_02/data")) files.push_back(e.path());
+  const fs::path out = g_work / "bare";
+  fs::create_directories(out);
+  for (auto _ : state) {
+    for (const auto& f : files) {
+      cv::Mat img = cv::imread(f.string(), cv::IMREAD_COLOR);
+      cv::Mat small;
+      cv::resize(img, small, cv::Size(400, 200), 0, 0, cv::INTER_AREA);
+      std::vector<std::uint8_t> png;
+      cv::imencode(".png", small, png);
+      std::ofstream(out / f.filename(), std::ios::binary)
+          .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(files.size()));
+}
+
+void dgconvert_kitti(benchmark::State& state) {
+  std::int64_t frames = 0;
+  for (auto _ : state) {
+    const fs::path out = g_work / "ds";
+    fs::remove_all(out);
+    dgkit::convert::ConvertOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    const auto s = dgkit::convert::convert({dgkit::convert::KittiReader({}).read(g_drive)}, "kitti",
+                                           out, o, R"({"options":{}})");
+    frames += s.frames;
+  }
+  state.SetItemsProcessed(frames);
+}
+
+// Console output as usual, plus the ratio of each dgconvert run to the bare loop.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const auto& r : runs) {
+      const auto it = r.counters.find("items_per_second");
+      if (it == r.counters.end()) continue;
+      rates_.emplace_back(r.benchmark_name(), it->second.value);
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    double base = 0;
+    for (const auto& [n, v] : rates_)
+      if (n.rfind("bare_opencv_loop", 0) == 0) base = v;
+    std::printf("\nframes/s (1242x375 PNG -> 400x200 PNG):\n");
+    for (const auto& [n, v] : rates_)
+      std::printf("  %-40s %8.1f frames/s   ratio vs bare loop: %.2fx\n", n.c_str(), v,
+                  base > 0 ? v / base : 0.0);
+  }
+
+ private:
+  std::vector<std::pair<std::string, double>> rates_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], "--frames") == 0) g_frames = std::max(1, std::atoi(argv[i + 1]));
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--frames") == 0) {
+      ++i;
+      continue;
+    }
+    args.push_back(argv[i]);
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  make_drive();
+  cv::setNumThreads(1);  // the bare loop is one plain thread
+  benchmark::RegisterBenchmark("bare_opencv_loop", bare_loop)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("dgconvert_kitti/threads", dgconvert_kitti)
+      ->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  fs::remove_all(g_work);
+  return 0;
+}

@@ -1,0 +1,33 @@
+#!/bin/sh
+# Installs the Debian 12 packages dgkit builds and tests with. Idempotent: installs only what
+# is missing (a few seconds when everything is there). Run as root.
+set -eu
+PKGS="cmake g++ make pkg-config ccache
+libeigen3-dev libgeographiclib-dev nlohmann-json3-dev libssl-dev zlib1g-dev
+libopencv-dev libtbb-dev libcli11-dev
+libgtest-dev libbenchmark-dev python3-pandas"
+
+missing=""
+for p in $PKGS; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing="$missing $p"
+  fi
+done
+if [ -z "$missing" ]; then
+  echo "install-deps: all $(echo $PKGS | wc -w) packages present"
+  exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
+    echo "install-deps: missing:$missing; run as root" >&2; exit 1
+  fi
+else
+  SUDO=""
+fi
+echo "install-deps: installing$missing"
+export DEBIAN_FRONTEND=noninteractive
+# Try without refreshing the package lists first (fast on a machine that has them).
+if ! $SUDO apt-get install -y -q --no-install-recommends $missing; then
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends $missing
+fi

@@ -1,0 +1,71 @@
+# Golden and broken-input tests of `dgeval` on a dataset converted from samples/kitti.
+set(MAKE_DS "execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/ds OUTPUT_QUIET)\n")
+set(DGE "@BIN@/dgeval")
+# A predictions file with the header and one good row, plus one row given by each test.
+macro(pred_with name row)
+  set(${name} "${MAKE_DS}file(WRITE @WORK@/p.csv \"sequence,index,t,x,y\\n2011_09_26_drive_0000_sync,0,0.1875,0.5,0\\n${row}\\n\")")
+endmacro()
+
+dgkit_cli_test(NAME eval.baseline_table
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} --ade --dataset ds --baseline cv --by env
+  STDOUT_MATCH "group +ADE +FDE +long +lat +scored +skipped\nall +1\\.[0-9]+ +3\\.[0-9]+ +[0-9.]+ +[0-9.]+ +123 +31\nenv=kitti +1\\.[0-9]+ .* 123 +31\nskipped: 31 future_incomplete")
+
+dgkit_cli_test(NAME eval.predict_then_score_json
+  SETUP "${MAKE_DS}"
+  COMMAND sh -c "${DGE} predict --baseline cv --dataset ds -o p.csv && head -2 p.csv && ${DGE} --ade --dataset ds --pred p.csv --format json --by sequence"
+  STDOUT_MATCH "wrote 154 predicted frames \\(2464 rows\\) to p.csv\nsequence,index,t,x,y\n2011_09_26_drive_0000_sync,0,0.1875,.*\"ade\": 1\\.[0-9]+,\n  \"fde\": 3\\.[0-9]+,\n  \"long_err\": [0-9.]+,\n  \"lat_err\": [0-9.]+,\n  \"scored\": 123,\n  \"skipped\": 31,.*\"by\": {\n    \"2011_09_26_drive_0000_sync\": {\n      \"ade\"")
+
+dgkit_cli_test(NAME eval.csv_format
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} --ade --dataset ds --baseline cv --format csv
+  STDOUT_MATCH "^group,ade,fde,long_err,lat_err,scored,skipped\nall,1\\.[0-9]+,3\\.[0-9]+,[0-9.]+,[0-9.]+,123,31\n$")
+
+pred_with(P_BAD_T "2011_09_26_drive_0000_sync,0,0.2,0.5,0")
+dgkit_cli_test(NAME eval.broken.t_not_a_query_time SETUP "${P_BAD_T}"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 3: t 0.2 s matches no ground-truth query time \\(16 points over 3 s")
+
+pred_with(P_BAD_FRAME "2011_09_26_drive_0000_sync,154,0.1875,0.5,0")
+dgkit_cli_test(NAME eval.broken.frame_not_in_dataset SETUP "${P_BAD_FRAME}"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 3: frame 154 is not in sequence '2011_09_26_drive_0000_sync' \\(154 frames\\)")
+
+pred_with(P_BAD_SEQ "drive_9,3,0.1875,0.5,0")
+dgkit_cli_test(NAME eval.broken.unknown_sequence SETUP "${P_BAD_SEQ}"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 3: sequence 'drive_9' is not in the dataset")
+
+pred_with(P_NAN "2011_09_26_drive_0000_sync,1,0.1875,nan,0")
+dgkit_cli_test(NAME eval.broken.nan SETUP "${P_NAN}"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 3: column 'x': expected a finite number, got 'nan'")
+
+pred_with(P_SHORT "2011_09_26_drive_0000_sync,1,0.1875")
+dgkit_cli_test(NAME eval.broken.short_row SETUP "${P_SHORT}"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 3: expected 5 fields, found 3")
+
+pred_with(P_DUP "2011_09_26_drive_0000_sync,0,0.1875,0.7,0")
+dgkit_cli_test(NAME eval.broken.duplicate_point SETUP "${P_DUP}"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 3: duplicate point: t 0.1875 already given on line 2")
+
+dgkit_cli_test(NAME eval.broken.missing_column
+  SETUP "${MAKE_DS}file(WRITE @WORK@/p.csv \"sequence,index,x,y\\n\")"
+  COMMAND ${DGE} --ade --dataset ds --pred p.csv
+  EXIT 1 STDERR_MATCH "file 'p.csv' line 1: missing column 't'")
+
+dgkit_cli_test(NAME eval.usage.no_action
+  COMMAND ${DGE} --dataset ds
+  EXIT 2 STDERR_MATCH "nothing to do: give --ade")
+
+dgkit_cli_test(NAME eval.usage.pred_and_baseline
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} --ade --dataset ds --baseline cv --pred x.csv
+  EXIT 2 STDERR_MATCH "exactly one of --pred FILE or --baseline cv")
+
+dgkit_cli_test(NAME eval.usage.bad_by
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} --ade --dataset ds --baseline cv --by weather
+  EXIT 2 STDERR_MATCH "--by: expected env, sequence or none, got 'weather'")

@@ -1,0 +1,85 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "dgkit/core/future.hpp"
+#include "synthetic.hpp"
+
+using namespace dgkit;
+
+TEST(Future, DefaultQueryTimes) {
+  const auto t = query_times(FutureOptions{});
+  ASSERT_EQ(t.size(), 16u);
+  EXPECT_DOUBLE_EQ(t.front(), 0.1875);
+  EXPECT_DOUBLE_EQ(t.back(), 3.0);
+  EXPECT_NE((FutureOptions{0, 3.0, 0.3}.check()), "");
+  EXPECT_EQ(FutureOptions{}.check(), "");
+}
+
+TEST(Future, StraightLineIsForwardOnly) {
+  const Sequence s = test::make_sequence("s", "e", 80, 0.1, test::straight(5.0, 0.7, 10.0, -3.0));
+  const auto fut = future_of(s, 10, query_times({}), 0.3);
+  for (const auto& p : fut) {
+    ASSERT_TRUE(p.valid);
+    EXPECT_NEAR(p.x, 5.0 * p.t, 1e-9);
+    EXPECT_NEAR(p.y, 0.0, 1e-9);
+    EXPECT_NEAR(p.yaw, 0.0, 1e-12);
+  }
+}
+
+TEST(Future, CircleMatchesClosedFormInTheEgoFrame) {
+  const double v = 10.0, r = 20.0, w = v / r;
+  const Sequence s = test::make_sequence("c", "e", 200, 0.05, test::circle(v, r));
+  for (std::size_t i : {0u, 37u, 120u}) {
+    const auto fut = future_of(s, i, query_times({}), 0.3);
+    for (const auto& p : fut) {
+      ASSERT_TRUE(p.valid);
+      // Linear interpolation between frames 0.05 s apart is a chord: at most r(1-cos(w dt/2)).
+      EXPECT_NEAR(p.x, r * std::sin(w * p.t), 2e-3) << "t " << p.t;
+      EXPECT_NEAR(p.y, r * (1 - std::cos(w * p.t)), 2e-3) << "t " << p.t;
+      EXPECT_NEAR(p.yaw, w * p.t, 1e-9);  // slerp is exact at constant yaw rate
+    }
+  }
+  // At frame times there is no interpolation error at all.
+  const auto exact = future_of(s, 5, {0.5, 1.0, 2.0}, 0.3);
+  for (const auto& p : exact) {
+    EXPECT_NEAR(p.x, r * std::sin(w * p.t), 1e-9);
+    EXPECT_NEAR(p.y, r * (1 - std::cos(w * p.t)), 1e-9);
+  }
+}
+
+TEST(Future, InvalidPastTheSequenceEnd) {
+  const Sequence s = test::make_sequence("s", "e", 50, 0.1, test::straight(3.0, 0.0));
+  const auto fut = future_of(s, 45, {0.1, 0.4, 0.40000001, 1.0}, 0.3);
+  EXPECT_TRUE(fut[0].valid);
+  EXPECT_TRUE(fut[1].valid);  // exactly the last frame
+  EXPECT_NEAR(fut[1].x, 1.2, 1e-9);
+  EXPECT_FALSE(fut[2].valid);
+  EXPECT_FALSE(fut[3].valid);
+}
+
+TEST(Future, InvalidInsideAGapOnly) {
+  Sequence s = test::make_sequence("s", "e", 60, 0.1, test::straight(3.0, 0.0));
+  s.frames.erase(s.frames.begin() + 21, s.frames.begin() + 26);  // 0.6 s gap after frame 20
+  for (std::size_t i = 0; i < s.frames.size(); ++i) s.frames[i].index = static_cast<std::int64_t>(i);
+  const auto fut = future_of(s, 18, {0.1, 0.2, 0.3, 0.5, 0.8, 1.0}, 0.3);
+  EXPECT_TRUE(fut[0].valid);
+  EXPECT_TRUE(fut[1].valid);   // frame 20 itself
+  EXPECT_FALSE(fut[2].valid);  // inside the gap
+  EXPECT_FALSE(fut[3].valid);
+  EXPECT_TRUE(fut[4].valid);   // frame 26 (t = 2.6 s), after the gap
+  EXPECT_NEAR(fut[4].x, 2.4, 1e-9);
+  EXPECT_TRUE(fut[5].valid);
+  // A larger tolerance interpolates across it.
+  EXPECT_TRUE(future_of(s, 18, {0.3}, 0.7)[0].valid);
+}
+
+TEST(Future, LongitudinalLateralSplitUsesTheGivenHeading) {
+  const LonLat a = split_along_heading(1.0, 0.0, 0.0);
+  EXPECT_DOUBLE_EQ(a.lon, 1.0);
+  EXPECT_DOUBLE_EQ(a.lat, 0.0);
+  const LonLat b = split_along_heading(1.0, 0.0, std::numbers::pi / 2);
+  EXPECT_NEAR(b.lon, 0.0, 1e-15);
+  EXPECT_NEAR(b.lat, -1.0, 1e-15);  // an error towards the old forward is to the right
+}

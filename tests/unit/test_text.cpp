@@ -1,0 +1,71 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/text.hpp"
+
+using namespace dgkit;
+
+TEST(Text, DatetimeIsExactToTheNanosecond) {
+  std::int64_t ns = 0;
+  ASSERT_TRUE(text::parse_datetime_ns("2011-09-26 13:02:25.964389445", ns));
+  // 2011-09-26 is day 15243 after the epoch.
+  EXPECT_EQ(ns, ((15243LL * 24 + 13) * 60 + 2) * 60 * 1'000'000'000LL + 25'964'389'445LL);
+  ASSERT_TRUE(text::parse_datetime_ns("1970-01-01 00:00:00.5", ns));
+  EXPECT_EQ(ns, 500'000'000);
+  ASSERT_TRUE(text::parse_datetime_ns("2000-02-29 00:00:00", ns));
+  EXPECT_EQ(ns, 951782400LL * 1'000'000'000LL);
+}
+
+TEST(Text, DatetimeRejectsMalformed) {
+  std::int64_t ns;
+  for (const char* bad : {"2011-09-26 13:02:2x.964", "2011-02-30 00:00:00", "2011-09-26",
+                          "2011-09-26 13:02:25.1234567890", "2011-09-26 13:02:25.", "",
+                          "2011-09-26 24:00:00"})
+    EXPECT_FALSE(text::parse_datetime_ns(bad, ns)) << bad;
+}
+
+TEST(Text, NumbersParseWholeTokensOnly) {
+  double d;
+  std::int64_t i;
+  EXPECT_TRUE(text::parse_double("-1.5e-3", d));
+  EXPECT_EQ(d, -1.5e-3);
+  EXPECT_TRUE(text::parse_double("+2", d));
+  EXPECT_FALSE(text::parse_double("1.5x", d));
+  EXPECT_FALSE(text::parse_double("", d));
+  EXPECT_TRUE(text::parse_double("nan", d));  // parsed; callers reject non-finite values
+  EXPECT_TRUE(std::isnan(d));
+  EXPECT_TRUE(text::parse_int64("0001317034945", i));
+  EXPECT_EQ(i, 1317034945);
+  EXPECT_FALSE(text::parse_int64("12.0", i));
+  EXPECT_FALSE(text::parse_int64("99999999999999999999", i));
+}
+
+TEST(Text, FormatDoubleRoundTrips) {
+  for (double v : {0.1, 1.0 / 3.0, -1.2219096732051, 49.011212804408, 1e-300, 6.02e23}) {
+    double back;
+    ASSERT_TRUE(text::parse_double(text::format_double(v), back));
+    EXPECT_EQ(back, v);
+  }
+}
+
+TEST(Text, SplitKeepsEmptyFieldsAndSplitWsDropsBlanks) {
+  EXPECT_EQ(text::split("a,,b", ',').size(), 3u);
+  const auto t = text::split_ws("  1 2\t3 \r");
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[2], "3");
+}
+
+TEST(Text, SafeNamesAndContainedPaths) {
+  EXPECT_TRUE(text::is_safe_name("2011_09_26_drive_0001_sync"));
+  EXPECT_FALSE(text::is_safe_name("a,b"));
+  EXPECT_FALSE(text::is_safe_name(".."));
+  EXPECT_FALSE(text::is_safe_name(""));
+  EXPECT_TRUE(is_contained_relative_path("images/s/0001.png"));
+  EXPECT_FALSE(is_contained_relative_path("../x.png"));
+  EXPECT_FALSE(is_contained_relative_path("images/../../x.png"));
+  EXPECT_FALSE(is_contained_relative_path("/etc/passwd"));
+  EXPECT_FALSE(is_contained_relative_path("images//x.png"));
+  EXPECT_FALSE(is_contained_relative_path("images\\x.png"));
+}
