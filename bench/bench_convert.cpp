@@ -33,6 +33,7 @@ void make_drive() {
   const fs::path sample = fs::path(DGKIT_SAMPLES_DIR) / "kitti/2011_09_26";
   g_work = fs::temp_directory_path() / ("dgkit-bench-" + std::to_string(::getpid()));
   fs::remove_all(g_work);
+  fs::create_directories(g_work);
   fs::copy(sample, g_work / "2011_09_26", fs::copy_options::recursive);
   g_drive = g_work / "2011_09_26/2011_09_26_drive_0000_sync";
   std::mt19937 rng(7);

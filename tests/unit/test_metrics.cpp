@@ -117,3 +117,95 @@ TEST(Metrics, PredictionErrorsCarryLineNumbers) {
                DataError);  // prob changes within a mode
   EXPECT_THROW(from_csv(""), DataError);
 }
+
+TEST(Metrics, MultiModalByHand) {
+  const Dataset ds = two_domains();
+  // Frame a/0, truth (3, 0) at 1.5 s and (6, 0) at 3 s. Three modes:
+  //  mode 0 p=0.5: (3, 1), (6, 1)      errors 1, 1     ADE 1    FDE 1   max 1
+  //  mode 1 p=0.3: (3, 0), (6, 3)      errors 0, 3     ADE 1.5  FDE 3   max 3
+  //  mode 2 p=0.2: (3, 2.5), (6, 0.5)  errors 2.5, .5  ADE 1.5  FDE 0.5 max 2.5
+  const Predictions p = from_csv(
+      "sequence,index,t,x,y,mode,prob\n"
+      "a,0,1.5,3,1,0,0.5\na,0,3,6,1,0,0.5\n"
+      "a,0,1.5,3,0,1,0.3\na,0,3,6,3,1,0.3\n"
+      "a,0,1.5,3,2.5,2,0.2\na,0,3,6,0.5,2,0.2\n");
+  EvalOptions o;
+  EvalReport r = evaluate(ds, p, o);
+  ASSERT_EQ(r.all.scored, 1);
+  EXPECT_EQ(r.all.k, 3);
+  EXPECT_DOUBLE_EQ(r.all.ade, 1.0);     // most probable mode (0)
+  EXPECT_DOUBLE_EQ(r.all.fde, 1.0);
+  EXPECT_DOUBLE_EQ(r.all.minfde, 0.5);  // mode 2
+  EXPECT_DOUBLE_EQ(r.all.minade, 1.5);  // argoverse: ADE of the min-FDE mode (2)
+  EXPECT_DOUBLE_EQ(r.all.brier_minfde, 0.5 + 0.8 * 0.8);
+  EXPECT_DOUBLE_EQ(r.all.miss_rate, 0.0);  // minFDE 0.5 <= 2
+  o.minade = MinAde::kNuscenes;
+  o.miss = Miss::kMax;  // best max error is mode 0's 1.0
+  o.miss_threshold_m = 0.9;
+  r = evaluate(ds, p, o);
+  EXPECT_DOUBLE_EQ(r.all.minade, 1.0);  // smallest ADE over modes
+  EXPECT_DOUBLE_EQ(r.all.miss_rate, 1.0);
+  o.miss_threshold_m = 1.0;
+  EXPECT_DOUBLE_EQ(evaluate(ds, p, o).all.miss_rate, 0.0);  // not over the threshold
+}
+
+TEST(Metrics, L5kitMaskCountsInvalidPointsAsZero) {
+  const Dataset ds = two_domains();  // 40 frames at 10 Hz: frame 25 has 1.4 s of future
+  const Predictions p = from_csv(
+      "sequence,index,t,x,y\n"
+      "a,25,0.375,1.75,0\n"  // truth (0.75, 0): error 1
+      "a,25,1.5,0,0\n"       // past the end
+      "a,25,3,0,0\n");       // past the end
+  EvalOptions o;
+  EXPECT_EQ(evaluate(ds, p, o).all.skipped_by_reason.at("future_incomplete"), 1);
+  o.mask = Mask::kL5kit;
+  const EvalReport r = evaluate(ds, p, o);
+  ASSERT_EQ(r.all.scored, 1);
+  EXPECT_NEAR(r.all.ade, 1.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.all.fde, 0.0);
+}
+
+TEST(Metrics, TurnClassesAndHorizonCurve) {
+  Dataset ds;
+  ds.sequences.push_back(test::make_sequence("l", "e", 100, 0.05, test::circle(10, 20)));     // left
+  ds.sequences.push_back(test::make_sequence("s", "e", 100, 0.05, test::straight(10, 0.3)));  // straight
+  const auto right = [](double t) {
+    auto st = test::circle(10, 20)(t);
+    return test::State{st.x, -st.y, -st.yaw, st.vx, -st.vy};
+  };
+  ds.sequences.push_back(test::make_sequence("r", "e", 100, 0.05, right));
+  EvalOptions o;
+  o.by = GroupBy::kTurn;
+  const EvalReport r = evaluate(ds, predict_constant_velocity(ds, {}), o);
+  ASSERT_EQ(r.groups.count("left"), 1u);
+  EXPECT_EQ(r.groups.at("left").scored, 40);
+  EXPECT_EQ(r.groups.at("right").scored, 40);
+  EXPECT_EQ(r.groups.at("straight").scored, 40);
+  EXPECT_NEAR(r.groups.at("straight").ade, 0.0, 1e-9);
+  // Horizon curve: CV error grows with t; at 3 s it equals the FDE (all samples predict it).
+  const Metrics& m = r.groups.at("left");
+  ASSERT_EQ(m.horizon_err.size(), 16u);
+  for (std::size_t i = 1; i < 16; ++i) EXPECT_GT(m.horizon_err[i], m.horizon_err[i - 1]);
+  EXPECT_NEAR(m.horizon_err.back(), m.fde, 1e-12);
+  EXPECT_EQ(m.horizon_n.back(), 40);
+}
+
+TEST(Metrics, BootstrapIsSeededAndBracketsTheMean) {
+  Dataset ds;
+  ds.sequences.push_back(test::make_sequence("c", "e", 200, 0.05, test::circle(10, 30)));
+  EvalOptions o;
+  o.bootstrap = 300;
+  o.seed = 42;
+  // Perturb the CV baseline so sample errors differ.
+  Predictions p = predict_constant_velocity(ds, {});
+  for (auto& s : p.samples)
+    for (auto& pt : s.points) pt.y += 0.01 * static_cast<double>(s.index % 17);
+  const EvalReport a = evaluate(ds, p, o), b = evaluate(ds, p, o);
+  EXPECT_EQ(a.all.ade_ci.lo, b.all.ade_ci.lo);
+  EXPECT_EQ(a.all.ade_ci.hi, b.all.ade_ci.hi);
+  EXPECT_LT(a.all.ade_ci.lo, a.all.ade);
+  EXPECT_GT(a.all.ade_ci.hi, a.all.ade);
+  EXPECT_LT(a.all.ade_ci.hi - a.all.ade_ci.lo, 0.5 * a.all.ade);
+  o.seed = 43;
+  EXPECT_NE(evaluate(ds, p, o).all.ade_ci.lo, a.all.ade_ci.lo);
+}

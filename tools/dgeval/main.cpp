@@ -4,6 +4,7 @@
 //   dgeval predict --baseline cv --dataset DIR -o PRED.csv
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 
 #include "../common/cli.hpp"
@@ -22,22 +23,44 @@ struct Args {
   std::string pred;
   std::string baseline;
   std::string by = "none";
+  std::string mask = "valid";
+  std::string minade = "argoverse";
+  std::string miss = "fde";
+  double turn_deg = 15.0;
   std::string format = "table";
   std::string output;
   metrics::EvalOptions eval;
 };
 
-nlohmann::ordered_json metrics_json(const metrics::Metrics& m) {
-  const auto num = [](double v) {
-    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
-  };
-  return {{"ade", num(m.ade)},
-          {"fde", num(m.fde)},
-          {"long_err", num(m.long_err)},
-          {"lat_err", num(m.lat_err)},
-          {"scored", m.scored},
-          {"skipped", m.skipped},
-          {"skipped_reasons", m.skipped_by_reason}};
+nlohmann::ordered_json num(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json metrics_json(const metrics::Metrics& m, bool with_ci) {
+  nlohmann::ordered_json j{{"ade", num(m.ade)},
+                           {"fde", num(m.fde)},
+                           {"long_err", num(m.long_err)},
+                           {"lat_err", num(m.lat_err)},
+                           {"scored", m.scored},
+                           {"skipped", m.skipped},
+                           {"skipped_reasons", m.skipped_by_reason},
+                           {"dx_err", num(m.dx_err)},
+                           {"dy_err", num(m.dy_err)},
+                           {"minade", num(m.minade)},
+                           {"minfde", num(m.minfde)},
+                           {"miss_rate", num(m.miss_rate)},
+                           {"brier_minfde", num(m.brier_minfde)},
+                           {"k", m.k}};
+  nlohmann::ordered_json h = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < m.horizon_t.size(); ++i)
+    h.push_back({{"t", m.horizon_t[i]}, {"err", num(m.horizon_err[i])}, {"n", m.horizon_n[i]}});
+  j["by_horizon"] = std::move(h);
+  if (with_ci) {
+    const auto ci = [](const metrics::Interval& c) { return nlohmann::ordered_json{num(c.lo), num(c.hi)}; };
+    j["ci95"] = {{"ade", ci(m.ade_ci)}, {"fde", ci(m.fde_ci)}, {"minade", ci(m.minade_ci)},
+                 {"minfde", ci(m.minfde_ci)}};
+  }
+  return j;
 }
 
 std::string fmt_m(double v) {
@@ -52,8 +75,9 @@ std::string render(const Args& a, const metrics::EvalReport& r, const std::strin
   for (const auto& [g, m] : r.groups) rows.emplace_back(to_string(r.by) + "=" + g, &m);
   if (a.format == "json") {
     nlohmann::ordered_json by = nlohmann::ordered_json::object();
-    for (const auto& [g, m] : r.groups) by[g] = metrics_json(m);
-    nlohmann::ordered_json j = metrics_json(r.all);
+    const bool ci = a.eval.bootstrap > 0;
+    for (const auto& [g, m] : r.groups) by[g] = metrics_json(m, ci);
+    nlohmann::ordered_json j = metrics_json(r.all, ci);
     j["group_by"] = to_string(r.by);
     j["by"] = by;
     j["frames_without_prediction"] = r.frames_without_prediction;
@@ -62,33 +86,67 @@ std::string render(const Args& a, const metrics::EvalReport& r, const std::strin
     j["future"] = {{"points", a.eval.future.points},
                    {"horizon_s", a.eval.future.horizon_s},
                    {"max_gap_s", a.eval.future.max_gap_s}};
-    j["mask"] = "valid";
+    j["mask"] = to_string(a.eval.mask);
+    j["minade_convention"] = a.minade;
+    j["miss"] = {{"rule", a.miss}, {"threshold_m", a.eval.miss_threshold_m}};
+    if (ci) j["bootstrap"] = {{"resamples", a.eval.bootstrap}, {"seed", a.eval.seed}};
     return j.dump(2) + "\n";
   }
   if (a.format == "csv") {
-    std::string out = "group,ade,fde,long_err,lat_err,scored,skipped\n";
-    for (const auto& [g, m] : rows)
-      out += g + "," + (std::isfinite(m->ade) ? text::format_double(m->ade) : "") + "," +
-             (std::isfinite(m->fde) ? text::format_double(m->fde) : "") + "," +
-             (std::isfinite(m->long_err) ? text::format_double(m->long_err) : "") + "," +
-             (std::isfinite(m->lat_err) ? text::format_double(m->lat_err) : "") + "," +
-             std::to_string(m->scored) + "," + std::to_string(m->skipped) + "\n";
+    const auto f = [](double v) { return std::isfinite(v) ? text::format_double(v) : std::string(); };
+    std::string out =
+        "group,ade,fde,long_err,lat_err,scored,skipped,minade,minfde,miss_rate,brier_minfde,k";
+    if (a.eval.bootstrap > 0) out += ",ade_lo,ade_hi,fde_lo,fde_hi";
+    out += "\n";
+    for (const auto& [g, m] : rows) {
+      out += g + "," + f(m->ade) + "," + f(m->fde) + "," + f(m->long_err) + "," + f(m->lat_err) +
+             "," + std::to_string(m->scored) + "," + std::to_string(m->skipped) + "," +
+             f(m->minade) + "," + f(m->minfde) + "," + f(m->miss_rate) + "," + f(m->brier_minfde) +
+             "," + std::to_string(m->k);
+      if (a.eval.bootstrap > 0)
+        out += "," + f(m->ade_ci.lo) + "," + f(m->ade_ci.hi) + "," + f(m->fde_ci.lo) + "," + f(m->fde_ci.hi);
+      out += "\n";
+    }
     return out;
   }
   std::string out = "dgeval ADE: " + pred_name + " on " + a.dataset + "\n";
   out += "future: " + std::to_string(a.eval.future.points) + " points over " +
-         text::format_double(a.eval.future.horizon_s) + " s; mask: valid points; metres\n\n";
+         text::format_double(a.eval.future.horizon_s) + " s; mask: " + to_string(a.eval.mask) +
+         (a.eval.mask == metrics::Mask::kValid ? " (mean over valid points)" : " (invalid points count as 0)") +
+         "; metres\n\n";
+  const bool multi = r.all.k > 1;
+  const bool ci = a.eval.bootstrap > 0;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-28s %8s %8s %8s %8s %8s %8s\n", "group", "ADE", "FDE",
+  std::snprintf(buf, sizeof buf, "%-28s %8s %8s %8s %8s %8s %8s", "group", "ADE", "FDE",
                 "long", "lat", "scored", "skipped");
   out += buf;
+  if (multi) {
+    std::snprintf(buf, sizeof buf, " %8s %8s %8s %8s", "minADE", "minFDE", "miss", "brierFDE");
+    out += buf;
+  }
+  if (ci) out += "  ADE 95% CI       FDE 95% CI";
+  out += "\n";
   for (const auto& [g, m] : rows) {
     std::snprintf(buf, sizeof buf, "%-28s %8s %8s %8s %8s %8lld %8lld\n", g.c_str(),
                   fmt_m(m->ade).c_str(), fmt_m(m->fde).c_str(), fmt_m(m->long_err).c_str(),
                   fmt_m(m->lat_err).c_str(), static_cast<long long>(m->scored),
                   static_cast<long long>(m->skipped));
-    out += buf;
+    out.append(buf, std::strlen(buf) - 1);
+    if (multi) {
+      std::snprintf(buf, sizeof buf, " %8s %8s %8s %8s", fmt_m(m->minade).c_str(), fmt_m(m->minfde).c_str(),
+                    fmt_m(m->miss_rate).c_str(), fmt_m(m->brier_minfde).c_str());
+      out += buf;
+    }
+    if (ci) {
+      std::snprintf(buf, sizeof buf, "  [%s, %s]  [%s, %s]", fmt_m(m->ade_ci.lo).c_str(),
+                    fmt_m(m->ade_ci.hi).c_str(), fmt_m(m->fde_ci.lo).c_str(), fmt_m(m->fde_ci.hi).c_str());
+      out += buf;
+    }
+    out += "\n";
   }
+  if (multi)
+    out += "k = " + std::to_string(r.all.k) + " modes; minADE: " + a.minade + "; miss: " + a.miss +
+           " > " + text::format_double(a.eval.miss_threshold_m) + " m\n";
   for (const auto& [why, n] : r.all.skipped_by_reason)
     out += "skipped: " + std::to_string(n) + " " + why +
            (why == "future_incomplete" ? " (final point past the sequence end or in a gap)" : "") + "\n";
@@ -116,7 +174,12 @@ void run_ade(const Args& a) {
     throw UsageError("--ade needs exactly one of --pred FILE or --baseline cv");
   metrics::EvalOptions eo = a.eval;
   if (!metrics::parse_group_by(a.by, eo.by))
-    throw UsageError("--by: expected env, sequence or none, got '" + a.by + "'");
+    throw UsageError("--by: expected env, sequence, turn or none, got '" + a.by + "'");
+  if (!metrics::parse_mask(a.mask, eo.mask))
+    throw UsageError("--mask: expected valid or l5kit, got '" + a.mask + "'");
+  eo.minade = a.minade == "nuscenes" ? metrics::MinAde::kNuscenes : metrics::MinAde::kArgoverse;
+  eo.miss = a.miss == "max" ? metrics::Miss::kMax : metrics::Miss::kFde;
+  eo.turn_threshold_rad = a.turn_deg * 3.14159265358979323846 / 180.0;
   const Dataset ds = load(a);
   const metrics::Predictions preds = a.pred.empty()
                                          ? metrics::predict_constant_velocity(ds, eo.future)
@@ -142,7 +205,22 @@ int main(int argc, char** argv) {
   app.add_option("--dataset", a->dataset, "dgkit dataset folder");
   app.add_option("--pred", a->pred, "predictions CSV (docs/predictions.md)");
   app.add_option("--baseline", a->baseline, "score a built-in predictor instead: cv");
-  app.add_option("--by", a->by, "also per group: env, sequence or none")->capture_default_str();
+  app.add_option("--by", a->by, "also per group: env, sequence, turn or none")->capture_default_str();
+  app.add_option("--mask", a->mask, "invalid ground-truth points: valid (skip them) or l5kit (count as 0)")
+      ->capture_default_str();
+  app.add_option("--minade", a->minade, "minADE_k convention: argoverse (mode of min FDE) or nuscenes (min ADE)")
+      ->check(CLI::IsMember({"argoverse", "nuscenes"}))
+      ->capture_default_str();
+  app.add_option("--miss", a->miss, "miss rule: fde (best final error) or max (best max point error)")
+      ->check(CLI::IsMember({"fde", "max"}))
+      ->capture_default_str();
+  app.add_option("--miss-threshold", a->eval.miss_threshold_m, "miss threshold (m)")->capture_default_str();
+  app.add_option("--turn-deg", a->turn_deg,
+                 "--by turn: heading change over the horizon above which a frame is a left/right turn (deg)")
+      ->capture_default_str();
+  app.add_option("--bootstrap", a->eval.bootstrap, "bootstrap resamples for 95 % intervals (0: none)")
+      ->capture_default_str();
+  app.add_option("--seed", a->eval.seed, "bootstrap seed")->capture_default_str();
   app.add_option("--format", a->format, "table, json or csv")
       ->check(CLI::IsMember({"table", "json", "csv"}))
       ->capture_default_str();

@@ -1,9 +1,10 @@
 #pragma once
-// Single-mode displacement metrics against the core ground-truth future (docs/metrics.md).
+// Displacement metrics against the core ground-truth future (docs/dgeval.md has formulas).
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/future.hpp"
@@ -11,39 +12,93 @@
 
 namespace dgkit::metrics {
 
-enum class GroupBy { kNone, kEnv, kSequence };
+enum class GroupBy { kNone, kEnv, kSequence, kTurn };
 bool parse_group_by(const std::string& s, GroupBy& out);
 std::string to_string(GroupBy g);
+
+// How invalid ground-truth points (past the sequence end, in a gap) are treated.
+enum class Mask {
+  kValid,  // mean over valid points only; a sample whose last point is invalid is skipped
+  kL5kit,  // invalid points count as zero error and the mean divides by all points (l5kit)
+};
+bool parse_mask(const std::string& s, Mask& out);
+std::string to_string(Mask m);
+
+// minADE_k convention: the ADE of the mode with the smallest final error (Argoverse) or the
+// smallest ADE over modes (nuScenes).
+enum class MinAde { kArgoverse, kNuscenes };
+// Miss: the best mode's final error (fde) or its largest point error (max, nuScenes) over
+// the threshold.
+enum class Miss { kFde, kMax };
 
 struct EvalOptions {
   FutureOptions future;             // ground-truth query times and gap tolerance
   double t_tolerance_s = 1e-3;      // a predicted t must match a query time this closely
   GroupBy by = GroupBy::kNone;
+  Mask mask = Mask::kValid;
+  MinAde minade = MinAde::kArgoverse;
+  Miss miss = Miss::kFde;
+  double miss_threshold_m = 2.0;
+  double turn_threshold_rad = 0.2618;  // |heading change over the horizon| above: left/right
+  int bootstrap = 0;                   // resamples for 95 % intervals (0: none)
+  std::uint64_t seed = 1;              // bootstrap seed
   std::string check() const;
+};
+
+struct Interval {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double lo = kNaN, hi = kNaN;
 };
 
 struct Metrics {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  double ade = kNaN;       // mean over samples of the mean L2 error over valid points (m)
+  // Single-mode figures of the most probable mode.
+  double ade = kNaN;       // mean over samples of the mean L2 error over its points (m)
   double fde = kNaN;       // mean over samples of the L2 error at the last predicted time (m)
   double long_err = kNaN;  // mean |error along the ground-truth heading at each point| (m)
   double lat_err = kNaN;   // mean |error across it| (m)
+  double dx_err = kNaN;    // mean |error in ego x| (m)
+  double dy_err = kNaN;    // mean |error in ego y| (m)
+  // Multi-modal figures over all k modes (equal to ade/fde with one mode).
+  double minade = kNaN, minfde = kNaN, miss_rate = kNaN, brier_minfde = kNaN;
+  std::int64_t k = 0;  // largest number of modes of a scored sample
   std::int64_t scored = 0;
   std::int64_t skipped = 0;
   std::map<std::string, std::int64_t> skipped_by_reason;
+  // Error against horizon: mean L2 error of the most probable mode at each query time, over
+  // the samples that predict that time with valid ground truth.
+  std::vector<double> horizon_t, horizon_err;
+  std::vector<std::int64_t> horizon_n;
+  // Bootstrap 95 % intervals (percentile method) when EvalOptions::bootstrap > 0.
+  Interval ade_ci, fde_ci, minade_ci, minfde_ci;
+};
+
+// Per-sample figures, for bootstrap, plots and custom aggregation.
+struct SampleResult {
+  std::string sequence;
+  std::int64_t index = 0;
+  std::string group;
+  double ade = 0, fde = 0, lon = 0, lat = 0, dx = 0, dy = 0;
+  double minade = 0, minfde = 0, brier = 0;
+  bool miss = false;
+  std::int64_t modes = 1;
 };
 
 struct EvalReport {
   Metrics all;
   GroupBy by = GroupBy::kNone;
   std::map<std::string, Metrics> groups;
+  std::vector<SampleResult> samples;  // scored samples, in dataset order
   std::int64_t frames_without_prediction = 0;
-  std::int64_t points_per_sample_max = 0;
 };
 
-// Scores the most probable mode of each predicted frame. Throws DataError(file, line) for a
-// point whose t matches no query time, a frame not in the dataset, or an index out of range.
+// Scores every predicted frame. Throws DataError(file, line) for a point whose t matches no
+// query time, a frame not in the dataset, or an index out of range.
 EvalReport evaluate(const Dataset& ds, const Predictions& preds, const EvalOptions& opts);
+
+// Turn class of a frame's ground-truth future: "left", "right" or "straight" from the heading
+// change at the last valid point; "unknown" when no point is valid.
+std::string turn_class(const std::vector<FuturePoint>& future, double threshold_rad);
 
 // Constant-velocity baseline: the frame's velocity, rotated into the ego frame, times t, at
 // every query time of every frame.
