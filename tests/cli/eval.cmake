@@ -19,7 +19,7 @@ dgkit_cli_test(NAME eval.predict_then_score_json
 dgkit_cli_test(NAME eval.csv_format
   SETUP "${MAKE_DS}"
   COMMAND ${DGE} --ade --dataset ds --baseline cv --format csv
-  STDOUT_MATCH "^group,ade,fde,long_err,lat_err,scored,skipped\nall,1\\.[0-9]+,3\\.[0-9]+,[0-9.]+,[0-9.]+,123,31\n$")
+  STDOUT_MATCH "^group,ade,fde,long_err,lat_err,scored,skipped,minade,minfde,miss_rate,brier_minfde,k\nall,1\\.[0-9]+,3\\.[0-9]+,[0-9.]+,[0-9.]+,123,31,1\\.[0-9]+,3\\.[0-9]+,0\\.[0-9]+,3\\.[0-9]+,1\n$")
 
 pred_with(P_BAD_T "2011_09_26_drive_0000_sync,0,0.2,0.5,0")
 dgkit_cli_test(NAME eval.broken.t_not_a_query_time SETUP "${P_BAD_T}"
@@ -68,4 +68,27 @@ dgkit_cli_test(NAME eval.usage.pred_and_baseline
 dgkit_cli_test(NAME eval.usage.bad_by
   SETUP "${MAKE_DS}"
   COMMAND ${DGE} --ade --dataset ds --baseline cv --by weather
-  EXIT 2 STDERR_MATCH "--by: expected env, sequence or none, got 'weather'")
+  EXIT 2 STDERR_MATCH "--by: expected env, sequence, turn or none, got 'weather'")
+
+# compare: two methods on two domains (the sample converted twice with different labels).
+set(TWO_DOMAINS "execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/sun --env sunny OUTPUT_QUIET)
+execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/fog --env fog --frame kitti-mercator OUTPUT_QUIET)
+execute_process(COMMAND @BIN@/dgeval predict --baseline cv --dataset @WORK@/sun -o @WORK@/cv_sun.csv OUTPUT_QUIET)
+execute_process(COMMAND @BIN@/dgeval predict --baseline cv --dataset @WORK@/fog -o @WORK@/cv_fog.csv OUTPUT_QUIET)
+file(WRITE @WORK@/zero.csv \"sequence,index,t,x,y\\n2011_09_26_drive_0000_sync,3,3,0,0\\n\")
+")
+dgkit_cli_test(NAME eval.compare_text SETUP "${TWO_DOMAINS}"
+  COMMAND ${DGE} compare CV,sun,cv_sun.csv CV,fog,cv_fog.csv Still,sun,zero.csv --train-env sunny
+  STDOUT_MATCH "^ADE \\[m\\] — lower is better; \\* best per column; \\+ training domain\n\nmethod +fog +sunny\\+ *\nCV +1\\.[0-9]+\\* +1\\.[0-9]+\\* *\nStill +- +[0-9.]+ *\n$")
+
+dgkit_cli_test(NAME eval.compare_json_latex SETUP "${TWO_DOMAINS}"
+  COMMAND sh -c "${DGE} compare CV,sun,cv_sun.csv Still,sun,zero.csv --metric fde --format json && ${DGE} compare CV,sun,cv_sun.csv --format latex"
+  STDOUT_MATCH "\"metric\": \"fde\",.*\"Still\": {\n      \"sunny\": {\n        \"value\": [0-9.]+,\n        \"scored\": 1,\n        \"best\": false.*\\\\toprule\nMethod & sunny .*\\\\bottomrule")
+
+dgkit_cli_test(NAME eval.compare.duplicate_run SETUP "${TWO_DOMAINS}"
+  COMMAND ${DGE} compare CV,sun,cv_sun.csv CV,sun,zero.csv
+  EXIT 2 STDERR_MATCH "method 'CV' has two runs on domain 'sunny'")
+
+dgkit_cli_test(NAME eval.compare.bad_spec
+  COMMAND ${DGE} compare CV,sun
+  EXIT 2 STDERR_MATCH "run 'CV,sun': expected METHOD,DATASET,PREDICTIONS.csv")

@@ -7,6 +7,7 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/metrics/ade.hpp"
+#include "dgkit/metrics/compare.hpp"
 #include "synthetic.hpp"
 
 using namespace dgkit;
@@ -208,4 +209,29 @@ TEST(Metrics, BootstrapIsSeededAndBracketsTheMean) {
   EXPECT_LT(a.all.ade_ci.hi - a.all.ade_ci.lo, 0.5 * a.all.ade);
   o.seed = 43;
   EXPECT_NE(evaluate(ds, p, o).all.ade_ci.lo, a.all.ade_ci.lo);
+}
+
+TEST(Compare, MarksBestPerColumnAndTrainingDomain) {
+  CompareTable t;
+  t.metric = "ade";
+  t.methods = {"ours", "e2e"};
+  t.domains = {"carla", "robotcar"};
+  t.train_domains = {"robotcar"};
+  t.cells[{"ours", "carla"}] = {1.2, {}, 10};
+  t.cells[{"e2e", "carla"}] = {1.5, {}, 10};
+  t.cells[{"ours", "robotcar"}] = {0.7, {}, 10};
+  t.cells[{"e2e", "robotcar"}] = {0.6, {}, 10};
+  EXPECT_EQ(t.best("carla"), "ours");
+  EXPECT_EQ(t.best("robotcar"), "e2e");
+  const std::string md = render_table(t, "md");
+  EXPECT_NE(md.find("| method | carla | robotcar (train) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| ours | **1.200** | 0.700 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| e2e | 1.500 | **0.600** |"), std::string::npos) << md;
+  const std::string tex = render_table(t, "latex");
+  EXPECT_NE(tex.find("Method & carla & robotcar$^\\dagger$ \\\\"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("ours & \\textbf{1.200} & 0.700 \\\\"), std::string::npos) << tex;
+  const std::string csv = render_table(t, "csv");
+  EXPECT_NE(csv.find("e2e,robotcar,ade,0.6,,,10,1,1\n"), std::string::npos) << csv;
+  EXPECT_THROW(parse_run_spec("a,b"), UsageError);
+  EXPECT_EQ(parse_run_spec("Ours,data/k,p.csv").predictions, "p.csv");
 }
