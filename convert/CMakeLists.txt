@@ -1,5 +1,7 @@
 # dgkit::convert — source readers (one per raw format) and the shared conversion pipeline.
+find_package(ZLIB REQUIRED)  # .json.gz measurement logs (CARLA)
 add_library(dgkit_convert
+  src/carla.cpp
   src/kitti.cpp
   src/pipeline.cpp
   src/robotcar.cpp)
@@ -10,4 +12,4 @@ target_compile_definitions(dgkit_convert PRIVATE
   DGKIT_CONVERT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(dgkit_convert
   PUBLIC dgkit::core
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb dgkit_warnings)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb ZLIB::ZLIB nlohmann_json::nlohmann_json dgkit_warnings)

@@ -13,7 +13,8 @@ add_executable(dgkit_tests
   unit/test_kitti.cpp
   unit/test_pipeline.cpp
   unit/test_metrics.cpp
-  unit/test_robotcar.cpp)
+  unit/test_robotcar.cpp
+  unit/test_carla.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics
   GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(dgkit_tests PRIVATE
@@ -45,3 +46,4 @@ endfunction()
 include(cli/kitti.cmake)
 include(cli/eval.cmake)
 include(cli/robotcar.cmake)
+include(cli/carla.cmake)

@@ -6,10 +6,12 @@
 namespace dgkit {
 
 Eigen::Quaterniond quat_from_rpy(double roll, double pitch, double yaw) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .normalized();
+  // Closed form of qz(yaw) * qy(pitch) * qx(roll) (half angles), unit by construction.
+  const double cr = std::cos(0.5 * roll), sr = std::sin(0.5 * roll);
+  const double cp = std::cos(0.5 * pitch), sp = std::sin(0.5 * pitch);
+  const double cy = std::cos(0.5 * yaw), sy = std::sin(0.5 * yaw);
+  return Eigen::Quaterniond(cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr,
+                            cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr);
 }
 
 Eigen::Vector3d rpy_from_quat(const Eigen::Quaterniond& q) {
@@ -30,6 +32,7 @@ Eigen::Vector3d rpy_from_quat(const Eigen::Quaterniond& q) {
 
 double wrap_angle(double a) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;  // the common case, no fmod
   a = std::fmod(a, kTwoPi);
   if (a <= -std::numbers::pi) a += kTwoPi;
   if (a > std::numbers::pi) a -= kTwoPi;

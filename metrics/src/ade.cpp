@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <memory>
 #include <unordered_map>
+
+#include <tbb/parallel_for.h>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
@@ -76,11 +79,10 @@ ModeErrors mode_errors(const PredictionSample& s, const std::vector<int>& qi,
     const FuturePoint& g = gt[static_cast<std::size_t>(qi[k])];
     if (!g.valid) continue;
     const double ex = s.points[k].x - g.x, ey = s.points[k].y - g.y;
-    const double e = std::hypot(ex, ey);
-    const LonLat ll = split_along_heading(ex, ey, g.yaw);
+    const double e = std::sqrt(ex * ex + ey * ey);
     m.ade += e;
-    m.lon += std::abs(ll.lon);
-    m.lat += std::abs(ll.lat);
+    m.lon += std::abs(g.cos_yaw * ex + g.sin_yaw * ey);   // split_along_heading(ex, ey, g.yaw)
+    m.lat += std::abs(-g.sin_yaw * ex + g.cos_yaw * ey);
     m.dx += std::abs(ex);
     m.dy += std::abs(ey);
     m.maxerr = std::max(m.maxerr, e);
@@ -95,7 +97,8 @@ ModeErrors mode_errors(const PredictionSample& s, const std::vector<int>& qi,
   m.lat /= n;
   m.dx /= n;
   m.dy /= n;
-  m.fde = last.valid ? std::hypot(s.points.back().x - last.x, s.points.back().y - last.y) : 0.0;
+  const double fx = s.points.back().x - last.x, fy = s.points.back().y - last.y;
+  m.fde = last.valid ? std::sqrt(fx * fx + fy * fy) : 0.0;
   return m;
 }
 
@@ -178,84 +181,156 @@ Metrics finish(const Accum& a, const std::vector<double>& qt, const EvalOptions&
   return m;
 }
 
+// One predicted mode, placed in the dataset.
+struct Entry {
+  std::uint32_t seq;
+  std::int64_t frame;
+  const PredictionSample* s;
+};
+
+enum Status : std::uint8_t { kScored = 0, kFutureIncomplete = 1, kNoValidFuture = 2 };
+const char* const kReasons[] = {"", "future_incomplete", "no_valid_future"};
+const char* const kTurns[] = {"left", "right", "straight", "unknown"};
+
+// A run of consecutive frames of one sequence, scored independently of the others.
+struct Chunk {
+  std::size_t begin, end;  // [begin, end) into the frame-start list
+  std::vector<double> h_sum;          // groups x query times
+  std::vector<std::int64_t> h_n;
+  std::int64_t error_line = -1;  // first bad point in this chunk
+  std::string error;
+};
+
 }  // namespace
 
 EvalReport evaluate(const Dataset& ds, const Predictions& preds, const EvalOptions& opts) {
   if (std::string e = opts.check(); !e.empty()) throw UsageError(e);
   const std::vector<double> qt = query_times(opts.future);
+  const std::size_t nq = qt.size();
 
-  // Predictions of each frame (all modes), indexed by sequence and frame.
-  std::unordered_map<std::string, std::size_t> seq_of;
-  for (std::size_t i = 0; i < ds.sequences.size(); ++i) seq_of.emplace(ds.sequences[i].info.name, i);
-  std::vector<std::vector<std::vector<const PredictionSample*>>> by_frame(ds.sequences.size());
-  for (std::size_t i = 0; i < ds.sequences.size(); ++i) by_frame[i].resize(ds.sequences[i].frames.size());
-  std::size_t predicted = 0;
+  // Place every predicted mode in the dataset (sequence lookups cached: files are grouped).
+  std::unordered_map<std::string, std::uint32_t> seq_of;
+  for (std::size_t i = 0; i < ds.sequences.size(); ++i)
+    seq_of.emplace(ds.sequences[i].info.name, static_cast<std::uint32_t>(i));
+  std::vector<Entry> entries;
+  entries.reserve(preds.samples.size());
+  const std::string* last_name = nullptr;
+  std::uint32_t last_seq = 0;
   for (const auto& s : preds.samples) {
     const std::int64_t line = s.points.empty() ? 0 : s.points.front().line;
-    const auto it = seq_of.find(s.sequence);
-    if (it == seq_of.end())
-      throw DataError(preds.file, line, "sequence '" + s.sequence + "' is not in the dataset");
-    const Sequence& seq = ds.sequences[it->second];
+    if (!last_name || *last_name != s.sequence) {
+      const auto it = seq_of.find(s.sequence);
+      if (it == seq_of.end())
+        throw DataError(preds.file, line, "sequence '" + s.sequence + "' is not in the dataset");
+      last_name = &s.sequence;
+      last_seq = it->second;
+    }
+    const Sequence& seq = ds.sequences[last_seq];
     if (s.index < 0 || s.index >= static_cast<std::int64_t>(seq.frames.size()))
       throw DataError(preds.file, line,
                       "frame " + std::to_string(s.index) + " is not in sequence '" + s.sequence +
                           "' (" + std::to_string(seq.frames.size()) + " frames)");
-    auto& slot = by_frame[it->second][static_cast<std::size_t>(s.index)];
-    if (slot.empty()) ++predicted;
-    slot.push_back(&s);
+    if (s.points.empty()) throw DataError(preds.file, line, "a prediction without points");
+    entries.push_back({last_seq, s.index, &s});
   }
+  const auto before = [](const Entry& a, const Entry& b) {
+    return a.seq != b.seq ? a.seq < b.seq : a.frame < b.frame;
+  };
+  if (!std::is_sorted(entries.begin(), entries.end(), before))
+    std::stable_sort(entries.begin(), entries.end(), before);
+  std::vector<std::size_t> starts;  // first entry of each predicted frame
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (i == 0 || before(entries[i - 1], entries[i])) starts.push_back(i);
+  starts.push_back(entries.size());
+  const std::size_t frames_predicted = starts.size() - 1;
 
+  // Group keys: per sequence (env, sequence) or per turn class.
   EvalReport rep;
   rep.by = opts.by;
-  rep.samples.reserve(predicted);
-  // Group keys and their accumulators ("" = all).
-  std::map<std::string, Accum> acc;
-  Accum& all = acc[""];
-  std::vector<std::pair<std::string, std::size_t>> sample_group;  // group name, sample index
-  std::vector<int> qi;
-  const auto skip = [&](const std::string& group, const std::string& why) {
-    ++all.skipped[why];
-    if (opts.by != GroupBy::kNone) ++acc["g:" + group].skipped[why];
-  };
-  for (std::size_t si = 0; si < ds.sequences.size(); ++si) {
-    const Sequence& seq = ds.sequences[si];
-    for (std::size_t fi = 0; fi < seq.frames.size(); ++fi) {
-      const auto& modes = by_frame[si][fi];
-      if (modes.empty()) continue;
-      const auto gt = future_of(seq, fi, qt, opts.future.max_gap_s);
-      const std::string group = opts.by == GroupBy::kEnv        ? seq.info.env
-                                : opts.by == GroupBy::kSequence ? seq.info.name
-                                : opts.by == GroupBy::kTurn ? turn_class(gt, opts.turn_threshold_rad)
-                                                            : std::string();
-      const PredictionSample* best = modes.front();
-      for (const auto* m : modes)
-        if (m->prob > best->prob || (m->prob == best->prob && m->mode < best->mode)) best = m;
-      SampleResult r;
-      r.sequence = seq.info.name;
-      r.index = static_cast<std::int64_t>(fi);
+  std::vector<std::uint32_t> seq_group(ds.sequences.size(), 0);
+  if (opts.by == GroupBy::kEnv || opts.by == GroupBy::kSequence) {
+    std::map<std::string, std::uint32_t> ids;
+    for (const auto& seq : ds.sequences)
+      ids.emplace(opts.by == GroupBy::kEnv ? seq.info.env : seq.info.name, 0);
+    for (auto& [k, id] : ids) {
+      id = static_cast<std::uint32_t>(rep.group_keys.size());
+      rep.group_keys.push_back(k);
+    }
+    for (std::size_t i = 0; i < ds.sequences.size(); ++i)
+      seq_group[i] = ids.at(opts.by == GroupBy::kEnv ? ds.sequences[i].info.env : ds.sequences[i].info.name);
+  } else if (opts.by == GroupBy::kTurn) {
+    rep.group_keys.assign(std::begin(kTurns), std::end(kTurns));
+  } else {
+    rep.group_keys = {""};
+  }
+  const std::size_t ng = rep.group_keys.size();
+
+  // Score frames in parallel chunks; results land in fixed slots, merged in order.
+  std::vector<SampleResult> results(frames_predicted);
+  std::vector<std::uint8_t> status(frames_predicted, kScored);
+  std::vector<Chunk> chunks;
+  for (std::size_t b = 0; b < frames_predicted;) {
+    std::size_t e = std::min(frames_predicted, b + 2048);
+    chunks.push_back({b, e, {}, {}, -1, {}});
+    b = e;
+  }
+  std::vector<std::unique_ptr<FutureSampler>> samplers(ds.sequences.size());
+  for (std::size_t i = 0; i < ds.sequences.size(); ++i)
+    samplers[i] = std::make_unique<FutureSampler>(ds.sequences[i], opts.future.max_gap_s);
+
+  tbb::parallel_for(std::size_t{0}, chunks.size(), [&](std::size_t ci) {
+    Chunk& ch = chunks[ci];
+    ch.h_sum.assign(ng * nq, 0.0);
+    ch.h_n.assign(ng * nq, 0);
+    std::vector<FuturePoint> gt;
+    std::vector<int> qi, best_qi;
+    for (std::size_t f = ch.begin; f < ch.end; ++f) {
+      const Entry* first = &entries[starts[f]];
+      const Entry* last = &entries[starts[f + 1]];
+      const std::uint32_t si = first->seq;
+      const auto fi = static_cast<std::size_t>(first->frame);
+      samplers[si]->sample(fi, qt, gt);
+      std::uint32_t group = seq_group[si];
+      if (opts.by == GroupBy::kTurn) {
+        const std::string tc = turn_class(gt, opts.turn_threshold_rad);
+        group = tc == "left" ? 0 : tc == "right" ? 1 : tc == "straight" ? 2 : 3;
+      }
+      const PredictionSample* best = first->s;
+      for (const Entry* m = first; m != last; ++m)
+        if (m->s->prob > best->prob || (m->s->prob == best->prob && m->s->mode < best->mode)) best = m->s;
+      SampleResult& r = results[f];
+      r.sequence = si;
       r.group = group;
-      r.modes = static_cast<std::int64_t>(modes.size());
+      r.index = first->frame;
+      r.modes = last - first;
       bool best_usable = false;
       double best_minade = INFINITY, minfde = INFINITY, minmax = INFINITY, prob_at_minfde = 0;
       double ade_at_minfde = 0;
-      std::vector<int> best_qi;
-      for (const auto* m : modes) {
+      for (const Entry* m = first; m != last; ++m) {
         qi.clear();
-        for (const auto& p : m->points) {
+        for (const auto& p : m->s->points) {
+          // Query times are k * horizon / points: the candidate is the nearest k.
           int match = -1;
-          for (std::size_t q = 0; q < qt.size(); ++q)
+          const double kf = std::nearbyint(p.t * static_cast<double>(nq) / opts.future.horizon_s);
+          if (kf >= 1 && kf <= static_cast<double>(nq)) {
+            const auto q = static_cast<std::size_t>(kf) - 1;
             if (std::abs(qt[q] - p.t) <= opts.t_tolerance_s) match = static_cast<int>(q);
-          if (match < 0)
-            throw DataError(preds.file, p.line,
-                            "t " + text::format_double(p.t) + " s matches no ground-truth query time (" +
-                                std::to_string(opts.future.points) + " points over " +
-                                text::format_double(opts.future.horizon_s) + " s, tolerance " +
-                                text::format_double(opts.t_tolerance_s) + " s)");
+          }
+          if (match < 0) {
+            if (ch.error_line < 0) {
+              ch.error_line = p.line;
+              ch.error = "t " + text::format_double(p.t) + " s matches no ground-truth query time (" +
+                         std::to_string(opts.future.points) + " points over " +
+                         text::format_double(opts.future.horizon_s) + " s, tolerance " +
+                         text::format_double(opts.t_tolerance_s) + " s)";
+            }
+            return;
+          }
           qi.push_back(match);
         }
-        const ModeErrors e = mode_errors(*m, qi, gt, opts.mask);
+        const ModeErrors e = mode_errors(*m->s, qi, gt, opts.mask);
         if (!e.usable) continue;
-        if (m == best) {
+        if (m->s == best) {
           best_usable = true;
           r.ade = e.ade;
           r.fde = e.fde;
@@ -268,49 +343,77 @@ EvalReport evaluate(const Dataset& ds, const Predictions& preds, const EvalOptio
         best_minade = std::min(best_minade, e.ade);
         if (e.fde < minfde) {
           minfde = e.fde;
-          prob_at_minfde = m->prob;
+          prob_at_minfde = m->s->prob;
           ade_at_minfde = e.ade;
         }
         minmax = std::min(minmax, e.maxerr);
       }
       if (!best_usable) {
-        skip(group, opts.mask == Mask::kValid ? "future_incomplete" : "no_valid_future");
+        status[f] = opts.mask == Mask::kValid ? kFutureIncomplete : kNoValidFuture;
         continue;
       }
       r.minfde = minfde;
       r.minade = opts.minade == MinAde::kArgoverse ? ade_at_minfde : best_minade;
       r.brier = minfde + (1.0 - prob_at_minfde) * (1.0 - prob_at_minfde);
       r.miss = (opts.miss == Miss::kFde ? minfde : minmax) > opts.miss_threshold_m;
-      // Error against horizon, most probable mode.
-      for (Accum* a : {&all, opts.by != GroupBy::kNone ? &acc["g:" + group] : nullptr}) {
-        if (!a) continue;
-        if (a->h_sum.empty()) {
-          a->h_sum.assign(qt.size(), 0.0);
-          a->h_n.assign(qt.size(), 0);
-        }
-        a->k = std::max(a->k, r.modes);
-        for (std::size_t k = 0; k < best_qi.size(); ++k) {
-          const FuturePoint& g = gt[static_cast<std::size_t>(best_qi[k])];
-          if (!g.valid) continue;
-          a->h_sum[static_cast<std::size_t>(best_qi[k])] +=
-              std::hypot(best->points[k].x - g.x, best->points[k].y - g.y);
-          ++a->h_n[static_cast<std::size_t>(best_qi[k])];
-        }
+      for (std::size_t k = 0; k < best_qi.size(); ++k) {
+        const auto q = static_cast<std::size_t>(best_qi[k]);
+        if (!gt[q].valid) continue;
+        const double ex = best->points[k].x - gt[q].x, ey = best->points[k].y - gt[q].y;
+        ch.h_sum[group * nq + q] += std::sqrt(ex * ex + ey * ey);
+        ++ch.h_n[group * nq + q];
       }
-      rep.samples.push_back(std::move(r));
     }
+  });
+  for (const auto& ch : chunks)  // the first error in dataset order
+    if (ch.error_line >= 0) throw DataError(preds.file, ch.error_line, ch.error);
+
+  // Merge in dataset order.
+  std::vector<Accum> acc(ng);
+  Accum all;
+  all.h_sum.assign(nq, 0.0);
+  all.h_n.assign(nq, 0);
+  for (auto& a : acc) {
+    a.h_sum.assign(nq, 0.0);
+    a.h_n.assign(nq, 0);
   }
+  for (const auto& ch : chunks)
+    for (std::size_t g = 0; g < ng; ++g)
+      for (std::size_t q = 0; q < nq; ++q) {
+        acc[g].h_sum[q] += ch.h_sum[g * nq + q];
+        acc[g].h_n[q] += ch.h_n[g * nq + q];
+        all.h_sum[q] += ch.h_sum[g * nq + q];
+        all.h_n[q] += ch.h_n[g * nq + q];
+      }
+  std::size_t scored = 0;
+  for (std::size_t f = 0; f < frames_predicted; ++f) {
+    if (status[f] != kScored) {
+      ++all.skipped[kReasons[status[f]]];
+      ++acc[results[f].group].skipped[kReasons[status[f]]];
+      continue;
+    }
+    results[scored++] = results[f];
+  }
+  results.resize(scored);
+  rep.samples = std::move(results);
   for (const auto& r : rep.samples) {
     all.samples.push_back(&r);
-    if (opts.by != GroupBy::kNone) acc["g:" + r.group].samples.push_back(&r);
+    all.k = std::max(all.k, r.modes);
+    acc[r.group].samples.push_back(&r);
+    acc[r.group].k = std::max(acc[r.group].k, r.modes);
   }
   rep.all = finish(all, qt, opts, opts.seed);
-  std::uint64_t g_seed = opts.seed;
-  for (const auto& [key, a] : acc)
-    if (!key.empty()) rep.groups[key.substr(2)] = finish(a, qt, opts, ++g_seed);
+  if (opts.by != GroupBy::kNone) {
+    std::uint64_t g_seed = opts.seed;
+    for (std::size_t g = 0; g < ng; ++g) {
+      ++g_seed;
+      if (acc[g].samples.empty() && acc[g].skipped.empty()) continue;  // a group nobody predicted
+      rep.groups[rep.group_keys[g]] = finish(acc[g], qt, opts, g_seed);
+    }
+  }
   std::size_t frames = 0;
   for (const auto& seq : ds.sequences) frames += seq.frames.size();
-  rep.frames_without_prediction = static_cast<std::int64_t>(frames - predicted);
+  rep.frames_without_prediction = static_cast<std::int64_t>(frames - frames_predicted);
   return rep;
 }
 

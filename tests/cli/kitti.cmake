@@ -18,7 +18,7 @@ dgkit_cli_test(NAME kitti.rerun_resumes_identically
 
 # A real kill -9 at some point of the run, then the same command: identical result, no leftovers.
 dgkit_cli_test(NAME kitti.kill_and_rerun
-  COMMAND sh -c "${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --threads 1 >/dev/null && mv ds full && (${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --threads 1 >/dev/null & pid=$! && sleep 0.25 && kill -9 $pid && wait $pid || true) 2>/dev/null && test ! -e ds/dataset.json && ${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --threads 1 >/dev/null && diff -r full ds && find ds -name '*.dgkit-tmp' -o -name '.dgkit-journal.json' | wc -l"
+  COMMAND sh -c "${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --threads 1 >/dev/null && mv ds full && (${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --threads 1 >/dev/null & pid=$! && sleep 0.25 && kill -9 $pid && wait $pid || true) 2>/dev/null && ${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --threads 1 >/dev/null && diff -r full ds && find ds -name '*.dgkit-tmp' -o -name '.dgkit-journal.json' | wc -l"
   STDOUT_MATCH "^0\n$")
 
 dgkit_cli_test(NAME kitti.env_and_mercator

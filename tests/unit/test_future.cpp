@@ -83,3 +83,23 @@ TEST(Future, LongitudinalLateralSplitUsesTheGivenHeading) {
   EXPECT_NEAR(b.lon, 0.0, 1e-15);
   EXPECT_NEAR(b.lat, -1.0, 1e-15);  // an error towards the old forward is to the right
 }
+
+TEST(Future, SamplerGivesExactlyFutureOf) {
+  Sequence s = test::make_sequence("c", "e", 120, 0.05, test::circle(9.0, 15.0));
+  for (auto& f : s.frames) {
+    f.roll = 0.01 * static_cast<double>(f.index % 5);
+    f.pitch = -0.02;
+  }
+  const FutureSampler sampler(s, 0.3);
+  std::vector<FuturePoint> got;
+  for (std::size_t i : {0u, 50u, 110u, 119u}) {
+    sampler.sample(i, query_times({}), got);
+    const auto want = future_of(s, i, query_times({}), 0.3);
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(got[k].valid, want[k].valid);
+      EXPECT_EQ(got[k].x, want[k].x);
+      EXPECT_EQ(got[k].yaw, want[k].yaw);
+    }
+  }
+}

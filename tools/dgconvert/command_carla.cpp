@@ -1,6 +1,90 @@
-// dgconvert carla LOG... -o OUT (placeholder until the reader lands)
-#include "../common/cli.hpp"
+// dgconvert carla LOG... -o OUT
+#include <memory>
+
 #include "commands.hpp"
+#include "dgkit/convert/carla.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/text.hpp"
+#include "source_command.hpp"
+
 namespace dgkit::tools::dgconvert {
-void add_carla(CLI::App&) {}
+
+namespace {
+
+struct CarlaArgs {
+  std::vector<std::string> logs;
+  std::string output;
+  std::vector<std::string> env;  // LABEL for all, or NAME=LABEL
+  std::string images, xodr, georef;
+  double fps = 20.0;
+  PipelineArgs pipe;
+};
+
+GeoPoint parse_georef(const std::string& s) {
+  const auto parts = text::split(s, ',');
+  GeoPoint g;
+  bool ok = (parts.size() == 2 || parts.size() == 3) && text::parse_double(text::trim(parts[0]), g.lat) &&
+            text::parse_double(text::trim(parts[1]), g.lon) &&
+            (parts.size() == 2 || text::parse_double(text::trim(parts[2]), g.alt));
+  if (!ok || std::abs(g.lat) > 90 || std::abs(g.lon) > 180)
+    throw UsageError("--georef: expected LAT,LON[,ALT] in degrees and metres, got '" + s + "'");
+  return g;
+}
+
+void run(const CarlaArgs& a) {
+  convert::CarlaOptions co;
+  if (!(a.fps > 0) || !std::isfinite(a.fps))
+    throw UsageError("--fps: expected a positive frame rate, got " + text::format_double(a.fps));
+  if (!a.xodr.empty() && !a.georef.empty()) throw UsageError("--xodr and --georef: give one of them");
+  co.fps = a.fps;
+  co.images = a.images;
+  if (!a.georef.empty()) co.georef = parse_georef(a.georef);
+  if (!a.xodr.empty()) co.georef = convert::read_xodr_georeference(a.xodr);
+  std::string default_env;
+  auto env_of = parse_env_labels(a.env, default_env);
+  if (a.logs.size() > 1 && !a.images.empty())
+    for (const auto& l : a.logs)
+      if (std::filesystem::is_regular_file(l))
+        throw UsageError("--image-dir pairs one folder with one recorder file; give one .log per run");
+  (void)resolve_pipeline_options(a.pipe);
+  std::vector<convert::SourceSequence> seqs;
+  for (const auto& l : a.logs) {
+    co.env = default_env;
+    convert::SourceSequence s = convert::CarlaReader(co).read(l);
+    if (const auto it = env_of.find(s.name); it != env_of.end()) {
+      s.env = it->second;
+      env_of.erase(it);
+    }
+    seqs.push_back(std::move(s));
+  }
+  if (!env_of.empty())
+    throw UsageError("--env: no input named '" + env_of.begin()->first + "' among the inputs");
+  nlohmann::json options{{"env", a.env}, {"images_dir", a.images}, {"xodr", a.xodr}, {"georef", a.georef},
+                         {"fps", a.fps},
+                         {"georef_effective", {co.georef.lat, co.georef.lon, co.georef.alt}}};
+  convert_and_report(std::move(seqs), "carla", a.output, a.pipe, std::move(options));
+}
+
+}  // namespace
+
+void add_carla(CLI::App& app) {
+  const auto info = convert::CarlaReader({}).info();
+  auto a = std::make_shared<CarlaArgs>();
+  CLI::App* cmd = app.add_subcommand(std::string(info.name),
+                                     std::string(info.description) + " (" + std::string(info.doc) + ")");
+  cmd->add_option("logs", a->logs, "measurement folders (holding measurements/) or recorder .log files")
+      ->required();
+  cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
+  cmd->add_option("--image-dir", a->images, "recorder input: folder of frame-numbered images (NNNN.png|jpg)");
+  cmd->add_option("--fps", a->fps, "measurement folders: frame rate of the NNNN numbering (Hz)")
+      ->capture_default_str();
+  cmd->add_option("--xodr", a->xodr, "OpenDRIVE map whose <geoReference> places the map on the globe");
+  cmd->add_option("--georef", a->georef, "map georeference LAT,LON[,ALT] (default 0,0,0 as CARLA)");
+  cmd->add_option("--env", a->env,
+                  "environment label: LABEL for all inputs, or NAME=LABEL (repeatable); default: "
+                  "the recorder's map name, or 'carla'");
+  add_pipeline_options(cmd, a->pipe);
+  cmd->callback([a] { run(*a); });
+}
+
 }  // namespace dgkit::tools::dgconvert

@@ -1,5 +1,6 @@
 #pragma once
 // The one definition of a frame's ground-truth future, shared by training and evaluation.
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct FuturePoint {
   double x = 0.0;        // m, ego frame: forward (longitudinal w.r.t. the current heading)
   double y = 0.0;        // m, ego frame: left (lateral w.r.t. the current heading)
   double yaw = 0.0;      // rad, heading at that time relative to the current heading
+  double cos_yaw = 1.0;  // cos(yaw), sin(yaw): the unit heading, precomputed
+  double sin_yaw = 0.0;
   bool valid = false;    // false past the sequence end or inside a gap > max_gap_s
 };
 
@@ -30,6 +33,19 @@ struct FuturePoint {
 // ground-plane frame of the current pose (x along the heading, y to the left, z ignored).
 std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i,
                                    const std::vector<double>& times, double max_gap_s);
+
+// The same futures for many frames of one sequence: orientations are converted once, and the
+// output buffer is reused. sample() gives exactly what future_of gives.
+class FutureSampler {
+ public:
+  FutureSampler(const Sequence& seq, double max_gap_s);
+  void sample(std::size_t i, const std::vector<double>& times, std::vector<FuturePoint>& out) const;
+
+ private:
+  const Sequence& seq_;
+  double max_gap_s_;
+  std::vector<Eigen::Quaterniond> q_;
+};
 
 // Split of an error vector (pred - truth, ego frame) into the component along and across the
 // ground-truth heading at that point (point.yaw): {longitudinal, lateral}.

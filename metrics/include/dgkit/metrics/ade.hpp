@@ -75,9 +75,9 @@ struct Metrics {
 
 // Per-sample figures, for bootstrap, plots and custom aggregation.
 struct SampleResult {
-  std::string sequence;
-  std::int64_t index = 0;
-  std::string group;
+  std::uint32_t sequence = 0;  // index into Dataset::sequences
+  std::uint32_t group = 0;     // index into EvalReport::group_keys (0 without grouping)
+  std::int64_t index = 0;      // frame
   double ade = 0, fde = 0, lon = 0, lat = 0, dx = 0, dy = 0;
   double minade = 0, minfde = 0, brier = 0;
   bool miss = false;
@@ -88,7 +88,8 @@ struct EvalReport {
   Metrics all;
   GroupBy by = GroupBy::kNone;
   std::map<std::string, Metrics> groups;
-  std::vector<SampleResult> samples;  // scored samples, in dataset order
+  std::vector<std::string> group_keys;  // SampleResult::group -> key
+  std::vector<SampleResult> samples;    // scored samples, in dataset order
   std::int64_t frames_without_prediction = 0;
 };
 

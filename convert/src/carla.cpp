@@ -1,0 +1,404 @@
+#include "dgkit/convert/carla.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/pose.hpp"
+#include "dgkit/core/text.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace dgkit::convert {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+const Eigen::Matrix3d kS = Eigen::Vector3d(1, -1, 1).asDiagonal();
+
+// Packet ids of CARLA 0.9's recorder (CarlaRecorder.h); ids past the last are unknown.
+enum Packet : int { kFrameStart = 0, kEventAdd = 2, kPosition = 6, kLastKnown = 21 };
+
+// Little-endian reader over one packet's payload (or the header), naming the byte offset.
+class Bytes {
+ public:
+  Bytes(const std::string& data, std::size_t begin, std::size_t end, const std::string& file, const char* what)
+      : d_(data), pos_(begin), end_(end), file_(file), what_(what) {}
+  template <typename T>
+  T get() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, d_.data() + pos_, sizeof(T));  // the recorder is little-endian, as is x86/arm
+    pos_ += sizeof(T);
+    return v;
+  }
+  std::string fstring() {
+    const auto n = get<std::uint16_t>();
+    need(n);
+    std::string s = d_.substr(pos_, n);
+    pos_ += n;
+    while (!s.empty() && s.back() == '\0') s.pop_back();
+    return s;
+  }
+  std::size_t pos() const { return pos_; }
+
+ private:
+  void need(std::size_t n) const {
+    if (pos_ + n > end_)
+      throw DataError(file_, 0, std::string(what_) + " ends early: " + std::to_string(n) +
+                                    " more bytes needed at byte offset " + std::to_string(pos_));
+  }
+  const std::string& d_;
+  std::size_t pos_, end_;
+  const std::string& file_;
+  const char* what_;
+};
+
+std::string gunzip(const fs::path& file) {
+  gzFile g = gzopen(file.string().c_str(), "rb");
+  if (!g) throw DataError(file.string(), 0, "cannot open");
+  std::string out;
+  char buf[1 << 15];
+  int n;
+  while ((n = gzread(g, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
+  int err = 0;
+  const char* msg = gzerror(g, &err);
+  const std::string m = msg ? msg : "";
+  gzclose(g);
+  if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
+    throw DataError(file.string(), 0, "not a readable gzip file: " + m);
+  return out;
+}
+
+// Python's json writes NaN/Infinity, which JSON forbids: turn them into null outside strings
+// so the key can be named in the error.
+std::string sanitize_nonfinite(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  bool in_str = false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (in_str) {
+      out += c;
+      if (c == '\\' && i + 1 < s.size()) out += s[++i];
+      else if (c == '"') in_str = false;
+      continue;
+    }
+    if (c == '"') in_str = true;
+    const auto word = [&](const char* w) { return s.compare(i, std::strlen(w), w) == 0; };
+    if (word("NaN")) { out += "null"; i += 2; continue; }
+    if (word("-Infinity")) { out += "null"; i += 8; continue; }
+    if (word("Infinity")) { out += "null"; i += 7; continue; }
+    out += c;
+  }
+  return out;
+}
+
+double number_key(const json& j, const char* key, const std::string& file, double missing = 0.0) {
+  const auto it = j.find(key);
+  if (it == j.end()) return missing;  // CARLA 0.8 writers omit zero values
+  if (!it->is_number() || !std::isfinite(it->get<double>()))
+    throw DataError(file, 0, std::string("key '") + key + "': expected a finite number, got " +
+                                 (it->is_null() ? "NaN/null" : it->dump()));
+  return it->get<double>();
+}
+
+std::optional<std::int64_t> number_stem(const fs::path& p) {
+  std::string stem = p.filename().string();
+  stem = stem.substr(0, stem.find('.'));
+  std::int64_t v;
+  if (stem.empty() || !text::parse_int64(stem, v) || v < 0) return std::nullopt;
+  return v;
+}
+
+PoseRecord make_pose(const LocalFrame& map, std::int64_t t_ns, const Eigen::Vector3d& p_enu,
+                     const Eigen::Quaterniond& q_enu, const Eigen::Vector3d& v_enu, std::int64_t record) {
+  PoseRecord r;
+  r.t_ns = t_ns;
+  r.record = record;
+  r.geo = map.reverse(p_enu);
+  const Eigen::Matrix3d Et = map.enu_to_frame(r.geo).transpose();
+  r.q_local = (Eigen::Quaterniond(Et) * q_enu).normalized();
+  r.v_local = Et * v_enu;
+  return r;
+}
+
+}  // namespace
+
+Eigen::Vector3d enu_from_carla(const Eigen::Vector3d& p) { return {p.x(), -p.y(), p.z()}; }
+
+Eigen::Quaterniond enu_from_carla_rpy_deg(double roll, double pitch, double yaw) {
+  return quat_from_rpy(roll * kDeg, -pitch * kDeg, -yaw * kDeg);
+}
+
+Eigen::Quaterniond enu_from_carla_matrix(const Eigen::Matrix3d& R) {
+  return Eigen::Quaterniond(kS * R * kS).normalized();
+}
+
+RecorderLog read_carla_recorder(const fs::path& path) {
+  const std::string file = path.string();
+  const std::string d = read_file(path);
+  RecorderLog log;
+  Bytes h(d, 0, d.size(), file, "recorder header");
+  log.version = h.get<std::uint16_t>();
+  const std::string magic = h.fstring();
+  if (magic != "CARLA_RECORDER")
+    throw DataError(file, 0, "not a CARLA recorder file (magic '" + magic.substr(0, 32) + "' at byte offset 2)");
+  log.date = h.get<std::int64_t>();
+  log.map = h.fstring();
+  std::size_t pos = h.pos();
+  bool have_frame = false, have_hero = false;
+  std::uint64_t frame = 0;
+  double elapsed = 0.0;
+  while (pos < d.size()) {
+    if (d.size() - pos < 5)
+      throw DataError(file, 0, "truncated packet header at byte offset " + std::to_string(pos));
+    const int id = static_cast<std::uint8_t>(d[pos]);
+    std::uint32_t size;
+    std::memcpy(&size, d.data() + pos + 1, 4);
+    const std::size_t begin = pos + 5;
+    if (size > d.size() - begin)
+      throw DataError(file, 0, "packet id " + std::to_string(id) + " at byte offset " + std::to_string(pos) +
+                                   ": size " + std::to_string(size) + " runs past the end of the file (" +
+                                   std::to_string(d.size()) + " bytes)");
+    const std::size_t end = begin + size;
+    if (id == kFrameStart) {
+      Bytes b(d, begin, end, file, "FrameStart packet");
+      frame = b.get<std::uint64_t>();
+      (void)b.get<double>();  // duration of this frame
+      elapsed = b.get<double>();
+      if (!std::isfinite(elapsed))
+        throw DataError(file, 0, "FrameStart at byte offset " + std::to_string(pos) + ": elapsed time is not finite");
+      have_frame = true;
+    } else if (id == kEventAdd) {
+      Bytes b(d, begin, end, file, "EventAdd packet");
+      const auto total = b.get<std::uint16_t>();
+      for (std::uint16_t i = 0; i < total; ++i) {
+        const auto dbid = b.get<std::uint32_t>();
+        (void)b.get<std::uint8_t>();  // actor type
+        for (int k = 0; k < 6; ++k) (void)b.get<float>();  // spawn location, rotation
+        (void)b.get<std::uint32_t>();  // description uid
+        (void)b.fstring();             // blueprint id
+        const auto nattr = b.get<std::uint16_t>();
+        for (std::uint16_t a = 0; a < nattr; ++a) {
+          (void)b.get<std::uint8_t>();
+          const std::string key = b.fstring(), value = b.fstring();
+          if (key == "role_name" && value == "hero" && !have_hero) {
+            log.hero = dbid;
+            have_hero = true;
+          }
+        }
+      }
+    } else if (id == kPosition) {
+      Bytes b(d, begin, end, file, "Position packet");
+      const auto total = b.get<std::uint16_t>();
+      for (std::uint16_t i = 0; i < total; ++i) {
+        const auto dbid = b.get<std::uint32_t>();
+        float v[6];
+        for (float& x : v) x = b.get<float>();
+        if (!have_hero || dbid != log.hero) continue;
+        if (!have_frame)
+          throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) + " before any FrameStart");
+        for (float x : v)
+          if (!std::isfinite(x))
+            throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) +
+                                         ": hero location/rotation is not finite");
+        RecorderFrame f;
+        f.frame = frame;
+        f.elapsed_s = elapsed;
+        f.location_m = Eigen::Vector3d(v[0], v[1], v[2]) / 100.0;  // cm -> m
+        f.rotation_deg = Eigen::Vector3d(v[3], v[4], v[5]);
+        f.offset = static_cast<std::int64_t>(pos);
+        if (!log.frames.empty() && log.frames.back().frame == frame) log.frames.back() = f;
+        else log.frames.push_back(f);
+      }
+    } else if (id > kLastKnown) {
+      ++log.unknown_packets[id];
+    }
+    pos = end;
+  }
+  if (!have_hero) throw DataError(file, 0, "no actor with role_name=hero in any EventAdd packet");
+  return log;
+}
+
+GeoPoint read_xodr_georeference(const fs::path& xodr) {
+  const std::string body = read_file(xodr);
+  const auto g = body.find("<geoReference");
+  const auto end = body.find("</geoReference>", g);
+  if (g == std::string::npos || end == std::string::npos)
+    throw DataError(xodr.string(), 0, "no <geoReference> element");
+  const std::string ref = body.substr(g, end - g);
+  const auto value = [&](const char* key) {
+    const auto k = ref.find(key);
+    if (k == std::string::npos) throw DataError(xodr.string(), 0, std::string("<geoReference> has no ") + key);
+    std::size_t e = k + std::strlen(key);
+    while (e < ref.size() && ref[e] != ' ' && ref[e] != ']' && ref[e] != '<') ++e;
+    double v;
+    if (!text::parse_double(ref.substr(k + std::strlen(key), e - k - std::strlen(key)), v))
+      throw DataError(xodr.string(), 0, std::string("<geoReference> ") + key + ": not a number");
+    return v;
+  };
+  return {value("+lat_0="), value("+lon_0="), 0.0};
+}
+
+ReaderInfo CarlaReader::info() const {
+  return {"carla", "CARLA measurement folders (measurements/NNNN.json[.gz] + rgb/) and recorder .log files",
+          "docs/source-carla.md"};
+}
+
+SourceSequence CarlaReader::read(const fs::path& input) const {
+  std::error_code ec;
+  fs::path p = input;
+  if (p.filename().empty()) p = p.parent_path();
+  if (fs::is_regular_file(p, ec)) return read_recorder(p);
+  if (fs::is_directory(p, ec)) return read_measurements(p);
+  throw DataError(p.string(), 0, "CARLA input not found (a measurement folder or a recorder .log)");
+}
+
+SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
+  std::error_code ec;
+  SourceSequence seq;
+  seq.name = dir.filename().string();
+  seq.env = opts_.env.empty() ? "carla" : opts_.env;
+  seq.source = dir.string();
+  seq.origin_hint = opts_.georef;
+  if (!text::is_safe_name(seq.name))
+    throw DataError(dir.string(), 0, "folder name is not usable as a sequence name ([A-Za-z0-9_.+-])");
+  const fs::path mdir = dir / "measurements", rgb = dir / "rgb";
+  if (!fs::is_directory(mdir, ec)) throw DataError(mdir.string(), 0, "missing folder (expected measurements/NNNN.json)");
+  std::vector<std::pair<std::int64_t, fs::path>> files;
+  for (const auto& e : fs::directory_iterator(mdir)) {
+    const std::string n = e.path().filename().string();
+    const bool gz = n.ends_with(".json.gz");
+    if (!gz && !n.ends_with(".json")) continue;
+    const auto num = number_stem(e.path());
+    if (!num) throw DataError(e.path().string(), 0, "measurement file name is not a frame number");
+    files.emplace_back(*num, e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (std::size_t i = 1; i < files.size(); ++i)
+    if (files[i].first == files[i - 1].first)
+      throw DataError(files[i].second.string(), 0, "frame " + std::to_string(files[i].first) + " given twice");
+  if (files.empty()) throw DataError(mdir.string(), 0, "no measurements/NNNN.json or .json.gz files");
+  const LocalFrame map(FrameKind::kEnuWgs84, opts_.georef);
+  seq.image_root = fs::absolute(rgb);
+  for (const auto& [num, f] : files) {
+    const std::string fname = f.string();
+    const std::string text = f.extension() == ".gz" ? gunzip(f) : read_file(f);
+    json j;
+    try {
+      j = json::parse(sanitize_nonfinite(text));
+    } catch (const json::parse_error& e) {
+      throw DataError(fname, 0, std::string("not valid JSON: ") + e.what());
+    }
+    if (!j.is_object()) throw DataError(fname, 0, "expected a JSON object");
+    const std::int64_t t_ns = std::llround(static_cast<double>(num) * 1e9 / opts_.fps);
+    Eigen::Vector3d p;
+    Eigen::Quaterniond q;
+    if (const auto it = j.find("ego_matrix"); it != j.end()) {
+      Eigen::Matrix4d M;
+      bool ok = it->is_array() && it->size() == 4;
+      for (std::size_t r = 0; ok && r < 4; ++r) {
+        ok = (*it)[r].is_array() && (*it)[r].size() == 4;
+        for (std::size_t c = 0; ok && c < 4; ++c) {
+          ok = (*it)[r][c].is_number() && std::isfinite((*it)[r][c].get<double>());
+          if (ok) M(static_cast<int>(r), static_cast<int>(c)) = (*it)[r][c].get<double>();
+        }
+      }
+      if (!ok) throw DataError(fname, 0, "key 'ego_matrix': expected a 4x4 array of finite numbers");
+      const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+      if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
+        throw DataError(fname, 0, "key 'ego_matrix': the upper-left 3x3 is not a rotation");
+      p = enu_from_carla(M.topRightCorner<3, 1>());
+      q = enu_from_carla_matrix(R);
+    } else {
+      double x, y;
+      if (const auto pg = j.find("pos_global"); pg != j.end()) {
+        if (!pg->is_array() || pg->size() < 2 || !(*pg)[0].is_number() || !(*pg)[1].is_number() ||
+            !std::isfinite((*pg)[0].get<double>()) || !std::isfinite((*pg)[1].get<double>()))
+          throw DataError(fname, 0, "key 'pos_global': expected [x, y] finite numbers");
+        x = (*pg)[0].get<double>();
+        y = (*pg)[1].get<double>();
+      } else {
+        x = number_key(j, "x", fname);
+        y = number_key(j, "y", fname);
+      }
+      const double compass = number_key(j, "theta", fname);  // rad, 0 = north, clockwise
+      p = enu_from_carla({x, y, number_key(j, "z", fname)});
+      q = quat_from_rpy(0.0, 0.0, std::numbers::pi / 2 - compass);
+    }
+    const double speed = number_key(j, "speed", fname);
+    const Eigen::Vector3d v = speed * (q * Eigen::Vector3d::UnitX());
+    seq.poses.push_back(make_pose(map, t_ns, p, q, v, num));
+    // Image beside it: rgb/NNNN.png or .jpg, same digits as the measurement.
+    const std::string stem = f.filename().string().substr(0, f.filename().string().find('.'));
+    fs::path img = rgb / (stem + ".png");
+    if (!fs::exists(img, ec)) img = rgb / (stem + ".jpg");
+    if (fs::exists(img, ec)) seq.images.push_back({t_ns, img, num});
+    else seq.qa.push_back({seq.name, "missing_image", num, (rgb / (stem + ".png|jpg")).string()});
+  }
+  return seq;
+}
+
+SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
+  std::error_code ec;
+  if (opts_.images.empty())
+    throw UsageError("the recorder holds no images: give --image-dir DIR (frame-numbered NNNN.png|jpg) for '" +
+                     logf.string() + "'");
+  if (!fs::is_directory(opts_.images, ec))
+    throw DataError(opts_.images.string(), 0, "--image-dir folder not found");
+  const RecorderLog log = read_carla_recorder(logf);
+  SourceSequence seq;
+  seq.name = logf.stem().string();
+  seq.source = logf.string();
+  seq.origin_hint = opts_.georef;
+  std::string town = log.map.substr(log.map.find_last_of('/') + 1);
+  seq.env = !opts_.env.empty() ? opts_.env : text::is_safe_name(town) ? town : "carla";
+  if (!text::is_safe_name(seq.name))
+    throw DataError(logf.string(), 0, "file name is not usable as a sequence name ([A-Za-z0-9_.+-])");
+  for (const auto& [id, n] : log.unknown_packets)
+    seq.qa.push_back({seq.name, "unknown_packet", id,
+                      std::to_string(n) + " packet(s) with unknown id " + std::to_string(id) + " skipped by size"});
+  if (log.frames.empty()) throw DataError(logf.string(), 0, "no Position packets for the hero");
+  const LocalFrame map(FrameKind::kEnuWgs84, opts_.georef);
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& f : log.frames) p.push_back(enu_from_carla(f.location_m));
+  for (std::size_t i = 0; i < log.frames.size(); ++i) {
+    const RecorderFrame& f = log.frames[i];
+    // The recorder stores no velocity: central differences of the positions.
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == log.frames.size() ? i : i + 1;
+    const double dt = log.frames[b].elapsed_s - log.frames[a].elapsed_s;
+    const Eigen::Vector3d v = dt > 0 ? Eigen::Vector3d((p[b] - p[a]) / dt) : Eigen::Vector3d::Zero();
+    const Eigen::Quaterniond q = enu_from_carla_rpy_deg(f.rotation_deg.x(), f.rotation_deg.y(), f.rotation_deg.z());
+    seq.poses.push_back(make_pose(map, std::llround(f.elapsed_s * 1e9), p[i], q, v,
+                                  static_cast<std::int64_t>(f.frame)));
+  }
+  seq.image_root = fs::absolute(opts_.images);
+  std::vector<std::pair<std::int64_t, fs::path>> imgs;
+  for (const auto& e : fs::directory_iterator(opts_.images)) {
+    const auto ext = e.path().extension();
+    if (ext != ".png" && ext != ".jpg") continue;
+    if (const auto n = number_stem(e.path())) imgs.emplace_back(*n, e.path());
+  }
+  std::sort(imgs.begin(), imgs.end());
+  for (const auto& [n, f] : imgs) {
+    const auto it = std::lower_bound(log.frames.begin(), log.frames.end(), static_cast<std::uint64_t>(n),
+                                     [](const RecorderFrame& fr, std::uint64_t v) { return fr.frame < v; });
+    if (it == log.frames.end() || it->frame != static_cast<std::uint64_t>(n)) {
+      seq.qa.push_back({seq.name, "unmatched_image", n, f.string() + ": no hero pose at recorder frame " +
+                                                            std::to_string(n) + "; not used"});
+      continue;
+    }
+    seq.images.push_back({std::llround(it->elapsed_s * 1e9), f, n});
+  }
+  return seq;
+}
+
+}  // namespace dgkit::convert
