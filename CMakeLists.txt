@@ -37,6 +37,10 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Osmium REQUIRED)   # cmake/FindOsmium.cmake
+find_package(CGAL REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Torch REQUIRED)  # /usr/lib/x86_64-linux-gnu/cmake/Torch; link the `torch` target
 
 # GeographicLib's find module defines variables, not a target: wrap it once.
 add_library(dgkit_geographiclib INTERFACE)
@@ -48,6 +52,8 @@ configure_file(core/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/dgkit/
 
 add_subdirectory(core)
 add_subdirectory(convert)
+add_subdirectory(rasterize)
+add_subdirectory(train)
 add_subdirectory(metrics)
 add_subdirectory(tools)
 

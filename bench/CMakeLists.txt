@@ -5,6 +5,14 @@ target_link_libraries(bench_convert PRIVATE dgkit::convert benchmark::benchmark
   opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
 target_compile_definitions(bench_convert PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 
+add_executable(bench_train bench_train.cpp)
+target_link_libraries(bench_train PRIVATE dgkit::train nlohmann_json::nlohmann_json dgkit_warnings)
+target_compile_definitions(bench_train PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
 add_executable(bench_eval bench_eval.cpp)
 target_link_libraries(bench_eval PRIVATE dgkit::metrics nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(bench_eval PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_executable(bench_raster bench_raster.cpp)
+target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_imgproc dgkit_warnings)
+target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

@@ -1,6 +1,7 @@
-// Conversion throughput of `dgconvert kitti` (the library pipeline the tool runs) against a
-// bare single-threaded OpenCV loop over the same images: imread -> resize (INTER_AREA) ->
-// imencode PNG -> write. Prints frames/s of both and their ratio.
+// Conversion throughput of `dgconvert kitti` and `dgconvert robotcar` (the library pipeline
+// the tools run) against bare single-threaded OpenCV loops over the same images:
+// imread -> [demosaic GBRG for RobotCar] -> resize (INTER_AREA) -> imencode PNG -> write.
+// Prints frames/s of each and the ratio of each conversion to its bare loop.
 //
 //   bench_convert [--frames N] [google-benchmark flags]
 //
@@ -19,6 +20,7 @@
 
 #include "dgkit/convert/kitti.hpp"
 #include "dgkit/convert/pipeline.hpp"
+#include "dgkit/convert/robotcar.hpp"
 #include "dgkit/core/fs.hpp"
 
 namespace fs = std::filesystem;
@@ -26,6 +28,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path g_drive;
+fs::path g_run;  // RobotCar sample run (Bayer 1280x960 PNGs)
 fs::path g_work;
 int g_frames = 154;
 
@@ -36,6 +39,9 @@ void make_drive() {
   fs::create_directories(g_work);
   fs::copy(sample, g_work / "2011_09_26", fs::copy_options::recursive);
   g_drive = g_work / "2011_09_26/2011_09_26_drive_0000_sync";
+  fs::copy(fs::path(DGKIT_SAMPLES_DIR) / "robotcar/2014-12-09-13-21-02", g_work / "2014-12-09-13-21-02",
+           fs::copy_options::recursive);
+  g_run = g_work / "2014-12-09-13-21-02";
   std::mt19937 rng(7);
   const auto files = [&] {
     std::vector<fs::path> v;
@@ -76,6 +82,43 @@ void bare_loop(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(files.size()));
 }
 
+void bare_demosaic_loop(benchmark::State& state) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(g_run / "stereo/centre")) files.push_back(e.path());
+  const fs::path out = g_work / "bare_rc";
+  fs::create_directories(out);
+  for (auto _ : state) {
+    for (const auto& f : files) {
+      cv::Mat raw = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
+      cv::Mat bgr, small;
+      cv::cvtColor(raw, bgr, cv::COLOR_BayerGR2BGR);  // GBRG sensor pattern
+      cv::resize(bgr, small, cv::Size(400, 200), 0, 0, cv::INTER_AREA);
+      std::vector<std::uint8_t> png;
+      cv::imencode(".png", small, png);
+      std::ofstream(out / f.filename(), std::ios::binary)
+          .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(files.size()));
+}
+
+void dgconvert_robotcar(benchmark::State& state) {
+  std::int64_t frames = 0;
+  for (auto _ : state) {
+    const fs::path out = g_work / "ds_rc";
+    fs::remove_all(out);
+    dgkit::convert::ConvertOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    dgkit::convert::RobotCarOptions ro;
+    ro.models = dgkit::convert::robotcar_default_models();
+    ro.extrinsics = dgkit::convert::robotcar_default_extrinsics();
+    const auto s = dgkit::convert::convert({dgkit::convert::RobotCarReader(ro).read(g_run)}, "robotcar",
+                                           out, o, R"({"options":{}})");
+    frames += s.frames;
+  }
+  state.SetItemsProcessed(frames);
+}
+
 void dgconvert_kitti(benchmark::State& state) {
   std::int64_t frames = 0;
   for (auto _ : state) {
@@ -103,13 +146,20 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    double base = 0;
-    for (const auto& [n, v] : rates_)
-      if (n.rfind("bare_opencv_loop", 0) == 0) base = v;
-    std::printf("\nframes/s (1242x375 PNG -> 400x200 PNG):\n");
-    for (const auto& [n, v] : rates_)
-      std::printf("  %-40s %8.1f frames/s   ratio vs bare loop: %.2fx\n", n.c_str(), v,
+    double kitti = 0, robotcar = 0;
+    for (const auto& [n, v] : rates_) {
+      if (n.rfind("bare_opencv_loop", 0) == 0) kitti = v;
+      if (n.rfind("bare_demosaic_loop", 0) == 0) robotcar = v;
+    }
+    std::printf("\nframes/s (KITTI: 1242x375 RGB PNG, RobotCar: 1280x960 Bayer PNG -> 400x200 PNG;"
+                " threads/0 = all cores):\n");
+    for (const auto& [n, v] : rates_) {
+      const double base = n.find("robotcar") != std::string::npos || n.rfind("bare_demosaic", 0) == 0
+                              ? robotcar
+                              : kitti;
+      std::printf("  %-40s %8.1f frames/s   ratio vs its bare loop: %.2fx\n", n.c_str(), v,
                   base > 0 ? v / base : 0.0);
+    }
   }
 
  private:
@@ -135,6 +185,9 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);  // the bare loop is one plain thread
   benchmark::RegisterBenchmark("bare_opencv_loop", bare_loop)->Unit(benchmark::kMillisecond)->UseRealTime();
   benchmark::RegisterBenchmark("dgconvert_kitti/threads", dgconvert_kitti)
+      ->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("bare_demosaic_loop", bare_demosaic_loop)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("dgconvert_robotcar/threads", dgconvert_robotcar)
       ->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);

@@ -15,4 +15,16 @@ target_link_libraries(dgconvert PRIVATE dgkit_cli dgkit::convert dgkit_warnings)
 add_executable(dgeval dgeval/main.cpp)
 target_link_libraries(dgeval PRIVATE dgkit_cli dgkit::metrics dgkit_warnings)
 
-install(TARGETS dgconvert dgeval RUNTIME DESTINATION bin)
+add_executable(dgtrain dgtrain/main.cpp dgtrain/command_predict.cpp)
+target_link_libraries(dgtrain PRIVATE dgkit_cli dgkit::train dgkit::metrics dgkit_warnings)
+
+add_executable(dgraster
+  dgraster/main.cpp
+  dgraster/common.cpp
+  dgraster/command_crop.cpp
+  dgraster/command_batch.cpp
+  dgraster/command_synth_drive.cpp)
+target_link_libraries(dgraster PRIVATE dgkit_cli dgkit::rasterize TBB::tbb opencv_core opencv_imgcodecs
+  dgkit_warnings)
+
+install(TARGETS dgconvert dgeval dgraster dgtrain RUNTIME DESTINATION bin)

@@ -1,0 +1,191 @@
+// Speed of dgraster's crops (docs/dgraster.md#speed), three figures as ratios against
+// baselines measured in the same run, on samples/osm/oxford.osm.bz2:
+//   1. ms per 400x200 crop with the route layer, one core, in memory (target <= 1 ms);
+//   2. against a rasteriser written the way Python tools draw (l5kit, trajdata: cull polylines
+//      by bounding box, transform, cv::polylines with anti-aliasing and sub-pixel shift, one
+//      layer for roads and one for the route) on the same crops (target >= 10x faster);
+//   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x).
+//
+//   bench_raster [--crops N] [--repeat R]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <string>
+
+#include "dgkit/rasterize/raster.hpp"
+#include "dgkit/rasterize/route.hpp"
+#include "dgkit/rasterize/surface.hpp"
+
+using namespace dgkit;
+using namespace dgkit::rasterize;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Polyline {
+  std::vector<Vec2> pts;
+  double width = 0;
+  double min_x, min_y, max_x, max_y;
+};
+
+std::vector<Polyline> polylines_of(const RoadGraph& g, int nx, int ny, double dx, double dy) {
+  std::vector<Polyline> out;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      for (const auto& w : g.ways) {
+        Polyline p;
+        p.width = w.width_m;
+        for (auto n : w.nodes) p.pts.push_back({g.nodes[n].x + i * dx, g.nodes[n].y + j * dy});
+        p.min_x = p.max_x = p.pts[0].x;
+        p.min_y = p.max_y = p.pts[0].y;
+        for (const auto& q : p.pts) {
+          p.min_x = std::min(p.min_x, q.x);
+          p.max_x = std::max(p.max_x, q.x);
+          p.min_y = std::min(p.min_y, q.y);
+          p.max_y = std::max(p.max_y, q.y);
+        }
+        out.push_back(std::move(p));
+      }
+  return out;
+}
+
+// The Python-tools way (l5kit/trajdata): every polyline of the map is culled by its bounding
+// box against the window's, the survivors transformed to pixels, drawn with cv::polylines.
+void baseline_crop(const std::vector<Polyline>& map, const Pose2& ego, const std::vector<Vec2>& route,
+                   const CropOptions& o, double radius, cv::Mat& road, cv::Mat& rt) {
+  road.create(o.height, o.width, CV_8UC1);
+  rt.create(o.height, o.width, CV_8UC1);
+  road.setTo(0);
+  rt.setTo(0);
+  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
+  constexpr int kShift = 4;
+  constexpr double kScale = 1 << kShift;
+  const auto px = [&](Vec2 p) {
+    const double dx = p.x - ego.x, dy = p.y - ego.y;
+    const double x = c * dx + s * dy, y = -s * dx + c * dy;
+    return cv::Point(static_cast<int>(std::lround((o.ego_u * o.width + x / o.resolution) * kScale)),
+                     static_cast<int>(std::lround((o.ego_v * o.height - y / o.resolution) * kScale)));
+  };
+  std::vector<cv::Point> pts;
+  for (const auto& p : map) {
+    if (p.max_x < ego.x - radius || p.min_x > ego.x + radius || p.max_y < ego.y - radius || p.min_y > ego.y + radius)
+      continue;
+    pts.clear();
+    for (const auto& q : p.pts) pts.push_back(px(q));
+    const cv::Point* d = pts.data();
+    const int n = static_cast<int>(pts.size());
+    cv::polylines(road, &d, &n, 1, false, cv::Scalar(255), std::max(1, static_cast<int>(std::lround(p.width / o.resolution))),
+                  cv::LINE_AA, kShift);
+  }
+  pts.clear();
+  for (const auto& q : route) pts.push_back(px(q));
+  if (pts.size() >= 2) {
+    const cv::Point* d = pts.data();
+    const int n = static_cast<int>(pts.size());
+    cv::polylines(rt, &d, &n, 1, false, cv::Scalar(255),
+                  std::max(1, static_cast<int>(std::lround(o.route_width_m / o.resolution))), cv::LINE_AA, kShift);
+  }
+}
+
+template <class F>
+double ms_per(int n, int repeat, F&& f) {
+  double best = 1e300;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < n; ++i) f(i);
+    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / n);
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int crops = 400, repeat = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--crops")) crops = std::max(1, std::atoi(argv[i + 1]));
+    if (!std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[i + 1]));
+  }
+  set_denormal_flags_for_this_thread();
+  const LocalFrame frame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});
+  auto t0 = Clock::now();
+  const RoadGraph g = read_osm(std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2", frame);
+  const double t_read = std::chrono::duration<double>(Clock::now() - t0).count();
+  t0 = Clock::now();
+  RoadSurface surface = build_road_surface(g);
+  const double t_surface = std::chrono::duration<double>(Clock::now() - t0).count();
+  double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
+  for (const auto& p : g.nodes) {
+    min_x = std::min(min_x, p.x);
+    max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y);
+    max_y = std::max(max_y, p.y);
+  }
+  const double dx = max_x - min_x + 200, dy = max_y - min_y + 200;
+  const RoadSurface tiled = tile_surface(surface, 5, 2, dx, dy);
+  t0 = Clock::now();
+  const Scene scene1(surface);
+  const double t_scene = std::chrono::duration<double>(Clock::now() - t0).count();
+  const Scene scene10(tiled);
+
+  // Poses on the graph's edges (heading along them) with graph routes to a fixed goal.
+  const CropOptions opts;
+  std::mt19937 rng(42);
+  std::vector<Pose2> poses;
+  std::vector<std::vector<Vec2>> routes;
+  Router router(g);
+  const Edge& ge = g.edges[g.edges.size() / 2];
+  router.set_goal(g.nodes[ge.to], -100.0, 20.0);
+  std::size_t with_route = 0;
+  while (static_cast<int>(poses.size()) < crops) {
+    const Edge& e = g.edges[std::uniform_int_distribution<std::size_t>(0, g.edges.size() - 1)(rng)];
+    const double t = std::uniform_real_distribution<double>(0, 1)(rng);
+    const Vec2 a = g.nodes[e.from], b = g.nodes[e.to];
+    const Pose2 p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), std::atan2(b.y - a.y, b.x - a.x)};
+    poses.push_back(p);
+    routes.push_back(router.route_from(p, 20.0, 320.0));
+    with_route += routes.back().size() >= 2;
+  }
+  t0 = Clock::now();
+  for (const auto& p : poses) (void)router.route_from(p, 20.0, 320.0);
+  const double route_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / crops;
+
+  Rasterizer r1(scene1, opts), r10(scene10, opts);
+  CropImage img;
+  std::size_t cand = 0;
+  const double ours1 = ms_per(crops, repeat, [&](int i) {
+    r1.render(poses[i], routes[i], img);
+    cand += r1.last_triangles() + r1.last_edges();
+  });
+  const double ours10 = ms_per(crops, repeat, [&](int i) { r10.render(poses[i], routes[i], img); });
+  double png_ms = ms_per(std::min(crops, 100), 1, [&](int i) {
+    r1.render(poses[i], routes[i], img);
+    (void)encode_png(img);
+  }) - ours1;
+
+  const auto map1 = polylines_of(g, 1, 1, 0, 0), map10 = polylines_of(g, 5, 2, dx, dy);
+  const double radius = r1.window_disc(poses[0]).second + 10.0;  // ego-centred box, as the tools do
+  cv::Mat road, rt;
+  const double base1 = ms_per(crops, repeat, [&](int i) { baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt); });
+  const double base10 = ms_per(crops, repeat, [&](int i) { baseline_crop(map10, poses[i], routes[i], opts, radius, road, rt); });
+
+  std::printf("dgraster bench: samples/osm/oxford.osm.bz2, %d crops of %dx%d px at %g m/px with road, edge and route layers,\n"
+              "one core, in memory, best of %d runs (%zu crops with a graph route)\n",
+              crops, opts.width, opts.height, opts.resolution, repeat, with_route);
+  std::printf("setup: read %.2f s, CGAL union+triangulation %.2f s (%zu triangles, %zu edge segments), Embree scene %.3f s\n",
+              t_read, t_surface, surface.triangles.size(), surface.boundary.size(), t_scene);
+  std::printf("1. ms per crop: %.3f ms (target 1 ms: %.2fx of target; %.0f candidates per crop)\n", ours1, ours1 / 1.0,
+              static_cast<double>(cand) / (crops * repeat));
+  std::printf("2. baseline (cull + cv::polylines AA, l5kit/trajdata style, 2 layers): %.3f ms per crop; dgraster %.1fx faster (target >= 10x)\n",
+              base1, base1 / ours1);
+  std::printf("3. map 10x larger (5x2 tiles, %zu triangles): %.3f ms per crop = %.2fx the 1x time (target <= 1.3x); baseline %.3f ms = %.2fx\n",
+              tiled.triangles.size(), ours10, ours10 / ours1, base10, base10 / base1);
+  std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
+  return 0;
+}

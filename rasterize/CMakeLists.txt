@@ -1,0 +1,20 @@
+# dgkit::rasterize — OSM road graphs and route-map crops. Heavy dependencies stay inside one
+# translation unit each, behind narrow headers: libosmium (src/osm.cpp), CGAL (src/surface.cpp),
+# Embree (src/scene.cpp).
+add_library(dgkit_rasterize
+  src/batch.cpp
+  src/graph.cpp
+  src/osm.cpp
+  src/raster.cpp
+  src/route.cpp
+  src/scene.cpp
+  src/surface.cpp)
+add_library(dgkit::rasterize ALIAS dgkit_rasterize)
+target_include_directories(dgkit_rasterize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dgkit_rasterize
+  PUBLIC dgkit::core nlohmann_json::nlohmann_json
+  PRIVATE Osmium::Osmium CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
+    dgkit_warnings)
+# CGAL wants -frounding-math only where it is used.
+set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
+set_source_files_properties(src/osm.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")

@@ -1,0 +1,58 @@
+#pragma once
+// Crops for every frame of a dataset, stored beside it (docs/dgraster.md#layout):
+//   DATASET/routemaps/<name>/<sequence>/<index:06d>.png   one crop per frame
+//   DATASET/routemaps/<name>/options.json                 effective options, written first
+//   DATASET/routemaps/<name>/index.csv                    sequence,index,image (complete runs)
+//   DATASET/routemaps/<name>/routemaps.json               options + counts, written last
+//   DATASET/routemaps/<name>/index.shard-K-of-N.csv       what shard K wrote (--shard K/N)
+//   DATASET/routemaps/<name>/routemaps.shard-K-of-N.json  its counts
+// Every file is written atomically. A crop that exists is complete and is kept on a re-run
+// (resume after a kill); options.json makes sure it was made with the same options.
+// Shard K of N (0 <= K < N) takes the frames whose position in the dataset (sequence order,
+// then index) is K modulo N: disjoint and complete. merge_shards (or a run without --shard)
+// writes index.csv once every frame has its crop.
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "dgkit/core/dataset.hpp"
+#include "dgkit/rasterize/raster.hpp"
+#include "dgkit/rasterize/route.hpp"
+
+namespace dgkit::rasterize {
+
+inline constexpr const char* kRoutemapsDir = "routemaps";
+
+struct BatchOptions {
+  std::string name = "default";  // the set: DATASET/routemaps/<name>/
+  CropOptions crop;
+  RouteOptions route;
+  int shard_index = 0;  // K
+  int shard_count = 1;  // N
+  bool progress = false;
+  std::string check() const;
+};
+
+struct BatchReport {
+  std::int64_t frames = 0;     // in the dataset
+  std::int64_t selected = 0;   // in this shard
+  std::int64_t written = 0;    // crops rendered now
+  std::int64_t kept = 0;       // crops already there (resumed)
+  std::int64_t no_route = 0;   // rendered crops whose route source gave no route
+  std::filesystem::path index; // the index file written
+};
+
+// Relative path of a frame's crop inside the dataset.
+std::string crop_path(const std::string& name, const std::string& sequence, std::int64_t index);
+
+// record: the effective options to store (map file and digest, crop and route options, dgkit
+// version); compared with options.json of an existing set (UsageError when different).
+BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
+                      const BatchOptions& opts, const nlohmann::json& record);
+
+// Assembles index.csv and routemaps.json from the shard files of a set; DataError naming what
+// is missing (a shard, a frame's crop) or overlapping.
+BatchReport merge_shards(const Dataset& ds, const std::string& name);
+
+}  // namespace dgkit::rasterize

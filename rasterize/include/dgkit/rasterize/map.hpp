@@ -1,0 +1,128 @@
+#pragma once
+// Road graph from OpenStreetMap (XML or PBF, read with libosmium), projected into a local
+// metric frame (core's LocalFrame: ENU of the dataset, or a frame given on the command line).
+// No libosmium types here: the reader lives in src/osm.cpp, behind this header.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dgkit/core/geodesy.hpp"
+
+namespace dgkit::rasterize {
+
+struct Vec2 {
+  double x = 0.0;  // m, east (frame x)
+  double y = 0.0;  // m, north (frame y)
+};
+
+struct Pose2 {
+  double x = 0.0, y = 0.0;  // m, frame
+  double yaw = 0.0;         // rad, ENU: 0 = east, counter-clockwise
+};
+
+// Drivable highway classes (highway=*). Everything else (footway, cycleway, path, steps,
+// pedestrian, construction, ...) is counted and left out of the graph.
+enum class RoadClass : std::uint8_t {
+  kMotorway, kTrunk, kPrimary, kSecondary, kTertiary, kUnclassified, kResidential,
+  kLivingStreet, kService, kTrack, kRoad,
+};
+std::string_view to_string(RoadClass c);
+// Maps an OSM highway value ("primary", "primary_link", ...) to a class; false if not drivable.
+bool parse_road_class(std::string_view highway, RoadClass& out);
+// Carriageway width used when the way has neither width=* nor lanes=* (m).
+double default_width(RoadClass c);
+// Lane width used with lanes=* (m).
+inline constexpr double kLaneWidth = 3.25;
+
+// Direction of travel allowed on a way: oneway=yes|true|1 and junction=roundabout|circular
+// (and highway=motorway, where OSM implies it) give kForward, oneway=-1|reverse gives
+// kBackward, oneway=no|false|0 or no tag gives kBoth.
+enum class Direction : std::int8_t { kBackward = -1, kBoth = 0, kForward = 1 };
+// The direction of a way from its tags (nullptr = tag absent).
+Direction parse_direction(const char* oneway, const char* junction, RoadClass c);
+
+struct Way {
+  std::int64_t osm_id = 0;
+  RoadClass cls = RoadClass::kRoad;
+  double width_m = 0.0;
+  int lanes = 0;  // 0 when not tagged
+  Direction direction = Direction::kBoth;
+  std::vector<std::uint32_t> nodes;  // graph node indices, in way order
+};
+
+// A directed edge between consecutive nodes of a way (two per segment on two-way roads).
+struct Edge {
+  std::uint32_t from = 0, to = 0;
+  std::uint32_t way = 0;  // index into RoadGraph::ways
+  double length = 0.0;    // m
+};
+
+// What reading a real, cut extract found. Nothing here is an error unless MapOptions::strict.
+struct MapStats {
+  std::int64_t nodes = 0, ways = 0, relations = 0;
+  std::int64_t highway_ways = 0;         // ways with any highway=* tag
+  std::int64_t drivable_ways = 0;        // of those, in a drivable class
+  std::int64_t nodes_outside_bounds = 0; // nodes outside the file's <bounds> (0 without bounds)
+  bool has_bounds = false;
+  std::int64_t missing_node_refs = 0;    // node references of drivable ways not in the file
+  std::int64_t ways_with_missing_nodes = 0;
+  std::int64_t ways_dropped = 0;         // fewer than 2 known nodes left
+  std::int64_t ways_split = 0;           // extra pieces from splitting at missing nodes
+  std::int64_t relation_members = 0;
+  std::int64_t relation_members_missing = 0;
+  std::int64_t first_missing_way = 0, first_missing_node = 0;  // for the warning
+};
+
+struct MapOptions {
+  // Turn a drivable way that references a node not in the file into a DataError.
+  bool strict = false;
+};
+
+struct Match {
+  std::uint32_t edge = 0;
+  double t = 0.0;     // position along the edge, 0 at from, 1 at to
+  Vec2 point;         // the projection of the query onto the edge
+  double distance = 0.0;  // m
+};
+
+class RoadGraph {
+ public:
+  std::vector<Vec2> nodes;              // frame coordinates
+  std::vector<std::int64_t> node_ids;   // OSM ids (0 for built nodes)
+  std::vector<Way> ways;
+  std::vector<Edge> edges;
+  std::vector<std::vector<std::uint32_t>> out_edges;  // per node, edge indices
+  std::vector<std::vector<std::uint32_t>> in_edges;
+  MapStats stats;
+
+  // Adds a way through the given nodes (created when node_ids match 0 / are new).
+  std::uint32_t add_node(Vec2 p, std::int64_t osm_id = 0);
+  void add_way(Way way);  // creates its edges
+  // Builds the adjacency lists and the matching grid; call after the last add_way.
+  void finalize(double cell_m = 50.0);
+
+  Vec2 point_on(const Match& m) const;
+  // Nearest edge to p within max_dist whose direction is within max_angle (rad) of yaw;
+  // yaw < -10 means "any direction". The cost is distance + heading_weight * |angle|.
+  std::optional<Match> match(Vec2 p, double yaw, double max_dist, double max_angle = 1.2,
+                             double heading_weight = 5.0) const;
+
+ private:
+  double cell_ = 50.0;
+  double min_x_ = 0, min_y_ = 0;
+  int cols_ = 0, rows_ = 0;
+  std::vector<std::vector<std::uint32_t>> grid_;  // cell -> edges whose box touches it
+};
+
+// Reads an OSM file (.osm, .osm.bz2, .osm.gz, .pbf) and builds the graph of its drivable ways
+// in frame. Throws DataError naming the file (and line for XML syntax errors).
+RoadGraph read_osm(const std::filesystem::path& file, const LocalFrame& frame,
+                   const MapOptions& opts = {});
+
+// Human-readable one-paragraph summary of stats (counts of what was cut or missing).
+std::string describe(const MapStats& s);
+
+}  // namespace dgkit::rasterize

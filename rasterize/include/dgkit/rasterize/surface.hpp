@@ -1,0 +1,43 @@
+#pragma once
+// Road surface geometry (CGAL, behind this header): every drivable way buffered by half its
+// width (a rectangle per segment, a disc at ends and bends), all unioned exactly
+// (Polygon_set_2, exact kernel), then triangulated (constrained Delaunay, inside faces only).
+// The union makes the triangles disjoint, so the rasteriser can add their coverage without
+// double counting, and its boundary is the road edge (kerb) layer.
+#include <cstddef>
+#include <vector>
+
+#include "dgkit/rasterize/map.hpp"
+
+namespace dgkit::rasterize {
+
+struct Triangle {
+  Vec2 a, b, c;
+};
+struct Segment {
+  Vec2 a, b;
+};
+
+struct SurfaceOptions {
+  int disc_sides = 12;        // polygon sides of the disc at way ends and bends
+  double bend_rad = 0.0;      // a disc at an interior node only where the way turns more (rad;
+                              // 0: at every node, so slight bends leave no notch in the edge)
+};
+
+struct RoadSurface {
+  std::vector<Triangle> triangles;  // disjoint, covering the union
+  std::vector<Segment> boundary;    // edges of the union (outer boundaries and holes)
+  std::size_t polygons = 0, holes = 0, input_polygons = 0;
+};
+
+// Buffered polygons of one polyline (exposed for routes and tests): rectangles and discs,
+// counter-clockwise, possibly overlapping.
+std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, double half_width,
+                                               const SurfaceOptions& opts = {});
+
+RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts = {});
+
+// The same surface shifted by (dx, dy) appended n times (bench: a map n times larger).
+RoadSurface tile_surface(const RoadSurface& s, int nx, int ny, double dx, double dy);
+
+}  // namespace dgkit::rasterize

@@ -1,0 +1,246 @@
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/progress.hpp"
+#include "dgkit/core/text.hpp"
+#include "dgkit/rasterize/batch.hpp"
+
+namespace dgkit::rasterize {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Item {
+  std::size_t seq = 0, frame = 0;
+};
+
+std::string shard_suffix(int k, int n) {
+  return "shard-" + std::to_string(k) + "-of-" + std::to_string(n);
+}
+
+double reach(const CropOptions& c) {
+  const double fx = std::max(c.ego_u, 1.0 - c.ego_u) * c.width;
+  const double fy = std::max(c.ego_v, 1.0 - c.ego_v) * c.height;
+  return std::hypot(fx, fy) * c.resolution;
+}
+
+std::string index_csv(const Dataset& ds, const std::string& name, const std::vector<Item>& items) {
+  std::string out = "sequence,index,image\n";
+  for (const auto& it : items) {
+    const Sequence& s = ds.sequences[it.seq];
+    const Frame& f = s.frames[it.frame];
+    out += s.info.name + "," + std::to_string(f.index) + "," + crop_path(name, s.info.name, f.index) + "\n";
+  }
+  return out;
+}
+
+nlohmann::json counts_json(const BatchReport& r) {
+  return {{"frames", r.frames}, {"selected", r.selected}, {"written", r.written},
+          {"kept", r.kept}, {"no_route", r.no_route}};
+}
+
+}  // namespace
+
+std::string BatchOptions::check() const {
+  if (name.empty() || !is_contained_relative_path(name) || name.find('/') != std::string::npos)
+    return "name = '" + name + "': must be one plain folder name";
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
+    return "shard = " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
+           ": expected K/N with 0 <= K < N";
+  if (std::string e = crop.check(); !e.empty()) return e;
+  return route.check();
+}
+
+std::string crop_path(const std::string& name, const std::string& sequence, std::int64_t index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06lld.png", static_cast<long long>(index));
+  return std::string(kRoutemapsDir) + "/" + name + "/" + sequence + "/" + buf;
+}
+
+BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
+                      const BatchOptions& opts, const nlohmann::json& record) {
+  if (std::string e = opts.check(); !e.empty()) throw UsageError(e);
+  const fs::path set_dir = ds.root / kRoutemapsDir / opts.name;
+  fs::create_directories(set_dir);
+  const fs::path options_file = set_dir / "options.json";
+  if (fs::exists(options_file)) {
+    const auto old = nlohmann::json::parse(read_file(options_file), nullptr, false);
+    if (old != record) {
+      std::string diff;
+      if (old.is_object())
+        for (const auto& [k, v] : record.items())
+          if (!old.contains(k) || old[k] != v) diff += (diff.empty() ? "" : ", ") + k;
+      throw UsageError("routemaps set '" + opts.name + "' in " + ds.root.string() +
+                       " was made with different options (" + (diff.empty() ? "format" : diff) +
+                       "); choose another --name or remove " + set_dir.string());
+    }
+  } else {
+    write_file_atomic(options_file, record.dump(2) + "\n");
+  }
+
+  BatchReport rep;
+  std::vector<Item> items;
+  std::size_t ordinal = 0;
+  for (std::size_t s = 0; s < ds.sequences.size(); ++s)
+    for (std::size_t f = 0; f < ds.sequences[s].frames.size(); ++f, ++ordinal)
+      if (static_cast<int>(ordinal % opts.shard_count) == opts.shard_index) items.push_back({s, f});
+  rep.frames = static_cast<std::int64_t>(ordinal);
+  rep.selected = static_cast<std::int64_t>(items.size());
+  for (const auto& s : ds.sequences) fs::create_directories(set_dir / s.info.name);
+
+  const double max_len = opts.route.max_length_m > 0 ? opts.route.max_length_m : 2.0 * reach(opts.crop);
+  std::vector<std::unique_ptr<Router>> routers(ds.sequences.size());
+  if (opts.route.source == RouteSource::kGraph)
+    for (std::size_t s = 0; s < ds.sequences.size(); ++s) {
+      const auto& fr = ds.sequences[s].frames;
+      if (fr.empty()) continue;
+      routers[s] = std::make_unique<Router>(g);
+      const Vec2 goal = opts.route.goal ? *opts.route.goal : Vec2{fr.back().p.x(), fr.back().p.y()};
+      const double yaw = opts.route.goal ? -100.0 : fr.back().yaw;
+      routers[s]->set_goal(goal, yaw, opts.route.match_m);
+    }
+
+  Progress progress("crops", rep.selected, opts.progress);
+  std::atomic<std::int64_t> written{0}, kept{0}, no_route{0};
+  tbb::enumerable_thread_specific<std::unique_ptr<Rasterizer>> rasterizers;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 4), [&](const auto& range) {
+    set_denormal_flags_for_this_thread();
+    auto& r = rasterizers.local();
+    if (!r) r = std::make_unique<Rasterizer>(scene, opts.crop);
+    CropImage img;
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const Sequence& seq = ds.sequences[items[k].seq];
+      const Frame& f = seq.frames[items[k].frame];
+      const fs::path out = ds.root / crop_path(opts.name, seq.info.name, f.index);
+      fs::path tmp = out;
+      tmp += std::string(kTempSuffix);
+      std::error_code ec;
+      fs::remove(tmp, ec);  // a temporary of a killed run of this shard
+      if (fs::exists(out)) {
+        ++kept;
+        progress.tick();
+        continue;
+      }
+      const Pose2 pose{f.p.x(), f.p.y(), f.yaw};
+      std::vector<Vec2> route;
+      switch (opts.route.source) {
+        case RouteSource::kNone: break;
+        case RouteSource::kGtFuture: route = gt_future_route(seq, items[k].frame, opts.route, max_len); break;
+        case RouteSource::kGraph: route = routers[items[k].seq]->route_from(pose, opts.route.match_m, max_len); break;
+        case RouteSource::kSnapped: route = snapped_route(g, seq, items[k].frame, opts.route.match_m, max_len); break;
+      }
+      if (opts.route.source != RouteSource::kNone && route.size() < 2) ++no_route;
+      r->render(pose, route, img);
+      write_file_atomic(out, encode_png(img));
+      ++written;
+      progress.tick();
+    }
+  });
+  progress.finish();
+  rep.written = written;
+  rep.kept = kept;
+  rep.no_route = no_route;
+
+  nlohmann::json summary = record;
+  summary["counts"] = counts_json(rep);
+  if (opts.shard_count > 1) {
+    const std::string sfx = shard_suffix(opts.shard_index, opts.shard_count);
+    rep.index = set_dir / ("index." + sfx + ".csv");
+    write_file_atomic(rep.index, index_csv(ds, opts.name, items));
+    summary["shard"] = {{"index", opts.shard_index}, {"count", opts.shard_count}};
+    write_file_atomic(set_dir / ("routemaps." + sfx + ".json"), summary.dump(2) + "\n");
+  } else {
+    rep.index = set_dir / "index.csv";
+    write_file_atomic(rep.index, index_csv(ds, opts.name, items));
+    write_file_atomic(set_dir / "routemaps.json", summary.dump(2) + "\n");
+  }
+  return rep;
+}
+
+BatchReport merge_shards(const Dataset& ds, const std::string& name) {
+  const fs::path set_dir = ds.root / kRoutemapsDir / name;
+  if (!fs::is_directory(set_dir))
+    throw DataError(set_dir.string(), 0, "no routemaps set '" + name + "' in this dataset");
+  const std::regex re(R"(index\.shard-([0-9]+)-of-([0-9]+)\.csv)");
+  std::map<int, fs::path> shards;
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(set_dir)) {
+    std::smatch m;
+    const std::string fn = e.path().filename().string();
+    if (!std::regex_match(fn, m, re)) continue;
+    const int k = std::stoi(m[1]), n = std::stoi(m[2]);
+    if (count != 0 && n != count)
+      throw DataError(e.path().string(), 0, "shard files of different counts (" + std::to_string(count) +
+                                                " and " + std::to_string(n) + ") in one set; remove the stale ones");
+    count = n;
+    shards[k] = e.path();
+  }
+  if (count == 0) throw DataError(set_dir.string(), 0, "no index.shard-K-of-N.csv files to merge");
+  for (int k = 0; k < count; ++k)
+    if (!shards.count(k))
+      throw DataError(set_dir.string(), 0, "shard " + std::to_string(k) + " of " + std::to_string(count) +
+                                               " has not finished (no index." + shard_suffix(k, count) + ".csv)");
+  std::map<std::pair<std::string, std::int64_t>, std::string> rows;
+  BatchReport rep;
+  for (const auto& [k, path] : shards) {
+    std::ifstream in(path);
+    std::string line;
+    std::int64_t ln = 0;
+    while (std::getline(in, line)) {
+      ++ln;
+      if (ln == 1) {
+        if (line != "sequence,index,image") throw DataError(path.string(), 1, "expected header 'sequence,index,image'");
+        continue;
+      }
+      const auto parts = text::split(line, ',');
+      if (parts.size() != 3) throw DataError(path.string(), ln, "expected 3 fields");
+      const auto key = std::make_pair(std::string(parts[0]), std::stoll(std::string(parts[1])));
+      if (!rows.emplace(key, std::string(parts[2])).second)
+        throw DataError(path.string(), ln, "frame " + key.first + "/" + std::to_string(key.second) +
+                                               " is also in another shard");
+    }
+    const auto j = nlohmann::json::parse(
+        read_file(set_dir / ("routemaps." + shard_suffix(k, count) + ".json")), nullptr, false);
+    if (j.is_object() && j.contains("counts")) {
+      rep.written += j["counts"].value("written", 0);
+      rep.kept += j["counts"].value("kept", 0);
+      rep.no_route += j["counts"].value("no_route", 0);
+    }
+  }
+  std::vector<Item> items;
+  for (std::size_t s = 0; s < ds.sequences.size(); ++s)
+    for (std::size_t f = 0; f < ds.sequences[s].frames.size(); ++f) {
+      const auto& seq = ds.sequences[s];
+      const auto key = std::make_pair(seq.info.name, seq.frames[f].index);
+      if (!rows.count(key))
+        throw DataError(set_dir.string(), 0, "frame " + key.first + "/" + std::to_string(key.second) +
+                                                 " is in no shard index (was the dataset changed?)");
+      if (!fs::exists(ds.root / rows[key]))
+        throw DataError(set_dir.string(), 0, "crop " + rows[key] + " is listed but missing");
+      items.push_back({s, f});
+    }
+  if (rows.size() != items.size())
+    throw DataError(set_dir.string(), 0, std::to_string(rows.size() - items.size()) +
+                                             " shard rows name frames not in the dataset");
+  rep.frames = rep.selected = static_cast<std::int64_t>(items.size());
+  auto summary = nlohmann::json::parse(read_file(set_dir / "options.json"));
+  summary["counts"] = counts_json(rep);
+  summary["merged_shards"] = count;
+  rep.index = set_dir / "index.csv";
+  write_file_atomic(rep.index, index_csv(ds, name, items));
+  write_file_atomic(set_dir / "routemaps.json", summary.dump(2) + "\n");
+  return rep;
+}
+
+}  // namespace dgkit::rasterize

@@ -1,0 +1,178 @@
+// OSM reading with libosmium: a location index for node positions (positive and negative ids,
+// as JOSM writes them), a handler that turns drivable highway ways into graph ways, and counts
+// of what a cut extract lacks. The only translation unit that includes libosmium.
+#include <osmium/handler.hpp>
+#include <osmium/handler/node_locations_for_ways.hpp>
+#include <osmium/index/map/sparse_mem_array.hpp>
+#include <osmium/io/any_input.hpp>
+#include <osmium/visitor.hpp>
+
+#include <cstdlib>
+#include <cstring>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/map.hpp"
+
+namespace dgkit::rasterize {
+
+namespace {
+
+using Index = osmium::index::map::SparseMemArray<osmium::unsigned_object_id_type, osmium::Location>;
+using LocationHandler = osmium::handler::NodeLocationsForWays<Index, Index>;
+
+double parse_width(const char* s) {
+  if (s == nullptr) return 0.0;
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end == s || !(v > 0.5) || v > 100.0) return 0.0;  // unparsable or implausible: use default
+  while (*end == ' ') ++end;
+  if (*end == '\0' || std::strcmp(end, "m") == 0) return v;
+  return 0.0;  // other units (ft, '): use the default
+}
+
+int parse_lanes(const char* s) {
+  if (s == nullptr) return 0;
+  char* end = nullptr;
+  const long v = std::strtol(s, &end, 10);
+  return (end != s && v > 0 && v < 20) ? static_cast<int>(v) : 0;
+}
+
+class RoadHandler : public osmium::handler::Handler {
+ public:
+  RoadHandler(const std::string& file, const LocalFrame& frame, const MapOptions& opts,
+              const osmium::Box& bounds, RoadGraph& g)
+      : file_(file), frame_(frame), opts_(opts), bounds_(bounds), g_(g) {}
+
+  void node(const osmium::Node& n) {
+    ++g_.stats.nodes;
+    if (g_.stats.has_bounds && !bounds_.contains(n.location())) ++g_.stats.nodes_outside_bounds;
+    node_ids_.insert(n.id());
+  }
+
+  void way(const osmium::Way& w) {
+    ++g_.stats.ways;
+    way_ids_.insert(w.id());
+    const char* hw = w.tags()["highway"];
+    if (hw == nullptr) return;
+    ++g_.stats.highway_ways;
+    RoadClass cls;
+    if (!parse_road_class(hw, cls)) return;
+    ++g_.stats.drivable_ways;
+    Way proto;
+    proto.osm_id = w.id();
+    proto.cls = cls;
+    proto.lanes = parse_lanes(w.tags()["lanes"]);
+    proto.width_m = parse_width(w.tags()["width"]);
+    if (proto.width_m == 0.0)
+      proto.width_m = proto.lanes > 0 ? proto.lanes * kLaneWidth : default_width(cls);
+    proto.direction = parse_direction(w.tags()["oneway"], w.tags()["junction"], cls);
+
+    // Split at missing nodes: each run of known nodes with >= 2 nodes becomes a way.
+    std::vector<std::vector<std::uint32_t>> runs(1);
+    bool missing = false;
+    for (const auto& nr : w.nodes()) {
+      if (!nr.location().valid()) {
+        ++g_.stats.missing_node_refs;
+        if (!missing && g_.stats.ways_with_missing_nodes == 0) {
+          g_.stats.first_missing_way = w.id();
+          g_.stats.first_missing_node = nr.ref();
+        }
+        if (opts_.strict)
+          throw DataError(file_, 0,
+                          "way " + std::to_string(w.id()) + " references node " +
+                              std::to_string(nr.ref()) +
+                              ", which is not in the file (a cut extract; drop --strict to keep "
+                              "the known parts)");
+        missing = true;
+        if (!runs.back().empty()) runs.emplace_back();
+        continue;
+      }
+      auto it = graph_index_.find(nr.ref());
+      std::uint32_t idx;
+      if (it == graph_index_.end()) {
+        const Eigen::Vector3d p = frame_.forward(
+            {nr.location().lat(), nr.location().lon(), frame_.origin().alt});
+        idx = g_.add_node({p.x(), p.y()}, nr.ref());
+        graph_index_.emplace(nr.ref(), idx);
+      } else {
+        idx = it->second;
+      }
+      if (runs.back().empty() || runs.back().back() != idx) runs.back().push_back(idx);
+    }
+    if (missing) ++g_.stats.ways_with_missing_nodes;
+    int kept = 0;
+    for (auto& r : runs) {
+      if (r.size() < 2) continue;
+      Way piece = proto;
+      piece.nodes = std::move(r);
+      g_.add_way(std::move(piece));
+      ++kept;
+    }
+    if (kept == 0) ++g_.stats.ways_dropped;
+    if (kept > 1) g_.stats.ways_split += kept - 1;
+  }
+
+  void relation(const osmium::Relation& r) {
+    ++g_.stats.relations;
+    relation_ids_.insert(r.id());
+    for (const auto& m : r.members()) members_.emplace_back(m.type(), m.ref());
+  }
+
+  void finish() {
+    g_.stats.relation_members = static_cast<std::int64_t>(members_.size());
+    for (const auto& [type, ref] : members_) {
+      const bool known = type == osmium::item_type::node   ? node_ids_.count(ref) > 0
+                         : type == osmium::item_type::way  ? way_ids_.count(ref) > 0
+                                                           : relation_ids_.count(ref) > 0;
+      if (!known) ++g_.stats.relation_members_missing;
+    }
+  }
+
+ private:
+  const std::string& file_;
+  const LocalFrame& frame_;
+  const MapOptions& opts_;
+  osmium::Box bounds_;
+  RoadGraph& g_;
+  std::unordered_map<std::int64_t, std::uint32_t> graph_index_;
+  std::unordered_set<std::int64_t> node_ids_, way_ids_, relation_ids_;
+  std::vector<std::pair<osmium::item_type, std::int64_t>> members_;
+};
+
+}  // namespace
+
+RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame,
+                   const MapOptions& opts) {
+  const std::string file = path.string();
+  if (!std::filesystem::is_regular_file(path)) throw DataError(file, 0, "no such map file");
+  RoadGraph g;
+  try {
+    osmium::io::Reader reader{osmium::io::File{file}};
+    const osmium::Box bounds = reader.header().box();
+    g.stats.has_bounds = bounds.valid();
+    Index pos, neg;
+    LocationHandler locations{pos, neg};
+    locations.ignore_errors();  // missing nodes are counted by RoadHandler
+    RoadHandler roads{file, frame, opts, bounds, g};
+    osmium::apply(reader, locations, roads);
+    reader.close();
+    roads.finish();
+  } catch (const osmium::xml_error& e) {
+    throw DataError(file, static_cast<std::int64_t>(e.line),
+                    "OSM XML: " + e.error_string + " (column " + std::to_string(e.column) + ")");
+  } catch (const osmium::format_version_error& e) {
+    throw DataError(file, 0, std::string("OSM XML: ") + e.what());
+  } catch (const osmium::pbf_error& e) {
+    throw DataError(file, 0, std::string("OSM PBF: ") + e.what());
+  } catch (const osmium::io_error& e) {
+    throw DataError(file, 0, std::string("OSM: ") + e.what());
+  } catch (const std::range_error& e) {  // libosmium: invalid ids / coordinates
+    throw DataError(file, 0, std::string("OSM: ") + e.what());
+  }
+  g.finalize();
+  return g;
+}
+
+}  // namespace dgkit::rasterize

@@ -1,0 +1,152 @@
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/raster.hpp"
+
+namespace dgkit::rasterize {
+
+std::string CropOptions::check() const {
+  const auto bad = [](const std::string& field, double v, const std::string& rule) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return field + " = " + buf + ": " + rule;
+  };
+  if (width < 8 || width > 8192) return bad("width", width, "must be 8..8192 px");
+  if (height < 8 || height > 8192) return bad("height", height, "must be 8..8192 px");
+  if (!(resolution > 0.0) || resolution > 100.0) return bad("resolution", resolution, "must be in (0, 100] m/px");
+  if (!(ego_u >= 0.0 && ego_u <= 1.0)) return bad("ego_u", ego_u, "must be in [0, 1]");
+  if (!(ego_v >= 0.0 && ego_v <= 1.0)) return bad("ego_v", ego_v, "must be in [0, 1]");
+  if (!(route_width_m > 0.0) || route_width_m > 100.0) return bad("route_width", route_width_m, "must be in (0, 100] m");
+  if (!(edge_width_px >= 0.0) || edge_width_px > 50.0) return bad("edge_width", edge_width_px, "must be in [0, 50] px");
+  if (subsamples < 1 || subsamples > 16) return bad("subsamples", subsamples, "must be 1..16");
+  return {};
+}
+
+void Coverage::reset(int width, int height) {
+  width_ = width;
+  height_ = height;
+  data_.assign(static_cast<std::size_t>(width) * height, 0.0f);
+}
+
+void Coverage::fill_convex(const Vec2* pts, int n, int subsamples) {
+  double ymin = pts[0].y, ymax = pts[0].y, xmin = pts[0].x, xmax = pts[0].x;
+  for (int i = 1; i < n; ++i) {
+    ymin = std::min(ymin, pts[i].y);
+    ymax = std::max(ymax, pts[i].y);
+    xmin = std::min(xmin, pts[i].x);
+    xmax = std::max(xmax, pts[i].x);
+  }
+  if (ymax <= 0.0 || ymin >= height_ || xmax <= 0.0 || xmin >= width_) return;
+  const double s = subsamples;
+  const float w = static_cast<float>(1.0 / s);
+  // Sub-scanline k samples y = (k + 0.5) / s; the first with y >= ymin.
+  const long k0 = std::max(0L, static_cast<long>(std::ceil(ymin * s - 0.5)));
+  const long k1 = std::min(static_cast<long>(height_) * subsamples - 1,
+                           static_cast<long>(std::ceil(ymax * s - 0.5)) - 1);
+  for (long k = k0; k <= k1; ++k) {
+    const double y = (static_cast<double>(k) + 0.5) / s;
+    double xl = 1e300, xr = -1e300;
+    for (int i = 0; i < n; ++i) {
+      Vec2 p = pts[i], q = pts[(i + 1) % n];
+      if (p.y > q.y) std::swap(p, q);  // canonical order: shared edges give identical x
+      if (!(p.y <= y && y < q.y)) continue;
+      const double x = p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
+      xl = std::min(xl, x);
+      xr = std::max(xr, x);
+    }
+    xl = std::max(xl, 0.0);
+    xr = std::min(xr, static_cast<double>(width_));
+    if (!(xl < xr)) continue;
+    float* row = data_.data() + static_cast<std::size_t>(k / subsamples) * width_;
+    const int i0 = static_cast<int>(xl), i1 = static_cast<int>(xr);
+    if (i0 == i1) {
+      row[i0] += static_cast<float>(xr - xl) * w;
+      continue;
+    }
+    row[i0] += static_cast<float>(i0 + 1 - xl) * w;
+    for (int i = i0 + 1; i < i1; ++i) row[i] += w;
+    if (i1 < width_) row[i1] += static_cast<float>(xr - i1) * w;
+  }
+}
+
+void Coverage::line(Vec2 a, Vec2 b, double width_px, int subsamples) {
+  const double dx = b.x - a.x, dy = b.y - a.y, l = std::hypot(dx, dy);
+  if (l < 1e-9) return;
+  const double nx = -dy / l * 0.5 * width_px, ny = dx / l * 0.5 * width_px;
+  const Vec2 q[4] = {{a.x - nx, a.y - ny}, {b.x - nx, b.y - ny}, {b.x + nx, b.y + ny}, {a.x + nx, a.y + ny}};
+  fill_convex(q, 4, subsamples);
+}
+
+Rasterizer::Rasterizer(const Scene& scene, const CropOptions& opts) : scene_(scene), opts_(opts) {
+  if (std::string e = opts.check(); !e.empty()) throw UsageError("crop options: " + e);
+}
+
+Vec2 Rasterizer::to_pixel(const Pose2& ego, Vec2 p) const {
+  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
+  const double dx = p.x - ego.x, dy = p.y - ego.y;
+  const double x = c * dx + s * dy, y = -s * dx + c * dy;
+  return {opts_.ego_u * opts_.width + x / opts_.resolution, opts_.ego_v * opts_.height - y / opts_.resolution};
+}
+
+std::pair<Vec2, double> Rasterizer::window_disc(const Pose2& ego) const {
+  const double r = opts_.resolution;
+  const double x = (0.5 - opts_.ego_u) * opts_.width * r;   // ego frame, forward
+  const double y = -(0.5 - opts_.ego_v) * opts_.height * r; // ego frame, left
+  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
+  const Vec2 centre{ego.x + c * x - s * y, ego.y + s * x + c * y};
+  const double radius = 0.5 * std::hypot(opts_.width, opts_.height) * r + opts_.edge_width_px * r + r;
+  return {centre, radius};
+}
+
+void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage& out) {
+  const int W = opts_.width, H = opts_.height, S = opts_.subsamples;
+  const auto [centre, radius] = window_disc(ego);
+  scene_.query(centre, radius, cand_);
+  road_.reset(W, H);
+  edges_.reset(W, H);
+  route_.reset(W, H);
+  const auto& surf = scene_.surface();
+  for (const std::uint32_t t : cand_.triangles) {
+    const Triangle& tr = surf.triangles[t];
+    const Vec2 p[3] = {to_pixel(ego, tr.a), to_pixel(ego, tr.b), to_pixel(ego, tr.c)};
+    road_.fill_convex(p, 3, S);
+  }
+  if (opts_.edge_width_px > 0.0)
+    for (const std::uint32_t e : cand_.edges) {
+      const Segment& sg = surf.boundary[e];
+      edges_.line(to_pixel(ego, sg.a), to_pixel(ego, sg.b), opts_.edge_width_px, S);
+    }
+  if (route.size() >= 2) {
+    std::vector<Vec2> line;
+    line.reserve(route.size());
+    for (const Vec2& p : route) line.push_back(to_pixel(ego, p));
+    SurfaceOptions so;
+    so.disc_sides = 8;
+    for (const auto& poly : buffer_polyline(line, 0.5 * opts_.route_width_m / opts_.resolution, so))
+      route_.fill_convex(poly.data(), static_cast<int>(poly.size()), S);
+  }
+  out.width = W;
+  out.height = H;
+  out.pixels.resize(static_cast<std::size_t>(W) * H * 3);
+  const float* c[3] = {road_.data(), edges_.data(), route_.data()};
+  std::uint8_t* px = out.pixels.data();
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int ch = 0; ch < 3; ++ch)
+      px[3 * i + ch] = static_cast<std::uint8_t>(std::min(c[ch][i], 1.0f) * 255.0f + 0.5f);
+}
+
+std::vector<std::uint8_t> encode_png(const CropImage& img) {
+  cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.pixels.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<std::uint8_t> out;
+  cv::imencode(".png", bgr, out, {cv::IMWRITE_PNG_COMPRESSION, 3});
+  return out;
+}
+
+}  // namespace dgkit::rasterize

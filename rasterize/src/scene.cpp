@@ -1,0 +1,124 @@
+// Embree 3 scene and point queries. The only translation unit that includes Embree.
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "dgkit/rasterize/scene.hpp"
+
+namespace dgkit::rasterize {
+
+namespace {
+
+constexpr unsigned kTriangleGeom = 0;
+constexpr unsigned kEdgeGeom = 1;
+
+void edge_bounds(const RTCBoundsFunctionArguments* args) {
+  const auto* segs = static_cast<const Segment*>(args->geometryUserPtr);
+  const Segment& s = segs[args->primID];
+  RTCBounds* b = args->bounds_o;
+  b->lower_x = static_cast<float>(std::min(s.a.x, s.b.x));
+  b->lower_y = static_cast<float>(std::min(s.a.y, s.b.y));
+  b->upper_x = static_cast<float>(std::max(s.a.x, s.b.x));
+  b->upper_y = static_cast<float>(std::max(s.a.y, s.b.y));
+  b->lower_z = -0.01f;
+  b->upper_z = 0.01f;
+}
+
+bool collect(RTCPointQueryFunctionArguments* args) {
+  auto* out = static_cast<Candidates*>(args->userPtr);
+  (args->geomID == kTriangleGeom ? out->triangles : out->edges).push_back(args->primID);
+  return false;  // the query domain is unchanged
+}
+
+void check(RTCDevice dev, const char* what) {
+  const RTCError e = rtcGetDeviceError(dev);
+  if (e != RTC_ERROR_NONE)
+    throw std::runtime_error(std::string("embree: ") + what + " failed (error " +
+                             std::to_string(static_cast<int>(e)) + ")");
+}
+
+}  // namespace
+
+struct Scene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+void set_denormal_flags_for_this_thread() {
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+}
+
+Scene::Scene(RoadSurface surface) : surface_(std::move(surface)), impl_(std::make_unique<Impl>()) {
+  set_denormal_flags_for_this_thread();
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw std::runtime_error("embree: cannot create a device");
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+
+  const auto& tris = surface_.triangles;
+  if (!tris.empty()) {
+  RTCGeometry tg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), 3 * tris.size()));
+  auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), tris.size()));
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const Vec2 p[3] = {tris[i].a, tris[i].b, tris[i].c};
+    for (int k = 0; k < 3; ++k) {
+      v[9 * i + 3 * k + 0] = static_cast<float>(p[k].x);
+      v[9 * i + 3 * k + 1] = static_cast<float>(p[k].y);
+      v[9 * i + 3 * k + 2] = 0.0f;
+      ix[3 * i + k] = static_cast<unsigned>(3 * i + k);
+    }
+  }
+  rtcCommitGeometry(tg);
+  rtcAttachGeometryByID(impl_->scene, tg, kTriangleGeom);
+  rtcReleaseGeometry(tg);
+  }
+
+  if (!surface_.boundary.empty()) {
+  RTCGeometry eg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(eg, static_cast<unsigned>(surface_.boundary.size()));
+  rtcSetGeometryUserData(eg, surface_.boundary.data());
+  rtcSetGeometryBoundsFunction(eg, edge_bounds, surface_.boundary.data());
+  rtcCommitGeometry(eg);
+  rtcAttachGeometryByID(impl_->scene, eg, kEdgeGeom);
+  rtcReleaseGeometry(eg);
+  }
+
+  rtcCommitScene(impl_->scene);
+  check(impl_->device, "building the scene");
+}
+
+Scene::~Scene() = default;
+
+void Scene::query(Vec2 center, double radius, Candidates& out) const {
+  out.triangles.clear();
+  out.edges.clear();
+  if (surface_.triangles.empty() && surface_.boundary.empty()) return;
+  alignas(16) RTCPointQuery q;
+  q.x = static_cast<float>(center.x);
+  q.y = static_cast<float>(center.y);
+  q.z = 0.0f;
+  q.time = 0.0f;
+  q.radius = static_cast<float>(radius);
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->scene, &q, &ctx, collect, &out);
+  // Sorted, so the accumulation order (and thus every output byte) is deterministic.
+  for (auto* v : {&out.triangles, &out.edges}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+}
+
+}  // namespace dgkit::rasterize

@@ -1,0 +1,57 @@
+# Golden and broken-input tests of `dgraster` (docs/dgraster.md) on samples/osm/oxford.osm.bz2 and
+# the hand-made fixtures in tests/fixtures/osm. The Oxford dataset is a synthetic drive along the
+# map's shortest path between two points (dgraster synth-drive), as no recorded drive is bundled
+# inside the extract.
+set(DGR "@BIN@/dgraster")
+set(OXF "@SRC@/samples/osm/oxford.osm.bz2")
+set(FIX "@SRC@/tests/fixtures/osm")
+set(MAKE_OXDS "execute_process(COMMAND @BIN@/dgraster synth-drive --map ${OXF} --from 51.7616665,-1.2598773 --to 51.7578633,-1.2635662 --speed 10 --rate 2 -o @WORK@/ds OUTPUT_QUIET)\n")
+
+dgkit_cli_test(NAME raster.crop_oxford_latlon
+  COMMAND sh -c "${DGR} crop --map ${OXF} --lat 51.7598 --lon -1.2617 --yaw 0.5 -o c.png && ${DGR} crop --map ${OXF} --lat 51.7598 --lon -1.2617 --yaw 0.5 -o d.png --width 200 --height 100 --resolution 1 --ego 0.5,0.5 && ${DGR} crop --map ${OXF} --lat 51.7598 --lon -1.2617 --yaw 0.5 -o e.png >/dev/null && cmp c.png e.png"
+  STDOUT_MATCH "^c.png: 400x200 px, 0.5 m/px, pose x 0 y 0 yaw 0.5, route none\nd.png: 200x100 px, 1 m/px")
+
+dgkit_cli_test(NAME raster.synth_validate_batch_resume
+  SETUP "${MAKE_OXDS}"
+  COMMAND sh -c "@BIN@/dgconvert validate ds && ${DGR} batch --dataset ds --map ${OXF} --route graph && ${DGR} batch --dataset ds --map ${OXF} --route graph && head -2 ds/routemaps/default/index.csv"
+  STDOUT_MATCH "ds: valid dgkit dataset v1, 1 sequence.*map: 13414 nodes, 2240 ways \\(623 highway, [0-9]+ drivable\\), 81 relations\\; 1984 nodes outside <bounds>.*crops: 168 of 168 frames, 168 written, 0 kept, 0 without a route.*crops: 168 of 168 frames, 0 written, 168 kept.*sequence,index,image\nsynthetic_0,0,routemaps/default/synthetic_0/000000.png\n$")
+
+dgkit_cli_test(NAME raster.shards_merge_and_routes
+  SETUP "${MAKE_OXDS}"
+  COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --route snapped --name s --shard 0/2 && ${DGR} batch --dataset ds --map ${OXF} --route snapped --name s --shard 1/2 && ${DGR} merge --dataset ds --name s && ${DGR} batch --dataset ds --map ${OXF} --route gt-future --max-gap 1 --name gt --threads 1 && ${DGR} crop --map ${OXF} --dataset ds --sequence synthetic_0 --index 3 --route graph -o g.png"
+  STDOUT_MATCH "crops: [0-9]+ of [0-9]+ frames \\(shard 0/2\\).*index.shard-0-of-2.csv.*\\(shard 1/2\\).*merged: [0-9]+ crops -> ds/routemaps/s/index.csv.*crops: 168 of 168 frames, 168 written, 0 kept, 1 without a route -> ds/routemaps/gt/index.csv\ng.png: 400x200 px, 0.5 m/px.*route graph\n$")
+
+dgkit_cli_test(NAME raster.options_mismatch
+  SETUP "${MAKE_OXDS}"
+  COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --route none >/dev/null && ${DGR} batch --dataset ds --map ${OXF} --route none --resolution 0.25"
+  EXIT 2 STDERR_MATCH "routemaps set 'default' in ds was made with different options \\(crop\\)")
+
+dgkit_cli_test(NAME raster.broken.truncated_xml
+  COMMAND ${DGR} crop --map ${FIX}/truncated.osm --lat 51.76 --lon -1.262 --yaw 0 -o c.png
+  EXIT 1 STDERR_MATCH "^dgraster: error: file '[^']*truncated.osm' line [0-9]+: OSM XML: [a-z ]+ \\(column [0-9]+\\)\n$")
+
+dgkit_cli_test(NAME raster.broken.missing_node_warns
+  COMMAND ${DGR} crop --map ${FIX}/missing_node.osm --lat 51.76 --lon -1.262 --yaw 0 -o c.png
+  STDOUT_MATCH "^c.png: 400x200"
+  STDERR_MATCH "^dgraster: warning: map '[^']*missing_node.osm': 1 drivable way\\(s\\) reference 1 node\\(s\\) not in the file \\(first: way 20 -> node 99\\)\\; kept their known parts \\(0 way\\(s\\) dropped\\)\n$")
+
+dgkit_cli_test(NAME raster.broken.missing_node_strict
+  COMMAND ${DGR} crop --map ${FIX}/missing_node.osm --strict --lat 51.76 --lon -1.262 --yaw 0 -o c.png
+  EXIT 1 STDERR_MATCH "^dgraster: error: file '[^']*missing_node.osm': way 20 references node 99, which is not in the file")
+
+dgkit_cli_test(NAME raster.broken.no_map_file
+  COMMAND ${DGR} crop --map nothere.osm --lat 51.76 --lon -1.262 --yaw 0 -o c.png
+  EXIT 1 STDERR_MATCH "file 'nothere.osm': no such map file")
+
+dgkit_cli_test(NAME raster.usage.bad_shard
+  SETUP "${MAKE_OXDS}"
+  COMMAND ${DGR} batch --dataset ds --map ${OXF} --shard 2/2
+  EXIT 2 STDERR_MATCH "shard = 2/2: expected K/N with 0 <= K < N")
+
+dgkit_cli_test(NAME raster.usage.bad_route
+  COMMAND ${DGR} crop --map ${OXF} --lat 51.76 --lon -1.262 --yaw 0 -o c.png --route future
+  EXIT 2 STDERR_MATCH "--route: expected none, gt-future, graph or snapped, got 'future'")
+
+dgkit_cli_test(NAME raster.usage.pose_twice
+  COMMAND ${DGR} crop --map ${OXF} --lat 51.76 --lon -1.262 --x 3 --y 4 --yaw 0 -o c.png
+  EXIT 2 STDERR_MATCH "exactly one of --lat/--lon, --x/--y or --sequence/--index")

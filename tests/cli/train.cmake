@@ -1,0 +1,46 @@
+# Golden tests of `dgtrain` on a dataset converted from samples/kitti: train, predict, score.
+set(MAKE_TDS "execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/ds OUTPUT_QUIET)\n")
+set(DGT "@BIN@/dgtrain")
+set(TINY "--steps 3 --gan-steps 2 --pretrain-steps 2 --latent-steps 3 --threads 2 --batch 4")  # a string: used inside sh -c
+
+dgkit_cli_test(NAME train.help_lists_methods
+  COMMAND ${DGT} --help
+  STDOUT_MATCH "ours.*e2e-nt.*e2e-nt-nirm.*random-nt-nirm.*traj-irm.*latent-irmv1.*mixstyle.*dal.*rip.*predict")
+
+dgkit_cli_test(NAME train.ours_predict_eval
+  SETUP "${MAKE_TDS}"
+  COMMAND sh -c "${DGT} ours --dataset ds -o run ${TINY} && ${DGT} predict --model run/model.pt --dataset ds -o p.csv && @BIN@/dgeval --ade --dataset ds --pred p.csv --format json"
+  STDERR_MATCH "^dgtrain: warning: no route maps in .*training on the camera image alone"
+  STDOUT_MATCH "gan: steps 0\\.\\.2\n.*latents: inferred 123 .*pretrain: steps 0\\.\\.2\n.*finetune: steps 0\\.\\.3\ndgtrain ours: 8 steps, last loss [0-9.e-]+, model run/model.pt\nwrote 154 predicted frames \\(2464 rows\\) to p.csv\n.*\"ade\": [0-9.]+,.*\"scored\": 123,")
+
+dgkit_cli_test(NAME train.config_file_and_info
+  SETUP "${MAKE_TDS}file(WRITE @WORK@/c.json \"{\\\"steps\\\": 2, \\\"lambda\\\": 0.5, \\\"seed\\\": 9}\")\n"
+  COMMAND sh -c "${DGT} e2e-nt-nirm --dataset ds -o run --config c.json --threads 2 && ${DGT} info run/model.pt"
+  STDERR_MATCH "no route maps"
+  STDOUT_MATCH "dgtrain e2e-nt-nirm: 2 steps.*\"dataset_manifest_sha256\": \"[0-9a-f]+\".*\"lambda\": 0.5,.*\"seed\": 9,.*\"stage\": \"done\"")
+
+# Data parallel: two processes (c10d Gloo over a FileStore) with 2 samples per environment
+# each give the loss curve of one process with 4 (norm none: no batch statistics).
+dgkit_cli_test(NAME train.two_processes_match_one
+  SETUP "${MAKE_TDS}"
+  COMMAND sh -c "export DGKIT_FILE_STORE=@WORK@/store WORLD_SIZE=2 && RANK=1 ${DGT} e2e-nt --dataset ds -o r1 --steps 4 --batch 4 --norm none --threads 1 > /dev/null 2>&1 & RANK=0 WORLD_SIZE=2 DGKIT_FILE_STORE=@WORK@/store ${DGT} e2e-nt --dataset ds -o r0 --steps 4 --batch 4 --norm none --threads 1 2> /dev/null && wait && env -u WORLD_SIZE -u DGKIT_FILE_STORE ${DGT} e2e-nt --dataset ds -o single --steps 4 --batch 4 --norm none --threads 1 2> /dev/null && /usr/bin/python3 @SRC@/tests/cli/train_compare_losses.py r0/metrics.jsonl single/metrics.jsonl"
+  STDOUT_MATCH "losses match: 4 steps")
+
+dgkit_cli_test(NAME train.usage.unknown_preset
+  COMMAND ${DGT} ours --dataset ds -o run --preset huge
+  EXIT 2 STDERR_MATCH "--preset: unknown preset 'huge' \\(known: cpu-small, paper\\)")
+
+dgkit_cli_test(NAME train.usage.unknown_config_key
+  SETUP "file(WRITE @WORK@/c.json \"{\\\"stepz\\\": 2}\")\n"
+  COMMAND ${DGT} ours --dataset ds -o run --config c.json
+  EXIT 2 STDERR_MATCH "--config c.json: unknown option 'stepz'")
+
+dgkit_cli_test(NAME train.usage.cuda_unavailable
+  SETUP "${MAKE_TDS}"
+  COMMAND ${DGT} e2e-nt --dataset ds -o run --device cuda --steps 1
+  EXIT 2 STDERR_MATCH "--device cuda: CUDA is not available")
+
+dgkit_cli_test(NAME train.usage.resume_without_checkpoint
+  SETUP "${MAKE_TDS}"
+  COMMAND ${DGT} e2e-nt --dataset ds -o run --resume --steps 1
+  EXIT 2 STDERR_MATCH "--resume: no checkpoint .*last.pt")

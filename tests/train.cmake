@@ -1,0 +1,11 @@
+# dgkit_train_tests: the torch-linked unit tests (one binary: a torch executable takes about
+# 1 s to start). Included from tests/CMakeLists.txt.
+add_executable(dgkit_train_tests
+  unit/test_train_main.cpp
+  unit/test_train_nn.cpp
+  unit/test_train_run.cpp)
+target_link_libraries(dgkit_train_tests PRIVATE dgkit::train GTest::gtest
+  opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+gtest_discover_tests(dgkit_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS train)
+
+include(cli/train.cmake)

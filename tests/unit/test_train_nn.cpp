@@ -1,0 +1,189 @@
+// Models and losses: shapes, penalties, gradients against finite differences (double).
+#include <gtest/gtest.h>
+
+#include "dgkit/train/nn.hpp"
+
+using namespace dgkit::train;
+using torch::Tensor;
+
+namespace {
+
+const auto kD = torch::TensorOptions().dtype(torch::kFloat64);
+
+nn::EncoderConfig tiny_encoder(std::string norm = "batch") {
+  nn::EncoderConfig c;
+  c.channels = {3, 4};
+  c.fc = 8;
+  c.out = 6;
+  c.norm = std::move(norm);
+  return c;
+}
+
+struct Toy {
+  nn::Encoder enc{tiny_encoder()};
+  nn::Decoder dec{6, 16, nn::Scales{}};
+  Tensor img, v, t, y, head, mask;
+  Toy() {
+    torch::manual_seed(3);
+    enc = nn::Encoder(tiny_encoder());
+    dec = nn::Decoder(6, 16, nn::Scales{});
+    enc->to(torch::kFloat64);
+    dec->to(torch::kFloat64);
+    img = torch::rand({3, 6, 8, 16}, kD);
+    v = torch::tensor({2.0, 5.0, 9.0}, kD);
+    t = torch::linspace(0.25, 3.0, 4, kD).unsqueeze(0).expand({3, 4});
+    y = torch::randn({3, 4, 2}, kD) * 5;
+    head = torch::randn({3, 4}, kD) * 0.2;
+    mask = torch::ones({3, 4}, kD);
+    mask[2][3] = 0;
+  }
+  Tensor risk() {
+    return nn::risk(dec->forward(t, enc->forward(img, v), v), y, head, mask, 5.0, 25.0);
+  }
+};
+
+// Checks d f / d p (autograd) against central differences for a few elements of each tensor.
+void expect_grad_matches_fd(const std::function<Tensor()>& f, const std::vector<Tensor>& params) {
+  for (const auto& p : params) p.mutable_grad() = Tensor();
+  const auto val = f();
+  const auto grads = torch::autograd::grad({val}, params, {}, false, false, true);
+  int checked = 0;
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    auto flat = params[i].detach().view(-1);
+    for (std::int64_t j = 0; j < flat.numel(); j += std::max<std::int64_t>(1, flat.numel() / 3)) {
+      const double h = 1e-6;
+      const double orig = flat[j].item<double>();
+      double fp, fm;
+      {
+        torch::NoGradGuard ng;
+        flat[j] = orig + h;
+      }
+      fp = f().item<double>();
+      {
+        torch::NoGradGuard ng;
+        flat[j] = orig - h;
+      }
+      fm = f().item<double>();
+      {
+        torch::NoGradGuard ng;
+        flat[j] = orig;
+      }
+      const double fd = (fp - fm) / (2 * h);
+      const double ad = grads[i].defined() ? grads[i].view(-1)[j].item<double>() : 0.0;
+      EXPECT_NEAR(ad, fd, 1e-5 * std::max(1.0, std::abs(fd))) << "param " << i << " element " << j;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 4);
+}
+
+}  // namespace
+
+TEST(TrainNn, Shapes) {
+  nn::EncoderConfig c;
+  nn::Encoder enc(c);
+  nn::Decoder dec(64, 512, nn::Scales{});
+  nn::Critic critic(16, 32);
+  const auto z = enc->forward(torch::rand({2, 6, 32, 64}), torch::tensor({1.0f, 2.0f}));
+  EXPECT_EQ(z.sizes(), (std::vector<std::int64_t>{2, 64}));
+  const auto y = dec->forward(torch::rand({2, 16}), z, torch::tensor({1.0f, 2.0f}));
+  EXPECT_EQ(y.sizes(), (std::vector<std::int64_t>{2, 16, 2}));
+  EXPECT_EQ(critic->forward(torch::rand({5, 33})).sizes(), (std::vector<std::int64_t>{5, 1}));
+  // The paper's decoder: 66 -> 512 -> 512 -> 512 -> 256 -> 2.
+  EXPECT_EQ(dec->l1->weight.sizes(), (std::vector<std::int64_t>{512, 66}));
+  EXPECT_EQ(dec->l4->weight.sizes(), (std::vector<std::int64_t>{256, 512}));
+  EXPECT_EQ(dec->out->weight.sizes(), (std::vector<std::int64_t>{2, 256}));
+}
+
+TEST(TrainNn, RiskSplitsAlongTheTrueHeading) {
+  // Error (1, 0) with the true heading at 90°: purely lateral -> alpha * 1².
+  const auto pred = torch::tensor({1.0, 0.0}, kD).view({1, 1, 2});
+  const auto truth = torch::zeros({1, 1, 2}, kD);
+  const auto head = torch::full({1, 1}, M_PI / 2, kD);
+  const auto mask = torch::ones({1, 1}, kD);
+  EXPECT_NEAR(nn::risk(pred, truth, head, mask, 5.0, 1.0).item<double>(), 5.0, 1e-12);
+  EXPECT_NEAR(nn::risk(pred, truth, head * 0, mask, 5.0, 1.0).item<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(nn::risk(pred * 25, truth, head * 0, mask, 5.0, 25.0).item<double>(), 1.0, 1e-12);
+}
+
+TEST(TrainNn, VelocityAndAccelerationMatchFiniteDifferences) {
+  torch::manual_seed(1);
+  nn::Decoder dec(8, 32, nn::Scales{});
+  dec->to(torch::kFloat64);
+  const auto z = torch::randn({2, 8}, kD);
+  const auto v = torch::tensor({3.0, 7.0}, kD);
+  const auto t = torch::tensor({{0.5, 1.0, 2.5}, {0.2, 1.7, 3.0}}, kD);
+  const auto k = nn::kinematics(dec, t, z, v);
+  const double h = 1e-3;
+  torch::NoGradGuard ng;
+  const auto p = [&](double dt) { return dec->forward(t + dt, z, v); };
+  const auto vel_fd = (p(h) - p(-h)) / (2 * h);
+  const auto acc_fd = (p(h) - 2 * p(0) + p(-h)) / (h * h);
+  EXPECT_LT((k.vel - vel_fd).abs().max().item<double>(), 1e-6);
+  const double acc_max = k.acc.abs().max().item<double>();
+  EXPECT_GT(acc_max, 1e-5);  // not trivially zero
+  EXPECT_LT((k.acc - acc_fd).abs().max().item<double>(), 1e-3 * acc_max);
+}
+
+TEST(TrainNn, NirmPenaltyIsNonZeroAndReachesTheEncoder) {
+  Toy toy;
+  const auto dparams = toy.dec->parameters();
+  const auto pen = [&] { return nn::grad_norm_penalty(toy.risk(), dparams); };
+  EXPECT_GT(pen().item<double>(), 1e-8);
+  // Its gradient w.r.t. the encoder (double backward through the decoder) matches finite
+  // differences: the penalty does not silently stop at the decoder.
+  expect_grad_matches_fd(pen, toy.enc->parameters());
+  const auto g = torch::autograd::grad({pen()}, toy.enc->parameters(), {}, false, false, true);
+  double norm = 0;
+  for (const auto& x : g) norm += x.defined() ? x.pow(2).sum().item<double>() : 0.0;
+  EXPECT_GT(norm, 1e-12);
+}
+
+TEST(TrainNn, Irmv1PenaltyIsNonZeroAndReachesTheEncoder) {
+  Toy toy;
+  const auto pen = [&] {
+    const auto out = toy.dec->forward(toy.t, toy.enc->forward(toy.img, toy.v), toy.v);
+    return nn::irmv1_penalty(
+        [&](const Tensor& w) { return nn::risk(w * out, toy.y, toy.head, toy.mask, 5.0, 25.0); }, kD);
+  };
+  EXPECT_GT(pen().item<double>(), 1e-8);
+  expect_grad_matches_fd(pen, toy.enc->parameters());
+}
+
+TEST(TrainNn, GradientPenaltyEqualsItsDefinition) {
+  // Toy critic D(x) = 0.5 c ‖x‖²: ∇D(x̂) = c x̂, so GP = mean (c ‖x̂‖ − 1)².
+  const double c = 0.7;
+  const auto real = torch::randn({5, 3}, kD), fake = torch::randn({5, 3}, kD);
+  const auto eps = torch::rand({5}, kD);
+  const auto gp = nn::gradient_penalty([&](const Tensor& x) { return 0.5 * c * x.pow(2).sum(1); }, real, fake, eps);
+  const auto xh = eps.view({-1, 1}) * real + (1 - eps.view({-1, 1})) * fake;
+  const auto expected = (c * xh.norm(2, 1) - 1).pow(2).mean();
+  EXPECT_NEAR(gp.item<double>(), expected.item<double>(), 1e-12);
+  // Linear critic a·x: GP = (‖a‖ − 1)² whatever the inputs.
+  const auto a = torch::tensor({3.0, 0.0, 4.0}, kD);
+  const auto gp2 = nn::gradient_penalty([&](const Tensor& x) { return x.matmul(a); }, real, fake);
+  EXPECT_NEAR(gp2.item<double>(), 16.0, 1e-12);
+  // Differentiable w.r.t. the critic's parameters (double backward).
+  auto s = torch::full({}, c, kD).requires_grad_(true);
+  const auto gp3 = nn::gradient_penalty([&](const Tensor& x) { return 0.5 * s * x.pow(2).sum(1); }, real, fake, eps);
+  const auto g = torch::autograd::grad({gp3}, {s})[0];
+  const auto n = xh.norm(2, 1);
+  EXPECT_NEAR(g.item<double>(), (2 * (c * n - 1) * n).mean().item<double>(), 1e-10);
+}
+
+TEST(TrainNn, GradientReversalFlipsTheGradient) {
+  auto x = torch::tensor({1.0, 2.0}, kD).requires_grad_(true);
+  const auto y = nn::gradient_reversal(x, 0.5).pow(2).sum();
+  const auto g = torch::autograd::grad({y}, {x})[0];
+  EXPECT_NEAR(g[0].item<double>(), -1.0, 1e-12);
+  EXPECT_NEAR(g[1].item<double>(), -2.0, 1e-12);
+}
+
+TEST(TrainNn, MixStyleKeepsShapesAndMixesStatistics) {
+  torch::manual_seed(0);
+  const auto x = torch::randn({4, 3, 5, 5}) * torch::arange(1, 5).view({4, 1, 1, 1});
+  const auto y = nn::mixstyle(x, 1.0, 0.1);
+  EXPECT_EQ(y.sizes(), x.sizes());
+  EXPECT_GT((y - x).abs().max().item<double>(), 1e-3);
+  EXPECT_TRUE(nn::mixstyle(x, 0.0, 0.1).equal(x));
+}

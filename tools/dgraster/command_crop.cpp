@@ -1,0 +1,135 @@
+// dgraster crop: one crop at a pose given by lat/lon, by x/y in a dataset's frame, or by a
+// dataset frame (--sequence/--index, which also enables the gt-future and snapped routes).
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+
+namespace dgkit::tools::dgraster {
+
+namespace {
+
+constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+
+struct Args {
+  MapArgs map;
+  CropArgs crop;
+  RouteArgs route;
+  double lat = kUnset, lon = kUnset, x = kUnset, y = kUnset, yaw = kUnset;
+  std::string dataset, origin, sequence, output;
+  std::int64_t index = -1;
+};
+
+void run(const Args& a) {
+  const auto crop = resolve(a.crop);
+  const auto route_opts = resolve(a.route);
+  const bool has_ll = !std::isnan(a.lat) || !std::isnan(a.lon);
+  const bool has_xy = !std::isnan(a.x) || !std::isnan(a.y);
+  const bool has_frame = !a.sequence.empty() || a.index >= 0;
+  if (static_cast<int>(has_ll) + static_cast<int>(has_xy) + static_cast<int>(has_frame) != 1)
+    throw UsageError("give the pose as exactly one of --lat/--lon, --x/--y or --sequence/--index");
+  if (has_ll && (std::isnan(a.lat) || std::isnan(a.lon))) throw UsageError("--lat and --lon go together");
+  if (has_xy && (std::isnan(a.x) || std::isnan(a.y))) throw UsageError("--x and --y go together");
+  if (has_frame && (a.sequence.empty() || a.index < 0)) throw UsageError("--sequence and --index go together");
+  if (!has_frame && std::isnan(a.yaw)) throw UsageError("--yaw RAD is required (ENU: 0 = east, counter-clockwise)");
+  if ((has_xy || has_frame) && a.dataset.empty() && a.origin.empty())
+    throw UsageError(has_frame ? "--sequence/--index need --dataset DIR" : "--x/--y need --dataset DIR or --origin LAT,LON[,ALT]");
+  if (!a.dataset.empty() && !a.origin.empty()) throw UsageError("--dataset and --origin exclude each other");
+
+  std::optional<Dataset> ds;
+  const Sequence* seq = nullptr;
+  std::size_t fi = 0;
+  GeoPoint origin;
+  FrameKind kind = FrameKind::kEnuWgs84;
+  if (!a.dataset.empty()) {
+    ReadOptions ro;
+    ro.verify_checksums = false;
+    ro.check_images = false;
+    ds = read_dataset(a.dataset, ro);
+    origin = ds->manifest.origin;
+    kind = ds->manifest.frame;
+  } else if (!a.origin.empty()) {
+    const auto v = parse_numbers("--origin", a.origin, 2, 3);
+    origin = {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+  } else {
+    origin = {a.lat, a.lon, 0.0};
+  }
+  const LocalFrame frame(kind, origin);
+  rasterize::Pose2 pose;
+  if (has_frame) {
+    seq = ds->find(a.sequence);
+    if (seq == nullptr) throw UsageError("--sequence: '" + a.sequence + "' is not in " + a.dataset);
+    if (a.index >= static_cast<std::int64_t>(seq->frames.size()))
+      throw UsageError("--index: " + std::to_string(a.index) + " is past the sequence's " +
+                       std::to_string(seq->frames.size()) + " frames");
+    fi = static_cast<std::size_t>(a.index);
+    const Frame& f = seq->frames[fi];
+    pose = {f.p.x(), f.p.y(), std::isnan(a.yaw) ? f.yaw : a.yaw};
+  } else if (has_xy) {
+    pose = {a.x, a.y, a.yaw};
+  } else {
+    const Eigen::Vector3d p = frame.forward({a.lat, a.lon, origin.alt});
+    pose = {p.x(), p.y(), a.yaw};
+  }
+  if ((route_opts.source == rasterize::RouteSource::kGtFuture ||
+       route_opts.source == rasterize::RouteSource::kSnapped) && seq == nullptr)
+    throw UsageError("--route " + a.route.source + " needs a dataset frame: --dataset DIR --sequence S --index I");
+  if (route_opts.source == rasterize::RouteSource::kGraph && !route_opts.goal && seq == nullptr)
+    throw UsageError("--route graph needs --goal X,Y (or a dataset frame, whose sequence end is the goal)");
+
+  const auto g = load_map(a.map, frame);
+  const auto scene = build_scene(g);
+  rasterize::Rasterizer r(*scene, crop);
+  const double reach = 2.0 * std::hypot(std::max(crop.ego_u, 1 - crop.ego_u) * crop.width,
+                                        std::max(crop.ego_v, 1 - crop.ego_v) * crop.height) * crop.resolution;
+  const double max_len = route_opts.max_length_m > 0 ? route_opts.max_length_m : reach;
+  std::vector<rasterize::Vec2> route;
+  switch (route_opts.source) {
+    case rasterize::RouteSource::kNone: break;
+    case rasterize::RouteSource::kGtFuture: route = rasterize::gt_future_route(*seq, fi, route_opts, max_len); break;
+    case rasterize::RouteSource::kSnapped: route = rasterize::snapped_route(g, *seq, fi, route_opts.match_m, max_len); break;
+    case rasterize::RouteSource::kGraph: {
+      rasterize::Router router(g);
+      const rasterize::Vec2 goal = route_opts.goal ? *route_opts.goal
+                                                   : rasterize::Vec2{seq->frames.back().p.x(), seq->frames.back().p.y()};
+      if (router.set_goal(goal, route_opts.goal ? -100.0 : seq->frames.back().yaw, route_opts.match_m))
+        route = router.route_from(pose, route_opts.match_m, max_len);
+      break;
+    }
+  }
+  rasterize::CropImage img;
+  rasterize::set_denormal_flags_for_this_thread();
+  r.render(pose, route, img);
+  write_file_atomic(a.output, encode_png(img));
+  std::cout << a.output << ": " << img.width << "x" << img.height << " px, " << crop.resolution
+            << " m/px, pose x " << pose.x << " y " << pose.y << " yaw " << pose.yaw << ", route "
+            << a.route.source << (route_opts.source != rasterize::RouteSource::kNone && route.size() < 2 ? " (no route found)" : "")
+            << "\n";
+}
+
+}  // namespace
+
+void add_crop(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("crop", "one crop at a pose, written as PNG");
+  auto a = std::make_shared<Args>();
+  add_map_options(cmd, a->map);
+  cmd->add_option("--lat", a->lat, "ego latitude (deg, WGS84)");
+  cmd->add_option("--lon", a->lon, "ego longitude (deg, WGS84)");
+  cmd->add_option("--yaw", a->yaw, "heading (rad, ENU: 0 = east, counter-clockwise)");
+  cmd->add_option("--x", a->x, "ego x in the frame (m, east)");
+  cmd->add_option("--y", a->y, "ego y in the frame (m, north)");
+  cmd->add_option("--dataset", a->dataset, "dgkit dataset whose frame --x/--y (or --sequence/--index) refer to");
+  cmd->add_option("--origin", a->origin, "frame origin LAT,LON[,ALT] for --x/--y without a dataset");
+  cmd->add_option("--sequence", a->sequence, "pose of this dataset sequence's frame --index");
+  cmd->add_option("--index", a->index, "frame index in --sequence");
+  cmd->add_option("-o,--output", a->output, "PNG to write")->required();
+  add_crop_options(cmd, a->crop);
+  add_route_options(cmd, a->route, "none");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace dgkit::tools::dgraster

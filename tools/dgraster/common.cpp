@@ -1,0 +1,117 @@
+#include "common.hpp"
+
+#include <cmath>
+#include <iostream>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/text.hpp"
+#include "dgkit/rasterize/surface.hpp"
+
+namespace dgkit::tools::dgraster {
+
+void add_map_options(CLI::App* cmd, MapArgs& a) {
+  cmd->add_option("--map", a.map, "OpenStreetMap file: .osm, .osm.bz2, .osm.gz or .pbf")->required();
+  cmd->add_flag("--strict", a.strict, "a drivable way referencing a node not in the file is an error");
+}
+
+void add_crop_options(CLI::App* cmd, CropArgs& a) {
+  auto& c = a.crop;
+  cmd->add_option("--width", c.width, "crop width (px)")->capture_default_str();
+  cmd->add_option("--height", c.height, "crop height (px)")->capture_default_str();
+  cmd->add_option("--resolution", c.resolution, "metres per pixel")->capture_default_str();
+  cmd->add_option("--ego", a.ego, "ego position in the crop as fractions U,V of width and height (default 0.25,0.5)");
+  cmd->add_option("--route-width", c.route_width_m, "width of the drawn route (m)")->capture_default_str();
+  cmd->add_option("--edge-width", c.edge_width_px, "width of the road-edge lines (px; 0: none)")->capture_default_str();
+  cmd->add_option("--subsamples", c.subsamples, "sub-scanlines per row (anti-aliasing)")->capture_default_str();
+}
+
+void add_route_options(CLI::App* cmd, RouteArgs& a, const std::string& default_source) {
+  a.source = default_source;
+  cmd->add_option("--route", a.source, "route layer: none, gt-future, graph or snapped (docs/dgraster.md)")
+      ->capture_default_str();
+  cmd->add_option("--goal", a.goal, "graph: goal X,Y in the frame (default: the sequence's last frame)");
+  cmd->add_option("--route-horizon", a.route.horizon_s, "gt-future: seconds of future drawn")->capture_default_str();
+  cmd->add_option("--max-gap", a.route.max_gap_s, "gt-future: no future across a longer gap between frames (s)")
+      ->capture_default_str();
+  cmd->add_option("--match-radius", a.route.match_m, "map matching: farthest edge (m)")->capture_default_str();
+  cmd->add_option("--route-length", a.route.max_length_m, "cut the route at this length (m; 0: twice the crop's reach)")
+      ->capture_default_str();
+}
+
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
+                                  std::size_t n_alt) {
+  const auto parts = text::split(value, ',');
+  std::vector<double> out;
+  for (const auto& p : parts) {
+    double v;
+    if (!text::parse_double(text::trim(p), v) || !std::isfinite(v)) {
+      out.clear();
+      break;
+    }
+    out.push_back(v);
+  }
+  if (out.size() != n && (n_alt == 0 || out.size() != n_alt))
+    throw UsageError(flag + ": expected " + std::to_string(n) + (n_alt ? " or " + std::to_string(n_alt) : "") +
+                     " comma-separated numbers, got '" + value + "'");
+  return out;
+}
+
+rasterize::CropOptions resolve(const CropArgs& a) {
+  rasterize::CropOptions c = a.crop;
+  if (!a.ego.empty()) {
+    const auto v = parse_numbers("--ego", a.ego, 2);
+    c.ego_u = v[0];
+    c.ego_v = v[1];
+  }
+  if (std::string e = c.check(); !e.empty()) throw UsageError(e);
+  return c;
+}
+
+rasterize::RouteOptions resolve(const RouteArgs& a) {
+  rasterize::RouteOptions r = a.route;
+  if (!rasterize::parse_route_source(a.source, r.source))
+    throw UsageError("--route: expected none, gt-future, graph or snapped, got '" + a.source + "'");
+  if (!a.goal.empty()) {
+    const auto v = parse_numbers("--goal", a.goal, 2);
+    r.goal = rasterize::Vec2{v[0], v[1]};
+  }
+  if (std::string e = r.check(); !e.empty()) throw UsageError(e);
+  return r;
+}
+
+rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame) {
+  rasterize::MapOptions mo;
+  mo.strict = a.strict;
+  auto g = rasterize::read_osm(a.map, frame, mo);
+  const auto& s = g.stats;
+  if (s.ways_with_missing_nodes > 0)
+    std::cerr << "dgraster: warning: map '" << a.map << "': " << s.ways_with_missing_nodes
+              << " drivable way(s) reference " << s.missing_node_refs << " node(s) not in the file (first: way "
+              << s.first_missing_way << " -> node " << s.first_missing_node << "); kept their known parts ("
+              << s.ways_dropped << " way(s) dropped)\n";
+  if (s.drivable_ways == 0)
+    std::cerr << "dgraster: warning: map '" << a.map << "': no drivable highway ways (" << s.highway_ways
+              << " highway ways in all); crops will have an empty road layer\n";
+  return g;
+}
+
+std::unique_ptr<rasterize::Scene> build_scene(const rasterize::RoadGraph& g) {
+  return std::make_unique<rasterize::Scene>(rasterize::build_road_surface(g));
+}
+
+nlohmann::json crop_json(const rasterize::CropOptions& c) {
+  return {{"width", c.width}, {"height", c.height}, {"resolution_m_per_px", c.resolution},
+          {"ego_u", c.ego_u}, {"ego_v", c.ego_v}, {"route_width_m", c.route_width_m},
+          {"edge_width_px", c.edge_width_px}, {"subsamples", c.subsamples},
+          {"channels", {"road", "edges", "route"}}, {"heading", "+u (right)"}};
+}
+
+nlohmann::json route_json(const rasterize::RouteOptions& r) {
+  nlohmann::json j = {{"source", rasterize::to_string(r.source)}, {"horizon_s", r.horizon_s},
+                      {"step_s", r.step_s}, {"max_gap_s", r.max_gap_s}, {"match_m", r.match_m},
+                      {"max_length_m", r.max_length_m}};
+  j["goal"] = r.goal ? nlohmann::json{r.goal->x, r.goal->y} : nlohmann::json("last frame of the sequence");
+  return j;
+}
+
+}  // namespace dgkit::tools::dgraster

@@ -1,0 +1,43 @@
+#pragma once
+// Options shared by the dgraster subcommands: the map, the crop and the route.
+#include <optional>
+#include <string>
+
+#include "../common/cli.hpp"
+#include "dgkit/rasterize/batch.hpp"
+#include "dgkit/rasterize/scene.hpp"
+
+namespace dgkit::tools::dgraster {
+
+struct MapArgs {
+  std::string map;
+  bool strict = false;
+};
+struct CropArgs {
+  rasterize::CropOptions crop;
+  std::string ego;  // "U,V" fractions
+};
+struct RouteArgs {
+  std::string source;
+  std::string goal;  // "X,Y" in the frame
+  rasterize::RouteOptions route;
+};
+
+void add_map_options(CLI::App* cmd, MapArgs& a);
+void add_crop_options(CLI::App* cmd, CropArgs& a);
+void add_route_options(CLI::App* cmd, RouteArgs& a, const std::string& default_source);
+
+rasterize::CropOptions resolve(const CropArgs& a);
+rasterize::RouteOptions resolve(const RouteArgs& a);
+// "A,B" (or "A,B,C" when allow3) of finite numbers; UsageError naming the flag otherwise.
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
+                                  std::size_t n_alt = 0);
+
+// Reads the map into frame, prints warnings for what a cut extract lacks.
+rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame);
+std::unique_ptr<rasterize::Scene> build_scene(const rasterize::RoadGraph& g);
+
+nlohmann::json crop_json(const rasterize::CropOptions& c);
+nlohmann::json route_json(const rasterize::RouteOptions& r);
+
+}  // namespace dgkit::tools::dgraster

@@ -1,0 +1,46 @@
+// dgtrain predict --model CKPT --dataset DIR -o PRED.csv  and  dgtrain info CKPT
+#include <iostream>
+
+#include "../common/cli.hpp"
+#include "commands.hpp"
+#include "dgkit/metrics/predictions.hpp"
+#include "dgkit/train/train.hpp"
+
+namespace dgkit::tools::dgtrain {
+
+void add_predict(CLI::App& app) {
+  CLI::App* c = app.add_subcommand("predict", "write a trained model's predictions (docs/predictions.md) for dgeval");
+  auto p = std::make_shared<train::PredictOptions>();
+  auto out = std::make_shared<std::string>();
+  c->add_option("--model", p->model, "model.pt of a finished run")->required();
+  c->add_option("--dataset", p->dataset, "dgkit dataset folder")->required();
+  c->add_option("-o,--output", *out, "predictions CSV to write")->required();
+  c->add_option("--batch", p->batch, "frames per forward pass")->capture_default_str();
+  c->add_option("--threads", p->threads, "torch threads (0 = all cores)")->capture_default_str();
+  c->add_option("--device", p->device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
+  c->callback([p, out] {
+    const auto trajs = train::predict(*p, [](const std::string& s) { std::cerr << "dgtrain: warning: " << s << "\n"; });
+    metrics::Predictions preds;
+    preds.file = *out;
+    std::size_t rows = 0;
+    for (const auto& t : trajs) {
+      metrics::PredictionSample s;
+      s.sequence = t.sequence;
+      s.index = t.index;
+      for (std::size_t k = 0; k < t.t.size(); ++k) s.points.push_back({t.t[k], t.x[k], t.y[k], 0});
+      rows += s.points.size();
+      preds.samples.push_back(std::move(s));
+    }
+    metrics::write_predictions(*out, preds);
+    std::cout << "wrote " << preds.samples.size() << " predicted frames (" << rows << " rows) to " << *out << "\n";
+  });
+}
+
+void add_info(CLI::App& app) {
+  CLI::App* c = app.add_subcommand("info", "print a checkpoint's metadata (JSON): method, stage, options, data hash");
+  auto f = std::make_shared<std::string>();
+  c->add_option("checkpoint", *f, "a .pt file of a run")->required();
+  c->callback([f] { std::cout << train::checkpoint_meta(*f) << "\n"; });
+}
+
+}  // namespace dgkit::tools::dgtrain

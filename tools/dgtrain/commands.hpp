@@ -1,0 +1,7 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace dgkit::tools::dgtrain {
+void add_predict(CLI::App& app);  // dgtrain predict (command_predict.cpp)
+void add_info(CLI::App& app);     // dgtrain info
+}  // namespace dgkit::tools::dgtrain

@@ -1,0 +1,13 @@
+# dgkit::train — models, losses, data loading and the training stages (LibTorch).
+# Public headers are torch-free except nn.hpp; torch is confined to few translation units.
+add_library(dgkit_train
+  src/options.cpp
+  src/loader.cpp
+  src/nn.cpp
+  src/trainer.cpp
+  src/dist.cpp)
+add_library(dgkit::train ALIAS dgkit_train)
+target_include_directories(dgkit_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dgkit_train
+  PUBLIC dgkit::core torch Threads::Threads
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)

@@ -1,0 +1,115 @@
+#pragma once
+// Models and losses of dgtrain (LibTorch). Included only by train/src, the torch test binary
+// and the benchmark: it pulls in torch/torch.h (about 20 s per translation unit).
+#include <torch/torch.h>
+
+#include <functional>
+#include <vector>
+
+namespace dgkit::train::nn {
+
+// Normalisation of the decoder's inputs and outputs.
+struct Scales {
+  double time_s = 3.0;    // t / time_s
+  double dist_m = 25.0;   // output * dist_m (metres)
+  double speed_mps = 10.0;  // v / speed_mps
+};
+
+// Neural trajectory G(t, z, v) of Wang et al. 2021: MLP (2 + L) -> W -> W -> W -> W/2 with
+// LeakyReLU, cosine activation, -> 2 (x forward, y left; metres in the ego frame).
+struct DecoderImpl : torch::nn::Module {
+  DecoderImpl(int latent_dim, int width, Scales scales);
+  // t: [B, K] seconds, z: [B, L], v: [B] m/s  ->  [B, K, 2] metres.
+  torch::Tensor forward(const torch::Tensor& t, const torch::Tensor& z, const torch::Tensor& v);
+  torch::nn::Linear l1{nullptr}, l2{nullptr}, l3{nullptr}, l4{nullptr}, out{nullptr};
+  Scales scales;
+  int latent_dim;
+};
+TORCH_MODULE(Decoder);
+
+// Position, velocity and acceleration (d/dt by autograd; velocity and acceleration are
+// differentiable themselves when create_graph).
+struct Kinematics {
+  torch::Tensor pos, vel, acc;  // [B, K, 2]: m, m/s, m/s²
+};
+Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z,
+                      const torch::Tensor& v, bool create_graph = false);
+
+struct EncoderConfig {
+  int in_channels = 6;
+  std::vector<int> channels{8, 16, 32, 32};
+  int fc = 64;
+  int out = 64;
+  std::string norm = "batch";  // batch, group, none
+  double speed_scale_mps = 10.0;
+  bool mixstyle = false;       // MixStyle after the first two blocks (training mode only)
+  double mixstyle_p = 0.5, mixstyle_alpha = 0.1;
+};
+
+// Φ(V, M, v): conv trunk over the 6-channel input, global average pooling, speed
+// concatenated, fc -> ReLU -> out.
+struct EncoderImpl : torch::nn::Module {
+  explicit EncoderImpl(EncoderConfig cfg);
+  torch::Tensor features(const torch::Tensor& image);  // [B, C_last]
+  torch::Tensor head(const torch::Tensor& features, const torch::Tensor& v);
+  torch::Tensor forward(const torch::Tensor& image, const torch::Tensor& v) {
+    return head(features(image), v);
+  }
+  EncoderConfig cfg;
+  std::vector<torch::nn::Conv2d> convs;
+  std::vector<torch::nn::AnyModule> norms;
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr};
+};
+TORCH_MODULE(Encoder);
+
+// MixStyle (Zhou et al. 2021): with probability p, mixes each sample's channel mean/std with
+// a random other sample's, weight ~ Beta(alpha, alpha).
+torch::Tensor mixstyle(const torch::Tensor& x, double p, double alpha);
+
+// WGAN critic over N points (normalised, flattened) plus the normalised speed; no sigmoid.
+struct CriticImpl : torch::nn::Module {
+  CriticImpl(int points, int width);
+  torch::Tensor forward(const torch::Tensor& x);  // [B, 2N + 1] -> [B, 1]
+  torch::nn::Sequential mlp{nullptr};
+};
+TORCH_MODULE(Critic);
+
+// Domain classifier for DAL (input: encoder trunk features).
+struct DomainHeadImpl : torch::nn::Module {
+  DomainHeadImpl(int in, int width, int domains);
+  torch::Tensor forward(const torch::Tensor& f);
+  torch::nn::Sequential mlp{nullptr};
+};
+TORCH_MODULE(DomainHead);
+
+// Identity forward, -scale * gradient backward (Ganin & Lempitsky 2015).
+torch::Tensor gradient_reversal(const torch::Tensor& x, double scale);
+
+// --- losses ---
+
+// R = mean over valid points of e_lon² + alpha e_lat², e = pred - truth split along the
+// ground-truth heading (ego frame; heading [B, K] rad). pred/truth [B, K, 2], mask [B, K] (1 =
+// valid). Positions are divided by dist_m first (so R is in units of dist_m²).
+torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth,
+                   const torch::Tensor& heading, const torch::Tensor& mask, double alpha,
+                   double dist_m);
+
+// ‖∇_w R‖² over params (the NIRM penalty), kept in the graph (create_graph) so that it
+// back-propagates into whatever R depends on. Parameters R does not reach contribute 0.
+torch::Tensor grad_norm_penalty(const torch::Tensor& r, const std::vector<torch::Tensor>& params);
+
+// IRMv1 (Arjovsky et al. 2019): (∂R(w)/∂w at w = 1.0)², R given as a function of the
+// scalar dummy classifier w.
+torch::Tensor irmv1_penalty(const std::function<torch::Tensor(const torch::Tensor&)>& risk_of_w,
+                            const torch::TensorOptions& options);  // dtype/device of w
+
+// WGAN-GP (Gulrajani et al. 2017): mean over the batch of (‖∇_x D(x̂)‖₂ − 1)², x̂ = ε real +
+// (1 − ε) fake, ε [B] (drawn U(0, 1) when undefined). Differentiable w.r.t. D's parameters.
+torch::Tensor gradient_penalty(const std::function<torch::Tensor(const torch::Tensor&)>& critic,
+                               const torch::Tensor& real, const torch::Tensor& fake,
+                               torch::Tensor eps = {});
+
+// Every parameter of a module, in registration order.
+std::vector<torch::Tensor> params_of(const torch::nn::Module& m);
+
+}  // namespace dgkit::train::nn

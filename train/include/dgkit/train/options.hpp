@@ -1,0 +1,96 @@
+#pragma once
+// Options of a dgtrain run (docs/dgtrain.md). Torch-free: the tool, the loader and the tests
+// include this without LibTorch. Defaults are the `cpu-small` preset; `paper` is the paper's
+// set-up. A run's effective options are written next to every checkpoint.
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+namespace dgkit::train {
+
+// Every method dgtrain knows, in --help order, with a one-line description.
+struct MethodInfo {
+  const char* name;
+  const char* summary;
+};
+const std::vector<MethodInfo>& methods();
+bool is_method(const std::string& name);
+
+struct TrainOptions {
+  std::string method = "ours";
+  std::string preset = "cpu-small";  // informational: the preset the values started from
+
+  // --- data ---
+  int image_width = 100;   // encoder input size (images are resized, area interpolation)
+  int image_height = 50;
+  std::string routemaps;   // route-map set under DATASET/routemaps/; "" = the only one, if any
+  int future_points = 16;  // query times t_k = horizon * k / points (core/future.hpp)
+  double horizon_s = 3.0;
+  double max_gap_s = 0.3;
+  int loader_threads = 2;  // decode/normalise threads
+  bool cache_images = true;  // keep decoded, resized inputs in memory when they fit in 2 GiB
+
+  // --- model ---
+  std::vector<int> encoder_channels{8, 16, 32, 32};  // conv3x3+norm+ReLU+maxpool2 blocks
+  int encoder_fc = 64;     // hidden width of the head after the speed is concatenated
+  int latent_dim = 64;     // z
+  int decoder_width = 128; // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
+  int critic_width = 128;  // WGAN critic MLP width
+  std::string norm = "batch";  // encoder normalisation: batch, group or none
+  double time_scale_s = 3.0;   // decoder input t / time_scale
+  double dist_scale_m = 25.0;  // decoder output * dist_scale (and risk on positions / dist_scale)
+  double speed_scale_mps = 10.0;  // speed inputs / speed_scale
+
+  // --- optimisation ---
+  int batch = 8;           // samples per step, split evenly over the environments
+  double lr = 3e-4;        // Adam, encoder/decoder stages
+  std::int64_t steps = 100;          // main stage (finetune / end-to-end / regression)
+  std::int64_t gan_steps = -1;       // stage 1; -1 = steps
+  std::int64_t pretrain_steps = -1;  // stage 2 encoder regression; -1 = steps
+  int n_critic = 5;        // critic updates per generator update
+  double gan_lr = 1e-4;
+  double gp_weight = 10.0;
+  double max_speed_mps = 0.0;  // ṽ ~ U(0, max); 0 = the largest speed in the training data
+  int latent_steps = 50;   // Adam iterations per latent batch (stage 2)
+  double latent_lr = 0.1;
+  double latent_lambda2 = 1e-2;  // ‖z‖² weight
+  int latent_batch = 64;
+  double alpha = 5.0;      // lateral weight of the risk
+  double lambda = 1.0;     // NIRM / IRMv1 penalty weight
+  std::int64_t lambda_warmup = 0;  // steps of linear warm-up of lambda (0 = none)
+
+  // --- baselines ---
+  double mixstyle_p = 0.5;
+  double mixstyle_alpha = 0.1;
+  double dal_weight = 0.1;   // domain-classification loss weight (gradient reversal)
+  int rip_k = 5;             // ensemble size
+  int rip_steps = 50;        // online plan optimisation
+  double rip_lr = 0.1;
+
+  // --- run ---
+  std::uint64_t seed = 0;
+  int threads = 0;         // torch intra-op threads; 0 = hardware concurrency
+  std::string device = "cpu";  // cpu or cuda
+  std::int64_t checkpoint_every = 50;
+
+  std::int64_t gan_steps_effective() const { return gan_steps < 0 ? steps : gan_steps; }
+  std::int64_t pretrain_steps_effective() const {
+    return pretrain_steps < 0 ? steps : pretrain_steps;
+  }
+  // Empty when valid, else a message naming the field, its value and the rule.
+  std::string check() const;
+};
+
+// Values of a named preset ("paper", "cpu-small"); throws UsageError for an unknown name.
+TrainOptions preset(const std::string& name);
+std::vector<std::string> preset_names();
+
+// JSON of all fields (ordered as declared).
+std::string to_json_text(const TrainOptions& o);
+nlohmann::json to_json(const TrainOptions& o);
+// Overrides the fields present in j; throws UsageError naming an unknown key or a bad type
+// (source names the file for messages).
+void apply_json(TrainOptions& o, const nlohmann::json& j, const std::string& source);
+
+}  // namespace dgkit::train

@@ -1,0 +1,302 @@
+#include "dgkit/train/loader.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/text.hpp"
+
+namespace dgkit::train {
+
+namespace {
+
+constexpr std::size_t kCacheLimitBytes = std::size_t(2) << 30;
+
+std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Reads DATASET/routemaps/<set>/index.csv: sequence,index,image (relative to the dataset).
+std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> read_routemap_index(
+    const std::filesystem::path& root, const std::filesystem::path& index) {
+  std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> out;
+  const std::string text = read_file(index);
+  std::istringstream in(text);
+  std::string line;
+  std::int64_t no = 0;
+  int c_seq = -1, c_idx = -1, c_img = -1;
+  while (std::getline(in, line)) {
+    ++no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto f = text::split(line, ',');
+    if (no == 1) {
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        if (f[i] == "sequence") c_seq = int(i);
+        if (f[i] == "index") c_idx = int(i);
+        if (f[i] == "image") c_img = int(i);
+      }
+      if (c_seq < 0 || c_idx < 0 || c_img < 0)
+        throw DataError(index.string(), 1, "expected columns sequence,index,image");
+      continue;
+    }
+    const int need = std::max({c_seq, c_idx, c_img}) + 1;
+    if (int(f.size()) < need)
+      throw DataError(index.string(), no, "expected " + std::to_string(need) + " fields, found " +
+                                              std::to_string(f.size()));
+    std::int64_t idx = 0;
+    if (!text::parse_int64(f[c_idx], idx))
+      throw DataError(index.string(), no, "column 'index': expected an integer, got '" +
+                                              std::string(f[c_idx]) + "'");
+    const std::string img(f[c_img]);
+    if (!is_contained_relative_path(img))
+      throw DataError(index.string(), no, "image path '" + img + "' leaves the dataset");
+    out[{std::string(f[c_seq]), idx}] = root / img;
+  }
+  return out;
+}
+
+void decode_into(const std::filesystem::path& file, int w, int h, float* out) {
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
+  if (m.empty()) throw DataError(file.string(), 0, "cannot read the image");
+  if (m.cols != w || m.rows != h) {
+    cv::Mat r;
+    cv::resize(m, r, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    m = r;
+  }
+  const std::size_t plane = std::size_t(w) * h;
+  for (int y = 0; y < h; ++y) {
+    const auto* row = m.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < w; ++x) {
+      const std::size_t p = std::size_t(y) * w + x;
+      out[p] = row[x][2] / 255.0f;  // R
+      out[plane + p] = row[x][1] / 255.0f;
+      out[2 * plane + p] = row[x][0] / 255.0f;
+    }
+  }
+}
+
+}  // namespace
+
+DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames)
+    : ds_(std::move(ds)), opts_(std::move(opts)) {
+  if (std::string e = opts_.future.check(); !e.empty()) throw UsageError(e);
+  times_ = query_times(opts_.future);
+  std::set<std::string> env_set;
+  for (const auto& s : ds_->sequences) env_set.insert(s.info.env);
+  envs_.assign(env_set.begin(), env_set.end());
+  by_env_.resize(envs_.size());
+  for (std::size_t si = 0; si < ds_->sequences.size(); ++si) {
+    const auto& seq = ds_->sequences[si];
+    const int env = int(std::find(envs_.begin(), envs_.end(), seq.info.env) - envs_.begin());
+    for (std::size_t fi = 0; fi < seq.frames.size(); ++fi) {
+      if (!all_frames) {
+        const auto fut = future_of(seq, fi, times_, opts_.future.max_gap_s);
+        const bool full = std::all_of(fut.begin(), fut.end(), [](const FuturePoint& p) { return p.valid; });
+        const bool any = std::any_of(fut.begin(), fut.end(), [](const FuturePoint& p) { return p.valid; });
+        if (opts_.full_future_only ? !full : !any) continue;
+      }
+      by_env_[env].push_back(samples_.size());
+      samples_.push_back({si, fi, env});
+      max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
+    }
+  }
+  for (std::size_t e = 0; e < envs_.size(); ++e)
+    if (by_env_[e].empty())
+      warnings_.push_back("environment '" + envs_[e] + "' has no frame with a complete future");
+
+  // Route maps.
+  const auto rm_root = ds_->root / "routemaps";
+  std::vector<std::string> sets;
+  std::error_code ec;
+  if (std::filesystem::is_directory(rm_root, ec))
+    for (const auto& d : std::filesystem::directory_iterator(rm_root))
+      if (d.is_directory() && std::filesystem::exists(d.path() / "index.csv"))
+        sets.push_back(d.path().filename().string());
+  std::sort(sets.begin(), sets.end());
+  std::string chosen = opts_.routemaps;
+  const auto list = [&] {
+    std::string s;
+    for (const auto& n : sets) s += (s.empty() ? "" : ", ") + n;
+    return s.empty() ? std::string("none") : s;
+  };
+  if (!chosen.empty() && std::find(sets.begin(), sets.end(), chosen) == sets.end())
+    throw UsageError("--routemaps: no set '" + chosen + "' in " + rm_root.string() + " (found: " + list() + ")");
+  if (chosen.empty() && sets.size() > 1)
+    throw UsageError("--routemaps: the dataset has several route-map sets (" + list() + "); choose one");
+  if (chosen.empty() && sets.size() == 1) chosen = sets[0];
+  if (chosen.empty()) {
+    warnings_.push_back("no route maps in " + rm_root.string() +
+                        ": training on the camera image alone (route channels are zero)");
+  } else {
+    routemap_set_ = chosen;
+    routemap_ = read_routemap_index(ds_->root, rm_root / chosen / "index.csv");
+    std::size_t missing = 0;
+    for (const auto& s : samples_)
+      if (!routemap_.count({ds_->sequences[s.seq].info.name, ds_->sequences[s.seq].frames[s.frame].index}))
+        ++missing;
+    if (missing > 0)
+      warnings_.push_back(std::to_string(missing) + " of " + std::to_string(samples_.size()) +
+                          " frames have no crop in route-map set '" + chosen + "' (zero route channels)");
+  }
+  if (opts_.cache_images && samples_.size() * image_floats() * sizeof(float) <= kCacheLimitBytes)
+    cache_.resize(samples_.size());
+}
+
+void DataSource::load_image(std::size_t i, float* out) const {
+  const std::size_t n = image_floats();
+  if (!cache_.empty()) {
+    std::shared_ptr<const std::vector<float>> hit;
+    {
+      std::lock_guard lock(cache_mutex_);
+      hit = cache_[i];
+    }
+    if (hit) {
+      std::copy(hit->begin(), hit->end(), out);
+      return;
+    }
+  }
+  const auto& ref = samples_.at(i);
+  const auto& seq = ds_->sequences[ref.seq];
+  const auto& fr = seq.frames[ref.frame];
+  const std::size_t half = n / 2;
+  decode_into(ds_->image_path(seq, fr), opts_.width, opts_.height, out);
+  const auto it = routemap_.find({seq.info.name, fr.index});
+  if (it != routemap_.end())
+    decode_into(it->second, opts_.width, opts_.height, out + half);
+  else
+    std::fill(out + half, out + n, 0.0f);
+  if (!cache_.empty()) {
+    auto copy = std::make_shared<const std::vector<float>>(out, out + n);
+    std::lock_guard lock(cache_mutex_);
+    cache_[i] = std::move(copy);
+  }
+}
+
+void DataSource::load_future(std::size_t i, float* xy, float* heading, float* mask) const {
+  const auto& ref = samples_.at(i);
+  const auto fut = future_of(ds_->sequences[ref.seq], ref.frame, times_, opts_.future.max_gap_s);
+  for (std::size_t k = 0; k < fut.size(); ++k) {
+    const bool ok = fut[k].valid;
+    xy[2 * k] = ok ? float(fut[k].x) : 0.0f;
+    xy[2 * k + 1] = ok ? float(fut[k].y) : 0.0f;
+    heading[k] = ok ? float(fut[k].yaw) : 0.0f;
+    mask[k] = ok ? 1.0f : 0.0f;
+  }
+}
+
+float DataSource::speed(std::size_t i) const {
+  const auto& ref = samples_.at(i);
+  return float(ds_->sequences[ref.seq].frames[ref.frame].speed);
+}
+
+Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples, bool images) {
+  Batch b;
+  b.n = int(samples.size());
+  b.k = int(src.times().size());
+  b.channels = DataSource::kChannels;
+  b.height = src.options().height;
+  b.width = src.options().width;
+  const std::size_t img = src.image_floats();
+  if (images) b.images.resize(img * b.n);
+  b.speed.resize(b.n);
+  b.future.resize(std::size_t(b.n) * b.k * 2);
+  b.heading.resize(std::size_t(b.n) * b.k);
+  b.mask.resize(std::size_t(b.n) * b.k);
+  b.env.resize(b.n);
+  b.sample.resize(b.n);
+  for (int j = 0; j < b.n; ++j) {
+    const std::size_t s = samples[j];
+    if (images) src.load_image(s, b.images.data() + img * j);
+    src.load_future(s, b.future.data() + std::size_t(j) * b.k * 2, b.heading.data() + std::size_t(j) * b.k,
+                    b.mask.data() + std::size_t(j) * b.k);
+    b.speed[j] = src.speed(s);
+    b.env[j] = src.samples()[s].env;
+    b.sample[j] = std::int64_t(s);
+  }
+  return b;
+}
+
+std::vector<std::size_t> batch_samples(const DataSource& src, const LoaderOptions& o, std::int64_t k) {
+  std::vector<std::size_t> envs;
+  for (std::size_t e = 0; e < src.by_env().size(); ++e)
+    if (!src.by_env()[e].empty()) envs.push_back(e);
+  if (envs.empty()) throw DataError(src.dataset().root.string(), 0, "no training samples (no frame has a complete future)");
+  const int per = std::max(1, o.batch / int(envs.size()));
+  std::vector<std::size_t> out;
+  for (std::size_t e : envs) {
+    std::mt19937_64 rng(mix(mix(o.seed) ^ mix(std::uint64_t(k) * 1315423911ULL + e)));
+    const auto& pool = src.by_env()[e];
+    std::vector<std::size_t> draws(per);
+    for (auto& d : draws) d = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(rng)];
+    const int lo = per * o.rank / o.world, hi = per * (o.rank + 1) / o.world;
+    out.insert(out.end(), draws.begin() + lo, draws.begin() + hi);
+  }
+  return out;
+}
+
+Loader::Loader(std::shared_ptr<const DataSource> src, LoaderOptions opts, std::int64_t first)
+    : src_(std::move(src)), opts_(opts), next_out_(first), next_claim_(first) {
+  for (int i = 0; i < std::max(1, opts_.threads); ++i) workers_.emplace_back([this] { work(); });
+}
+
+Loader::~Loader() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void Loader::work() {
+  const std::int64_t depth = 2 * std::int64_t(std::max(1, opts_.threads));
+  for (;;) {
+    std::int64_t k;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] { return stop_ || next_claim_ < next_out_ + depth; });
+      if (stop_) return;
+      k = next_claim_++;
+    }
+    Batch b;
+    try {
+      b = make_batch(*src_, batch_samples(*src_, opts_, k), opts_.images);
+      b.index = k;
+    } catch (...) {
+      std::lock_guard lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+      cv_.notify_all();
+      return;
+    }
+    std::lock_guard lock(mutex_);
+    ready_.emplace(k, std::move(b));
+    cv_.notify_all();
+  }
+}
+
+Batch Loader::next() {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_lock lock(mutex_);
+  cv_.wait(lock, [&] { return error_ || ready_.count(next_out_) > 0; });
+  if (error_ && !ready_.count(next_out_)) std::rethrow_exception(error_);
+  Batch b = std::move(ready_.at(next_out_));
+  ready_.erase(next_out_);
+  ++next_out_;
+  lock.unlock();
+  cv_.notify_all();
+  wait_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return b;
+}
+
+}  // namespace dgkit::train

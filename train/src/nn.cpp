@@ -1,0 +1,199 @@
+#include "dgkit/train/nn.hpp"
+
+#include <cmath>
+
+namespace dgkit::train::nn {
+
+namespace {
+constexpr double kLeakySlope = 0.01;
+torch::Tensor leaky(const torch::Tensor& x) {
+  return torch::leaky_relu(x, kLeakySlope);
+}
+}  // namespace
+
+DecoderImpl::DecoderImpl(int latent, int width, Scales s) : scales(s), latent_dim(latent) {
+  TORCH_CHECK(latent > 0 && width >= 2, "decoder: latent_dim and width must be positive");
+  l1 = register_module("l1", torch::nn::Linear(latent + 2, width));
+  l2 = register_module("l2", torch::nn::Linear(width, width));
+  l3 = register_module("l3", torch::nn::Linear(width, width));
+  l4 = register_module("l4", torch::nn::Linear(width, width / 2));
+  out = register_module("out", torch::nn::Linear(width / 2, 2));
+}
+
+torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& z,
+                                   const torch::Tensor& v) {
+  TORCH_CHECK(t.dim() == 2 && z.dim() == 2 && v.dim() == 1, "decoder: expected t [B,K], z [B,L], v [B]");
+  TORCH_CHECK(z.size(1) == latent_dim, "decoder: z has ", z.size(1), " dims, expected ", latent_dim);
+  const auto b = t.size(0), k = t.size(1);
+  const auto tn = (t / scales.time_s).unsqueeze(2);                       // [B,K,1]
+  const auto zn = z.unsqueeze(1).expand({b, k, z.size(1)});               // [B,K,L]
+  const auto vn = (v / scales.speed_mps).view({b, 1, 1}).expand({b, k, 1});
+  auto h = torch::cat({tn, zn, vn}, 2);
+  h = leaky(l1(h));
+  h = leaky(l2(h));
+  h = leaky(l3(h));
+  h = torch::cos(l4(h));
+  return out(h) * scales.dist_m;
+}
+
+Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z,
+                      const torch::Tensor& v, bool create_graph) {
+  auto tt = t.detach().requires_grad_(true);
+  Kinematics k;
+  k.pos = g->forward(tt, z, v);
+  // Each output point depends on its own t only, so the gradient of the sum is per point.
+  const auto d = [&](const torch::Tensor& y, bool keep) {
+    auto gx = torch::autograd::grad({y.select(2, 0).sum()}, {tt}, {}, true, true)[0];
+    auto gy = torch::autograd::grad({y.select(2, 1).sum()}, {tt}, {}, true, keep)[0];
+    return torch::stack({gx, gy}, 2);
+  };
+  k.vel = d(k.pos, true);
+  k.acc = d(k.vel, create_graph);
+  if (!create_graph) {
+    k.pos = k.pos.detach();
+    k.vel = k.vel.detach();
+    k.acc = k.acc.detach();
+  }
+  return k;
+}
+
+torch::Tensor mixstyle(const torch::Tensor& x, double p, double alpha) {
+  if (torch::rand({1}).item<double>() > p || x.size(0) < 2) return x;
+  const auto b = x.size(0);
+  const auto mu = x.mean({2, 3}, true);
+  const auto var = x.var({2, 3}, /*unbiased=*/false, /*keepdim=*/true);
+  const auto sig = (var + 1e-6).sqrt();
+  const auto mu_d = mu.detach(), sig_d = sig.detach();
+  const auto xn = (x - mu_d) / sig_d;
+  // Beta(alpha, alpha) from two Gammas.
+  const auto g1 = torch::_standard_gamma(torch::full({b, 1, 1, 1}, alpha, x.options()));
+  const auto g2 = torch::_standard_gamma(torch::full({b, 1, 1, 1}, alpha, x.options()));
+  const auto lmda = g1 / (g1 + g2 + 1e-12);
+  const auto perm = torch::randperm(b, torch::TensorOptions().dtype(torch::kLong));
+  const auto mu_mix = mu_d * lmda + mu_d.index_select(0, perm) * (1 - lmda);
+  const auto sig_mix = sig_d * lmda + sig_d.index_select(0, perm) * (1 - lmda);
+  return xn * sig_mix + mu_mix;
+}
+
+EncoderImpl::EncoderImpl(EncoderConfig c) : cfg(std::move(c)) {
+  TORCH_CHECK(!cfg.channels.empty(), "encoder: needs at least one conv block");
+  int in = cfg.in_channels;
+  for (std::size_t i = 0; i < cfg.channels.size(); ++i) {
+    const int ch = cfg.channels[i];
+    convs.push_back(register_module("conv" + std::to_string(i),
+        torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).padding(1).bias(cfg.norm == "none"))));
+    if (cfg.norm == "batch") {
+      norms.emplace_back(register_module("norm" + std::to_string(i), torch::nn::BatchNorm2d(ch)));
+    } else if (cfg.norm == "group") {
+      const int groups = ch % 8 == 0 ? 8 : 1;
+      norms.emplace_back(register_module("norm" + std::to_string(i),
+                                         torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, ch))));
+    } else {
+      TORCH_CHECK(cfg.norm == "none", "encoder: unknown norm '", cfg.norm, "'");
+    }
+    in = ch;
+  }
+  fc1 = register_module("fc1", torch::nn::Linear(in + 1, cfg.fc));
+  fc2 = register_module("fc2", torch::nn::Linear(cfg.fc, cfg.out));
+}
+
+torch::Tensor EncoderImpl::features(const torch::Tensor& image) {
+  TORCH_CHECK(image.dim() == 4 && image.size(1) == cfg.in_channels, "encoder: expected [B,",
+              cfg.in_channels, ",H,W], got ", image.sizes());
+  auto h = image;
+  for (std::size_t i = 0; i < convs.size(); ++i) {
+    h = convs[i]->forward(h);
+    if (!norms.empty()) h = norms[i].forward(h);
+    h = torch::relu(h);
+    h = torch::max_pool2d(h, 2);
+    if (cfg.mixstyle && is_training() && i < 2) h = mixstyle(h, cfg.mixstyle_p, cfg.mixstyle_alpha);
+  }
+  return h.mean({2, 3});
+}
+
+torch::Tensor EncoderImpl::head(const torch::Tensor& f, const torch::Tensor& v) {
+  auto h = torch::cat({f, (v / cfg.speed_scale_mps).unsqueeze(1)}, 1);
+  return fc2(torch::relu(fc1(h)));
+}
+
+CriticImpl::CriticImpl(int points, int width) {
+  mlp = register_module("mlp", torch::nn::Sequential(
+      torch::nn::Linear(2 * points + 1, width), torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)),
+      torch::nn::Linear(width, width), torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)),
+      torch::nn::Linear(width, 1)));
+}
+
+torch::Tensor CriticImpl::forward(const torch::Tensor& x) { return mlp->forward(x); }
+
+DomainHeadImpl::DomainHeadImpl(int in, int width, int domains) {
+  mlp = register_module("mlp", torch::nn::Sequential(torch::nn::Linear(in, width), torch::nn::ReLU(),
+                                                     torch::nn::Linear(width, domains)));
+}
+
+torch::Tensor DomainHeadImpl::forward(const torch::Tensor& f) { return mlp->forward(f); }
+
+namespace {
+struct GradReverse : torch::autograd::Function<GradReverse> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                               double scale) {
+    ctx->saved_data["scale"] = scale;
+    return x.view_as(x).clone();
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list g) {
+    const double s = ctx->saved_data["scale"].toDouble();
+    return {-s * g[0], torch::Tensor()};
+  }
+};
+}  // namespace
+
+torch::Tensor gradient_reversal(const torch::Tensor& x, double scale) {
+  return GradReverse::apply(x, scale);
+}
+
+torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth, const torch::Tensor& heading,
+                   const torch::Tensor& mask, double alpha, double dist_m) {
+  TORCH_CHECK(pred.sizes() == truth.sizes() && pred.dim() == 3 && pred.size(2) == 2,
+              "risk: pred and truth must be [B,K,2], got ", pred.sizes(), " and ", truth.sizes());
+  TORCH_CHECK(heading.sizes() == mask.sizes() && heading.size(0) == pred.size(0) &&
+                  heading.size(1) == pred.size(1), "risk: heading and mask must be [B,K]");
+  const auto e = (pred - truth) / dist_m;
+  const auto c = torch::cos(heading), s = torch::sin(heading);
+  const auto ex = e.select(2, 0), ey = e.select(2, 1);
+  const auto lon = ex * c + ey * s;
+  const auto lat = -ex * s + ey * c;
+  const auto per_point = (lon * lon + alpha * lat * lat) * mask;
+  return per_point.sum() / mask.sum().clamp_min(1.0);
+}
+
+torch::Tensor grad_norm_penalty(const torch::Tensor& r, const std::vector<torch::Tensor>& params) {
+  auto grads = torch::autograd::grad({r}, params, {}, /*retain_graph=*/true, /*create_graph=*/true,
+                                     /*allow_unused=*/true);
+  torch::Tensor total = torch::zeros({}, r.options());
+  for (const auto& g : grads)
+    if (g.defined()) total = total + g.pow(2).sum();
+  return total;
+}
+
+torch::Tensor irmv1_penalty(const std::function<torch::Tensor(const torch::Tensor&)>& risk_of_w,
+                            const torch::TensorOptions& options) {
+  auto w = torch::ones({}, options.requires_grad(true));
+  const auto r = risk_of_w(w);
+  const auto g = torch::autograd::grad({r}, {w}, {}, true, true)[0];
+  return g.pow(2);
+}
+
+torch::Tensor gradient_penalty(const std::function<torch::Tensor(const torch::Tensor&)>& critic,
+                               const torch::Tensor& real, const torch::Tensor& fake, torch::Tensor eps) {
+  TORCH_CHECK(real.sizes() == fake.sizes() && real.dim() == 2, "gradient_penalty: real and fake must be [B,D]");
+  if (!eps.defined()) eps = torch::rand({real.size(0)}, real.options());
+  const auto e = eps.view({-1, 1});
+  auto x = (e * real.detach() + (1 - e) * fake.detach()).requires_grad_(true);
+  const auto d = critic(x);
+  const auto g = torch::autograd::grad({d.sum()}, {x}, {}, true, true)[0];
+  return (g.norm(2, 1) - 1).pow(2).mean();
+}
+
+std::vector<torch::Tensor> params_of(const torch::nn::Module& m) { return m.parameters(true); }
+
+}  // namespace dgkit::train::nn
