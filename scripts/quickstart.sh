@@ -28,5 +28,15 @@ $bin/dgconvert validate "$out/kitti"
 echo "== dgconvert info"
 $bin/dgconvert info "$out/kitti"
 echo "== dgeval --ade, constant-velocity baseline"
-$bin/dgeval predict --baseline cv --dataset "$out/kitti" -o "$out/cv_predictions.csv"
-$bin/dgeval --ade --dataset "$out/kitti" --pred "$out/cv_predictions.csv" --by env
+$bin/dgeval predict --baseline cv --dataset "$out/kitti" -o "$out/cv_kitti.csv"
+$bin/dgeval --ade --dataset "$out/kitti" --pred "$out/cv_kitti.csv" --by env
+
+echo "== the other two sources (synthetic samples) and a cross-domain table"
+rm -rf "$out/robotcar" "$out/carla"
+$bin/dgconvert robotcar samples/robotcar/2014-12-09-13-21-02 -o "$out/robotcar" --env robotcar
+$bin/dgconvert carla samples/carla/Town01_route0 -o "$out/carla" --env carla
+for d in robotcar carla; do
+  $bin/dgeval predict --baseline cv --dataset "$out/$d" -o "$out/cv_$d.csv" >/dev/null
+done
+$bin/dgeval compare CV,"$out/kitti","$out/cv_kitti.csv" CV,"$out/robotcar","$out/cv_robotcar.csv" \
+  CV,"$out/carla","$out/cv_carla.csv" --bootstrap 200

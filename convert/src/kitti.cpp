@@ -21,20 +21,6 @@ std::string ten_digits(std::int64_t i) {
   return buf;
 }
 
-// Iterates lines (1-based numbers), stripping CR.
-template <typename F>
-void for_each_line(const std::string& body, F&& f) {
-  std::size_t pos = 0;
-  std::int64_t n = 0;
-  while (pos < body.size()) {
-    std::size_t end = body.find('\n', pos);
-    if (end == std::string::npos) end = body.size();
-    std::string_view line(body.data() + pos, end - pos);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    f(++n, line);
-    pos = end + 1;
-  }
-}
 
 }  // namespace
 
@@ -69,7 +55,7 @@ PoseRecord pose_from_oxts(const OxtsPacket& p, std::int64_t t_ns, std::int64_t r
 std::vector<std::int64_t> read_kitti_timestamps(const fs::path& file) {
   const std::string body = read_file(file);
   std::vector<std::int64_t> out;
-  for_each_line(body, [&](std::int64_t n, std::string_view line) {
+  text::for_each_line(body, [&](std::int64_t n, std::string_view line) {
     line = text::trim(line);
     if (line.empty()) {
       // A trailing empty line is fine; an empty line in between is not.
@@ -91,7 +77,7 @@ CameraModel read_kitti_camera(const fs::path& calib, int camera) {
   const std::string pkey = "P_rect_0" + std::to_string(camera);
   const std::string skey = "S_rect_0" + std::to_string(camera);
   std::int64_t pline = 0, sline = 0;
-  for_each_line(body, [&](std::int64_t n, std::string_view line) {
+  text::for_each_line(body, [&](std::int64_t n, std::string_view line) {
     const auto colon = line.find(':');
     if (colon == std::string_view::npos) return;
     const std::string key(text::trim(line.substr(0, colon)));

@@ -48,20 +48,6 @@ const Camera* find_camera(const std::string& name) {
   return it == cams.end() ? nullptr : &it->second;
 }
 
-// Iterates lines (1-based), stripping CR.
-template <typename F>
-void for_each_line(const std::string& body, F&& f) {
-  std::size_t pos = 0;
-  std::int64_t n = 0;
-  while (pos < body.size()) {
-    std::size_t end = body.find('\n', pos);
-    if (end == std::string::npos) end = body.size();
-    std::string_view line(body.data() + pos, end - pos);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    f(++n, line);
-    pos = end + 1;
-  }
-}
 
 // Splits a CSV row and checks its column count against the header.
 template <std::size_t N>
@@ -172,7 +158,7 @@ std::vector<InsRow> read_robotcar_ins(const fs::path& path) {
   const std::string file = path.string();
   const std::string body = read_file(path);
   std::vector<InsRow> out;
-  for_each_line(body, [&](std::int64_t n, std::string_view line) {
+  text::for_each_line(body, [&](std::int64_t n, std::string_view line) {
     if (n == 1) return check_header(line, kInsColumns, file);
     if (text::trim(line).empty()) return;
     const auto f = row_fields(line, kInsColumns, file, n);
@@ -204,7 +190,7 @@ std::vector<VoRow> read_robotcar_vo(const fs::path& path) {
   // gt/radar_odometry.csv appends source_radar_timestamp, destination_radar_timestamp: the
   // header decides how many columns every row has.
   std::size_t extra = 0;
-  for_each_line(body, [&](std::int64_t n, std::string_view line) {
+  text::for_each_line(body, [&](std::int64_t n, std::string_view line) {
     if (n == 1) {
       check_header(line, kVoColumns, file, 2);
       extra = text::split(line, ',').size() - std::size(kVoColumns);
@@ -232,7 +218,7 @@ std::vector<CameraStamp> read_robotcar_timestamps(const fs::path& path) {
   const std::string file = path.string();
   const std::string body = read_file(path);
   std::vector<CameraStamp> out;
-  for_each_line(body, [&](std::int64_t n, std::string_view line) {
+  text::for_each_line(body, [&](std::int64_t n, std::string_view line) {
     if (text::trim(line).empty()) return;
     const auto tok = text::split_ws(line);
     if (tok.size() != 2)
@@ -253,7 +239,7 @@ CameraModel read_robotcar_model(const fs::path& path, int width, int height) {
   const std::string file = path.string();
   const std::string body = read_file(path);
   std::vector<std::vector<double>> rows;
-  for_each_line(body, [&](std::int64_t n, std::string_view line) {
+  text::for_each_line(body, [&](std::int64_t n, std::string_view line) {
     if (text::trim(line).empty()) return;
     std::vector<double> v;
     for (auto t : text::split_ws(line)) v.push_back(number_field(t, "value", file, n));

@@ -8,10 +8,16 @@
 
 namespace dgkit::tools::dgconvert {
 
-void add_pipeline_options(CLI::App* cmd, PipelineArgs& a) {
-  cmd->add_option("--frame", a.frame, "local frame: enu (WGS84 ellipsoid, tangent plane)")
-      ->check(CLI::IsMember({"enu"}))
-      ->capture_default_str();
+void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator) {
+  if (kitti_mercator)
+    cmd->add_option("--frame", a.frame,
+                    "local frame: enu (WGS84 ellipsoid, tangent plane) or kitti-mercator (devkit)")
+        ->check(CLI::IsMember({"enu", "kitti-mercator"}))
+        ->capture_default_str();
+  else
+    cmd->add_option("--frame", a.frame, "local frame: enu (WGS84 ellipsoid, tangent plane)")
+        ->check(CLI::IsMember({"enu"}))
+        ->capture_default_str();
   cmd->add_option("--origin", a.origin, "frame origin LAT,LON,ALT (default: see the source's page)");
   cmd->add_option("--images", a.conv.images, "copy (decode, resize into images/) or reference")
       ->check(CLI::IsMember({"copy", "reference"}))
@@ -35,7 +41,7 @@ void add_pipeline_options(CLI::App* cmd, PipelineArgs& a) {
 convert::ConvertOptions resolve_pipeline_options(const PipelineArgs& a) {
   convert::ConvertOptions conv = a.conv;
   if (!parse_frame_kind(a.frame, conv.frame))
-    throw UsageError("--frame: expected 'enu', got '" + a.frame + "'");
+    throw UsageError("--frame: expected 'enu' or 'kitti-mercator', got '" + a.frame + "'");
   if (!a.origin.empty()) {
     const auto parts = text::split(a.origin, ',');
     GeoPoint g;

@@ -1,5 +1,5 @@
 #pragma once
-// What the source subcommands (robotcar, carla) share at the argv layer: the pipeline options
+// What the source subcommands (kitti, robotcar, carla) share at the argv layer: the pipeline options
 // bound to flags once, --env/--origin parsing, and the summary/QA report.
 #include <map>
 #include <string>
@@ -20,7 +20,8 @@ struct PipelineArgs {
 
 // Binds --frame, --origin, --images, --width, --height, --strict, --gap-factor,
 // --pose-tolerance, --max-pose-gap, --threads, --overwrite, --json, --no-progress.
-void add_pipeline_options(CLI::App* cmd, PipelineArgs& a);
+// kitti_mercator: also offer --frame kitti-mercator (the KITTI devkit's projection).
+void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator = false);
 
 // The effective pipeline options (validated) and their JSON for the provenance.
 convert::ConvertOptions resolve_pipeline_options(const PipelineArgs& a);

@@ -7,6 +7,22 @@
 
 namespace dgkit::text {
 
+// Calls f(line_number, line) for every line of body (1-based numbers, "\n" separated, a
+// trailing "\r" stripped; a final line without "\n" included).
+template <typename F>
+void for_each_line(std::string_view body, F&& f) {
+  std::size_t pos = 0;
+  std::int64_t n = 0;
+  while (pos < body.size()) {
+    std::size_t end = body.find('\n', pos);
+    if (end == std::string_view::npos) end = body.size();
+    std::string_view line = body.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    f(++n, line);
+    pos = end + 1;
+  }
+}
+
 // Splits on runs of spaces/tabs, dropping empty tokens (tolerates trailing blanks and CR).
 std::vector<std::string_view> split_ws(std::string_view line);
 // Splits on one delimiter, keeping empty fields.
