@@ -35,3 +35,8 @@ dgkit_cli_test(NAME carla.recorder_needs_image_dir
 dgkit_cli_test(NAME carla.bad_fps
   COMMAND ${DGC} carla ${CROUTE} -o ds --fps 0
   EXIT 2 STDERR_MATCH "^dgconvert: error: --fps: expected a positive frame rate, got 0\n$")
+
+# Issue #3 spells the recorder's image folder `--images DIR`; it is the same as --image-dir.
+dgkit_cli_test(NAME carla.recorder_images_flag
+  COMMAND sh -c "${DGC} carla ${CREC}/Town01_run.log --images ${CREC}/images -o a && ${DGC} carla ${CREC}/Town01_run.log --image-dir ${CREC}/images -o b && cmp a/frames.csv b/frames.csv && echo same"
+  STDOUT_MATCH "converted 1 sequence\\(s\\), [0-9]+ frames.*converted 1 sequence\\(s\\).*\nsame\n$")

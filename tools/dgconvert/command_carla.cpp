@@ -31,7 +31,15 @@ GeoPoint parse_georef(const std::string& s) {
   return g;
 }
 
-void run(const CarlaArgs& a) {
+void run(CarlaArgs a) {
+  // `--images DIR` (issue #3's spelling) is the recorder's image folder, like --image-dir.
+  if (a.pipe.conv.images != "copy" && a.pipe.conv.images != "reference") {
+    if (!a.images.empty() && a.images != a.pipe.conv.images)
+      throw UsageError("--images " + a.pipe.conv.images + " and --image-dir " + a.images +
+                       ": give the recorder's image folder once");
+    a.images = a.pipe.conv.images;
+    a.pipe.conv.images = "copy";
+  }
   convert::CarlaOptions co;
   if (!(a.fps > 0) || !std::isfinite(a.fps))
     throw UsageError("--fps: expected a positive frame rate, got " + text::format_double(a.fps));
@@ -83,7 +91,7 @@ void add_carla(CLI::App& app) {
   cmd->add_option("--env", a->env,
                   "environment label: LABEL for all inputs, or NAME=LABEL (repeatable); default: "
                   "the recorder's map name, or 'carla'");
-  add_pipeline_options(cmd, a->pipe);
+  add_pipeline_options(cmd, a->pipe, /*kitti_mercator=*/false, /*images_may_be_dir=*/true);
   cmd->callback([a] { run(*a); });
 }
 

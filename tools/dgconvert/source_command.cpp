@@ -8,7 +8,7 @@
 
 namespace dgkit::tools::dgconvert {
 
-void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator) {
+void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator, bool images_may_be_dir) {
   if (kitti_mercator)
     cmd->add_option("--frame", a.frame,
                     "local frame: enu (WGS84 ellipsoid, tangent plane) or kitti-mercator (devkit)")
@@ -19,9 +19,15 @@ void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator) {
         ->check(CLI::IsMember({"enu"}))
         ->capture_default_str();
   cmd->add_option("--origin", a.origin, "frame origin LAT,LON,ALT (default: see the source's page)");
-  cmd->add_option("--images", a.conv.images, "copy (decode, resize into images/) or reference")
-      ->check(CLI::IsMember({"copy", "reference"}))
-      ->capture_default_str();
+  if (images_may_be_dir)
+    cmd->add_option("--images", a.conv.images,
+                    "copy (decode, resize into images/) or reference; or, for a recorder file, "
+                    "the folder of its frame-numbered images (same as --image-dir)")
+        ->capture_default_str();
+  else
+    cmd->add_option("--images", a.conv.images, "copy (decode, resize into images/) or reference")
+        ->check(CLI::IsMember({"copy", "reference"}))
+        ->capture_default_str();
   cmd->add_option("--width", a.conv.width, "stored image width (px)")->capture_default_str();
   cmd->add_option("--height", a.conv.height, "stored image height (px)")->capture_default_str();
   cmd->add_flag("--strict", a.conv.strict, "QA findings are errors (exit 1)");

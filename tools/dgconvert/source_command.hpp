@@ -21,7 +21,10 @@ struct PipelineArgs {
 // Binds --frame, --origin, --images, --width, --height, --strict, --gap-factor,
 // --pose-tolerance, --max-pose-gap, --threads, --overwrite, --json, --no-progress.
 // kitti_mercator: also offer --frame kitti-mercator (the KITTI devkit's projection).
-void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator = false);
+// images_may_be_dir: --images also takes a folder (CARLA recorder images, issue #3's flag);
+// the command then moves it out of conv.images.
+void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator = false,
+                          bool images_may_be_dir = false);
 
 // The effective pipeline options (validated) and their JSON for the provenance.
 convert::ConvertOptions resolve_pipeline_options(const PipelineArgs& a);
