@@ -263,6 +263,9 @@ class Trainer {
   StepLog step_gan(Tensors& t, torch::optim::Optimizer& og, torch::optim::Optimizer& od, std::int64_t step);
   StepLog step_e2e(const Stage& st, Tensors& t, torch::optim::Optimizer& opt, std::int64_t step);
   StepLog step_pretrain(Tensors& t, torch::optim::Optimizer& opt);
+  template <typename RiskOf>
+  StepLog irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step,
+                     const torch::TensorOptions& to, RiskOf&& risk_e);
   StepLog step_traj_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step);
   StepLog step_latent_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step);
 
@@ -399,19 +402,20 @@ StepLog Trainer::step_pretrain(Tensors& t, torch::optim::Optimizer& opt) {
   return l;
 }
 
-StepLog Trainer::step_traj_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step) {
+// IRMv1 over the environments of the batch: Σ_e R^e(1·f) + λ (∂R^e(w·f)/∂w at w = 1)², where
+// risk_e(r, w) is environment e's risk (rows r) of the prediction scaled by the dummy w.
+template <typename RiskOf>
+StepLog Trainer::irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step,
+                            const torch::TensorOptions& to, RiskOf&& risk_e) {
   auto& enc = net_->enc[0];
-  const auto out = enc->forward(t.img, t.v).view({t.n, -1, 2}) * o_.dist_scale_m;
-  Tensor loss = torch::zeros({}, out.options());
+  Tensor loss = torch::zeros({}, to);
   StepLog l;
   const double lm = lam(step);
   const auto rows = env_rows(t);
   for (const auto& r : rows) {
-    const auto oe = out.index_select(0, r), ye = t.y.index_select(0, r), he = t.head.index_select(0, r),
-               me = t.mask.index_select(0, r);
-    const auto risk_of = [&](const Tensor& w) { return nn::risk(w * oe, ye, he, me, o_.alpha, o_.dist_scale_m); };
-    const auto re = risk_of(torch::ones({}, out.options()));
-    const auto pe = nn::irmv1_penalty(risk_of, out.options());
+    const auto risk_of = [&](const Tensor& w) { return risk_e(r, w); };
+    const Tensor re = risk_of(torch::ones({}, to));
+    const Tensor pe = nn::irmv1_penalty(risk_of, to);
     loss = loss + re + lm * pe;
     l.risk += re.item<double>() / double(rows.size());
     l.penalty += pe.item<double>() / double(rows.size());
@@ -426,31 +430,20 @@ StepLog Trainer::step_traj_irm(Tensors& t, torch::optim::Optimizer& opt, std::in
   return l;
 }
 
+StepLog Trainer::step_traj_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step) {
+  const auto out = net_->enc[0]->forward(t.img, t.v).view({t.n, -1, 2}) * o_.dist_scale_m;
+  return irmv1_step(t, opt, step, out.options(), [&](const Tensor& r, const Tensor& w) {
+    return nn::risk(w * out.index_select(0, r), t.y.index_select(0, r), t.head.index_select(0, r),
+                    t.mask.index_select(0, r), o_.alpha, o_.dist_scale_m);
+  });
+}
+
 StepLog Trainer::step_latent_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step) {
-  auto& enc = net_->enc[0];
-  const auto zp = enc->forward(t.img, t.v);
+  const auto zp = net_->enc[0]->forward(t.img, t.v);
   const auto target = latents_.index_select(0, t.sample);
-  Tensor loss = torch::zeros({}, zp.options());
-  StepLog l;
-  const double lm = lam(step);
-  const auto rows = env_rows(t);
-  for (const auto& r : rows) {
-    const auto ze = zp.index_select(0, r), te = target.index_select(0, r);
-    const auto risk_of = [&](const Tensor& w) { return torch::mse_loss(w * ze, te); };
-    const auto re = risk_of(torch::ones({}, zp.options()));
-    const auto pe = nn::irmv1_penalty(risk_of, zp.options());
-    loss = loss + re + lm * pe;
-    l.risk += re.item<double>() / double(rows.size());
-    l.penalty += pe.item<double>() / double(rows.size());
-  }
-  opt.zero_grad();
-  backward_into(loss, enc->parameters());
-  opt.step();
-  l.loss = comm_->average(loss.item<double>());
-  l.risk = comm_->average(l.risk);
-  l.penalty = comm_->average(l.penalty);
-  l.lambda = lm;
-  return l;
+  return irmv1_step(t, opt, step, zp.options(), [&](const Tensor& r, const Tensor& w) {
+    return torch::mse_loss(w * zp.index_select(0, r), target.index_select(0, r));
+  });
 }
 
 // Stage 2: ẑ = argmin_z R(z, G_w0) + λ‖∇_w R‖² + λ2‖z‖² per environment chunk, cached on disk
