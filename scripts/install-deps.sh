@@ -8,6 +8,7 @@ libopencv-dev libtbb-dev libcli11-dev
 libosmium2-dev libprotozero-dev libcgal-dev libembree-dev libexpat1-dev libbz2-dev liblz4-dev
 libgmp-dev libmpfr-dev libboost-dev
 libgtest-dev libbenchmark-dev python3-pandas
+clang-14 libclang-rt-14-dev
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch"
 
 missing=""

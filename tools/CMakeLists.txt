@@ -28,3 +28,7 @@ target_link_libraries(dgraster PRIVATE dgkit_cli dgkit::rasterize TBB::tbb openc
   dgkit_warnings)
 
 install(TARGETS dgconvert dgeval dgraster dgtrain RUNTIME DESTINATION bin)
+
+add_executable(dgalign dgalign/main.cpp dgalign/command_traj.cpp)
+target_link_libraries(dgalign PRIVATE dgkit_cli dgkit::align dgkit_warnings)
+install(TARGETS dgalign RUNTIME DESTINATION bin)

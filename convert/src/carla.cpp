@@ -295,7 +295,7 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
     json j;
     try {
       j = json::parse(sanitize_nonfinite(text));
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
       throw DataError(fname, 0, std::string("not valid JSON: ") + e.what());
     }
     if (!j.is_object()) throw DataError(fname, 0, "expected a JSON object");

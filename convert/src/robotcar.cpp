@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <numbers>
 
@@ -79,10 +80,11 @@ std::int64_t stamp_field(std::string_view tok, const char* column, const std::st
                          std::int64_t n) {
   std::int64_t v;
   // Integer parse only (some files zero-pad the stamps): never through a float.
-  if (!text::parse_int64(tok, v) || v < 0)
+  // At most INT64_MAX / 1000: the stamps become nanoseconds (year 2262).
+  if (!text::parse_int64(tok, v) || v < 0 || v > INT64_MAX / 1000)
     throw DataError(file, n, std::string("column '") + column +
-                                 "': expected UNIX microseconds (a non-negative integer), got '" +
-                                 std::string(tok) + "'");
+                                 "': expected UNIX microseconds (a non-negative integer up to " +
+                                 std::to_string(INT64_MAX / 1000) + "), got '" + std::string(tok) + "'");
   return v;
 }
 

@@ -166,7 +166,7 @@ Manifest parse_manifest(const std::string& text_in, const std::string& file) {
   json j;
   try {
     j = json::parse(text_in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
     throw DataError(file, 0, std::string("not valid JSON: ") + e.what());
   }
   const Field root{j, "$", file};

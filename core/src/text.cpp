@@ -3,6 +3,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <system_error>
 
 namespace dgkit::text {
@@ -98,8 +99,12 @@ bool parse_datetime_ns(std::string_view s, std::int64_t& ns) {
                            day{static_cast<unsigned>(D)}};
   if (!ymd.ok() || h > 23 || m > 59 || sec > 60) return false;
   const std::int64_t days = sys_days{ymd}.time_since_epoch().count();
-  ns = ((days * 24 + h) * 60 + m) * 60 + sec;
-  ns = ns * 1'000'000'000 + frac;
+  const std::int64_t secs = ((days * 24 + h) * 60 + m) * 60 + sec;
+  // Nanoseconds since 1970 fit an int64 only between the years 1677 and 2262.
+  constexpr std::int64_t kMaxSecs = INT64_MAX / 1'000'000'000, kMinSecs = INT64_MIN / 1'000'000'000;
+  if (secs > kMaxSecs || secs < kMinSecs || (secs == kMaxSecs && frac > INT64_MAX % 1'000'000'000))
+    return false;
+  ns = secs * 1'000'000'000 + frac;
   return true;
 }
 

@@ -1,0 +1,18 @@
+# libFuzzer targets, one per parser (built only with -DDGKIT_FUZZ=ON and clang; the top-level
+# CMakeLists.txt then instruments every target with ASan+UBSan and fuzzer coverage).
+# Run them with scripts/fuzz.sh; seed corpora are in fuzz/corpus/<target>/.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "DGKIT_FUZZ needs clang (CC=clang-14 CXX=clang++-14)")
+endif()
+
+set(DGKIT_FUZZ_TARGETS oxts_line kitti_timestamps robotcar carla_json carla_recorder manifest
+  dataset predictions)
+add_custom_target(dgkit_fuzz)
+foreach(t IN LISTS DGKIT_FUZZ_TARGETS)
+  add_executable(fuzz_${t} fuzz_target.cpp)
+  target_compile_definitions(fuzz_${t} PRIVATE DGKIT_FUZZ_ENTRY=${t})
+  target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_${t} PRIVATE dgkit::core dgkit::convert dgkit::metrics)
+  add_dependencies(dgkit_fuzz fuzz_${t})
+endforeach()

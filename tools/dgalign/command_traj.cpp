@@ -1,0 +1,167 @@
+#include "command_traj.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "../common/cli.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/text.hpp"
+
+namespace dgkit::tools::dgalign {
+
+namespace {
+
+nlohmann::ordered_json stats_json(const align::Stats& s) {
+  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std},
+          {"min", s.min},   {"max", s.max},   {"n", s.n}};
+}
+
+std::string fmt(double v) {
+  if (std::abs(v) < 5e-7) v = 0.0;  // no "-0.000000"
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
+
+std::string stats_line(const char* what, const align::Stats& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-22s %11s %11s %11s %11s %11s %11s\n", what, fmt(s.rmse).c_str(),
+                fmt(s.mean).c_str(), fmt(s.median).c_str(), fmt(s.std).c_str(), fmt(s.min).c_str(),
+                fmt(s.max).c_str());
+  return buf;
+}
+
+std::string delta_str(const align::RpeOptions& o) {
+  return text::format_double(o.delta) + (o.unit == align::DeltaUnit::kFrames ? " frames" : " m") +
+         (o.all_pairs ? ", all pairs" : "");
+}
+
+nlohmann::ordered_json options_json(const TrajArgs& a) {
+  const auto& o = a.opts;
+  return {{"ref", a.ref.path},
+          {"est", a.est.path},
+          {"dof", align::to_string(o.dof)},
+          {"n_align", o.n_align},
+          {"t_max_diff_s", o.assoc.t_max_diff_s},
+          {"t_offset_s", o.assoc.t_offset_s},
+          {"delta", o.rpe.delta},
+          {"delta_unit", o.rpe.unit == align::DeltaUnit::kFrames ? "frames" : "m"},
+          {"all_pairs", o.rpe.all_pairs}};
+}
+
+void run_traj(const TrajArgs& a) {
+  if (std::string e = a.opts.check(); !e.empty()) throw UsageError(e);
+  const align::Trajectory ref = align::read_trajectory(a.ref);
+  const align::Trajectory est = align::read_trajectory(a.est);
+  const align::TrajReport r = align::evaluate(ref, est, a.opts);
+  emit(a.output, render_traj(a, r));
+}
+
+void add_source(CLI::App* c, const std::string& which, align::SourceSpec* s, const std::string& what) {
+  c->add_option("--" + which, s->path,
+                what + ": TUM or KITTI pose file, or dgkit dataset DIR[:SEQUENCE]")->required();
+  c->add_option("--" + which + "-times", s->times, "timestamps of a KITTI " + which + " pose file");
+  c->add_option_function<std::string>(
+       "--" + which + "-format",
+       [s, which](const std::string& v) {
+         if (!align::parse_pose_format(v, s->format))
+           throw UsageError("--" + which + "-format: expected auto, tum or kitti, got '" + v + "'");
+       },
+       "pose file format: auto (8 columns TUM, 12 KITTI), tum or kitti")
+      ->default_str("auto");
+}
+
+}  // namespace
+
+std::string render_traj(const TrajArgs& a, const align::TrajReport& r) {
+  const auto& o = a.opts;
+  const Eigen::Matrix4d m = r.transform.matrix();
+  if (a.format == "json") {
+    const auto rows = [](const auto& mat) {
+      nlohmann::ordered_json j = nlohmann::ordered_json::array();
+      for (Eigen::Index i = 0; i < mat.rows(); ++i) {
+        nlohmann::ordered_json row = nlohmann::ordered_json::array();
+        for (Eigen::Index k = 0; k < mat.cols(); ++k) row.push_back(mat(i, k));
+        j.push_back(std::move(row));
+      }
+      return j;
+    };
+    nlohmann::ordered_json j;
+    j["dof"] = align::to_string(o.dof);
+    j["transform"] = rows(m);
+    j["rotation"] = rows(r.transform.rotation);
+    j["scale"] = r.transform.scale;
+    j["pairs"] = r.pairs;
+    j["aligned_on"] = r.aligned_on;
+    j["ref_poses"] = r.ref_poses;
+    j["est_poses"] = r.est_poses;
+    j["max_abs_dt_s"] = r.max_abs_dt_s;
+    j["ape"] = {{"trans", stats_json(r.ape.trans_stats)}, {"rot_deg", stats_json(r.ape.rot_stats)}};
+    j["rpe"] = {{"trans", stats_json(r.rpe.trans_stats)}, {"rot_deg", stats_json(r.rpe.rot_stats)}};
+    j["provenance"] = provenance(options_json(a));
+    return j.dump(2) + "\n";
+  }
+  std::string out = "dgalign traj: " + a.est.path + " onto " + a.ref.path + "\n";
+  out += "pairs: " + std::to_string(r.pairs) + " (reference " + std::to_string(r.ref_poses) + " poses, estimate " +
+         std::to_string(r.est_poses) + "; |dt| <= " + text::format_double(o.assoc.t_max_diff_s) +
+         " s, offset " + text::format_double(o.assoc.t_offset_s) + " s, max |dt| " +
+         text::format_double(r.max_abs_dt_s) + " s)\n";
+  out += "alignment: " + align::to_string(o.dof) + " on " + std::to_string(r.aligned_on) + " pairs\n";
+  out += "scale: " + fmt(r.transform.scale) + "\n";
+  out += "transform (estimate -> reference):\n";
+  for (int i = 0; i < 4; ++i) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "  %12s %12s %12s %12s\n", fmt(m(i, 0)).c_str(), fmt(m(i, 1)).c_str(),
+                  fmt(m(i, 2)).c_str(), fmt(m(i, 3)).c_str());
+    out += buf;
+  }
+  char head[256];
+  std::snprintf(head, sizeof head, "%-22s %11s %11s %11s %11s %11s %11s\n", "", "rmse", "mean", "median", "std",
+                "min", "max");
+  out += head;
+  out += stats_line("APE trans (m)", r.ape.trans_stats);
+  out += stats_line("APE rot (deg)", r.ape.rot_stats);
+  out += stats_line("RPE trans (m)", r.rpe.trans_stats);
+  out += stats_line("RPE rot (deg)", r.rpe.rot_stats);
+  out += "RPE over " + delta_str(o.rpe) + ": " + std::to_string(r.rpe.trans_stats.n) + " pairs\n";
+  return out;
+}
+
+void add_traj(CLI::App& app) {
+  auto a = std::make_shared<TrajArgs>();
+  CLI::App* c = app.add_subcommand("traj", "align an estimated trajectory onto a reference; APE and RPE");
+  add_source(c, "ref", &a->ref, "reference");
+  add_source(c, "est", &a->est, "estimate");
+  c->add_option("--t-max-diff", a->opts.assoc.t_max_diff_s, "largest time difference of an associated pair (s)")
+      ->capture_default_str();
+  c->add_option("--t-offset", a->opts.assoc.t_offset_s, "added to the estimate's times before association (s)")
+      ->capture_default_str();
+  c->add_option_function<std::string>(
+       "--dof",
+       [a](const std::string& v) {
+         if (!align::parse_dof(v, a->opts.dof))
+           throw UsageError("--dof: expected se3, sim3, yaw or origin, got '" + v + "'");
+       },
+       "alignment: se3, sim3 (with scale), yaw (4-DoF: about z + translation) or origin (first poses)")
+      ->default_str("se3");
+  c->add_option("--n-align", a->opts.n_align, "align on the first N associated poses only (0: all)")
+      ->capture_default_str();
+  c->add_option("--delta", a->opts.rpe.delta, "RPE step, in --delta-unit")->capture_default_str();
+  c->add_option_function<std::string>(
+       "--delta-unit",
+       [a](const std::string& v) {
+         if (!align::parse_delta_unit(v, a->opts.rpe.unit))
+           throw UsageError("--delta-unit: expected f (frames) or m (metres of reference path), got '" + v + "'");
+       },
+       "RPE step unit: f (frames) or m (metres along the reference)")
+      ->default_str("f");
+  c->add_flag("--all-pairs", a->opts.rpe.all_pairs, "RPE from every pose, not consecutive segments");
+  c->add_option("--format", a->format, "text or json")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
+  c->add_option("-o,--output", a->output, "write the report here instead of stdout");
+  c->callback([a] { run_traj(*a); });
+}
+
+}  // namespace dgkit::tools::dgalign

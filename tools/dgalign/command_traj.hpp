@@ -1,0 +1,22 @@
+#pragma once
+// `dgalign traj`: align an estimated trajectory onto a reference, report APE and RPE.
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "dgkit/align/traj.hpp"
+
+namespace dgkit::tools::dgalign {
+
+// Registers the subcommand; setup (the CLI11 option binding) only, work in run_traj.
+void add_traj(CLI::App& app);
+
+struct TrajArgs {
+  align::SourceSpec ref, est;
+  align::TrajOptions opts;
+  std::string format = "text";  // text or json
+  std::string output;           // report file; empty: stdout
+};
+// Text or JSON report of a finished evaluation (exposed for tests).
+std::string render_traj(const TrajArgs& a, const align::TrajReport& r);
+
+}  // namespace dgkit::tools::dgalign
