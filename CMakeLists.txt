@@ -41,7 +41,6 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Osmium REQUIRED)   # cmake/FindOsmium.cmake
 find_package(CGAL REQUIRED)
