@@ -27,6 +27,12 @@ void Progress::tick(std::int64_t n) {
   draw(false);
 }
 
+void Progress::set_note(std::string note) {
+  if (!enabled_) return;
+  std::lock_guard lock(mutex_);
+  note_ = std::move(note);
+}
+
 void Progress::finish() {
   if (!enabled_ || finished_) return;
   finished_ = true;
@@ -42,11 +48,13 @@ void Progress::draw(bool final_line) {
   const double pct = total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 0.0;
   const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0.0;
   if (final_line)
-    std::fprintf(stderr, "\r%s: %lld/%lld (%.0f%%) %.1f/s, done in %.1fs   \n", label_.c_str(),
-                 static_cast<long long>(done), static_cast<long long>(total_), pct, rate, secs);
+    std::fprintf(stderr, "\r%s: %lld/%lld (%.0f%%) %.1f/s, done in %.1fs %s   \n", label_.c_str(),
+                 static_cast<long long>(done), static_cast<long long>(total_), pct, rate, secs,
+                 note_.c_str());
   else
-    std::fprintf(stderr, "\r%s: %lld/%lld (%.0f%%) %.1f/s ETA %.0fs   ", label_.c_str(),
-                 static_cast<long long>(done), static_cast<long long>(total_), pct, rate, eta);
+    std::fprintf(stderr, "\r%s: %lld/%lld (%.0f%%) %.1f/s ETA %.0fs %s   ", label_.c_str(),
+                 static_cast<long long>(done), static_cast<long long>(total_), pct, rate, eta,
+                 note_.c_str());
   std::fflush(stderr);
 }
 

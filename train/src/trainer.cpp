@@ -2,6 +2,7 @@
 #include <malloc.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -690,6 +691,11 @@ RunResult Trainer::run() {
       }
       append_metrics(st, step, l, dt, wait);
       res.last_loss = l.loss;
+      {
+        char note[64];
+        std::snprintf(note, sizeof note, "loss %.4g", l.loss);
+        bar.set_note(note);
+      }
       bar.tick();
       const bool last = step + 1 == st.steps;
       const bool stop = r_.stop_after >= 0 && total_ >= r_.stop_after;

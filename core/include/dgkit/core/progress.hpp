@@ -18,6 +18,8 @@ class Progress {
 
   // Thread-safe; redraws at most ten times a second.
   void tick(std::int64_t n = 1);
+  // A short status shown after the ETA (e.g. "loss 0.123"); thread-safe.
+  void set_note(std::string note);
   // Prints the final line (if enabled).
   void finish();
 
@@ -26,6 +28,7 @@ class Progress {
  private:
   void draw(bool final_line);
   std::string label_;
+  std::string note_;
   std::int64_t total_;
   bool enabled_;
   bool finished_ = false;
