@@ -36,6 +36,17 @@ void init_runtime(int threads) {
 
 namespace {
 
+// The loader options of a run: image size, route maps and the ground-truth future.
+SourceOptions source_options_of(const TrainOptions& o, bool cache_images) {
+  SourceOptions so;
+  so.width = o.image_width;
+  so.height = o.image_height;
+  so.routemaps = o.routemaps;
+  so.future = {o.future_points, o.horizon_s, o.max_gap_s};
+  so.cache_images = cache_images;
+  return so;
+}
+
 constexpr const char* kLast = "last.pt";
 constexpr const char* kModel = "model.pt";
 constexpr const char* kDecoder = "decoder.pt";
@@ -519,12 +530,7 @@ RunResult Trainer::run() {
   ReadOptions ro;
   ro.verify_checksums = false;
   auto ds = std::make_shared<Dataset>(read_dataset(r_.dataset, ro));
-  SourceOptions so;
-  so.width = o_.image_width;
-  so.height = o_.image_height;
-  so.routemaps = o_.routemaps;
-  so.future = {o_.future_points, o_.horizon_s, o_.max_gap_s};
-  so.cache_images = o_.cache_images;
+  const SourceOptions so = source_options_of(o_, o_.cache_images);
   src_ = std::make_shared<DataSource>(ds, so);
   if (r_.warn && comm_->rank() == 0)
     for (const auto& w : src_->warnings()) r_.warn(w);
@@ -788,12 +794,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
   ReadOptions ro;
   ro.verify_checksums = false;
   auto ds = std::make_shared<Dataset>(read_dataset(po.dataset, ro));
-  SourceOptions so;
-  so.width = o.image_width;
-  so.height = o.image_height;
-  so.routemaps = o.routemaps;
-  so.future = {o.future_points, o.horizon_s, o.max_gap_s};
-  so.cache_images = false;
+  const SourceOptions so = source_options_of(o, /*cache_images=*/false);
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)
     for (const auto& w : src.warnings()) warn(w);
