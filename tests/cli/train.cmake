@@ -5,7 +5,7 @@ set(TINY "--steps 3 --gan-steps 2 --pretrain-steps 2 --latent-steps 3 --threads 
 
 dgkit_cli_test(NAME train.help_lists_methods
   COMMAND ${DGT} --help
-  STDOUT_MATCH "ours.*e2e-nt.*e2e-nt-nirm.*random-nt-nirm.*traj-irm.*latent-irmv1.*mixstyle.*dal.*rip.*predict")
+  STDOUT_MATCH "ours.*e2e-nt.*e2e-nt-nirm.*random-nt-nirm.*traj-irm.*latent-irmv1.*mixstyle.*dal.*diva.*rip.*predict")
 
 dgkit_cli_test(NAME train.ours_predict_eval
   SETUP "${MAKE_TDS}"

@@ -187,3 +187,29 @@ TEST(TrainNn, MixStyleKeepsShapesAndMixesStatistics) {
   EXPECT_GT((y - x).abs().max().item<double>(), 1e-3);
   EXPECT_TRUE(nn::mixstyle(x, 0.0, 0.1).equal(x));
 }
+
+TEST(TrainNn, GaussianKlMatchesTheClosedFormWorkedByHand) {
+  // q = N((1, -0.5), diag(0.5, 2)), p = N((0, 0.5), diag(1, 0.25)). Per dimension
+  // KL = ½ (ln(σp²/σq²) + (σq² + (μq − μp)²)/σp² − 1):
+  //   ½ (ln 2 + 1.5 − 1) = 0.5965736,  ½ (ln 0.125 + 12 − 1) = 4.4602792.
+  const nn::DiagGaussian q{torch::tensor({{1.0, -0.5}}, kD), torch::log(torch::tensor({{0.5, 2.0}}, kD))};
+  const nn::DiagGaussian p{torch::tensor({{0.0, 0.5}}, kD), torch::log(torch::tensor({{1.0, 0.25}}, kD))};
+  EXPECT_NEAR(nn::gaussian_kl(q, p).item<double>(), 0.5965736 + 4.4602792, 1e-6);
+  // Against N(0, I): ½ (0.5 + 1 − 1 − ln 0.5) + ½ (2 + 0.25 − 1 − ln 2) = 0.5965736 + 0.2784264.
+  EXPECT_NEAR(nn::gaussian_kl(q, {}).item<double>(), 0.875, 1e-6);
+  EXPECT_NEAR(nn::gaussian_kl(q, q).item<double>(), 0.0, 1e-12);
+  // split() halves the last dimension; sample() is mean + σ·ε.
+  const auto g = nn::DiagGaussian::split(torch::tensor({{1.0, 2.0, 0.0, 0.0}}, kD));
+  EXPECT_TRUE(g.mean.equal(torch::tensor({{1.0, 2.0}}, kD)));
+  torch::manual_seed(1);
+  const auto s = nn::DiagGaussian{torch::zeros({20000, 1}, kD), torch::full({20000, 1}, std::log(4.0), kD)}.sample();
+  EXPECT_NEAR(s.std().item<double>(), 2.0, 0.05);
+}
+
+TEST(TrainNn, ImageDecoderGivesTheRequestedSize) {
+  nn::ImageDecoder d(10, 6, 4, 8, 5);
+  const auto x = d->forward(torch::randn({3, 10}));
+  EXPECT_EQ(x.sizes(), (std::vector<std::int64_t>{3, 6, 4, 8}));
+  nn::ImageDecoder odd(10, 6, 12, 25, 5);
+  EXPECT_EQ(odd->forward(torch::randn({2, 10})).sizes(), (std::vector<std::int64_t>{2, 6, 12, 25}));
+}

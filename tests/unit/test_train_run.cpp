@@ -193,6 +193,38 @@ TEST(TrainRun, OursFreezesTheGanDecoderAndCachesLatents) {
   EXPECT_EQ(cfg["options"]["steps"], 4);
 }
 
+// DIVA's published re-implementation trains only its regression term; here every part of the
+// objective must move its own parameters: the three encoders, both learned priors (only the KL
+// terms reach them), the domain classifier (only the CE), the image decoder (only the
+// reconstruction) and the trajectory decoder (only the risk).
+TEST(TrainRun, DivaTrainsEveryTermOfItsObjective) {
+  auto o = test::tiny_options("diva");
+  o.steps = 0;
+  const auto before = train_tiny(o, shared_ds(), test::temp_dir("train-diva0"));
+  o.steps = 3;
+  o.diva_beta_warmup = 3;
+  const auto run = test::temp_dir("train-diva");
+  const auto after = train_tiny(o, shared_ds(), run);
+  for (const char* part : {"enc0.", "qd.", "qx.", "pd.", "py.", "cd.", "px.", "dec0."}) {
+    SCOPED_TRACE(part);
+    EXPECT_NE(parameters_digest(before.model, part), parameters_digest(after.model, part));
+  }
+  std::ifstream in(run / "metrics.jsonl");
+  std::string line;
+  std::vector<double> betas;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    betas.push_back(j["lambda"]);
+    EXPECT_GT(j["penalty"].get<double>(), 0.0);    // KL
+    EXPECT_GT(j["domain_ce"].get<double>(), 0.0);
+    EXPECT_GT(j["recon_nll"].get<double>(), 0.0);
+    EXPECT_GT(j["risk"].get<double>(), 0.0);
+  }
+  ASSERT_EQ(betas.size(), 3u);
+  EXPECT_NEAR(betas[0], 1.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(betas[2], 1.0);
+}
+
 TEST(TrainRun, ResumeContinuesBitIdentically) {
   auto o = test::tiny_options("ours");
   o.steps = 4;

@@ -132,6 +132,46 @@ DomainHeadImpl::DomainHeadImpl(int in, int width, int domains) {
 
 torch::Tensor DomainHeadImpl::forward(const torch::Tensor& f) { return mlp->forward(f); }
 
+ImageDecoderImpl::ImageDecoderImpl(int in, int out_channels, int h, int w, int ch)
+    : height(h), width(w), channels(ch), h0((h + 3) / 4), w0((w + 3) / 4) {
+  fc = register_module("fc", torch::nn::Linear(in, ch * h0 * w0));
+  c1 = register_module("c1", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
+  c2 = register_module("c2", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
+  c3 = register_module("c3", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, out_channels, 3).padding(1)));
+}
+
+torch::Tensor ImageDecoderImpl::forward(const torch::Tensor& z) {
+  namespace F = torch::nn::functional;
+  auto x = torch::relu(fc(z)).view({z.size(0), channels, h0, w0});
+  const auto up = F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest);
+  x = torch::relu(c1(F::interpolate(x, up)));
+  x = torch::relu(c2(F::interpolate(x, up)));
+  x = c3(x);
+  return F::interpolate(x, F::InterpolateFuncOptions()
+                               .size(std::vector<std::int64_t>{height, width})
+                               .mode(torch::kBilinear)
+                               .align_corners(false));
+}
+
+DiagGaussian DiagGaussian::split(const torch::Tensor& params) {
+  TORCH_CHECK(params.dim() == 2 && params.size(1) % 2 == 0, "DiagGaussian: expected [B, 2D], got ",
+              params.sizes());
+  const auto d = params.size(1) / 2;
+  return {params.slice(1, 0, d), params.slice(1, d, 2 * d)};
+}
+
+torch::Tensor DiagGaussian::sample() const {
+  return mean + torch::exp(0.5 * logvar) * torch::randn_like(mean);
+}
+
+torch::Tensor gaussian_kl(const DiagGaussian& q, const DiagGaussian& p) {
+  if (!p.mean.defined())
+    return 0.5 * (torch::exp(q.logvar) + q.mean.pow(2) - 1.0 - q.logvar).sum(1);
+  TORCH_CHECK(q.mean.sizes() == p.mean.sizes(), "gaussian_kl: q and p differ in shape");
+  return 0.5 * (p.logvar - q.logvar + (torch::exp(q.logvar) + (q.mean - p.mean).pow(2)) / torch::exp(p.logvar) - 1.0)
+      .sum(1);
+}
+
 namespace {
 struct GradReverse : torch::autograd::Function<GradReverse> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,

@@ -17,7 +17,9 @@ namespace {
   X(speed_scale_mps) X(batch) X(lr) X(steps) X(gan_steps) X(pretrain_steps) X(n_critic)         \
   X(gan_lr) X(gp_weight) X(max_speed_mps) X(latent_steps) X(latent_lr) X(latent_lambda2)        \
   X(latent_batch) X(alpha) X(lambda) X(lambda_warmup) X(mixstyle_p) X(mixstyle_alpha)           \
-  X(dal_weight) X(rip_k) X(rip_steps) X(rip_lr) X(seed) X(threads) X(device)                    \
+  X(dal_weight) X(diva_zd_dim) X(diva_zx_dim) X(diva_beta) X(diva_beta_warmup) X(diva_alpha_d)   \
+  X(diva_alpha_y) X(diva_recon_sigma) X(diva_recon_downsample) X(rip_k) X(rip_steps) X(rip_lr)  \
+  X(seed) X(threads) X(device)                                                                 \
   X(checkpoint_every)
 
 const std::vector<MethodInfo> kMethods = {
@@ -30,6 +32,8 @@ const std::vector<MethodInfo> kMethods = {
     {"latent-irmv1", "stages 1-2 of ours, then IRMv1 regression of the inferred latents"},
     {"mixstyle", "e2e-nt with MixStyle in the CNN trunk (p, alpha)"},
     {"dal", "e2e-nt with a domain classifier on the features through gradient reversal"},
+    {"diva", "three latent subspaces (domain, residual, trajectory) in a VAE with learned "
+             "conditional priors and auxiliary domain/trajectory heads"},
     {"rip", "ensemble of K e2e-nt models, worst-case plan optimised online at prediction"},
 };
 
@@ -101,6 +105,12 @@ std::string TrainOptions::check() const {
   if (latent_steps < 1 || latent_batch < 1) return "latent_steps and latent_batch must be >= 1";
   if (mixstyle_p < 0 || mixstyle_p > 1) return bad("mixstyle_p", std::to_string(mixstyle_p), "must be in [0, 1]");
   if (!(mixstyle_alpha > 0)) return bad("mixstyle_alpha", std::to_string(mixstyle_alpha), "must be > 0");
+  if (diva_zd_dim < 1 || diva_zx_dim < 1) return "diva_zd_dim and diva_zx_dim must be >= 1";
+  if (diva_beta < 0 || diva_alpha_d < 0 || diva_alpha_y < 0 || diva_beta_warmup < 0)
+    return "diva_beta, diva_alpha_d, diva_alpha_y and diva_beta_warmup must be >= 0";
+  if (!(diva_recon_sigma > 0)) return bad("diva_recon_sigma", std::to_string(diva_recon_sigma), "must be > 0");
+  if (diva_recon_downsample < 1 || image_height / diva_recon_downsample < 1 || image_width / diva_recon_downsample < 1)
+    return bad("diva_recon_downsample", std::to_string(diva_recon_downsample), "must be >= 1 and leave at least 1x1 pixels");
   if (rip_k < 1 || rip_steps < 0) return "rip_k must be >= 1 and rip_steps >= 0";
   if (threads < 0) return bad("threads", std::to_string(threads), "must be >= 0 (0 = all cores)");
   if (loader_threads < 1) return bad("loader_threads", std::to_string(loader_threads), "must be >= 1");

@@ -59,7 +59,7 @@ std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-enum class Kind { kGan, kLatents, kPretrain, kE2E, kTrajIrm, kLatentIrm };
+enum class Kind { kGan, kLatents, kPretrain, kE2E, kTrajIrm, kLatentIrm, kDiva };
 
 struct Stage {
   std::string name;
@@ -82,6 +82,7 @@ std::vector<Stage> stages_of(const TrainOptions& o) {
   if (m == "random-nt-nirm") return {{"train", Kind::kE2E, o.steps, 0, true, false}};
   if (m == "traj-irm") return {{"train", Kind::kTrajIrm, o.steps}};
   if (m == "latent-irmv1") return {gan, lat, {"train", Kind::kLatentIrm, o.steps}};
+  if (m == "diva") return {{"train", Kind::kDiva, o.steps}};
   if (m == "rip") {
     std::vector<Stage> s;
     for (int k = 0; k < o.rip_k; ++k) s.push_back({"member" + std::to_string(k), Kind::kE2E, o.steps, k});
@@ -97,7 +98,8 @@ struct NetImpl : torch::nn::Module {
     nn::EncoderConfig ec;
     ec.channels = o.encoder_channels;
     ec.fc = o.encoder_fc;
-    ec.out = o.method == "traj-irm" ? 2 * o.future_points : o.latent_dim;
+    // traj-irm: the 2K points directly; diva: q(z_y | x) as (mean, log variance).
+    ec.out = o.method == "traj-irm" ? 2 * o.future_points : o.method == "diva" ? 2 * o.latent_dim : o.latent_dim;
     ec.norm = o.norm;
     ec.speed_scale_mps = o.speed_scale_mps;
     ec.mixstyle = o.method == "mixstyle";
@@ -113,11 +115,40 @@ struct NetImpl : torch::nn::Module {
       critic = register_module("critic", nn::Critic(o.future_points, o.critic_width));
     if (o.method == "dal")
       domain = register_module("domain", nn::DomainHead(o.encoder_channels.back(), o.encoder_fc, std::max(2, n_envs)));
+    if (o.method == "diva") {
+      // Ilse et al. 2020: q(z_d|x), q(z_x|x) beside enc0 = q(z_y|x); learned priors p(z_d|d),
+      // p(z_y|y) (y = the ground-truth future and speed), p(z_x) = N(0, I); p(x|z_d,z_x,z_y);
+      // the auxiliary heads q(d|z_d) and, for y, the trajectory decoder dec0 = G(t, z_y, v).
+      const int classes = std::max(2, n_envs);
+      nn::EncoderConfig ed = ec, ex = ec;
+      ed.out = 2 * o.diva_zd_dim;
+      ex.out = 2 * o.diva_zx_dim;
+      qd = register_module("qd", nn::Encoder(ed));
+      qx = register_module("qx", nn::Encoder(ex));
+      pd = register_module("pd", torch::nn::Linear(classes, 2 * o.diva_zd_dim));
+      py = register_module("py", torch::nn::Sequential(torch::nn::Linear(3 * o.future_points + 1, o.encoder_fc),
+                                                       torch::nn::ReLU(),
+                                                       torch::nn::Linear(o.encoder_fc, 2 * o.latent_dim)));
+      cd = register_module("cd", torch::nn::Linear(o.diva_zd_dim, classes));
+      px = register_module("px", nn::ImageDecoder(o.latent_dim + o.diva_zd_dim + o.diva_zx_dim, ec.in_channels,
+                                                  o.image_height / o.diva_recon_downsample,
+                                                  o.image_width / o.diva_recon_downsample,
+                                                  o.encoder_channels.back()));
+    }
+  }
+  // The latent the decoder of member k reads for an image (the mean of q(z_y|x) for diva).
+  Tensor latent(std::size_t k, const Tensor& img, const Tensor& v) {
+    const auto out = enc[k]->forward(img, v);
+    return qd ? nn::DiagGaussian::split(out).mean : out;
   }
   std::vector<nn::Encoder> enc;
   std::vector<nn::Decoder> dec;
   nn::Critic critic{nullptr};
   nn::DomainHead domain{nullptr};
+  nn::Encoder qd{nullptr}, qx{nullptr};
+  torch::nn::Linear pd{nullptr}, cd{nullptr};
+  torch::nn::Sequential py{nullptr};
+  nn::ImageDecoder px{nullptr};
 };
 TORCH_MODULE(Net);
 
@@ -248,8 +279,9 @@ std::vector<Tensor> env_rows(const Tensors& t) {
 }
 
 struct StepLog {
-  double loss = 0, risk = 0, penalty = 0, lambda = 0, extra = 0;
+  double loss = 0, risk = 0, penalty = 0, lambda = 0, extra = 0, extra2 = 0;
   const char* extra_name = nullptr;
+  const char* extra2_name = nullptr;
 };
 
 class Trainer {
@@ -280,6 +312,7 @@ class Trainer {
                      const torch::TensorOptions& to, RiskOf&& risk_e);
   StepLog step_traj_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step);
   StepLog step_latent_irm(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step);
+  StepLog step_diva(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step);
 
   TrainOptions o_;
   RunOptions r_;
@@ -307,6 +340,7 @@ void Trainer::append_metrics(const Stage& st, std::int64_t step, const StepLog& 
   nlohmann::ordered_json j{{"stage", st.name}, {"step", step}, {"total_step", total_}, {"loss", l.loss},
                            {"risk", l.risk}, {"penalty", l.penalty}, {"lambda", l.lambda}};
   if (l.extra_name) j[l.extra_name] = l.extra;
+  if (l.extra2_name) j[l.extra2_name] = l.extra2;
   j["step_ms"] = step_s * 1e3;
   j["wait_ms"] = wait_s * 1e3;
   std::ofstream out(r_.run_dir / kMetrics, std::ios::app);
@@ -458,6 +492,52 @@ StepLog Trainer::step_latent_irm(Tensors& t, torch::optim::Optimizer& opt, std::
   });
 }
 
+// DIVA (Ilse et al. 2020, eq. 4) with the class label replaced by the trajectory: minimises
+//   E[-log p(x | z_d, z_x, z_y)] + β (KL(q(z_d|x) || p(z_d|d)) + KL(q(z_x|x) || p(z_x))
+//   + KL(q(z_y|x) || p(z_y|y))) + α_d CE(q(d|z_d), d) + α_y R(G(t, z_y, v), y)
+// per sample (one reparameterised draw of each z), averaged over the batch. The pixel
+// likelihood is Gaussian (σ = diva_recon_sigma) on the input average-pooled by
+// diva_recon_downsample; β warms up linearly over diva_beta_warmup steps.
+StepLog Trainer::step_diva(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step) {
+  namespace F = torch::nn::functional;
+  auto& n = *net_;
+  using nn::DiagGaussian;
+  const auto qy = DiagGaussian::split(n.enc[0]->forward(t.img, t.v));
+  const auto qd = DiagGaussian::split(n.qd->forward(t.img, t.v));
+  const auto qx = DiagGaussian::split(n.qx->forward(t.img, t.v));
+  const auto zy = qy.sample(), zd = qd.sample(), zx = qx.sample();
+
+  const auto onehot = F::one_hot(t.env, n.cd->options.out_features()).to(zd.scalar_type());
+  const auto pd = DiagGaussian::split(n.pd->forward(onehot));
+  const auto yin = torch::cat({(t.y / o_.dist_scale_m * t.mask.unsqueeze(2)).reshape({t.n, -1}), t.mask,
+                               (t.v / o_.speed_scale_mps).unsqueeze(1)}, 1);
+  const auto py = DiagGaussian::split(n.py->forward(yin));
+
+  const auto recon = n.px->forward(torch::cat({zy, zd, zx}, 1));
+  const auto target = F::adaptive_avg_pool2d(t.img, F::AdaptiveAvgPool2dFuncOptions({recon.size(2), recon.size(3)}));
+  const auto nll = (0.5 * ((recon - target) / o_.diva_recon_sigma).pow(2)).sum({1, 2, 3});
+  const auto kl = nn::gaussian_kl(qd, pd) + nn::gaussian_kl(qx, {}) + nn::gaussian_kl(qy, py);
+  const auto ce = F::cross_entropy(n.cd->forward(zd), t.env);
+  const auto r = nn::risk(n.dec[0]->forward(t.t, zy, t.v), t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m);
+  const double beta = o_.diva_beta_warmup > 0
+                          ? o_.diva_beta * std::min(1.0, double(step + 1) / double(o_.diva_beta_warmup))
+                          : o_.diva_beta;
+  const auto loss = (nll + beta * kl).mean() + o_.diva_alpha_d * ce + o_.diva_alpha_y * r;
+  opt.zero_grad();
+  backward_into(loss, n.parameters());
+  opt.step();
+  StepLog l;
+  l.loss = comm_->average(loss.item<double>());
+  l.risk = comm_->average(r.item<double>());
+  l.penalty = comm_->average(kl.mean().item<double>());  // the KL terms
+  l.lambda = beta;
+  l.extra = comm_->average(ce.item<double>());
+  l.extra_name = "domain_ce";
+  l.extra2 = comm_->average(nll.mean().item<double>());
+  l.extra2_name = "recon_nll";
+  return l;
+}
+
 // Stage 2: ẑ = argmin_z R(z, G_w0) + λ‖∇_w R‖² + λ2‖z‖² per environment chunk, cached on disk
 // under the hash of the decoder checkpoint (and the options that change the result).
 void Trainer::load_or_compute_latents() {
@@ -536,8 +616,8 @@ RunResult Trainer::run() {
     for (const auto& w : src_->warnings()) r_.warn(w);
   if (src_->samples().empty())
     throw DataError(r_.dataset.string(), 0, "no frame has a complete " + std::to_string(o_.horizon_s) + " s future to train on");
-  if ((o_.method == "dal") && src_->envs().size() < 2 && r_.warn && comm_->rank() == 0)
-    r_.warn("dal: the dataset has one environment; the domain classifier has nothing to separate");
+  if ((o_.method == "dal" || o_.method == "diva") && src_->envs().size() < 2 && r_.warn && comm_->rank() == 0)
+    r_.warn(o_.method + ": the dataset has one environment; the domain classifier has nothing to separate");
   vmax_ = o_.max_speed_mps > 0 ? o_.max_speed_mps : std::max(1.0, src_->max_speed());
 
   fs::create_directories(r_.run_dir);
@@ -632,6 +712,8 @@ RunResult Trainer::run() {
           torch::optim::AdamOptions(o_.gan_lr).betas({0.5, 0.9})));
       opts.push_back(std::make_unique<torch::optim::Adam>(net_->critic->parameters(),
           torch::optim::AdamOptions(o_.gan_lr).betas({0.5, 0.9})));
+    } else if (st.kind == Kind::kDiva) {
+      opts.push_back(std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(o_.lr)));
     } else {
       std::vector<Tensor> p = net_->enc[m]->parameters();
       if (st.kind == Kind::kE2E && st.train_decoder) {
@@ -666,7 +748,7 @@ RunResult Trainer::run() {
     if (comm_->world() > 1 && (lo.batch / std::max<std::size_t>(1, src_->envs().size())) % comm_->world() != 0)
       throw UsageError("batch per environment must be divisible by WORLD_SIZE " + std::to_string(comm_->world()));
     Loader loader(src_, lo, first);
-    for (auto& e : net_->enc) e->train();
+    net_->train();
     log(st.name + ": steps " + std::to_string(first) + ".." + std::to_string(st.steps));
     Progress bar(o_.method + " " + st.name, st.steps - first, r_.progress && comm_->rank() == 0);
     for (std::int64_t step = first; step < st.steps; ++step) {
@@ -683,6 +765,7 @@ RunResult Trainer::run() {
         case Kind::kPretrain: l = step_pretrain(t, *optp[0]); break;
         case Kind::kTrajIrm: l = step_traj_irm(t, *optp[0], step); break;
         case Kind::kLatentIrm: l = step_latent_irm(t, *optp[0], step); break;
+        case Kind::kDiva: l = step_diva(t, *optp[0], step); break;
         case Kind::kLatents: break;
       }
       if (!std::isfinite(l.loss))
@@ -814,7 +897,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
       } else {
         std::vector<Tensor> members;
         for (std::size_t k = 0; k < net->enc.size(); ++k)
-          members.push_back(net->dec[k]->forward(t.t, net->enc[k]->forward(t.img, t.v), t.v));
+          members.push_back(net->dec[k]->forward(t.t, net->latent(k, t.img, t.v), t.v));
         pred = members[0];
         if (members.size() > 1) pred = torch::stack(members, 0);
       }

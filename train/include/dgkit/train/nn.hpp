@@ -82,6 +82,27 @@ struct DomainHeadImpl : torch::nn::Module {
 };
 TORCH_MODULE(DomainHead);
 
+// DIVA's image decoder p(x | z_d, z_x, z_y) (Ilse et al. 2020): fc -> C x h/4 x w/4 ->
+// 2 x (nearest upsampling x2, conv3x3, ReLU) -> conv3x3 -> out_channels, resized to h x w.
+// Output in the input's units (no squashing: the likelihood is Gaussian).
+struct ImageDecoderImpl : torch::nn::Module {
+  ImageDecoderImpl(int in, int out_channels, int height, int width, int channels);
+  torch::Tensor forward(const torch::Tensor& z);  // [B, in] -> [B, out_channels, height, width]
+  torch::nn::Linear fc{nullptr};
+  torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr};
+  int height, width, channels, h0, w0;
+};
+TORCH_MODULE(ImageDecoder);
+
+// A diagonal Gaussian as [B, 2D] = (mean, log variance), e.g. the output of an encoder.
+struct DiagGaussian {
+  torch::Tensor mean, logvar;  // [B, D]
+  static DiagGaussian split(const torch::Tensor& params);  // halves of the last dimension
+  torch::Tensor sample() const;  // reparameterised: mean + exp(logvar / 2) * eps, eps ~ N(0, I)
+};
+// KL(q || p) per sample (summed over dimensions), [B]; p = N(0, I) when p.mean is undefined.
+torch::Tensor gaussian_kl(const DiagGaussian& q, const DiagGaussian& p);
+
 // Identity forward, -scale * gradient backward (Ganin & Lempitsky 2015).
 torch::Tensor gradient_reversal(const torch::Tensor& x, double scale);
 

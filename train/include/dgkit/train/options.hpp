@@ -64,6 +64,14 @@ struct TrainOptions {
   double mixstyle_p = 0.5;
   double mixstyle_alpha = 0.1;
   double dal_weight = 0.1;   // domain-classification loss weight (gradient reversal)
+  int diva_zd_dim = 16;      // DIVA domain latent z_d (z_y is latent_dim, fed to the decoder)
+  int diva_zx_dim = 16;      // DIVA residual latent z_x
+  double diva_beta = 1.0;    // weight of the three KL terms
+  std::int64_t diva_beta_warmup = 100;  // steps of linear warm-up of beta (DIVA warms it up)
+  double diva_alpha_d = 2000.0;  // auxiliary domain classifier q(d | z_d), CE weight (DIVA paper)
+  double diva_alpha_y = 3500.0;  // auxiliary regressor: the trajectory risk of G(t, z_y, v)
+  double diva_recon_sigma = 0.1;  // std of the Gaussian pixel likelihood (inputs in [0, 1])
+  int diva_recon_downsample = 4;  // the image is reconstructed at 1/this of the encoder input
   int rip_k = 5;             // ensemble size
   int rip_steps = 50;        // online plan optimisation
   double rip_lr = 0.1;
