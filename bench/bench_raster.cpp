@@ -1,9 +1,11 @@
 // Speed of dgraster's crops (docs/dgraster.md#speed), three figures as ratios against
 // baselines measured in the same run, on samples/osm/oxford.osm.bz2:
 //   1. ms per 400x200 crop with the route layer, one core, in memory (target <= 1 ms);
-//   2. against a rasteriser written the way Python tools draw (l5kit, trajdata: cull polylines
-//      by bounding box, transform, cv::polylines with anti-aliasing and sub-pixel shift, one
-//      layer for roads and one for the route) on the same crops (target >= 10x faster);
+//   2. against the way Python tools draw (l5kit, trajdata: cull all polylines by bounding box
+//      in NumPy, transform, cv2.polylines with anti-aliasing and sub-pixel shift, one layer for
+//      roads and one for the route): bench/raster_baseline.py, run by /usr/bin/python3 on the
+//      same crops (target >= 10x faster); also the same algorithm transcribed to C++, the
+//      stricter comparison, whose pixels must match the Python's;
 //   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x).
 //
 //   bench_raster [--crops N] [--repeat R]
@@ -12,10 +14,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
+#include <unistd.h>
 
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/route.hpp"
@@ -91,6 +97,53 @@ void baseline_crop(const std::vector<Polyline>& map, const Pose2& ego, const std
     cv::polylines(rt, &d, &n, 1, false, cv::Scalar(255),
                   std::max(1, static_cast<int>(std::lround(o.route_width_m / o.resolution))), cv::LINE_AA, kShift);
   }
+}
+
+template <class T>
+void write_raw(const std::filesystem::path& f, const std::vector<T>& v) {
+  std::ofstream(f, std::ios::binary)
+      .write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+
+// Runs bench/raster_baseline.py on the same map, poses and routes; its JSON, or null.
+nlohmann::json python_baseline(const std::vector<Polyline>& map, const std::vector<Pose2>& poses,
+                               const std::vector<std::vector<Vec2>>& routes, const CropOptions& o, double radius,
+                               int repeat) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("dgkit-bench-raster-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<double> pts, widths, pose, rpts;
+  std::vector<std::int64_t> off{0}, roff{0};
+  for (const auto& p : map) {
+    for (const auto& q : p.pts) pts.insert(pts.end(), {q.x, q.y});
+    off.push_back(static_cast<std::int64_t>(pts.size() / 2));
+    widths.push_back(p.width);
+  }
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    pose.insert(pose.end(), {poses[i].x, poses[i].y, poses[i].yaw});
+    for (const auto& q : routes[i]) rpts.insert(rpts.end(), {q.x, q.y});
+    roff.push_back(static_cast<std::int64_t>(rpts.size() / 2));
+  }
+  write_raw(dir / "poly_pts.f64", pts);
+  write_raw(dir / "poly_off.i64", off);
+  write_raw(dir / "poly_w.f64", widths);
+  write_raw(dir / "poses.f64", pose);
+  write_raw(dir / "route_pts.f64", rpts);
+  write_raw(dir / "route_off.i64", roff);
+  std::ofstream(dir / "meta.json") << nlohmann::json{{"width", o.width}, {"height", o.height},
+                                                     {"resolution", o.resolution}, {"ego_u", o.ego_u},
+                                                     {"ego_v", o.ego_v}, {"route_width_m", o.route_width_m},
+                                                     {"radius", radius}, {"repeat", repeat}}.dump();
+  const std::string cmd = "OMP_NUM_THREADS=1 /usr/bin/python3 " + std::string(DGKIT_BENCH_DIR) +
+                          "/raster_baseline.py " + dir.string() + " > " + (dir / "out.json").string();
+  nlohmann::json out;
+  if (std::system(cmd.c_str()) == 0) {
+    std::ifstream in(dir / "out.json");
+    out = nlohmann::json::parse(in, nullptr, false);
+    if (out.is_discarded()) out = nullptr;
+  }
+  fs::remove_all(dir);
+  return out;
 }
 
 template <class F>
@@ -174,6 +227,18 @@ int main(int argc, char** argv) {
   cv::Mat road, rt;
   const double base1 = ms_per(crops, repeat, [&](int i) { baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt); });
   const double base10 = ms_per(crops, repeat, [&](int i) { baseline_crop(map10, poses[i], routes[i], opts, radius, road, rt); });
+  long long checksum = 0;
+  for (int i = 0; i < crops; ++i) {
+    baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt);
+    checksum += static_cast<long long>(cv::sum(road)[0] + cv::sum(rt)[0]);
+  }
+  const auto py = python_baseline(map1, poses, routes, opts, radius, repeat);
+  if (py.is_null()) {
+    std::fprintf(stderr, "bench_raster: the Python baseline failed (needs /usr/bin/python3 with python3-opencv)\n");
+    return 1;
+  }
+  const double py1 = py["ms_per_crop"].get<double>();
+  const long long py_sum = py["checksum"].get<long long>();
 
   std::printf("dgraster bench: samples/osm/oxford.osm.bz2, %d crops of %dx%d px at %g m/px with road, edge and route layers,\n"
               "one core, in memory, best of %d runs (%zu crops with a graph route)\n",
@@ -182,10 +247,14 @@ int main(int argc, char** argv) {
               t_read, t_surface, surface.triangles.size(), surface.boundary.size(), t_scene);
   std::printf("1. ms per crop: %.3f ms (target 1 ms: %.2fx of target; %.0f candidates per crop)\n", ours1, ours1 / 1.0,
               static_cast<double>(cand) / (crops * repeat));
-  std::printf("2. baseline (cull + cv::polylines AA, l5kit/trajdata style, 2 layers): %.3f ms per crop; dgraster %.1fx faster (target >= 10x)\n",
-              base1, base1 / ours1);
+  std::printf("2. Python baseline (NumPy cull + cv2.polylines AA, l5kit/trajdata style, 2 layers; OpenCV %s, 1 thread): "
+              "%.3f ms per crop; dgraster %.1fx faster (target >= 10x)\n",
+              py["cv2"].get<std::string>().c_str(), py1, py1 / ours1);
+  std::printf("   the same algorithm in C++: %.3f ms per crop; dgraster %.2fx faster; its pixels %s the Python's (sums %lld, %lld)\n",
+              base1, base1 / ours1,
+              std::llabs(checksum - py_sum) <= checksum / 10000 ? "match" : "DO NOT MATCH", checksum, py_sum);
   std::printf("3. map 10x larger (5x2 tiles, %zu triangles): %.3f ms per crop = %.2fx the 1x time (target <= 1.3x); baseline %.3f ms = %.2fx\n",
               tiled.triangles.size(), ours10, ours10 / ours1, base10, base10 / base1);
   std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
-  return 0;
+  return std::llabs(checksum - py_sum) <= checksum / 10000 ? 0 : 1;
 }

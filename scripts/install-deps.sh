@@ -7,7 +7,7 @@ libeigen3-dev libgeographiclib-dev nlohmann-json3-dev libssl-dev zlib1g-dev
 libopencv-dev libtbb-dev libcli11-dev
 libosmium2-dev libprotozero-dev libcgal-dev libembree-dev libexpat1-dev libbz2-dev liblz4-dev
 libgmp-dev libmpfr-dev libboost-dev
-libgtest-dev libbenchmark-dev python3-pandas
+libgtest-dev libbenchmark-dev python3-pandas python3-opencv
 clang-14 libclang-rt-14-dev
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch"
 

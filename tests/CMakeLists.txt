@@ -18,9 +18,10 @@ add_executable(dgkit_tests
   unit/test_align.cpp
   unit/test_raster.cpp
   unit/test_raster_crop.cpp
+  unit/test_raster_pbf.cpp
   unit/test_fuzz_regressions.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align
-  GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+  Osmium::Osmium GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
