@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(dgkit VERSION 0.1.0 LANGUAGES CXX)
 
 # Layer order (a lower layer never includes a higher one):
-#   core -> convert, align, rasterize -> train -> metrics -> tools
+#   core -> convert, align, rasterize -> synth, train -> metrics -> tools
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -59,6 +59,7 @@ add_subdirectory(core)
 add_subdirectory(convert)
 add_subdirectory(align)
 add_subdirectory(rasterize)
+add_subdirectory(synth)
 add_subdirectory(train)
 add_subdirectory(metrics)
 add_subdirectory(tools)

@@ -1,10 +1,11 @@
 # dgkit::rasterize — OSM road graphs and route-map crops. Heavy dependencies stay inside one
-# translation unit each, behind narrow headers: libosmium (src/osm.cpp), CGAL (src/surface.cpp),
+# translation unit each, behind narrow headers: libosmium (src/osm.cpp roads, src/osm_areas.cpp buildings and land use), CGAL (src/surface.cpp),
 # Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
   src/graph.cpp
   src/osm.cpp
+  src/osm_areas.cpp
   src/raster.cpp
   src/route.cpp
   src/scene.cpp
@@ -18,3 +19,6 @@ target_link_libraries(dgkit_rasterize
 # CGAL wants -frounding-math only where it is used.
 set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
 set_source_files_properties(src/osm.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
+# libosmium's area builder trips a GCC 12 false positive (strlen of an empty user name).
+set_source_files_properties(src/osm_areas.cpp PROPERTIES COMPILE_OPTIONS
+  "-Wno-conversion;-Wno-shadow;-Wno-stringop-overread")

@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "dgkit/core/geodesy.hpp"
+#include "dgkit/rasterize/areas.hpp"
 #include "dgkit/rasterize/map.hpp"
 
 namespace dgkit::synth {
@@ -44,9 +45,10 @@ struct Style {
   std::string name;            // "robotcar", "kitti", "ClearNoon", ...
   CameraModel camera;          // the domain's native camera
   CameraMount mount;
-  // Appearance (the renderer documents each in docs/dgsynth.md).
+  // Appearance (the renderer documents each in docs/dgsynth-render.md).
   Eigen::Vector3d sun_dir_enu{0.3, 0.2, 0.9};  // towards the sun, unit
   double sun_intensity = 1.0, ambient = 0.3;
+  Eigen::Vector3d sun_color{1.0, 1.0, 1.0};    // linear RGB tint of the sun (and its glow)
   Eigen::Vector3d sky_zenith{0.35, 0.55, 0.9}, sky_horizon{0.75, 0.8, 0.9};  // linear RGB
   double fog_density = 0.0;    // 1/m, exponential
   Eigen::Vector3d fog_color{0.8, 0.8, 0.8};
@@ -55,6 +57,12 @@ struct Style {
   double exposure = 1.0;       // linear gain before the tone curve
   double noise_sigma = 0.0;    // sensor noise, in 8-bit units
 };
+
+// The same camera at another resolution (factor 0.25: a quarter of the width and height), for
+// fast previews: focal lengths scale, the principal point keeps its place in the image.
+CameraModel scaled(const CameraModel& camera, double factor);
+// A CARLA-style camera: fx = fy = w / (2 tan(fov / 2)), principal point at the centre.
+CameraModel camera_from_fov(int width, int height, double horizontal_fov_deg);
 
 // Names of the built-in styles: at least robotcar, kitti, ClearNoon, WetCloudySunset,
 // HardRainSunset, HeavyFogMorning.
@@ -69,6 +77,8 @@ struct WorldOptions {
 
 struct WorldStats {
   std::size_t road_triangles = 0, buildings = 0, building_triangles = 0, marking_quads = 0;
+  // Added by the renderer:
+  std::size_t land_triangles = 0, kerb_quads = 0;
 };
 
 class World {
@@ -78,6 +88,13 @@ class World {
   static std::shared_ptr<const World> from_osm(const std::filesystem::path& osm,
                                                const LocalFrame& frame,
                                                const WorldOptions& opts = {});
+  // The same from parts already in the frame (tests, synthetic worlds): the graph must be
+  // finalized; its road surface is built here.
+  // buildings: AreaKind::kBuilding areas, land: the others (as read_osm_areas returns them).
+  static std::shared_ptr<const World> from_parts(rasterize::RoadGraph graph,
+                                                 std::vector<rasterize::Area> buildings,
+                                                 std::vector<rasterize::Area> land,
+                                                 const WorldOptions& opts = {});
   virtual ~World() = default;
   virtual const rasterize::RoadGraph& graph() const = 0;
   virtual const WorldStats& stats() const = 0;
@@ -105,5 +122,18 @@ struct RenderStats {
 // packets. `camera` may differ from style.camera (lower resolution for the demo).
 cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera,
                const Style& style, std::uint64_t seed, RenderStats* stats = nullptr);
+
+// How rays are traced (the result is the same; the bench compares the speed).
+enum class TraceMode {
+  kPacket8,  // rtcIntersect8 / rtcOccluded8 on 8 neighbouring pixels (what render() uses)
+  kSingle,   // rtcIntersect1 / rtcOccluded1, one ray at a time (the bench's baseline)
+};
+struct RenderOptions {
+  TraceMode trace = TraceMode::kPacket8;
+};
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera,
+               const Style& style, std::uint64_t seed, const RenderOptions& opts,
+               RenderStats* stats = nullptr);
+
 
 }  // namespace dgkit::synth

@@ -1,0 +1,353 @@
+// Shading: Lambert with sun and sky ambient, hard shadows (one occlusion ray towards the sun),
+// wet surfaces (darker, with a Fresnel reflection ray: buildings or sky), exponential fog, and
+// the sky gradient with a sun glow. One code path for 8-ray packets (rtcIntersect8 /
+// rtcOccluded8) and single rays (rtcIntersect1 / rtcOccluded1, the benchmark's baseline).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "render_shade.hpp"
+
+namespace dgkit::synth::detail {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kSkyDistance = 1000.0f;  // m: how much fog lies in front of the sky
+constexpr float kOffset = 0.02f;         // m: secondary rays start this far off the surface
+
+struct Rays {
+  alignas(32) int valid[8];
+  Eigen::Vector3f org[8], dir[8];
+  float tfar[8];
+};
+
+struct HitRec {
+  unsigned geom = RTC_INVALID_GEOMETRY_ID, prim = 0;
+  float t = kInf;
+  Eigen::Vector3f ng = Eigen::Vector3f::Zero();
+};
+
+template <bool kPacket>
+void intersect(RTCScene scene, const Rays& r, HitRec out[8], bool coherent) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  if constexpr (kPacket) {
+    alignas(32) RTCRayHit8 rh;
+    for (int i = 0; i < 8; ++i) {
+      rh.ray.org_x[i] = r.org[i].x();
+      rh.ray.org_y[i] = r.org[i].y();
+      rh.ray.org_z[i] = r.org[i].z();
+      rh.ray.dir_x[i] = r.dir[i].x();
+      rh.ray.dir_y[i] = r.dir[i].y();
+      rh.ray.dir_z[i] = r.dir[i].z();
+      rh.ray.tnear[i] = 0.0f;
+      rh.ray.tfar[i] = r.tfar[i];
+      rh.ray.time[i] = 0.0f;
+      rh.ray.mask[i] = 0xFFFFFFFFu;
+      rh.ray.id[i] = static_cast<unsigned>(i);
+      rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect8(r.valid, scene, &ctx, &rh);
+    for (int i = 0; i < 8; ++i) {
+      out[i] = HitRec{};
+      if (!r.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+      out[i].geom = rh.hit.geomID[i];
+      out[i].prim = rh.hit.primID[i];
+      out[i].t = rh.ray.tfar[i];
+      out[i].ng = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
+    }
+  } else {
+    for (int i = 0; i < 8; ++i) {
+      out[i] = HitRec{};
+      if (!r.valid[i]) continue;
+      alignas(16) RTCRayHit rh;
+      rh.ray.org_x = r.org[i].x();
+      rh.ray.org_y = r.org[i].y();
+      rh.ray.org_z = r.org[i].z();
+      rh.ray.dir_x = r.dir[i].x();
+      rh.ray.dir_y = r.dir[i].y();
+      rh.ray.dir_z = r.dir[i].z();
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = r.tfar[i];
+      rh.ray.time = 0.0f;
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.ray.id = static_cast<unsigned>(i);
+      rh.ray.flags = 0;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &ctx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      out[i].geom = rh.hit.geomID;
+      out[i].prim = rh.hit.primID;
+      out[i].t = rh.ray.tfar;
+      out[i].ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    }
+  }
+}
+
+template <bool kPacket>
+void occluded(RTCScene scene, const Rays& r, bool out[8]) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  if constexpr (kPacket) {
+    alignas(32) RTCRay8 ray;
+    for (int i = 0; i < 8; ++i) {
+      ray.org_x[i] = r.org[i].x();
+      ray.org_y[i] = r.org[i].y();
+      ray.org_z[i] = r.org[i].z();
+      ray.dir_x[i] = r.dir[i].x();
+      ray.dir_y[i] = r.dir[i].y();
+      ray.dir_z[i] = r.dir[i].z();
+      ray.tnear[i] = 0.0f;
+      ray.tfar[i] = r.tfar[i];
+      ray.time[i] = 0.0f;
+      ray.mask[i] = 0xFFFFFFFFu;
+      ray.id[i] = static_cast<unsigned>(i);
+      ray.flags[i] = 0;
+    }
+    rtcOccluded8(r.valid, scene, &ctx, &ray);
+    for (int i = 0; i < 8; ++i) out[i] = r.valid[i] && ray.tfar[i] < 0.0f;
+  } else {
+    for (int i = 0; i < 8; ++i) {
+      out[i] = false;
+      if (!r.valid[i]) continue;
+      alignas(16) RTCRay ray;
+      ray.org_x = r.org[i].x();
+      ray.org_y = r.org[i].y();
+      ray.org_z = r.org[i].z();
+      ray.dir_x = r.dir[i].x();
+      ray.dir_y = r.dir[i].y();
+      ray.dir_z = r.dir[i].z();
+      ray.tnear = 0.0f;
+      ray.tfar = r.tfar[i];
+      ray.time = 0.0f;
+      ray.mask = 0xFFFFFFFFu;
+      ray.id = static_cast<unsigned>(i);
+      ray.flags = 0;
+      rtcOccluded1(scene, &ctx, &ray);
+      out[i] = ray.tfar < 0.0f;
+    }
+  }
+}
+
+Eigen::Vector3f rgb(const Eigen::Vector3d& v) { return v.cast<float>(); }
+
+float hash01(std::uint64_t a, std::uint64_t b = 0) {
+  return static_cast<float>(uniform01(splitmix64(a * 0x9E3779B97F4A7C15ull + b)));
+}
+
+// What a ray hit, in world terms.
+struct Surface {
+  bool hit = false;
+  Material material = Material::kSky;
+  std::uint32_t object = 0;
+  float t = kInf;
+  Eigen::Vector3f pos, n;  // n faces the ray
+};
+
+Surface resolve(const WorldImpl& w, const HitRec& h, const Eigen::Vector3f& org,
+                const Eigen::Vector3f& dir) {
+  Surface s;
+  if (h.geom != RTC_INVALID_GEOMETRY_ID) {
+    const Primitive& p = w.primitive(h.geom, h.prim);
+    s.hit = true;
+    s.material = p.material;
+    s.object = p.object;
+    s.t = h.t;
+    s.n = h.ng.normalized();
+  } else if (dir.z() < -1e-6f && org.z() > static_cast<float>(kGroundZ)) {
+    s.hit = true;
+    s.material = Material::kGround;
+    s.t = (static_cast<float>(kGroundZ) - org.z()) / dir.z();
+    s.n = Eigen::Vector3f::UnitZ();
+  } else {
+    return s;
+  }
+  if (s.n.dot(dir) > 0) s.n = -s.n;
+  s.pos = org + s.t * dir;
+  return s;
+}
+
+// Albedo (linear RGB) of a surface point, with procedural variation: per-building colours,
+// windows on walls (one row per storey), and a faint 0.5 m mottling of the ground layers.
+Eigen::Vector3f albedo(const Surface& s, float& window) {
+  window = 0.0f;
+  const auto mottle = [&](float amount) {
+    const auto cx = static_cast<std::int64_t>(std::floor(s.pos.x() * 2.0f));
+    const auto cy = static_cast<std::int64_t>(std::floor(s.pos.y() * 2.0f));
+    return 1.0f + amount * (2.0f * hash01(static_cast<std::uint64_t>(cx), static_cast<std::uint64_t>(cy)) - 1.0f);
+  };
+  switch (s.material) {
+    case Material::kRoad: return Eigen::Vector3f(0.11f, 0.11f, 0.115f) * mottle(0.08f);
+    case Material::kMarking: return {0.75f, 0.75f, 0.72f};
+    case Material::kKerb: return Eigen::Vector3f(0.36f, 0.35f, 0.33f) * mottle(0.05f);
+    case Material::kWall: {
+      static const Eigen::Vector3f palette[] = {
+          {0.36f, 0.19f, 0.12f}, {0.46f, 0.40f, 0.30f}, {0.56f, 0.53f, 0.47f},
+          {0.30f, 0.28f, 0.26f}, {0.50f, 0.34f, 0.22f}, {0.62f, 0.60f, 0.55f}};
+      const Eigen::Vector3f base = palette[s.object % 6];
+      // Windows: a storey every 3 m, a bay every 2.6 m along the wall.
+      const float along = std::abs(s.n.y()) > std::abs(s.n.x()) ? s.pos.x() : s.pos.y();
+      const float fz = s.pos.z() / 3.0f - std::floor(s.pos.z() / 3.0f);
+      const float fs = along / 2.6f - std::floor(along / 2.6f);
+      if (s.pos.z() > 0.8f && fz > 0.3f && fz < 0.75f && fs > 0.25f && fs < 0.75f) {
+        window = 1.0f;
+        return {0.05f, 0.06f, 0.07f};
+      }
+      return base;
+    }
+    case Material::kRoof: {
+      static const Eigen::Vector3f palette[] = {{0.20f, 0.10f, 0.08f}, {0.12f, 0.13f, 0.15f},
+                                                {0.25f, 0.24f, 0.22f}};
+      return palette[s.object % 3];
+    }
+    case Material::kGrass: return Eigen::Vector3f(0.09f, 0.20f, 0.05f) * mottle(0.15f);
+    case Material::kForest: return Eigen::Vector3f(0.04f, 0.11f, 0.03f) * mottle(0.2f);
+    case Material::kPaved: return Eigen::Vector3f(0.22f, 0.21f, 0.20f) * mottle(0.06f);
+    case Material::kWater: return {0.03f, 0.05f, 0.07f};
+    case Material::kGround: return Eigen::Vector3f(0.17f, 0.18f, 0.15f) * mottle(0.06f);
+    case Material::kSky: break;
+  }
+  return {0.5f, 0.5f, 0.5f};
+}
+
+// How much of the wet look a material takes (horizontal, hard surfaces most).
+float wet_response(Material m) {
+  switch (m) {
+    case Material::kRoad: return 1.0f;
+    case Material::kMarking: return 0.6f;
+    case Material::kKerb: return 0.6f;
+    case Material::kPaved: return 0.8f;
+    case Material::kGround: return 0.5f;
+    case Material::kWater: return 1.0f;
+    case Material::kRoof: return 0.3f;
+    default: return 0.0f;
+  }
+}
+
+}  // namespace
+
+Shader::Shader(const WorldImpl& world, const Style& style, const CameraPose& /*pose*/)
+    : w_(world), s_(style) {
+  sun_ = rgb(style.sun_dir_enu.normalized());
+  sun_rgb_ = rgb(style.sun_color) * static_cast<float>(style.sun_intensity);
+  zenith_ = rgb(style.sky_zenith);
+  horizon_ = rgb(style.sky_horizon);
+  const Eigen::Vector3f sky_mean = 0.5f * (zenith_ + horizon_);
+  ambient_rgb_ = sky_mean / std::max(1e-3f, sky_mean.mean()) * static_cast<float>(style.ambient);
+  fog_rgb_ = rgb(style.fog_color);
+  fog_density_ = static_cast<float>(std::max(0.0, style.fog_density));
+}
+
+Eigen::Vector3f Shader::sky(const Eigen::Vector3f& dir) const {
+  const float e = std::clamp(dir.z(), 0.0f, 1.0f);
+  Eigen::Vector3f c = horizon_ + (zenith_ - horizon_) * std::sqrt(e);
+  const float cs = std::max(0.0f, dir.dot(sun_));
+  const float glow = 4.0f * std::pow(cs, 2000.0f) + 0.25f * std::pow(cs, 12.0f);
+  return c + glow * sun_rgb_;
+}
+
+template <bool kPacket>
+unsigned Shader::trace_impl(Packet& p) const {
+  unsigned rays = 0;
+  Rays prim;
+  for (int i = 0; i < 8; ++i) {
+    prim.valid[i] = p.valid[i];
+    prim.org[i] = p.org[i];
+    prim.dir[i] = p.dir[i];
+    prim.tfar[i] = kInf;
+    rays += p.valid[i] ? 1 : 0;
+  }
+  HitRec hits[8];
+  intersect<kPacket>(w_.scene(), prim, hits, true);
+
+  Surface surf[8];
+  Rays shadow, refl;
+  bool any_shadow = false, any_refl = false;
+  const float wet = static_cast<float>(std::clamp(s_.wet, 0.0, 1.0));
+  for (int i = 0; i < 8; ++i) {
+    shadow.valid[i] = 0;
+    refl.valid[i] = 0;
+    if (!p.valid[i]) continue;
+    surf[i] = resolve(w_, hits[i], p.org[i], p.dir[i]);
+    if (!surf[i].hit) continue;
+    const Eigen::Vector3f o = surf[i].pos + kOffset * surf[i].n;
+    if (surf[i].n.dot(sun_) > 0 && sun_rgb_.maxCoeff() > 0) {
+      shadow.valid[i] = -1;
+      shadow.org[i] = o;
+      shadow.dir[i] = sun_;
+      shadow.tfar[i] = kInf;
+      any_shadow = true;
+    }
+    if (wet > 0 && wet_response(surf[i].material) > 0 && surf[i].n.z() > 0.7f) {
+      refl.valid[i] = -1;
+      refl.org[i] = o;
+      refl.dir[i] = p.dir[i] - 2.0f * p.dir[i].dot(surf[i].n) * surf[i].n;
+      refl.tfar[i] = kInf;
+      any_refl = true;
+    }
+  }
+  bool in_shadow[8] = {};
+  if (any_shadow) {
+    occluded<kPacket>(w_.scene(), shadow, in_shadow);
+    for (int i = 0; i < 8; ++i) rays += shadow.valid[i] ? 1 : 0;
+  }
+  HitRec rhits[8];
+  if (any_refl) {
+    intersect<kPacket>(w_.scene(), refl, rhits, false);
+    for (int i = 0; i < 8; ++i) rays += refl.valid[i] ? 1 : 0;
+  }
+
+  const auto lambert = [&](const Surface& s, bool lit) {
+    float window = 0.0f;
+    const Eigen::Vector3f a = albedo(s, window);
+    const float hemi = 0.5f + 0.5f * s.n.z();
+    const float ndl = lit ? std::max(0.0f, s.n.dot(sun_)) : 0.0f;
+    return Eigen::Vector3f(a.cwiseProduct(ambient_rgb_ * hemi + sun_rgb_ * ndl));
+  };
+  const auto fog = [&](const Eigen::Vector3f& c, float t) {
+    const float f = std::exp(-fog_density_ * t);
+    return Eigen::Vector3f(c * f + fog_rgb_ * (1.0f - f));
+  };
+
+  for (int i = 0; i < 8; ++i) {
+    if (!p.valid[i]) continue;
+    const Surface& s = surf[i];
+    if (!s.hit) {
+      p.color[i] = fog(sky(p.dir[i]), kSkyDistance);
+      continue;
+    }
+    const bool lit = shadow.valid[i] && !in_shadow[i];
+    Eigen::Vector3f c = lambert(s, lit);
+    if (refl.valid[i]) {
+      // Wet: the surface darkens, and reflects what the mirror ray sees (Schlick's Fresnel
+      // with a puddle-like base reflectance), plus the sun's highlight.
+      const float k = wet * wet_response(s.material);
+      c *= 1.0f - 0.45f * k;
+      const float cos_i = std::clamp(-p.dir[i].dot(s.n), 0.0f, 1.0f);
+      const float fresnel = 0.04f + 0.96f * std::pow(1.0f - cos_i, 5.0f);
+      const float r = k * std::clamp(0.08f + fresnel, 0.0f, 1.0f);
+      const Surface rs = resolve(w_, rhits[i], refl.org[i], refl.dir[i]);
+      Eigen::Vector3f seen;
+      if (rs.hit && rs.material != Material::kGround) {
+        // One bounce: the reflected surface without its own shadow ray (lit if it faces the sun).
+        seen = fog(lambert(rs, true), rs.t);
+      } else {
+        seen = fog(sky(refl.dir[i]), kSkyDistance);
+      }
+      c = c * (1.0f - r) + seen * r;
+      if (lit) c += k * sun_rgb_ * 3.0f * std::pow(std::max(0.0f, refl.dir[i].dot(sun_)), 300.0f);
+    }
+    p.color[i] = fog(c, s.t);
+  }
+  return rays;
+}
+
+unsigned Shader::trace(Packet& p) const { return trace_impl<true>(p); }
+unsigned Shader::trace_single(Packet& p) const { return trace_impl<false>(p); }
+
+}  // namespace dgkit::synth::detail

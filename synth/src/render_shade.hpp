@@ -1,0 +1,42 @@
+#pragma once
+// Private to the renderer: the shading of 8-ray packets, and the image-space steps after it.
+#include <opencv2/core.hpp>
+
+#include "world_impl.hpp"
+
+namespace dgkit::synth::detail {
+
+struct Packet {
+  alignas(32) int valid[8];  // -1: a pixel of the image, 0: outside (padding)
+  int u[8], v[8];
+  Eigen::Vector3f org[8], dir[8];
+  Eigen::Vector3f color[8];  // out: linear radiance
+};
+
+class Shader {
+ public:
+  Shader(const WorldImpl& world, const Style& style, const CameraPose& pose);
+  // Traces and shades one packet (primary rays, shadow rays, wet-road reflections); returns
+  // the number of rays cast.
+  unsigned trace(Packet& p) const;
+
+  // Single-ray path (rtcIntersect1 / rtcOccluded1, same shading): the benchmark's baseline.
+  unsigned trace_single(Packet& p) const;
+
+  Eigen::Vector3f sky(const Eigen::Vector3f& dir) const;
+
+ private:
+  template <bool kPacket>
+  unsigned trace_impl(Packet& p) const;
+  const WorldImpl& w_;
+  const Style& s_;
+  Eigen::Vector3f sun_, sun_rgb_, ambient_rgb_, zenith_, horizon_, fog_rgb_;
+  float fog_density_;
+};
+
+// Rain streaks (seeded) and the contrast loss of rain, on linear radiance.
+void add_rain(cv::Mat3f& radiance, const Style& style, std::uint64_t seed);
+// Exposure, tone curve, sRGB encoding and sensor noise: linear RGB float -> BGR 8-bit.
+cv::Mat develop(const cv::Mat3f& radiance, const Style& style, std::uint64_t seed);
+
+}  // namespace dgkit::synth::detail

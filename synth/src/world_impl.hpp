@@ -1,0 +1,79 @@
+#pragma once
+// The world behind render.hpp's World: geometry, per-primitive materials and the Embree scene.
+// Private to synth/src (world.cpp builds it, render*.cpp trace it).
+#include <embree3/rtcore.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "dgkit/rasterize/surface.hpp"
+#include "dgkit/synth/render.hpp"
+
+namespace dgkit::synth::detail {
+
+// Embree geometry ids, in the order world.cpp attaches them.
+enum Geom : unsigned {
+  kRoadGeom = 0,     // road surface triangles, z = 0
+  kLandGeom = 1,     // land use triangles, z = kLandZ (under the road)
+  kMarkingGeom = 2,  // lane marking quads, z = kMarkingZ
+  kKerbGeom = 3,     // vertical kerb quads along the road boundary
+  kWallGeom = 4,     // building walls (quads)
+  kRoofGeom = 5,     // building roofs (triangles)
+  kGeomCount = 6,
+};
+// Heights of the flat layers (m). The road surface is at z = 0; land use a little under it and
+// the infinite ground plane (not in the scene: the renderer intersects it analytically where a
+// ray misses everything) under that, so the nearest hit is always the layer on top.
+inline constexpr double kMarkingZ = 0.01;
+inline constexpr double kLandZ = -0.02;
+inline constexpr double kGroundZ = -0.04;
+inline constexpr double kKerbHeight = 0.12;
+
+enum class Material : std::uint8_t {
+  kRoad, kMarking, kKerb, kWall, kRoof, kGrass, kForest, kPaved, kWater, kGround, kSky,
+};
+
+// What one Embree primitive is: its material and the object it belongs to (a stable hash of
+// the building's OSM id for walls and roofs, the land area's for land; 0 otherwise).
+struct Primitive {
+  Material material = Material::kGround;
+  std::uint32_t object = 0;
+};
+
+// splitmix64 (Steele, Lea, Flood 2014): the counter-based hash behind every seeded choice.
+inline std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+// Uniform in [0, 1) from the top 53 bits.
+inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+
+// Triangles of a polygon with holes (CGAL constrained Delaunay, faces inside only).
+std::vector<std::array<rasterize::Vec2, 3>> triangulate(
+    const std::vector<rasterize::Vec2>& outer, const std::vector<std::vector<rasterize::Vec2>>& holes);
+
+class WorldImpl final : public World {
+ public:
+  WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
+            std::vector<rasterize::Area> land, const WorldOptions& opts);
+  ~WorldImpl() override;
+  WorldImpl(const WorldImpl&) = delete;
+  WorldImpl& operator=(const WorldImpl&) = delete;
+  const rasterize::RoadGraph& graph() const override { return graph_; }
+  const WorldStats& stats() const override { return stats_; }
+
+  RTCScene scene() const { return scene_; }
+  const Primitive& primitive(unsigned geom, unsigned prim) const { return prims_[geom][prim]; }
+
+ private:
+  rasterize::RoadGraph graph_;
+  WorldStats stats_;
+  std::array<std::vector<Primitive>, kGeomCount> prims_;
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+};
+
+}  // namespace dgkit::synth::detail
