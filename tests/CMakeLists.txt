@@ -18,8 +18,10 @@ add_executable(dgkit_tests
   unit/test_align.cpp
   unit/test_raster.cpp
   unit/test_raster_crop.cpp
-  unit/test_fuzz_regressions.cpp)
+  unit/test_fuzz_regressions.cpp
+  unit/test_synth_drive.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align
+  dgkit::synth
   GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -53,4 +55,5 @@ include(cli/robotcar.cmake)
 include(cli/raster.cmake)
 include(cli/carla.cmake)
 include(cli/align.cmake)
+include(cli/synth.cmake)
 include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests

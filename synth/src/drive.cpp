@@ -315,6 +315,8 @@ Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {
   double v = 0.0, steer = 0.0, arc = 0.0, lat_noise = 0.0, pitch = 0.0, roll = 0.0;
   std::size_t next_stop = 0, near = 0;
   double hold_until = -1.0;
+  const double v_cruise = vp.cruise_speed;
+  double resume_s = 0.0;
   const double ou_a = std::exp(-dt / o.lateral_noise_tau_s);
   const double ou_b = o.lateral_noise_m * std::sqrt(1.0 - ou_a * ou_a);
   const double lp = 1.0 - std::exp(-dt / 0.3);  // body pitch/roll low-pass
@@ -342,11 +344,23 @@ Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {
     } else {
       if (hold_until >= 0 && t >= hold_until) {
         hold_until = -1.0;
+        resume_s = rp.s[rp.stops[next_stop]];
         ++next_stop;
       }
       const bool final_stop = next_stop + 1 >= rp.stops.size() && next_stop < rp.stops.size() &&
                               rp.s.back() - arc < 4.0;
-      const double vref = final_stop ? 0.0 : std::max(profile_at(rp, arc + 0.5 * v + 1.0), 0.0);
+      // The profile's minimum over the look-ahead, the current steering's curvature limit,
+      // and braking to rest 1 m before the next stop (the look-ahead never passes it).
+      double vref = final_stop ? 0.0 : v_cruise;
+      const double look = 0.5 * v + 1.0;
+      const double from = std::max(arc, resume_s);  // past a stop just held: its zero is behind
+      for (double ds = 0.5; ds <= look + 0.5 + 1e-9; ds += 0.5) vref = std::min(vref, profile_at(rp, from + ds));
+      vref = std::min(vref, std::sqrt(vp.max_lateral_accel * vp.wheelbase_m / std::max(std::abs(std::tan(steer)), 1e-9)));
+      if (next_stop < rp.stops.size()) {
+        const double to_stop = rp.s[rp.stops[next_stop]] - arc - 1.0;
+        vref = std::min(vref, std::sqrt(2.0 * 0.8 * vp.max_decel * std::max(to_stop, 0.0)));
+      }
+      vref = std::max(vref, 0.0);
       a = std::clamp(2.0 * (vref - v), -vp.max_decel, vp.max_accel);
     }
     a = std::max(a, -v / dt);  // never backwards
@@ -372,13 +386,12 @@ Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {
     s.yaw_rate = omega;
     d.states.push_back(s);
     // Integrate the bicycle model over [t, t + dt).
-    if (std::abs(omega * dt) > 1e-12) {
-      s.x += v / omega * (std::sin(yaw + omega * dt) - std::sin(yaw));
-      s.y += v / omega * (std::cos(yaw) - std::cos(yaw + omega * dt));
-    } else {
-      s.x += v * std::cos(yaw) * dt;
-      s.y += v * std::sin(yaw) * dt;
-    }
+    // Exact arc: chord 2 v sin(h) / omega = v dt sin(h) / h along the mean heading yaw + h,
+    // h = omega dt / 2 (sin(h)/h by its series near 0: no cancellation for tiny yaw rates).
+    const double h = 0.5 * omega * dt;
+    const double chord = v * dt * (std::abs(h) < 1e-5 ? 1.0 - h * h / 6.0 : std::sin(h) / h);
+    s.x += chord * std::cos(yaw + h);
+    s.y += chord * std::sin(yaw + h);
     yaw += omega * dt;
     v = std::max(0.0, v + a * dt);
   }

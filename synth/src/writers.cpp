@@ -390,12 +390,15 @@ void carla(const Drive& d, const LogOptions& o, const Schedule& s, RawLog& log) 
   rec += fstring("CARLA_RECORDER");
   put(rec, static_cast<std::int64_t>(1700000000 + static_cast<std::int64_t>(o.seed % 100000)));
   rec += fstring("/Game/Carla/Maps/" + o.map_name);
+  // CARLA's map frame: the ENU plane at the georeference, altitude 0 (what a reader of the
+  // <geoReference> assumes); the same axes as the ground-truth frame, shifted by its altitude.
+  const LocalFrame map(FrameKind::kEnuWgs84, {g0.lat, g0.lon, 0.0});
   constexpr std::uint32_t kHero = 24;
   const VehicleParams vp;
   for (std::size_t i = 0; i < s.images.size(); ++i) {
     const VehicleState& st = d.states[s.images[i]];
     const Pose x = truth(st);
-    const Vector3d pc = kCarlaS * x.p;
+    const Vector3d pc = kCarlaS * map.forward(o.frame.reverse(x.p));
     const Matrix3d Rc = kCarlaS * x.R * kCarlaS;
     const double t = static_cast<double>(i) / o.rate_hz;
     nlohmann::ordered_json m;

@@ -1,0 +1,64 @@
+# dgsynth: generated -> dgconvert -> dgalign against ground_truth.tum, for each format, on the
+# bundled Oxford map at 64x48; same seed -> same bytes; re-runs; broken arguments and inputs.
+set(SYN "@BIN@/dgsynth")
+set(DGC "@BIN@/dgconvert")
+set(DGA "@BIN@/dgalign")
+set(OSM "@SRC@/samples/osm/oxford.osm.bz2")
+set(ORIGIN "51.7520,-1.2577,0")
+set(SMALL "--map ${OSM} --width 64 --height 48 --origin ${ORIGIN}")
+# All six APE statistics (rmse mean median std min max) below 1 mm.
+set(SUB_MM "APE trans \\(m\\)( +0\\.000[0-9]+){6}\n")
+
+dgkit_cli_test(NAME synth.kitti.recovered
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 30 --noise off -o raw > /dev/null && ${DGC} kitti raw/2011_09_26/2011_09_26_drive_0001_sync --origin ${ORIGIN} -o ds > /dev/null && ${DGA} traj --ref raw/ground_truth.tum --est ds"
+  STDOUT_MATCH "pairs: 30 .*${SUB_MM}")
+
+dgkit_cli_test(NAME synth.kitti.noise_within_bounds
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 30 --seed 3 -o raw > /dev/null && ${DGC} kitti raw/2011_09_26/2011_09_26_drive_0001_sync --origin ${ORIGIN} -o ds > /dev/null && ${DGA} traj --ref raw/ground_truth.tum --est ds --dof origin"
+  STDOUT_MATCH "pairs: 30 .*APE trans \\(m\\) +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.[0-4][0-9]+\n")
+
+dgkit_cli_test(NAME synth.robotcar.recovered
+  COMMAND sh -c "${SYN} ${SMALL} --style robotcar --frames 32 --noise off -o raw > /dev/null && ${DGC} robotcar raw/2014-12-09-13-21-02 --origin ${ORIGIN} -o ds > /dev/null 2> qa.txt && ${DGA} traj --ref raw/ground_truth.tum --est ds && grep -c image_size qa.txt"
+  STDOUT_MATCH "pairs: 32 .*${SUB_MM}.*\n[0-9]+\n$")
+
+dgkit_cli_test(NAME synth.carla.recovered
+  COMMAND sh -c "${SYN} ${SMALL} --style HeavyFogMorning --frames 30 -o raw > /dev/null && ${DGC} carla raw/HeavyFogMorning_route1 --xodr raw/HeavyFogMorning.xodr --origin ${ORIGIN} -o ds > /dev/null && ${DGA} traj --ref raw/ground_truth.tum --est ds && ${DGC} carla raw/recorder/HeavyFogMorning_route1.log --image-dir raw/recorder/images --xodr raw/HeavyFogMorning.xodr --origin ${ORIGIN} -o rec > /dev/null && ${DGA} traj --ref raw/ground_truth.tum --est rec && grep -c '\"weather\": \"HeavyFogMorning\"' raw/HeavyFogMorning_route1/measurements/0000.json"
+  STDOUT_MATCH "pairs: 30 .*${SUB_MM}.*pairs: 30 .*${SUB_MM}.*\n1\n$")
+
+dgkit_cli_test(NAME synth.same_seed_same_bytes
+  COMMAND sh -c "${SYN} ${SMALL} --style ClearNoon --frames 8 --seed 5 -o a > /dev/null && ${SYN} ${SMALL} --style ClearNoon --frames 8 --seed 5 -o b > /dev/null && diff -r a/ClearNoon_route5 b/ClearNoon_route5 && cmp a/ground_truth.csv b/ground_truth.csv && cmp a/recorder/ClearNoon_route5.log b/recorder/ClearNoon_route5.log && cmp a/synth.json b/synth.json && echo same && ${SYN} ${SMALL} --style ClearNoon --frames 8 --seed 6 -o c > /dev/null && (cmp -s a/ground_truth.csv c/ground_truth.csv || echo different)"
+  STDOUT_MATCH "^same\ndifferent\n$")
+
+dgkit_cli_test(NAME synth.rerun_is_a_noop
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 5 -o raw > /dev/null && ${SYN} ${SMALL} --style kitti --frames 5 -o raw && ${SYN} ${SMALL} --style kitti --frames 5 -o raw --json | grep -c '\"up_to_date\": true'"
+  STDOUT_MATCH "raw is up to date \\(same recipe\\); nothing to do\nconvert: dgconvert kitti raw/2011_09_26/2011_09_26_drive_0001_sync --origin 51\\.752,-1\\.2577,0 -o DATASET\n1\n$")
+
+dgkit_cli_test(NAME synth.broken.other_recipe
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 5 -o raw > /dev/null && ${SYN} ${SMALL} --style kitti --frames 6 -o raw"
+  EXIT 2 STDERR_MATCH "dgsynth: error: -o raw: holds a dgsynth output made with other options")
+
+dgkit_cli_test(NAME synth.broken.not_ours
+  SETUP "file(MAKE_DIRECTORY @WORK@/mine)\n"
+  COMMAND ${SYN} --map ${OSM} --style kitti --frames 5 --width 64 --height 48 --origin ${ORIGIN} -o mine
+  EXIT 2 STDERR_MATCH "-o mine: exists and is not a dgsynth output")
+
+dgkit_cli_test(NAME synth.broken.unknown_style
+  COMMAND ${SYN} --map ${OSM} --style Sunny --frames 5 -o raw
+  EXIT 2 STDERR_MATCH "dgsynth: error: .*Sunny.*robotcar")
+
+dgkit_cli_test(NAME synth.broken.rate
+  COMMAND ${SYN} --map ${OSM} --style kitti --frames 5 --rate 15 -o raw
+  EXIT 2 STDERR_MATCH "--rate: 15 Hz does not divide the 400 Hz integration rate")
+
+dgkit_cli_test(NAME synth.broken.noise_value
+  COMMAND ${SYN} --map ${OSM} --style kitti --frames 5 --noise maybe -o raw
+  EXIT 2 STDERR_MATCH "--noise: expected on or off, got 'maybe'")
+
+dgkit_cli_test(NAME synth.broken.odd_bayer
+  COMMAND ${SYN} --map ${OSM} --style robotcar --frames 5 --width 63 --height 47 -o raw
+  EXIT 2 STDERR_MATCH "Bayer mosaic needs an even width and height, got 63x47")
+
+dgkit_cli_test(NAME synth.broken.no_roads
+  SETUP "file(WRITE @WORK@/empty.osm \"<?xml version='1.0' encoding='UTF-8'?>\\n<osm version='0.6'>\\n <node id='1' lat='51.75' lon='-1.25'/>\\n</osm>\\n\")\n"
+  COMMAND ${SYN} --map empty.osm --style kitti --frames 5 -o raw
+  EXIT 1 STDERR_MATCH "empty\\.osm.*no drivable roads")
