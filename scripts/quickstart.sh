@@ -1,7 +1,8 @@
 #!/bin/sh
 # The README's two commands:
-#   scripts/quickstart.sh demo   install what is missing, build, convert the bundled KITTI
-#                                sample, validate it and print the constant-velocity ADE table
+#   scripts/quickstart.sh demo   install what is missing, build, then the whole pipeline on
+#                                generated data: dgsynth (RobotCar, KITTI, CARLA) -> dgconvert
+#                                -> dgalign -> dgraster batch -> dgtrain -> dgeval compare
 #   scripts/quickstart.sh test   install what is missing, build, run the whole test suite
 set -eu
 cd "$(dirname "$0")/.."
@@ -21,22 +22,79 @@ fi
 bin=build/release/tools
 out=out/demo
 mkdir -p "$out"
-rm -rf "$out/kitti"
-echo "== dgconvert kitti (real OXTS packets, synthetic images: samples/kitti/README.md)"
-$bin/dgconvert kitti samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o "$out/kitti"
-$bin/dgconvert validate "$out/kitti"
-echo "== dgconvert info"
-$bin/dgconvert info "$out/kitti"
-echo "== dgeval --ade, constant-velocity baseline"
-$bin/dgeval predict --baseline cv --dataset "$out/kitti" -o "$out/cv_kitti.csv"
-$bin/dgeval --ade --dataset "$out/kitti" --pred "$out/cv_kitti.csv" --by env
 
-echo "== the other two sources (synthetic samples) and a cross-domain table"
-rm -rf "$out/robotcar" "$out/carla"
-$bin/dgconvert robotcar samples/robotcar/2014-12-09-13-21-02 -o "$out/robotcar" --env robotcar
-$bin/dgconvert carla samples/carla/Town01_route0 -o "$out/carla" --env carla
-for d in robotcar carla; do
-  $bin/dgeval predict --baseline cv --dataset "$out/$d" -o "$out/cv_$d.csv" >/dev/null
+# The full pipeline on generated data (docs/dgsynth.md): raw logs of three sources rendered from
+# the bundled Oxford map -> dgconvert -> dgalign (converted poses vs the generated ground truth)
+# -> dgraster batch -> a short dgtrain (cpu-small) on RobotCar -> predict -> the cross-domain
+# table. Small frame counts and low resolution: a few minutes on 2 cores.
+osm=samples/osm/oxford.osm.bz2
+origin=51.7520,-1.2577,0
+render="--map $osm --origin $origin --width 160"  # height keeps each camera's aspect
+store="--origin $origin --width 200 --height 100"
+steps=12
+n=0
+demo_t0=$(date +%s.%N)
+step() {  # step LABEL COMMAND...: one progress line per step with its time
+  n=$((n + 1))
+  label=$1
+  shift
+  printf '[%2d/%d] %-58s ' "$n" "$steps" "$label"
+  t0=$(date +%s.%N)
+  log="$out/step$n.log"
+  if ! "$@" > "$log" 2>&1; then
+    echo "FAILED"
+    cat "$log" >&2
+    exit 1
+  fi
+  awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%6.1f s\n", b - a }'
+}
+gen() {  # gen STYLE FRAMES SEED OUT [more dgsynth options]
+  style=$1 frames=$2 seed=$3 dir=$4
+  shift 4
+  $bin/dgsynth $render --style "$style" --frames "$frames" --seed "$seed" -o "$dir" "$@"
+}
+raw=$out/raw
+rm -rf "$out/rc" "$out/kitti" "$out/clear" "$out/rain" "$out/run" "$out"/pred_*.csv "$out"/cv_*.csv
+mkdir -p "$raw"
+
+step "dgsynth robotcar x2 (2 x 320 frames, 16 Hz)" sh -c "
+  $bin/dgsynth $render --style robotcar --frames 320 --seed 1 -o $raw/rc1 --name 2014-12-09-13-21-02 &&
+  $bin/dgsynth $render --style robotcar --frames 320 --seed 2 -o $raw/rc2 --name 2015-05-19-14-06-38 --start '2015-05-19 14:06:38'"
+step "dgsynth kitti (200 frames, 10 Hz)" gen kitti 200 3 "$raw/kitti"
+step "dgsynth CARLA ClearNoon + HardRainSunset (2 x 200, 20 Hz)" sh -c "
+  $bin/dgsynth $render --style ClearNoon --frames 200 --seed 4 -o $raw/clear &&
+  $bin/dgsynth $render --style HardRainSunset --frames 200 --seed 5 -o $raw/rain"
+step "dgconvert robotcar, kitti, carla x2" sh -c "
+  $bin/dgconvert robotcar $raw/rc1/2014-12-09-13-21-02 $raw/rc2/2015-05-19-14-06-38 $store -o $out/rc &&
+  $bin/dgconvert kitti $raw/kitti/2011_09_26/2011_09_26_drive_0001_sync $store -o $out/kitti &&
+  $bin/dgconvert carla $raw/clear/ClearNoon_route4 --xodr $raw/clear/ClearNoon.xodr --env ClearNoon $store -o $out/clear &&
+  $bin/dgconvert carla $raw/rain/HardRainSunset_route5 --xodr $raw/rain/HardRainSunset.xodr --env HardRainSunset $store -o $out/rain"
+step "dgalign traj: converted poses vs ground truth (APE)" sh -c "
+  $bin/dgalign traj --ref $raw/rc1/ground_truth.tum --est $out/rc:2014-12-09-13-21-02 --format json -o $out/align_rc1.json &&
+  $bin/dgalign traj --ref $raw/kitti/ground_truth.tum --est $out/kitti --format json -o $out/align_kitti.json &&
+  $bin/dgalign traj --ref $raw/clear/ground_truth.tum --est $out/clear --format json -o $out/align_clear.json"
+step "dgraster batch (graph routes) x4" sh -c "
+  for d in rc kitti clear rain; do $bin/dgraster batch --dataset $out/\$d --map $osm --route graph --no-progress || exit 1; done"
+step "dgtrain ours --preset cpu-small (RobotCar, 40 steps)" \
+  $bin/dgtrain ours --dataset "$out/rc" -o "$out/run" --preset cpu-small --steps 40 --threads 2
+step "dgtrain predict x4" sh -c "
+  for d in rc kitti clear rain; do $bin/dgtrain predict --model $out/run/model.pt --dataset $out/\$d -o $out/pred_\$d.csv --threads 2 || exit 1; done"
+step "dgeval predict --baseline cv x4" sh -c "
+  for d in rc kitti clear rain; do $bin/dgeval predict --baseline cv --dataset $out/\$d -o $out/cv_\$d.csv || exit 1; done"
+step "dgconvert validate x4" sh -c "for d in rc kitti clear rain; do $bin/dgconvert validate $out/\$d || exit 1; done"
+step "dgeval compare" sh -c "
+  $bin/dgeval compare Ours,$out/rc,$out/pred_rc.csv Ours,$out/kitti,$out/pred_kitti.csv \
+    Ours,$out/clear,$out/pred_clear.csv Ours,$out/rain,$out/pred_rain.csv \
+    CV,$out/rc,$out/cv_rc.csv CV,$out/kitti,$out/cv_kitti.csv CV,$out/clear,$out/cv_clear.csv CV,$out/rain,$out/cv_rain.csv \
+    --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --format csv -o $out/table.csv"
+awk -v a="$demo_t0" -v b="$(date +%s.%N)" 'BEGIN { printf "demo total: %.1f s\n", b - a }'
+
+echo "== converted poses vs the generated ground truth (dgalign APE, m)"
+for f in rc1 kitti clear; do
+  printf '  %-6s rmse %s\n' "$f" "$(sed -n 's/.*"rmse": \([0-9.e-]*\).*/\1/p' "$out/align_$f.json" | head -1)"
 done
-$bin/dgeval compare CV,"$out/kitti","$out/cv_kitti.csv" CV,"$out/robotcar","$out/cv_robotcar.csv" \
-  CV,"$out/carla","$out/cv_carla.csv" --bootstrap 200
+echo "== cross-domain ADE/FDE (trained on the two RobotCar runs; table also in $out/table.csv)"
+$bin/dgeval compare Ours,"$out/rc","$out/pred_rc.csv" Ours,"$out/kitti","$out/pred_kitti.csv" \
+  Ours,"$out/clear","$out/pred_clear.csv" Ours,"$out/rain","$out/pred_rain.csv" \
+  CV,"$out/rc","$out/cv_rc.csv" CV,"$out/kitti","$out/cv_kitti.csv" CV,"$out/clear","$out/cv_clear.csv" \
+  CV,"$out/rain","$out/cv_rain.csv" --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38

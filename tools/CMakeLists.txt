@@ -32,3 +32,7 @@ install(TARGETS dgconvert dgeval dgraster dgtrain RUNTIME DESTINATION bin)
 add_executable(dgalign dgalign/main.cpp dgalign/command_traj.cpp)
 target_link_libraries(dgalign PRIVATE dgkit_cli dgkit::align dgkit_warnings)
 install(TARGETS dgalign RUNTIME DESTINATION bin)
+
+add_executable(dgsynth dgsynth/main.cpp dgsynth/command_generate.cpp)
+target_link_libraries(dgsynth PRIVATE dgkit_cli dgkit::synth dgkit::convert dgkit::rasterize dgkit_warnings)
+install(TARGETS dgsynth RUNTIME DESTINATION bin)
