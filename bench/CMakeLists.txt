@@ -16,3 +16,7 @@ target_compile_definitions(bench_eval PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_S
 add_executable(bench_raster bench_raster.cpp)
 target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_imgproc dgkit_warnings)
 target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+
+add_executable(bench_synth bench_synth.cpp)
+target_link_libraries(bench_synth PRIVATE dgkit::synth TBB::tbb dgkit_warnings)
+target_compile_definitions(bench_synth PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

@@ -140,6 +140,22 @@ float hash01(std::uint64_t a, std::uint64_t b = 0) {
   return static_cast<float>(uniform01(splitmix64(a * 0x9E3779B97F4A7C15ull + b)));
 }
 
+// Value noise in [0, 1): bilinear interpolation of hashed values at integer lattice points,
+// smoothstep-faded.
+float value_noise(float x, float y, std::uint64_t octave) {
+  const float fx = std::floor(x), fy = std::floor(y);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const auto h = [&](std::int64_t a, std::int64_t b) {
+    return hash01(static_cast<std::uint64_t>(a) * 0x100000001B3ull + octave, static_cast<std::uint64_t>(b));
+  };
+  float tx = x - fx, ty = y - fy;
+  tx = tx * tx * (3.0f - 2.0f * tx);
+  ty = ty * ty * (3.0f - 2.0f * ty);
+  const float a = h(ix, iy) + (h(ix + 1, iy) - h(ix, iy)) * tx;
+  const float b = h(ix, iy + 1) + (h(ix + 1, iy + 1) - h(ix, iy + 1)) * tx;
+  return a + (b - a) * ty;
+}
+
 // What a ray hit, in world terms.
 struct Surface {
   bool hit = false;
@@ -176,13 +192,15 @@ Surface resolve(const WorldImpl& w, const HitRec& h, const Eigen::Vector3f& org,
 // windows on walls (one row per storey), and a faint 0.5 m mottling of the ground layers.
 Eigen::Vector3f albedo(const Surface& s, float& window) {
   window = 0.0f;
+  // Smooth value noise (bilinear between hashed lattice values, cells of 0.7 m and 3.1 m):
+  // the stains and patches of real asphalt and grass, without a visible grid.
   const auto mottle = [&](float amount) {
-    const auto cx = static_cast<std::int64_t>(std::floor(s.pos.x() * 2.0f));
-    const auto cy = static_cast<std::int64_t>(std::floor(s.pos.y() * 2.0f));
-    return 1.0f + amount * (2.0f * hash01(static_cast<std::uint64_t>(cx), static_cast<std::uint64_t>(cy)) - 1.0f);
+    const float n = 0.6f * value_noise(s.pos.x() / 0.7f, s.pos.y() / 0.7f, 1) +
+                    0.4f * value_noise(s.pos.x() / 3.1f, s.pos.y() / 3.1f, 2);
+    return 1.0f + amount * (2.0f * n - 1.0f);
   };
   switch (s.material) {
-    case Material::kRoad: return Eigen::Vector3f(0.11f, 0.11f, 0.115f) * mottle(0.08f);
+    case Material::kRoad: return Eigen::Vector3f(0.11f, 0.11f, 0.115f) * mottle(0.12f);
     case Material::kMarking: return {0.75f, 0.75f, 0.72f};
     case Material::kKerb: return Eigen::Vector3f(0.36f, 0.35f, 0.33f) * mottle(0.05f);
     case Material::kWall: {

@@ -32,7 +32,7 @@ std::vector<Style> make_styles() {
     s.ambient = 1.0;
     s.sky_zenith = {0.60, 0.63, 0.68};
     s.sky_horizon = {0.80, 0.81, 0.83};
-    s.fog_density = 0.004;
+    s.fog_density = 0.0025;
     s.fog_color = {0.74, 0.75, 0.77};
     s.wet = 0.25;
     s.exposure = 1.1;
