@@ -18,3 +18,7 @@ target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_i
   dgkit_warnings)
 target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_executable(bench_synth bench_synth.cpp)
+target_link_libraries(bench_synth PRIVATE dgkit::synth TBB::tbb dgkit_warnings)
+target_compile_definitions(bench_synth PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

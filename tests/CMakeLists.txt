@@ -19,9 +19,11 @@ add_executable(dgkit_tests
   unit/test_raster.cpp
   unit/test_raster_crop.cpp
   unit/test_raster_pbf.cpp
-  unit/test_fuzz_regressions.cpp)
+  unit/test_fuzz_regressions.cpp
+  unit/test_synth_drive.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align
-  Osmium::Osmium GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+  dgkit::synth Osmium::Osmium
+  GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
@@ -54,4 +56,5 @@ include(cli/robotcar.cmake)
 include(cli/raster.cmake)
 include(cli/carla.cmake)
 include(cli/align.cmake)
+include(cli/synth.cmake)
 include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests
