@@ -46,6 +46,9 @@ find_package(Osmium REQUIRED)   # cmake/FindOsmium.cmake
 find_package(CGAL REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Torch REQUIRED)  # /usr/lib/x86_64-linux-gnu/cmake/Torch; link the `torch` target
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # libcairo2-dev: dgeval's PNG figures
+add_library(Cairo::Cairo ALIAS PkgConfig::CAIRO)
 
 # GeographicLib's find module defines variables, not a target: wrap it once.
 add_library(dgkit_geographiclib INTERFACE)

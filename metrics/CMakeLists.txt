@@ -1,8 +1,14 @@
-# dgkit::metrics — predictions files and the metrics researchers report.
+# dgkit::metrics — predictions files, the metrics researchers report, their figures (cairo),
+# the HTML report and the domain-shift diagnostics (OpenCV for images).
 add_library(dgkit_metrics
   src/ade.cpp
   src/compare.cpp
-  src/predictions.cpp)
+  src/diagnose.cpp
+  src/figures.cpp
+  src/plot.cpp
+  src/predictions.cpp
+  src/report.cpp)
 add_library(dgkit::metrics ALIAS dgkit_metrics)
 target_include_directories(dgkit_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dgkit_metrics PUBLIC dgkit::core PRIVATE nlohmann_json::nlohmann_json TBB::tbb dgkit_warnings)
+target_link_libraries(dgkit_metrics PUBLIC dgkit::core PRIVATE nlohmann_json::nlohmann_json TBB::tbb Cairo::Cairo OpenSSL::Crypto
+  opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)

@@ -13,6 +13,7 @@ add_executable(dgkit_tests
   unit/test_kitti.cpp
   unit/test_pipeline.cpp
   unit/test_metrics.cpp
+  unit/test_report.cpp
   unit/test_robotcar.cpp
   unit/test_carla.cpp
   unit/test_align.cpp
@@ -49,6 +50,7 @@ endfunction()
 
 include(cli/kitti.cmake)
 include(cli/eval.cmake)
+include(cli/eval_report.cmake)
 include(cli/robotcar.cmake)
 include(cli/raster.cmake)
 include(cli/carla.cmake)

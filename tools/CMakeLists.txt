@@ -12,7 +12,8 @@ add_executable(dgconvert
   dgconvert/command_validate.cpp)
 target_link_libraries(dgconvert PRIVATE dgkit_cli dgkit::convert dgkit_warnings)
 
-add_executable(dgeval dgeval/main.cpp)
+add_executable(dgeval dgeval/main.cpp dgeval/command_plot.cpp dgeval/command_report.cpp
+  dgeval/command_diagnose.cpp)
 target_link_libraries(dgeval PRIVATE dgkit_cli dgkit::metrics dgkit_warnings)
 
 add_executable(dgtrain dgtrain/main.cpp dgtrain/command_predict.cpp)

@@ -1,5 +1,6 @@
 #include "dgkit/metrics/compare.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -43,6 +44,21 @@ std::string latex_escape(const std::string& s) {
 
 }  // namespace
 
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
 RunSpec parse_run_spec(const std::string& spec) {
   const auto parts = text::split(spec, ',');
   if (parts.size() != 3 || parts[0].empty() || parts[1].empty() || parts[2].empty())
@@ -85,31 +101,39 @@ std::string CompareTable::best(const std::string& domain) const {
   return who;
 }
 
-CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts_in,
-                          const std::string& metric, const std::set<std::string>& train_domains) {
+ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts_in) {
+  if (runs.empty()) throw UsageError("give at least one run METHOD,DATASET,PREDICTIONS.csv");
+  EvalOptions opts = opts_in;
+  opts.by = GroupBy::kEnv;
+  ScoredRuns out;
+  for (const auto& r : runs) {
+    auto it = out.datasets.find(r.dataset);
+    if (it == out.datasets.end()) {
+      ReadOptions ro;
+      ro.verify_checksums = false;
+      ro.check_images = false;
+      it = out.datasets.emplace(r.dataset, read_dataset(r.dataset, ro)).first;
+    }
+    out.reports.push_back(evaluate(it->second, read_predictions(r.predictions), opts));
+    out.runs.push_back(r);
+  }
+  return out;
+}
+
+CompareTable make_table(const ScoredRuns& scored, const std::string& metric,
+                        const std::set<std::string>& train_domains) {
   if (!is_table_metric(metric))
     throw UsageError("--metric: '" + metric +
                      "' is not one of ade, fde, long_err, lat_err, minade, minfde, miss_rate, brier_minfde");
-  if (runs.empty()) throw UsageError("compare: give at least one run METHOD,DATASET,PREDICTIONS.csv");
-  EvalOptions opts = opts_in;
-  opts.by = GroupBy::kEnv;
   CompareTable t;
   t.metric = metric;
   t.train_domains = train_domains;
   std::set<std::string> domains;
-  std::map<std::string, Dataset> loaded;  // datasets shared between runs are read once
-  for (const auto& r : runs) {
-    auto it = loaded.find(r.dataset);
-    if (it == loaded.end()) {
-      ReadOptions ro;
-      ro.verify_checksums = false;
-      ro.check_images = false;
-      it = loaded.emplace(r.dataset, read_dataset(r.dataset, ro)).first;
-    }
-    const EvalReport rep = evaluate(it->second, read_predictions(r.predictions), opts);
+  for (std::size_t i = 0; i < scored.runs.size(); ++i) {
+    const RunSpec& r = scored.runs[i];
     if (std::find(t.methods.begin(), t.methods.end(), r.method) == t.methods.end())
       t.methods.push_back(r.method);
-    for (const auto& [env, m] : rep.groups) {
+    for (const auto& [env, m] : scored.reports[i].groups) {
       if (!t.cells.emplace(std::make_pair(r.method, env),
                            CompareCell{metric_value(m, metric), metric_ci(m, metric), m.scored})
                .second)
@@ -119,6 +143,15 @@ CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& o
   }
   t.domains.assign(domains.begin(), domains.end());
   return t;
+}
+
+CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts,
+                          const std::string& metric, const std::set<std::string>& train_domains) {
+  if (!is_table_metric(metric))
+    throw UsageError("--metric: '" + metric +
+                     "' is not one of ade, fde, long_err, lat_err, minade, minfde, miss_rate, brier_minfde");
+  if (runs.empty()) throw UsageError("compare: give at least one run METHOD,DATASET,PREDICTIONS.csv");
+  return make_table(score_runs(runs, opts), metric, train_domains);
 }
 
 std::string render_table(const CompareTable& t, const std::string& format) {
@@ -176,6 +209,27 @@ std::string render_table(const CompareTable& t, const std::string& format) {
       out += "\n";
     }
     out += "\n" + title + ", lower is better; **bold**: best per column; (train): training domain.\n";
+    return out;
+  }
+  if (format == "html") {
+    out = "<table class=\"compare\" id=\"compare-" + html_escape(t.metric) + "\">\n<caption>" +
+          html_escape(title) + ", lower is better; <b>bold</b>: best per column; &dagger;: training domain</caption>\n"
+          "<thead><tr><th>method</th>";
+    for (const auto& d : t.domains)
+      out += "<th>" + html_escape(d) + (t.train_domains.contains(d) ? "&dagger;" : "") + "</th>";
+    out += "</tr></thead>\n<tbody>\n";
+    for (const auto& m : t.methods) {
+      out += "<tr><th>" + html_escape(m) + "</th>";
+      for (const auto& d : t.domains) {
+        const auto* c = get(m, d);
+        const std::string s = c ? html_escape(cell_text(*c)) : "&ndash;";
+        out += std::string("<td") + (best[d] == m ? " class=\"best\"" : "") +
+               (c ? " data-value=\"" + (std::isfinite(c->value) ? text::format_double(c->value) : std::string()) + "\"" : "") +
+               ">" + (best[d] == m ? "<b>" + s + "</b>" : s) + "</td>";
+      }
+      out += "</tr>\n";
+    }
+    out += "</tbody>\n</table>\n";
     return out;
   }
   if (format == "latex") {

@@ -235,3 +235,93 @@ TEST(Compare, MarksBestPerColumnAndTrainingDomain) {
   EXPECT_THROW(parse_run_spec("a,b"), UsageError);
   EXPECT_EQ(parse_run_spec("Ours,data/k,p.csv").predictions, "p.csv");
 }
+
+// Audit of every metric against a hand-computed example (issue #8): the ones above cover ADE,
+// FDE, long/lat, minADE (both conventions), minFDE, miss (both rules), brier and the l5kit mask;
+// these add |Δx|, |Δy|, the horizon curve's values, the l5kit mask on every per-point mean,
+// the miss rule's threshold and the turn classes' thresholds.
+TEST(MetricsAudit, DxDyAndHorizonCurveByHand) {
+  const Dataset ds = two_domains();
+  const Predictions p = from_csv(
+      "sequence,index,t,x,y\n"
+      "a,0,1.5,3.3,0.4\n"   // truth (3, 0): error (0.3, 0.4), |e| 0.5
+      "a,0,3.0,6.0,-1.0\n"  // truth (6, 0): error (0, -1), |e| 1
+      "b,2,3.0,11,2\n");    // truth (12, 0) in its ego frame: error (-1, 2), |e| sqrt 5
+  EvalOptions o;
+  o.by = GroupBy::kEnv;
+  const EvalReport r = evaluate(ds, p, o);
+  ASSERT_EQ(r.all.scored, 2);
+  EXPECT_NEAR(r.all.dx_err, ((0.3 + 0.0) / 2 + 1.0) / 2, 1e-12);
+  EXPECT_NEAR(r.all.dy_err, ((0.4 + 1.0) / 2 + 2.0) / 2, 1e-12);
+  // Query times k·3/16: 1.5 s is k = 8 (index 7), 3 s is k = 16 (index 15).
+  ASSERT_EQ(r.all.horizon_t.size(), 16u);
+  EXPECT_DOUBLE_EQ(r.all.horizon_t[7], 1.5);
+  EXPECT_EQ(r.all.horizon_n[7], 1);
+  EXPECT_NEAR(r.all.horizon_err[7], 0.5, 1e-12);
+  EXPECT_EQ(r.all.horizon_n[15], 2);
+  EXPECT_NEAR(r.all.horizon_err[15], (1.0 + std::sqrt(5.0)) / 2, 1e-12);
+  EXPECT_EQ(r.all.horizon_n[0], 0);
+  EXPECT_TRUE(std::isnan(r.all.horizon_err[0]));
+  EXPECT_NEAR(r.groups.at("sunny").horizon_err[15], 1.0, 1e-12);
+  EXPECT_NEAR(r.groups.at("rain").horizon_err[15], std::sqrt(5.0), 1e-12);
+  EXPECT_EQ(r.groups.at("rain").horizon_n[7], 0);
+}
+
+TEST(MetricsAudit, L5kitMaskDividesEveryPerPointMeanByAllPoints) {
+  const Dataset ds = two_domains();
+  const Predictions p = from_csv(
+      "sequence,index,t,x,y\n"
+      "a,25,0.375,1.75,0.5\n"  // truth (0.75, 0) along heading 0: error (1, 0.5)
+      "a,25,1.5,0,0\n"         // past the end of the sequence: counts as 0
+      "a,25,3,0,0\n");
+  EvalOptions o;
+  o.mask = Mask::kL5kit;
+  const EvalReport r = evaluate(ds, p, o);
+  ASSERT_EQ(r.all.scored, 1);
+  EXPECT_NEAR(r.all.ade, std::hypot(1.0, 0.5) / 3, 1e-12);
+  EXPECT_NEAR(r.all.long_err, 1.0 / 3, 1e-12);
+  EXPECT_NEAR(r.all.lat_err, 0.5 / 3, 1e-12);
+  EXPECT_NEAR(r.all.dx_err, 1.0 / 3, 1e-12);
+  EXPECT_NEAR(r.all.dy_err, 0.5 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(r.all.fde, 0.0);
+  // The horizon curve counts only valid points, whatever the mask.
+  EXPECT_EQ(r.all.horizon_n[1], 1);
+  EXPECT_EQ(r.all.horizon_n[15], 0);
+  // A sample without any valid point is skipped under l5kit too.
+  const EvalReport none = evaluate(ds, from_csv("sequence,index,t,x,y\na,39,3,0,0\n"), o);
+  EXPECT_EQ(none.all.scored, 0);
+  EXPECT_EQ(none.all.skipped_by_reason.at("no_valid_future"), 1);
+}
+
+TEST(MetricsAudit, MissThresholdAndBrierOfACertainMode) {
+  const Dataset ds = two_domains();
+  // One mode with prob 1 at frame a/0: final error 0.5 (truth (6, 0) at 3 s).
+  const Predictions p = from_csv("sequence,index,t,x,y,mode,prob\na,0,3,6,0.5,0,1\n");
+  EvalOptions o;
+  o.miss_threshold_m = 0.4;
+  EvalReport r = evaluate(ds, p, o);
+  EXPECT_DOUBLE_EQ(r.all.miss_rate, 1.0);          // 0.5 > 0.4
+  EXPECT_DOUBLE_EQ(r.all.brier_minfde, 0.5 + 0.0);  // (1 − 1)²
+  EXPECT_DOUBLE_EQ(r.all.minade, 0.5);
+  o.miss_threshold_m = 0.5;
+  EXPECT_DOUBLE_EQ(evaluate(ds, p, o).all.miss_rate, 0.0);  // not over: equal
+}
+
+TEST(MetricsAudit, TurnClassThresholds) {
+  const auto fut = [](std::vector<std::pair<double, bool>> pts) {
+    std::vector<FuturePoint> f;
+    for (auto [yaw, valid] : pts) {
+      FuturePoint p;
+      p.yaw = yaw;
+      p.valid = valid;
+      f.push_back(p);
+    }
+    return f;
+  };
+  const double th = 15.0 * std::numbers::pi / 180;  // 0.2618
+  EXPECT_EQ(turn_class(fut({{0.0, true}, {0.27, true}}), th), "left");
+  EXPECT_EQ(turn_class(fut({{0.0, true}, {-0.27, true}}), th), "right");
+  EXPECT_EQ(turn_class(fut({{0.5, true}, {0.25, true}}), th), "straight");  // the last point decides
+  EXPECT_EQ(turn_class(fut({{0.3, true}, {0.0, false}}), th), "left");      // last valid point
+  EXPECT_EQ(turn_class(fut({{0.3, false}}), th), "unknown");
+}

@@ -3,12 +3,16 @@
 //   dgeval --ade --dataset DIR --baseline cv
 //   dgeval predict --baseline cv --dataset DIR -o PRED.csv
 //   dgeval compare METHOD,DATASET,PRED.csv... [--metric ade] [--train-env ENV] [--format text|md|csv|json|latex]
+//   dgeval plot horizon|domains|overlay|diagnostics ... -o FILE.png   (command_plot.cpp)
+//   dgeval report METHOD,DATASET,PRED.csv[,CONFIG.json]... -o report.html   (command_report.cpp)
+//   dgeval diagnose --dataset DIR... [--format text|json|csv]   (command_diagnose.cpp)
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 
 #include "../common/cli.hpp"
+#include "common.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
 #include "dgkit/core/version.hpp"
@@ -18,21 +22,6 @@
 namespace dgkit::tools::dgeval {
 
 namespace {
-
-struct Args {
-  bool ade = false;
-  std::string dataset;
-  std::string pred;
-  std::string baseline;
-  std::string by = "none";
-  std::string mask = "valid";
-  std::string minade = "argoverse";
-  std::string miss = "fde";
-  double turn_deg = 15.0;
-  std::string format = "table";
-  std::string output;
-  metrics::EvalOptions eval;
-};
 
 nlohmann::ordered_json num(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
@@ -158,29 +147,11 @@ std::string render(const Args& a, const metrics::EvalOptions& eo, const metrics:
   return out;
 }
 
-void check_common(const Args& a) {
-  if (std::string e = a.eval.check(); !e.empty()) throw UsageError(e);
-  if (!a.baseline.empty() && a.baseline != "cv")
-    throw UsageError("--baseline: expected 'cv' (constant velocity), got '" + a.baseline + "'");
-}
-
 Dataset load(const Args& a) {
   ReadOptions ro;
   ro.verify_checksums = false;  // metrics need frames.csv only (its checksum is verified)
   ro.check_images = false;
   return read_dataset(a.dataset, ro);
-}
-
-metrics::EvalOptions to_eval_options(const Args& a) {
-  metrics::EvalOptions eo = a.eval;
-  if (!metrics::parse_group_by(a.by, eo.by))
-    throw UsageError("--by: expected env, sequence, turn or none, got '" + a.by + "'");
-  if (!metrics::parse_mask(a.mask, eo.mask))
-    throw UsageError("--mask: expected valid or l5kit, got '" + a.mask + "'");
-  eo.minade = a.minade == "nuscenes" ? metrics::MinAde::kNuscenes : metrics::MinAde::kArgoverse;
-  eo.miss = a.miss == "max" ? metrics::Miss::kMax : metrics::Miss::kFde;
-  eo.turn_threshold_rad = a.turn_deg * 3.14159265358979323846 / 180.0;
-  return eo;
 }
 
 void run_ade(const Args& a) {
@@ -197,6 +168,24 @@ void run_ade(const Args& a) {
 }
 
 }  // namespace
+
+void check_common(const Args& a) {
+  if (std::string e = a.eval.check(); !e.empty()) throw UsageError(e);
+  if (!a.baseline.empty() && a.baseline != "cv")
+    throw UsageError("--baseline: expected 'cv' (constant velocity), got '" + a.baseline + "'");
+}
+
+metrics::EvalOptions to_eval_options(const Args& a) {
+  metrics::EvalOptions eo = a.eval;
+  if (!metrics::parse_group_by(a.by, eo.by))
+    throw UsageError("--by: expected env, sequence, turn or none, got '" + a.by + "'");
+  if (!metrics::parse_mask(a.mask, eo.mask))
+    throw UsageError("--mask: expected valid or l5kit, got '" + a.mask + "'");
+  eo.minade = a.minade == "nuscenes" ? metrics::MinAde::kNuscenes : metrics::MinAde::kArgoverse;
+  eo.miss = a.miss == "max" ? metrics::Miss::kMax : metrics::Miss::kFde;
+  eo.turn_threshold_rad = a.turn_deg * 3.14159265358979323846 / 180.0;
+  return eo;
+}
 
 // Options that shape the metrics, shared by --ade and compare.
 void add_eval_options(CLI::App* c, Args* a) {
@@ -267,6 +256,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("-o,--output", a->output, "write the report here instead of stdout");
   add_compare(app);
+  add_plot(app);
+  add_report(app);
+  add_diagnose(app);
 
   CLI::App* predict = app.add_subcommand("predict", "write the predictions of a built-in baseline");
   auto p = std::make_shared<Args>();

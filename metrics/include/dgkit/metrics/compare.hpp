@@ -42,11 +42,27 @@ struct CompareTable {
   std::string best(const std::string& domain) const;
 };
 
-// Scores every run per environment; a (method, domain) pair given twice is a UsageError.
+// Runs scored per environment (EvalOptions::by forced to env), with the datasets they read
+// (each dataset folder read once, keyed by the folder as given).
+struct ScoredRuns {
+  std::vector<RunSpec> runs;
+  std::vector<EvalReport> reports;  // one per run
+  std::map<std::string, Dataset> datasets;
+};
+ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts);
+
+// The table of already scored runs; a (method, domain) pair given twice is a UsageError.
+CompareTable make_table(const ScoredRuns& scored, const std::string& metric,
+                        const std::set<std::string>& train_domains);
+
+// Scores every run per environment and tabulates `metric` (score_runs + make_table).
 CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts,
                           const std::string& metric, const std::set<std::string>& train_domains);
 
-// format: text | md | csv | json | latex
+// Escapes & < > " ' for HTML text and attribute values.
+std::string html_escape(const std::string& s);
+
+// format: text | md | csv | json | latex | html (a <table id="compare-METRIC"> element)
 std::string render_table(const CompareTable& t, const std::string& format);
 
 }  // namespace dgkit::metrics
