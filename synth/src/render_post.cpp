@@ -64,12 +64,32 @@ float srgb(float y) {
   return y <= 0.0031308f ? 12.92f * y : 1.055f * std::pow(y, 1.0f / 2.4f) - 0.055f;
 }
 
-// Standard normal from a counter (Box-Muller on two uniforms of one hash).
-float gaussian(std::uint64_t key) {
+// Two standard normals from a counter (Box-Muller on two uniforms of one hash chain).
+void gaussian2(std::uint64_t key, float& a, float& b) {
   const std::uint64_t h1 = splitmix64(key), h2 = splitmix64(h1);
   const double u1 = std::max(uniform01(h1), 1e-300), u2 = uniform01(h2);
-  return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2));
+  const double r = std::sqrt(-2.0 * std::log(u1)), t = 2.0 * M_PI * u2;
+  a = static_cast<float>(r * std::cos(t));
+  b = static_cast<float>(r * std::sin(t));
 }
+
+// Tone curve and sRGB encoding as a table over exposed radiance [0, kLutMax), linearly
+// interpolated (within 0.01 of the 8-bit value of the exact curve); 255 above.
+constexpr int kLutSize = 8192;
+constexpr float kLutMax = 16.0f;
+struct DisplayLut {
+  float v[kLutSize + 1];
+  DisplayLut() {
+    for (int i = 0; i <= kLutSize; ++i) v[i] = 255.0f * srgb(tone(kLutMax * static_cast<float>(i) / kLutSize));
+  }
+  float operator()(float x) const {
+    if (!(x > 0.0f)) return 0.0f;
+    const float f = x * (kLutSize / kLutMax);
+    if (f >= kLutSize) return v[kLutSize];
+    const int i = static_cast<int>(f);
+    return v[i] + (v[i + 1] - v[i]) * (f - static_cast<float>(i));
+  }
+};
 
 }  // namespace
 
@@ -79,16 +99,21 @@ cv::Mat develop(const cv::Mat3f& radiance, const Style& style, std::uint64_t see
   const float exposure = static_cast<float>(style.exposure);
   const float sigma = static_cast<float>(std::max(0.0, style.noise_sigma));
   const std::uint64_t key0 = splitmix64(seed ^ 0x4E4F495345000000ull);  // "NOISE"
+  static const DisplayLut lut;
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& r) {
     for (int v = r.begin(); v != r.end(); ++v) {
       const cv::Vec3f* in = radiance.ptr<cv::Vec3f>(v);
       cv::Vec3b* o = out.ptr<cv::Vec3b>(v);
       for (int u = 0; u < W; ++u) {
         const std::uint64_t px = static_cast<std::uint64_t>(v) * static_cast<std::uint64_t>(W) + u;
+        float n[4] = {0, 0, 0, 0};
+        if (sigma > 0) {
+          gaussian2(key0 + 2 * px, n[0], n[1]);
+          gaussian2(key0 + 2 * px + 1, n[2], n[3]);
+        }
         for (int ch = 0; ch < 3; ++ch) {
-          float value = 255.0f * srgb(tone(in[u][ch] * exposure));
-          if (sigma > 0) value += sigma * gaussian(key0 + 3 * px + ch);
-          o[u][2 - ch] = cv::saturate_cast<std::uint8_t>(std::lround(value));  // RGB -> BGR
+          const float value = lut(in[u][ch] * exposure) + sigma * n[ch];
+          o[u][2 - ch] = cv::saturate_cast<std::uint8_t>(value);  // RGB -> BGR, rounds
         }
       }
     }

@@ -265,7 +265,9 @@ Eigen::Vector3f Shader::sky(const Eigen::Vector3f& dir) const {
   const float e = std::clamp(dir.z(), 0.0f, 1.0f);
   Eigen::Vector3f c = horizon_ + (zenith_ - horizon_) * std::sqrt(e);
   const float cs = std::max(0.0f, dir.dot(sun_));
-  const float glow = 4.0f * std::pow(cs, 2000.0f) + 0.25f * std::pow(cs, 12.0f);
+  const float c2 = cs * cs, c4 = c2 * c2, c12 = c4 * c4 * c4;
+  // The disc term is below 1e-8 outside 0.5 degrees of the sun: skip its pow there.
+  const float glow = (cs > 0.99f ? 4.0f * std::pow(cs, 2000.0f) : 0.0f) + 0.25f * c12;
   return c + glow * sun_rgb_;
 }
 
@@ -347,7 +349,8 @@ unsigned Shader::trace_impl(Packet& p) const {
       const float k = wet * wet_response(s.material);
       c *= 1.0f - 0.45f * k;
       const float cos_i = std::clamp(-p.dir[i].dot(s.n), 0.0f, 1.0f);
-      const float fresnel = 0.04f + 0.96f * std::pow(1.0f - cos_i, 5.0f);
+      const float m = 1.0f - cos_i, m2 = m * m;
+      const float fresnel = 0.04f + 0.96f * m2 * m2 * m;
       const float r = k * std::clamp(0.08f + fresnel, 0.0f, 1.0f);
       const Surface rs = resolve(w_, rhits[i], refl.org[i], refl.dir[i]);
       Eigen::Vector3f seen;
@@ -358,7 +361,8 @@ unsigned Shader::trace_impl(Packet& p) const {
         seen = fog(sky(refl.dir[i]), kSkyDistance);
       }
       c = c * (1.0f - r) + seen * r;
-      if (lit) c += k * sun_rgb_ * 3.0f * std::pow(std::max(0.0f, refl.dir[i].dot(sun_)), 300.0f);
+      const float rs_dot = refl.dir[i].dot(sun_);
+      if (lit && rs_dot > 0.95f) c += k * sun_rgb_ * 3.0f * std::pow(rs_dot, 300.0f);
     }
     p.color[i] = fog(c, s.t);
   }

@@ -43,7 +43,7 @@ std::vector<Style> make_styles() {
     Style s;
     s.name = "kitti";
     s.camera = {1242, 375, 721.5377, 721.5377, 609.5593, 172.854};
-    s.mount = {1.5, 0.06, 1.65, 0.0};
+    s.mount = {1.08, 0.06, 1.65, 0.0};  // cam 2: 0.27 m ahead of the Velodyne, 0.81 m ahead of the OXTS unit
     s.sun_dir_enu = sun(150.0, 45.0);
     s.sun_intensity = 2.2;
     s.sun_color = {1.0, 0.96, 0.88};
