@@ -9,17 +9,20 @@ cd "$(dirname "$0")/.."
 mode=${1:-demo}
 case "$mode" in demo|test) ;; *) echo "usage: $0 demo|test" >&2; exit 2 ;; esac
 
-scripts/install-deps.sh
+# DGKIT_DEMO_BIN=DIR: run the demo with the tools already built in DIR (no install, no build).
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake --preset release >/dev/null
-cmake --build --preset release -j"$jobs"
+if [ -z "${DGKIT_DEMO_BIN:-}" ] || [ "$mode" = test ]; then
+  scripts/install-deps.sh
+  cmake --preset release >/dev/null
+  cmake --build --preset release -j"$jobs"
+fi
 
 if [ "$mode" = test ]; then
   ctest --preset release -j"$jobs"
   exit 0
 fi
 
-bin=build/release/tools
+bin=${DGKIT_DEMO_BIN:-build/release/tools}
 out=out/demo
 mkdir -p "$out"
 

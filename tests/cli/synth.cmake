@@ -7,7 +7,8 @@ set(OSM "@SRC@/samples/osm/oxford.osm.bz2")
 set(ORIGIN "51.7520,-1.2577,0")
 set(SMALL "--map ${OSM} --width 64 --height 48 --origin ${ORIGIN}")
 # All six APE statistics (rmse mean median std min max) below 1 mm.
-set(SUB_MM "APE trans \\(m\\)( +0\\.000[0-9]+){6}\n")
+set(Z " +0\\.000[0-9]+")
+set(SUB_MM "APE trans \\(m\\)${Z}${Z}${Z}${Z}${Z}${Z}\n")  # (CMake regex has no {n})
 
 dgkit_cli_test(NAME synth.kitti.recovered
   COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 30 --noise off -o raw > /dev/null && ${DGC} kitti raw/2011_09_26/2011_09_26_drive_0001_sync --origin ${ORIGIN} -o ds > /dev/null && ${DGA} traj --ref raw/ground_truth.tum --est ds"
@@ -15,7 +16,8 @@ dgkit_cli_test(NAME synth.kitti.recovered
 
 dgkit_cli_test(NAME synth.kitti.noise_within_bounds
   COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 30 --seed 3 -o raw > /dev/null && ${DGC} kitti raw/2011_09_26/2011_09_26_drive_0001_sync --origin ${ORIGIN} -o ds > /dev/null && ${DGA} traj --ref raw/ground_truth.tum --est ds --dof origin"
-  STDOUT_MATCH "pairs: 30 .*APE trans \\(m\\) +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.[0-4][0-9]+\n")
+  # rmse between 5 mm and 0.1 m (noise there, within its bounds), max below 0.5 m.
+  STDOUT_MATCH "pairs: 30 .*APE trans \\(m\\) +0\\.0(0[5-9]|[1-9])[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.0[0-9]+ +0\\.[0-4][0-9]+\n")
 
 dgkit_cli_test(NAME synth.robotcar.recovered
   COMMAND sh -c "${SYN} ${SMALL} --style robotcar --frames 32 --noise off -o raw > /dev/null && ${DGC} robotcar raw/2014-12-09-13-21-02 --origin ${ORIGIN} -o ds > /dev/null 2> qa.txt && ${DGA} traj --ref raw/ground_truth.tum --est ds && grep -c image_size qa.txt"
