@@ -19,7 +19,8 @@ add_executable(dgkit_tests
   unit/test_raster.cpp
   unit/test_raster_crop.cpp
   unit/test_fuzz_regressions.cpp
-  unit/test_synth_drive.cpp)
+  unit/test_synth_drive.cpp
+  unit/test_synth_render.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align
   dgkit::synth
   GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)

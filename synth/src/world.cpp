@@ -56,19 +56,24 @@ void add_strip(Mesh& m, Vec2 a, Vec2 d, Vec2 n, double t0, double t1, double off
 }
 
 Mesh lane_markings(const rasterize::RoadGraph& g) {
-  // Nodes shared by several ways (or a way and itself) are junctions; markings stop short of
-  // them by the widest road there plus a clearance.
-  std::vector<int> uses(g.nodes.size(), 0);
+  // Junctions are nodes with three or more distinct neighbours (two ways joined end to end are
+  // one road); markings stop short of them by the widest road there plus a clearance.
+  std::vector<std::vector<std::uint32_t>> neighbours(g.nodes.size());
   std::vector<double> half_width(g.nodes.size(), 0.0);
+  auto link = [&](std::uint32_t a, std::uint32_t b) {
+    auto& n = neighbours[a];
+    if (a != b && std::find(n.begin(), n.end(), b) == n.end()) n.push_back(b);
+  };
   for (const auto& w : g.ways)
     for (std::size_t i = 0; i < w.nodes.size(); ++i) {
-      if (i + 1 == w.nodes.size() && w.nodes.size() > 2 && w.nodes.front() == w.nodes.back())
-        continue;  // closed way: last node is the first
-      ++uses[w.nodes[i]];
       half_width[w.nodes[i]] = std::max(half_width[w.nodes[i]], w.width_m / 2);
+      if (i + 1 < w.nodes.size()) {
+        link(w.nodes[i], w.nodes[i + 1]);
+        link(w.nodes[i + 1], w.nodes[i]);
+      }
     }
   auto trim = [&](std::uint32_t n) {
-    return uses[n] > 1 ? half_width[n] + kJunctionClearance : 0.0;
+    return neighbours[n].size() > 2 ? half_width[n] + kJunctionClearance : 0.0;
   };
 
   Mesh m;
@@ -154,9 +159,11 @@ WorldImpl::WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> bu
   Mesh road, kerbs, lands, walls, roofs;
   for (const auto& t : surface.triangles) add_triangle(road, {at(t.a, 0), at(t.b, 0), at(t.c, 0)});
   prims_[kRoadGeom].assign(surface.triangles.size(), {Material::kRoad, 0});
-  for (const auto& s : surface.boundary)
-    add_quad(kerbs, {at(s.a, 0), at(s.b, 0), at(s.b, kKerbHeight), at(s.a, kKerbHeight)});
-  prims_[kKerbGeom].assign(surface.boundary.size(), {Material::kKerb, 0});
+  if (opts.kerb_height_m > 0) {
+    for (const auto& s : surface.boundary)
+      add_quad(kerbs, {at(s.a, 0), at(s.b, 0), at(s.b, opts.kerb_height_m), at(s.a, opts.kerb_height_m)});
+    prims_[kKerbGeom].assign(surface.boundary.size(), {Material::kKerb, 0});
+  }
   for (const auto& l : land)
     for (const auto& t : triangulate(l.outer, l.holes)) {
       add_triangle(lands, {at(t[0], kLandZ), at(t[1], kLandZ), at(t[2], kLandZ)});

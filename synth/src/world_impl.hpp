@@ -24,11 +24,12 @@ enum Geom : unsigned {
 };
 // Heights of the flat layers (m). The road surface is at z = 0; land use a little under it and
 // the infinite ground plane (not in the scene: the renderer intersects it analytically where a
-// ray misses everything) under that, so the nearest hit is always the layer on top.
+// ray misses everything) under that, so the nearest hit is always the layer on top. The gaps
+// are smaller than the renderer's secondary-ray offset (2 cm), so shadow and reflection rays
+// of a lower layer start above the road plane and never hit its underside.
 inline constexpr double kMarkingZ = 0.01;
-inline constexpr double kLandZ = -0.02;
-inline constexpr double kGroundZ = -0.04;
-inline constexpr double kKerbHeight = 0.12;
+inline constexpr double kLandZ = -0.01;
+inline constexpr double kGroundZ = -0.015;
 
 enum class Material : std::uint8_t {
   kRoad, kMarking, kKerb, kWall, kRoof, kGrass, kForest, kPaved, kWater, kGround, kSky,

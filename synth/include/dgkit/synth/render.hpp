@@ -73,6 +73,8 @@ const Style& style(std::string_view name);
 struct WorldOptions {
   double default_building_height_m = 10.0;
   double level_height_m = 3.0;
+  // Added by the renderer: kerb faces along the road boundary (m high; 0: no kerbs).
+  double kerb_height_m = 0.12;
 };
 
 struct WorldStats {
