@@ -119,6 +119,28 @@ TEST(SynthRender, RoadEdgesWhereThePinholeProjects) {
   }
 }
 
+TEST(SynthRender, CentreLineDashesWhereTheyAre) {
+  // The road of road_world() starts at x = -200, so its centre-line dashes cover x in
+  // [-200 + 9k, -197 + 9k]: [7, 10] m is paint, [10, 16] m asphalt. Ground distance X is seen
+  // at row v = cy + h fy / X and the centre line (1.5 m left) at u = cx - fx 1.5 / X.
+  const auto w = road_world();
+  const cv::Mat img = render(*w, level_pose(), test_camera(), plain(), 1);
+  cv::Mat gray;
+  cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+  auto at_distance = [&](double X) {
+    const int v = static_cast<int>(std::lround(kCy + kH * kF / X));
+    const int u = static_cast<int>(std::lround(kCx - kF * 1.5 / X));
+    return static_cast<int>(gray.at<std::uint8_t>(v, u));
+  };
+  auto asphalt = [&](double X) {  // 1 m to the right of the centre line, same distance
+    const int v = static_cast<int>(std::lround(kCy + kH * kF / X));
+    const int u = static_cast<int>(std::lround(kCx - kF * 0.5 / X));
+    return static_cast<int>(gray.at<std::uint8_t>(v, u));
+  };
+  for (double X : {7.8, 8.5, 9.2}) EXPECT_GT(at_distance(X), asphalt(X) + 40) << "paint at " << X;
+  for (double X : {11.5, 13.0, 14.5}) EXPECT_LT(std::abs(at_distance(X) - asphalt(X)), 20) << X;
+}
+
 TEST(SynthRender, HorizonRowIsCyForALevelCamera) {
   const auto e = empty_world();
   // White sky, no sun, dim ground: the first dark row is the horizon.
