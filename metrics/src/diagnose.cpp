@@ -112,6 +112,7 @@ std::map<std::string, std::map<std::int64_t, std::string>> read_crop_index(const
 }
 
 cv::Mat read_image(const fs::path& p, int flags) {
+  if (!fs::is_regular_file(p)) throw DataError(p.string(), 0, "image missing");
   cv::Mat m = cv::imread(p.string(), flags);
   if (m.empty()) throw DataError(p.string(), 0, "cannot read the image (missing or not an image)");
   return m;
@@ -146,12 +147,10 @@ Diagnostics diagnose(const std::vector<const Dataset*>& datasets, const Diagnose
         if (i % static_cast<std::size_t>(opts.image_every) != 0) continue;
         if (!f.image.empty()) {
           cv::Mat g = read_image(ds->image_path(seq, f), cv::IMREAD_GRAYSCALE);
-          cv::Mat gf;
-          g.convertTo(gf, CV_64F, 1.0 / 255.0);
-          cv::Scalar mean, sd;
-          cv::meanStdDev(gf, mean, sd);
-          a.brightness.push_back(mean[0]);
-          a.contrast.push_back(sd[0]);
+          cv::Scalar mean, sd;  // on the 8-bit levels: exact sums, no rounding in a uniform image
+          cv::meanStdDev(g, mean, sd);
+          a.brightness.push_back(mean[0] / 255.0);
+          a.contrast.push_back(sd[0] / 255.0);
         }
         if (cit != crops.end()) {
           const auto it = cit->second.find(f.index);

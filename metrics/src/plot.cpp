@@ -109,6 +109,12 @@ void range_of(const Chart& c, double& x0, double& x1, double& y0, double& y1) {
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1;
   if (!std::isfinite(y0)) y0 = 0, y1 = 1;
+  if (!c.bars) {  // markers at the ends stay inside the frame (a range starting at 0 keeps 0)
+    const double pad = 0.02 * (x1 - x0);
+    x0 = x0 >= 0 && x0 - pad < 0 ? 0.0 : x0 - pad;
+    x1 += pad;
+  }
+  y1 += 0.03 * (y1 - y0);
   if (c.y_from_zero) y0 = std::min(y0, 0.0), y1 = std::max(y1, 0.0);
   if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
@@ -233,12 +239,12 @@ void draw_chart(cairo_t* cr, const Chart& c, double ox, double oy, double w, dou
   }
   cairo_restore(cr);
 
-  // Legend, top right inside the plot area.
+  // Legend, right of the plot area (layout() reserved the room).
   if (!c.series.empty()) {
     double lw = 0;
     for (const auto& s : c.series) lw = std::max(lw, text_width(cr, s.label, fs - 1));
-    const double row = 18, bw = lw + 40, bh = row * static_cast<double>(ns) + 8;
-    const double bx = L.right - bw - 8, by = L.top + 8;
+    const double row = 18, bw = std::min(lw + 40, w - L.right - 12), bh = row * static_cast<double>(ns) + 8;
+    const double bx = L.right + 8, by = L.top;
     cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
     cairo_rectangle(cr, bx, by, bw, bh);
     cairo_fill_preserve(cr);
@@ -349,7 +355,11 @@ Layout layout(const Chart& c, double w, double h) {
   L.xmin = c.bars ? x0 : L.xticks.front();
   L.xmax = c.bars ? x1 : L.xticks.back();
   L.left = 70;
-  L.right = w - 20;
+  std::size_t longest = 0;
+  for (const auto& s : c.series) longest = std::max(longest, s.label.size());
+  // Room for the legend: about 7.5 px per character at its 12 px font, plus the swatch.
+  const double legend = c.series.empty() ? 0 : std::min(w / 3, 7.5 * static_cast<double>(longest) + 52);
+  L.right = w - 20 - legend;
   L.top = c.title.empty() ? 16 : 36;
   L.bottom = h - 50;
   if (c.equal_aspect) {

@@ -60,13 +60,15 @@ TEST(Plot, LineChartDrawsDataWhereTheLayoutSays) {
   c.series.push_back({"flat", {0, 1, 2}, {1, 1, 1}, {}, {}, true, false, -1});
   c.series.push_back({"bar", {1.5}, {2}, {1}, {3}, false, false, -1});  // error bar 1..3 at x = 1.5
   const plot::Layout L = plot::layout(c, 400, 300);
-  // y range from 0 (errors) to the top of the interval, 3: ticks 0, 0.5, .. 3; x 0..2.
+  // y from 0 (errors) to the interval's top 3 plus 3 % (3.09): step 1 (raw 0.515), 0..4.
+  // x 0..2 plus 2 % at the top end (2.04; 0 stays 0): step 0.5, 0..2.5.
   EXPECT_DOUBLE_EQ(L.ymin, 0);
-  EXPECT_DOUBLE_EQ(L.ymax, 3);
+  EXPECT_DOUBLE_EQ(L.ymax, 4);
   EXPECT_DOUBLE_EQ(L.xmin, 0);
-  EXPECT_DOUBLE_EQ(L.xmax, 2);
-  EXPECT_DOUBLE_EQ(L.px(1), (L.left + L.right) / 2);
-  EXPECT_DOUBLE_EQ(L.py(1.5), (L.top + L.bottom) / 2);
+  EXPECT_DOUBLE_EQ(L.xmax, 2.5);
+  EXPECT_DOUBLE_EQ(L.px(1.25), (L.left + L.right) / 2);
+  EXPECT_DOUBLE_EQ(L.py(2), (L.top + L.bottom) / 2);
+  EXPECT_LT(L.right, 400 - 20 - 50);  // the legend's room on the right
   const plot::Image img = plot::decode_png(plot::render_chart(c));
   ASSERT_EQ(img.width, 400);
   ASSERT_EQ(img.height, 300);
@@ -74,6 +76,7 @@ TEST(Plot, LineChartDrawsDataWhereTheLayoutSays) {
   expect_colour(pixel(img, L.px(0.5), L.py(1)), bgr_of(plot::palette(0)), 40, "line");
   expect_colour(pixel(img, L.px(1.5), L.py(1.5)), bgr_of(plot::palette(1)), 40, "error bar");
   expect_colour(pixel(img, L.px(0.3), L.py(2.2)), {255, 255, 255}, 0, "background");
+  expect_colour(pixel(img, L.right + 8 + 17, L.top + 4 + 9), bgr_of(plot::palette(0)), 40, "legend swatch");
 }
 
 TEST(Plot, BarsReachTheirValue) {
@@ -191,8 +194,12 @@ TEST(Diagnose, StraightDriveCircleImagesAndCrops) {
   EXPECT_NEAR(ring.curvature.p50, 0.05, 1e-4);
   EXPECT_NEAR(ring.curvature.p95, 0.05, 1e-4);
   EXPECT_EQ(ring.turns.at("right"), 0);
-  // A full 3 s future turns by 1.5 rad; the left class needs > 15° = 5.24 m of path (0.52 s).
-  EXPECT_GE(ring.turns.at("left"), 90);
+  // Heading change 0.5 rad/s · t_last; left needs > 15° (0.2618 rad), t_last > 0.524 s, so
+  // the 3rd query time (0.5625 s) within the 4.95 s sequence: frames 0..87. Frames 88..95
+  // have a valid first query time (0.1875 s) only: straight; 96..99 none: unknown.
+  EXPECT_EQ(ring.turns.at("left"), 88);
+  EXPECT_EQ(ring.turns.at("straight"), 8);
+  EXPECT_EQ(ring.turns.at("unknown"), 4);
   EXPECT_EQ(ring.images, 10);
   EXPECT_NEAR(ring.brightness_mean, 0.5, 1e-12);
   EXPECT_NEAR(ring.brightness_std, 0.0, 1e-12);
