@@ -128,6 +128,7 @@ void draw_chart(cairo_t* cr, const Chart& c, double ox, double oy, double w, dou
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_fill(cr);
   const double fs = 13;
+  cairo_set_source_rgb(cr, 0, 0, 0);
   if (!c.title.empty()) text(cr, c.title, w / 2, 8, fs + 2, 0.5, 0, true);
   // Grid and ticks.
   cairo_set_line_width(cr, 1);

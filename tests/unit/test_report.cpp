@@ -77,6 +77,15 @@ TEST(Plot, LineChartDrawsDataWhereTheLayoutSays) {
   expect_colour(pixel(img, L.px(1.5), L.py(1.5)), bgr_of(plot::palette(1)), 40, "error bar");
   expect_colour(pixel(img, L.px(0.3), L.py(2.2)), {255, 255, 255}, 0, "background");
   expect_colour(pixel(img, L.right + 8 + 17, L.top + 4 + 9), bgr_of(plot::palette(0)), 40, "legend swatch");
+  // A title is drawn in black above the plot area.
+  c.title = "T";
+  const plot::Layout Lt = plot::layout(c, 400, 300);
+  EXPECT_DOUBLE_EQ(Lt.top, 36);
+  const plot::Image ti = plot::decode_png(plot::render_chart(c));
+  int dark = 0;
+  for (int v = 0; v < 36; ++v)
+    for (int u = 150; u < 250; ++u) dark += pixel(ti, u, v)[0] < 100 ? 1 : 0;
+  EXPECT_GT(dark, 10);
 }
 
 TEST(Plot, BarsReachTheirValue) {
