@@ -105,7 +105,9 @@ Figure domain_figure(const CompareTable& t) {
     if (t.train_domains.contains(d)) d += " (train)";
   const auto it = titles().find(t.metric);
   const std::string title = it == titles().end() ? t.metric : it->second;
-  c.title = title + " per domain (95 % bootstrap intervals)";
+  bool any_ci = false;
+  for (const auto& [key, cell] : t.cells) any_ci = any_ci || std::isfinite(cell.ci.lo);
+  c.title = title + " per domain" + (any_ci ? " (95 % bootstrap intervals)" : "");
   c.xlabel = "test domain (environment)";
   c.ylabel = title;
   Figure fig;

@@ -191,7 +191,8 @@ std::string render_report(const std::vector<ReportRun>& runs, const ReportOption
   out += "<h2 id=\"figures\">Figures</h2>\n";
   out += img(horizon_figure(scored, false), "fig-horizon", "Error against horizon per method");
   out += img(horizon_figure(scored, true), "fig-horizon-domains", "Error against horizon per method and domain");
-  for (const auto& t : tables) out += img(domain_figure(t), "fig-domains-" + t.metric, t.metric + " per domain");
+  for (const auto& t : tables)
+    out += img(domain_figure(t), "fig-domains-" + t.metric, t.metric + " per test domain, a bar per method");
 
   if (opts.diagnostics) {
     std::vector<const Dataset*> dss;
