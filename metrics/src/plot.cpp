@@ -292,8 +292,11 @@ void draw_image_panel(cairo_t* cr, const Image& img, const std::string& caption,
   Surface s = image_surface(img);
   cairo_translate(cr, dx, dy);
   cairo_scale(cr, scale, scale);
+  cairo_rectangle(cr, 0, 0, img.width, img.height);  // no filter bleed past the image
+  cairo_clip(cr);
   cairo_set_source_surface(cr, s.get(), 0, 0);
-  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_GOOD);
+  // Large magnifications show the pixels (a 4x2 placeholder stays 8 blocks, not a blur).
+  cairo_pattern_set_filter(cairo_get_source(cr), scale > 3 ? CAIRO_FILTER_NEAREST : CAIRO_FILTER_GOOD);
   cairo_paint(cr);
   cairo_restore(cr);
   cairo_set_source_rgb(cr, 0, 0, 0);

@@ -62,3 +62,14 @@ dgkit_cli_test(NAME eval.diagnose_csv SETUP "${TWO_DOMAINS}"
 dgkit_cli_test(NAME eval.diagnose.bad_stride
   COMMAND ${DGE} diagnose --dataset x --image-every 0
   EXIT 2 STDERR_MATCH "--image-every: expected a positive frame stride")
+
+# Real route-map crops (dgraster batch on the Oxford synthetic drive, 2 Hz, 4x2 black images):
+# the overlay reads the crop and its geometry, diagnose the occupancy; black images have
+# brightness and RMS contrast 0 exactly; 10 m/s constant; 168 frames, every 4th sampled: 42.
+set(OXDRIVE "execute_process(COMMAND @BIN@/dgraster synth-drive --map @SRC@/samples/osm/oxford.osm.bz2 --from 51.7616665,-1.2598773 --to 51.7578633,-1.2635662 --speed 10 --rate 2 -o @WORK@/ds OUTPUT_QUIET)
+execute_process(COMMAND @BIN@/dgraster batch --dataset @WORK@/ds --map @SRC@/samples/osm/oxford.osm.bz2 --route graph --no-progress OUTPUT_QUIET)
+execute_process(COMMAND @BIN@/dgeval predict --baseline cv --dataset @WORK@/ds -o @WORK@/cv.csv OUTPUT_QUIET)
+")
+dgkit_cli_test(NAME eval.routemaps_overlay_diagnose SETUP "${OXDRIVE}"
+  COMMAND sh -c "${DGE} plot overlay --dataset ds --sequence synthetic_0 --index 20 --pred CV=cv.csv --max-gap 1 -o o.png && grep -c '^ground_truth,' o.csv && ${DGE} diagnose --dataset ds --format csv --max-gap 1 --image-every 4"
+  STDOUT_MATCH "^wrote o.png \\([0-9]+ bytes\\) and o.csv\n16\nenv,.*\nsynthetic,1,168,10,10,10,10,[0-9]+,.*,42,0,0,0,42,0\\.[0-9]+\n$")
