@@ -34,7 +34,7 @@ osm=samples/osm/oxford.osm.bz2
 origin=51.7520,-1.2577,0
 render="--map $osm --origin $origin --width 160"  # height keeps each camera's aspect
 store="--origin $origin --width 200 --height 100"
-steps=12
+steps=11
 n=0
 demo_t0=$(date +%s.%N)
 step() {  # step LABEL COMMAND...: one progress line per step with its time
@@ -78,8 +78,11 @@ step "dgalign traj: converted poses vs ground truth (APE)" sh -c "
   $bin/dgalign traj --ref $raw/clear/ground_truth.tum --est $out/clear --format json -o $out/align_clear.json"
 step "dgraster batch (graph routes) x4" sh -c "
   for d in rc kitti clear rain; do $bin/dgraster batch --dataset $out/\$d --map $osm --route graph --no-progress || exit 1; done"
-step "dgtrain ours --preset cpu-small (RobotCar, 40 steps)" \
-  $bin/dgtrain ours --dataset "$out/rc" -o "$out/run" --preset cpu-small --steps 40 --threads 2
+# A short run: 30 GAN, 30 pretrain and 40 finetune steps, 5 latent iterations per batch.
+printf '{"latent_steps": 5}\n' > "$out/train.json"
+step "dgtrain ours --preset cpu-small (RobotCar, 30+30+40 steps)" \
+  $bin/dgtrain ours --dataset "$out/rc" -o "$out/run" --preset cpu-small --config "$out/train.json" \
+  --gan-steps 30 --pretrain-steps 30 --steps 40 --threads 2
 step "dgtrain predict x4" sh -c "
   for d in rc kitti clear rain; do $bin/dgtrain predict --model $out/run/model.pt --dataset $out/\$d -o $out/pred_\$d.csv --threads 2 || exit 1; done"
 step "dgeval predict --baseline cv x4" sh -c "

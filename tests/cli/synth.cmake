@@ -64,3 +64,8 @@ dgkit_cli_test(NAME synth.broken.no_roads
   SETUP "file(WRITE @WORK@/empty.osm \"<?xml version='1.0' encoding='UTF-8'?>\\n<osm version='0.6'>\\n <node id='1' lat='51.75' lon='-1.25'/>\\n</osm>\\n\")\n"
   COMMAND ${SYN} --map empty.osm --style kitti --frames 5 -o raw
   EXIT 1 STDERR_MATCH "empty\\.osm.*no drivable roads")
+
+# Without --origin the frame sits at the centre of the map's roads (central Oxford here).
+dgkit_cli_test(NAME synth.default_origin_is_the_map_centre
+  COMMAND ${SYN} --map ${OSM} --style ClearNoon --frames 3 --width 32 -o raw
+  STDOUT_MATCH "convert: dgconvert carla raw/ClearNoon_route1 --xodr raw/ClearNoon\\.xodr --fps 20 --origin 51\\.7[45][0-9]*,-1\\.2[0-9]*,0 -o DATASET\n$")

@@ -70,9 +70,11 @@ synth::CameraModel render_camera(const synth::CameraModel& c, const Args& a) {
   return r;
 }
 
-// The centre of the map's drivable roads (their bounding box), found in a provisional frame.
+// The centre of the map's drivable roads (their bounding box), found in a provisional frame:
+// a Mercator one, whose plane coordinates map back to lat/lon exactly (an ENU plane far from
+// the data would lose its height, which the road graph does not keep).
 GeoPoint map_centre(const fs::path& map) {
-  const LocalFrame f0(FrameKind::kEnuWgs84, {0.0, 0.0, 0.0});
+  const LocalFrame f0(FrameKind::kKittiMercator, {0.0, 0.0, 0.0});
   const rasterize::RoadGraph g = rasterize::read_osm(map, f0);
   if (g.nodes.empty()) throw DataError(map.string(), 0, "the map has no drivable roads (highway=* ways)");
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
