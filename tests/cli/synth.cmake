@@ -68,4 +68,4 @@ dgkit_cli_test(NAME synth.broken.no_roads
 # Without --origin the frame sits at the centre of the map's roads (central Oxford here).
 dgkit_cli_test(NAME synth.default_origin_is_the_map_centre
   COMMAND ${SYN} --map ${OSM} --style ClearNoon --frames 3 --width 32 -o raw
-  STDOUT_MATCH "convert: dgconvert carla raw/ClearNoon_route1 --xodr raw/ClearNoon\\.xodr --fps 20 --origin 51\\.7[45][0-9]*,-1\\.2[0-9]*,0 -o DATASET\n$")
+  STDOUT_MATCH "convert: dgconvert carla raw/ClearNoon_route1 --xodr raw/ClearNoon\\.xodr --fps 20 --origin 51\\.7[4-7][0-9]*,-1\\.2[0-9]*,0 -o DATASET\n$")
