@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(dgkit VERSION 0.1.0 LANGUAGES CXX)
 
 # Layer order (a lower layer never includes a higher one):
-#   core -> convert, align, rasterize -> train -> metrics -> tools
+#   core -> convert, align, rasterize -> align_map (align + rasterize + PCL) -> train -> metrics -> tools
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -45,6 +45,11 @@ find_package(Threads REQUIRED)
 find_package(Osmium REQUIRED)   # cmake/FindOsmium.cmake
 find_package(CGAL REQUIRED)
 find_package(embree 3 REQUIRED)
+# PCL: registration pulls features -> 2d, whose optional VTK (visualisation, unused here) drags in
+# VTK's MPI targets and fails the generate step; we use no PCL visualisation, so skip VTK.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+find_package(PCL REQUIRED COMPONENTS common kdtree search registration)
+unset(CMAKE_DISABLE_FIND_PACKAGE_VTK)
 find_package(Torch REQUIRED)  # /usr/lib/x86_64-linux-gnu/cmake/Torch; link the `torch` target
 
 # GeographicLib's find module defines variables, not a target: wrap it once.
@@ -52,6 +57,16 @@ add_library(dgkit_geographiclib INTERFACE)
 target_include_directories(dgkit_geographiclib SYSTEM INTERFACE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(dgkit_geographiclib INTERFACE ${GeographicLib_LIBRARIES})
 add_library(GeographicLib::GeographicLib ALIAS dgkit_geographiclib)
+
+# PCL's config defines variables (and pulls VTK/Qt targets into PCL_LIBRARIES; Debian links
+# with --as-needed): wrap the components we use once, SYSTEM so our warnings skip its headers.
+# Linked only by dgkit::align_map (align/CMakeLists.txt): core and the rest never see PCL.
+add_library(dgkit_pcl INTERFACE)
+target_include_directories(dgkit_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(dgkit_pcl INTERFACE ${PCL_DEFINITIONS})
+target_link_libraries(dgkit_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES}
+  ${PCL_REGISTRATION_LIBRARIES})
+add_library(PCL::PCL ALIAS dgkit_pcl)
 
 configure_file(core/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/dgkit/core/version.hpp" @ONLY)
 

@@ -1,5 +1,5 @@
 # dgkit::align — trajectory association, alignment (Umeyama via Eigen) and APE/RPE.
-# Depends on dgkit::core and Eigen only (the PCL map half of issue 5 is not here yet).
+# Depends on dgkit::core and Eigen only.
 add_library(dgkit_align
   src/traj.cpp
   src/traj_io.cpp)
@@ -8,3 +8,19 @@ target_include_directories(dgkit_align PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(dgkit_align
   PUBLIC dgkit::core Eigen3::Eigen
   PRIVATE dgkit_warnings)
+
+# dgkit::align_map — ICP of dataset trajectories onto OSM roads (`dgalign map`), pose sets.
+# Layering: it sits above dgkit::align and dgkit::rasterize, because the road graph has one
+# reader in the product (rasterize::read_osm) and alignment is align's job; putting it in
+# rasterize would give every crop user PCL, and putting rasterize under dgkit::align would give
+# `dgalign traj` libosmium/CGAL/Embree. PCL is private to src/map_icp.cpp's library: the
+# header (dgkit/align/map.hpp) has no PCL type.
+add_library(dgkit_align_map
+  src/map.cpp
+  src/map_icp.cpp)
+add_library(dgkit::align_map ALIAS dgkit_align_map)
+target_link_libraries(dgkit_align_map
+  PUBLIC dgkit::align dgkit::rasterize nlohmann_json::nlohmann_json
+  PRIVATE PCL::PCL dgkit_warnings)
+# GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as inlined from PCL's ICP.
+set_source_files_properties(src/map_icp.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")

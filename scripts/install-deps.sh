@@ -6,6 +6,7 @@ PKGS="cmake g++ make pkg-config ccache
 libeigen3-dev libgeographiclib-dev nlohmann-json3-dev libssl-dev zlib1g-dev
 libopencv-dev libtbb-dev libcli11-dev
 libosmium2-dev libprotozero-dev libcgal-dev libembree-dev libexpat1-dev libbz2-dev liblz4-dev
+libpcl-dev
 libgmp-dev libmpfr-dev libboost-dev
 libgtest-dev libbenchmark-dev python3-pandas
 clang-14 libclang-rt-14-dev

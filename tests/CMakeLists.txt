@@ -16,10 +16,11 @@ add_executable(dgkit_tests
   unit/test_robotcar.cpp
   unit/test_carla.cpp
   unit/test_align.cpp
+  unit/test_align_map.cpp
   unit/test_raster.cpp
   unit/test_raster_crop.cpp
   unit/test_fuzz_regressions.cpp)
-target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align
+target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align dgkit::align_map
   GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,14 +1,17 @@
 // dgalign: align trajectories (docs/dgalign.md).
 //   dgalign traj --ref A --est B [--dof se3|sim3|yaw|origin] [--format text|json]
-// The map half (`dgalign map`, ICP onto OSM roads) is not implemented yet.
+//   dgalign map --dataset DIR --map M.osm [--mode 2d|3d] [--window-m N] [--name icp] [--dry-run]
 #include "../common/cli.hpp"
+#include "command_map.hpp"
 #include "command_traj.hpp"
 #include "dgkit/core/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"dgalign: align trajectories to each other (APE/RPE after Umeyama alignment)", "dgalign"};
+  CLI::App app{"dgalign: align trajectories to each other (APE/RPE after Umeyama alignment) or onto the road map (ICP)",
+               "dgalign"};
   app.set_version_flag("--version", dgkit::kVersion);
   dgkit::tools::dgalign::add_traj(app);
+  dgkit::tools::dgalign::add_map(app);
   app.require_subcommand(1);
   return dgkit::tools::run_app(app, argc, argv);
 }

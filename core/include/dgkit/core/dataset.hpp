@@ -1,6 +1,7 @@
 #pragma once
 // The dgkit dataset format, version 1 (docs/format.md): a folder with dataset.json (the
-// manifest), frames.csv (one row per frame) and images/. Reader and writer live here.
+// manifest), frames.csv (one row per frame), images/ and optional pose sets (poses/<name>/).
+// Reader and writer live here.
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
@@ -65,6 +66,33 @@ struct FileEntry {
   std::uintmax_t bytes = 0;
 };
 
+// A pose set (docs/format.md#pose-sets): alternative poses for every frame of the dataset,
+// e.g. trajectories corrected onto the road map by `dgalign map`, stored beside the original
+// frames.csv (which never changes) as DATASET/poses/<name>/<sequence>.csv, one file per
+// sequence, keyed by frame index. Listed in the manifest's "pose_sets" (and its files in
+// "files", so validation checks their checksums); a reader that ignores "pose_sets" still
+// reads the dataset with its original poses.
+inline constexpr const char* kPosesDir = "poses";
+// Column names of a pose set file, in order: the pose columns of frames.csv.
+inline constexpr const char* kPoseColumns[] = {"index", "t_ns", "x",     "y",   "z",   "roll",  "pitch", "yaw",
+                                               "vx",    "vy",   "vz",    "speed", "lat", "lon", "alt"};
+
+struct PoseSetSequence {
+  std::string name;         // the dataset sequence
+  std::string file;         // relative to the dataset: poses/<set>/<sequence>.csv
+  std::int64_t frames = 0;  // rows; equals the sequence's frame count
+  std::string sha256;       // of the file (also listed in Manifest::files)
+};
+
+struct PoseSetInfo {
+  std::string name;        // [A-Za-z0-9_.+-]{1,128}
+  std::string created_by;  // the tool that made it, e.g. "dgalign map"
+  // The creator's record, a JSON object opaque to core: options, map, transforms per
+  // sequence/window, statistics before and after (docs/dgalign.md for dgalign map's).
+  std::string details_json = "{}";
+  std::vector<PoseSetSequence> sequences;  // every sequence of the dataset, manifest order
+};
+
 struct Manifest {
   int format_version = kFormatVersion;
   std::string source_kind;  // "kitti", ...
@@ -76,6 +104,8 @@ struct Manifest {
   std::vector<QaFinding> qa;
   std::map<std::string, FileEntry> files;  // relative path -> digest
   std::string provenance_json = "{}";      // dgkit version, command line, effective options
+  std::vector<PoseSetInfo> pose_sets;      // "pose_sets", written only when non-empty
+  const PoseSetInfo* find_pose_set(const std::string& name) const;
 };
 
 struct Sequence {
@@ -94,8 +124,9 @@ struct Dataset {
 };
 
 struct ReadOptions {
-  bool verify_checksums = true;  // hash every listed file (frames.csv is always checked)
+  bool verify_checksums = true;  // hash every listed file (frames.csv and pose sets always)
   bool check_images = true;      // every frame's image exists
+  bool check_pose_sets = true;   // parse every pose set file against frames.csv
 };
 
 // Reads and validates a dataset; throws DataError naming the file and line of the first
@@ -124,6 +155,36 @@ class DatasetWriter {
   std::mutex mutex_;
   std::map<std::string, FileEntry> files_;
 };
+
+// --- pose sets -------------------------------------------------------------------------------
+// For consumers (dgraster batch --poses, dgtrain):
+//   Dataset ds = read_dataset(dir);
+//   ds = apply_pose_set(std::move(ds), "icp");   // same frames, poses from poses/icp/
+// For producers: read the dataset, correct copies of its sequences, then add_pose_set.
+
+// Relative path of a sequence's file in a pose set: "poses/<set>/<sequence>.csv".
+std::string pose_set_file(const std::string& set, const std::string& sequence);
+
+// Reads and validates one pose set of ds (DataError naming the file and line: header, field
+// count, index contiguous from 0, t_ns equal to the frame's, finite numbers, angles in
+// [-pi, pi], WGS84 ranges, speed >= 0, row count, checksum). Returns ds's sequences with the
+// pose fields (position, attitude, velocity, speed, lat/lon/alt) replaced; index, t_ns,
+// image and the sequence info stay. DataError when the dataset has no set of that name.
+std::vector<Sequence> read_pose_set(const Dataset& ds, const std::string& name);
+
+// ds with every sequence's poses replaced by the pose set's (read_pose_set).
+Dataset apply_pose_set(Dataset ds, const std::string& name);
+
+// Adds a pose set to the dataset at root: poses holds every sequence of the dataset, in
+// manifest order, with the same frame indices and times (DataError otherwise). Writes the
+// sequence files atomically under poses/<name>/, then the manifest (renamed last: a killed run
+// leaves the dataset as it was). UsageError if a set of that name exists (sets are never
+// overwritten). The dataset's own frames.csv and other files are not touched.
+void add_pose_set(const std::filesystem::path& root, const std::string& name, const std::string& created_by,
+                  const std::string& details_json, const std::vector<Sequence>& poses);
+
+// One pose set file's text for a sequence (header line, then one row per frame).
+std::string pose_set_csv(const Sequence& seq);
 
 // Serialisation, exposed for tests and tools.
 std::string frames_csv(const std::vector<Sequence>& sequences);
