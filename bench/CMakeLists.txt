@@ -16,3 +16,8 @@ target_compile_definitions(bench_eval PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_S
 add_executable(bench_raster bench_raster.cpp)
 target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_imgproc dgkit_warnings)
 target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+
+add_executable(bench_align bench_align.cpp)
+target_link_libraries(bench_align PRIVATE dgkit::align_map dgkit::rasterize nlohmann_json::nlohmann_json dgkit_warnings)
+target_compile_definitions(bench_align PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

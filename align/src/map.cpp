@@ -97,6 +97,7 @@ MapAlignReport align_to_map(const Dataset& ds, const rasterize::RoadGraph& g, co
   rep.corrected = ds.sequences;
   for (std::size_t k = 0; k < rep.corrected.size(); ++k) {
     const TrackFit& fit = rep.fits[k];
+    if (fit.gain_below_min) continue;  // nothing worth correcting: the original poses stay
     for (std::size_t i = 0; i < rep.corrected[k].frames.size(); ++i) {
       Frame& f = rep.corrected[k].frames[i];
       const Eigen::Quaterniond& dq = fit.rotations[i];
@@ -165,6 +166,7 @@ nlohmann::json report_json(const MapAlignReport& r) {
                     {"after", stats_json(f.after)},
                     {"max_shift_m", f.max_shift_m},
                     {"max_rot_deg", f.rot_deg},
+                    {"gain_below_min", f.gain_below_min},
                     {"refusal", f.refusal}});
   }
   return {{"status", r.status},

@@ -421,7 +421,7 @@ TrackFit fit_track(const MapTarget& map, std::span<const Eigen::Vector3d> p, std
   else if (r.rot_deg > o.max_rot_deg)
     r.refusal = "beyond limits: the correction rotates by " + std::to_string(r.rot_deg) + " deg (--max-rot " +
                 std::to_string(o.max_rot_deg) + " deg)";
-  else if (r.after.mean > r.before.mean)
+  else if (r.after.mean > r.before.mean + o.min_gain_m)
     r.refusal = "worse: the mean distance to the nearest road would grow from " + std::to_string(r.before.mean) +
                 " m to " + std::to_string(r.after.mean) + " m";
   r.gain_below_min = r.before.mean - r.after.mean < o.min_gain_m;

@@ -70,3 +70,74 @@ dgkit_cli_test(NAME align.usage.bad_dof
 dgkit_cli_test(NAME align.usage.bad_delta
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --delta 0
   EXIT 2 STDERR_MATCH "^dgalign: error: --delta: expected a whole number of frames >= 1, got 0\n$")
+
+# --- dgalign map: a synthetic drive along the Oxford map's roads (dgraster synth-drive; the
+# bundled RobotCar sample is synthetic and does not follow the roads), moved off them by a known
+# rigid transform (tests/cli/perturb_dataset.py: 2 deg about the centroid, then 3 m).
+set(OXF "@SRC@/samples/osm/oxford.osm.bz2")
+set(MAKE_OXDS "execute_process(COMMAND @BIN@/dgraster synth-drive --map ${OXF} --from 51.7616665,-1.2598773 --to 51.7578633,-1.2635662 --speed 10 --rate 5 -o @WORK@/ds OUTPUT_QUIET)\n")
+set(PERTURB "execute_process(COMMAND /usr/bin/python3 @SRC@/tests/cli/perturb_dataset.py @WORK@/ds 2 2.4 -1.8)\n")
+set(KEEP "file(COPY_FILE @WORK@/ds/dataset.json @WORK@/before.json)\n")
+set(MAP_HEAD "sequence +poses +mean before +p95 before +mean after +p95 after +shift max +rot deg +iters +windows\n")
+
+dgkit_cli_test(NAME align.map.oxford_writes_pose_set
+  SETUP "${MAKE_OXDS}${PERTURB}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} && @BIN@/dgconvert validate ds && head -1 ds/poses/icp/synthetic_0.csv && @BIN@/dgraster batch --dataset ds --map ${OXF} --poses icp --name icp --route none && grep -c poses ds/routemaps/icp/options.json"
+  STDOUT_MATCH "^dgalign map: ds onto .*oxford\\.osm\\.bz2 \\(2d, lanes centre, max-corr 10 m, per sequence\\)\nmap: [0-9]+ points sampled every 0\\.5 m along [0-9]+ segments\n${MAP_HEAD}synthetic_0 +[0-9]+ +[2-9]\\.[0-9]+ +[0-9.]+ +0\\.[01][0-9]+ +[0-9.]+ +[0-9.]+ +[12]\\.[0-9]+ +[0-9]+ +-\nstatus: aligned -> pose set 'icp' \\(poses/icp/<sequence>\\.csv\\)\nds: valid dgkit dataset v1, 1 sequence\\(s\\), [0-9]+ frames, [0-9]+ files checksummed\nindex,t_ns,x,y,z,roll,pitch,yaw,vx,vy,vz,speed,lat,lon,alt\n.*crops: [0-9]+ of [0-9]+ frames, [0-9]+ written.*\n1\n$")
+
+dgkit_cli_test(NAME align.map.json_dry_run_windows
+  SETUP "${MAKE_OXDS}${PERTURB}${KEEP}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} --window-m 150 --lanes left --dry-run --format json && cmp before.json ds/dataset.json && test ! -e ds/poses"
+  STDOUT_MATCH "^{\n  \"map_points\": [0-9]+,.*\"message\": \"\",.*\"sequences\": \\[\n    {\n      \"after\": {.*\"windows\": \\[\n        {.*\"fallback\": .*\"status\": \"aligned\",\n  \"written\": false\n}\n$")
+
+dgkit_cli_test(NAME align.map.already_aligned_writes_nothing
+  SETUP "${MAKE_OXDS}${KEEP}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} && cmp before.json ds/dataset.json && test ! -e ds/poses"
+  STDOUT_MATCH "synthetic_0 +[0-9]+ +0\\.0[0-9]+ .*\nstatus: already aligned: the mean distance to the nearest road improves by less than --min-gain 0\\.01 m on every sequence: nothing to correct, no pose set written\n$")
+
+# Refusals exit 1 and leave the dataset byte for byte; the chain then exits 7 only if so.
+dgkit_cli_test(NAME align.map.refused_beyond_limits
+  SETUP "${MAKE_OXDS}${PERTURB}${KEEP}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} --max-shift 2 || cmp before.json ds/dataset.json && test ! -e ds/poses && exit 7"
+  EXIT 7
+  STDOUT_MATCH "  refused: beyond limits: the correction moves a pose by [0-9.]+ m \\(--max-shift 2\\.0+ m\\)\nstatus: refused: "
+  STDERR_MATCH "^dgalign: error: refused, dataset unchanged: sequence 'synthetic_0': beyond limits: the correction moves a pose by [0-9.]+ m \\(--max-shift 2\\.0+ m\\)\n$")
+
+dgkit_cli_test(NAME align.map.refused_not_converged
+  SETUP "${MAKE_OXDS}execute_process(COMMAND /usr/bin/python3 @SRC@/tests/cli/perturb_dataset.py @WORK@/ds 0 0 25)\n${KEEP}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} --max-corr 2 || cmp before.json ds/dataset.json && test ! -e ds/poses && exit 7"
+  EXIT 7
+  STDERR_MATCH "^dgalign: error: refused, dataset unchanged: sequence 'synthetic_0': not converged: ")
+
+dgkit_cli_test(NAME align.map.existing_set_name
+  SETUP "${MAKE_OXDS}${PERTURB}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} >/dev/null && ${DGA} map --dataset ds --map ${OXF}"
+  EXIT 2
+  STDERR_MATCH "^dgalign: error: --name: the dataset already has a pose set 'icp' \\(pose sets are never overwritten: choose another name\\)\n$")
+
+dgkit_cli_test(NAME align.broken.pose_set_changed
+  SETUP "${MAKE_OXDS}${PERTURB}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} >/dev/null && sed -i 3s/^1,/1,0/ ds/poses/icp/synthetic_0.csv && @BIN@/dgconvert validate ds"
+  EXIT 1
+  STDERR_MATCH "^dgconvert: error: file 'ds/dataset.json': listed file 'poses/icp/synthetic_0.csv' has [0-9]+ bytes, manifest says [0-9]+\n$")
+
+dgkit_cli_test(NAME align.broken.unknown_pose_set
+  SETUP "${MAKE_OXDS}"
+  COMMAND @BIN@/dgraster batch --dataset ds --map ${OXF} --poses icp
+  EXIT 1
+  STDERR_MATCH "^dgraster: error: file 'ds/dataset.json': no pose set 'icp' \\(the dataset has none\\)\n$")
+
+dgkit_cli_test(NAME align.broken.map_far_away
+  SETUP "${MAKE_OXDS}execute_process(COMMAND /usr/bin/python3 @SRC@/tests/cli/perturb_dataset.py @WORK@/ds 0 50000 0)\n"
+  COMMAND ${DGA} map --dataset ds --map ${OXF}
+  EXIT 1
+  STDERR_MATCH "^dgalign: error: no road of the map lies within the area of the poses .*is it the right map\\?\n$")
+
+dgkit_cli_test(NAME align.usage.map_options
+  COMMAND sh -c "${DGA} map --dataset ds --map m.osm --mode 4d"
+  EXIT 2 STDERR_MATCH "^dgalign: error: --mode: expected 2d or 3d, got '4d'")
+
+dgkit_cli_test(NAME align.usage.map_window
+  SETUP "${MAKE_OXDS}"
+  COMMAND ${DGA} map --dataset ds --map ${OXF} --window-m 5
+  EXIT 2 STDERR_MATCH "^dgalign: error: --window-m: must be 0 \\(per sequence\\) or in \\[10, 1e6\\] m, got 5\n$")

@@ -21,6 +21,7 @@ struct Args {
   CropArgs crop;
   RouteArgs route;
   std::string dataset, name = "default", shard;
+  std::string poses;  // pose set to crop from (DATASET/poses/<poses>/); empty: frames.csv
   int threads = 0;
   bool no_progress = false;
 };
@@ -53,7 +54,8 @@ void run(const Args& a) {
   if (a.threads < 0) throw UsageError("--threads: must be >= 0 (0: all cores), got " + std::to_string(a.threads));
   if (std::string e = bo.check(); !e.empty()) throw UsageError(e);
   bo.progress = !a.no_progress && Progress::stderr_is_terminal();
-  const Dataset ds = load_dataset(a.dataset);
+  Dataset ds = load_dataset(a.dataset);
+  if (!a.poses.empty()) ds = apply_pose_set(std::move(ds), a.poses);
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   const auto g = load_map(a.map, frame);
   const auto scene = build_scene(g);
@@ -67,6 +69,7 @@ void run(const Args& a) {
       {"route", route_json(bo.route)},
       {"layout", {{"index", "index.csv: sequence,index,image (relative to the dataset)"},
                   {"png", "R road, G road edges, B route; 8-bit coverage"}}}};
+  if (!a.poses.empty()) record["poses"] = a.poses;  // only then: older sets resume unchanged
   const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const auto rep = rasterize::run_batch(ds, g, *scene, bo, record);
@@ -86,6 +89,8 @@ void add_batch(CLI::App& app) {
   cmd->add_option("--dataset", a->dataset, "dgkit dataset folder")->required();
   add_map_options(cmd, a->map);
   cmd->add_option("--name", a->name, "set name: crops go to DATASET/routemaps/NAME/")->capture_default_str();
+  cmd->add_option("--poses", a->poses,
+                  "crop from this pose set of the dataset (e.g. icp from dgalign map) instead of frames.csv");
   cmd->add_option("--shard", a->shard, "only shard K of N (0 <= K < N): frames whose position is K mod N");
   cmd->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--no-progress", a->no_progress, "no progress bar even on a terminal");

@@ -61,8 +61,9 @@ struct MapAlignOptions {
   double min_inliers = 0.5;    // fraction of poses within max_corr_m of a map line after the fit
   double max_shift_m = 30.0;   // largest displacement of any pose by the correction
   double max_rot_deg = 10.0;   // largest rotation angle of a transform
-  // A run whose mean distance improves by less than this on every sequence changes nothing
-  // (already aligned: exit 0, no pose set written).
+  // A sequence whose mean distance changes by less than this keeps its poses (already
+  // aligned); if that holds for every sequence nothing is written (exit 0). Growth by more than
+  // this is a refusal (worse).
   double min_gain_m = 0.01;
   std::string check() const;  // empty when valid, else a message naming the flag
 };
@@ -124,7 +125,7 @@ struct TrackFit {
   double max_shift_m = 0;  // largest displacement of a pose
   double rot_deg = 0;      // largest rotation angle among the transforms used
   std::string refusal;     // "not converged: ...", "worse: ...", "beyond limits: ..."
-  bool gain_below_min = false;  // improvement of the mean < min_gain_m
+  bool gain_below_min = false;  // improvement of the mean < min_gain_m: the poses stay as they were
   // Per pose: corrected position and the rotation applied to its orientation.
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Quaterniond> rotations;
