@@ -6,6 +6,12 @@
 //      at 10 m/s), moved 3 m and turned 2 deg, back onto the map (map target with its kd-tree,
 //      then fit_track; target < 1 s), with the mean distance to the road before and after.
 //
+// Page faults cost ~14 us each on the VMs this was written on (shared/TOOLCHAIN.md) and glibc
+// returns every large buffer to the OS, so the Umeyama figure is printed twice: with the default
+// allocator, then (as the figure compared with NumPy) with mallopt(M_MMAP_MAX, 0) and
+// M_TRIM_THRESHOLD = -1 in this process and the same policy for the Python child
+// (GLIBC_TUNABLES), so both sides run under one allocator policy.
+//
 //   bench_align [--poses N] [--km K]
 #include <chrono>
 #include <cmath>
@@ -15,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <malloc.h>
 #include <random>
 #include <string>
 #include <unistd.h>
@@ -48,17 +55,28 @@ int umeyama_bench(long n) {
     ref[static_cast<std::size_t>(i)].p =
         truth.rotation * p + truth.translation + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
   }
-  double best = 1e300;
+  const auto time_fit = [&](align::Transform& out) {
+    double b = 1e300;
+    for (int r = 0; r < 5; ++r) {
+      const auto t0 = Clock::now();
+      out = align::fit(ref, est, align::Dof::kSe3);
+      b = std::min(b, ms_since(t0));
+    }
+    return b;
+  };
   align::Transform t;
-  for (int r = 0; r < 5; ++r) {
-    const auto t0 = Clock::now();
-    t = align::fit(ref, est, align::Dof::kSe3);
-    best = std::min(best, ms_since(t0));
-  }
+  const double best_default = time_fit(t);
+  std::printf("dgkit Umeyama SE(3), %ld poses, default malloc (every large buffer page-faults anew): %.2f ms\n", n,
+              best_default);
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, -1);
+  ::setenv("GLIBC_TUNABLES", "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295", 1);
+  const double best = time_fit(t);
   const double rot_err = (t.rotation - truth.rotation).cwiseAbs().maxCoeff();
   const double trans_err = (t.translation - truth.translation).norm();
-  std::printf("dgkit Umeyama SE(3), %ld poses: %.2f ms (target < 20 ms); |R - R_true| %.2e, |t - t_true| %.2e m\n", n,
-              best, rot_err, trans_err);
+  std::printf("dgkit Umeyama SE(3), %ld poses, malloc without mmap/trim: %.2f ms (target < 20 ms); |R - R_true| %.2e, "
+              "|t - t_true| %.2e m\n",
+              n, best, rot_err, trans_err);
 
   const fs::path dir = fs::temp_directory_path() / ("dgkit-bench-align-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -87,7 +105,7 @@ int umeyama_bench(long n) {
     diff = std::max(diff, std::abs(np["t"][i].get<double>() - t.translation(i)));
     for (int k = 0; k < 3; ++k) diff = std::max(diff, std::abs(np["R"][i][k].get<double>() - t.rotation(i, k)));
   }
-  std::printf("NumPy Umeyama (same data): %.2f ms\n", np_ms);
+  std::printf("NumPy Umeyama (same data, same malloc policy): %.2f ms\n", np_ms);
   std::printf("ratio NumPy / dgkit: %.2fx faster; same transform as NumPy: %s (max diff %.1e)\n", np_ms / best,
               diff < 1e-8 ? "yes" : "NO", diff);
   return diff < 1e-8 ? 0 : 1;
