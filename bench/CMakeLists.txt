@@ -22,3 +22,8 @@ target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOU
 add_executable(bench_synth bench_synth.cpp)
 target_link_libraries(bench_synth PRIVATE dgkit::synth TBB::tbb dgkit_warnings)
 target_compile_definitions(bench_synth PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+
+add_executable(bench_align bench_align.cpp)
+target_link_libraries(bench_align PRIVATE dgkit::align_map dgkit::rasterize nlohmann_json::nlohmann_json dgkit_warnings)
+target_compile_definitions(bench_align PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
