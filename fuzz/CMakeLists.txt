@@ -5,14 +5,26 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DGKIT_FUZZ needs clang (CC=clang-14 CXX=clang++-14)")
 endif()
 
-set(DGKIT_FUZZ_TARGETS oxts_line kitti_timestamps robotcar carla_json carla_recorder manifest
-  dataset predictions)
+# The parsers of rasterize (OSM) and train (config files) without the rest of their libraries:
+# CGAL, Embree and LibTorch need not be built with the sanitizers for the fuzzers.
+add_library(dgkit_fuzz_parsers STATIC
+  ${PROJECT_SOURCE_DIR}/rasterize/src/osm.cpp
+  ${PROJECT_SOURCE_DIR}/rasterize/src/graph.cpp
+  ${PROJECT_SOURCE_DIR}/train/src/options.cpp)
+target_include_directories(dgkit_fuzz_parsers PUBLIC
+  ${PROJECT_SOURCE_DIR}/rasterize/include ${PROJECT_SOURCE_DIR}/train/include)
+target_link_libraries(dgkit_fuzz_parsers PUBLIC dgkit::core nlohmann_json::nlohmann_json
+  PRIVATE Osmium::Osmium)
+
+set(DGKIT_FUZZ_TARGETS oxts_line kitti_timestamps kitti_calib robotcar carla_json carla_recorder
+  manifest dataset predictions osm traj_tum traj_kitti train_config)
 add_custom_target(dgkit_fuzz)
 foreach(t IN LISTS DGKIT_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_target.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE DGKIT_FUZZ_ENTRY=${t})
   target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(fuzz_${t} PRIVATE dgkit::core dgkit::convert dgkit::metrics)
+  target_link_libraries(fuzz_${t} PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::align
+    dgkit_fuzz_parsers)
   add_dependencies(dgkit_fuzz fuzz_${t})
 endforeach()

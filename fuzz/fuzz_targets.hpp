@@ -160,6 +160,14 @@ inline void dataset(const std::uint8_t* d, std::size_t n) {
   expect_only_data_errors([&] { (void)read_dataset(root, opts); });
 }
 
+// (6b) KITTI calib_cam_to_cam.txt, as dgconvert reads it (camera 2, then 0).
+inline void kitti_calib(const std::uint8_t* d, std::size_t n) {
+  const fs::path f = scratch() / "calib_cam_to_cam.txt";
+  put(f, d, n);
+  expect_only_data_errors([&] { (void)convert::read_kitti_camera(f, 2); });
+  expect_only_data_errors([&] { (void)convert::read_kitti_camera(f, 0); });
+}
+
 // (7) A predictions CSV.
 inline void predictions(const std::uint8_t* d, std::size_t n) {
   const fs::path f = scratch() / "predictions.csv";

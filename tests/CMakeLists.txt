@@ -53,4 +53,5 @@ include(cli/robotcar.cmake)
 include(cli/raster.cmake)
 include(cli/carla.cmake)
 include(cli/align.cmake)
+include(cli/hardening.cmake)
 include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests

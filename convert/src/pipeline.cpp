@@ -50,13 +50,50 @@ std::string recipe_in(const fs::path& file) {
   }
 }
 
-// Decides between a fresh run, a resumed one, and a refusal. Returns true when resuming.
-bool prepare_output(const fs::path& out, const std::string& recipe, bool overwrite) {
+// --overwrite of a complete dataset converts into this folder inside the output and swaps the
+// result into place at the end, so a failure (a full disk) or a kill leaves the old dataset.
+constexpr const char* kStaging = ".dgkit-staging";
+
+// Moves a completed staged conversion (its dataset.json written) over the old dataset. Each step
+// can be redone: a kill in between is finished by the next run (prepare_output).
+void finish_staged(const fs::path& out) {
+  const fs::path st = out / kStaging;
   std::error_code ec;
-  if (!fs::exists(out, ec)) return false;
+  fs::remove(st / kJournal, ec);
+  fs::remove(out / kManifestName, ec);  // first: never a manifest over a mix of old and new
+  if (fs::exists(st / kImagesDir, ec)) {
+    fs::remove_all(out / kImagesDir, ec);
+    fs::rename(st / kImagesDir, out / kImagesDir);
+  }
+  if (fs::exists(st / kFramesName, ec)) fs::rename(st / kFramesName, out / kFramesName);
+  fs::rename(st / kManifestName, out / kManifestName);
+  fs::remove_all(st, ec);
+  if (fs::is_empty(out / kImagesDir, ec)) fs::remove(out / kImagesDir, ec);  // images by reference
+}
+
+// Where a run writes and whether it resumes an interrupted one.
+struct OutputPlan {
+  fs::path dir;        // out, or out/.dgkit-staging when replacing a complete dataset
+  bool resuming = false;
+};
+
+// Decides between a fresh run, a resumed one, and a refusal.
+OutputPlan prepare_output(const fs::path& out, const std::string& recipe, bool overwrite) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return {out, false};
   if (!fs::is_directory(out, ec))
     throw UsageError("output '" + out.string() + "' exists and is not a folder");
-  if (fs::is_empty(out, ec)) return false;
+  if (fs::is_empty(out, ec)) return {out, false};
+  const fs::path staging = out / kStaging;
+  if (fs::exists(staging, ec)) {
+    if (fs::exists(staging / kManifestName, ec)) {
+      finish_staged(out);  // a kill during the swap
+    } else if (recipe_in(staging / kJournal) == recipe && overwrite) {
+      return {staging, true};
+    } else {
+      fs::remove_all(staging, ec);  // never a dataset: an abandoned replacement
+    }
+  }
   const fs::path manifest = out / kManifestName;
   const fs::path journal = out / kJournal;
   const bool has_manifest = fs::exists(manifest, ec);
@@ -65,18 +102,23 @@ bool prepare_output(const fs::path& out, const std::string& recipe, bool overwri
     throw UsageError("output folder '" + out.string() +
                      "' is not empty and holds no dgkit dataset; choose an empty or new folder");
   const std::string existing = has_journal ? recipe_in(journal) : recipe_in(manifest);
-  if (!existing.empty() && existing == recipe) return true;
+  if (!existing.empty() && existing == recipe) return {out, true};
   if (!overwrite)
     throw UsageError("output '" + out.string() + "' holds " +
                      (has_manifest ? "a dataset" : "an interrupted conversion") +
                      " made with different inputs or options; use --overwrite to replace it");
-  // The new journal first, then the old manifest, so a kill from here on leaves a folder
-  // that the same command resumes and nothing that looks like a valid dataset.
+  if (has_manifest && !has_journal) {
+    fs::create_directories(staging);
+    return {staging, false};
+  }
+  // An interrupted conversion is replaced in place. The new journal first, then the old
+  // manifest, so a kill from here on leaves a folder that the same command resumes and nothing
+  // that looks like a valid dataset.
   write_file_atomic(journal, nlohmann::json{{"recipe", recipe}}.dump() + "\n");
   fs::remove(manifest, ec);
   fs::remove(out / kFramesName, ec);
   fs::remove_all(out / kImagesDir, ec);
-  return false;
+  return {out, false};
 }
 
 // An undistortion look-up table as OpenCV remap maps (output pixel -> source u, v).
@@ -369,9 +411,20 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   }
 
   // Output.
-  const bool resuming = prepare_output(out, recipe, opts.overwrite);
-  DatasetWriter writer(out);
-  write_file_atomic(out / kJournal, json{{"recipe", recipe}}.dump() + "\n");
+  const OutputPlan plan = prepare_output(out, recipe, opts.overwrite);
+  const bool resuming = plan.resuming;
+  const bool staged = plan.dir != out;
+  // A failed replacement gives its space back (a full disk) and leaves the old dataset alone.
+  struct StagingGuard {
+    fs::path dir;
+    bool armed;
+    ~StagingGuard() {
+      std::error_code ec;
+      if (armed) fs::remove_all(dir, ec);
+    }
+  } guard{plan.dir, staged};
+  DatasetWriter writer(plan.dir);
+  write_file_atomic(plan.dir / kJournal, json{{"recipe", recipe}}.dump() + "\n");
 
   const bool copy = opts.images == "copy";
   std::vector<int> failed(pending.size(), 0);  // 1 unreadable
@@ -497,7 +550,12 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   m.provenance_json = provenance.dump();
   writer.commit(std::move(m), out_seqs);
   std::error_code ec;
-  fs::remove(out / kJournal, ec);
+  fs::remove(plan.dir / kJournal, ec);
+  if (staged) {
+    guard.armed = false;
+    fs::create_directories(plan.dir / kImagesDir);  // (replaces the old images even when empty)
+    finish_staged(out);
+  }
   summary.sequences = static_cast<std::int64_t>(out_seqs.size());
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

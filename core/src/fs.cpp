@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -72,6 +74,26 @@ std::size_t remove_stale_temporaries(const fs::path& root) {
     if (it->is_regular_file(ec) && it->path().filename().string().ends_with(kTempSuffix)) {
       if (fs::remove(it->path(), ec)) ++n;
     }
+  }
+  return n;
+}
+
+std::size_t remove_stale_temporaries_of(const std::vector<fs::path>& files) {
+  std::map<fs::path, std::set<std::string>> by_dir;
+  for (const auto& f : files) by_dir[f.parent_path()].insert(f.filename().string());
+  std::size_t n = 0;
+  std::error_code ec;
+  for (const auto& [dir, names] : by_dir) {
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::end(it); it.increment(ec)) {
+      const std::string fn = it->path().filename().string();
+      if (!fn.ends_with(kTempSuffix)) continue;
+      const std::string stem = fn.substr(0, fn.size() - kTempSuffix.size());  // <file>.<pid>-<tid>
+      const auto dot = stem.rfind('.');
+      if (!names.count(stem) && (dot == std::string::npos || !names.count(stem.substr(0, dot)))) continue;
+      std::error_code rm;
+      if (fs::remove(it->path(), rm)) ++n;
+    }
+    ec.clear();
   }
   return n;
 }

@@ -45,9 +45,10 @@ std::string index_csv(const Dataset& ds, const std::string& name, const std::vec
   return out;
 }
 
+// What the set holds, not what this run did (written/kept depend on where an earlier run was
+// killed: a resumed run's summary must equal an uninterrupted one's).
 nlohmann::json counts_json(const BatchReport& r) {
-  return {{"frames", r.frames}, {"selected", r.selected}, {"written", r.written},
-          {"kept", r.kept}, {"no_route", r.no_route}};
+  return {{"frames", r.frames}, {"selected", r.selected}, {"no_route", r.no_route}};
 }
 
 }  // namespace
@@ -111,6 +112,17 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
       routers[s]->set_goal(goal, yaw, opts.route.match_m);
     }
 
+  {  // temporaries of a killed run of this shard (other shards may be writing theirs)
+    std::vector<fs::path> mine;
+    for (const auto& it : items)
+      mine.push_back(ds.root / crop_path(opts.name, ds.sequences[it.seq].info.name,
+                                         ds.sequences[it.seq].frames[it.frame].index));
+    const std::string sfx = opts.shard_count > 1 ? "." + shard_suffix(opts.shard_index, opts.shard_count) : "";
+    mine.push_back(set_dir / ("index" + sfx + ".csv"));
+    mine.push_back(set_dir / ("routemaps" + sfx + ".json"));
+    mine.push_back(options_file);
+    remove_stale_temporaries_of(mine);
+  }
   Progress progress("crops", rep.selected, opts.progress);
   std::atomic<std::int64_t> written{0}, kept{0}, no_route{0};
   tbb::enumerable_thread_specific<std::unique_ptr<Rasterizer>> rasterizers;
@@ -123,10 +135,6 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
       const Sequence& seq = ds.sequences[items[k].seq];
       const Frame& f = seq.frames[items[k].frame];
       const fs::path out = ds.root / crop_path(opts.name, seq.info.name, f.index);
-      fs::path tmp = out;
-      tmp += std::string(kTempSuffix);
-      std::error_code ec;
-      fs::remove(tmp, ec);  // a temporary of a killed run of this shard
       if (fs::exists(out)) {
         ++kept;
         progress.tick();
@@ -179,7 +187,11 @@ BatchReport merge_shards(const Dataset& ds, const std::string& name) {
     std::smatch m;
     const std::string fn = e.path().filename().string();
     if (!std::regex_match(fn, m, re)) continue;
-    const int k = std::stoi(m[1]), n = std::stoi(m[2]);
+    std::int64_t k64 = 0, n64 = 0;
+    if (!text::parse_int64(m[1].str(), k64) || !text::parse_int64(m[2].str(), n64) || k64 > 1000000 ||
+        n64 > 1000000)
+      throw DataError(e.path().string(), 0, "shard number out of range");
+    const int k = static_cast<int>(k64), n = static_cast<int>(n64);
     if (count != 0 && n != count)
       throw DataError(e.path().string(), 0, "shard files of different counts (" + std::to_string(count) +
                                                 " and " + std::to_string(n) + ") in one set; remove the stale ones");
@@ -205,17 +217,19 @@ BatchReport merge_shards(const Dataset& ds, const std::string& name) {
       }
       const auto parts = text::split(line, ',');
       if (parts.size() != 3) throw DataError(path.string(), ln, "expected 3 fields");
-      const auto key = std::make_pair(std::string(parts[0]), std::stoll(std::string(parts[1])));
+      std::int64_t index = 0;
+      if (!text::parse_int64(parts[1], index))
+        throw DataError(path.string(), ln, "column 'index': expected an integer, got '" + std::string(parts[1]) + "'");
+      const auto key = std::make_pair(std::string(parts[0]), index);
       if (!rows.emplace(key, std::string(parts[2])).second)
         throw DataError(path.string(), ln, "frame " + key.first + "/" + std::to_string(key.second) +
                                                " is also in another shard");
     }
     const auto j = nlohmann::json::parse(
         read_file(set_dir / ("routemaps." + shard_suffix(k, count) + ".json")), nullptr, false);
-    if (j.is_object() && j.contains("counts")) {
-      rep.written += j["counts"].value("written", 0);
-      rep.kept += j["counts"].value("kept", 0);
-      rep.no_route += j["counts"].value("no_route", 0);
+    if (j.is_object() && j.contains("counts") && j["counts"].is_object() &&
+        j["counts"].contains("no_route") && j["counts"]["no_route"].is_number_integer()) {
+      rep.no_route += j["counts"]["no_route"].get<std::int64_t>();
     }
   }
   std::vector<Item> items;

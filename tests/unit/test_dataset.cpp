@@ -176,3 +176,17 @@ TEST(Dataset, WriterReplacesAtomically) {
   EXPECT_THROW(write_file_atomic(root / "missing-dir" / "f.txt", std::string_view("x")), DataError);
   fs::remove_all(root);
 }
+
+// Only the temporaries of the named files go (written as <file>.<pid>-<thread>.dgkit-tmp).
+TEST(Dataset, RemovesTheTemporariesOfGivenFilesOnly) {
+  const fs::path root = test::temp_dir("stale_of");
+  const std::string t(kTempSuffix);
+  for (const char* n : {"a.png.12-345", "a.png.7-8", "b.png.12-345", "a.pngx.1-2", "a.png"})
+    std::ofstream(root / (n + t)) << "partial";
+  std::ofstream(root / "a.png") << "complete";
+  EXPECT_EQ(remove_stale_temporaries_of({root / "a.png", root / "missing" / "c.png"}), 3u);
+  EXPECT_TRUE(fs::exists(root / ("b.png.12-345" + t)));
+  EXPECT_TRUE(fs::exists(root / ("a.pngx.1-2" + t)));
+  EXPECT_TRUE(fs::exists(root / "a.png"));
+  fs::remove_all(root);
+}

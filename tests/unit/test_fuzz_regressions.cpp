@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "../../fuzz/fuzz_targets.hpp"
+#define DGKIT_FUZZ_NO_TRAIN  // (this binary does not link dgkit::train; see test_train_run.cpp)
+#include "../../fuzz/fuzz_targets_more.hpp"
 
 namespace fs = std::filesystem;
 
@@ -45,6 +46,10 @@ TEST(FuzzRegressions, CarlaRecorder) { replay("carla_recorder", dgkit::fuzz::car
 TEST(FuzzRegressions, Manifest) { replay("manifest", dgkit::fuzz::manifest); }
 TEST(FuzzRegressions, Dataset) { replay("dataset", dgkit::fuzz::dataset); }
 TEST(FuzzRegressions, Predictions) { replay("predictions", dgkit::fuzz::predictions); }
+TEST(FuzzRegressions, KittiCalib) { replay("kitti_calib", dgkit::fuzz::kitti_calib); }
+TEST(FuzzRegressions, Osm) { replay("osm", dgkit::fuzz::osm); }
+TEST(FuzzRegressions, TrajTum) { replay("traj_tum", dgkit::fuzz::traj_tum); }
+TEST(FuzzRegressions, TrajKitti) { replay("traj_kitti", dgkit::fuzz::traj_kitti); }
 
 // Stamps whose nanoseconds overflow an int64 are rejected where they are parsed (signed
 // overflow, UB, further on before).

@@ -1,6 +1,8 @@
 #include "dgkit/train/options.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 
 #include "dgkit/core/error.hpp"
@@ -127,22 +129,68 @@ std::string to_json_text(const TrainOptions& o) {
   return j.dump(2);
 }
 
+namespace {
+
+// Converts v to T if it has T's JSON type and fits (nlohmann's get<int>() of 1e300 or of 2.5
+// would convert silently, the former with undefined behaviour).
+template <class T>
+bool get_checked(const nlohmann::json& v, T& out) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) return false;
+    out = v.get<bool>();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (v.is_number_unsigned()) {
+      const auto u = v.get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(std::numeric_limits<T>::max())) return false;
+      out = static_cast<T>(u);
+    } else if (v.is_number_integer()) {
+      const auto i = v.get<std::int64_t>();
+      if constexpr (std::is_unsigned_v<T>) {
+        if (i < 0 || static_cast<std::uint64_t>(i) > std::numeric_limits<T>::max()) return false;
+      } else {
+        if (i < std::numeric_limits<T>::min() || i > std::numeric_limits<T>::max()) return false;
+      }
+      out = static_cast<T>(i);
+    } else {
+      return false;
+    }
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!v.is_number()) return false;
+    out = v.get<T>();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!v.is_string()) return false;
+    out = v.get<std::string>();
+  } else {  // std::vector of one of the above
+    if (!v.is_array()) return false;
+    T tmp;
+    for (const auto& e : v) {
+      typename T::value_type x{};
+      if (!get_checked(e, x)) return false;
+      tmp.push_back(x);
+    }
+    out = std::move(tmp);
+  }
+  return true;
+}
+
+}  // namespace
+
 void apply_json(TrainOptions& o, const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw UsageError(source + ": expected a JSON object of options");
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& key = it.key();
     bool known = false;
-    try {
+    bool ok = true;
 #define X(f)                                                \
   if (key == #f) {                                          \
     known = true;                                           \
-    o.f = it.value().get<decltype(o.f)>();                  \
+    ok = get_checked(it.value(), o.f);                      \
   }
-      DGKIT_TRAIN_FIELDS(X)
+    DGKIT_TRAIN_FIELDS(X)
 #undef X
-    } catch (const nlohmann::json::exception& e) {
-      throw UsageError(source + ": option '" + key + "': wrong type (" + it.value().dump() + ")");
-    }
+    if (!ok)
+      throw UsageError(source + ": option '" + key + "': wrong type or out of range (" +
+                       it.value().dump() + ")");
     if (!known) throw UsageError(source + ": unknown option '" + key + "'");
   }
 }

@@ -270,6 +270,7 @@ class Trainer {
     comm_->average_gradients(params);
   }
   void write_checkpoint(const Stage& st, std::int64_t step, const std::vector<torch::optim::Optimizer*>& opts);
+  void finish_stage(const Stage& st, int si);
   void append_metrics(const Stage& st, std::int64_t step, const StepLog& l, double step_s, double wait_s);
   void load_or_compute_latents();
   StepLog step_gan(Tensors& t, torch::optim::Optimizer& og, torch::optim::Optimizer& od, std::int64_t step);
@@ -300,6 +301,15 @@ void Trainer::write_checkpoint(const Stage& st, std::int64_t step, const std::ve
   meta_.step = step;
   meta_.total = total_;
   write_file_atomic(r_.run_dir / kLast, save_bytes(meta_, net_, opts));
+}
+
+// The stage-end copies of last.pt (decoder.pt after gan, stages/<i>-<stage>.pt), atomic.
+void Trainer::finish_stage(const Stage& st, int si) {
+  if (comm_->rank() != 0) return;
+  const std::string bytes = read_file(r_.run_dir / kLast);
+  if (st.kind == Kind::kGan) write_file_atomic(r_.run_dir / kDecoder, bytes);
+  fs::create_directories(r_.run_dir / "stages");
+  write_file_atomic(r_.run_dir / "stages" / (std::to_string(si) + "-" + st.name + ".pt"), bytes);
 }
 
 void Trainer::append_metrics(const Stage& st, std::int64_t step, const StepLog& l, double step_s, double wait_s) {
@@ -541,6 +551,7 @@ RunResult Trainer::run() {
   vmax_ = o_.max_speed_mps > 0 ? o_.max_speed_mps : std::max(1.0, src_->max_speed());
 
   fs::create_directories(r_.run_dir);
+  if (comm_->rank() == 0) remove_stale_temporaries(r_.run_dir);  // of a killed run
   meta_.method = o_.method;
   meta_.options = to_json(o_);
   meta_.manifest_sha256 = sha256_file(r_.dataset / kManifestName);
@@ -585,7 +596,12 @@ RunResult Trainer::run() {
       std::ifstream in(r_.run_dir / kMetrics);
       std::string line, kept;
       while (std::getline(in, line))
-        if (!line.empty() && nlohmann::json::parse(line).at("total_step").get<std::int64_t>() <= total_) kept += line + "\n";
+        if (!line.empty()) {  // a kill may have torn the last line (written after the checkpoint)
+          const auto j = nlohmann::json::parse(line, nullptr, false);
+          if (j.is_object() && j.contains("total_step") && j["total_step"].is_number_integer() &&
+              j["total_step"].get<std::int64_t>() <= total_)
+            kept += line + "\n";
+        }
       write_file_atomic(r_.run_dir / kMetrics, kept);
     }
     log("resuming at stage " + m.stage + ", step " + std::to_string(step0));
@@ -654,7 +670,11 @@ RunResult Trainer::run() {
       }
     }
     resume_archive.reset();
-    if (first >= st.steps) continue;
+    if (first >= st.steps) {  // resumed at the stage's end: a kill may have come before its copies
+      finish_stage(st, si);
+      comm_->barrier();
+      continue;
+    }
 
     LoaderOptions lo;
     lo.batch = st.kind == Kind::kGan ? o_.batch * o_.n_critic : o_.batch;
@@ -713,12 +733,7 @@ RunResult Trainer::run() {
     }
     bar.finish();
     if (res.stopped_early) break;
-    if (comm_->rank() == 0) {
-      if (st.kind == Kind::kGan) fs::copy_file(r_.run_dir / kLast, r_.run_dir / kDecoder, fs::copy_options::overwrite_existing);
-      fs::create_directories(r_.run_dir / "stages");
-      fs::copy_file(r_.run_dir / kLast, r_.run_dir / "stages" / (std::to_string(si) + "-" + st.name + ".pt"),
-                    fs::copy_options::overwrite_existing);
-    }
+    finish_stage(st, si);
     comm_->barrier();
     if (r_.stop_after >= 0 && total_ >= r_.stop_after && si + 1 < int(stages_.size())) {
       res.stopped_early = true;

@@ -5,6 +5,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace dgkit {
 
@@ -20,6 +21,9 @@ std::string read_file(const std::filesystem::path& path);
 
 // Removes temporary files left by a killed run below root. Returns how many were removed.
 std::size_t remove_stale_temporaries(const std::filesystem::path& root);
+// Removes the temporaries ("<file>.<pid>-<thread>.dgkit-tmp") of the given files only, e.g. of
+// one shard's outputs while other shards write into the same folders. Returns how many.
+std::size_t remove_stale_temporaries_of(const std::vector<std::filesystem::path>& files);
 
 // True if rel is a relative path that cannot leave its root: not absolute, no "..", no empty
 // or "." components, no backslashes.

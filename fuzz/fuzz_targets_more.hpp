@@ -1,0 +1,80 @@
+#pragma once
+// Entry points of the parsers above core/convert/metrics: OSM maps (rasterize), pose files
+// (align) and dgtrain config files (train options; torch-free). Same contract as
+// fuzz_targets.hpp: only DataError and UsageError may escape a parser.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "dgkit/align/traj.hpp"
+#include "dgkit/core/geodesy.hpp"
+#include "dgkit/rasterize/map.hpp"
+#include "fuzz_targets.hpp"
+
+#ifndef DGKIT_FUZZ_NO_TRAIN
+#include "dgkit/train/options.hpp"
+#endif
+
+namespace dgkit::fuzz {
+
+// (8) An OSM XML file read as dgraster reads a map (lenient, then strict), then matched.
+inline void osm(const std::uint8_t* d, std::size_t n) {
+  static const LocalFrame frame(FrameKind::kEnuWgs84, {51.7600, -1.2620, 0.0});
+  const fs::path f = scratch() / "map.osm";
+  put(f, d, n);
+  expect_only_data_errors([&] {
+    const rasterize::RoadGraph g = rasterize::read_osm(f, frame);
+    (void)rasterize::describe(g.stats);
+    (void)g.match({0, 0}, -20, 1e4);
+  });
+  rasterize::MapOptions strict;
+  strict.strict = true;
+  expect_only_data_errors([&] { (void)rasterize::read_osm(f, frame, strict); });
+}
+
+// (9a) A TUM pose file.
+inline void traj_tum(const std::uint8_t* d, std::size_t n) {
+  const std::string_view body(reinterpret_cast<const char*>(d), n);
+  expect_only_data_errors([&] { (void)align::parse_tum(body, "fuzz.tum"); });
+}
+
+// (9b) A KITTI pose file and its timestamps: the bytes before the first NUL are the poses, the
+// rest the timestamps; without a NUL the timestamps are 0.1 s apart, one per pose line.
+inline void traj_kitti(const std::uint8_t* d, std::size_t n) {
+  const std::string_view all(reinterpret_cast<const char*>(d), n);
+  const auto nul = all.find('\0');
+  const std::string_view poses = all.substr(0, nul);
+  std::string times;
+  if (nul != std::string_view::npos) {
+    times = std::string(all.substr(nul + 1));
+  } else {
+    const auto lines = std::count(poses.begin(), poses.end(), '\n') + 1;
+    for (std::ptrdiff_t i = 0; i < lines && i < 100000; ++i) times += std::to_string(i) + ".1\n";
+  }
+  expect_only_data_errors(
+      [&] { (void)align::parse_kitti(poses, "fuzz.kitti", times, "fuzz.times"); });
+}
+
+#ifndef DGKIT_FUZZ_NO_TRAIN
+// (10) A dgtrain --config file, as tools/dgtrain/main.cpp reads it: JSON (a syntax error is a
+// UsageError there), applied over the preset, checked, and written back as the run's config.
+inline void train_config(const std::uint8_t* d, std::size_t n) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(d, d + n);
+  } catch (const nlohmann::json::parse_error&) {
+    return;
+  }
+  expect_only_data_errors([&] {
+    train::TrainOptions o = train::preset("cpu-small");
+    train::apply_json(o, j, "--config fuzz.json");
+    (void)o.check();
+    (void)train::to_json_text(o);
+  });
+}
+#endif
+
+}  // namespace dgkit::fuzz

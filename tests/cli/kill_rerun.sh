@@ -1,0 +1,100 @@
+#!/bin/sh
+# Kill test: runs COMMAND once to completion (the reference), then, for each fraction f of
+# FRACTIONS, starts it afresh, kills it with SIGKILL after f times the reference's wall time,
+# and runs it again to completion (adding RERUN_ARG, e.g. --resume); finally one run killed at
+# every fraction in turn on the same output before it completes. After every completed rerun the
+# output must equal the reference (diff -r, or COMPARE) and hold no temporary file
+# (*.dgkit-tmp). Fails unless at least half of the kills hit a running process.
+#   kill_rerun.sh [-t TEMPLATE] [-r RERUN_ARG [-w FILE]] [-c COMPARE] [-f "FRACTIONS"] OUT -- COMMAND...
+# TEMPLATE: a folder copied to OUT before each run (when COMMAND writes into its input, e.g.
+# dgraster batch); without it OUT is removed. COMPARE: a shell command run with the reference
+# and OUT as $1 and $2 (default diff -r). -w FILE: add RERUN_ARG only when OUT/FILE exists
+# (dgtrain --resume needs last.pt: a kill before the first checkpoint is rerun afresh).
+# Prints one summary line.
+set -eu
+template= rerun= when= compare= fractions="0.1 0.3 0.5 0.7 0.9"
+while getopts t:r:w:c:f: opt; do
+  case $opt in
+    t) template=$OPTARG ;;
+    r) rerun=$OPTARG ;;
+    w) when=$OPTARG ;;
+    c) compare=$OPTARG ;;
+    f) fractions=$OPTARG ;;
+    *) exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+out=$1
+shift
+[ "$1" = "--" ] && shift
+
+fresh() {
+  rm -rf "$out"
+  if [ -n "$template" ]; then cp -a "$template" "$out"; fi
+}
+log=$out.log
+# Runs a command to completion, quietly unless it fails.
+complete() { "$@" >"$log" 2>&1 || { st=$?; cat "$log" >&2; echo "kill_rerun: exit $st: $*" >&2; exit 1; }; }
+rerun_arg() { if [ -z "$when" ] || [ -e "$out/$when" ]; then echo "$rerun"; fi; }
+now_ms() { echo $(($(date +%s%N) / 1000000)); }
+
+# Starts COMMAND (plus extra args), kills it after $1 ms. Counts kills that hit a live process.
+killed=0 tried=0
+run_killed() {
+  ms=$1
+  shift
+  "$@" >/dev/null 2>&1 &
+  pid=$!
+  sleep "$(awk "BEGIN{print $ms/1000}")"
+  kill -9 "$pid" 2>/dev/null || true
+  st=0
+  { wait "$pid"; } 2>/dev/null || st=$?  # (no "Killed" notice from the shell)
+  tried=$((tried + 1))
+  if [ "$st" -eq 137 ]; then killed=$((killed + 1)); fi
+}
+
+check() {
+  if [ -n "$compare" ]; then
+    sh -c "$compare" check "$ref" "$out" >"$log" 2>&1 || { cat "$log" >&2; echo "kill_rerun: $out differs from the reference after $1" >&2; exit 1; }
+  else
+    diff -r "$ref" "$out" >&2 || { echo "kill_rerun: $out differs from the reference after $1" >&2; exit 1; }
+  fi
+  left=$(find "$out" -name '*.dgkit-tmp' | head -n 3)
+  if [ -n "$left" ]; then
+    echo "kill_rerun: temporary files left after $1: $left" >&2
+    exit 1
+  fi
+}
+
+ref=$out.reference
+fresh
+t0=$(now_ms)
+complete "$@"
+total=$(($(now_ms) - t0))
+rm -rf "$ref"
+mv "$out" "$ref"
+
+for f in $fractions; do
+  fresh
+  ms=$(awk "BEGIN{printf \"%d\", $total * $f}")
+  run_killed "$ms" "$@"
+  # shellcheck disable=SC2046
+  complete "$@" $(rerun_arg)
+  check "a kill at ${ms} ms"
+done
+
+fresh
+for f in $fractions; do
+  ms=$(awk "BEGIN{printf \"%d\", $total * $f}")
+  # shellcheck disable=SC2046
+  if [ ! -e "$out" ]; then run_killed "$ms" "$@"; else run_killed "$ms" "$@" $(rerun_arg); fi
+done
+# shellcheck disable=SC2046
+complete "$@" $(rerun_arg)
+check "successive kills"
+
+if [ $((2 * killed)) -lt "$tried" ]; then
+  echo "kill_rerun: only $killed of $tried kills hit a running process (the run takes ${total} ms)" >&2
+  exit 1
+fi
+echo "kill_rerun: $killed of $tried kills landed, every rerun identical to the reference"
