@@ -1,11 +1,10 @@
 #pragma once
-// Entry points of the parsers above core/convert/metrics: OSM maps (rasterize), pose files
-// (align) and dgtrain config files (train options; torch-free). Same contract as
+// Entry points of the parsers above core/convert/metrics: OSM maps (rasterize) and pose files
+// (align); dgtrain config files are in fuzz_targets_train.hpp. Same contract as
 // fuzz_targets.hpp: only DataError and UsageError may escape a parser.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
@@ -13,10 +12,6 @@
 #include "dgkit/core/geodesy.hpp"
 #include "dgkit/rasterize/map.hpp"
 #include "fuzz_targets.hpp"
-
-#ifndef DGKIT_FUZZ_NO_TRAIN
-#include "dgkit/train/options.hpp"
-#endif
 
 namespace dgkit::fuzz {
 
@@ -58,23 +53,5 @@ inline void traj_kitti(const std::uint8_t* d, std::size_t n) {
       [&] { (void)align::parse_kitti(poses, "fuzz.kitti", times, "fuzz.times"); });
 }
 
-#ifndef DGKIT_FUZZ_NO_TRAIN
-// (10) A dgtrain --config file, as tools/dgtrain/main.cpp reads it: JSON (a syntax error is a
-// UsageError there), applied over the preset, checked, and written back as the run's config.
-inline void train_config(const std::uint8_t* d, std::size_t n) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(d, d + n);
-  } catch (const nlohmann::json::parse_error&) {
-    return;
-  }
-  expect_only_data_errors([&] {
-    train::TrainOptions o = train::preset("cpu-small");
-    train::apply_json(o, j, "--config fuzz.json");
-    (void)o.check();
-    (void)train::to_json_text(o);
-  });
-}
-#endif
 
 }  // namespace dgkit::fuzz

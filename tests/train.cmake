@@ -3,9 +3,11 @@
 add_executable(dgkit_train_tests
   unit/test_train_main.cpp
   unit/test_train_nn.cpp
-  unit/test_train_run.cpp)
+  unit/test_train_run.cpp
+  unit/test_train_fuzz_regressions.cpp)
 target_link_libraries(dgkit_train_tests PRIVATE dgkit::train GTest::gtest
   opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+target_compile_definitions(dgkit_train_tests PRIVATE DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dgkit_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS train)
 
 include(cli/train.cmake)

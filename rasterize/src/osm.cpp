@@ -46,6 +46,9 @@ class RoadHandler : public osmium::handler::Handler {
       : file_(file), frame_(frame), opts_(opts), bounds_(bounds), g_(g) {}
 
   void node(const osmium::Node& n) {
+    if (!n.location().valid())  // e.g. lat="1e300", or no lat/lon: not a cut extract, a broken file
+      throw DataError(file_, 0, "node " + std::to_string(n.id()) +
+                                    ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
     ++g_.stats.nodes;
     if (g_.stats.has_bounds && !bounds_.contains(n.location())) ++g_.stats.nodes_outside_bounds;
     node_ids_.insert(n.id());

@@ -21,14 +21,12 @@ IN=$top/in
 export BIN SRC IN
 if [ -f in/setup ]; then (cd in && sh ./setup) || { echo "$name: setup failed" >&2; exit 1; }; fi
 
-# Every path and the content of every regular file, out/ left out.
+# Every path (with a symlink's target) and the checksum of every regular file, out/ left out.
 snapshot() {
-  (cd "$top" && find in run -path run/out -prune -o -print | LC_ALL=C sort |
-    while IFS= read -r p; do
-      if [ -L "$p" ]; then echo "$p -> $(readlink "$p")"
-      elif [ -f "$p" ]; then echo "$p $(cksum <"$p")"
-      else echo "$p"; fi
-    done)
+  (cd "$top" && {
+    find in run -path run/out -prune -o -printf '%y %p -> %l\n'
+    find in run -path run/out -prune -o -type f -exec cksum {} +
+  } | LC_ALL=C sort)
 }
 before=$(snapshot)
 expected_exit=1

@@ -1,6 +1,7 @@
 // Inputs the fuzzers (fuzz/) once crashed on, kept in tests/fixtures/fuzz/<target>/ and fed to
 // the same entry points: each may only throw DataError or UsageError (swallowed by the entry
 // point), so any other exception fails here; run under the asan preset for memory errors.
+// (dgtrain config inputs: test_train_fuzz_regressions.cpp, in the torch-linked binary.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#define DGKIT_FUZZ_NO_TRAIN  // (this binary does not link dgkit::train; see test_train_run.cpp)
 #include "../../fuzz/fuzz_targets_more.hpp"
 
 namespace fs = std::filesystem;
