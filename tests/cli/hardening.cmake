@@ -55,10 +55,11 @@ foreach(blocks 16 48)
     STDOUT_MATCH "^exit 1\ndgconvert: error: file '[^']*ds/\\.dgkit-staging/[^']*(\\.png|frames\\.csv|dataset\\.json)': write failed: File too large\nds: valid dgkit dataset v1, 1 sequence\\(s\\), 154 frames.*\n0\n$")
 endforeach()
 
-# Without a limit the same replacement goes through (the staging folder swapped into place).
+# Without a limit the same replacement goes through (the staging folder swapped into place):
+# the images and frames of a fresh conversion (dataset.json differs in its command line only).
 dgkit_cli_test(NAME hardening.overwrite_replaces_via_staging
   SETUP "execute_process(COMMAND @BIN@/dgconvert kitti ${KSAMPLE} -o @WORK@/ds OUTPUT_QUIET)\n"
-  COMMAND sh -c "@BIN@/dgconvert robotcar ${RSAMPLE} -o ds --env robotcar --overwrite --threads 1 >/dev/null && @BIN@/dgconvert robotcar ${RSAMPLE} -o fresh --env robotcar --threads 1 >/dev/null && diff -r fresh ds && @BIN@/dgconvert validate ds && ls -A ds"
+  COMMAND sh -c "@BIN@/dgconvert robotcar ${RSAMPLE} -o ds --env robotcar --overwrite --threads 1 >/dev/null && @BIN@/dgconvert robotcar ${RSAMPLE} -o fresh --env robotcar --threads 1 >/dev/null && diff -r fresh/images ds/images && cmp fresh/frames.csv ds/frames.csv && @BIN@/dgconvert validate ds && ls -A ds"
   STDOUT_MATCH "^ds: valid dgkit dataset v1, 1 sequence\\(s\\).*\ndataset.json\nframes.csv\nimages\n$")
 
 # dgraster batch into a dataset on a full disk: the error names the crop, the dataset still
