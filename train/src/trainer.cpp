@@ -472,8 +472,10 @@ StepLog Trainer::step_latent_irm(Tensors& t, torch::optim::Optimizer& opt, std::
 // under the hash of the decoder checkpoint (and the options that change the result).
 void Trainer::load_or_compute_latents() {
   const auto dec_file = r_.run_dir / kDecoder;
-  const std::string dec_hash = sha256_file(dec_file);
-  const nlohmann::json key_j{{"decoder_sha256", dec_hash}, {"dataset", meta_.manifest_sha256},
+  // The decoder's weights, not the file's bytes: libtorch writes the optimiser state in no fixed
+  // order, so the bytes of equal checkpoints differ (and a resumed run would miss the cache).
+  const std::string dec_hash = parameters_digest(dec_file, "dec0.");
+  const nlohmann::json key_j{{"decoder_weights_sha256", dec_hash}, {"dataset", meta_.manifest_sha256},
                              {"latent_steps", o_.latent_steps}, {"latent_lr", o_.latent_lr},
                              {"latent_lambda2", o_.latent_lambda2}, {"latent_batch", o_.latent_batch},
                              {"lambda", o_.lambda}, {"alpha", o_.alpha}, {"points", o_.future_points},
