@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -107,6 +108,11 @@ void RoadGraph::finalize(double cell_m) {
     max_x = std::max(max_x, p.x);
     max_y = std::max(max_y, p.y);
   }
+  // At most ~1M cells: a map with one node far away (fuzz_osm: a node at the other end of the
+  // country) would otherwise ask for billions. Matching visits every cell within its radius,
+  // so the cell size changes the speed only, never the result.
+  constexpr double kMaxCells = 1 << 20;
+  while (((max_x - min_x_) / cell_ + 1) * ((max_y - min_y_) / cell_ + 1) > kMaxCells) cell_ *= 2;
   cols_ = static_cast<int>((max_x - min_x_) / cell_) + 1;
   rows_ = static_cast<int>((max_y - min_y_) / cell_) + 1;
   grid_.assign(static_cast<std::size_t>(cols_) * rows_, {});
@@ -116,8 +122,25 @@ void RoadGraph::finalize(double cell_m) {
     const int c1 = static_cast<int>((std::max(a.x, b.x) - min_x_) / cell_);
     const int r0 = static_cast<int>((std::min(a.y, b.y) - min_y_) / cell_);
     const int r1 = static_cast<int>((std::max(a.y, b.y) - min_y_) / cell_);
-    for (int r = r0; r <= r1; ++r)
-      for (int c = c0; c <= c1; ++c) grid_[static_cast<std::size_t>(r) * cols_ + c].push_back(e);
+    if (static_cast<std::int64_t>(r1 - r0 + 1) * (c1 - c0 + 1) <= 64) {  // a usual edge: its box
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c) grid_[static_cast<std::size_t>(r) * cols_ + c].push_back(e);
+      continue;
+    }
+    // A long diagonal edge: the cells along it, not its whole box (quadratic in its length).
+    // Samples every half cell and their 3x3 neighbourhoods hold every cell the edge touches.
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    const int steps = static_cast<int>(std::ceil(len / (0.5 * cell_)));
+    for (int i = 0; i <= steps; ++i) {
+      const double t = static_cast<double>(i) / steps;
+      const int c = static_cast<int>((a.x + t * (b.x - a.x) - min_x_) / cell_);
+      const int r = static_cast<int>((a.y + t * (b.y - a.y) - min_y_) / cell_);
+      for (int rr = std::max(0, r - 1); rr <= std::min(rows_ - 1, r + 1); ++rr)
+        for (int cc = std::max(0, c - 1); cc <= std::min(cols_ - 1, c + 1); ++cc) {
+          auto& cell = grid_[static_cast<std::size_t>(rr) * cols_ + cc];
+          if (cell.empty() || cell.back() != e) cell.push_back(e);
+        }
+    }
   }
 }
 
