@@ -53,7 +53,7 @@ def main():
         p, q = os.path.join(ref, rel), os.path.join(run, rel)
         if rel.endswith(".pt"):
             (ba, ma), (bb, mb) = checkpoint(p), checkpoint(q)
-            if ma is None:
+            if ma is None and not rel.startswith("cache/"):  # (the latent cache has none)
                 fail(rel + ": no metadata found")
             if ba != bb:
                 fail(rel + ": tensors differ")
