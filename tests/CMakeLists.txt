@@ -61,4 +61,5 @@ include(cli/raster.cmake)
 include(cli/carla.cmake)
 include(cli/align.cmake)
 include(cli/synth.cmake)
+include(cli/hardening.cmake)
 include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests

@@ -1,6 +1,7 @@
 // Inputs the fuzzers (fuzz/) once crashed on, kept in tests/fixtures/fuzz/<target>/ and fed to
 // the same entry points: each may only throw DataError or UsageError (swallowed by the entry
 // point), so any other exception fails here; run under the asan preset for memory errors.
+// (dgtrain config inputs: test_train_fuzz_regressions.cpp, in the torch-linked binary.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../../fuzz/fuzz_targets.hpp"
+#include "../../fuzz/fuzz_targets_more.hpp"
 
 namespace fs = std::filesystem;
 
@@ -45,6 +46,10 @@ TEST(FuzzRegressions, CarlaRecorder) { replay("carla_recorder", dgkit::fuzz::car
 TEST(FuzzRegressions, Manifest) { replay("manifest", dgkit::fuzz::manifest); }
 TEST(FuzzRegressions, Dataset) { replay("dataset", dgkit::fuzz::dataset); }
 TEST(FuzzRegressions, Predictions) { replay("predictions", dgkit::fuzz::predictions); }
+TEST(FuzzRegressions, KittiCalib) { replay("kitti_calib", dgkit::fuzz::kitti_calib); }
+TEST(FuzzRegressions, Osm) { replay("osm", dgkit::fuzz::osm); }
+TEST(FuzzRegressions, TrajTum) { replay("traj_tum", dgkit::fuzz::traj_tum); }
+TEST(FuzzRegressions, TrajKitti) { replay("traj_kitti", dgkit::fuzz::traj_kitti); }
 
 // Stamps whose nanoseconds overflow an int64 are rejected where they are parsed (signed
 // overflow, UB, further on before).
