@@ -8,6 +8,7 @@ add_library(dgkit_core
   src/geodesy.cpp
   src/pose.cpp
   src/progress.cpp
+  src/runtime.cpp
   src/summary.cpp
   src/text.cpp)
 add_library(dgkit::core ALIAS dgkit_core)

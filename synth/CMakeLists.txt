@@ -10,7 +10,7 @@ target_include_directories(dgkit_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dgkit_synth
   PUBLIC dgkit::core dgkit::rasterize Eigen3::Eigen opencv_core
-  PRIVATE embree TBB::tbb CGAL::CGAL opencv_imgproc opencv_imgcodecs dgkit_warnings)
+  PRIVATE embree TBB::tbb CGAL::CGAL GeographicLib::GeographicLib opencv_imgproc opencv_imgcodecs dgkit_warnings)
 # CGAL (roof and land use triangulation) only in world_triangulate.cpp, with its warnings off.
 set_source_files_properties(src/world_triangulate.cpp PROPERTIES
   COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")

@@ -39,6 +39,39 @@ std::vector<Style> make_styles() {
     s.noise_sigma = 2.5;
     v.push_back(s);
   }
+  // The same car and camera at other collection times (the paper trains on RobotCar runs of
+  // different times: one environment each): a clear spring afternoon and a wet winter dusk.
+  {
+    Style s = v.front();
+    s.name = "robotcar-sun";
+    s.sun_dir_enu = sun(235.0, 38.0);
+    s.sun_intensity = 1.9;
+    s.sun_color = {1.0, 0.97, 0.9};
+    s.ambient = 0.5;
+    s.sky_zenith = {0.25, 0.45, 0.85};
+    s.sky_horizon = {0.72, 0.80, 0.92};
+    s.fog_density = 0.0012;
+    s.fog_color = {0.75, 0.80, 0.90};
+    s.wet = 0.0;
+    s.exposure = 0.85;
+    v.push_back(s);
+  }
+  {
+    Style s = v.front();
+    s.name = "robotcar-dusk";
+    s.sun_dir_enu = sun(235.0, 3.0);
+    s.sun_intensity = 0.45;
+    s.sun_color = {1.0, 0.62, 0.38};
+    s.ambient = 0.45;
+    s.sky_zenith = {0.20, 0.24, 0.36};
+    s.sky_horizon = {0.78, 0.55, 0.42};
+    s.fog_density = 0.005;
+    s.fog_color = {0.55, 0.48, 0.46};
+    s.wet = 0.7;
+    s.exposure = 1.6;
+    s.noise_sigma = 4.5;
+    v.push_back(s);
+  }
   {  // KITTI raw 2011-09-26: sunny Karlsruhe, P_rect_02, camera 1.65 m above the road.
     Style s;
     s.name = "kitti";

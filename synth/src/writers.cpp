@@ -474,7 +474,7 @@ std::string_view to_string(RawFormat f) {
 }
 
 RawFormat format_for_style(std::string_view style) {
-  if (style == "robotcar") return RawFormat::kRobotCar;
+  if (style == "robotcar" || style.starts_with("robotcar-")) return RawFormat::kRobotCar;
   if (style == "kitti") return RawFormat::kKitti;
   return RawFormat::kCarla;
 }

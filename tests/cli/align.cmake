@@ -141,3 +141,11 @@ dgkit_cli_test(NAME align.usage.map_window
   SETUP "${MAKE_OXDS}"
   COMMAND ${DGA} map --dataset ds --map ${OXF} --window-m 5
   EXIT 2 STDERR_MATCH "^dgalign: error: --window-m: must be 0 \\(per sequence\\) or in \\[10, 1e6\\] m, got 5\n$")
+
+# --plot: one PNG, the top-down view (900x640) above the APE along the path (900x320).
+dgkit_cli_test(NAME align.traj.plot_png
+  COMMAND sh -c "${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.tum --dof sim3 --t-offset -0.5 -o rep.txt --plot t.png && od -An -tx1 -N8 t.png && od -An -tu4 --endian=big -j16 -N8 t.png && grep -c 'APE trans' rep.txt"
+  STDOUT_MATCH "^ 89 50 4e 47 0d 0a 1a 0a\n +900 +960\n1\n$")
+dgkit_cli_test(NAME align.traj.usage.plot_not_png
+  COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.tum --plot t.jpg
+  EXIT 2 STDERR_MATCH "--plot: must end in .png")

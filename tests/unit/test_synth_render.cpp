@@ -236,6 +236,25 @@ TEST(SynthRender, StylesDifferInStatisticsNotInGeometry) {
   EXPECT_LT(sds[1][1], sds[0][1]);
 }
 
+// The RobotCar collection times are distinct environments: same geometry, different looks.
+TEST(SynthRender, RobotCarCollectionTimesDifferInStatistics) {
+  const auto w = road_world(), e = empty_world();
+  const CameraModel cam = test_camera();
+  std::vector<cv::Scalar> means;
+  for (const char* name : {"robotcar", "robotcar-sun", "robotcar-dusk"}) {
+    const cv::Mat img = render(*w, level_pose(), cam, style(name), 5);
+    const cv::Mat ref = render(*e, level_pose(), cam, style(name), 5);
+    for (int v : {135, 150}) expect_road_edges(img, ref, v, name);
+    means.push_back(cv::mean(img));
+  }
+  for (std::size_t i = 0; i < means.size(); ++i)
+    for (std::size_t j = i + 1; j < means.size(); ++j) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(means[i][k] - means[j][k]));
+      EXPECT_GT(d, 8.0) << i << " vs " << j;
+    }
+}
+
 TEST(SynthRender, DeterministicForASeedWhateverTheThreads) {
   const auto w = road_world();
   Style s = style("HardRainSunset");
@@ -422,6 +441,12 @@ TEST(SynthRender, StylesAndCameras) {
   EXPECT_NEAR(style("kitti").mount.height_m, 1.65, 1e-12);
   const CameraModel r = style("robotcar").camera;
   EXPECT_EQ(r.width, 1280);
+  // The RobotCar collection-time variants keep the car's camera and mount.
+  for (const char* n : {"robotcar-sun", "robotcar-dusk"}) {
+    EXPECT_EQ(style(n).camera.width, r.width);
+    EXPECT_DOUBLE_EQ(style(n).camera.fx, r.fx);
+    EXPECT_DOUBLE_EQ(style(n).mount.height_m, style("robotcar").mount.height_m);
+  }
   EXPECT_NEAR(r.cx, 643.788025, 1e-9);
   // CARLA: fx = w / (2 tan(fov / 2)); 90 degrees gives w / 2.
   const CameraModel c = camera_from_fov(800, 600, 90.0);

@@ -225,6 +225,37 @@ TEST(TrainRun, DivaTrainsEveryTermOfItsObjective) {
   EXPECT_DOUBLE_EQ(betas[2], 1.0);
 }
 
+// --poses: training and prediction read a pose set of the dataset instead of frames.csv.
+TEST(TrainRun, PoseSetsFeedTrainingAndPrediction) {
+  const auto ds = test::tiny_train_dataset("train-poses", 40);
+  std::vector<Sequence> fast = read_dataset(ds).sequences;
+  for (auto& s : fast)
+    for (auto& f : s.frames) {
+      f.v *= 2.0;
+      f.speed *= 2.0;
+    }
+  add_pose_set(ds, "fast", "test", "{}", fast);
+  auto o = test::tiny_options("e2e-nt");
+  o.poses = "nope";
+  EXPECT_THROW(train_tiny(o, ds, test::temp_dir("train-poses-bad")), DataError);
+  o.poses = "fast";
+  const auto run = test::temp_dir("train-poses");
+  const auto res = train_tiny(o, ds, run);
+  EXPECT_EQ(nlohmann::json::parse(read_file(run / "config.json"))["options"]["poses"], "fast");
+  PredictOptions po;
+  po.model = res.model;
+  po.dataset = ds;
+  po.threads = 1;
+  const auto base = predict(po);
+  po.poses = "fast";
+  const auto twice = predict(po);
+  ASSERT_EQ(base.size(), twice.size());
+  double diff = 0;
+  for (std::size_t i = 0; i < base.size(); ++i)
+    for (std::size_t k = 0; k < base[i].x.size(); ++k) diff = std::max(diff, std::abs(base[i].x[k] - twice[i].x[k]));
+  EXPECT_GT(diff, 1e-4);  // the speed input comes from the set
+}
+
 TEST(TrainRun, ResumeContinuesBitIdentically) {
   auto o = test::tiny_options("ours");
   o.steps = 4;

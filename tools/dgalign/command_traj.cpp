@@ -4,9 +4,13 @@
 #include <cstdio>
 #include <memory>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "../common/cli.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
+#include "dgkit/metrics/plot.hpp"
 
 namespace dgkit::tools::dgalign {
 
@@ -50,12 +54,59 @@ nlohmann::ordered_json options_json(const TrajArgs& a) {
           {"all_pairs", o.rpe.all_pairs}};
 }
 
+// The --plot figure: top-down view of the reference and the aligned estimate (equal aspect),
+// above the translation APE against the distance travelled along the reference.
+void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Trajectory& est,
+                const align::TrajReport& r) {
+  namespace plot = metrics::plot;
+  const align::Association as = align::associate(ref, est, a.opts.assoc);
+  plot::Series sr{"reference", {}, {}, {}, {}, true, false, 0};
+  plot::Series se{"estimate, aligned (" + align::to_string(a.opts.dof) + ")", {}, {}, {}, {}, true, false, 1};
+  plot::Series err{"APE translation", {}, {}, {}, {}, true, false, 1};
+  double along = 0;
+  for (std::size_t i = 0; i < as.size(); ++i) {
+    const Eigen::Vector3d& p = ref.poses[as.ref[i]].p;
+    const Eigen::Vector3d q = r.transform.apply(est.poses[as.est[i]]).p;
+    if (i > 0) along += (p - ref.poses[as.ref[i - 1]].p).norm();
+    sr.x.push_back(p.x());
+    sr.y.push_back(p.y());
+    se.x.push_back(q.x());
+    se.y.push_back(q.y());
+    err.x.push_back(along);
+    err.y.push_back(i < r.ape.trans.size() ? r.ape.trans[i] : (p - q).norm());
+  }
+  plot::Chart top;
+  top.title = "dgalign traj: " + est.source + " onto " + ref.source;
+  top.xlabel = "x (m, east)";
+  top.ylabel = "y (m, north)";
+  top.series = {sr, se};
+  top.equal_aspect = true;
+  top.y_from_zero = false;
+  top.height = 640;
+  plot::Chart bottom;
+  bottom.title = "APE translation along the reference (rmse " + fmt(r.ape.trans_stats.rmse) + " m)";
+  bottom.xlabel = "distance along the reference (m)";
+  bottom.ylabel = "APE (m)";
+  bottom.series = {err};
+  bottom.height = 320;
+  const auto to_mat = [](const std::vector<std::uint8_t>& png) {
+    const plot::Image im = plot::decode_png(png);
+    return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data())).clone();
+  };
+  cv::Mat both;
+  cv::vconcat(to_mat(plot::render_chart(top)), to_mat(plot::render_chart(bottom)), both);
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", both, png);
+  plot::write_png(a.plot, png);
+}
+
 void run_traj(const TrajArgs& a) {
   if (std::string e = a.opts.check(); !e.empty()) throw UsageError(e);
   const align::Trajectory ref = align::read_trajectory(a.ref);
   const align::Trajectory est = align::read_trajectory(a.est);
   const align::TrajReport r = align::evaluate(ref, est, a.opts);
   emit(a.output, render_traj(a, r));
+  if (!a.plot.empty()) write_plot(a, ref, est, r);
 }
 
 void add_source(CLI::App* c, const std::string& which, align::SourceSpec* s, const std::string& what) {
@@ -161,6 +212,10 @@ void add_traj(CLI::App& app) {
       ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
   c->add_option("-o,--output", a->output, "write the report here instead of stdout");
+  c->add_option("--plot", a->plot, "also write a PNG: both trajectories (top down) and the APE along the path")
+      ->check([](const std::string& v) {
+        return v.size() > 4 && v.substr(v.size() - 4) == ".png" ? std::string() : std::string("must end in .png");
+      });
   c->callback([a] { run_traj(*a); });
 }
 

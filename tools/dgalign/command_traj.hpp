@@ -15,6 +15,7 @@ struct TrajArgs {
   align::TrajOptions opts;
   std::string format = "text";  // text or json
   std::string output;           // report file; empty: stdout
+  std::string plot;             // PNG of both trajectories and the APE along the path; empty: none
 };
 // Text or JSON report of a finished evaluation (exposed for tests).
 std::string render_traj(const TrajArgs& a, const align::TrajReport& r);

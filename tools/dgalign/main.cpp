@@ -4,9 +4,11 @@
 #include "../common/cli.hpp"
 #include "command_map.hpp"
 #include "command_traj.hpp"
+#include "dgkit/core/runtime.hpp"
 #include "dgkit/core/version.hpp"
 
 int main(int argc, char** argv) {
+  dgkit::keep_freed_memory();  // Umeyama and ICP on 100 k-pose arrays: no page faults per buffer
   CLI::App app{"dgalign: align trajectories to each other (APE/RPE after Umeyama alignment) or onto the road map (ICP)",
                "dgalign"};
   app.set_version_flag("--version", dgkit::kVersion);

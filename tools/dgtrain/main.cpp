@@ -25,11 +25,11 @@ struct Overrides {
   std::uint64_t seed = 0;
   int threads = 0, batch = 0, loader_threads = 0, latent_steps = 0;
   double lr = 0, lambda = 0;
-  std::string device, routemaps, norm;
+  std::string device, routemaps, poses, norm;
   CLI::Option *o_steps = nullptr, *o_gan = nullptr, *o_pre = nullptr, *o_seed = nullptr,
               *o_threads = nullptr, *o_batch = nullptr, *o_lr = nullptr, *o_lambda = nullptr,
               *o_device = nullptr, *o_routemaps = nullptr, *o_loader = nullptr, *o_norm = nullptr,
-              *o_latent = nullptr;
+              *o_latent = nullptr, *o_poses = nullptr;
 };
 
 struct TrainArgs {
@@ -64,6 +64,7 @@ train::TrainOptions effective(const TrainArgs& a) {
   if (v.o_lambda->count()) o.lambda = v.lambda;
   if (v.o_device->count()) o.device = v.device;
   if (v.o_routemaps->count()) o.routemaps = v.routemaps;
+  if (v.o_poses->count()) o.poses = v.poses;
   if (v.o_loader->count()) o.loader_threads = v.loader_threads;
   if (v.o_norm->count()) o.norm = v.norm;
   if (v.o_latent->count()) o.latent_steps = v.latent_steps;
@@ -94,6 +95,7 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   v.o_lambda = c->add_option("--lambda", v.lambda, "NIRM / IRMv1 penalty weight");
   v.o_device = c->add_option("--device", v.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
   v.o_routemaps = c->add_option("--routemaps", v.routemaps, "route-map set (default: the only one)");
+  v.o_poses = c->add_option("--poses", v.poses, "pose set of the dataset (e.g. icp from dgalign map; default: frames.csv)");
   v.o_norm = c->add_option("--norm", v.norm, "encoder normalisation: batch, group or none");
   c->add_flag("--resume", a->resume, "continue the run in --output from its last checkpoint");
   c->add_option("--stop-after", a->stop_after, "stop after N steps in total, as if killed (testing)")

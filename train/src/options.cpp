@@ -13,7 +13,7 @@ namespace {
 
 // Every field once: JSON serialisation and parsing are generated from this list.
 #define DGKIT_TRAIN_FIELDS(X)                                                                  \
-  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(future_points) X(horizon_s) \
+  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(poses) X(future_points) X(horizon_s) \
   X(max_gap_s) X(loader_threads) X(cache_images) X(encoder_channels) X(encoder_fc)              \
   X(latent_dim) X(decoder_width) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
   X(speed_scale_mps) X(batch) X(lr) X(steps) X(gan_steps) X(pretrain_steps) X(n_critic)         \

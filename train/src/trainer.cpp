@@ -1,6 +1,4 @@
 // The training stages of every dgtrain method, checkpoints, resume and prediction.
-#include <malloc.h>
-
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +10,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/progress.hpp"
+#include "dgkit/core/runtime.hpp"
 #include "dgkit/core/version.hpp"
 #include "dgkit/train/loader.hpp"
 #include "dgkit/train/nn.hpp"
@@ -29,8 +28,7 @@ void set_threads(int threads) {
 }
 
 void init_runtime(int threads) {
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, -1);
+  keep_freed_memory();
   set_threads(threads);
 }
 
@@ -622,6 +620,7 @@ RunResult Trainer::run() {
   ReadOptions ro;
   ro.verify_checksums = false;
   auto ds = std::make_shared<Dataset>(read_dataset(r_.dataset, ro));
+  if (!o_.poses.empty()) *ds = apply_pose_set(std::move(*ds), o_.poses);
   const SourceOptions so = source_options_of(o_, o_.cache_images);
   src_ = std::make_shared<DataSource>(ds, so);
   if (r_.warn && comm_->rank() == 0)
@@ -894,6 +893,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
   ReadOptions ro;
   ro.verify_checksums = false;
   auto ds = std::make_shared<Dataset>(read_dataset(po.dataset, ro));
+  if (!po.poses.empty()) *ds = apply_pose_set(std::move(*ds), po.poses);
   const SourceOptions so = source_options_of(o, /*cache_images=*/false);
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)

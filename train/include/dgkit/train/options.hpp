@@ -25,6 +25,8 @@ struct TrainOptions {
   int image_width = 100;   // encoder input size (images are resized, area interpolation)
   int image_height = 50;
   std::string routemaps;   // route-map set under DATASET/routemaps/; "" = the only one, if any
+  std::string poses;       // pose set under DATASET/poses/ (e.g. dgalign map's "icp"): inputs and
+                           // targets from those poses; "" = frames.csv's
   int future_points = 16;  // query times t_k = horizon * k / points (core/future.hpp)
   double horizon_s = 3.0;
   double max_gap_s = 0.3;

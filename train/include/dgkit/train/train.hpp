@@ -54,6 +54,7 @@ RunResult run_training(const TrainOptions& opts, const RunOptions& run);
 struct PredictOptions {
   std::filesystem::path model;
   std::filesystem::path dataset;
+  std::string poses;  // pose set of the dataset to predict on ("" = frames.csv's poses)
   int batch = 32;
   int threads = 0;
   std::string device = "cpu";
