@@ -16,7 +16,7 @@ inline void train_config(const std::uint8_t* d, std::size_t n) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(d, d + n);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {  // as the tool: a UsageError there (1e999: out_of_range)
     return;
   }
   try {

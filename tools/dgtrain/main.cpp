@@ -47,7 +47,7 @@ train::TrainOptions effective(const TrainArgs& a) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(read_file(a.ov.config));
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
       throw UsageError("--config " + a.ov.config + ": not valid JSON (" + e.what() + ")");
     }
     train::apply_json(o, j, "--config " + a.ov.config);
