@@ -246,6 +246,7 @@ TrajReport evaluate(const Trajectory& ref, const Trajectory& est, const TrajOpti
   r.est_poses = est.poses.size();
   const Association a = associate(ref, est, o.assoc);
   r.pairs = a.size();
+  r.association = a;
   if (r.pairs == 0)
     throw DataError("no estimate pose of '" + est.source + "' lies within " +
                     text::format_double(o.assoc.t_max_diff_s) + " s of a reference pose of '" + ref.source +

@@ -14,6 +14,7 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/rasterize/map.hpp"
+#include "osm_errors.hpp"
 
 namespace dgkit::rasterize {
 
@@ -151,7 +152,7 @@ RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame,
   const std::string file = path.string();
   if (!std::filesystem::is_regular_file(path)) throw DataError(file, 0, "no such map file");
   RoadGraph g;
-  try {
+  detail::with_osm_errors(file, [&] {
     osmium::io::Reader reader{osmium::io::File{file}};
     const osmium::Box bounds = reader.header().box();
     g.stats.has_bounds = bounds.valid();
@@ -162,18 +163,7 @@ RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame,
     osmium::apply(reader, locations, roads);
     reader.close();
     roads.finish();
-  } catch (const osmium::xml_error& e) {
-    throw DataError(file, static_cast<std::int64_t>(e.line),
-                    "OSM XML: " + e.error_string + " (column " + std::to_string(e.column) + ")");
-  } catch (const osmium::format_version_error& e) {
-    throw DataError(file, 0, std::string("OSM XML: ") + e.what());
-  } catch (const osmium::pbf_error& e) {
-    throw DataError(file, 0, std::string("OSM PBF: ") + e.what());
-  } catch (const osmium::io_error& e) {
-    throw DataError(file, 0, std::string("OSM: ") + e.what());
-  } catch (const std::range_error& e) {  // libosmium: invalid ids / coordinates
-    throw DataError(file, 0, std::string("OSM: ") + e.what());
-  }
+  });
   g.finalize();
   return g;
 }

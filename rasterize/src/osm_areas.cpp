@@ -21,6 +21,7 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/rasterize/areas.hpp"
+#include "osm_errors.hpp"
 
 namespace dgkit::rasterize {
 
@@ -157,7 +158,7 @@ Areas read_osm_areas(const std::filesystem::path& path, const LocalFrame& frame)
   const std::string file = path.string();
   if (!std::filesystem::is_regular_file(path)) throw DataError(file, 0, "no such map file");
   Areas out;
-  try {
+  detail::with_osm_errors(file, [&] {
     const osmium::io::File input{file};
     osmium::area::Assembler::config_type config;
     osmium::area::MultipolygonManager<osmium::area::Assembler> manager{config, make_filter()};
@@ -180,18 +181,7 @@ Areas read_osm_areas(const std::filesystem::path& path, const LocalFrame& frame)
         st.open_rings + st.duplicate_nodes + st.duplicate_segments + st.intersections +
         st.inner_with_same_tags + st.wrong_role + st.ways_in_multiple_rings + st.invalid_locations +
         st.overlapping_segments);
-  } catch (const osmium::xml_error& e) {
-    throw DataError(file, static_cast<std::int64_t>(e.line),
-                    "OSM XML: " + e.error_string + " (column " + std::to_string(e.column) + ")");
-  } catch (const osmium::format_version_error& e) {
-    throw DataError(file, 0, std::string("OSM XML: ") + e.what());
-  } catch (const osmium::pbf_error& e) {
-    throw DataError(file, 0, std::string("OSM PBF: ") + e.what());
-  } catch (const osmium::io_error& e) {
-    throw DataError(file, 0, std::string("OSM: ") + e.what());
-  } catch (const std::range_error& e) {
-    throw DataError(file, 0, std::string("OSM: ") + e.what());
-  }
+  });
   return out;
 }
 

@@ -59,7 +59,7 @@ nlohmann::ordered_json options_json(const TrajArgs& a) {
 void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Trajectory& est,
                 const align::TrajReport& r) {
   namespace plot = metrics::plot;
-  const align::Association as = align::associate(ref, est, a.opts.assoc);
+  const align::Association& as = r.association;
   plot::Series sr{"reference", {}, {}, {}, {}, true, false, 0};
   plot::Series se{"estimate, aligned (" + align::to_string(a.opts.dof) + ")", {}, {}, {}, {}, true, false, 1};
   plot::Series err{"APE translation", {}, {}, {}, {}, true, false, 1};
@@ -73,7 +73,7 @@ void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Tr
     se.x.push_back(q.x());
     se.y.push_back(q.y());
     err.x.push_back(along);
-    err.y.push_back(i < r.ape.trans.size() ? r.ape.trans[i] : (p - q).norm());
+    err.y.push_back(r.ape.trans[i]);
   }
   plot::Chart top;
   top.title = "dgalign traj: " + est.source + " onto " + ref.source;

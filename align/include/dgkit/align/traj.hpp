@@ -132,6 +132,7 @@ struct TrajOptions {
 struct TrajReport {
   std::size_t ref_poses = 0, est_poses = 0, pairs = 0, aligned_on = 0;
   double max_abs_dt_s = 0.0;  // largest |t_ref - (t_est + offset)| among the pairs
+  Association association;    // the pairs; ape.trans[k] is pair k's error
   Transform transform;
   Errors ape, rpe;
 };
