@@ -244,22 +244,60 @@ std::string ConvertOptions::check() const {
   return {};
 }
 
+std::vector<std::size_t> increasing_subset(const std::vector<std::int64_t>& t) {
+  // run[i]: length of the longest strictly increasing run of stamps starting at i, from a
+  // patience sort of the reversed, negated stamps (O(n log n)).
+  const std::size_t n = t.size();
+  std::vector<std::size_t> run(n);
+  std::vector<std::int64_t> tails;  // tails[k]: largest stamp that starts a run of k + 1
+  for (std::size_t i = n; i-- > 0;) {
+    // A run of k + 1 can start at t[i] when some run of k starts above it.
+    const auto pos = std::lower_bound(tails.begin(), tails.end(), t[i],
+                                      [](std::int64_t a, std::int64_t b) { return a > b; });
+    run[i] = static_cast<std::size_t>(pos - tails.begin()) + 1;
+    if (pos == tails.end()) tails.push_back(t[i]);
+    else *pos = t[i];
+  }
+  // The earliest positions that still allow the longest run: a clean stream keeps every
+  // record, and where two choices are equally long the earlier records are kept.
+  std::vector<std::size_t> kept;
+  std::size_t need = tails.size();
+  for (std::size_t i = 0; i < n && need > 0; ++i) {
+    if (run[i] != need || (!kept.empty() && t[i] <= t[kept.back()])) continue;
+    kept.push_back(i);
+    --need;
+  }
+  return kept;
+}
+
+std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t,
+                                     const std::vector<std::int64_t>& records,
+                                     const std::string& sequence, const std::string& stream,
+                                     std::vector<QaFinding>& qa) {
+  // One bad stamp (a jump into the future or the past) drops only itself, not the rest of
+  // the stream as a greedy "keep what is after the last kept" scan would.
+  const std::vector<std::size_t> kept = increasing_subset(t);
+  for (std::size_t k = 0, i = 0; i < t.size(); ++i) {
+    if (k < kept.size() && kept[k] == i) { ++k; continue; }
+    const bool has_prev = k > 0, has_next = k < kept.size();
+    const std::int64_t prev = has_prev ? t[kept[k - 1]] : 0, next = has_next ? t[kept[k]] : 0;
+    const bool dup = (has_prev && t[i] == prev) || (has_next && t[i] == next);
+    std::string where;
+    if (has_prev) where += "after record " + std::to_string(records[kept[k - 1]]) + " at " + std::to_string(prev) + " ns";
+    if (has_prev && has_next) where += " and ";
+    if (has_next) where += "before record " + std::to_string(records[kept[k]]) + " at " + std::to_string(next) + " ns";
+    qa.push_back({sequence, dup ? "duplicate_time" : "non_monotonic_time", records[i],
+                  stream + " record " + std::to_string(records[i]) + " at " + std::to_string(t[i]) +
+                      " ns is out of order (" + where + "); dropped"});
+  }
+  return kept;
+}
+
 std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t,
                                       const std::vector<std::int64_t>& records,
                                       const std::string& sequence, const std::string& stream,
                                       double gap_factor, std::vector<QaFinding>& qa) {
-  std::vector<std::size_t> kept;
-  kept.reserve(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (!kept.empty() && t[i] <= t[kept.back()]) {
-      qa.push_back({sequence, t[i] == t[kept.back()] ? "duplicate_time" : "non_monotonic_time",
-                    records[i],
-                    stream + " record " + std::to_string(records[i]) + " at " + std::to_string(t[i]) +
-                        " ns is not after " + std::to_string(t[kept.back()]) + " ns; dropped"});
-      continue;
-    }
-    kept.push_back(i);
-  }
+  const std::vector<std::size_t> kept = check_order(t, records, sequence, stream, qa);
   if (kept.size() < 3) return kept;
   std::vector<std::int64_t> steps;
   for (std::size_t k = 1; k < kept.size(); ++k) steps.push_back(t[kept[k]] - t[kept[k - 1]]);

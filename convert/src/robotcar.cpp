@@ -11,6 +11,7 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/pose.hpp"
 #include "dgkit/core/text.hpp"
+#include "dgkit/convert/pipeline.hpp"
 
 namespace fs = std::filesystem;
 
@@ -328,10 +329,21 @@ SourceSequence RobotCarReader::read(const fs::path& run_in) const {
 
   const GeoPoint anchor_geo{ins.front().lat, ins.front().lon, ins.front().alt};
   const LocalFrame anchor(FrameKind::kEnuWgs84, anchor_geo);
-  InsTrack track;
+  // The track is built from the rows in order. With --poses ins the INS rows are the pose
+  // stream, whose QA in the pipeline reports the dropped rows; otherwise report them here.
+  std::vector<std::int64_t> ins_t, ins_line;
   for (const InsRow& r : ins) {
-    const std::int64_t tn = r.t_us * 1000;
-    if (!track.t.empty() && tn <= track.t.back()) continue;  // reported by the stream QA below
+    ins_t.push_back(r.t_us * 1000);
+    ins_line.push_back(r.line);
+  }
+  std::vector<QaFinding> order_qa;
+  const std::vector<std::size_t> ins_kept =
+      check_order(ins_t, ins_line, seq.name, ins_file.string(), order_qa);
+  if (opts_.poses != RobotCarPoses::kIns) seq.qa.insert(seq.qa.end(), order_qa.begin(), order_qa.end());
+  InsTrack track;
+  for (const std::size_t k : ins_kept) {
+    const InsRow& r = ins[k];
+    const std::int64_t tn = ins_t[k];
     const GeoPoint g{r.lat, r.lon, r.alt};
     const Eigen::Matrix3d E = anchor.enu_to_frame(g);
     const Rigid T_ins{E * enu_from_ned_rpy(r.roll, r.pitch, r.yaw).toRotationMatrix(), anchor.forward(g)};

@@ -192,6 +192,45 @@ TEST(Pipeline, StreamQaFindsDuplicatesReversalsAndGaps) {
   EXPECT_EQ(qa[2].index, 17);
 }
 
+TEST(Pipeline, StreamQaDropsOnlyTheBadStampOfAJump) {
+  std::vector<QaFinding> qa;
+  // A stamp 10 s into the future at position 2, one into the past at position 6.
+  const std::vector<std::int64_t> t{0, 100, 10000, 200, 300, 400, -50, 500};
+  const std::vector<std::int64_t> records{1, 2, 3, 4, 5, 6, 7, 8};
+  const auto kept = check_stream(t, records, "s", "poses", 1.5, qa);
+  EXPECT_EQ(kept, (std::vector<std::size_t>{0, 1, 3, 4, 5, 7}));
+  ASSERT_EQ(qa.size(), 2u);
+  EXPECT_EQ(qa[0].index, 3);
+  EXPECT_EQ(qa[0].detail, "poses record 3 at 10000 ns is out of order (after record 2 at 100 ns and "
+                          "before record 4 at 200 ns); dropped");
+  EXPECT_EQ(qa[1].index, 7);
+  EXPECT_EQ(qa[1].kind, "non_monotonic_time");
+}
+
+// The kept set against an independent computation: every subset of small random streams,
+// the largest strictly increasing one, earliest positions first among those as large.
+TEST(Pipeline, IncreasingSubsetIsTheLongestAndEarliest) {
+  std::uint32_t state = 12345;
+  const auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = 1 + next() % 10;
+    std::vector<std::int64_t> t(n);
+    for (auto& v : t) v = static_cast<std::int64_t>(next() % 6);
+    std::vector<std::size_t> best;
+    for (std::uint32_t mask = 0; mask < (1u << n); ++mask) {
+      std::vector<std::size_t> pick;
+      bool ok = true;
+      for (std::size_t i = 0; i < n && ok; ++i) {
+        if (!(mask >> i & 1u)) continue;
+        ok = pick.empty() || t[i] > t[pick.back()];
+        pick.push_back(i);
+      }
+      if (ok && (pick.size() > best.size() || (pick.size() == best.size() && pick < best))) best = pick;
+    }
+    EXPECT_EQ(increasing_subset(t), best) << ::testing::PrintToString(t);
+  }
+}
+
 TEST(Pipeline, OptionsCheckNamesTheOption) {
   ConvertOptions o;
   o.width = 2;

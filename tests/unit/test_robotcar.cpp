@@ -249,6 +249,50 @@ TEST(RobotCar, InsStatusMissingChunkAndZeroPaddedStamps) {
   fs::remove_all(root);
 }
 
+// An INS row whose stamp jumps ahead in the middle of ins.csv: in every pose mode the row is
+// reported with its line and dropped, and the poses stay on the truth (the greedy scan that
+// this replaced dropped every row after such a jump, and VO modes said nothing).
+TEST(RobotCar, OutOfOrderInsRowIsReportedInEveryPoseMode) {
+  for (const RobotCarPoses mode : {RobotCarPoses::kVoIns, RobotCarPoses::kVo, RobotCarPoses::kIns}) {
+    const fs::path root = test::temp_dir("robotcar-insorder");
+    const fs::path run = write_run(root, {});
+    std::string ins = read_file(run / "gps" / "ins.csv");
+    std::size_t pos = 0;
+    for (int i = 0; i < 100; ++i) pos = ins.find('\n', pos) + 1;  // line 101
+    const std::size_t comma = ins.find(',', pos);
+    const std::int64_t late = std::stoll(ins.substr(pos, comma - pos)) + 3'000'000;  // 3 s ahead
+    ins.replace(pos, comma - pos, std::to_string(late));
+    write_file_atomic(run / "gps" / "ins.csv", ins);
+    RobotCarOptions ro;
+    ro.poses = mode;
+    std::vector<SourceSequence> seqs{RobotCarReader(ro).read(run)};
+    if (mode == RobotCarPoses::kIns) {
+      EXPECT_TRUE(seqs[0].qa.empty());  // the pose stream's QA in the pipeline reports it
+    } else {
+      ASSERT_EQ(seqs[0].qa.size(), 1u);
+      EXPECT_EQ(seqs[0].qa[0].kind, "non_monotonic_time");
+      EXPECT_EQ(seqs[0].qa[0].index, 101);
+      EXPECT_NE(seqs[0].qa[0].detail.find("ins.csv record 101 at"), std::string::npos) << seqs[0].qa[0].detail;
+      EXPECT_NE(seqs[0].qa[0].detail.find("after record 100"), std::string::npos) << seqs[0].qa[0].detail;
+    }
+    ConvertOptions co;
+    co.origin = kOrigin;
+    co.images = "reference";
+    const auto summary =
+        dgkit::convert::convert(std::move(seqs), "robotcar", root / "ds", co, R"({"options":{}})");
+    std::int64_t order_findings = 0;
+    for (const auto& q : summary.qa) order_findings += q.kind == "non_monotonic_time";
+    EXPECT_EQ(order_findings, 1);
+    const Dataset ds = read_dataset(root / "ds", {});
+    EXPECT_GT(ds.sequences.at(0).frames.size(), 90u);  // the frames after the jump are kept
+    double max_pos = 0;
+    for (const Frame& f : ds.sequences.at(0).frames)
+      max_pos = std::max(max_pos, (f.p - truth(static_cast<double>(f.t_ns / 1000 - kT0us) * 1e-6).p).norm());
+    EXPECT_LT(max_pos, 1e-3);
+    fs::remove_all(root);
+  }
+}
+
 TEST(RobotCar, BrokenRowsNameFileLineAndColumn) {
   const fs::path root = test::temp_dir("robotcar-broken");
   const fs::path run = write_run(root, {.seconds = 1.0});

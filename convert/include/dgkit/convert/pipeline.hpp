@@ -39,7 +39,20 @@ struct ConvertSummary {
   double seconds = 0.0;
 };
 
-// QA of one time stream: drops non-increasing stamps (recording them) and records gaps.
+// Positions of the longest strictly increasing subsequence of t (the fewest records dropped
+// to make the stream increasing); among equally long ones, the earliest records.
+std::vector<std::size_t> increasing_subset(const std::vector<std::int64_t>& t);
+
+// The ordering half of check_stream: increasing_subset, each dropped record a finding
+// ("duplicate_time" or "non_monotonic_time") naming its kept neighbours. Returns the kept
+// positions.
+std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t_ns,
+                                     const std::vector<std::int64_t>& records,
+                                     const std::string& sequence, const std::string& stream,
+                                     std::vector<QaFinding>& qa);
+
+// QA of one time stream: drops the fewest records that make the stamps strictly increasing
+// (increasing_subset; each dropped record is a finding) and records gaps.
 // records[i] is the source record number of t_ns[i] (used in findings). Returns the kept
 // positions.
 std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t_ns,
