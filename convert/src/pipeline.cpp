@@ -353,7 +353,10 @@ ConvertSummary convert(std::vector<SourceSequence> seqs, const std::string& sour
   std::vector<Pending> pending;
   for (std::size_t si = 0; si < seqs.size(); ++si) {
     SourceSequence& s = seqs[si];
-    qa.insert(qa.end(), s.qa.begin(), s.qa.end());
+    for (QaFinding q : s.qa) {  // readers quote file content: escape it for terminal and JSON
+      q.detail = text::printable(q.detail);
+      qa.push_back(std::move(q));
+    }
     std::vector<std::int64_t> pt, it, pr, ir;
     for (const auto& p : s.poses) {
       pt.push_back(p.t_ns);

@@ -1,5 +1,7 @@
 #include "dgkit/core/error.hpp"
 
+#include "dgkit/core/text.hpp"
+
 namespace dgkit {
 
 std::string where(const std::string& file, std::int64_t line) {
@@ -10,6 +12,9 @@ std::string where(const std::string& file, std::int64_t line) {
 }
 
 DataError::DataError(std::string file, std::int64_t line, const std::string& what)
-    : std::runtime_error(where(file, line) + what), file_(std::move(file)), line_(line) {}
+    : std::runtime_error(text::printable(where(file, line) + what)), file_(std::move(file)), line_(line) {}
+
+UsageError::UsageError(const std::string& what) : std::runtime_error(text::printable(what)) {}
+UsageError::UsageError(const char* what) : UsageError(std::string(what)) {}
 
 }  // namespace dgkit

@@ -1,22 +1,23 @@
-# Kill tests (issue #9): each command is killed with SIGKILL at several points of its run
-# (fractions of an uninterrupted run's wall time), then run again; the result must equal the
+# Kill tests (issue #9): each command is killed with SIGKILL at five random points of its run
+# (fractions of an uninterrupted run's wall time, drawn from a printed seed; DGKIT_KILL_SEED
+# replays a draw), then run again; the result must equal the
 # uninterrupted run's and no temporary file may be left (tests/cli/kill_rerun.sh).
 set(KILL "@SRC@/tests/cli/kill_rerun.sh")
 
 dgkit_cli_test(NAME hardening.kill.dgconvert_robotcar
   COMMAND ${KILL} ds -- @BIN@/dgconvert robotcar @SRC@/samples/robotcar/2014-12-09-13-21-02 -o ds --env robotcar --threads 1
-  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed, every rerun identical to the reference\n$")
+  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed at random points \\(seed [0-9]+, points( 0\\.[0-9]+)+\\), every rerun identical to the reference\n$")
 
 dgkit_cli_test(NAME hardening.kill.dgconvert_carla
   COMMAND ${KILL} ds -- @BIN@/dgconvert carla @SRC@/samples/carla/Town01_route0 -o ds --env carla --threads 1
-  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed, every rerun identical to the reference\n$")
+  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed at random points \\(seed [0-9]+, points( 0\\.[0-9]+)+\\), every rerun identical to the reference\n$")
 
 # dgraster batch writes into its input dataset: each run starts from a copy of the same one.
 set(OXF "@SRC@/samples/osm/oxford.osm.bz2")
 dgkit_cli_test(NAME hardening.kill.dgraster_batch
   SETUP "execute_process(COMMAND @BIN@/dgraster synth-drive --map ${OXF} --from 51.7616665,-1.2598773 --to 51.7578633,-1.2635662 --speed 10 --rate 2 -o @WORK@/template OUTPUT_QUIET)\n"
   COMMAND ${KILL} -t template ds -- @BIN@/dgraster batch --dataset ds --map ${OXF} --route graph --threads 1
-  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed, every rerun identical to the reference\n$")
+  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed at random points \\(seed [0-9]+, points( 0\\.[0-9]+)+\\), every rerun identical to the reference\n$")
 
 # dgtrain: the three-stage method (gan, latents, pretrain, finetune) with a checkpoint every
 # 2 steps, re-run with --resume once last.pt exists; compared by tests/cli/compare_runs.py.
@@ -25,7 +26,7 @@ dgkit_cli_test(NAME hardening.kill.dgtrain_resume
   COMMAND ${KILL} -r --resume -w last.pt -c "/usr/bin/python3 @SRC@/tests/cli/compare_runs.py \$1 \$2" run --
     @BIN@/dgtrain ours --dataset kds -o run --config ck.json --steps 4 --gan-steps 4 --pretrain-steps 4
     --latent-steps 3 --batch 4 --threads 1
-  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed, every rerun identical to the reference\n$")
+  STDOUT_MATCH "^kill_rerun: [0-9]+ of [0-9]+ kills landed at random points \\(seed [0-9]+, points( 0\\.[0-9]+)+\\), every rerun identical to the reference\n$")
 
 # Broken inputs (tests/broken/<command>/<case>/, see tests/broken/README.md): one test per case,
 # run by tests/broken/run_case.sh (exit status, message naming the file and record, no crash or

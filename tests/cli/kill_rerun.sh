@@ -1,28 +1,40 @@
 #!/bin/sh
-# Kill test: runs COMMAND once to completion (the reference), then, for each fraction f of
-# FRACTIONS, starts it afresh, kills it with SIGKILL after f times the reference's wall time,
-# and runs it again to completion (adding RERUN_ARG, e.g. --resume); finally one run killed at
-# every fraction in turn on the same output before it completes. After every completed rerun the
-# output must equal the reference (diff -r, or COMPARE) and hold no temporary file
-# (*.dgkit-tmp). Fails unless at least half of the kills hit a running process.
-#   kill_rerun.sh [-t TEMPLATE] [-r RERUN_ARG [-w FILE]] [-c COMPARE] [-f "FRACTIONS"] OUT -- COMMAND...
-# TEMPLATE: a folder copied to OUT before each run (when COMMAND writes into its input, e.g.
-# dgraster batch); without it OUT is removed. COMPARE: a shell command run with the reference
-# and OUT as $1 and $2 (default diff -r). -w FILE: add RERUN_ARG only when OUT/FILE exists
-# (dgtrain --resume needs last.pt: a kill before the first checkpoint is rerun afresh).
+# Kill test: runs COMMAND once to completion (the reference), then, for each kill point f, starts
+# it afresh, kills it with SIGKILL after f times the reference's wall time, and runs it again to
+# completion (adding RERUN_ARG, e.g. --resume); finally one run killed at every point in turn on
+# the same output before it completes. After every completed rerun the output must equal the
+# reference (diff -r, or COMPARE) and hold no temporary file (*.dgkit-tmp). Fails unless at least
+# half of the kills hit a running process.
+#   kill_rerun.sh [-t TEMPLATE] [-r RERUN_ARG [-w FILE]] [-c COMPARE] [-n COUNT | -f "FRACTIONS"] OUT -- COMMAND...
+# Kill points: COUNT (default 5) fractions drawn uniformly from [0.02, 0.98) with the seed
+# $DGKIT_KILL_SEED (default: from the clock), which every message prints so that a failing
+# draw can be replayed; -f gives fixed fractions instead. TEMPLATE: a folder copied to OUT
+# before each run (when COMMAND writes into its input, e.g. dgraster batch); without it OUT is
+# removed. COMPARE: a shell command run with the reference and OUT as $1 and $2 (default
+# diff -r). -w FILE: add RERUN_ARG only when OUT/FILE exists (dgtrain --resume needs last.pt:
+# a kill before the first checkpoint is rerun afresh).
 # Prints one summary line.
 set -eu
-template= rerun= when= compare= fractions="0.1 0.3 0.5 0.7 0.9"
-while getopts t:r:w:c:f: opt; do
+template= rerun= when= compare= fractions= count=5
+while getopts t:r:w:c:f:n: opt; do
   case $opt in
     t) template=$OPTARG ;;
     r) rerun=$OPTARG ;;
     w) when=$OPTARG ;;
     c) compare=$OPTARG ;;
     f) fractions=$OPTARG ;;
+    n) count=$OPTARG ;;
     *) exit 2 ;;
   esac
 done
+seed=${DGKIT_KILL_SEED:-$(($(date +%s%N) % 2147483647))}
+kind=fixed
+if [ -z "$fractions" ]; then
+  kind=random
+  fractions=$(awk -v seed="$seed" -v n="$count" 'BEGIN { srand(seed); for (i = 0; i < n; ++i) printf "%.4f ", 0.02 + 0.96 * rand() }')
+fi
+draw="seed $seed, points $(echo $fractions)"
+[ "$kind" = random ] || draw="points $(echo $fractions)"
 shift $((OPTIND - 1))
 out=$1
 shift
@@ -34,7 +46,7 @@ fresh() {
 }
 log=$out.log
 # Runs a command to completion, quietly unless it fails.
-complete() { "$@" >"$log" 2>&1 || { st=$?; cat "$log" >&2; echo "kill_rerun: exit $st: $*" >&2; exit 1; }; }
+complete() { "$@" >"$log" 2>&1 || { st=$?; cat "$log" >&2; echo "kill_rerun: exit $st ($draw): $*" >&2; exit 1; }; }
 rerun_arg() { if [ -z "$when" ] || [ -e "$out/$when" ]; then echo "$rerun"; fi; }
 now_ms() { echo $(($(date +%s%N) / 1000000)); }
 
@@ -55,13 +67,13 @@ run_killed() {
 
 check() {
   if [ -n "$compare" ]; then
-    sh -c "$compare" check "$ref" "$out" >"$log" 2>&1 || { cat "$log" >&2; echo "kill_rerun: $out differs from the reference after $1" >&2; exit 1; }
+    sh -c "$compare" check "$ref" "$out" >"$log" 2>&1 || { cat "$log" >&2; echo "kill_rerun: $out differs from the reference after $1 ($draw)" >&2; exit 1; }
   else
-    diff -r "$ref" "$out" >&2 || { echo "kill_rerun: $out differs from the reference after $1" >&2; exit 1; }
+    diff -r "$ref" "$out" >&2 || { echo "kill_rerun: $out differs from the reference after $1 ($draw)" >&2; exit 1; }
   fi
   left=$(find "$out" -name '*.dgkit-tmp' | head -n 3)
   if [ -n "$left" ]; then
-    echo "kill_rerun: temporary files left after $1: $left" >&2
+    echo "kill_rerun: temporary files left after $1 ($draw): $left" >&2
     exit 1
   fi
 }
@@ -94,7 +106,7 @@ complete "$@" $(rerun_arg)
 check "successive kills"
 
 if [ $((2 * killed)) -lt "$tried" ]; then
-  echo "kill_rerun: only $killed of $tried kills hit a running process (the run takes ${total} ms)" >&2
+  echo "kill_rerun: only $killed of $tried kills hit a running process (the run takes ${total} ms; $draw)" >&2
   exit 1
 fi
-echo "kill_rerun: $killed of $tried kills landed, every rerun identical to the reference"
+echo "kill_rerun: $killed of $tried kills landed at $kind points ($draw), every rerun identical to the reference"

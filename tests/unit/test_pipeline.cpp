@@ -142,6 +142,23 @@ TEST(Pipeline, ExactPacketTimesNeedNoInterpolation) {
   fs::remove_all(root);
 }
 
+// A reader's finding that quotes binary bytes from its file (an INS status field, say) is
+// stored escaped: the manifest is valid UTF-8 JSON (nlohmann's writer threw on the raw bytes,
+// an internal error after the images were written).
+TEST(Pipeline, FindingsQuotingBinaryBytesAreStoredEscaped) {
+  const fs::path root = test::temp_dir("pipeline-binary-qa");
+  const fs::path drive = write_drive(root, 12, 0);
+  SourceSequence seq = KittiReader({}).read(drive);
+  seq.qa.push_back({seq.name, "ins_status", 3, std::string("status INS_\xff\x01\x1b[31m")});
+  const auto summary = convert::convert({seq}, "kitti", root / "ds", small(), R"({"options":{}})");
+  ASSERT_EQ(summary.qa.size(), 1u);
+  EXPECT_EQ(summary.qa[0].detail, "status INS_\\xff\\x01\\x1b[31m");
+  const Dataset ds = read_dataset(root / "ds", {});
+  ASSERT_EQ(ds.manifest.qa.size(), 1u);
+  EXPECT_EQ(ds.manifest.qa[0].detail, "status INS_\\xff\\x01\\x1b[31m");
+  fs::remove_all(root);
+}
+
 TEST(Pipeline, ExtrapolatesOnlyWithinTolerance) {
   const fs::path root = test::temp_dir("extrap");
   const fs::path drive = write_drive(root, 10, 15'000'000);  // last image 15 ms past the last packet

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
 
@@ -68,4 +69,30 @@ TEST(Text, SafeNamesAndContainedPaths) {
   EXPECT_FALSE(is_contained_relative_path("/etc/passwd"));
   EXPECT_FALSE(is_contained_relative_path("images//x.png"));
   EXPECT_FALSE(is_contained_relative_path("images\\x.png"));
+}
+
+TEST(Text, PrintableEscapesBinaryAndKeepsUtf8) {
+  using text::printable;
+  EXPECT_EQ(printable("plain, with\ttab\nand newline"), "plain, with\ttab\nand newline");
+  EXPECT_EQ(printable("caf\xc3\xa9 \xe2\x89\xa5 1 \xf0\x9f\x9a\x97"), "caf\xc3\xa9 \xe2\x89\xa5 1 \xf0\x9f\x9a\x97");
+  EXPECT_EQ(printable(std::string("a\0b", 3)), "a\\x00b");
+  EXPECT_EQ(printable("\x1b[31mred\r\x7f"), "\\x1b[31mred\\x0d\\x7f");
+  EXPECT_EQ(printable("5\xfe" "1.75"), "5\\xfe1.75");                  // stray byte
+  EXPECT_EQ(printable("\xc3"), "\\xc3");                              // truncated sequence
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");                     // overlong '/'
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");            // UTF-16 surrogate
+  EXPECT_EQ(printable("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");   // above U+10FFFF
+  EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");                     // C1 control NEL
+  const std::string messy = "\xff\x01 ok \xe2\x82";
+  EXPECT_EQ(printable(printable(messy)), printable(messy));
+  EXPECT_TRUE(text::is_printable(printable(messy)));
+  EXPECT_FALSE(text::is_printable(messy));
+  EXPECT_TRUE(text::is_printable("caf\xc3\xa9"));
+}
+
+TEST(Text, ErrorsEscapeQuotedBytes) {
+  const DataError e("in\xff.csv", 3, "column 'x': expected a number, got '\x01\x02'");
+  EXPECT_STREQ(e.what(), "file 'in\\xff.csv' line 3: column 'x': expected a number, got '\\x01\\x02'");
+  EXPECT_EQ(e.file(), "in\xff.csv");  // the path itself is kept for the program
+  EXPECT_STREQ(UsageError("--env '\x1b]0;x'").what(), "--env '\\x1b]0;x'");
 }

@@ -5,6 +5,7 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
+#include "dgkit/core/text.hpp"
 #include "dgkit/core/version.hpp"
 
 namespace dgkit::tools {
@@ -32,6 +33,15 @@ int run_app(CLI::App& app, int argc, char** argv) {
   g_argv.assign(argv, argv + argc);
   const std::string name = app.get_name();
   try {
+    // The command line is recorded in JSON (manifests, run configs, reports), which holds
+    // text, not arbitrary bytes: refuse what JSON cannot hold rather than fail half-way.
+    for (int i = 1; i < argc; ++i) {
+      const std::string_view a(argv[i]);
+      if (!text::is_printable(a))
+        throw UsageError("argument " + std::to_string(i) + " ('" + text::printable(a) +
+                         "') is not printable UTF-8 text; dgkit records its command line in JSON "
+                         "(rename the path or reach it through a symlink with a UTF-8 name)");
+    }
     app.parse(argc, argv);
     return 0;
   } catch (const CLI::CallForHelp& e) {
@@ -41,7 +51,7 @@ int run_app(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << name << ": error: " << e.what() << "\n(run '" << name << " --help' for usage)\n";
+    std::cerr << name << ": error: " << text::printable(e.what()) << "\n(run '" << name << " --help' for usage)\n";
     return static_cast<int>(ExitCode::kUsage);
   } catch (const UsageError& e) {
     std::cerr << name << ": error: " << e.what() << "\n";
@@ -50,7 +60,7 @@ int run_app(CLI::App& app, int argc, char** argv) {
     std::cerr << name << ": error: " << e.what() << "\n";
     return static_cast<int>(ExitCode::kData);
   } catch (const std::exception& e) {
-    std::cerr << name << ": internal error: " << e.what() << "\n";
+    std::cerr << name << ": internal error: " << text::printable(e.what()) << "\n";
     return 3;
   }
 }

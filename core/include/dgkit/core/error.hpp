@@ -10,6 +10,8 @@ namespace dgkit {
 enum class ExitCode : int { kOk = 0, kData = 1, kUsage = 2 };
 
 // A problem with input data. Names the file and, when known, the 1-based line or record.
+// Messages of both error types pass through text::printable: bytes quoted from a broken file
+// are escaped (\xNN), never echoed raw.
 class DataError : public std::runtime_error {
  public:
   DataError(std::string file, std::int64_t line, const std::string& what);
@@ -25,7 +27,8 @@ class DataError : public std::runtime_error {
 // A problem with the command line or options (exit code 2).
 class UsageError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit UsageError(const std::string& what);
+  explicit UsageError(const char* what);
 };
 
 // "file 'a/b.txt' line 12: " (or without the line when line <= 0).

@@ -40,6 +40,13 @@ std::string format_double(double v);
 // Unix epoch, treating the clock time as UTC. Exact: no floating point involved.
 bool parse_datetime_ns(std::string_view token, std::int64_t& ns);
 
+// s made safe to print and to store in JSON: well-formed UTF-8 is kept, every other byte and
+// every control character but newline and tab is written as \xNN (so binary garbage from a
+// file cannot reach a terminal as escape sequences or make a JSON writer throw). Idempotent.
+std::string printable(std::string_view s);
+// True when printable(s) == s.
+bool is_printable(std::string_view s);
+
 // A name usable as sequence or environment label: [A-Za-z0-9_.+-]{1,128}, not "." or "..".
 bool is_safe_name(std::string_view s);
 
