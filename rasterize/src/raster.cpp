@@ -47,14 +47,33 @@ void Coverage::fill_convex(const Vec2* pts, int n, int subsamples) {
   const long k0 = std::max(0L, static_cast<long>(std::ceil(ymin * s - 0.5)));
   const long k1 = std::min(static_cast<long>(height_) * subsamples - 1,
                            static_cast<long>(std::ceil(ymax * s - 0.5)) - 1);
+  // Edges in canonical order (lower end first), so that an edge shared by two polygons gives
+  // bit-identical crossings in both: their coverages then sum exactly, without seams. The
+  // slope is divided once per edge, not once per sub-scanline.
+  struct ScanEdge {
+    double y0, y1, x0, slope;
+  };
+  ScanEdge edge_buf[16];
+  std::vector<ScanEdge> edge_vec;
+  ScanEdge* edges = edge_buf;
+  if (n > 16) {
+    edge_vec.resize(static_cast<std::size_t>(n));
+    edges = edge_vec.data();
+  }
+  int ne = 0;
+  for (int i = 0; i < n; ++i) {
+    Vec2 p = pts[i], q = pts[(i + 1) % n];
+    if (p.y > q.y) std::swap(p, q);
+    if (!(p.y < q.y)) continue;  // horizontal: never crossed by a sub-scanline
+    edges[ne++] = {p.y, q.y, p.x, (q.x - p.x) / (q.y - p.y)};
+  }
   for (long k = k0; k <= k1; ++k) {
     const double y = (static_cast<double>(k) + 0.5) / s;
     double xl = 1e300, xr = -1e300;
-    for (int i = 0; i < n; ++i) {
-      Vec2 p = pts[i], q = pts[(i + 1) % n];
-      if (p.y > q.y) std::swap(p, q);  // canonical order: shared edges give identical x
-      if (!(p.y <= y && y < q.y)) continue;
-      const double x = p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
+    for (int i = 0; i < ne; ++i) {
+      const ScanEdge& e = edges[i];
+      if (!(e.y0 <= y && y < e.y1)) continue;
+      const double x = e.x0 + (y - e.y0) * e.slope;
       xl = std::min(xl, x);
       xr = std::max(xr, x);
     }
@@ -132,12 +151,18 @@ void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage
   out.width = W;
   out.height = H;
   out.pixels.resize(static_cast<std::size_t>(W) * H * 3);
-  const float* c[3] = {road_.data(), edges_.data(), route_.data()};
-  std::uint8_t* px = out.pixels.data();
+  // Coverage to 8 bits (x 255, rounded, saturated at full coverage) and the three planes
+  // interleaved as RGB: OpenCV's SIMD conversion and merge, half the time of a scalar loop.
+  const Coverage* layers[3] = {&road_, &edges_, &route_};
   const std::size_t n = static_cast<std::size_t>(W) * H;
-  for (std::size_t i = 0; i < n; ++i)
-    for (int ch = 0; ch < 3; ++ch)
-      px[3 * i + ch] = static_cast<std::uint8_t>(std::min(c[ch][i], 1.0f) * 255.0f + 0.5f);
+  planes_.resize(3 * n);
+  cv::Mat planes[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    planes[ch] = cv::Mat(H, W, CV_8U, planes_.data() + ch * n);
+    cv::Mat(H, W, CV_32F, const_cast<float*>(layers[ch]->data())).convertTo(planes[ch], CV_8U, 255.0);
+  }
+  cv::Mat rgb(H, W, CV_8UC3, out.pixels.data());
+  cv::merge(planes, 3, rgb);
 }
 
 std::vector<std::uint8_t> encode_png(const CropImage& img) {

@@ -74,6 +74,7 @@ class Rasterizer {
   CropOptions opts_;
   Candidates cand_;
   Coverage road_, edges_, route_;
+  std::vector<std::uint8_t> planes_;  // the layers at 8 bits, before interleaving
 };
 
 // Lossless PNG (R road, G edges, B route), byte-identical for identical images.
