@@ -17,7 +17,12 @@ target_link_libraries(dgkit_rasterize
   PRIVATE Osmium::Osmium CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
     dgkit_warnings)
 # CGAL wants -frounding-math only where it is used.
-set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
+# -fno-sanitize=vptr (a no-op without -fsanitize): CGAL's arrangement DCEL downcasts its
+# vertex, halfedge and face records, which UBSan's vptr check reports; suppressed, each of the
+# millions of downcasts of the Oxford union still took the check's slow path (two syscalls),
+# minutes per map in the asan preset. The rest of dgkit keeps the check.
+set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS
+  "-Wno-conversion;-Wno-shadow;-fno-sanitize=vptr")
 set_source_files_properties(src/osm.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
 # libosmium's area builder trips a GCC 12 false positive (strlen of an empty user name).
 set_source_files_properties(src/osm_areas.cpp PROPERTIES COMPILE_OPTIONS

@@ -13,4 +13,4 @@ target_link_libraries(dgkit_synth
   PRIVATE embree TBB::tbb CGAL::CGAL GeographicLib::GeographicLib opencv_imgproc opencv_imgcodecs dgkit_warnings)
 # CGAL (roof and land use triangulation) only in world_triangulate.cpp, with its warnings off.
 set_source_files_properties(src/world_triangulate.cpp PROPERTIES
-  COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
+  COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow;-fno-sanitize=vptr")  # see rasterize/CMakeLists.txt
