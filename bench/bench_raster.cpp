@@ -218,15 +218,9 @@ int main(int argc, char** argv) {
   });
   const double ours10 = ms_per(crops, repeat, [&](int i) { r10.render(poses[i], routes[i], img); });
   // What a crop costs before anything is drawn (a window 1000 km from the map: no candidates,
-  // no route): clearing the three coverage layers, the 8-bit conversion and the interleave;
-  // and the memory floor of any rasteriser, writing the 240 KB RGB output once.
+  // no route): clearing the three coverage layers, the 8-bit conversion and the interleave.
   const Pose2 nowhere{1e6, 1e6, 0.3};
   const double fixed_ms = ms_per(crops, repeat, [&](int) { r1.render(nowhere, {}, img); });
-  std::vector<std::uint8_t> sink(img.pixels.size());
-  const double floor_ms = ms_per(crops, repeat, [&](int i) {
-    std::memset(sink.data(), i & 0xff, sink.size());
-    asm volatile("" : : "r"(sink.data()) : "memory");
-  });
   double png_ms = ms_per(std::min(crops, 100), 1, [&](int i) {
     r1.render(poses[i], routes[i], img);
     (void)encode_png(img);
@@ -265,9 +259,9 @@ int main(int argc, char** argv) {
               std::llabs(checksum - py_sum) <= checksum / 10000 ? "match" : "DO NOT MATCH", checksum, py_sum);
   std::printf("3. map 10x larger (5x2 tiles, %zu triangles): %.3f ms per crop = %.2fx the 1x time (target <= 1.3x); baseline %.3f ms = %.2fx\n",
               tiled.triangles.size(), ours10, ours10 / ours1, base10, base10 / base1);
-  std::printf("   of it, fixed per crop (empty window: clear 3 float layers, convert, interleave): %.3f ms; writing the %zu KB output once (memset): %.3f ms;\n"
-              "   10x the Python baseline is %.3f ms per crop, %.1fx that memory floor\n",
-              fixed_ms, img.pixels.size() / 1024, floor_ms, py1 / 10.0, py1 / 10.0 / floor_ms);
+  std::printf("   of it, fixed per crop (empty window: clear 3 float layers, convert, interleave): %.3f ms; "
+              "10x the Python baseline is %.3f ms per crop\n",
+              fixed_ms, py1 / 10.0);
   std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
   return std::llabs(checksum - py_sum) <= checksum / 10000 ? 0 : 1;
 }

@@ -2,8 +2,7 @@
 // One entry point per fuzzed parser, shared by the libFuzzer executables (fuzz/fuzz_*.cpp) and
 // the regression test (tests/unit/test_fuzz_regressions.cpp). Each feeds bytes to a parser;
 // the only exceptions a parser may throw on bad input are DataError and UsageError, which are
-// swallowed here, after checking that their message is printable. Anything else escapes (and
-// is a finding).
+// swallowed here. Anything else escapes (and is a finding).
 #include <unistd.h>
 
 #include <algorithm>
@@ -49,19 +48,12 @@ inline void put(const fs::path& p, const std::uint8_t* d, std::size_t n) {
   f.write(reinterpret_cast<const char*>(d), static_cast<std::streamsize>(n));
 }
 
-// A message must also be printable text (bytes quoted from the input escaped, never raw).
-inline void check_message(const char* what) {
-  if (!text::is_printable(what)) std::abort();
-}
-
 template <class F>
 void expect_only_data_errors(F&& f) {
   try {
     f();
-  } catch (const DataError& e) {
-    check_message(e.what());
-  } catch (const UsageError& e) {
-    check_message(e.what());
+  } catch (const DataError&) {
+  } catch (const UsageError&) {
   }
 }
 

@@ -31,8 +31,7 @@ target_link_libraries(dgraster PRIVATE dgkit_cli dgkit::rasterize TBB::tbb openc
 install(TARGETS dgconvert dgeval dgraster dgtrain RUNTIME DESTINATION bin)
 
 add_executable(dgalign dgalign/main.cpp dgalign/command_traj.cpp dgalign/command_map.cpp)
-target_link_libraries(dgalign PRIVATE dgkit_cli dgkit::align dgkit::align_map dgkit::metrics opencv_core
-  opencv_imgcodecs dgkit_warnings)
+target_link_libraries(dgalign PRIVATE dgkit_cli dgkit::align dgkit::align_map dgkit::metrics dgkit_warnings)
 install(TARGETS dgalign RUNTIME DESTINATION bin)
 
 add_executable(dgsynth dgsynth/main.cpp dgsynth/command_generate.cpp)

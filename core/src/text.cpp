@@ -147,9 +147,6 @@ std::size_t utf8_length(std::string_view s, std::size_t i) {
   return n;
 }
 
-// ASCII bytes kept as they are: printable characters, newline and tab.
-bool kept_ascii(unsigned char c) { return (c >= 0x20 && c != 0x7F) || c == '\n' || c == '\t'; }
-
 }  // namespace
 
 std::string printable(std::string_view s) {
@@ -159,7 +156,7 @@ std::string printable(std::string_view s) {
   for (std::size_t i = 0; i < s.size();) {
     const auto c = static_cast<unsigned char>(s[i]);
     if (c < 0x80) {
-      if (kept_ascii(c)) out += static_cast<char>(c);
+      if ((c >= 0x20 && c != 0x7F) || c == '\n' || c == '\t') out += static_cast<char>(c);
       else out += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
       ++i;
       continue;
@@ -175,19 +172,6 @@ std::string printable(std::string_view s) {
   return out;
 }
 
-bool is_printable(std::string_view s) {
-  for (std::size_t i = 0; i < s.size();) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c < 0x80) {
-      if (!kept_ascii(c)) return false;
-      ++i;
-    } else if (const std::size_t n = utf8_length(s, i); n > 0) {
-      i += n;
-    } else {
-      return false;
-    }
-  }
-  return true;
-}
+bool is_printable(std::string_view s) { return printable(s) == s; }
 
 }  // namespace dgkit::text

@@ -388,13 +388,27 @@ Layout layout(const Chart& c, double w, double h) {
   return L;
 }
 
-std::vector<std::uint8_t> render_chart(const Chart& c) {
-  if (c.width < 200 || c.height < 150 || c.width > 8000 || c.height > 8000)
-    throw UsageError("plot: size " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                     " outside 200x150 .. 8000x8000 px");
-  Surface s = new_surface(c.width, c.height);
+std::vector<std::uint8_t> render_chart(const Chart& c) { return render_charts({c}); }
+
+std::vector<std::uint8_t> render_charts(const std::vector<Chart>& charts) {
+  int width = 0, height = 0;
+  for (const Chart& c : charts) {
+    if (c.width < 200 || c.height < 150 || c.width > 8000 || c.height > 8000)
+      throw UsageError("plot: size " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                       " outside 200x150 .. 8000x8000 px");
+    width = std::max(width, c.width);
+    height += c.height;
+  }
+  if (charts.empty() || height > 8000) throw UsageError("plot: 1 to 8000 px of charts, got " + std::to_string(height));
+  Surface s = new_surface(width, height);
   Context cr(cairo_create(s.get()));
-  draw_chart(cr.get(), c, 0, 0, c.width, c.height);
+  cairo_set_source_rgb(cr.get(), 1, 1, 1);
+  cairo_paint(cr.get());
+  double y = 0;
+  for (const Chart& c : charts) {
+    draw_chart(cr.get(), c, 0, y, c.width, c.height);
+    y += c.height;
+  }
   return to_png(s.get());
 }
 

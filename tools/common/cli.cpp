@@ -51,7 +51,7 @@ int run_app(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << name << ": error: " << text::printable(e.what()) << "\n(run '" << name << " --help' for usage)\n";
+    std::cerr << name << ": error: " << e.what() << "\n(run '" << name << " --help' for usage)\n";
     return static_cast<int>(ExitCode::kUsage);
   } catch (const UsageError& e) {
     std::cerr << name << ": error: " << e.what() << "\n";

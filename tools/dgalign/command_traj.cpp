@@ -4,9 +4,6 @@
 #include <cstdio>
 #include <memory>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include "../common/cli.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
@@ -89,15 +86,7 @@ void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Tr
   bottom.ylabel = "APE (m)";
   bottom.series = {err};
   bottom.height = 320;
-  const auto to_mat = [](const std::vector<std::uint8_t>& png) {
-    const plot::Image im = plot::decode_png(png);
-    return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data())).clone();
-  };
-  cv::Mat both;
-  cv::vconcat(to_mat(plot::render_chart(top)), to_mat(plot::render_chart(bottom)), both);
-  std::vector<std::uint8_t> png;
-  cv::imencode(".png", both, png);
-  plot::write_png(a.plot, png);
+  plot::write_png(a.plot, plot::render_charts({top, bottom}));
 }
 
 void run_traj(const TrajArgs& a) {

@@ -55,6 +55,8 @@ Layout layout(const Chart& c, double w, double h);
 
 // PNG bytes of a chart (c.width × c.height, white background).
 std::vector<std::uint8_t> render_chart(const Chart& c);
+// PNG bytes of charts one above the other (as wide as the widest, white background).
+std::vector<std::uint8_t> render_charts(const std::vector<Chart>& charts);
 
 // An image given as 8-bit BGR rows (OpenCV's layout), empty when absent.
 struct Image {
