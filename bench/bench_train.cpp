@@ -1,9 +1,10 @@
-// bench_train: dgtrain's training step (C++ LibTorch) against the same model, batch and
+// bench_train: dgtrain's training step (C++ LibTorch) against the same network, batch and
 // optimiser in Python PyTorch 1.13 (bench/train_baseline.py), as a ratio python/C++
-// (>= 1.0: C++ at least as fast); with --dataset, the loader's wait as a share of the step;
-// and stage 2's latent inference per batch (what per-batch re-inference costs every step,
-// against a cache look-up).
-//   bench_train [--size paper|small] [--steps N] [--threads N] [--dataset DIR] [--no-python]
+// (>= 1.0: C++ at least as fast), with the peak resident memory of each; with --dataset, the
+// loader's wait as a share of the step; and stage 2's latent inference per batch (what
+// per-batch re-inference costs every step, against a cache look-up). The network is a preset's
+// (default paper: the authors' EncoderWithV and NT decoder at 6×200×400, batch 32).
+//   bench_train [--preset paper|cpu|cpu-small] [--steps N] [--threads N] [--dataset DIR] [--no-python]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <sys/resource.h>
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/train/loader.hpp"
@@ -24,11 +26,23 @@ using torch::Tensor;
 namespace {
 
 struct Cfg {
-  int batch = 32, height = 200, width = 400, fc = 256, dec = 512, steps = 10, threads = 2;
-  std::vector<int> channels{64, 128, 256, 64};
+  TrainOptions o = preset("paper");
+  int steps = 10, threads = 2;
   std::string dataset;
   bool python = true;
 };
+
+std::string joined(const std::vector<int>& v) {
+  std::string s;
+  for (int x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+  return s;
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -41,13 +55,18 @@ struct Model {
   nn::Encoder enc{nullptr};
   nn::Decoder dec{nullptr};
   std::unique_ptr<torch::optim::Adam> opt;
-  explicit Model(const Cfg& c) {
+  explicit Model(const TrainOptions& o) {
     torch::manual_seed(0);
     nn::EncoderConfig ec;
-    ec.channels = c.channels;
-    ec.fc = c.fc;
+    ec.in_height = o.image_height;
+    ec.in_width = o.image_width;
+    ec.channels = o.encoder_channels;
+    ec.kernels = o.encoder_kernels;
+    ec.strides = o.encoder_strides;
+    ec.fc = o.encoder_fc;
+    ec.out = o.latent_dim;
     enc = nn::Encoder(ec);
-    dec = nn::Decoder(64, c.dec, nn::Scales{});
+    dec = nn::Decoder(o.latent_dim, o.decoder_width, nn::Scales{});
     auto p = enc->parameters();
     const auto d = dec->parameters();
     p.insert(p.end(), d.begin(), d.end());
@@ -57,7 +76,7 @@ struct Model {
     const auto mask = torch::ones_like(head);
     const auto r = nn::risk(dec->forward(t, enc->forward(img, v), v), y, head, mask, 5.0, 25.0);
     auto loss = r;
-    if (nirm) loss = r + nn::grad_norm_penalty(r, dec->parameters());
+    if (nirm) loss = r + nn::grad_norm_penalty(r, dec->parameters(), /*per_tensor_mean=*/true);
     opt->zero_grad();
     loss.backward();
     opt->step();
@@ -71,10 +90,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--size") {
-      if (next() == "small") {
-        c.height = 50, c.width = 100, c.channels = {8, 16, 32, 32}, c.fc = 64, c.dec = 128, c.batch = 8;
-      }
+    if (a == "--preset") {
+      c.o = preset(next());
     } else if (a == "--steps") {
       c.steps = std::stoi(next());
     } else if (a == "--threads") {
@@ -89,12 +106,14 @@ int main(int argc, char** argv) {
     }
   }
   init_runtime(c.threads);
-  Model m(c);
-  const auto img = torch::rand({c.batch, 6, c.height, c.width});
-  const auto v = torch::rand({c.batch}) * 10;
-  const auto t = torch::linspace(3.0 / 16, 3.0, 16).unsqueeze(0).expand({c.batch, 16});
-  const auto y = torch::randn({c.batch, 16, 2}) * 5;
-  const auto head = torch::randn({c.batch, 16}) * 0.1;
+  const TrainOptions& o = c.o;
+  const int batch = o.batch;
+  Model m(o);
+  const auto img = torch::rand({batch, 6, o.image_height, o.image_width});
+  const auto v = torch::rand({batch}) * 10;
+  const auto t = torch::linspace(3.0 / 16, 3.0, 16).unsqueeze(0).expand({batch, 16});
+  const auto y = torch::randn({batch, 16, 2}) * 5;
+  const auto head = torch::randn({batch, 16}) * 0.1;
   double cpp[2];
   for (int mode = 0; mode < 2; ++mode) {
     std::vector<double> times;
@@ -105,17 +124,22 @@ int main(int argc, char** argv) {
     }
     cpp[mode] = 1e3 * median(times);
   }
-  std::string chans;
-  for (int ch : c.channels) chans += (chans.empty() ? "" : ",") + std::to_string(ch);
-  std::printf("model: batch %d of 6x%dx%d, encoder %s fc %d, decoder %d, Adam, %d threads\n", c.batch, c.height,
-              c.width, chans.c_str(), c.fc, c.dec, c.threads);
-  std::printf("C++    step: risk %.1f ms, risk+NIRM %.1f ms\n", cpp[0], cpp[1]);
+  const double cpp_rss = peak_rss_mb();
+  std::size_t params = 0;
+  for (const auto& p : m.enc->parameters()) params += p.numel();
+  std::printf("model (preset %s): batch %d of 6x%dx%d, encoder %s k %s s %s -> %lld features, fc %d (%zu parameters), "
+              "decoder %d, Adam, %d threads\n",
+              o.preset.c_str(), batch, o.image_height, o.image_width, joined(o.encoder_channels).c_str(),
+              joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(),
+              static_cast<long long>(m.enc->feature_dim()), o.encoder_fc, params, o.decoder_width, c.threads);
+  std::printf("C++    step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", cpp[0], cpp[1], cpp_rss);
   if (c.python) {
-    const std::string cmd = "/usr/bin/python3 " DGKIT_BENCH_DIR "/train_baseline.py --batch " + std::to_string(c.batch) +
-                            " --height " + std::to_string(c.height) + " --width " + std::to_string(c.width) +
-                            " --channels " + chans + " --fc " + std::to_string(c.fc) + " --decoder-width " +
-                            std::to_string(c.dec) + " --steps " + std::to_string(c.steps) + " --threads " +
-                            std::to_string(c.threads);
+    const std::string cmd = "/usr/bin/python3 " DGKIT_BENCH_DIR "/train_baseline.py --batch " + std::to_string(batch) +
+                            " --height " + std::to_string(o.image_height) + " --width " + std::to_string(o.image_width) +
+                            " --channels " + joined(o.encoder_channels) + " --kernels " + joined(o.encoder_kernels) +
+                            " --strides " + joined(o.encoder_strides) + " --fc " + std::to_string(o.encoder_fc) +
+                            " --decoder-width " + std::to_string(o.decoder_width) + " --steps " +
+                            std::to_string(c.steps) + " --threads " + std::to_string(c.threads);
     FILE* p = popen(cmd.c_str(), "r");
     std::string out;
     char buf[512];
@@ -125,8 +149,8 @@ int main(int argc, char** argv) {
       std::printf("python: baseline failed (rc %d); is python3-torch installed?\n", rc);
     } else {
       const auto j = nlohmann::json::parse(out);
-      const double pr = j["risk_ms"], pn = j["nirm_ms"];
-      std::printf("Python step: risk %.1f ms, risk+NIRM %.1f ms\n", pr, pn);
+      const double pr = j["risk_ms"], pn = j["nirm_ms"], prss = j["peak_rss_mb"];
+      std::printf("Python step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", pr, pn, prss);
       std::printf("ratio python/C++: risk %.2f, risk+NIRM %.2f (>= 1.0: C++ as fast or faster)\n", pr / cpp[0], pn / cpp[1]);
     }
   }
@@ -135,18 +159,18 @@ int main(int argc, char** argv) {
   {
     const auto gparams = m.dec->parameters();
     const double t0 = now();
-    auto z = torch::zeros({c.batch, 64}).requires_grad_(true);
+    auto z = torch::randn({batch, o.latent_dim}).requires_grad_(true);
     torch::optim::Adam opt({z}, torch::optim::AdamOptions(0.1));
     for (int it = 0; it < 50; ++it) {
       const auto r = nn::risk(m.dec->forward(t, z, v), y, head, torch::ones_like(head), 5.0, 25.0);
-      const auto loss = r + nn::grad_norm_penalty(r, gparams) + 1e-2 * z.pow(2).sum(1).mean();
+      const auto loss = r + 0.1 * nn::grad_norm_penalty(r, gparams, true) + 1e-2 * z.pow(2).sum(1).mean();
       opt.zero_grad();
       torch::autograd::backward({loss}, {}, c10::nullopt, false, {z});
       opt.step();
     }
     const double infer = now() - t0;
-    const auto cache = torch::randn({10000, 64});
-    const auto ids = torch::randint(0, 10000, {c.batch}, torch::kLong);
+    const auto cache = torch::randn({10000, o.latent_dim});
+    const auto ids = torch::randint(0, 10000, {batch}, torch::kLong);
     const double t1 = now();
     for (int i = 0; i < 100; ++i) (void)cache.index_select(0, ids);
     const double look = (now() - t1) / 100;
@@ -158,12 +182,12 @@ int main(int argc, char** argv) {
     ro.verify_checksums = false;
     auto ds = std::make_shared<Dataset>(read_dataset(c.dataset, ro));
     SourceOptions so;
-    so.width = c.width;
-    so.height = c.height;
+    so.width = o.image_width;
+    so.height = o.image_height;
     so.cache_images = false;  // worst case: decode every batch
     auto src = std::make_shared<DataSource>(ds, so);
     LoaderOptions lo;
-    lo.batch = c.batch;
+    lo.batch = batch;
     lo.threads = 2;
     Loader loader(src, lo, 0);
     double step_s = 0;

@@ -1,13 +1,15 @@
 """The dgtrain model and step in Python PyTorch (Debian python3-torch 1.13), for bench_train.
 
 Same architecture, batch, optimiser and malloc/thread settings as bench/bench_train.cpp.
-Prints one JSON line: {"risk_ms": ..., "nirm_ms": ...} (median step time, milliseconds).
+Prints one JSON line: {"risk_ms": ..., "nirm_ms": ..., "peak_rss_mb": ...} (median step time,
+milliseconds; peak resident memory of this process).
 Run with /usr/bin/python3 (the interpreter that sees python3-torch).
 """
 import argparse
 import ctypes
 import json
 import math
+import resource
 import time
 
 # Same as dgkit::train::init_runtime: keep freed memory (page faults are expensive here).
@@ -22,20 +24,30 @@ import torch  # noqa: E402
 
 
 class Encoder(torch.nn.Module):
-    def __init__(self, channels, fc, out):
+    """The authors' EncoderWithV: conv k/s (padding k//2) -> BN -> LeakyReLU -> max-pool per
+    block, the last block conv -> LeakyReLU; flatten; speed; Linear -> LeakyReLU -> Linear."""
+
+    def __init__(self, channels, kernels, strides, height, width, fc, out):
         super().__init__()
-        layers, c_in = [], 6
-        for c in channels:
-            layers += [torch.nn.Conv2d(c_in, c, 3, padding=1, bias=False), torch.nn.BatchNorm2d(c),
-                       torch.nn.ReLU(), torch.nn.MaxPool2d(2)]
+        layers, c_in, h, w = [], 6, height, width
+        for i, (c, k, s) in enumerate(zip(channels, kernels, strides)):
+            last = i + 1 == len(channels)
+            layers.append(torch.nn.Conv2d(c_in, c, k, stride=s, padding=k // 2))
+            h, w = (h + 2 * (k // 2) - k) // s + 1, (w + 2 * (k // 2) - k) // s + 1
+            if not last:
+                layers += [torch.nn.BatchNorm2d(c), torch.nn.LeakyReLU(0.01), torch.nn.MaxPool2d(2)]
+                h, w = h // 2, w // 2
+            else:
+                layers.append(torch.nn.LeakyReLU(0.01))
             c_in = c
         self.trunk = torch.nn.Sequential(*layers)
-        self.fc1 = torch.nn.Linear(c_in + 1, fc)
+        self.fc1 = torch.nn.Linear(c_in * h * w + 1, fc)
         self.fc2 = torch.nn.Linear(fc, out)
 
     def forward(self, img, v):
-        f = self.trunk(img).mean((2, 3))
-        return self.fc2(torch.relu(self.fc1(torch.cat([f, (v / 10.0).unsqueeze(1)], 1))))
+        f = self.trunk(img).flatten(1)
+        h = torch.cat([f, (v / 10.0).unsqueeze(1)], 1)
+        return self.fc2(torch.nn.functional.leaky_relu(self.fc1(h), 0.01))
 
 
 class Decoder(torch.nn.Module):
@@ -72,6 +84,8 @@ def main():
     ap.add_argument("--height", type=int, default=200)
     ap.add_argument("--width", type=int, default=400)
     ap.add_argument("--channels", default="64,128,256,64")
+    ap.add_argument("--kernels", default="5,5,3,3")
+    ap.add_argument("--strides", default="3,4,2,2")
     ap.add_argument("--fc", type=int, default=256)
     ap.add_argument("--decoder-width", type=int, default=512)
     ap.add_argument("--steps", type=int, default=10)
@@ -79,7 +93,8 @@ def main():
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     torch.manual_seed(0)
-    enc = Encoder([int(c) for c in a.channels.split(",")], a.fc, 64)
+    ints = lambda text: [int(c) for c in text.split(",")]  # noqa: E731
+    enc = Encoder(ints(a.channels), ints(a.kernels), ints(a.strides), a.height, a.width, a.fc, 64)
     dec = Decoder(64, a.decoder_width)
     opt = torch.optim.Adam(list(enc.parameters()) + list(dec.parameters()), lr=3e-4)
     img = torch.rand(a.batch, 6, a.height, a.width)
@@ -97,7 +112,7 @@ def main():
             loss = r
             if mode == "nirm":
                 g = torch.autograd.grad(r, dparams, create_graph=True)
-                loss = r + sum((x * x).sum() for x in g)
+                loss = r + sum((x * x).mean() for x in g)  # dgtrain's penalty_norm "mean"
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -106,6 +121,7 @@ def main():
         times.sort()
         out[mode + "_ms"] = 1e3 * times[len(times) // 2]
     assert math.isfinite(out["risk_ms"])
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(json.dumps(out))
 
 

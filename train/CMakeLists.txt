@@ -4,7 +4,13 @@ add_library(dgkit_train
   src/options.cpp
   src/loader.cpp
   src/nn.cpp
+  src/checkpoint.cpp
+  src/net.cpp
   src/trainer.cpp
+  src/steps.cpp
+  src/latents.cpp
+  src/evaluate.cpp
+  src/predict.cpp
   src/dist.cpp)
 add_library(dgkit::train ALIAS dgkit_train)
 target_include_directories(dgkit_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

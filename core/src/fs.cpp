@@ -54,6 +54,23 @@ void write_file_atomic(const fs::path& path, std::string_view text) {
                               reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
 }
 
+void append_file(const fs::path& path, std::string_view text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw DataError(path.string(), 0, std::string("cannot open for appending: ") + std::strerror(errno));
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      throw DataError(path.string(), 0, std::string("write failed: ") + std::strerror(err));
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw DataError(path.string(), 0, std::string("write failed: ") + std::strerror(errno));
+}
+
 std::string read_file(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw DataError(path.string(), 0, "is a folder, expected a file");

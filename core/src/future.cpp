@@ -110,4 +110,14 @@ LonLat split_along_heading(double ex, double ey, double heading) {
   return {c * ex + s * ey, -s * ex + c * ey};
 }
 
+std::string turn_class(const std::vector<FuturePoint>& future, double threshold_rad) {
+  for (auto it = future.rbegin(); it != future.rend(); ++it) {
+    if (!it->valid) continue;
+    if (it->yaw > threshold_rad) return "left";
+    if (it->yaw < -threshold_rad) return "right";
+    return "straight";
+  }
+  return "unknown";
+}
+
 }  // namespace dgkit

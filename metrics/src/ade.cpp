@@ -53,16 +53,6 @@ std::string EvalOptions::check() const {
   return {};
 }
 
-std::string turn_class(const std::vector<FuturePoint>& future, double threshold_rad) {
-  for (auto it = future.rbegin(); it != future.rend(); ++it) {
-    if (!it->valid) continue;
-    if (it->yaw > threshold_rad) return "left";
-    if (it->yaw < -threshold_rad) return "right";
-    return "straight";
-  }
-  return "unknown";
-}
-
 namespace {
 
 // Errors of one mode against the frame's future at the query times.

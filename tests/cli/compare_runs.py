@@ -65,7 +65,7 @@ def main():
                 fail("metrics.jsonl: %d lines vs %d" % (len(la), len(lb)))
             for i, (x, y) in enumerate(zip(la, lb)):
                 x, y = json.loads(x), json.loads(y)
-                for k in ("step_ms", "wait_ms"):
+                for k in ("step_ms", "wait_ms", "seconds"):
                     x.pop(k, None)
                     y.pop(k, None)
                 if x != y:

@@ -11,7 +11,7 @@ dgkit_cli_test(NAME train.ours_predict_eval
   SETUP "${MAKE_TDS}"
   COMMAND sh -c "${DGT} ours --dataset ds -o run ${TINY} && ${DGT} predict --model run/model.pt --dataset ds -o p.csv && @BIN@/dgeval --ade --dataset ds --pred p.csv --format json"
   STDERR_MATCH "^dgtrain: warning: no route maps in .*training on the camera image alone"
-  STDOUT_MATCH "gan: steps 0\\.\\.2\n.*latents: inferred 123 .*pretrain: steps 0\\.\\.2\n.*finetune: steps 0\\.\\.3\ndgtrain ours: 8 steps, last loss [0-9.e-]+, model run/model.pt\nwrote 154 predicted frames \\(2464 rows\\) to p.csv\n.*\"ade\": [0-9.]+,.*\"scored\": 123,")
+  STDOUT_MATCH "gan: steps 0\\.\\.2\n.*latents: inferred 123 .*pretrain: steps 0\\.\\.2\n.*finetune: steps 0\\.\\.3\ndgtrain ours: 8 steps, last loss [0-9.e-]+, model run/model.pt\neval mode on the training frames: risk [0-9.e+-]+, ADE [0-9.e+-]+ m\nwrote 154 predicted frames \\(2464 rows\\) to p.csv\n.*\"ade\": [0-9.]+,.*\"scored\": 123,")
 
 dgkit_cli_test(NAME train.config_file_and_info
   SETUP "${MAKE_TDS}file(WRITE @WORK@/c.json \"{\\\"steps\\\": 2, \\\"lambda\\\": 0.5, \\\"seed\\\": 9}\")\n"
@@ -28,7 +28,7 @@ dgkit_cli_test(NAME train.two_processes_match_one
 
 dgkit_cli_test(NAME train.usage.unknown_preset
   COMMAND ${DGT} ours --dataset ds -o run --preset huge
-  EXIT 2 STDERR_MATCH "--preset: unknown preset 'huge' \\(known: cpu-small, paper\\)")
+  EXIT 2 STDERR_MATCH "--preset: unknown preset 'huge' \\(known: cpu-small, cpu, paper\\)")
 
 dgkit_cli_test(NAME train.usage.unknown_config_key
   SETUP "file(WRITE @WORK@/c.json \"{\\\"stepz\\\": 2}\")\n"

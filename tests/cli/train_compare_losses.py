@@ -2,8 +2,13 @@
 import json
 import sys
 
-a = [json.loads(l)["loss"] for l in open(sys.argv[1]) if l.strip()]
-b = [json.loads(l)["loss"] for l in open(sys.argv[2]) if l.strip()]
+def step_losses(path):  # the step lines (eval and latent lines carry no loss)
+    rows = [json.loads(l) for l in open(path) if l.strip()]
+    return [r["loss"] for r in rows if "loss" in r]
+
+
+a = step_losses(sys.argv[1])
+b = step_losses(sys.argv[2])
 if len(a) != len(b) or not a:
     sys.exit(f"different lengths: {len(a)} vs {len(b)}")
 for i, (x, y) in enumerate(zip(a, b)):

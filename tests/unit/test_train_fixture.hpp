@@ -55,6 +55,8 @@ inline train::TrainOptions tiny_options(const std::string& method) {
   o.image_width = 32;
   o.image_height = 16;
   o.encoder_channels = {4, 8};
+  o.encoder_kernels = {3, 3};
+  o.encoder_strides = {1, 1};
   o.encoder_fc = 16;
   o.latent_dim = 8;
   o.decoder_width = 32;

@@ -12,7 +12,11 @@ const auto kD = torch::TensorOptions().dtype(torch::kFloat64);
 
 nn::EncoderConfig tiny_encoder(std::string norm = "batch") {
   nn::EncoderConfig c;
+  c.in_height = 8;
+  c.in_width = 16;
   c.channels = {3, 4};
+  c.kernels = {3, 3};
+  c.strides = {1, 1};
   c.fc = 8;
   c.out = 6;
   c.norm = std::move(norm);
@@ -84,7 +88,7 @@ TEST(TrainNn, Shapes) {
   nn::Encoder enc(c);
   nn::Decoder dec(64, 512, nn::Scales{});
   nn::Critic critic(16, 32);
-  const auto z = enc->forward(torch::rand({2, 6, 32, 64}), torch::tensor({1.0f, 2.0f}));
+  const auto z = enc->forward(torch::rand({2, 6, c.in_height, c.in_width}), torch::tensor({1.0f, 2.0f}));
   EXPECT_EQ(z.sizes(), (std::vector<std::int64_t>{2, 64}));
   const auto y = dec->forward(torch::rand({2, 16}), z, torch::tensor({1.0f, 2.0f}));
   EXPECT_EQ(y.sizes(), (std::vector<std::int64_t>{2, 16, 2}));
@@ -212,4 +216,108 @@ TEST(TrainNn, ImageDecoderGivesTheRequestedSize) {
   EXPECT_EQ(x.sizes(), (std::vector<std::int64_t>{3, 6, 4, 8}));
   nn::ImageDecoder odd(10, 6, 12, 25, 5);
   EXPECT_EQ(odd->forward(torch::randn({2, 10})).sizes(), (std::vector<std::int64_t>{2, 6, 12, 25}));
+}
+
+// The paper preset's encoder is the authors' EncoderWithV: 691 520 parameters and a 1×1×64 map
+// for a 6×200×400 input; with the NT decoder (691 458 parameters).
+TEST(TrainNn, PaperEncoderIsTheAuthorsNetwork) {
+  nn::EncoderConfig c;
+  c.in_height = 200;
+  c.in_width = 400;
+  c.channels = {64, 128, 256, 64};
+  c.kernels = {5, 5, 3, 3};
+  c.strides = {3, 4, 2, 2};
+  c.fc = 256;
+  c.out = 64;
+  nn::Encoder enc(c);
+  std::int64_t n = 0;
+  for (const auto& p : enc->parameters()) n += p.numel();
+  EXPECT_EQ(n, 691520);
+  EXPECT_EQ(enc->feature_dim(), 64);
+  nn::Decoder dec(64, 512, nn::Scales{});
+  n = 0;
+  for (const auto& p : dec->parameters()) n += p.numel();
+  EXPECT_EQ(n, 691458);
+  EXPECT_EQ(enc->forward(torch::rand({2, 6, 200, 400}), torch::tensor({1.0f, 2.0f})).sizes(),
+            (std::vector<std::int64_t>{2, 64}));
+  // The head sees where things are: moving a bright blob changes the features (a global
+  // average pool over a translation-equivariant trunk would barely notice).
+  enc->eval();
+  auto a = torch::zeros({1, 6, 200, 400}), b = torch::zeros({1, 6, 200, 400});
+  a.index_put_({0, torch::indexing::Slice(), torch::indexing::Slice(80, 120), torch::indexing::Slice(40, 80)}, 1.0);
+  b.index_put_({0, torch::indexing::Slice(), torch::indexing::Slice(80, 120), torch::indexing::Slice(320, 360)}, 1.0);
+  EXPECT_GT((enc->features(a) - enc->features(b)).abs().max().item<double>(), 1e-3);
+}
+
+// Every Linear and Conv2d: Kaiming uniform (a = 0, fan in: bound √(6 / fan_in)), bias 0.01.
+TEST(TrainNn, InitialisationIsTheAuthors) {
+  torch::manual_seed(5);
+  nn::Decoder dec(64, 512, nn::Scales{});
+  const auto& w = dec->l2->weight;
+  const double bound = std::sqrt(6.0 / 512.0);
+  EXPECT_LE(w.abs().max().item<double>(), bound + 1e-9);
+  EXPECT_NEAR(w.std().item<double>(), bound / std::sqrt(3.0), 0.02 * bound);
+  EXPECT_TRUE(dec->l2->bias.eq(0.01f).all().item<bool>());
+  nn::Encoder enc(tiny_encoder());
+  EXPECT_TRUE(enc->convs[0]->bias.eq(0.01f).all().item<bool>());
+  EXPECT_TRUE(enc->fc2->bias.eq(0.01f).all().item<bool>());
+}
+
+// At initialisation the decoder's output moves with t (LibTorch's default init left it about
+// constant: 1 mm over 3 s); trained alone it fits x = v·t, y = 0 for v in [0, 15] m/s.
+TEST(TrainNn, DecoderVariesWithTimeAndFitsConstantVelocity) {
+  torch::manual_seed(11);
+  nn::Decoder dec(16, 128, nn::Scales{});
+  const auto t = torch::linspace(3.0 / 16, 3.0, 16).unsqueeze(0);
+  {
+    torch::NoGradGuard ng;
+    const auto x = dec->forward(t, torch::randn({1, 16}), torch::full({1}, 5.0f)).select(2, 0);
+    EXPECT_GT((x.max() - x.min()).item<double>(), 0.1);
+  }
+  torch::optim::Adam opt(dec->parameters(), torch::optim::AdamOptions(1e-3));
+  const auto grid = torch::linspace(0.0, 15.0, 31);
+  const auto tg = t.expand({31, 16});
+  const auto target = torch::stack({grid.unsqueeze(1) * tg, torch::zeros_like(tg)}, 2);
+  const auto z = torch::zeros({31, 16});
+  for (int it = 0; it < 1500; ++it) {
+    const auto v = torch::rand({64}) * 15.0;
+    const auto tt = t.expand({64, 16});
+    const auto y = torch::stack({v.unsqueeze(1) * tt, torch::zeros_like(tt)}, 2);
+    const auto loss = (dec->forward(tt, torch::zeros({64, 16}), v) - y).pow(2).mean();
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+  }
+  torch::NoGradGuard ng;
+  const double worst = (dec->forward(tg, z, grid) - target).norm(2, 2).max().item<double>();
+  EXPECT_LT(worst, 0.3);
+}
+
+TEST(TrainNn, StartStateIsTheDecoderAtZeroAndItsDerivative) {
+  torch::manual_seed(2);
+  nn::Decoder dec(8, 32, nn::Scales{});
+  dec->to(torch::kFloat64);
+  const auto z = torch::randn({3, 8}, kD);
+  const auto v = torch::tensor({0.0, 4.0, 12.0}, kD);
+  const auto s = nn::start_state(dec, z, v);
+  torch::NoGradGuard ng;
+  const auto at = [&](double t) { return dec->forward(torch::full({3, 1}, t, kD), z, v).select(1, 0); };
+  EXPECT_LT((s.pos - at(0.0)).abs().max().item<double>(), 1e-12);
+  EXPECT_LT((s.vel - (at(1e-5) - at(-1e-5)) / 2e-5).abs().max().item<double>(), 1e-6);
+}
+
+TEST(TrainNn, RiskPerSampleAndTheAuthorsPenaltyNormalisation) {
+  Toy toy;
+  const auto pred = toy.dec->forward(toy.t, toy.enc->forward(toy.img, toy.v), toy.v);
+  const auto per = nn::risk_per_sample(pred, toy.y, toy.head, toy.mask, 5.0, 25.0);
+  // Sample 2 has 3 valid points; the pooled risk weights samples by their point counts.
+  const auto w = toy.mask.sum(1);
+  EXPECT_NEAR(((per * w).sum() / w.sum()).item<double>(), toy.risk().item<double>(), 1e-12);
+  const auto dparams = toy.dec->parameters();
+  const auto r = toy.risk();
+  const auto grads = torch::autograd::grad({r}, dparams, {}, true, false, true);
+  double sum = 0, mean = 0;
+  for (const auto& g : grads) sum += g.pow(2).sum().item<double>(), mean += g.pow(2).mean().item<double>();
+  EXPECT_NEAR(nn::grad_norm_penalty(r, dparams, false).item<double>(), sum, 1e-12 * std::max(1.0, sum));
+  EXPECT_NEAR(nn::grad_norm_penalty(r, dparams, true).item<double>(), mean, 1e-12 * std::max(1.0, mean));
 }

@@ -21,7 +21,10 @@ std::vector<double> losses(const fs::path& run) {
   std::vector<double> out;
   std::ifstream in(run / "metrics.jsonl");
   std::string line;
-  while (std::getline(in, line)) out.push_back(nlohmann::json::parse(line).at("loss").get<double>());
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("loss")) out.push_back(j["loss"].get<double>());  // step lines
+  }
   return out;
 }
 
@@ -180,7 +183,7 @@ TEST(TrainRun, OursFreezesTheGanDecoderAndCachesLatents) {
   std::vector<double> lambdas, pens;
   while (std::getline(in, line)) {
     const auto j = nlohmann::json::parse(line);
-    if (j["stage"] == "finetune") {
+    if (j["stage"] == "finetune" && j.contains("loss")) {
       lambdas.push_back(j["lambda"]);
       pens.push_back(j["penalty"]);
     }
@@ -214,6 +217,7 @@ TEST(TrainRun, DivaTrainsEveryTermOfItsObjective) {
   std::vector<double> betas;
   while (std::getline(in, line)) {
     const auto j = nlohmann::json::parse(line);
+    if (!j.contains("loss")) continue;  // the final evaluation line
     betas.push_back(j["lambda"]);
     EXPECT_GT(j["penalty"].get<double>(), 0.0);    // KL
     EXPECT_GT(j["domain_ce"].get<double>(), 0.0);

@@ -80,7 +80,8 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   a->method = m.name;
   c->add_option("--dataset", a->dataset, "dgkit dataset folder (dgconvert output)")->required();
   c->add_option("-o,--output", a->output, "run folder: config.json, metrics.jsonl, checkpoints, model.pt")->required();
-  c->add_option("--preset", a->ov.preset, "cpu-small or paper")->capture_default_str();
+  c->add_option("--preset", a->ov.preset, "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
+      ->capture_default_str();
   c->add_option("--config", a->ov.config, "JSON file of options (docs/dgtrain.md), applied over the preset");
   auto& v = a->ov;
   v.o_steps = c->add_option("--steps", v.steps, "steps of the main stage (and of gan/pretrain unless set)");
@@ -120,6 +121,9 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
     }
     std::cout << "dgtrain " << o.method << ": " << res.steps << " steps, last loss " << res.last_loss
               << ", model " << res.model.string() << "\n";
+    std::cout << "eval mode on the training frames: risk " << res.eval_risk << ", ADE " << res.eval_ade_m << " m";
+    if (res.val_ade_m >= 0) std::cout << "; validation ADE " << res.val_ade_m << " m";
+    std::cout << "\n";
   });
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -88,34 +90,67 @@ void decode_into(const std::filesystem::path& file, int w, int h, float* out) {
 
 }  // namespace
 
-DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames)
+DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames, Split split)
     : ds_(std::move(ds)), opts_(std::move(opts)) {
   if (std::string e = opts_.future.check(); !e.empty()) throw UsageError(e);
+  if (!(opts_.val_fraction >= 0 && opts_.val_fraction < 1))
+    throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
   times_ = query_times(opts_.future);
   std::set<std::string> env_set;
   for (const auto& s : ds_->sequences) env_set.insert(s.info.env);
   envs_.assign(env_set.begin(), env_set.end());
   by_env_.resize(envs_.size());
+  std::vector<std::string> turns;
   for (std::size_t si = 0; si < ds_->sequences.size(); ++si) {
     const auto& seq = ds_->sequences[si];
     const int env = int(std::find(envs_.begin(), envs_.end(), seq.info.env) - envs_.begin());
-    for (std::size_t fi = 0; fi < seq.frames.size(); ++fi) {
+    const std::size_t n = seq.frames.size();
+    const auto val_first = std::size_t(std::ceil(double(n) * (1.0 - opts_.val_fraction)));
+    const double val_t = val_first < n ? double(seq.frames[val_first].t_ns) * 1e-9 : std::numeric_limits<double>::infinity();
+    for (std::size_t fi = 0; fi < n; ++fi) {
+      if (opts_.val_fraction > 0) {
+        const bool in_val = fi >= val_first;
+        if (split == Split::kValidation ? !in_val : (in_val || double(seq.frames[fi].t_ns) * 1e-9 + opts_.future.horizon_s >= val_t))
+          continue;
+      }
+      const auto fut = future_of(seq, fi, times_, opts_.future.max_gap_s);
       if (!all_frames) {
-        const auto fut = future_of(seq, fi, times_, opts_.future.max_gap_s);
         const bool full = std::all_of(fut.begin(), fut.end(), [](const FuturePoint& p) { return p.valid; });
         const bool any = std::any_of(fut.begin(), fut.end(), [](const FuturePoint& p) { return p.valid; });
         if (opts_.full_future_only ? !full : !any) continue;
       }
       by_env_[env].push_back(samples_.size());
       samples_.push_back({si, fi, env});
+      turns.push_back(turn_class(fut, kTurnThresholdRad));
       max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
     }
   }
   for (std::size_t e = 0; e < envs_.size(); ++e)
     if (by_env_[e].empty())
       warnings_.push_back("environment '" + envs_[e] + "' has no frame with a complete future");
+  build_pools(turns);
+  choose_routemaps();
+  if (opts_.cache_images && samples_.size() * image_floats() * sizeof(float) <= kCacheLimitBytes)
+    cache_.resize(samples_.size());
+}
 
-  // Route maps.
+void DataSource::build_pools(const std::vector<std::string>& turn_of_sample) {
+  for (const auto& t : turn_of_sample) ++turn_counts_[t];
+  pools_ = by_env_;
+  if (!opts_.turn_balance) return;
+  for (auto& pool : pools_) {
+    std::map<std::string, std::vector<std::size_t>> cls;
+    for (std::size_t s : pool) cls[turn_of_sample[s]].push_back(s);
+    const std::size_t straight = cls["straight"].size();
+    for (const char* side : {"left", "right"}) {
+      const auto& turn = cls[side];
+      // Repeat the turns until they are as many as the straight samples (at least once each).
+      for (std::size_t k = turn.size(); !turn.empty() && k < straight; ++k) pool.push_back(turn[k % turn.size()]);
+    }
+  }
+}
+
+void DataSource::choose_routemaps() {
   const auto rm_root = ds_->root / "routemaps";
   std::vector<std::string> sets;
   std::error_code ec;
@@ -138,19 +173,17 @@ DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bo
   if (chosen.empty()) {
     warnings_.push_back("no route maps in " + rm_root.string() +
                         ": training on the camera image alone (route channels are zero)");
-  } else {
-    routemap_set_ = chosen;
-    routemap_ = read_routemap_index(ds_->root, rm_root / chosen / "index.csv");
-    std::size_t missing = 0;
-    for (const auto& s : samples_)
-      if (!routemap_.count({ds_->sequences[s.seq].info.name, ds_->sequences[s.seq].frames[s.frame].index}))
-        ++missing;
-    if (missing > 0)
-      warnings_.push_back(std::to_string(missing) + " of " + std::to_string(samples_.size()) +
-                          " frames have no crop in route-map set '" + chosen + "' (zero route channels)");
+    return;
   }
-  if (opts_.cache_images && samples_.size() * image_floats() * sizeof(float) <= kCacheLimitBytes)
-    cache_.resize(samples_.size());
+  routemap_set_ = chosen;
+  routemap_ = read_routemap_index(ds_->root, rm_root / chosen / "index.csv");
+  std::size_t missing = 0;
+  for (const auto& s : samples_)
+    if (!routemap_.count({ds_->sequences[s.seq].info.name, ds_->sequences[s.seq].frames[s.frame].index}))
+      ++missing;
+  if (missing > 0)
+    warnings_.push_back(std::to_string(missing) + " of " + std::to_string(samples_.size()) +
+                        " frames have no crop in route-map set '" + chosen + "' (zero route channels)");
 }
 
 void DataSource::load_image(std::size_t i, float* out) const {
@@ -236,7 +269,7 @@ std::vector<std::size_t> batch_samples(const DataSource& src, const LoaderOption
   std::vector<std::size_t> out;
   for (std::size_t e : envs) {
     std::mt19937_64 rng(mix(mix(o.seed) ^ mix(std::uint64_t(k) * 1315423911ULL + e)));
-    const auto& pool = src.by_env()[e];
+    const auto& pool = src.draw_pool(e);
     std::vector<std::size_t> draws(per);
     for (auto& d : draws) d = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(rng)];
     const int lo = per * o.rank / o.world, hi = per * (o.rank + 1) / o.world;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "dgkit/train/options.hpp"
+
 namespace dgkit::train::nn {
 
 namespace {
@@ -11,6 +13,18 @@ torch::Tensor leaky(const torch::Tensor& x) {
 }
 }  // namespace
 
+void init_weights(torch::nn::Module& m) {
+  torch::NoGradGuard ng;
+  const auto init = [](torch::Tensor& w, torch::Tensor& b) {
+    torch::nn::init::kaiming_uniform_(w, 0.0, torch::kFanIn, torch::kLeakyReLU);
+    if (b.defined()) torch::nn::init::constant_(b, 0.01);
+  };
+  m.apply([&](torch::nn::Module& x) {
+    if (auto* l = x.as<torch::nn::Linear>()) init(l->weight, l->bias);
+    if (auto* c = x.as<torch::nn::Conv2d>()) init(c->weight, c->bias);
+  });
+}
+
 DecoderImpl::DecoderImpl(int latent, int width, Scales s) : scales(s), latent_dim(latent) {
   TORCH_CHECK(latent > 0 && width >= 2, "decoder: latent_dim and width must be positive");
   l1 = register_module("l1", torch::nn::Linear(latent + 2, width));
@@ -18,6 +32,7 @@ DecoderImpl::DecoderImpl(int latent, int width, Scales s) : scales(s), latent_di
   l3 = register_module("l3", torch::nn::Linear(width, width));
   l4 = register_module("l4", torch::nn::Linear(width, width / 2));
   out = register_module("out", torch::nn::Linear(width / 2, 2));
+  init_weights(*this);
 }
 
 torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& z,
@@ -57,6 +72,14 @@ Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z
   return k;
 }
 
+StartState start_state(Decoder& g, const torch::Tensor& z, const torch::Tensor& v) {
+  auto t0 = torch::zeros({z.size(0), 1}, z.options()).requires_grad_(true);
+  const auto pos = g->forward(t0, z, v).select(1, 0);  // [B, 2]
+  const auto vx = torch::autograd::grad({pos.select(1, 0).sum()}, {t0}, {}, true, true)[0];
+  const auto vy = torch::autograd::grad({pos.select(1, 1).sum()}, {t0}, {}, true, true)[0];
+  return {pos, torch::cat({vx, vy}, 1)};
+}
+
 torch::Tensor mixstyle(const torch::Tensor& x, double p, double alpha) {
   if (torch::rand({1}).item<double>() > p || x.size(0) < 2) return x;
   const auto b = x.size(0);
@@ -77,50 +100,65 @@ torch::Tensor mixstyle(const torch::Tensor& x, double p, double alpha) {
 
 EncoderImpl::EncoderImpl(EncoderConfig c) : cfg(std::move(c)) {
   TORCH_CHECK(!cfg.channels.empty(), "encoder: needs at least one conv block");
+  const std::size_t n = cfg.channels.size();
+  cfg.kernels.resize(n, 3);
+  cfg.strides.resize(n, 1);
+  const auto map = encoder_map_size(cfg.in_height, cfg.in_width, cfg.kernels, cfg.strides);
+  TORCH_CHECK(map.first > 0 && map.second > 0, "encoder: the blocks shrink a ", cfg.in_height, "x",
+              cfg.in_width, " input to nothing");
   int in = cfg.in_channels;
-  for (std::size_t i = 0; i < cfg.channels.size(); ++i) {
-    const int ch = cfg.channels[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    const int ch = cfg.channels[i], k = cfg.kernels[i];
     convs.push_back(register_module("conv" + std::to_string(i),
-        torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).padding(1).bias(cfg.norm == "none"))));
-    if (cfg.norm == "batch") {
+        torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, k).stride(cfg.strides[i]).padding(k / 2))));
+    if (i + 1 < n && cfg.norm == "batch") {
       norms.emplace_back(register_module("norm" + std::to_string(i), torch::nn::BatchNorm2d(ch)));
-    } else if (cfg.norm == "group") {
+    } else if (i + 1 < n && cfg.norm == "group") {
       const int groups = ch % 8 == 0 ? 8 : 1;
       norms.emplace_back(register_module("norm" + std::to_string(i),
                                          torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, ch))));
     } else {
-      TORCH_CHECK(cfg.norm == "none", "encoder: unknown norm '", cfg.norm, "'");
+      TORCH_CHECK(cfg.norm == "batch" || cfg.norm == "group" || cfg.norm == "none",
+                  "encoder: unknown norm '", cfg.norm, "'");
     }
     in = ch;
   }
-  fc1 = register_module("fc1", torch::nn::Linear(in + 1, cfg.fc));
+  feature_dim_ = std::int64_t(in) * map.first * map.second;
+  fc1 = register_module("fc1", torch::nn::Linear(feature_dim_ + 1, cfg.fc));
   fc2 = register_module("fc2", torch::nn::Linear(cfg.fc, cfg.out));
+  init_weights(*this);
 }
 
 torch::Tensor EncoderImpl::features(const torch::Tensor& image) {
-  TORCH_CHECK(image.dim() == 4 && image.size(1) == cfg.in_channels, "encoder: expected [B,",
-              cfg.in_channels, ",H,W], got ", image.sizes());
+  TORCH_CHECK(image.dim() == 4 && image.size(1) == cfg.in_channels && image.size(2) == cfg.in_height &&
+                  image.size(3) == cfg.in_width,
+              "encoder: expected [B,", cfg.in_channels, ",", cfg.in_height, ",", cfg.in_width, "], got ",
+              image.sizes());
   auto h = image;
   for (std::size_t i = 0; i < convs.size(); ++i) {
     h = convs[i]->forward(h);
-    if (!norms.empty()) h = norms[i].forward(h);
-    h = torch::relu(h);
+    const bool last = i + 1 == convs.size();
+    if (!last && !norms.empty()) h = norms[i].forward(h);
+    h = leaky(h);
+    if (last) break;
     h = torch::max_pool2d(h, 2);
     if (cfg.mixstyle && is_training() && i < 2) h = mixstyle(h, cfg.mixstyle_p, cfg.mixstyle_alpha);
   }
-  return h.mean({2, 3});
+  return h.flatten(1);
 }
 
 torch::Tensor EncoderImpl::head(const torch::Tensor& f, const torch::Tensor& v) {
   auto h = torch::cat({f, (v / cfg.speed_scale_mps).unsqueeze(1)}, 1);
-  return fc2(torch::relu(fc1(h)));
+  return fc2(leaky(fc1(h)));
 }
 
 CriticImpl::CriticImpl(int points, int width) {
+  const auto lrelu = [] { return torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(kLeakySlope)); };
+  const int half = std::max(1, width / 2);
   mlp = register_module("mlp", torch::nn::Sequential(
-      torch::nn::Linear(2 * points + 1, width), torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)),
-      torch::nn::Linear(width, width), torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)),
-      torch::nn::Linear(width, 1)));
+      torch::nn::Linear(2 * points + 1, width), lrelu(), torch::nn::Linear(width, width), lrelu(),
+      torch::nn::Linear(width, half), lrelu(), torch::nn::Linear(half, 1)));
+  init_weights(*this);
 }
 
 torch::Tensor CriticImpl::forward(const torch::Tensor& x) { return mlp->forward(x); }
@@ -128,6 +166,7 @@ torch::Tensor CriticImpl::forward(const torch::Tensor& x) { return mlp->forward(
 DomainHeadImpl::DomainHeadImpl(int in, int width, int domains) {
   mlp = register_module("mlp", torch::nn::Sequential(torch::nn::Linear(in, width), torch::nn::ReLU(),
                                                      torch::nn::Linear(width, domains)));
+  init_weights(*this);
 }
 
 torch::Tensor DomainHeadImpl::forward(const torch::Tensor& f) { return mlp->forward(f); }
@@ -138,6 +177,7 @@ ImageDecoderImpl::ImageDecoderImpl(int in, int out_channels, int h, int w, int c
   c1 = register_module("c1", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
   c2 = register_module("c2", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, ch, 3).padding(1)));
   c3 = register_module("c3", torch::nn::Conv2d(torch::nn::Conv2dOptions(ch, out_channels, 3).padding(1)));
+  init_weights(*this);
 }
 
 torch::Tensor ImageDecoderImpl::forward(const torch::Tensor& z) {
@@ -206,12 +246,25 @@ torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth, const 
   return per_point.sum() / mask.sum().clamp_min(1.0);
 }
 
-torch::Tensor grad_norm_penalty(const torch::Tensor& r, const std::vector<torch::Tensor>& params) {
+torch::Tensor risk_per_sample(const torch::Tensor& pred, const torch::Tensor& truth, const torch::Tensor& heading,
+                              const torch::Tensor& mask, double alpha, double dist_m) {
+  TORCH_CHECK(pred.sizes() == truth.sizes() && pred.dim() == 3 && heading.sizes() == mask.sizes(),
+              "risk_per_sample: pred/truth [B,K,2] and heading/mask [B,K] expected");
+  const auto e = (pred - truth) / dist_m;
+  const auto c = torch::cos(heading), s = torch::sin(heading);
+  const auto ex = e.select(2, 0), ey = e.select(2, 1);
+  const auto lon = ex * c + ey * s;
+  const auto lat = -ex * s + ey * c;
+  return ((lon * lon + alpha * lat * lat) * mask).sum(1) / mask.sum(1).clamp_min(1.0);
+}
+
+torch::Tensor grad_norm_penalty(const torch::Tensor& r, const std::vector<torch::Tensor>& params,
+                                bool per_tensor_mean) {
   auto grads = torch::autograd::grad({r}, params, {}, /*retain_graph=*/true, /*create_graph=*/true,
                                      /*allow_unused=*/true);
   torch::Tensor total = torch::zeros({}, r.options());
   for (const auto& g : grads)
-    if (g.defined()) total = total + g.pow(2).sum();
+    if (g.defined()) total = total + (per_tensor_mean ? g.pow(2).mean() : g.pow(2).sum());
   return total;
 }
 

@@ -14,29 +14,49 @@ namespace {
 // Every field once: JSON serialisation and parsing are generated from this list.
 #define DGKIT_TRAIN_FIELDS(X)                                                                  \
   X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(poses) X(future_points) X(horizon_s) \
-  X(max_gap_s) X(loader_threads) X(cache_images) X(encoder_channels) X(encoder_fc)              \
+  X(max_gap_s) X(loader_threads) X(cache_images) X(turn_balance) X(val_fraction) X(val_every)    \
+  X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_fc)                       \
   X(latent_dim) X(decoder_width) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
-  X(speed_scale_mps) X(batch) X(lr) X(steps) X(gan_steps) X(pretrain_steps) X(n_critic)         \
-  X(gan_lr) X(gp_weight) X(max_speed_mps) X(latent_steps) X(latent_lr) X(latent_lambda2)        \
-  X(latent_batch) X(alpha) X(lambda) X(lambda_warmup) X(mixstyle_p) X(mixstyle_alpha)           \
+  X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(lr_schedule) X(steps) X(gan_steps)        \
+  X(pretrain_steps) X(n_critic) X(gan_lr) X(gan_optimizer) X(gan_clip) X(gp_weight)             \
+  X(gan_start_weight) X(gan_speed_weight) X(gan_mirror) X(max_speed_mps) X(latent_steps)        \
+  X(latent_lr) X(latent_lambda) X(latent_lambda2) X(latent_batch) X(alpha) X(lambda)            \
+  X(lambda_start) X(lambda_warmup) X(penalty_norm) X(mixstyle_p) X(mixstyle_alpha)              \
   X(dal_weight) X(diva_zd_dim) X(diva_zx_dim) X(diva_beta) X(diva_beta_warmup) X(diva_alpha_d)   \
   X(diva_alpha_y) X(diva_recon_sigma) X(diva_recon_downsample) X(rip_k) X(rip_steps) X(rip_lr)  \
   X(seed) X(threads) X(device)                                                                 \
   X(checkpoint_every)
 
+const StageInfo kGan{"gan", StepKind::kGan};
+const StageInfo kLat{"latents", StepKind::kLatents};
+const StageInfo kTrain{"train", StepKind::kRegress};
+
 const std::vector<MethodInfo> kMethods = {
-    {"ours", "three stages: WGAN-GP decoder, inferred latents + encoder pre-training, NIRM "
-             "fine-tuning with the decoder frozen"},
-    {"e2e-nt", "encoder and neural-trajectory decoder end to end, risk only (ERM)"},
-    {"e2e-nt-nirm", "end to end with the NIRM penalty"},
-    {"random-nt-nirm", "frozen randomly initialised decoder, encoder trained with NIRM"},
-    {"traj-irm", "IRMv1 on the 16 discrete points with a fixed scalar dummy classifier"},
-    {"latent-irmv1", "stages 1-2 of ours, then IRMv1 regression of the inferred latents"},
-    {"mixstyle", "e2e-nt with MixStyle in the CNN trunk (p, alpha)"},
-    {"dal", "e2e-nt with a domain classifier on the features through gradient reversal"},
-    {"diva", "three latent subspaces (domain, residual, trajectory) in a VAE with learned "
-             "conditional priors and auxiliary domain/trajectory heads"},
-    {"rip", "ensemble of K e2e-nt models, worst-case plan optimised online at prediction"},
+    {.name = "ours",
+     .summary = "three stages: WGAN-GP decoder, inferred latents + encoder pre-training, NIRM "
+                "fine-tuning with the decoder frozen",
+     .stages = {kGan, kLat, {"pretrain", StepKind::kPretrain}, {"finetune", StepKind::kRegress, true, false}},
+     .critic = true},
+    {.name = "e2e-nt", .summary = "encoder and neural-trajectory decoder end to end, risk only (ERM)",
+     .stages = {kTrain}},
+    {.name = "e2e-nt-nirm", .summary = "end to end with the NIRM penalty",
+     .stages = {{"train", StepKind::kRegress, true, true}}},
+    {.name = "random-nt-nirm", .summary = "frozen randomly initialised decoder, encoder trained with NIRM",
+     .stages = {{"train", StepKind::kRegress, true, false}}},
+    {.name = "traj-irm", .summary = "IRMv1 on the 16 discrete points with a fixed scalar dummy classifier",
+     .stages = {{"train", StepKind::kTrajIrm}}, .points_head = true},
+    {.name = "latent-irmv1", .summary = "stages 1-2 of ours, then IRMv1 regression of the inferred latents",
+     .stages = {kGan, kLat, {"train", StepKind::kLatentIrm}}, .critic = true},
+    {.name = "mixstyle", .summary = "e2e-nt with MixStyle in the CNN trunk (p, alpha)",
+     .stages = {kTrain}, .mixstyle = true},
+    {.name = "dal", .summary = "e2e-nt with a domain classifier on the features through gradient reversal",
+     .stages = {kTrain}, .domain_head = true, .needs_envs = true},
+    {.name = "diva",
+     .summary = "three latent subspaces (domain, residual, trajectory) in a VAE with learned "
+                "conditional priors and auxiliary domain/trajectory heads",
+     .stages = {{"train", StepKind::kDiva}}, .diva = true, .needs_envs = true},
+    {.name = "rip", .summary = "ensemble of K e2e-nt models, worst-case plan optimised online at prediction",
+     .stages = {{"member", StepKind::kRegress}}, .ensemble = true},
 };
 
 }  // namespace
@@ -48,31 +68,103 @@ bool is_method(const std::string& name) {
                      [&](const MethodInfo& m) { return name == m.name; });
 }
 
-std::vector<std::string> preset_names() { return {"cpu-small", "paper"}; }
+const MethodInfo& method_info(const std::string& name) {
+  for (const auto& m : kMethods)
+    if (name == m.name) return m;
+  throw UsageError("unknown method '" + name + "'");
+}
+
+std::vector<std::string> preset_names() { return {"cpu-small", "cpu", "paper"}; }
+
+namespace {
+
+// The paper's network and schedules (Wang et al. 2022 and the authors' DG-TrajGen scripts);
+// docs/dgtrain.md lists where the values come from and the deliberate deviations.
+TrainOptions paper_preset() {
+  TrainOptions o;
+  o.preset = "paper";
+  o.image_width = 400;
+  o.image_height = 200;
+  o.encoder_channels = {64, 128, 256, 64};
+  o.encoder_kernels = {5, 5, 3, 3};
+  o.encoder_strides = {3, 4, 2, 2};
+  o.encoder_fc = 256;
+  o.decoder_width = 512;
+  o.critic_width = 512;
+  o.batch = 32;
+  o.lr = 3e-4;               // the paper's text (the scripts use 1e-5 in stages 2 and 3)
+  o.weight_decay = 5e-4;     // the scripts' Adam/RMSprop weight decay
+  o.steps = 50000;
+  o.gan_steps = 20000;
+  o.pretrain_steps = 20000;
+  o.n_critic = 1;            // stage1_train_GAN.py: one critic and one generator update per batch
+  o.gan_lr = 1e-4;
+  o.gan_optimizer = "rmsprop";
+  o.gan_clip = 1.0;          // clip_grad_value_(…, 1) on both networks
+  o.latent_steps = 3000;     // get_latent: 3000 Adam steps from N(0, I), best kept
+  o.latent_batch = 256;
+  o.latent_lambda = 0.1 * 625.0;  // 0.1 on metres² = 0.1·25² on the risk in units of 25 m
+  o.lambda_start = 0.1 * 625.0;   // min(10, 0.1 + step/1000), rescaled likewise
+  o.lambda = 10.0 * 625.0;
+  o.lambda_warmup = 9900;
+  o.penalty_norm = "mean";
+  o.checkpoint_every = 1000;
+  return o;
+}
+
+// Sized for 2 CPU cores (docs/dgtrain.md#the-cpu-recipe): the paper's design (strided trunk,
+// flattened map, the same stages) at 128×64, with the recipe chosen on training-domain
+// validation runs.
+TrainOptions cpu_preset() {
+  TrainOptions o;
+  o.preset = "cpu";
+  o.image_width = 128;
+  o.image_height = 64;
+  o.encoder_channels = {32, 64, 64, 32};
+  o.encoder_kernels = {5, 5, 3, 3};
+  o.encoder_strides = {2, 2, 1, 1};
+  o.encoder_fc = 128;
+  o.decoder_width = 256;
+  o.critic_width = 256;
+  o.batch = 48;
+  o.lr = 1e-3;
+  o.weight_decay = 0.0;
+  o.lr_schedule = "cosine";
+  o.steps = 3000;
+  o.gan_steps = 3000;
+  o.pretrain_steps = 1000;
+  o.n_critic = 1;
+  o.gan_lr = 1e-4;
+  o.latent_steps = 300;
+  o.latent_batch = 512;
+  o.lambda_start = 0.0;
+  o.lambda = 1.0;
+  o.lambda_warmup = 1000;
+  o.checkpoint_every = 500;
+  return o;
+}
+
+}  // namespace
 
 TrainOptions preset(const std::string& name) {
-  TrainOptions o;  // in-class defaults are cpu-small
-  if (name == "cpu-small") return o;
-  if (name == "paper") {
-    o.preset = "paper";
-    o.image_width = 400;
-    o.image_height = 200;
-    o.encoder_channels = {64, 128, 256, 64};
-    o.encoder_fc = 256;
-    o.decoder_width = 512;
-    o.critic_width = 512;
-    o.batch = 32;
-    o.lr = 3e-4;
-    o.steps = 50000;
-    o.gan_steps = 20000;
-    o.pretrain_steps = 20000;
-    o.latent_steps = 100;
-    o.latent_batch = 256;
-    o.lambda_warmup = 1000;
-    o.checkpoint_every = 1000;
-    return o;
+  if (name == "cpu-small") return TrainOptions{};  // in-class defaults are cpu-small
+  if (name == "cpu") return cpu_preset();
+  if (name == "paper") return paper_preset();
+  throw UsageError("--preset: unknown preset '" + name + "' (known: cpu-small, cpu, paper)");
+}
+
+std::pair<int, int> encoder_map_size(int height, int width, const std::vector<int>& kernels,
+                                     const std::vector<int>& strides) {
+  const std::size_t n = std::max(kernels.size(), strides.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const int k = i < kernels.size() ? kernels[i] : 3, s = i < strides.size() ? strides[i] : 1;
+    if (k < 1 || s < 1) return {0, 0};
+    height = (height + 2 * (k / 2) - k) / s + 1;
+    width = (width + 2 * (k / 2) - k) / s + 1;
+    if (i + 1 < n) height /= 2, width /= 2;
+    if (height < 1 || width < 1) return {0, 0};
   }
-  throw UsageError("--preset: unknown preset '" + name + "' (known: cpu-small, paper)");
+  return {height, width};
 }
 
 std::string TrainOptions::check() const {
@@ -86,10 +178,35 @@ std::string TrainOptions::check() const {
   if (encoder_channels.empty()) return bad("encoder_channels", "[]", "needs at least one block");
   for (int c : encoder_channels)
     if (c < 1) return bad("encoder_channels", std::to_string(c), "each must be >= 1");
-  const int shrink = 1 << encoder_channels.size();
-  if (image_width < shrink || image_height < shrink)
-    return bad("encoder_channels", std::to_string(encoder_channels.size()) + " blocks",
-               "too many 2x poolings for the image size");
+  if (encoder_kernels.size() > encoder_channels.size() || encoder_strides.size() > encoder_channels.size())
+    return bad("encoder_kernels / encoder_strides", std::to_string(encoder_kernels.size()) + " / " +
+               std::to_string(encoder_strides.size()), "at most one per block of encoder_channels");
+  for (int k : encoder_kernels)
+    if (k < 1 || k > 15) return bad("encoder_kernels", std::to_string(k), "each must be in 1..15");
+  for (int st : encoder_strides)
+    if (st < 1 || st > 8) return bad("encoder_strides", std::to_string(st), "each must be in 1..8");
+  {
+    std::vector<int> k = encoder_kernels, st = encoder_strides;
+    k.resize(encoder_channels.size(), 3);
+    st.resize(encoder_channels.size(), 1);
+    if (encoder_map_size(image_height, image_width, k, st).first < 1)
+      return bad("encoder_channels", std::to_string(encoder_channels.size()) + " blocks",
+                 "the strides and 2x poolings shrink a " + std::to_string(image_width) + "x" +
+                 std::to_string(image_height) + " image to nothing");
+  }
+  if (!(weight_decay >= 0)) return bad("weight_decay", std::to_string(weight_decay), "must be >= 0");
+  if (lr_schedule != "constant" && lr_schedule != "cosine")
+    return bad("lr_schedule", lr_schedule, "expected constant or cosine");
+  if (gan_optimizer != "adam" && gan_optimizer != "rmsprop")
+    return bad("gan_optimizer", gan_optimizer, "expected adam or rmsprop");
+  if (!(gan_clip >= 0) || !(gan_start_weight >= 0) || !(gan_speed_weight >= 0))
+    return "gan_clip, gan_start_weight and gan_speed_weight must be >= 0";
+  if (!(gan_mirror >= 0 && gan_mirror <= 1)) return bad("gan_mirror", std::to_string(gan_mirror), "must be in [0, 1]");
+  if (!(latent_lambda >= 0) || !(lambda_start >= 0)) return "latent_lambda and lambda_start must be >= 0";
+  if (penalty_norm != "mean" && penalty_norm != "sum")
+    return bad("penalty_norm", penalty_norm, "expected mean or sum");
+  if (!(val_fraction >= 0 && val_fraction < 1)) return bad("val_fraction", std::to_string(val_fraction), "must be in [0, 1)");
+  if (val_every < 0) return bad("val_every", std::to_string(val_every), "must be >= 0");
   if (norm != "batch" && norm != "group" && norm != "none")
     return bad("norm", norm, "expected batch, group or none");
   if (future_points < 1) return bad("future_points", std::to_string(future_points), "must be >= 1");

@@ -16,6 +16,10 @@ inline constexpr std::string_view kTempSuffix = ".dgkit-tmp";
 void write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
 void write_file_atomic(const std::filesystem::path& path, std::string_view text);
 
+// Appends text to path (created if missing) with one write; throws DataError naming the file
+// when it cannot be opened or written in full (disk full), e.g. for a log such as metrics.jsonl.
+void append_file(const std::filesystem::path& path, std::string_view text);
+
 // Reads a whole file; throws DataError naming it.
 std::string read_file(const std::filesystem::path& path);
 

@@ -2,6 +2,7 @@
 // The one definition of a frame's ground-truth future, shared by training and evaluation.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
@@ -54,5 +55,11 @@ struct LonLat {
   double lat = 0.0;
 };
 LonLat split_along_heading(double ex, double ey, double heading);
+
+// Turn class of a frame's ground-truth future: "left", "right" or "straight" from the heading
+// change at the last valid point (|yaw| above threshold_rad); "unknown" when no point is
+// valid. dgeval --by turn and dgtrain's turn balancing use this one rule.
+std::string turn_class(const std::vector<FuturePoint>& future, double threshold_rad);
+constexpr double kTurnThresholdRad = 0.2618;  // 15 degrees, dgeval's --turn-deg default
 
 }  // namespace dgkit

@@ -39,7 +39,7 @@ struct EvalOptions {
   MinAde minade = MinAde::kArgoverse;
   Miss miss = Miss::kFde;
   double miss_threshold_m = 2.0;
-  double turn_threshold_rad = 0.2618;  // |heading change over the horizon| above: left/right
+  double turn_threshold_rad = kTurnThresholdRad;  // |heading change over the horizon| above: left/right
   int bootstrap = 0;                   // resamples for 95 % intervals (0: none)
   std::uint64_t seed = 1;              // bootstrap seed
   std::string check() const;
@@ -97,9 +97,8 @@ struct EvalReport {
 // query time, a frame not in the dataset, or an index out of range.
 EvalReport evaluate(const Dataset& ds, const Predictions& preds, const EvalOptions& opts);
 
-// Turn class of a frame's ground-truth future: "left", "right" or "straight" from the heading
-// change at the last valid point; "unknown" when no point is valid.
-std::string turn_class(const std::vector<FuturePoint>& future, double threshold_rad);
+// turn_class (the class of a ground-truth future, --by turn) is dgkit::turn_class of
+// core/future.hpp: dgtrain balances its batches with the same rule.
 
 // Constant-velocity baseline: the frame's velocity, rotated into the ego frame, times t, at
 // every query time of every frame.

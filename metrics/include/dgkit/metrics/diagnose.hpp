@@ -15,7 +15,7 @@ namespace dgkit::metrics {
 
 struct DiagnoseOptions {
   FutureOptions future;                // the ground-truth future (curvature, turn class)
-  double turn_threshold_rad = 0.2618;  // as dgeval --by turn (--turn-deg 15)
+  double turn_threshold_rad = kTurnThresholdRad;  // as dgeval --by turn (--turn-deg 15)
   int image_every = 10;                // images and crops of every N-th frame of a sequence
   double speed_bin = 1.0;              // histogram bin width (m/s)
   double curvature_bin = 0.01;         // histogram bin width (1/m)

@@ -25,7 +25,13 @@ struct SourceOptions {
   FutureOptions future;
   bool full_future_only = true;  // training samples: frames whose every future point is valid
   bool cache_images = true;      // keep decoded inputs in memory (up to 2 GiB)
+  bool turn_balance = false;     // batches draw left/right turns as often as straight (per env)
+  // Hold-out split: the last val_fraction of each sequence's frames is validation; training
+  // frames are those whose whole future ends before the first validation frame.
+  double val_fraction = 0.0;
 };
+
+enum class Split { kTrain, kValidation };
 
 struct SampleRef {
   std::size_t seq = 0, frame = 0;
@@ -37,7 +43,8 @@ class DataSource {
  public:
   // Reads route-map crops (DATASET/routemaps/<set>/index.csv) when present; warnings() says
   // when it trains on the camera image alone or a frame has no crop.
-  DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames = false);
+  DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames = false,
+             Split split = Split::kTrain);
 
   const Dataset& dataset() const { return *ds_; }
   const SourceOptions& options() const { return opts_; }
@@ -45,6 +52,11 @@ class DataSource {
   const std::vector<std::string>& envs() const { return envs_; }
   // Sample indices of each environment.
   const std::vector<std::vector<std::size_t>>& by_env() const { return by_env_; }
+  // What batches draw from for environment e: by_env()[e], or with turn_balance its left and
+  // right turns repeated up to the count of straight samples (the authors' balancing).
+  const std::vector<std::size_t>& draw_pool(std::size_t e) const { return pools_[e]; }
+  // Turn class counts over the samples: left, right, straight.
+  const std::map<std::string, std::size_t>& turn_counts() const { return turn_counts_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
   const std::string& routemap_set() const { return routemap_set_; }
   const std::vector<double>& times() const { return times_; }
@@ -66,6 +78,10 @@ class DataSource {
   std::vector<SampleRef> samples_;
   std::vector<std::string> envs_;
   std::vector<std::vector<std::size_t>> by_env_;
+  std::vector<std::vector<std::size_t>> pools_;
+  std::map<std::string, std::size_t> turn_counts_;
+  void build_pools(const std::vector<std::string>& turn_of_sample);
+  void choose_routemaps();
   std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> routemap_;
   std::string routemap_set_;
   std::vector<std::string> warnings_;
@@ -99,7 +115,7 @@ struct LoaderOptions {
 };
 
 // The samples of batch k: per environment e, batch / E draws (at least 1) uniform with
-// replacement from e's samples, from an RNG seeded by (seed, k, e); then this rank's slice.
+// replacement from e's draw_pool(), from an RNG seeded by (seed, k, e); then this rank's slice.
 std::vector<std::size_t> batch_samples(const DataSource& src, const LoaderOptions& o, std::int64_t k);
 
 // Prefetches batches first, first + 1, ... on worker threads into a bounded queue.

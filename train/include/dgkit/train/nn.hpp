@@ -35,9 +35,24 @@ struct Kinematics {
 Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z,
                       const torch::Tensor& v, bool create_graph = false);
 
+// G and dG/dt at t = 0, both differentiable w.r.t. G's parameters: [B, 2] m and m/s. Stage 1's
+// start terms use them (the trajectory starts at the ego, at the conditioning speed).
+struct StartState {
+  torch::Tensor pos, vel;
+};
+StartState start_state(Decoder& g, const torch::Tensor& z, const torch::Tensor& v);
+
+// The encoder of the authors' code (EncoderWithV in DG-TrajGen learning/model.py): blocks of
+// conv k×k stride s (padding k/2, with bias) -> norm -> LeakyReLU(0.01) -> max-pool 2, the last
+// block conv -> LeakyReLU only; the map is flattened (so the head sees *where* the route is),
+// the normalised speed concatenated, then fc -> LeakyReLU -> out. The paper preset is
+// channels 64-128-256-64, kernels 5-5-3-3, strides 3-4-2-2 on 6×200×400 (a 1×1×64 map).
 struct EncoderConfig {
   int in_channels = 6;
-  std::vector<int> channels{8, 16, 32, 32};
+  int in_height = 50, in_width = 100;  // the input size fixes the flattened width
+  std::vector<int> channels{16, 32, 32, 32};
+  std::vector<int> kernels{5, 5, 3, 3};  // one per block (missing entries: 3)
+  std::vector<int> strides{2, 2, 1, 1};  // one per block (missing entries: 1)
   int fc = 64;
   int out = 64;
   std::string norm = "batch";  // batch, group, none
@@ -46,27 +61,36 @@ struct EncoderConfig {
   double mixstyle_p = 0.5, mixstyle_alpha = 0.1;
 };
 
-// Φ(V, M, v): conv trunk over the 6-channel input, global average pooling, speed
-// concatenated, fc -> ReLU -> out.
+// Φ(V, M, v).
 struct EncoderImpl : torch::nn::Module {
   explicit EncoderImpl(EncoderConfig cfg);
-  torch::Tensor features(const torch::Tensor& image);  // [B, C_last]
+  torch::Tensor features(const torch::Tensor& image);  // [B, feature_dim()] (flattened map)
   torch::Tensor head(const torch::Tensor& features, const torch::Tensor& v);
   torch::Tensor forward(const torch::Tensor& image, const torch::Tensor& v) {
     return head(features(image), v);
   }
+  std::int64_t feature_dim() const { return feature_dim_; }
   EncoderConfig cfg;
   std::vector<torch::nn::Conv2d> convs;
   std::vector<torch::nn::AnyModule> norms;
   torch::nn::Linear fc1{nullptr}, fc2{nullptr};
+
+ private:
+  std::int64_t feature_dim_ = 0;
 };
 TORCH_MODULE(Encoder);
+
+// The authors' initialisation (weights_init in learning/model.py), applied to every Linear and
+// Conv2d below m: Kaiming uniform (a = 0, fan in, leaky_relu gain √2), bias 0.01. Every
+// module of this file calls it in its constructor.
+void init_weights(torch::nn::Module& m);
 
 // MixStyle (Zhou et al. 2021): with probability p, mixes each sample's channel mean/std with
 // a random other sample's, weight ~ Beta(alpha, alpha).
 torch::Tensor mixstyle(const torch::Tensor& x, double p, double alpha);
 
-// WGAN critic over N points (normalised, flattened) plus the normalised speed; no sigmoid.
+// WGAN critic over N points (normalised, flattened) plus the normalised speed: the authors'
+// Discriminator, 2N+1 -> W -> W -> W/2 -> 1 with LeakyReLU(0.01); no sigmoid.
 struct CriticImpl : torch::nn::Module {
   CriticImpl(int points, int width);
   torch::Tensor forward(const torch::Tensor& x);  // [B, 2N + 1] -> [B, 1]
@@ -114,10 +138,17 @@ torch::Tensor gradient_reversal(const torch::Tensor& x, double scale);
 torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth,
                    const torch::Tensor& heading, const torch::Tensor& mask, double alpha,
                    double dist_m);
+// The same per sample: [B], each the mean over that sample's valid points (0 when none).
+torch::Tensor risk_per_sample(const torch::Tensor& pred, const torch::Tensor& truth,
+                              const torch::Tensor& heading, const torch::Tensor& mask,
+                              double alpha, double dist_m);
 
 // ‖∇_w R‖² over params (the NIRM penalty), kept in the graph (create_graph) so that it
 // back-propagates into whatever R depends on. Parameters R does not reach contribute 0.
-torch::Tensor grad_norm_penalty(const torch::Tensor& r, const std::vector<torch::Tensor>& params);
+// per_tensor_mean: Σ_tensors mean(g²) (the authors' grad_penalty), else Σ g² (the paper's
+// ‖·‖²₂); the former does not grow with the decoder's width.
+torch::Tensor grad_norm_penalty(const torch::Tensor& r, const std::vector<torch::Tensor>& params,
+                                bool per_tensor_mean = false);
 
 // IRMv1 (Arjovsky et al. 2019): (∂R(w)/∂w at w = 1.0)², R given as a function of the
 // scalar dummy classifier w.

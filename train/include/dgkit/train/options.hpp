@@ -5,17 +5,45 @@
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dgkit::train {
 
-// Every method dgtrain knows, in --help order, with a one-line description.
+// What one stage of a method does each step (the trainer binds one step function to each).
+enum class StepKind {
+  kGan,        // WGAN-GP decoder (stage 1)
+  kLatents,    // inferred latents (stage 2a; one pass, no steps)
+  kPretrain,   // encoder regresses the latents (stage 2b)
+  kRegress,    // encoder (+ decoder) on the risk, optionally with the NIRM penalty
+  kTrajIrm,    // IRMv1 on the points the encoder outputs
+  kLatentIrm,  // IRMv1 regression of the latents
+  kDiva,       // the DIVA objective
+};
+struct StageInfo {
+  const char* name;
+  StepKind kind;
+  bool nirm = false;          // kRegress: NIRM penalty w.r.t. the decoder's parameters
+  bool train_decoder = true;  // kRegress: the decoder is trained too (else frozen)
+};
+
+// Every method dgtrain knows, in --help order: one row each, with its stages and modules.
 struct MethodInfo {
   const char* name;
   const char* summary;
+  std::vector<StageInfo> stages;  // ensemble: the one stage repeated rip_k times (member k)
+  bool critic = false;       // WGAN critic for stage gan
+  bool domain_head = false;  // DAL's domain classifier behind gradient reversal
+  bool diva = false;         // DIVA's encoders, priors and image decoder
+  bool points_head = false;  // the encoder outputs the 2K points directly (no decoder)
+  bool ensemble = false;     // rip_k members; prediction is RIP's worst-case plan
+  bool mixstyle = false;     // MixStyle in the encoder trunk
+  bool needs_envs = false;   // separates environments: warn when there is only one
 };
 const std::vector<MethodInfo>& methods();
 bool is_method(const std::string& name);
+// The row of a method; throws UsageError for an unknown name.
+const MethodInfo& method_info(const std::string& name);
 
 struct TrainOptions {
   std::string method = "ours";
@@ -33,8 +61,14 @@ struct TrainOptions {
   int loader_threads = 2;  // decode/normalise threads
   bool cache_images = true;  // keep decoded, resized inputs in memory when they fit in 2 GiB
 
-  // --- model ---
-  std::vector<int> encoder_channels{8, 16, 32, 32};  // conv3x3+norm+ReLU+maxpool2 blocks
+  bool turn_balance = true;  // left and right turns drawn as often as straight driving (per env)
+  double val_fraction = 0.0;  // the last share of each sequence's frames is held out (0 = none)
+  std::int64_t val_every = 0;  // steps between validation passes (0 = at each stage's end only)
+
+  // --- model --- (nn::EncoderConfig: conv k×k stride s -> norm -> LeakyReLU -> max-pool 2)
+  std::vector<int> encoder_channels{16, 32, 32, 32};
+  std::vector<int> encoder_kernels{5, 5, 3, 3};
+  std::vector<int> encoder_strides{2, 2, 1, 1};
   int encoder_fc = 64;     // hidden width of the head after the speed is concatenated
   int latent_dim = 64;     // z
   int decoder_width = 128; // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
@@ -47,20 +81,30 @@ struct TrainOptions {
   // --- optimisation ---
   int batch = 8;           // samples per step, split evenly over the environments
   double lr = 3e-4;        // Adam, encoder/decoder stages
+  double weight_decay = 0.0;   // Adam L2 weight decay, every stage (the authors' code: 5e-4)
+  std::string lr_schedule = "constant";  // constant or cosine (to 5 % of lr at each stage's end)
   std::int64_t steps = 100;          // main stage (finetune / end-to-end / regression)
   std::int64_t gan_steps = -1;       // stage 1; -1 = steps
   std::int64_t pretrain_steps = -1;  // stage 2 encoder regression; -1 = steps
   int n_critic = 5;        // critic updates per generator update
   double gan_lr = 1e-4;
+  std::string gan_optimizer = "adam";  // adam (beta 0.5, 0.9) or rmsprop (the authors' code)
+  double gan_clip = 0.0;   // clip every gradient element to +-gan_clip in stage 1 (0 = off)
   double gp_weight = 10.0;
+  double gan_start_weight = 10.0;  // 10 MSE(G(0)/dist_scale, 0): the trajectory starts at the ego
+  double gan_speed_weight = 10.0;  // 10 MSE((|dG/dt(0)| - v)/speed_scale): ... at the speed v
+  double gan_mirror = 0.5;  // probability of mirroring a real trajectory (y -> -y) in stage 1
   double max_speed_mps = 0.0;  // ṽ ~ U(0, max); 0 = the largest speed in the training data
-  int latent_steps = 50;   // Adam iterations per latent batch (stage 2)
+  int latent_steps = 50;   // Adam iterations per latent batch (stage 2); the best iterate is kept
   double latent_lr = 0.1;
+  double latent_lambda = 0.1;    // NIRM penalty weight while inferring latents
   double latent_lambda2 = 1e-2;  // ‖z‖² weight
   int latent_batch = 64;
   double alpha = 5.0;      // lateral weight of the risk
   double lambda = 1.0;     // NIRM / IRMv1 penalty weight
-  std::int64_t lambda_warmup = 0;  // steps of linear warm-up of lambda (0 = none)
+  double lambda_start = 0.0;       // lambda at step 0, linear to lambda over lambda_warmup steps
+  std::int64_t lambda_warmup = 0;  // (0 = lambda from the start)
+  std::string penalty_norm = "mean";  // NIRM ‖∇_w R‖²: mean (Σ_tensors mean g², the authors') or sum
 
   // --- baselines ---
   double mixstyle_p = 0.5;
@@ -92,7 +136,12 @@ struct TrainOptions {
   std::string check() const;
 };
 
-// Values of a named preset ("paper", "cpu-small"); throws UsageError for an unknown name.
+// Height × width of the encoder's last map for an input of height × width (blocks of conv k,
+// stride s, padding k/2, then max-pool 2 except after the last); {0, 0} when it vanishes.
+std::pair<int, int> encoder_map_size(int height, int width, const std::vector<int>& kernels,
+                                     const std::vector<int>& strides);
+
+// Values of a named preset ("cpu-small", "cpu", "paper"); throws UsageError for an unknown name.
 TrainOptions preset(const std::string& name);
 std::vector<std::string> preset_names();
 

@@ -45,6 +45,12 @@ struct RunResult {
   double step_seconds = 0.0;    // mean step time
   double wait_share = 0.0;      // loader wait / step time
   bool stopped_early = false;
+  // The finished model in eval mode on its training samples (what predict() writes for them):
+  // the training risk and the ADE in metres; also the last line of metrics.jsonl.
+  double eval_risk = 0.0;
+  double eval_ade_m = 0.0;
+  // Validation (val_fraction > 0): ADE of the final model on the held-out frames, else -1.
+  double val_ade_m = -1.0;
 };
 
 // Trains opts.method on the dataset; writes run_dir/{config.json, metrics.jsonl, last.pt,

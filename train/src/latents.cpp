@@ -1,0 +1,135 @@
+// Stage 2a: the latents ẑ that make the frozen GAN decoder reproduce each training future.
+#include <chrono>
+#include <sstream>
+
+#include "dgkit/core/checksum.hpp"
+#include "dgkit/core/fs.hpp"
+#include "trainer.hpp"
+
+namespace dgkit::train::detail {
+
+namespace fs = std::filesystem;
+using torch::Tensor;
+
+// ẑ = argmin_z R(z, G_w0) + latent_lambda ‖∇_w R‖² + λ2 ‖z‖² for one chunk of samples: Adam
+// (latent_lr) from z ~ N(0, I) for latent_steps iterations, keeping each sample's best iterate
+// by its own R + λ2 ‖z‖² (the penalty is a property of the chunk, not of one sample).
+Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, double& risk_out) {
+  auto& g = net_->dec[0];
+  const auto gparams = g->parameters();
+  Batch b = make_batch(*src_, ids, false);
+  Tensors t = to_tensors(b, src_->times(), dev_);
+  torch::manual_seed(seed);
+  auto z = torch::randn({t.n, o_.latent_dim}, t.v.options()).requires_grad_(true);
+  torch::optim::Adam opt({z}, torch::optim::AdamOptions(o_.latent_lr));
+  auto best = z.detach().clone();
+  auto best_loss = torch::full({t.n}, std::numeric_limits<float>::infinity(), t.v.options());
+  const bool mean_norm = o_.penalty_norm == "mean";
+  for (int it = 0; it <= o_.latent_steps; ++it) {
+    const auto pred = g->forward(t.t, z, t.v);
+    const auto per = nn::risk_per_sample(pred, t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m);
+    {  // the iterate before this step's update
+      torch::NoGradGuard ng;
+      const auto score = per + o_.latent_lambda2 * z.pow(2).sum(1);
+      const auto better = score < best_loss;
+      best_loss = torch::where(better, score, best_loss);
+      best = torch::where(better.unsqueeze(1), z.detach(), best);
+    }
+    if (it == o_.latent_steps) break;
+    const auto r = nn::risk(pred, t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m);
+    Tensor loss = r + o_.latent_lambda2 * z.pow(2).sum(1).mean();
+    if (o_.latent_lambda > 0) loss = loss + o_.latent_lambda * nn::grad_norm_penalty(r, gparams, mean_norm);
+    opt.zero_grad();
+    torch::autograd::backward({loss}, {}, c10::nullopt, false, {z});
+    opt.step();
+  }
+  {
+    torch::NoGradGuard ng;
+    risk_out = nn::risk(g->forward(t.t, best, t.v), t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m).item<double>();
+  }
+  return best;
+}
+
+namespace {
+
+// Mean over samples of the mean point error (m) of G(t, z, v) against the futures.
+double latent_ade(Net& net, const DataSource& src, const Tensor& z, const torch::Device& dev) {
+  torch::NoGradGuard ng;
+  double sum = 0;
+  const std::size_t n = src.samples().size();
+  for (std::size_t lo = 0; lo < n; lo += 512) {
+    std::vector<std::size_t> ids;
+    for (std::size_t i = lo; i < std::min(n, lo + 512); ++i) ids.push_back(i);
+    Batch b = make_batch(src, ids, false);
+    Tensors t = to_tensors(b, src.times(), dev);
+    const auto pred = net->dec[0]->forward(t.t, z.index_select(0, t.sample), t.v);
+    const auto err = (pred - t.y).norm(2, 2) * t.mask;  // [B, K]
+    sum += (err.sum(1) / t.mask.sum(1).clamp_min(1.0)).sum().item<double>();
+  }
+  return n > 0 ? sum / double(n) : 0.0;
+}
+
+}  // namespace
+
+// Per environment in chunks of latent_batch, cached on disk under the hash of the decoder's
+// weights and the options that change the result. Logs the gate figure: the ADE (m) of the
+// decoder on the inferred latents against the training futures (metrics.jsonl, stage latents).
+void Trainer::load_or_compute_latents() {
+  const auto dec_file = r_.run_dir / "decoder.pt";
+  // The decoder's weights, not the file's bytes: libtorch writes the optimiser state in no fixed
+  // order, so the bytes of equal checkpoints differ (and a resumed run would miss the cache).
+  const std::string dec_hash = parameters_digest(dec_file, "dec0.");
+  const nlohmann::json key_j{{"decoder_weights_sha256", dec_hash}, {"dataset", meta_.manifest_sha256},
+                             {"latent_steps", o_.latent_steps}, {"latent_lr", o_.latent_lr},
+                             {"latent_lambda", o_.latent_lambda}, {"latent_lambda2", o_.latent_lambda2},
+                             {"latent_batch", o_.latent_batch}, {"penalty_norm", o_.penalty_norm},
+                             {"alpha", o_.alpha}, {"points", o_.future_points}, {"horizon_s", o_.horizon_s},
+                             {"seed", o_.seed}, {"val_fraction", o_.val_fraction}, {"poses", o_.poses},
+                             {"samples", src_->samples().size()}};
+  const std::string kd = key_j.dump();
+  const std::string key = sha256_hex({reinterpret_cast<const std::uint8_t*>(kd.data()), kd.size()}).substr(0, 16);
+  const auto cache = r_.run_dir / "cache" / ("latents-" + key + ".pt");
+  if (fs::exists(cache)) {
+    torch::serialize::InputArchive a;
+    a.load_from(cache.string());
+    a.read("z", latents_);
+    latents_ = latents_.to(dev_);
+    log("latents: " + std::to_string(latents_.size(0)) + " from cache " + cache.filename().string());
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = src_->samples().size();
+  auto z_all = torch::zeros({std::int64_t(n), o_.latent_dim});
+  double risk_sum = 0;
+  std::size_t chunks = 0;
+  for (const auto& pool : src_->by_env())
+    for (std::size_t lo = 0; lo < pool.size(); lo += std::size_t(o_.latent_batch)) {
+      const std::vector<std::size_t> ids(pool.begin() + lo, pool.begin() + std::min(pool.size(), lo + o_.latent_batch));
+      double r = 0;
+      const auto z = infer_latents(ids, mix(o_.seed ^ mix(0x1a7e47ULL + chunks)), r);
+      const auto idx = torch::tensor(std::vector<std::int64_t>(ids.begin(), ids.end()), torch::kInt64);
+      z_all.index_copy_(0, idx, z.to(torch::kCPU));
+      risk_sum += r;
+      ++chunks;
+    }
+  latents_ = z_all.to(dev_);
+  const double ade = latent_ade(net_, *src_, latents_, dev_);
+  if (comm_->rank() == 0) {
+    fs::create_directories(cache.parent_path());
+    torch::serialize::OutputArchive a;
+    a.write("z", z_all);
+    a.write("key", c10::IValue(kd));
+    std::ostringstream out;
+    a.save_to(out);
+    write_file_atomic(cache, out.str());
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  append_metrics({{"stage", "latents"}, {"step", 0}, {"total_step", total_ + 1},
+                  {"risk", chunks ? risk_sum / double(chunks) : 0.0}, {"latent_ade_m", ade}, {"seconds", s}});
+  char line[160];
+  std::snprintf(line, sizeof line, "latents: inferred %zu in %.1f s, decoder on them: ADE %.3f m (risk %.4g); cached as ",
+                n, s, ade, chunks ? risk_sum / double(chunks) : 0.0);
+  log(line + cache.filename().string());
+}
+
+}  // namespace dgkit::train::detail

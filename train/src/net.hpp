@@ -1,0 +1,48 @@
+#pragma once
+// The modules of a method (one Net per run, registered under stable names), batches as
+// tensors, and the predictions of a batch (internal to train/src).
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "dgkit/train/loader.hpp"
+#include "dgkit/train/nn.hpp"
+#include "dgkit/train/options.hpp"
+
+namespace dgkit::train::detail {
+
+nn::EncoderConfig encoder_config(const TrainOptions& o);
+
+// All modules of a method, from its row of the method table: enc<k>/dec<k> (k < rip_k for an
+// ensemble), critic, domain, and DIVA's qd, qx, pd, py, cd, px.
+struct NetImpl : torch::nn::Module {
+  NetImpl(const TrainOptions& o, int n_envs);
+  // The latent the decoder of member k reads for an image (the mean of q(z_y|x) for diva).
+  torch::Tensor latent(std::size_t k, const torch::Tensor& img, const torch::Tensor& v);
+  const MethodInfo* info = nullptr;
+  std::vector<nn::Encoder> enc;
+  std::vector<nn::Decoder> dec;
+  nn::Critic critic{nullptr};
+  nn::DomainHead domain{nullptr};
+  nn::Encoder qd{nullptr}, qx{nullptr};
+  torch::nn::Linear pd{nullptr}, cd{nullptr};
+  torch::nn::Sequential py{nullptr};
+  nn::ImageDecoder px{nullptr};
+};
+TORCH_MODULE(Net);
+
+// A batch as tensors on the device.
+struct Tensors {
+  torch::Tensor img, v, t, y, head, mask, env, sample;
+  std::int64_t n = 0;
+};
+Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Device& dev);
+// Row indices of each environment present in the batch (ascending env id).
+std::vector<torch::Tensor> env_rows(const Tensors& t);
+
+// The model's trajectories for a batch, [B, K, 2] metres: the points head (traj-irm), the
+// decoder on the encoder's latent, or RIP's worst-case plan over the ensemble. Call with the
+// net in eval mode; the one function behind predict() and the trainer's evaluation.
+torch::Tensor predict_batch(Net& net, const TrainOptions& o, const Tensors& t);
+
+}  // namespace dgkit::train::detail

@@ -1,0 +1,65 @@
+// dgtrain predict: a finished model's trajectories for every frame of a dataset.
+#include "checkpoint.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/train/train.hpp"
+#include "net.hpp"
+
+namespace dgkit::train {
+
+std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::function<void(const std::string&)>& warn) {
+  auto a = detail::open_archive(po.model);
+  const detail::Meta meta = detail::read_meta(a, po.model);
+  if (meta.stage != "done")
+    throw UsageError("--model " + po.model.string() + ": training has not finished (stage " + meta.stage +
+                     "); use the run's model.pt");
+  const TrainOptions o = detail::options_of(meta, po.model);
+  const auto dev = detail::device_of(po.device);
+  set_threads(po.threads);
+  detail::Net net(o, meta.n_envs);
+  torch::serialize::InputArchive na;
+  a.read("net", na);
+  net->load(na);
+  net->to(dev);
+  net->eval();
+
+  ReadOptions ro;
+  ro.verify_checksums = false;
+  auto ds = std::make_shared<Dataset>(read_dataset(po.dataset, ro));
+  if (!po.poses.empty()) *ds = apply_pose_set(std::move(*ds), po.poses);
+  SourceOptions so;
+  so.width = o.image_width;
+  so.height = o.image_height;
+  so.routemaps = o.routemaps;
+  so.future = {o.future_points, o.horizon_s, o.max_gap_s};
+  so.cache_images = false;
+  DataSource src(ds, so, /*all_frames=*/true);
+  if (warn)
+    for (const auto& w : src.warnings()) warn(w);
+
+  std::vector<PredictedTrajectory> out;
+  const auto& samples = src.samples();
+  for (std::size_t lo = 0; lo < samples.size(); lo += std::size_t(po.batch)) {
+    std::vector<std::size_t> ids;
+    for (std::size_t i = lo; i < std::min(samples.size(), lo + po.batch); ++i) ids.push_back(i);
+    Batch b = make_batch(src, ids, true);
+    detail::Tensors t = detail::to_tensors(b, src.times(), dev);
+    const auto pred = detail::predict_batch(net, o, t).to(torch::kCPU).contiguous();
+    const auto* p = pred.data_ptr<float>();
+    for (int j = 0; j < t.n; ++j) {
+      const auto& ref = samples[ids[j]];
+      const auto& seq = ds->sequences[ref.seq];
+      PredictedTrajectory tr;
+      tr.sequence = seq.info.name;
+      tr.index = seq.frames[ref.frame].index;
+      for (int k = 0; k < b.k; ++k) {
+        tr.t.push_back(src.times()[k]);
+        tr.x.push_back(p[(j * b.k + k) * 2]);
+        tr.y.push_back(p[(j * b.k + k) * 2 + 1]);
+      }
+      out.push_back(std::move(tr));
+    }
+  }
+  return out;
+}
+
+}  // namespace dgkit::train
