@@ -4,21 +4,25 @@
 #   train every dgtrain method on RobotCar-style runs (one environment per run: collection
 #   times differ, as in the paper), evaluate on a held-out RobotCar run, on KITTI and on the
 #   four CARLA weathers; write the comparison table (text, Markdown, CSV, JSON, LaTeX) and the
-#   HTML report. Nothing is tuned per method: every method runs the same preset and steps.
+#   HTML report. Nothing is tuned per method: every method runs the same preset and steps, and
+#   the cpu preset was chosen on validation runs of the training styles (docs/dgtrain.md), never
+#   on these test domains.
 #
 #   samples/experiment.sh [OUT]           (default out/experiment; needs a Release build:
 #                                          scripts/quickstart.sh demo builds one)
-# Sizes (environment variables): TRAIN_FRAMES per RobotCar run (600), TEST_FRAMES per test
-# domain (300), STEPS per method stage (300), WIDTH render width (200), METHODS (all),
+# Sizes (environment variables): TRAIN_FRAMES per RobotCar run (1920: two minutes at 16 Hz),
+# TEST_FRAMES per test domain (400), PRESET of dgtrain (cpu), STEPS per method stage (the
+# preset's when unset), WIDTH render width (200), METHODS (all),
 # BOOTSTRAP resamples for the 95 % intervals (1000), THREADS (2), CONFIG a dgtrain --config JSON
 # applied to every method (e.g. {"latent_steps": 20}).
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 bin=${DGKIT_BIN:-$ROOT/build/release/tools}
 out=${1:-out/experiment}
-TRAIN_FRAMES=${TRAIN_FRAMES:-600}
-TEST_FRAMES=${TEST_FRAMES:-300}
-STEPS=${STEPS:-300}
+TRAIN_FRAMES=${TRAIN_FRAMES:-1920}
+TEST_FRAMES=${TEST_FRAMES:-400}
+PRESET=${PRESET:-cpu}
+STEPS=${STEPS:-}
 WIDTH=${WIDTH:-200}
 BOOTSTRAP=${BOOTSTRAP:-1000}
 THREADS=${THREADS:-2}
@@ -105,8 +109,8 @@ for d in train $domains; do
 done
 
 for m in $METHODS; do
-  step "dgtrain $m ($STEPS steps per stage)" \
-    "$bin/dgtrain" "$m" --dataset "$out/train" -o "$out/runs/$m" --preset cpu-small --steps "$STEPS" \
+  step "dgtrain $m (--preset $PRESET${STEPS:+, $STEPS steps per stage})" \
+    "$bin/dgtrain" "$m" --dataset "$out/train" -o "$out/runs/$m" --preset "$PRESET" ${STEPS:+--steps "$STEPS"} \
     --threads "$THREADS" --seed 1 ${CONFIG:+--config "$CONFIG"}
   for d in $domains; do
     step "dgtrain predict $m on $d" \

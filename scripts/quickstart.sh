@@ -34,7 +34,7 @@ osm=samples/osm/oxford.osm.bz2
 origin=51.7520,-1.2577,0
 render="--map $osm --origin $origin --width 160"  # height keeps each camera's aspect
 store="--origin $origin --width 200 --height 100"
-steps=11
+steps=12
 n=0
 demo_t0=$(date +%s.%N)
 step() {  # step LABEL COMMAND...: one progress line per step with its time
@@ -57,18 +57,20 @@ gen() {  # gen STYLE FRAMES SEED OUT [more dgsynth options]
   $bin/dgsynth $render --style "$style" --frames "$frames" --seed "$seed" -o "$dir" "$@"
 }
 raw=$out/raw
-rm -rf "$out/rc" "$out/kitti" "$out/clear" "$out/rain" "$out/run" "$out"/pred_*.csv "$out"/cv_*.csv
+rm -rf "$out/rc" "$out/heldout" "$out/kitti" "$out/clear" "$out/rain" "$out/run" "$out/run_e2e" "$out"/pred_*.csv "$out"/cv_*.csv
 mkdir -p "$raw"
 
-step "dgsynth robotcar x2 (2 x 320 frames, 16 Hz)" sh -c "
+step "dgsynth robotcar x3 (2 training runs + 1 held-out, 320 frames, 16 Hz)" sh -c "
   $bin/dgsynth $render --style robotcar --frames 320 --seed 1 -o $raw/rc1 --name 2014-12-09-13-21-02 &&
-  $bin/dgsynth $render --style robotcar --frames 320 --seed 2 -o $raw/rc2 --name 2015-05-19-14-06-38 --start '2015-05-19 14:06:38'"
+  $bin/dgsynth $render --style robotcar --frames 320 --seed 2 -o $raw/rc2 --name 2015-05-19-14-06-38 --start '2015-05-19 14:06:38' &&
+  $bin/dgsynth $render --style robotcar --frames 320 --seed 6 -o $raw/rc3 --name 2014-11-18-13-20-12 --start '2014-11-18 13:20:12'"
 step "dgsynth kitti (200 frames, 10 Hz)" gen kitti 200 3 "$raw/kitti"
 step "dgsynth CARLA ClearNoon + HardRainSunset (2 x 200, 20 Hz)" sh -c "
   $bin/dgsynth $render --style ClearNoon --frames 200 --seed 4 -o $raw/clear &&
   $bin/dgsynth $render --style HardRainSunset --frames 200 --seed 5 -o $raw/rain"
-step "dgconvert robotcar, kitti, carla x2" sh -c "
+step "dgconvert robotcar x2, held-out run, kitti, carla x2" sh -c "
   $bin/dgconvert robotcar $raw/rc1/2014-12-09-13-21-02 $raw/rc2/2015-05-19-14-06-38 $store -o $out/rc &&
+  $bin/dgconvert robotcar $raw/rc3/2014-11-18-13-20-12 $store --env robotcar-heldout -o $out/heldout &&
   $bin/dgconvert kitti $raw/kitti/2011_09_26/2011_09_26_drive_0001_sync $store -o $out/kitti &&
   $bin/dgconvert carla $raw/clear/ClearNoon_route4 --xodr $raw/clear/ClearNoon.xodr --env ClearNoon $store -o $out/clear &&
   $bin/dgconvert carla $raw/rain/HardRainSunset_route5 --xodr $raw/rain/HardRainSunset.xodr --env HardRainSunset $store -o $out/rain"
@@ -76,31 +78,41 @@ step "dgalign traj: converted poses vs ground truth (APE)" sh -c "
   $bin/dgalign traj --ref $raw/rc1/ground_truth.tum --est $out/rc:2014-12-09-13-21-02 --format json -o $out/align_rc1.json &&
   $bin/dgalign traj --ref $raw/kitti/ground_truth.tum --est $out/kitti --format json -o $out/align_kitti.json &&
   $bin/dgalign traj --ref $raw/clear/ground_truth.tum --est $out/clear --format json -o $out/align_clear.json"
-step "dgraster batch (graph routes) x4" sh -c "
-  for d in rc kitti clear rain; do $bin/dgraster batch --dataset $out/\$d --map $osm --route graph --no-progress || exit 1; done"
-# A short run: 30 GAN, 30 pretrain and 40 finetune steps, 5 latent iterations per batch.
-printf '{"latent_steps": 5}\n' > "$out/train.json"
-step "dgtrain ours --preset cpu-small (RobotCar, 30+30+40 steps)" \
-  $bin/dgtrain ours --dataset "$out/rc" -o "$out/run" --preset cpu-small --config "$out/train.json" \
-  --gan-steps 30 --pretrain-steps 30 --steps 40 --threads 2
-step "dgtrain predict x4" sh -c "
-  for d in rc kitti clear rain; do $bin/dgtrain predict --model $out/run/model.pt --dataset $out/\$d -o $out/pred_\$d.csv --threads 2 || exit 1; done"
-step "dgeval predict --baseline cv x4" sh -c "
-  for d in rc kitti clear rain; do $bin/dgeval predict --baseline cv --dataset $out/\$d -o $out/cv_\$d.csv || exit 1; done"
-step "dgconvert validate x4" sh -c "for d in rc kitti clear rain; do $bin/dgconvert validate $out/\$d || exit 1; done"
-step "dgeval compare" sh -c "
-  $bin/dgeval compare Ours,$out/rc,$out/pred_rc.csv Ours,$out/kitti,$out/pred_kitti.csv \
-    Ours,$out/clear,$out/pred_clear.csv Ours,$out/rain,$out/pred_rain.csv \
-    CV,$out/rc,$out/cv_rc.csv CV,$out/kitti,$out/cv_kitti.csv CV,$out/clear,$out/cv_clear.csv CV,$out/rain,$out/cv_rain.csv \
-    --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --format csv -o $out/table.csv"
+domains="heldout kitti clear rain"
+step "dgraster batch (graph routes) x5" sh -c "
+  for d in rc $domains; do $bin/dgraster batch --dataset $out/\$d --map $osm --route graph --no-progress || exit 1; done"
+# The cpu recipe (docs/dgtrain.md) at a demo budget: the two training runs are 40 s of driving,
+# about a fifth of what docs/experiment.md trains on.
+step "dgtrain e2e-nt --preset cpu (RobotCar, 3000 steps)" \
+  $bin/dgtrain e2e-nt --dataset "$out/rc" -o "$out/run_e2e" --preset cpu --steps 3000 --threads 2
+step "dgtrain ours --preset cpu (RobotCar, GAN 1000, latents 100, 1000 + 2000 steps)" \
+  $bin/dgtrain ours --dataset "$out/rc" -o "$out/run" --preset cpu --gan-steps 1000 --latent-steps 100 --pretrain-steps 1000 \
+  --steps 2000 --threads 2
+step "dgtrain predict x8, dgeval predict --baseline cv x4" sh -c "
+  for d in $domains; do
+    $bin/dgtrain predict --model $out/run/model.pt --dataset $out/\$d -o $out/pred_\$d.csv --threads 2 &&
+    $bin/dgtrain predict --model $out/run_e2e/model.pt --dataset $out/\$d -o $out/pred_e2e_\$d.csv --threads 2 &&
+    $bin/dgeval predict --baseline cv --dataset $out/\$d -o $out/cv_\$d.csv || exit 1
+  done"
+step "dgconvert validate x5" sh -c "for d in rc $domains; do $bin/dgconvert validate $out/\$d || exit 1; done"
+specs=""
+for m in Ours E2E-NT CV; do
+  for d in $domains; do
+    case $m in Ours) f=pred_$d ;; E2E-NT) f=pred_e2e_$d ;; CV) f=cv_$d ;; esac
+    specs="$specs $m,$out/$d,$out/$f.csv"
+  done
+done
+# shellcheck disable=SC2086
+step "dgeval compare" sh -c "$bin/dgeval compare $specs --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --bootstrap 500 --format csv -o $out/table.csv"
 awk -v a="$demo_t0" -v b="$(date +%s.%N)" 'BEGIN { printf "demo total: %.1f s\n", b - a }'
 
 echo "== converted poses vs the generated ground truth (dgalign APE, m)"
 for f in rc1 kitti clear; do
   printf '  %-6s rmse %s\n' "$f" "$(sed -n 's/.*"rmse": \([0-9.e-]*\).*/\1/p' "$out/align_$f.json" | head -1)"
 done
-echo "== cross-domain ADE/FDE (trained on the two RobotCar runs; table also in $out/table.csv)"
-$bin/dgeval compare Ours,"$out/rc","$out/pred_rc.csv" Ours,"$out/kitti","$out/pred_kitti.csv" \
-  Ours,"$out/clear","$out/pred_clear.csv" Ours,"$out/rain","$out/pred_rain.csv" \
-  CV,"$out/rc","$out/cv_rc.csv" CV,"$out/kitti","$out/cv_kitti.csv" CV,"$out/clear","$out/cv_clear.csv" \
-  CV,"$out/rain","$out/cv_rain.csv" --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38
+echo "== cross-domain ADE in metres, 95 % bootstrap intervals (table also in $out/table.csv)"
+echo "   trained on two 20 s RobotCar runs with the cpu recipe at a demo budget; robotcar-heldout is"
+echo "   a third run of the same style on another route (in-domain), the rest are other domains."
+echo "   At this budget the models are not converged: see docs/experiment.md for the full runs."
+# shellcheck disable=SC2086
+$bin/dgeval compare $specs --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --bootstrap 500

@@ -44,3 +44,13 @@ dgkit_cli_test(NAME train.usage.resume_without_checkpoint
   SETUP "${MAKE_TDS}"
   COMMAND ${DGT} e2e-nt --dataset ds -o run --resume --steps 1
   EXIT 2 STDERR_MATCH "--resume: no checkpoint .*last.pt")
+
+# Learning check: e2e-nt over-fits the 64 frames (with a full 3 s future) of one generated
+# RobotCar run; the real predict + dgeval path scores it under half of constant velocity's ADE
+# (the run starts from rest: x = v·t is far off). One torch thread: the check must not depend
+# on how busy the machine is.
+set(MAKE_SYNTH "execute_process(COMMAND @BIN@/dgsynth --map @SRC@/samples/osm/oxford.osm.bz2 --origin 51.7520,-1.2577,0 --width 64 --style robotcar --frames 112 --seed 3 -o @WORK@/raw OUTPUT_QUIET)\nexecute_process(COMMAND @BIN@/dgconvert robotcar @WORK@/raw/2014-12-09-13-21-02 --origin 51.7520,-1.2577,0 --width 100 --height 50 -o @WORK@/ds OUTPUT_QUIET ERROR_QUIET)\n")
+dgkit_cli_test(NAME train.learns.overfits_one_run
+  SETUP "${MAKE_SYNTH}"
+  COMMAND sh -c "${DGT} e2e-nt --dataset ds -o run --preset cpu-small --steps 400 --batch 16 --threads 1 2> /dev/null > /dev/null && ${DGT} predict --model run/model.pt --dataset ds -o p.csv --threads 1 > /dev/null && @BIN@/dgeval predict --baseline cv --dataset ds -o cv.csv > /dev/null && @BIN@/dgeval --ade --dataset ds --pred p.csv --format json > m.json && @BIN@/dgeval --ade --dataset ds --pred cv.csv --format json > b.json && /usr/bin/python3 @SRC@/tests/cli/ade_ratio.py m.json b.json 0.5"
+  STDOUT_MATCH "model ADE [0-9.]+ m, baseline [0-9.]+ m, ratio 0\\.[0-4][0-9]*")

@@ -10,12 +10,11 @@
 
 namespace dgkit::test {
 
-// Two sequences (envs "sunny" and "rain") of n frames at 10 Hz, 32x16 images whose colour
-// depends on the frame; with_routemaps adds DATASET/routemaps/osm/ crops.
-inline std::filesystem::path tiny_train_dataset(const std::string& tag, int n = 50, bool with_routemaps = false) {
+// A dataset of the given sequences with 32x16 images whose colour depends on the frame index
+// and the environment (not on the speed); with_routemaps adds DATASET/routemaps/osm/ crops.
+inline std::filesystem::path train_dataset_of(const std::string& tag, std::vector<Sequence> seqs,
+                                              bool with_routemaps = false) {
   const auto root = temp_dir(tag);
-  std::vector<Sequence> seqs{make_sequence("a", "sunny", n, 0.1, straight(5.0, 0.3)),
-                             make_sequence("b", "rain", n, 0.1, circle(3.0, 20.0))};
   DatasetWriter w(root);
   std::string index = "sequence,index,image\n";
   for (const auto& s : seqs)
@@ -46,6 +45,13 @@ inline std::filesystem::path tiny_train_dataset(const std::string& tag, int n = 
     std::ofstream(root / "routemaps/osm/routemaps.json") << "{}\n";
   }
   return root;
+}
+
+// Two sequences (envs "sunny" and "rain") of n frames at 10 Hz.
+inline std::filesystem::path tiny_train_dataset(const std::string& tag, int n = 50, bool with_routemaps = false) {
+  return train_dataset_of(tag, {make_sequence("a", "sunny", n, 0.1, straight(5.0, 0.3)),
+                                make_sequence("b", "rain", n, 0.1, circle(3.0, 20.0))},
+                          with_routemaps);
 }
 
 // Small, fast options for tests.

@@ -7,7 +7,8 @@ namespace dgkit::train::detail {
 
 using torch::Tensor;
 
-EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& src, const torch::Device& dev) {
+EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& src, const torch::Device& dev,
+                           bool constant_velocity) {
   const bool was_training = net->is_training();
   net->eval();
   EvalFigures f;
@@ -16,9 +17,11 @@ EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& sr
   for (std::size_t lo = 0; lo < n; lo += 64) {
     std::vector<std::size_t> ids;
     for (std::size_t i = lo; i < std::min(n, lo + 64); ++i) ids.push_back(i);
-    Batch b = make_batch(src, ids, true);
+    Batch b = make_batch(src, ids, !constant_velocity);
     Tensors t = to_tensors(b, src.times(), dev);
-    const Tensor pred = predict_batch(net, o, t);
+    const Tensor pred = constant_velocity
+                            ? torch::stack({t.v.unsqueeze(1) * t.t, torch::zeros_like(t.t)}, 2)
+                            : predict_batch(net, o, t);
     torch::NoGradGuard ng;
     // nn::risk is a mean over valid points: weight each batch by its point count.
     const double pts = t.mask.sum().item<double>();
@@ -37,6 +40,15 @@ EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& sr
 // Stages that leave a model that predicts (not gan) are scored on the validation split.
 void Trainer::validate(const Stage& st, std::int64_t step) {
   if (!val_ || val_->samples().empty() || st.info.kind == StepKind::kGan || comm_->rank() != 0) return;
+  if (!val_cv_logged_) {  // the trivial reference on the same frames, once
+    const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, true);
+    append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "x = v t"},
+                    {"val_risk", cv.risk}, {"val_ade_m", cv.ade_m}, {"val_samples", cv.samples}});
+    char cvline[128];
+    std::snprintf(cvline, sizeof cvline, "validation: %zu frames, x = v t scores ADE %.3f m", cv.samples, cv.ade_m);
+    log(cvline);
+    val_cv_logged_ = true;
+  }
   const EvalFigures f = evaluate_model(net_, o_, *val_, dev_);
   append_metrics({{"stage", st.name}, {"step", step}, {"total_step", total_}, {"val_risk", f.risk},
                   {"val_ade_m", f.ade_m}, {"val_samples", f.samples}});

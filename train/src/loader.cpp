@@ -203,7 +203,10 @@ void DataSource::load_image(std::size_t i, float* out) const {
   const auto& seq = ds_->sequences[ref.seq];
   const auto& fr = seq.frames[ref.frame];
   const std::size_t half = n / 2;
-  decode_into(ds_->image_path(seq, fr), opts_.width, opts_.height, out);
+  if (opts_.camera)
+    decode_into(ds_->image_path(seq, fr), opts_.width, opts_.height, out);
+  else
+    std::fill(out, out + half, 0.0f);
   const auto it = routemap_.find({seq.info.name, fr.index});
   if (it != routemap_.end())
     decode_into(it->second, opts_.width, opts_.height, out + half);
@@ -260,6 +263,25 @@ Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples,
   return b;
 }
 
+void mirror_sample(Batch& b, int j) {
+  const std::size_t k = std::size_t(b.k);
+  for (std::size_t i = 0; i < k; ++i) {
+    b.future[(std::size_t(j) * k + i) * 2 + 1] *= -1.0f;
+    b.heading[std::size_t(j) * k + i] *= -1.0f;
+  }
+  if (b.images.empty()) return;
+  const std::size_t w = std::size_t(b.width), h = std::size_t(b.height), plane = w * h;
+  float* img = b.images.data() + std::size_t(j) * std::size_t(b.channels) * plane;
+  for (int c = 0; c < b.channels; ++c) {
+    float* p = img + std::size_t(c) * plane;
+    if (c < 3) {  // camera: columns reversed
+      for (std::size_t y = 0; y < h; ++y) std::reverse(p + y * w, p + (y + 1) * w);
+    } else {      // route map: rows reversed
+      for (std::size_t y = 0; y < h / 2; ++y) std::swap_ranges(p + y * w, p + (y + 1) * w, p + (h - 1 - y) * w);
+    }
+  }
+}
+
 std::vector<std::size_t> batch_samples(const DataSource& src, const LoaderOptions& o, std::int64_t k) {
   std::vector<std::size_t> envs;
   for (std::size_t e = 0; e < src.by_env().size(); ++e)
@@ -305,6 +327,11 @@ void Loader::work() {
     Batch b;
     try {
       b = make_batch(*src_, batch_samples(*src_, opts_, k), opts_.images);
+      if (opts_.mirror > 0) {
+        std::mt19937_64 rng(mix(mix(opts_.seed ^ 0x6d6972726f72ULL) ^ mix(std::uint64_t(k))));
+        for (int j = 0; j < b.n; ++j)
+          if (std::uniform_real_distribution<double>(0.0, 1.0)(rng) < opts_.mirror) mirror_sample(b, j);
+      }
       b.index = k;
     } catch (...) {
       std::lock_guard lock(mutex_);

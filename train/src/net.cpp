@@ -16,6 +16,7 @@ nn::EncoderConfig encoder_config(const TrainOptions& o) {
   ec.kernels = o.encoder_kernels;
   ec.strides = o.encoder_strides;
   ec.fc = o.encoder_fc;
+  ec.pool = o.encoder_pool;
   // points head: the 2K points directly; diva: q(z_y | x) as (mean, log variance).
   ec.out = m.points_head ? 2 * o.future_points : m.diva ? 2 * o.latent_dim : o.latent_dim;
   ec.norm = o.norm;
@@ -27,7 +28,7 @@ nn::EncoderConfig encoder_config(const TrainOptions& o) {
 }
 
 NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method)) {
-  const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps};
+  const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == "cv"};
   const nn::EncoderConfig ec = encoder_config(o);
   const int members = info->ensemble ? o.rip_k : 1;
   for (int k = 0; k < members; ++k) {

@@ -48,7 +48,9 @@ torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& 
   h = leaky(l2(h));
   h = leaky(l3(h));
   h = torch::cos(l4(h));
-  return out(h) * scales.dist_m;
+  auto xy = out(h) * scales.dist_m;
+  if (scales.cv_base) xy = xy + torch::stack({v.view({b, 1}) * t, torch::zeros_like(t)}, 2);
+  return xy;
 }
 
 Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z,
@@ -123,7 +125,8 @@ EncoderImpl::EncoderImpl(EncoderConfig c) : cfg(std::move(c)) {
     }
     in = ch;
   }
-  feature_dim_ = std::int64_t(in) * map.first * map.second;
+  TORCH_CHECK(cfg.pool == "flatten" || cfg.pool == "mean", "encoder: unknown pool '", cfg.pool, "'");
+  feature_dim_ = cfg.pool == "mean" ? std::int64_t(in) : std::int64_t(in) * map.first * map.second;
   fc1 = register_module("fc1", torch::nn::Linear(feature_dim_ + 1, cfg.fc));
   fc2 = register_module("fc2", torch::nn::Linear(cfg.fc, cfg.out));
   init_weights(*this);
@@ -144,7 +147,7 @@ torch::Tensor EncoderImpl::features(const torch::Tensor& image) {
     h = torch::max_pool2d(h, 2);
     if (cfg.mixstyle && is_training() && i < 2) h = mixstyle(h, cfg.mixstyle_p, cfg.mixstyle_alpha);
   }
-  return h.flatten(1);
+  return cfg.pool == "mean" ? h.mean({2, 3}) : h.flatten(1);
 }
 
 torch::Tensor EncoderImpl::head(const torch::Tensor& f, const torch::Tensor& v) {

@@ -14,9 +14,9 @@ namespace {
 // Every field once: JSON serialisation and parsing are generated from this list.
 #define DGKIT_TRAIN_FIELDS(X)                                                                  \
   X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(poses) X(future_points) X(horizon_s) \
-  X(max_gap_s) X(loader_threads) X(cache_images) X(turn_balance) X(val_fraction) X(val_every)    \
-  X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_fc)                       \
-  X(latent_dim) X(decoder_width) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
+  X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) X(turn_balance) X(mirror) X(val_fraction) X(val_every)    \
+  X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_pool) X(encoder_fc)                       \
+  X(latent_dim) X(decoder_width) X(decoder_base) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
   X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(lr_schedule) X(steps) X(gan_steps)        \
   X(pretrain_steps) X(n_critic) X(gan_lr) X(gan_optimizer) X(gan_clip) X(gp_weight)             \
   X(gan_start_weight) X(gan_speed_weight) X(gan_mirror) X(max_speed_mps) X(latent_steps)        \
@@ -104,6 +104,7 @@ TrainOptions paper_preset() {
   o.latent_steps = 3000;     // get_latent: 3000 Adam steps from N(0, I), best kept
   o.latent_batch = 256;
   o.latent_lambda = 0.1 * 625.0;  // 0.1 on metres² = 0.1·25² on the risk in units of 25 m
+  o.latent_lambda2 = 0.01 / 625.0;  // 0.01‖z‖ on metres², rescaled likewise
   o.lambda_start = 0.1 * 625.0;   // min(10, 0.1 + step/1000), rescaled likewise
   o.lambda = 10.0 * 625.0;
   o.lambda_warmup = 9900;
@@ -118,29 +119,32 @@ TrainOptions paper_preset() {
 TrainOptions cpu_preset() {
   TrainOptions o;
   o.preset = "cpu";
-  o.image_width = 128;
-  o.image_height = 64;
-  o.encoder_channels = {32, 64, 64, 32};
+  o.image_width = 64;
+  o.image_height = 32;
+  o.encoder_channels = {16, 32, 32, 16};
   o.encoder_kernels = {5, 5, 3, 3};
-  o.encoder_strides = {2, 2, 1, 1};
-  o.encoder_fc = 128;
+  o.encoder_strides = {2, 2, 1, 1};  // a 2×1×16 map, flattened
+  o.encoder_fc = 64;
   o.decoder_width = 256;
   o.critic_width = 256;
   o.batch = 48;
   o.lr = 1e-3;
-  o.weight_decay = 0.0;
   o.lr_schedule = "cosine";
+  o.weight_decay = 1e-3;      // the camera image is memorised without it
+  o.decoder_base = "cv";      // G learns the deviation from x = v·t
+  o.turn_balance = false;     // balancing scored worse on the validation runs
+  o.mirror = 0.5;
   o.steps = 3000;
-  o.gan_steps = 3000;
+  o.gan_steps = 2000;
   o.pretrain_steps = 1000;
   o.n_critic = 1;
-  o.gan_lr = 1e-4;
   o.latent_steps = 300;
   o.latent_batch = 512;
-  o.lambda_start = 0.0;
-  o.lambda = 1.0;
+  o.latent_lambda2 = 1e-5;
+  o.lambda_start = 0.01;
+  o.lambda = 0.1;
   o.lambda_warmup = 1000;
-  o.checkpoint_every = 500;
+  o.checkpoint_every = 1000;
   return o;
 }
 
@@ -194,6 +198,13 @@ std::string TrainOptions::check() const {
                  "the strides and 2x poolings shrink a " + std::to_string(image_width) + "x" +
                  std::to_string(image_height) + " image to nothing");
   }
+  if (!(mirror >= 0 && mirror <= 1)) return bad("mirror", std::to_string(mirror), "must be in [0, 1]");
+  if (inputs != "camera+route" && inputs != "route")
+    return bad("inputs", inputs, "expected camera+route or route");
+  if (decoder_base != "none" && decoder_base != "cv")
+    return bad("decoder_base", decoder_base, "expected none or cv");
+  if (encoder_pool != "flatten" && encoder_pool != "mean")
+    return bad("encoder_pool", encoder_pool, "expected flatten or mean");
   if (!(weight_decay >= 0)) return bad("weight_decay", std::to_string(weight_decay), "must be >= 0");
   if (lr_schedule != "constant" && lr_schedule != "cosine")
     return bad("lr_schedule", lr_schedule, "expected constant or cosine");

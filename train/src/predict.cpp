@@ -31,6 +31,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
   so.height = o.image_height;
   so.routemaps = o.routemaps;
   so.future = {o.future_points, o.horizon_s, o.max_gap_s};
+  so.camera = o.inputs != "route";
   so.cache_images = false;
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)

@@ -90,6 +90,7 @@ void Trainer::open_data() {
   so.height = o_.image_height;
   so.routemaps = o_.routemaps;
   so.future = {o_.future_points, o_.horizon_s, o_.max_gap_s};
+  so.camera = o_.inputs != "route";
   so.cache_images = o_.cache_images;
   so.turn_balance = o_.turn_balance;
   so.val_fraction = o_.val_fraction;
@@ -271,6 +272,7 @@ bool Trainer::run_stage(int si, std::int64_t first, std::optional<torch::seriali
   lo.rank = comm_->rank();
   lo.world = comm_->world();
   lo.images = st.info.kind != StepKind::kGan;
+  lo.mirror = st.info.kind == StepKind::kGan ? 0.0 : o_.mirror;  // gan mirrors with gan_mirror
   if (comm_->world() > 1 && (lo.batch / std::max<std::size_t>(1, src_->envs().size())) % comm_->world() != 0)
     throw UsageError("batch per environment must be divisible by WORLD_SIZE " + std::to_string(comm_->world()));
   Loader loader(src_, lo, first);

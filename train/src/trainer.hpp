@@ -105,9 +105,12 @@ class Trainer {
   std::int64_t total_ = 0;
   double step_time_ = 0, wait_time_ = 0;  // timed steps (all but each stage's first)
   std::int64_t timed_ = 0;
+  bool val_cv_logged_ = false;
 };
 
-// Eval-mode figures of net over the samples of src (batches of 64).
-EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& src, const torch::Device& dev);
+// Eval-mode figures of net over the samples of src (batches of 64); constant_velocity scores
+// x = v·t, y = 0 instead (the trivial reference).
+EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& src, const torch::Device& dev,
+                           bool constant_velocity = false);
 
 }  // namespace dgkit::train::detail

@@ -26,6 +26,7 @@ struct SourceOptions {
   bool full_future_only = true;  // training samples: frames whose every future point is valid
   bool cache_images = true;      // keep decoded inputs in memory (up to 2 GiB)
   bool turn_balance = false;     // batches draw left/right turns as often as straight (per env)
+  bool camera = true;            // false: the camera channels are zero (route maps alone)
   // Hold-out split: the last val_fraction of each sequence's frames is validation; training
   // frames are those whose whole future ends before the first validation frame.
   double val_fraction = 0.0;
@@ -112,7 +113,13 @@ struct LoaderOptions {
   std::uint64_t seed = 0;
   int rank = 0, world = 1;  // this process takes its share of every environment's block
   bool images = true;
+  double mirror = 0.0;  // probability of mirroring a sample left <-> right (mirror_sample)
 };
+
+// Mirrors sample j of the batch left <-> right: the camera image about its vertical axis, the
+// route-map crop about the ego's row (its lateral axis; the ego sits on the middle row of a
+// dgraster crop, heading to the right), y and the heading of the future negated.
+void mirror_sample(Batch& b, int j);
 
 // The samples of batch k: per environment e, batch / E draws (at least 1) uniform with
 // replacement from e's draw_pool(), from an RNG seeded by (seed, k, e); then this rank's slice.

@@ -13,6 +13,9 @@ struct Scales {
   double time_s = 3.0;    // t / time_s
   double dist_m = 25.0;   // output * dist_m (metres)
   double speed_mps = 10.0;  // v / speed_mps
+  // Add the constant-velocity path (v·t, 0) to the output, so that the network learns the
+  // deviation from x = v·t (decoder_base "cv"); off in the paper's decoder.
+  bool cv_base = false;
 };
 
 // Neural trajectory G(t, z, v) of Wang et al. 2021: MLP (2 + L) -> W -> W -> W -> W/2 with
@@ -56,6 +59,7 @@ struct EncoderConfig {
   int fc = 64;
   int out = 64;
   std::string norm = "batch";  // batch, group, none
+  std::string pool = "flatten";  // the last map: flatten (the authors') or mean (global average)
   double speed_scale_mps = 10.0;
   bool mixstyle = false;       // MixStyle after the first two blocks (training mode only)
   double mixstyle_p = 0.5, mixstyle_alpha = 0.1;

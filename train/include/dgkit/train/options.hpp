@@ -61,7 +61,9 @@ struct TrainOptions {
   int loader_threads = 2;  // decode/normalise threads
   bool cache_images = true;  // keep decoded, resized inputs in memory when they fit in 2 GiB
 
-  bool turn_balance = true;  // left and right turns drawn as often as straight driving (per env)
+  std::string inputs = "camera+route";  // or "route": camera channels zero (an ablation)
+  bool turn_balance = true;
+  double mirror = 0.0;  // probability of mirroring a training sample left <-> right (not in gan)  // left and right turns drawn as often as straight driving (per env)
   double val_fraction = 0.0;  // the last share of each sequence's frames is held out (0 = none)
   std::int64_t val_every = 0;  // steps between validation passes (0 = at each stage's end only)
 
@@ -69,11 +71,13 @@ struct TrainOptions {
   std::vector<int> encoder_channels{16, 32, 32, 32};
   std::vector<int> encoder_kernels{5, 5, 3, 3};
   std::vector<int> encoder_strides{2, 2, 1, 1};
+  std::string encoder_pool = "flatten";  // the last map: flatten (keeps position) or mean
   int encoder_fc = 64;     // hidden width of the head after the speed is concatenated
   int latent_dim = 64;     // z
   int decoder_width = 128; // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
   int critic_width = 128;  // WGAN critic MLP width
   std::string norm = "batch";  // encoder normalisation: batch, group or none
+  std::string decoder_base = "none";  // none (the paper's G) or cv: G adds (v·t, 0) to its output
   double time_scale_s = 3.0;   // decoder input t / time_scale
   double dist_scale_m = 25.0;  // decoder output * dist_scale (and risk on positions / dist_scale)
   double speed_scale_mps = 10.0;  // speed inputs / speed_scale
@@ -98,7 +102,7 @@ struct TrainOptions {
   int latent_steps = 50;   // Adam iterations per latent batch (stage 2); the best iterate is kept
   double latent_lr = 0.1;
   double latent_lambda = 0.1;    // NIRM penalty weight while inferring latents
-  double latent_lambda2 = 1e-2;  // ‖z‖² weight
+  double latent_lambda2 = 1e-5;  // ‖z‖² weight (risk in units of 25 m: 1e-2 outweighed a 2 m error)
   int latent_batch = 64;
   double alpha = 5.0;      // lateral weight of the risk
   double lambda = 1.0;     // NIRM / IRMv1 penalty weight

@@ -1,0 +1,160 @@
+// Learning checks of dgtrain (behaviour, not timing): what the trainer reports is what its
+// predictions score, the model conditions on the speed, and the stages of `ours` do their job.
+// White-box where a check needs the model itself (train/src/net.hpp).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "checkpoint.hpp"
+#include "dgkit/core/future.hpp"
+#include "dgkit/train/train.hpp"
+#include "net.hpp"
+#include "test_train_fixture.hpp"
+
+using namespace dgkit;
+using namespace dgkit::train;
+namespace fs = std::filesystem;
+
+namespace {
+
+RunResult train_run(const TrainOptions& o, const fs::path& ds, const fs::path& run) {
+  RunOptions r;
+  r.dataset = ds;
+  r.run_dir = run;
+  return run_training(o, r);
+}
+
+std::vector<nlohmann::json> metrics(const fs::path& run) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(run / "metrics.jsonl");
+  std::string line;
+  while (std::getline(in, line)) out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
+train::detail::Net load(const fs::path& model) {
+  auto a = train::detail::open_archive(model);
+  const auto meta = train::detail::read_meta(a, model);
+  train::detail::Net net(train::detail::options_of(meta, model), meta.n_envs);
+  torch::serialize::InputArchive na;
+  a.read("net", na);
+  net->load(na);
+  net->eval();
+  return net;
+}
+
+// Straight drives at several speeds with the same images: only the speed tells them apart.
+fs::path speeds_dataset(const std::string& tag) {
+  std::vector<Sequence> seqs;
+  for (double v : {2.0, 4.0, 6.0, 8.0})
+    seqs.push_back(test::make_sequence("v" + std::to_string(int(v)), "sunny", 40, 0.1, test::straight(v, 0.0)));
+  return test::train_dataset_of(tag, seqs);
+}
+
+}  // namespace
+
+// The risk the trainer reports for the finished model in eval mode is the risk of the
+// trajectories predict() writes for the same frames, recomputed here in double precision from
+// core's ground-truth future (the definition dgeval scores).
+TEST(TrainLearning, ReportedEvalRiskIsTheRiskOfThePredictions) {
+  const auto ds = test::tiny_train_dataset("learn-risk", 40);
+  auto o = test::tiny_options("e2e-nt");
+  o.steps = 20;
+  const auto res = train_run(o, ds, test::temp_dir("learn-risk-run"));
+  PredictOptions po;
+  po.model = res.model;
+  po.dataset = ds;
+  po.threads = 1;
+  const auto preds = predict(po);
+  const Dataset d = read_dataset(ds);
+  const auto times = query_times({o.future_points, o.horizon_s, o.max_gap_s});
+  double sum = 0, ade = 0;
+  std::size_t points = 0, frames = 0;
+  for (const auto& p : preds) {
+    const auto& seq = *std::find_if(d.sequences.begin(), d.sequences.end(),
+                                    [&](const Sequence& s) { return s.info.name == p.sequence; });
+    const auto fut = future_of(seq, std::size_t(p.index), times, o.max_gap_s);
+    if (!std::all_of(fut.begin(), fut.end(), [](const FuturePoint& f) { return f.valid; })) continue;  // not trained on
+    double e = 0;
+    for (std::size_t k = 0; k < fut.size(); ++k) {
+      const auto ll = split_along_heading(p.x[k] - fut[k].x, p.y[k] - fut[k].y, fut[k].yaw);
+      sum += (ll.lon * ll.lon + o.alpha * ll.lat * ll.lat) / (o.dist_scale_m * o.dist_scale_m);
+      e += std::hypot(p.x[k] - fut[k].x, p.y[k] - fut[k].y);
+      ++points;
+    }
+    ade += e / double(fut.size());
+    ++frames;
+  }
+  ASSERT_EQ(frames, 20u);
+  EXPECT_NEAR(res.eval_risk, sum / double(points), 1e-4 * sum / double(points));
+  EXPECT_NEAR(res.eval_ade_m, ade / double(frames), 1e-4);
+  const auto last = metrics(res.model.parent_path()).back();
+  EXPECT_EQ(last["stage"], "eval");
+  EXPECT_DOUBLE_EQ(last.at("risk").template get<double>(), res.eval_risk);
+}
+
+// Trained on straight drives whose images do not depend on the speed, the model can only
+// separate them by v: the same input with v doubled moves x(3 s) out by more than half.
+TEST(TrainLearning, PredictionsFollowTheConditioningSpeed) {
+  const auto ds = speeds_dataset("learn-speed");
+  auto o = test::tiny_options("e2e-nt");
+  o.steps = 400;
+  o.batch = 16;
+  o.lr = 2e-3;
+  const auto res = train_run(o, ds, test::temp_dir("learn-speed-run"));
+  auto net = load(res.model);
+  ReadOptions ro;
+  auto d = std::make_shared<Dataset>(read_dataset(ds, ro));
+  SourceOptions so;
+  so.width = o.image_width;
+  so.height = o.image_height;
+  DataSource src(d, so);
+  Batch b = make_batch(src, {0, 0});
+  auto t = train::detail::to_tensors(b, src.times(), torch::Device(torch::kCPU));
+  t.v = torch::tensor({3.0f, 6.0f});
+  const auto pred = train::detail::predict_batch(net, o, t);
+  const double x3 = pred[0][15][0].item<double>(), x6 = pred[1][15][0].item<double>();
+  EXPECT_GT(x3, 4.5);  // about 9 m
+  EXPECT_GT(x6 - x3, 0.5 * x3) << "x(3 s) at 3 m/s " << x3 << ", at 6 m/s " << x6;
+}
+
+// ours: the inferred latents make the frozen GAN decoder reproduce the training futures
+// (stage 2's gate, ADE under 0.5 m), and stage 3 ends with the weighted penalty below the risk.
+TEST(TrainLearning, OursStagesPassTheirGates) {
+  std::vector<Sequence> seqs;
+  int i = 0;
+  for (double v : {3.0, 5.0, 7.0}) {
+    seqs.push_back(test::make_sequence("s" + std::to_string(i), i % 2 ? "rain" : "sunny", 40, 0.1, test::straight(v, 0.0)));
+    seqs.push_back(test::make_sequence("c" + std::to_string(i), i % 2 ? "sunny" : "rain", 40, 0.1, test::circle(v, 25.0)));
+    ++i;
+  }
+  const auto ds = test::train_dataset_of("learn-ours", seqs);
+  auto o = test::tiny_options("ours");
+  const TrainOptions cpu = preset("cpu");  // the recipe's stage 2 and 3 weights
+  o.lambda_start = cpu.lambda_start;
+  o.lambda = cpu.lambda;
+  o.latent_lambda = cpu.latent_lambda;
+  o.latent_lambda2 = cpu.latent_lambda2;
+  o.batch = 12;
+  o.gan_steps = 600;
+  o.n_critic = 1;
+  o.latent_steps = 300;
+  o.latent_batch = 64;
+  o.decoder_width = 128;
+  o.latent_dim = 16;
+  o.pretrain_steps = 100;
+  o.steps = 100;
+  o.lambda_warmup = 50;
+  const auto run = test::temp_dir("learn-ours-run");
+  train_run(o, ds, run);
+  double latent_ade = -1, risk = -1, penalty = -1, lambda = -1;
+  for (const auto& j : metrics(run)) {
+    if (j["stage"] == "latents") latent_ade = j["latent_ade_m"];
+    if (j["stage"] == "finetune" && j.contains("loss")) risk = j["risk"], penalty = j["penalty"], lambda = j["lambda"];
+  }
+  EXPECT_GE(latent_ade, 0.0);
+  EXPECT_LT(latent_ade, 0.5);
+  EXPECT_GT(risk, 0.0);
+  EXPECT_LT(lambda * penalty, risk);
+}
