@@ -40,21 +40,24 @@ EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& sr
 // Stages that leave a model that predicts (not gan) are scored on the validation split.
 void Trainer::validate(const Stage& st, std::int64_t step) {
   if (!val_ || val_->samples().empty() || st.info.kind == StepKind::kGan || comm_->rank() != 0) return;
-  if (!val_cv_logged_) {  // the trivial reference on the same frames, once
-    const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, true);
-    append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "x = v t"},
-                    {"val_risk", cv.risk}, {"val_ade_m", cv.ade_m}, {"val_samples", cv.samples}});
-    char cvline[128];
-    std::snprintf(cvline, sizeof cvline, "validation: %zu frames, x = v t scores ADE %.3f m", cv.samples, cv.ade_m);
-    log(cvline);
-    val_cv_logged_ = true;
-  }
+
   const EvalFigures f = evaluate_model(net_, o_, *val_, dev_);
   append_metrics({{"stage", st.name}, {"step", step}, {"total_step", total_}, {"val_risk", f.risk},
                   {"val_ade_m", f.ade_m}, {"val_samples", f.samples}});
   char line[128];
   std::snprintf(line, sizeof line, "%s: step %lld validation ADE %.3f m (%zu frames)", st.name.c_str(),
                 static_cast<long long>(step), f.ade_m, f.samples);
+  log(line);
+}
+
+// The trivial reference x = v·t on the validation frames, once at the start of a run.
+void Trainer::log_validation_reference() {
+  if (!val_ || val_->samples().empty() || comm_->rank() != 0) return;
+  const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, true);
+  append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "x = v t"},
+                  {"val_risk", cv.risk}, {"val_ade_m", cv.ade_m}, {"val_samples", cv.samples}});
+  char line[128];
+  std::snprintf(line, sizeof line, "validation: %zu frames, x = v t scores ADE %.3f m", cv.samples, cv.ade_m);
   log(line);
 }
 

@@ -74,7 +74,7 @@ double latent_ade(Net& net, const DataSource& src, const Tensor& z, const torch:
 // Per environment in chunks of latent_batch, cached on disk under the hash of the decoder's
 // weights and the options that change the result. Logs the gate figure: the ADE (m) of the
 // decoder on the inferred latents against the training futures (metrics.jsonl, stage latents).
-void Trainer::load_or_compute_latents() {
+void Trainer::load_or_compute_latents(bool log_gate) {
   const auto dec_file = r_.run_dir / "decoder.pt";
   // The decoder's weights, not the file's bytes: libtorch writes the optimiser state in no fixed
   // order, so the bytes of equal checkpoints differ (and a resumed run would miss the cache).
@@ -94,6 +94,12 @@ void Trainer::load_or_compute_latents() {
     a.load_from(cache.string());
     a.read("z", latents_);
     latents_ = latents_.to(dev_);
+    c10::IValue gate;
+    if (log_gate && a.try_read("gate", gate) && gate.isString()) {  // the figures of the run that inferred them
+      auto j = nlohmann::ordered_json::parse(gate.toStringRef());
+      j["total_step"] = total_ + 1;
+      append_metrics(j);
+    }
     log("latents: " + std::to_string(latents_.size(0)) + " from cache " + cache.filename().string());
     return;
   }
@@ -114,18 +120,21 @@ void Trainer::load_or_compute_latents() {
     }
   latents_ = z_all.to(dev_);
   const double ade = latent_ade(net_, *src_, latents_, dev_);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::ordered_json gate{{"stage", "latents"}, {"step", 0}, {"total_step", total_ + 1},
+                                    {"risk", chunks ? risk_sum / double(chunks) : 0.0}, {"latent_ade_m", ade},
+                                    {"seconds", s}};
   if (comm_->rank() == 0) {
     fs::create_directories(cache.parent_path());
     torch::serialize::OutputArchive a;
     a.write("z", z_all);
     a.write("key", c10::IValue(kd));
+    a.write("gate", c10::IValue(gate.dump()));
     std::ostringstream out;
     a.save_to(out);
     write_file_atomic(cache, out.str());
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  append_metrics({{"stage", "latents"}, {"step", 0}, {"total_step", total_ + 1},
-                  {"risk", chunks ? risk_sum / double(chunks) : 0.0}, {"latent_ade_m", ade}, {"seconds", s}});
+  if (log_gate) append_metrics(gate);
   char line[160];
   std::snprintf(line, sizeof line, "latents: inferred %zu in %.1f s, decoder on them: ADE %.3f m (risk %.4g); cached as ",
                 n, s, ade, chunks ? risk_sum / double(chunks) : 0.0);

@@ -148,8 +148,9 @@ std::optional<torch::serialize::InputArchive> Trainer::resume(int& stage0, std::
     while (std::getline(in, line))
       if (!line.empty()) {  // a kill may have torn the last line (written after the checkpoint)
         const auto j = nlohmann::json::parse(line, nullptr, false);
+        // (the final evaluation is redone when the run ends)
         if (j.is_object() && j.contains("total_step") && j["total_step"].is_number_integer() &&
-            j["total_step"].get<std::int64_t>() <= total_)
+            j["total_step"].get<std::int64_t>() <= total_ && j.value("stage", "") != "eval")
           kept += line + "\n";
       }
     write_file_atomic(r_.run_dir / kMetrics, kept);
@@ -348,6 +349,7 @@ RunResult Trainer::run() {
   else if (comm_->rank() == 0)
     write_file_atomic(r_.run_dir / kMetrics, std::string());
   write_config();
+  if (!r_.resume) log_validation_reference();
 
   RunResult res;
   for (int si = stage0; si < int(stages_.size()); ++si) {
@@ -356,7 +358,7 @@ RunResult Trainer::run() {
     const std::int64_t first = si == stage0 ? step0 : 0;
     if (st.info.kind == StepKind::kLatents) {
       if (first == 0) {
-        load_or_compute_latents();
+        load_or_compute_latents(true);
         ++total_;
         write_checkpoint(st, 1, {});
       }
@@ -364,7 +366,7 @@ RunResult Trainer::run() {
       continue;
     }
     const bool needs_latents = st.info.kind == StepKind::kPretrain || st.info.kind == StepKind::kLatentIrm;
-    if (needs_latents && !latents_.defined()) load_or_compute_latents();
+    if (needs_latents && !latents_.defined()) load_or_compute_latents(false);
     if (first >= st.steps && !(archive && si == stage0)) continue;
     if (!run_stage(si, first, archive, res)) break;
   }

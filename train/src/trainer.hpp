@@ -83,11 +83,13 @@ class Trainer {
                      const torch::TensorOptions& to, RiskOf&& risk_e);
 
   // latents.cpp
-  void load_or_compute_latents();
+  // Infers (or loads from the cache) the latents; log_gate appends the stage's metrics line.
+  void load_or_compute_latents(bool log_gate);
   torch::Tensor infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, double& risk_out);
 
   // evaluate.cpp
   void validate(const Stage& st, std::int64_t step);
+  void log_validation_reference();
   void final_evaluation(RunResult& res);
 
   TrainOptions o_;
@@ -105,7 +107,6 @@ class Trainer {
   std::int64_t total_ = 0;
   double step_time_ = 0, wait_time_ = 0;  // timed steps (all but each stage's first)
   std::int64_t timed_ = 0;
-  bool val_cv_logged_ = false;
 };
 
 // Eval-mode figures of net over the samples of src (batches of 64); constant_velocity scores
