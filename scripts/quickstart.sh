@@ -34,7 +34,7 @@ osm=samples/osm/oxford.osm.bz2
 origin=51.7520,-1.2577,0
 render="--map $osm --origin $origin --width 160"  # height keeps each camera's aspect
 store="--origin $origin --width 200 --height 100"
-steps=12
+steps=11
 n=0
 demo_t0=$(date +%s.%N)
 step() {  # step LABEL COMMAND...: one progress line per step with its time
