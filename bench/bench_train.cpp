@@ -57,16 +57,9 @@ struct Model {
   std::unique_ptr<torch::optim::Adam> opt;
   explicit Model(const TrainOptions& o) {
     torch::manual_seed(0);
-    nn::EncoderConfig ec;
-    ec.in_height = o.image_height;
-    ec.in_width = o.image_width;
-    ec.channels = o.encoder_channels;
-    ec.kernels = o.encoder_kernels;
-    ec.strides = o.encoder_strides;
-    ec.fc = o.encoder_fc;
-    ec.out = o.latent_dim;
-    enc = nn::Encoder(ec);
-    dec = nn::Decoder(o.latent_dim, o.decoder_width, nn::Scales{});
+    enc = nn::Encoder(nn::encoder_config(o));
+    dec = nn::Decoder(o.latent_dim, o.decoder_width,
+                      nn::Scales{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == "cv"});
     auto p = enc->parameters();
     const auto d = dec->parameters();
     p.insert(p.end(), d.begin(), d.end());

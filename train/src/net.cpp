@@ -3,11 +3,9 @@
 
 #include <map>
 
-namespace dgkit::train::detail {
+namespace dgkit::train {
 
-using torch::Tensor;
-
-nn::EncoderConfig encoder_config(const TrainOptions& o) {
+nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   const MethodInfo& m = method_info(o.method);
   nn::EncoderConfig ec;
   ec.in_height = o.image_height;
@@ -27,9 +25,34 @@ nn::EncoderConfig encoder_config(const TrainOptions& o) {
   return ec;
 }
 
+namespace detail {
+
+using torch::Tensor;
+
+SourceOptions source_options_of(const TrainOptions& o) {
+  SourceOptions so;
+  so.width = o.image_width;
+  so.height = o.image_height;
+  so.routemaps = o.routemaps;
+  so.future = {o.future_points, o.horizon_s, o.max_gap_s};
+  so.camera = o.inputs != "route";
+  so.cache_images = o.cache_images;
+  so.turn_balance = o.turn_balance;
+  so.val_fraction = o.val_fraction;
+  return so;
+}
+
+std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses) {
+  ReadOptions ro;
+  ro.verify_checksums = false;
+  auto ds = std::make_shared<Dataset>(read_dataset(dir, ro));
+  if (!poses.empty()) *ds = apply_pose_set(std::move(*ds), poses);
+  return ds;
+}
+
 NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method)) {
   const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == "cv"};
-  const nn::EncoderConfig ec = encoder_config(o);
+  const nn::EncoderConfig ec = nn::encoder_config(o);
   const int members = info->ensemble ? o.rip_k : 1;
   for (int k = 0; k < members; ++k) {
     enc.push_back(register_module("enc" + std::to_string(k), nn::Encoder(ec)));
@@ -130,4 +153,5 @@ Tensor predict_batch(Net& net, const TrainOptions& o, const Tensors& t) {
   return net->info->ensemble ? worst_case_plan(all, o) : all.mean(0);
 }
 
-}  // namespace dgkit::train::detail
+}  // namespace detail
+}  // namespace dgkit::train

@@ -11,7 +11,10 @@
 
 namespace dgkit::train::detail {
 
-nn::EncoderConfig encoder_config(const TrainOptions& o);
+// The data options of a model: image size, inputs, route-map set, the future.
+SourceOptions source_options_of(const TrainOptions& o);
+// A dataset read for training or prediction (checksums not verified) with a pose set applied.
+std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses);
 
 // All modules of a method, from its row of the method table: enc<k>/dec<k> (k < rip_k for an
 // ensemble), critic, domain, and DIVA's qd, qx, pd, py, cd, px.

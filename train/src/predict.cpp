@@ -22,17 +22,11 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
   net->to(dev);
   net->eval();
 
-  ReadOptions ro;
-  ro.verify_checksums = false;
-  auto ds = std::make_shared<Dataset>(read_dataset(po.dataset, ro));
-  if (!po.poses.empty()) *ds = apply_pose_set(std::move(*ds), po.poses);
-  SourceOptions so;
-  so.width = o.image_width;
-  so.height = o.image_height;
-  so.routemaps = o.routemaps;
-  so.future = {o.future_points, o.horizon_s, o.max_gap_s};
-  so.camera = o.inputs != "route";
+  const auto ds = detail::open_dataset(po.dataset, po.poses);
+  SourceOptions so = detail::source_options_of(o);
   so.cache_images = false;
+  so.turn_balance = false;  // every frame, once
+  so.val_fraction = 0.0;
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)
     for (const auto& w : src.warnings()) warn(w);

@@ -81,19 +81,8 @@ double Trainer::lr_factor(const Stage& st, std::int64_t step) const {
 }
 
 void Trainer::open_data() {
-  ReadOptions ro;
-  ro.verify_checksums = false;
-  ds_ = std::make_shared<Dataset>(read_dataset(r_.dataset, ro));
-  if (!o_.poses.empty()) *ds_ = apply_pose_set(std::move(*ds_), o_.poses);
-  SourceOptions so;
-  so.width = o_.image_width;
-  so.height = o_.image_height;
-  so.routemaps = o_.routemaps;
-  so.future = {o_.future_points, o_.horizon_s, o_.max_gap_s};
-  so.camera = o_.inputs != "route";
-  so.cache_images = o_.cache_images;
-  so.turn_balance = o_.turn_balance;
-  so.val_fraction = o_.val_fraction;
+  ds_ = open_dataset(r_.dataset, o_.poses);
+  SourceOptions so = source_options_of(o_);
   src_ = std::make_shared<DataSource>(ds_, so);
   if (o_.val_fraction > 0) {
     so.cache_images = false;

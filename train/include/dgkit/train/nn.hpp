@@ -6,6 +6,8 @@
 #include <functional>
 #include <vector>
 
+#include "dgkit/train/options.hpp"
+
 namespace dgkit::train::nn {
 
 // Normalisation of the decoder's inputs and outputs.
@@ -83,6 +85,9 @@ struct EncoderImpl : torch::nn::Module {
   std::int64_t feature_dim_ = 0;
 };
 TORCH_MODULE(Encoder);
+
+// The encoder of a run's options (its method decides the output width).
+EncoderConfig encoder_config(const TrainOptions& o);
 
 // The authors' initialisation (weights_init in learning/model.py), applied to every Linear and
 // Conv2d below m: Kaiming uniform (a = 0, fan in, leaky_relu gain √2), bias 0.01. Every
