@@ -3,8 +3,9 @@
 # it afresh, kills it with SIGKILL after f times the reference's wall time, and runs it again to
 # completion (adding RERUN_ARG, e.g. --resume); finally one run killed at every point in turn on
 # the same output before it completes. After every completed rerun the output must equal the
-# reference (diff -r, or COMPARE) and hold no temporary file (*.dgkit-tmp). Fails unless at least
-# half of the kills hit a running process.
+# reference (diff -r, or COMPARE) and hold no temporary file (*.dgkit-tmp). A kill of the first
+# series that finds the run finished is retried at half the delay (up to 3 times). Fails unless
+# at least half of the kills hit a running process.
 #   kill_rerun.sh [-t TEMPLATE] [-r RERUN_ARG [-w FILE]] [-c COMPARE] [-n COUNT | -f "FRACTIONS"] OUT -- COMMAND...
 # Kill points: COUNT (default 5) fractions drawn uniformly from [0.02, 0.98) with the seed
 # $DGKIT_KILL_SEED (default: from the clock), which every message prints so that a failing
@@ -87,9 +88,18 @@ rm -rf "$ref"
 mv "$out" "$ref"
 
 for f in $fractions; do
-  fresh
   ms=$(awk "BEGIN{printf \"%d\", $total * $f}")
-  run_killed "$ms" "$@"
+  # A kill that found the run already finished (the machine was faster than during the
+  # reference) is retried at half the delay, up to three times: the check must not depend on
+  # how busy the machine is.
+  for attempt in 1 2 3 4; do
+    fresh
+    before=$killed
+    run_killed "$ms" "$@"
+    if [ "$killed" -gt "$before" ] || [ "$attempt" -eq 4 ]; then break; fi
+    tried=$((tried - 1))
+    ms=$((ms / 2))
+  done
   # shellcheck disable=SC2046
   complete "$@" $(rerun_arg)
   check "a kill at ${ms} ms"
