@@ -293,3 +293,41 @@ TEST(TrainRun, CudaFailsClearlyWithoutAGpu) {
     EXPECT_NE(std::string(e.what()).find("CUDA is not available"), std::string::npos);
   }
 }
+
+// Mirroring flips the camera image left-right, the route map about the ego's row (its lateral
+// axis) and negates y and the heading of the future; twice is the identity.
+TEST(TrainLoader, MirrorFlipsImagesAndTheLateralAxis) {
+  Batch b;
+  b.n = 1, b.k = 2, b.channels = 6, b.height = 2, b.width = 3;
+  for (int i = 0; i < 36; ++i) b.images.push_back(float(i));
+  b.future = {1.0f, 2.0f, 3.0f, -4.0f};
+  b.heading = {0.1f, -0.2f};
+  const Batch orig = b;
+  mirror_sample(b, 0);
+  EXPECT_EQ(b.future, (std::vector<float>{1.0f, -2.0f, 3.0f, 4.0f}));
+  EXPECT_EQ(b.heading, (std::vector<float>{-0.1f, 0.2f}));
+  EXPECT_EQ(std::vector<float>(b.images.begin(), b.images.begin() + 6), (std::vector<float>{2, 1, 0, 5, 4, 3}));  // camera R
+  EXPECT_EQ(std::vector<float>(b.images.begin() + 18, b.images.begin() + 24),
+            (std::vector<float>{21, 22, 23, 18, 19, 20}));  // route R: rows swapped
+  mirror_sample(b, 0);
+  EXPECT_EQ(b.images, orig.images);
+  EXPECT_EQ(b.future, orig.future);
+}
+
+// Turn balancing repeats the left and right turns of an environment up to its straight count.
+TEST(TrainLoader, TurnBalancingRepeatsTurnsUpToTheStraightCount) {
+  std::vector<Sequence> seqs{test::make_sequence("s", "e", 60, 0.1, test::straight(5.0, 0.0)),
+                             test::make_sequence("l", "e", 34, 0.1, test::circle(5.0, 15.0))};
+  auto ds = std::make_shared<Dataset>(read_dataset(test::train_dataset_of("train-balance", seqs)));
+  SourceOptions so;
+  so.width = 32;
+  so.height = 16;
+  so.turn_balance = true;
+  DataSource src(ds, so);
+  ASSERT_EQ(src.turn_counts().at("straight"), 30u);  // frames 0..29 of the straight drive
+  ASSERT_EQ(src.turn_counts().at("left"), 4u);       // frames 0..3 of the circle
+  EXPECT_EQ(src.by_env()[0].size(), 34u);
+  EXPECT_EQ(src.draw_pool(0).size(), 60u);  // 30 straight + the 4 left turns repeated to 30
+  so.turn_balance = false;
+  EXPECT_EQ(DataSource(ds, so).draw_pool(0).size(), 34u);
+}
