@@ -2,12 +2,14 @@ cmake_minimum_required(VERSION 3.25)
 project(dgkit VERSION 0.1.0 LANGUAGES CXX)
 
 # Layer order (a lower layer never includes a higher one):
-#   core -> convert, align, rasterize -> align_map (align + rasterize + PCL), synth, train
-#   -> metrics -> tools
+#   core -> convert, align, rasterize -> align_map (align + rasterize + PCL), sample, synth
+#   -> train -> metrics -> tools, python
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The libraries also link into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -15,6 +17,7 @@ endif()
 option(DGKIT_WERROR "Treat warnings as errors" OFF)
 option(DGKIT_BUILD_TESTS "Build the test suite" ON)
 option(DGKIT_BUILD_BENCH "Build the benchmarks" ON)
+option(DGKIT_BUILD_PYTHON "Build the Python module dgkit (pybind11-dev, python3-dev)" ON)
 option(DGKIT_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments every target)" OFF)
 if(DGKIT_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
@@ -53,6 +56,14 @@ find_package(PCL REQUIRED COMPONENTS common kdtree search registration)
 unset(CMAKE_DISABLE_FIND_PACKAGE_VTK)
 find_package(Torch REQUIRED)  # /usr/lib/x86_64-linux-gnu/cmake/Torch; link the `torch` target
 find_package(PkgConfig REQUIRED)
+if(DGKIT_BUILD_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's interpreter, the one python3-numpy/-torch serve
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)  # pybind11-dev
+endif()
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # libcairo2-dev: dgeval's PNG figures
 add_library(Cairo::Cairo ALIAS PkgConfig::CAIRO)
 
@@ -78,10 +89,14 @@ add_subdirectory(core)
 add_subdirectory(convert)
 add_subdirectory(align)
 add_subdirectory(rasterize)
+add_subdirectory(sample)
 add_subdirectory(synth)
 add_subdirectory(train)
 add_subdirectory(metrics)
 add_subdirectory(tools)
+if(DGKIT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(DGKIT_BUILD_TESTS)
   enable_testing()

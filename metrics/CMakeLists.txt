@@ -2,6 +2,7 @@
 # the HTML report and the domain-shift diagnostics (OpenCV for images).
 add_library(dgkit_metrics
   src/ade.cpp
+  src/ade_json.cpp
   src/compare.cpp
   src/diagnose.cpp
   src/figures.cpp
@@ -10,5 +11,5 @@ add_library(dgkit_metrics
   src/report.cpp)
 add_library(dgkit::metrics ALIAS dgkit_metrics)
 target_include_directories(dgkit_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dgkit_metrics PUBLIC dgkit::core PRIVATE nlohmann_json::nlohmann_json TBB::tbb Cairo::Cairo OpenSSL::Crypto
+target_link_libraries(dgkit_metrics PUBLIC dgkit::core nlohmann_json::nlohmann_json PRIVATE TBB::tbb Cairo::Cairo OpenSSL::Crypto
   opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)

@@ -3,6 +3,7 @@
 # Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
+  src/frames.cpp
   src/graph.cpp
   src/osm.cpp
   src/osm_areas.cpp

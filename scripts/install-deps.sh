@@ -10,7 +10,8 @@ libpcl-dev
 libgmp-dev libmpfr-dev libboost-dev
 libgtest-dev libbenchmark-dev python3-pandas python3-opencv
 clang-14 libclang-rt-14-dev
-libtorch-dev libgloo-dev libopenblas0-openmp python3-torch"
+libtorch-dev libgloo-dev libopenblas0-openmp python3-torch
+pybind11-dev python3-dev python3-numpy python3-pytest"
 
 missing=""
 for p in $PKGS; do

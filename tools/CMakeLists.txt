@@ -16,7 +16,7 @@ add_executable(dgeval dgeval/main.cpp dgeval/command_plot.cpp dgeval/command_rep
   dgeval/command_diagnose.cpp)
 target_link_libraries(dgeval PRIVATE dgkit_cli dgkit::metrics dgkit_warnings)
 
-add_executable(dgtrain dgtrain/main.cpp dgtrain/command_predict.cpp)
+add_executable(dgtrain dgtrain/main.cpp dgtrain/command_predict.cpp dgtrain/command_samples.cpp)
 target_link_libraries(dgtrain PRIVATE dgkit_cli dgkit::train dgkit::metrics dgkit_warnings)
 
 add_executable(dgraster

@@ -15,5 +15,5 @@ add_library(dgkit_train
 add_library(dgkit::train ALIAS dgkit_train)
 target_include_directories(dgkit_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dgkit_train
-  PUBLIC dgkit::core torch Threads::Threads
+  PUBLIC dgkit::core dgkit::sample torch Threads::Threads
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <tuple>
 
 #include "dgkit/core/error.hpp"
@@ -16,9 +17,7 @@ namespace dgkit::metrics {
 Predictions read_predictions(const fs::path& file) {
   const std::string f = file.string();
   const std::string body = read_file(file);
-  Predictions preds;
-  preds.file = f;
-  std::map<std::tuple<std::string, std::int64_t, std::int64_t>, std::size_t> where_of;
+  std::optional<PredictionsBuilder> rows;
   int c_seq = -1, c_idx = -1, c_t = -1, c_x = -1, c_y = -1, c_mode = -1, c_prob = -1;
   std::size_t ncols = 0;
   std::size_t pos = 0;
@@ -50,7 +49,7 @@ Predictions read_predictions(const fs::path& file) {
                                     "' (expected header sequence,index,t,x,y[,mode,prob])");
       if ((c_mode < 0) != (c_prob < 0))
         throw DataError(f, 1, "columns 'mode' and 'prob' go together");
-      preds.has_modes = c_mode >= 0;
+      rows.emplace(f, c_mode >= 0);
       continue;
     }
     if (text::trim(line).empty()) {
@@ -80,20 +79,40 @@ Predictions read_predictions(const fs::path& file) {
     const std::string seq(text::trim(cols[static_cast<std::size_t>(c_seq)]));
     if (seq.empty()) throw DataError(f, n, "column 'sequence': empty");
     const std::int64_t index = integer(c_idx, "index");
-    const std::int64_t mode = preds.has_modes ? integer(c_mode, "mode") : 0;
-    const double prob = preds.has_modes ? num(c_prob, "prob") : 1.0;
-    if (prob < 0.0 || prob > 1.0) throw DataError(f, n, "column 'prob': expected 0..1");
-    PredictionPoint p{num(c_t, "t"), num(c_x, "x"), num(c_y, "y"), n};
-    if (p.t <= 0.0) throw DataError(f, n, "column 't': expected seconds after the frame (> 0)");
-    const auto key = std::make_tuple(seq, index, mode);
-    auto [it, inserted] = where_of.emplace(key, preds.samples.size());
-    if (inserted) preds.samples.push_back({seq, index, mode, prob, {}});
-    PredictionSample& s = preds.samples[it->second];
-    if (s.prob != prob)
-      throw DataError(f, n, "column 'prob': differs from an earlier row of the same mode");
-    s.points.push_back(p);
+    const bool modes = c_mode >= 0;
+    const std::int64_t mode = modes ? integer(c_mode, "mode") : 0;
+    const double prob = modes ? num(c_prob, "prob") : 1.0;
+    const double t = num(c_t, "t"), x = num(c_x, "x"), y = num(c_y, "y");
+    rows->add(seq, index, mode, prob, t, x, y, n);
   }
   if (n == 0) throw DataError(f, 0, "empty file (expected a header line)");
+  return rows->finish();
+}
+
+PredictionsBuilder::PredictionsBuilder(std::string name, bool has_modes) {
+  preds_.file = std::move(name);
+  preds_.has_modes = has_modes;
+}
+
+void PredictionsBuilder::add(const std::string& sequence, std::int64_t index, std::int64_t mode, double prob, double t,
+                             double x, double y, std::int64_t line) {
+  const std::string& f = preds_.file;
+  if (sequence.empty()) throw DataError(f, line, "column 'sequence': empty");
+  for (auto [v, name] : {std::pair{prob, "prob"}, {t, "t"}, {x, "x"}, {y, "y"}})
+    if (!std::isfinite(v)) throw DataError(f, line, std::string("column '") + name + "': expected a finite number");
+  if (prob < 0.0 || prob > 1.0) throw DataError(f, line, "column 'prob': expected 0..1");
+  if (t <= 0.0) throw DataError(f, line, "column 't': expected seconds after the frame (> 0)");
+  const auto key = std::make_tuple(sequence, index, mode);
+  auto [it, inserted] = where_of_.emplace(key, preds_.samples.size());
+  if (inserted) preds_.samples.push_back({sequence, index, mode, prob, {}});
+  PredictionSample& s = preds_.samples[it->second];
+  if (s.prob != prob) throw DataError(f, line, "column 'prob': differs from an earlier row of the same mode");
+  s.points.push_back({t, x, y, line});
+}
+
+Predictions PredictionsBuilder::finish() {
+  Predictions preds = std::move(preds_);
+  const std::string& f = preds.file;
   for (auto& s : preds.samples) {
     std::stable_sort(s.points.begin(), s.points.end(),
                      [](const auto& a, const auto& b) { return a.t < b.t; });

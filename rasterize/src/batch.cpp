@@ -14,6 +14,7 @@
 #include "dgkit/core/progress.hpp"
 #include "dgkit/core/text.hpp"
 #include "dgkit/rasterize/batch.hpp"
+#include "dgkit/rasterize/frames.hpp"
 
 namespace dgkit::rasterize {
 
@@ -27,12 +28,6 @@ struct Item {
 
 std::string shard_suffix(int k, int n) {
   return "shard-" + std::to_string(k) + "-of-" + std::to_string(n);
-}
-
-double reach(const CropOptions& c) {
-  const double fx = std::max(c.ego_u, 1.0 - c.ego_u) * c.width;
-  const double fy = std::max(c.ego_v, 1.0 - c.ego_v) * c.height;
-  return std::hypot(fx, fy) * c.resolution;
 }
 
 std::string index_csv(const Dataset& ds, const std::string& name, const std::vector<Item>& items) {
@@ -100,17 +95,7 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
   rep.selected = static_cast<std::int64_t>(items.size());
   for (const auto& s : ds.sequences) fs::create_directories(set_dir / s.info.name);
 
-  const double max_len = opts.route.max_length_m > 0 ? opts.route.max_length_m : 2.0 * reach(opts.crop);
-  std::vector<std::unique_ptr<Router>> routers(ds.sequences.size());
-  if (opts.route.source == RouteSource::kGraph)
-    for (std::size_t s = 0; s < ds.sequences.size(); ++s) {
-      const auto& fr = ds.sequences[s].frames;
-      if (fr.empty()) continue;
-      routers[s] = std::make_unique<Router>(g);
-      const Vec2 goal = opts.route.goal ? *opts.route.goal : Vec2{fr.back().p.x(), fr.back().p.y()};
-      const double yaw = opts.route.goal ? -100.0 : fr.back().yaw;
-      routers[s]->set_goal(goal, yaw, opts.route.match_m);
-    }
+  const FrameRouter router(ds, g, opts.route, opts.crop);
 
   {  // temporaries of a killed run of this shard (other shards may be writing theirs)
     std::vector<fs::path> mine;
@@ -140,14 +125,8 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
         progress.tick();
         continue;
       }
-      const Pose2 pose{f.p.x(), f.p.y(), f.yaw};
-      std::vector<Vec2> route;
-      switch (opts.route.source) {
-        case RouteSource::kNone: break;
-        case RouteSource::kGtFuture: route = gt_future_route(seq, items[k].frame, opts.route, max_len); break;
-        case RouteSource::kGraph: route = routers[items[k].seq]->route_from(pose, opts.route.match_m, max_len); break;
-        case RouteSource::kSnapped: route = snapped_route(g, seq, items[k].frame, opts.route.match_m, max_len); break;
-      }
+      const Pose2 pose = router.pose(items[k].seq, items[k].frame);
+      const std::vector<Vec2> route = router.route(items[k].seq, items[k].frame, pose);
       if (opts.route.source != RouteSource::kNone && route.size() < 2) ++no_route;
       r->render(pose, route, img);
       write_file_atomic(out, encode_png(img));

@@ -54,3 +54,25 @@ dgkit_cli_test(NAME train.learns.overfits_one_run
   SETUP "${MAKE_SYNTH}"
   COMMAND sh -c "${DGT} e2e-nt --dataset ds -o run --preset cpu-small --steps 400 --batch 16 --threads 1 2> /dev/null > /dev/null && ${DGT} predict --model run/model.pt --dataset ds -o p.csv --threads 1 > /dev/null 2>&1 && @BIN@/dgeval predict --baseline cv --dataset ds -o cv.csv > /dev/null && @BIN@/dgeval --ade --dataset ds --pred p.csv --format json > m.json && @BIN@/dgeval --ade --dataset ds --pred cv.csv --format json > b.json && /usr/bin/python3 @SRC@/tests/cli/ade_ratio.py m.json b.json 0.5"
   STDOUT_MATCH "model ADE [0-9.]+ m, baseline [0-9.]+ m, ratio 0\\.[0-4][0-9]*")
+
+# Live route maps: the crops dgtrain draws at load time equal dgraster batch's PNG files of the
+# same frames (same renderer, same route rules), through the whole sample (resize included).
+set(OSM "@SRC@/samples/osm/oxford.osm.bz2")
+dgkit_cli_test(NAME train.live.crops_equal_dgraster_batch
+  SETUP "${MAKE_SYNTH}"
+  COMMAND sh -c "@BIN@/dgraster batch --dataset ds --map ${OSM} --route gt-future --name gt --no-progress > /dev/null && ${DGT} samples --dataset ds --index 0,17,40 -o files.json > /dev/null && ${DGT} samples --dataset ds --index 0,17,40 --routemaps live --map ${OSM} --route gt-future -o live.json > /dev/null && /usr/bin/python3 @SRC@/tests/cli/compare_samples.py files.json live.json"
+  STDOUT_MATCH "3 samples identical \\(6x50x100 input, future, mask\\); route channels non-empty")
+
+dgkit_cli_test(NAME train.live.trains_and_predicts_without_crop_files
+  SETUP "${MAKE_SYNTH}"
+  COMMAND sh -c "${DGT} e2e-nt --dataset ds -o run --routemaps live --map ${OSM} --route gt-future --jitter-heading 5 --jitter-offset 1 --steps 3 --batch 4 --threads 1 && ${DGT} predict --model run/model.pt --dataset ds -o p.csv --threads 1"
+  STDOUT_MATCH "dgtrain e2e-nt: 3 steps.*wrote 112 predicted frames")
+
+dgkit_cli_test(NAME train.usage.live_needs_map
+  COMMAND ${DGT} e2e-nt --dataset ds -o run --routemaps live
+  EXIT 2 STDERR_MATCH "routemaps = live: needs a map file \\(--map FILE\\)")
+
+dgkit_cli_test(NAME train.usage.samples_index_out_of_range
+  SETUP "${MAKE_SYNTH}"
+  COMMAND ${DGT} samples --dataset ds --index 5000 -o s.json
+  EXIT 2 STDERR_MATCH "--index 5000: the dataset has [0-9]+ training samples")

@@ -17,42 +17,12 @@
 #include "dgkit/core/text.hpp"
 #include "dgkit/core/version.hpp"
 #include "dgkit/metrics/ade.hpp"
+#include "dgkit/metrics/ade_json.hpp"
 #include "dgkit/metrics/compare.hpp"
 
 namespace dgkit::tools::dgeval {
 
 namespace {
-
-nlohmann::ordered_json num(double v) {
-  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
-}
-
-nlohmann::ordered_json metrics_json(const metrics::Metrics& m, bool with_ci) {
-  nlohmann::ordered_json j{{"ade", num(m.ade)},
-                           {"fde", num(m.fde)},
-                           {"long_err", num(m.long_err)},
-                           {"lat_err", num(m.lat_err)},
-                           {"scored", m.scored},
-                           {"skipped", m.skipped},
-                           {"skipped_reasons", m.skipped_by_reason},
-                           {"dx_err", num(m.dx_err)},
-                           {"dy_err", num(m.dy_err)},
-                           {"minade", num(m.minade)},
-                           {"minfde", num(m.minfde)},
-                           {"miss_rate", num(m.miss_rate)},
-                           {"brier_minfde", num(m.brier_minfde)},
-                           {"k", m.k}};
-  nlohmann::ordered_json h = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < m.horizon_t.size(); ++i)
-    h.push_back({{"t", m.horizon_t[i]}, {"err", num(m.horizon_err[i])}, {"n", m.horizon_n[i]}});
-  j["by_horizon"] = std::move(h);
-  if (with_ci) {
-    const auto ci = [](const metrics::Interval& c) { return nlohmann::ordered_json{num(c.lo), num(c.hi)}; };
-    j["ci95"] = {{"ade", ci(m.ade_ci)}, {"fde", ci(m.fde_ci)}, {"minade", ci(m.minade_ci)},
-                 {"minfde", ci(m.minfde_ci)}};
-  }
-  return j;
-}
 
 std::string fmt_m(double v) {
   if (!std::isfinite(v)) return "-";
@@ -65,25 +35,7 @@ std::string render(const Args& a, const metrics::EvalOptions& eo, const metrics:
                    const std::string& pred_name) {
   std::vector<std::pair<std::string, const metrics::Metrics*>> rows{{"all", &r.all}};
   for (const auto& [g, m] : r.groups) rows.emplace_back(to_string(r.by) + "=" + g, &m);
-  if (a.format == "json") {
-    nlohmann::ordered_json by = nlohmann::ordered_json::object();
-    const bool ci = eo.bootstrap > 0;
-    for (const auto& [g, m] : r.groups) by[g] = metrics_json(m, ci);
-    nlohmann::ordered_json j = metrics_json(r.all, ci);
-    j["group_by"] = to_string(r.by);
-    j["by"] = by;
-    j["frames_without_prediction"] = r.frames_without_prediction;
-    j["dataset"] = a.dataset;
-    j["predictions"] = pred_name;
-    j["future"] = {{"points", eo.future.points},
-                   {"horizon_s", eo.future.horizon_s},
-                   {"max_gap_s", eo.future.max_gap_s}};
-    j["mask"] = to_string(eo.mask);
-    j["minade_convention"] = a.minade;
-    j["miss"] = {{"rule", a.miss}, {"threshold_m", eo.miss_threshold_m}};
-    if (ci) j["bootstrap"] = {{"resamples", eo.bootstrap}, {"seed", eo.seed}};
-    return j.dump(2) + "\n";
-  }
+  if (a.format == "json") return metrics::ade_json(r, eo, a.dataset, pred_name).dump(2) + "\n";
   if (a.format == "csv") {
     const auto f = [](double v) { return std::isfinite(v) ? text::format_double(v) : std::string(); };
     std::string out =

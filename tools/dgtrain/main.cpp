@@ -25,11 +25,13 @@ struct Overrides {
   std::uint64_t seed = 0;
   int threads = 0, batch = 0, loader_threads = 0, latent_steps = 0;
   double lr = 0, lambda = 0;
-  std::string device, routemaps, poses, norm;
+  std::string device, routemaps, poses, norm, map, route;
+  double jitter_heading = 0, jitter_offset = 0;
   CLI::Option *o_steps = nullptr, *o_gan = nullptr, *o_pre = nullptr, *o_seed = nullptr,
               *o_threads = nullptr, *o_batch = nullptr, *o_lr = nullptr, *o_lambda = nullptr,
               *o_device = nullptr, *o_routemaps = nullptr, *o_loader = nullptr, *o_norm = nullptr,
-              *o_latent = nullptr, *o_poses = nullptr;
+              *o_latent = nullptr, *o_poses = nullptr, *o_map = nullptr, *o_route = nullptr,
+              *o_jitter_heading = nullptr, *o_jitter_offset = nullptr;
 };
 
 struct TrainArgs {
@@ -65,6 +67,10 @@ train::TrainOptions effective(const TrainArgs& a) {
   if (v.o_device->count()) o.device = v.device;
   if (v.o_routemaps->count()) o.routemaps = v.routemaps;
   if (v.o_poses->count()) o.poses = v.poses;
+  if (v.o_map->count()) o.map = std::filesystem::absolute(v.map).string();  // predict runs elsewhere
+  if (v.o_route->count()) o.route = v.route;
+  if (v.o_jitter_heading->count()) o.jitter_heading_deg = v.jitter_heading;
+  if (v.o_jitter_offset->count()) o.jitter_offset_m = v.jitter_offset;
   if (v.o_loader->count()) o.loader_threads = v.loader_threads;
   if (v.o_norm->count()) o.norm = v.norm;
   if (v.o_latent->count()) o.latent_steps = v.latent_steps;
@@ -95,7 +101,14 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   v.o_lr = c->add_option("--lr", v.lr, "Adam learning rate");
   v.o_lambda = c->add_option("--lambda", v.lambda, "NIRM / IRMv1 penalty weight");
   v.o_device = c->add_option("--device", v.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
-  v.o_routemaps = c->add_option("--routemaps", v.routemaps, "route-map set (default: the only one)");
+  v.o_routemaps = c->add_option("--routemaps", v.routemaps,
+                                "route-map set (default: the only one), or live: crops drawn at load time from --map");
+  v.o_map = c->add_option("--map", v.map, "--routemaps live: OSM map (.osm, .osm.bz2, .pbf) the crops are drawn from");
+  v.o_route = c->add_option("--route", v.route, "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
+  v.o_jitter_heading = c->add_option("--jitter-heading", v.jitter_heading,
+                                     "--routemaps live: turn each training crop by U(-D, D) degrees");
+  v.o_jitter_offset = c->add_option("--jitter-offset", v.jitter_offset,
+                                    "--routemaps live: move each training crop by U(-M, M) m along and across");
   v.o_poses = c->add_option("--poses", v.poses, "pose set of the dataset (e.g. icp from dgalign map; default: frames.csv)");
   v.o_norm = c->add_option("--norm", v.norm, "encoder normalisation: batch, group or none");
   c->add_flag("--resume", a->resume, "continue the run in --output from its last checkpoint");
@@ -136,6 +149,7 @@ int main(int argc, char** argv) {
   for (const auto& m : train::methods()) add_method(app, m);
   add_predict(app);
   add_info(app);
+  add_samples(app);
   app.require_subcommand(1);
   return run_app(app, argc, argv);
 }

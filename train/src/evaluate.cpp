@@ -62,7 +62,15 @@ void Trainer::log_validation_reference() {
 }
 
 void Trainer::final_evaluation(RunResult& res) {
-  const EvalFigures f = evaluate_model(net_, o_, *src_, dev_);
+  // Scored as predict() sees the frames: live crops at the frames' own poses, not jittered.
+  std::shared_ptr<const DataSource> src = src_;
+  if (src_->options().live_routemaps() && src_->options().live.jitter()) {
+    SourceOptions so = src_->options();
+    so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;
+    so.cache_images = false;
+    src = std::make_shared<DataSource>(ds_, so);
+  }
+  const EvalFigures f = evaluate_model(net_, o_, *src, dev_);
   res.eval_risk = f.risk;
   res.eval_ade_m = f.ade_m;
   nlohmann::ordered_json j{{"stage", "eval"}, {"step", 0}, {"total_step", total_}, {"split", "train"},

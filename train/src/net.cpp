@@ -2,6 +2,11 @@
 #include "net.hpp"
 
 #include <map>
+#include <numbers>
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/route.hpp"
+#include "dgkit/train/train.hpp"
 
 namespace dgkit::train {
 
@@ -25,10 +30,6 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   return ec;
 }
 
-namespace detail {
-
-using torch::Tensor;
-
 SourceOptions source_options_of(const TrainOptions& o) {
   SourceOptions so;
   so.width = o.image_width;
@@ -39,6 +40,17 @@ SourceOptions source_options_of(const TrainOptions& o) {
   so.cache_images = o.cache_images;
   so.turn_balance = o.turn_balance;
   so.val_fraction = o.val_fraction;
+  if (so.live_routemaps()) {
+    so.live.map = o.map;
+    so.live.crop.width = o.crop_width;
+    so.live.crop.height = o.crop_height;
+    so.live.crop.resolution = o.crop_resolution;
+    if (!rasterize::parse_route_source(o.route, so.live.route.source))
+      throw UsageError("route = " + o.route + ": expected none, gt-future, graph or snapped");
+    so.live.jitter_heading_rad = o.jitter_heading_deg * std::numbers::pi / 180.0;
+    so.live.jitter_offset_m = o.jitter_offset_m;
+    so.live.seed = o.seed;
+  }
   return so;
 }
 
@@ -49,6 +61,10 @@ std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const st
   if (!poses.empty()) *ds = apply_pose_set(std::move(*ds), poses);
   return ds;
 }
+
+namespace detail {
+
+using torch::Tensor;
 
 NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method)) {
   const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == "cv"};

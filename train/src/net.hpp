@@ -8,13 +8,12 @@
 #include "dgkit/train/loader.hpp"
 #include "dgkit/train/nn.hpp"
 #include "dgkit/train/options.hpp"
+#include "dgkit/train/train.hpp"
 
 namespace dgkit::train::detail {
 
-// The data options of a model: image size, inputs, route-map set, the future.
-SourceOptions source_options_of(const TrainOptions& o);
-// A dataset read for training or prediction (checksums not verified) with a pose set applied.
-std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses);
+using train::open_dataset;  // train.hpp
+using train::source_options_of;
 
 // All modules of a method, from its row of the method table: enc<k>/dec<k> (k < rip_k for an
 // ensemble), critic, domain, and DIVA's qd, qx, pd, py, cd, px.

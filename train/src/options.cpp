@@ -13,7 +13,8 @@ namespace {
 
 // Every field once: JSON serialisation and parsing are generated from this list.
 #define DGKIT_TRAIN_FIELDS(X)                                                                  \
-  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(poses) X(future_points) X(horizon_s) \
+  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(crop_width) X(crop_height) X(crop_resolution) \
+  X(jitter_heading_deg) X(jitter_offset_m) X(poses) X(future_points) X(horizon_s) \
   X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) X(turn_balance) X(mirror) X(val_fraction) X(val_every)    \
   X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_pool) X(encoder_fc)                       \
   X(latent_dim) X(decoder_width) X(decoder_base) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
@@ -179,6 +180,14 @@ std::string TrainOptions::check() const {
   if (image_width < 8 || image_height < 8)
     return bad("image_width x image_height", std::to_string(image_width) + "x" +
                std::to_string(image_height), "must be at least 8x8");
+  if (routemaps == "live" && map.empty()) return bad("routemaps", "live", "needs a map file (--map FILE)");
+  if (routemaps != "live" && !map.empty()) return bad("map", map, "only with routemaps = live (--routemaps live)");
+  if (route != "none" && route != "gt-future" && route != "graph" && route != "snapped")
+    return bad("route", route, "expected none, gt-future, graph or snapped");
+  if (!(jitter_heading_deg >= 0 && jitter_heading_deg <= 180))
+    return bad("jitter_heading_deg", std::to_string(jitter_heading_deg), "must be in [0, 180]");
+  if (!(jitter_offset_m >= 0 && jitter_offset_m <= 100))
+    return bad("jitter_offset_m", std::to_string(jitter_offset_m), "must be in [0, 100]");
   if (encoder_channels.empty()) return bad("encoder_channels", "[]", "needs at least one block");
   for (int c : encoder_channels)
     if (c < 1) return bad("encoder_channels", std::to_string(c), "each must be >= 1");

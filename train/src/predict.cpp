@@ -27,6 +27,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
   so.cache_images = false;
   so.turn_balance = false;  // every frame, once
   so.val_fraction = 0.0;
+  so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;  // live crops at the frames' poses
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)
     for (const auto& w : src.warnings()) warn(w);

@@ -39,12 +39,7 @@ constexpr const char* kDecoder = "decoder.pt";
 constexpr const char* kMetrics = "metrics.jsonl";
 }  // namespace
 
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+std::uint64_t mix(std::uint64_t x) { return sample::mix64(x); }
 
 std::vector<Stage> stages_of(const TrainOptions& o) {
   const MethodInfo& m = method_info(o.method);
@@ -86,6 +81,7 @@ void Trainer::open_data() {
   src_ = std::make_shared<DataSource>(ds_, so);
   if (o_.val_fraction > 0) {
     so.cache_images = false;
+    so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;  // scored on the frames' own poses
     val_ = std::make_shared<DataSource>(ds_, so, false, Split::kValidation);
   }
   if (r_.warn && comm_->rank() == 0)

@@ -52,7 +52,14 @@ struct TrainOptions {
   // --- data ---
   int image_width = 100;   // encoder input size (images are resized, area interpolation)
   int image_height = 50;
-  std::string routemaps;   // route-map set under DATASET/routemaps/; "" = the only one, if any
+  std::string routemaps;   // route-map set under DATASET/routemaps/; "" = the only one, if any;
+                           // "live" = crops rendered at load time from `map` (no crop files)
+  std::string map;         // live: OSM file (stored absolute)
+  std::string route = "graph";   // live: route source (none, gt-future, graph, snapped)
+  int crop_width = 400, crop_height = 200;  // live: crop size (px) before the resize ...
+  double crop_resolution = 0.5;             // ... and scale (m/px), dgraster's defaults
+  double jitter_heading_deg = 0.0;  // live: crop pose turned by U(-j, j) degrees per sample ...
+  double jitter_offset_m = 0.0;     // ... and moved by U(-j, j) m along and across (training only)
   std::string poses;       // pose set under DATASET/poses/ (e.g. dgalign map's "icp"): inputs and
                            // targets from those poses; "" = frames.csv's
   int future_points = 16;  // query times t_k = horizon * k / points (core/future.hpp)

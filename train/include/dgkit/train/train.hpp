@@ -3,9 +3,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "dgkit/sample/source.hpp"
 #include "dgkit/train/options.hpp"
 
 namespace dgkit::train {
@@ -75,6 +77,12 @@ struct PredictedTrajectory {
 // Predicts every frame of the dataset at the model's query times.
 std::vector<PredictedTrajectory> predict(const PredictOptions& opts,
                                          const std::function<void(const std::string&)>& warn = {});
+
+// The data options of a model: image size, inputs, route-map set (or live crops), the future.
+// dgtrain trains on DataSource(open_dataset(dir, o.poses), source_options_of(o)).
+sample::SourceOptions source_options_of(const TrainOptions& o);
+// A dataset read for training or prediction (checksums not verified) with a pose set applied.
+std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses);
 
 // Reads a checkpoint's metadata (JSON text: method, stage, step, options, dgkit version,
 // dataset manifest hash).

@@ -1,0 +1,107 @@
+"""PyTorch datasets over dgkit's training samples (the tensors dgtrain trains on).
+
+    from torch.utils.data import DataLoader
+    from dgkit.torch import TrajectoryDataset
+    ds = TrajectoryDataset("out/demo/rc")
+    for batch in DataLoader(ds, batch_size=32, shuffle=True, num_workers=2):
+        batch["image"]   # [B, 6, H, W] float32: camera RGB, route map road/edges/route
+        batch["future"]  # [B, K, 2] metres, ego frame; batch["mask"] [B, K]
+"""
+import numpy as _np
+import torch as _torch
+from torch.utils.data import Dataset as _Dataset
+from torch.utils.data import Sampler as _Sampler
+
+from ._dgkit import Samples
+
+__all__ = ["TrajectoryDataset", "EnvironmentBatchSampler"]
+
+
+class TrajectoryDataset(_Dataset):
+    """A torch Dataset of dgkit.Samples (same options; see help(dgkit.Samples)).
+
+    Item: dict of tensors image float32 [6, H, W], speed float32 [], future float32 [K, 2],
+    heading float32 [K], mask float32 [K], env int64 [] (index into .envs), sample int64 [].
+    Picklable: a spawned DataLoader worker re-opens the dataset with the same options.
+    """
+
+    def __init__(self, path, **options):
+        self._args = (str(path), dict(options))
+        self._samples = Samples(str(path), **options)
+
+    def __getstate__(self):
+        return {"args": self._args, "epoch": self._samples.epoch}
+
+    def __setstate__(self, state):
+        path, options = state["args"]
+        self._args = (path, options)
+        self._samples = Samples(path, **options)
+        self._samples.set_epoch(state["epoch"])
+
+    def __len__(self):
+        return len(self._samples)
+
+    def __getitem__(self, i):
+        s = self._samples[int(i)]
+        return {
+            "image": _torch.from_numpy(s["image"]),
+            "speed": _torch.from_numpy(s["speed"]),
+            "future": _torch.from_numpy(s["future"]),
+            "heading": _torch.from_numpy(s["heading"]),
+            "mask": _torch.from_numpy(s["mask"]),
+            "env": _torch.tensor(s["env"], dtype=_torch.int64),
+            "sample": _torch.tensor(s["sample"], dtype=_torch.int64),
+        }
+
+    @property
+    def samples(self):
+        """The underlying dgkit.Samples."""
+        return self._samples
+
+    @property
+    def envs(self):
+        return self._samples.envs
+
+    @property
+    def env_of(self):
+        return self._samples.env_of
+
+    @property
+    def by_env(self):
+        return self._samples.by_env
+
+    @property
+    def warnings(self):
+        return self._samples.warnings
+
+    def set_epoch(self, epoch):
+        """Selects the jitter draw of live route-map crops (call before each epoch)."""
+        self._samples.set_epoch(int(epoch))
+
+
+class EnvironmentBatchSampler(_Sampler):
+    """Batches drawn per environment, as dgtrain draws them: each batch takes
+    batch_size // E samples (at least 1) uniformly with replacement from each of the E
+    environments that have samples. Yields num_batches lists of indices; reproducible
+    from seed (pass it as DataLoader(ds, batch_sampler=...))."""
+
+    def __init__(self, dataset, batch_size, num_batches, seed=0):
+        if batch_size < 1 or num_batches < 0:
+            raise ValueError("batch_size must be >= 1 and num_batches >= 0")
+        self._pools = [_np.asarray(p) for p in dataset.by_env if len(p) > 0]
+        if not self._pools:
+            raise ValueError("the dataset has no samples")
+        self._per = max(1, batch_size // len(self._pools))
+        self._n = num_batches
+        self._seed = seed
+
+    def __len__(self):
+        return self._n
+
+    def __iter__(self):
+        rng = _np.random.default_rng(self._seed)
+        for _ in range(self._n):
+            batch = []
+            for pool in self._pools:
+                batch.extend(int(i) for i in pool[rng.integers(0, len(pool), self._per)])
+            yield batch

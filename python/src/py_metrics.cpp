@@ -1,0 +1,168 @@
+// dgkit.evaluate, predictions in and out: the metrics of dgeval --ade, same code, same JSON.
+#include <cmath>
+#include <numbers>
+
+#include "bindings.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/metrics/ade.hpp"
+#include "dgkit/metrics/ade_json.hpp"
+#include "dgkit/metrics/predictions.hpp"
+
+namespace dgkit::python {
+
+namespace {
+
+constexpr const char* kMemory = "<memory>";
+
+std::shared_ptr<const Dataset> dataset_of(const py::object& ds) {
+  if (py::isinstance<PyDataset>(ds)) return ds.cast<const PyDataset&>().ds;
+  return read_for_python(ds.cast<std::filesystem::path>(), "", false, false);  // as dgeval reads it
+}
+
+std::string dataset_name(const py::object& ds) {
+  if (py::isinstance<PyDataset>(ds)) return ds.cast<const PyDataset&>().path;
+  return ds.cast<std::filesystem::path>().string();
+}
+
+// A column of a predictions dict as a list of Python objects (arrays and lists alike).
+py::list column(const py::dict& d, const char* key, std::size_t& n) {
+  if (!d.contains(key)) throw UsageError(std::string("predictions: missing key '") + key +
+                                         "' (expected sequence, index, t, x, y[, mode, prob])");
+  py::list l = py::module_::import("builtins").attr("list")(d[key]);
+  if (n == SIZE_MAX) n = l.size();
+  if (l.size() != n)
+    throw UsageError(std::string("predictions: '") + key + "' has " + std::to_string(l.size()) +
+                     " values, expected " + std::to_string(n));
+  return l;
+}
+
+metrics::Predictions from_dict(const py::dict& d) {
+  std::size_t n = SIZE_MAX;
+  const py::list seq = column(d, "sequence", n), idx = column(d, "index", n), t = column(d, "t", n),
+                 x = column(d, "x", n), y = column(d, "y", n);
+  const bool modes = d.contains("mode") || d.contains("prob");
+  if (modes && !(d.contains("mode") && d.contains("prob"))) throw UsageError("predictions: 'mode' and 'prob' go together");
+  const py::list mode = modes ? column(d, "mode", n) : py::list(), prob = modes ? column(d, "prob", n) : py::list();
+  metrics::PredictionsBuilder b("<predictions dict>", modes);
+  for (std::size_t i = 0; i < n; ++i)
+    b.add(py::str(seq[i]), idx[i].cast<std::int64_t>(), modes ? mode[i].cast<std::int64_t>() : 0,
+          modes ? prob[i].cast<double>() : 1.0, t[i].cast<double>(), x[i].cast<double>(), y[i].cast<double>(),
+          std::int64_t(i) + 1);
+  return b.finish();
+}
+
+py::dict to_dict(const metrics::Predictions& p) {
+  std::vector<std::string> seq;
+  std::vector<std::int64_t> idx, mode;
+  std::vector<double> t, x, y, prob;
+  for (const auto& s : p.samples)
+    for (const auto& q : s.points) {
+      seq.push_back(s.sequence), idx.push_back(s.index), mode.push_back(s.mode), prob.push_back(s.prob);
+      t.push_back(q.t), x.push_back(q.x), y.push_back(q.y);
+    }
+  const py::module_ np = py::module_::import("numpy");
+  py::dict d;
+  d["sequence"] = np.attr("array")(seq, "str");
+  d["index"] = py::array_t<std::int64_t>(py::ssize_t(idx.size()), idx.data());
+  d["t"] = py::array_t<double>(py::ssize_t(t.size()), t.data());
+  d["x"] = py::array_t<double>(py::ssize_t(x.size()), x.data());
+  d["y"] = py::array_t<double>(py::ssize_t(y.size()), y.data());
+  if (p.has_modes) {
+    d["mode"] = py::array_t<std::int64_t>(py::ssize_t(mode.size()), mode.data());
+    d["prob"] = py::array_t<double>(py::ssize_t(prob.size()), prob.data());
+  }
+  return d;
+}
+
+// predictions: a path, a dict of columns, or "cv".
+std::pair<metrics::Predictions, std::string> predictions_of(const py::object& p, const Dataset& ds,
+                                                            const FutureOptions& future) {
+  if (py::isinstance<py::dict>(p)) return {from_dict(p.cast<py::dict>()), kMemory};
+  if (py::isinstance<py::str>(p) && p.cast<std::string>() == "cv")
+    return {metrics::predict_constant_velocity(ds, future), "baseline cv"};
+  const auto path = p.cast<std::filesystem::path>();
+  require_exists(path, "predictions file");
+  py::gil_scoped_release unlocked;
+  return {metrics::read_predictions(path), path.string()};
+}
+
+struct EvalArgs {
+  std::string by = "none", mask = "valid", minade = "argoverse", miss = "fde";
+  double miss_threshold = 2.0, turn_deg = 15.0;
+  int bootstrap = 0;
+  std::uint64_t seed = 1;
+  int points = 16;
+  double horizon_s = 3.0, max_gap_s = 0.3, t_tolerance = 1e-3;
+};
+
+// The same mapping as dgeval's to_eval_options.
+metrics::EvalOptions eval_options(const EvalArgs& a) {
+  metrics::EvalOptions eo;
+  eo.future = future_options(a.points, a.horizon_s, a.max_gap_s);
+  eo.t_tolerance_s = a.t_tolerance;
+  if (!metrics::parse_group_by(a.by, eo.by)) throw UsageError("by: expected env, sequence, turn or none, got '" + a.by + "'");
+  if (!metrics::parse_mask(a.mask, eo.mask)) throw UsageError("mask: expected valid or l5kit, got '" + a.mask + "'");
+  if (a.minade != "argoverse" && a.minade != "nuscenes")
+    throw UsageError("minade: expected argoverse or nuscenes, got '" + a.minade + "'");
+  if (a.miss != "fde" && a.miss != "max") throw UsageError("miss: expected fde or max, got '" + a.miss + "'");
+  eo.minade = a.minade == "nuscenes" ? metrics::MinAde::kNuscenes : metrics::MinAde::kArgoverse;
+  eo.miss = a.miss == "max" ? metrics::Miss::kMax : metrics::Miss::kFde;
+  eo.miss_threshold_m = a.miss_threshold;
+  eo.turn_threshold_rad = a.turn_deg * std::numbers::pi / 180.0;
+  eo.bootstrap = a.bootstrap;
+  eo.seed = a.seed;
+  if (std::string e = eo.check(); !e.empty()) throw UsageError(e);
+  return eo;
+}
+
+py::object evaluate(const py::object& ds_arg, const py::object& preds_arg, const EvalArgs& a) {
+  const metrics::EvalOptions eo = eval_options(a);
+  const auto ds = dataset_of(ds_arg);
+  auto [preds, name] = predictions_of(preds_arg, *ds, eo.future);
+  std::string text;
+  {
+    py::gil_scoped_release unlocked;
+    text = metrics::ade_json(metrics::evaluate(*ds, preds, eo), eo, dataset_name(ds_arg), name).dump();
+  }
+  return py::module_::import("json").attr("loads")(text);
+}
+
+}  // namespace
+
+void bind_metrics(py::module_& m) {
+  m.def("evaluate",
+        [](const py::object& ds, const py::object& predictions, const std::string& by, const std::string& mask,
+           const std::string& minade, const std::string& miss, double miss_threshold, double turn_deg, int bootstrap,
+           std::uint64_t seed, int future_points, double horizon_s, double max_gap_s, double t_tolerance) {
+          return evaluate(ds, predictions, {by, mask, minade, miss, miss_threshold, turn_deg, bootstrap, seed,
+                                            future_points, horizon_s, max_gap_s, t_tolerance});
+        },
+        py::arg("dataset"), py::arg("predictions"), py::kw_only(), py::arg("by") = "none", py::arg("mask") = "valid",
+        py::arg("minade") = "argoverse", py::arg("miss") = "fde", py::arg("miss_threshold") = 2.0,
+        py::arg("turn_deg") = 15.0, py::arg("bootstrap") = 0, py::arg("seed") = 1, py::arg("future_points") = 16,
+        py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("t_tolerance") = 1e-3,
+        R"(Scores predictions as `dgeval --ade --format json` does and returns that document as a dict.
+
+dataset: a dgkit.Dataset or a dataset folder. predictions: a predictions CSV path
+(sequence,index,t,x,y[,mode,prob]), a dict of equal-length columns with those keys, or "cv"
+(the constant-velocity baseline). Options as dgeval's flags: by (none|env|sequence|turn), mask
+(valid|l5kit), minade (argoverse|nuscenes), miss (fde|max), miss_threshold (m), turn_deg,
+bootstrap (resamples for 95 % intervals; 0 none), seed, future_points, horizon_s, max_gap_s,
+t_tolerance (s). Raises dgkit.DataError naming the file (or the dict row) and line.)");
+  m.def("predict_constant_velocity",
+        [](const py::object& ds, int future_points, double horizon_s) {
+          return to_dict(metrics::predict_constant_velocity(*dataset_of(ds), future_options(future_points, horizon_s, 0.3)));
+        },
+        py::arg("dataset"), py::arg("future_points") = 16, py::arg("horizon_s") = 3.0,
+        "The constant-velocity baseline (x = v t in the ego frame) for every frame, as a predictions dict.");
+  m.def("read_predictions", [](const std::filesystem::path& p) {
+          require_exists(p, "predictions file");
+          return to_dict(metrics::read_predictions(p));
+        }, py::arg("path"), "Reads and validates a predictions CSV into a dict of columns.");
+  m.def("write_predictions", [](const std::filesystem::path& p, const py::dict& d) {
+          metrics::write_predictions(p, from_dict(d));
+        }, py::arg("path"), py::arg("predictions"),
+        "Validates a predictions dict and writes it as CSV (atomically: a temporary file, then a rename).");
+}
+
+}  // namespace dgkit::python

@@ -1,0 +1,207 @@
+// dgkit.Samples: the training samples dgtrain trains on (dgkit::sample), as NumPy arrays.
+#include <cmath>
+#include <numbers>
+
+#include "bindings.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/route.hpp"
+#include "dgkit/sample/source.hpp"
+
+namespace dgkit::python {
+
+namespace {
+
+struct PySamples {
+  std::shared_ptr<const sample::DataSource> src;
+  std::uint64_t epoch = 0;
+};
+
+struct SampleArgs {
+  std::filesystem::path path;
+  int width = 100, height = 50;
+  std::string routemaps, map, route = "graph";
+  int crop_width = 400, crop_height = 200;
+  double resolution = 0.5, jitter_heading_deg = 0.0, jitter_offset_m = 0.0;
+  std::uint64_t seed = 0;
+  std::string poses;
+  bool camera = true, all_frames = false, full_future_only = true;
+  std::string split = "train";
+  double val_fraction = 0.0;
+  int points = 16;
+  double horizon_s = 3.0, max_gap_s = 0.3;
+  bool cache = true;
+};
+
+sample::SourceOptions source_options(const SampleArgs& a) {
+  sample::SourceOptions so;
+  so.width = a.width;
+  so.height = a.height;
+  if (a.width < 1 || a.height < 1 || a.width > 4096 || a.height > 4096)
+    throw UsageError("width, height = " + std::to_string(a.width) + ", " + std::to_string(a.height) +
+                     ": must be in [1, 4096]");
+  so.routemaps = a.routemaps;
+  so.future = future_options(a.points, a.horizon_s, a.max_gap_s);
+  so.full_future_only = a.full_future_only;
+  so.cache_images = a.cache;
+  so.camera = a.camera;
+  so.val_fraction = a.val_fraction;
+  if (so.live_routemaps()) {
+    if (!a.map.empty()) require_exists(a.map, "map");
+    so.live.map = a.map;
+    so.live.crop.width = a.crop_width;
+    so.live.crop.height = a.crop_height;
+    so.live.crop.resolution = a.resolution;
+    if (!rasterize::parse_route_source(a.route, so.live.route.source))
+      throw UsageError("route: expected none, gt-future, graph or snapped, got '" + a.route + "'");
+    so.live.jitter_heading_rad = a.jitter_heading_deg * std::numbers::pi / 180.0;
+    so.live.jitter_offset_m = a.jitter_offset_m;
+    so.live.seed = a.seed;
+  } else if (!a.map.empty()) {
+    throw UsageError("map: only with routemaps='live' (crop files come from DATASET/routemaps/<set>/)");
+  }
+  return so;
+}
+
+PySamples make(const SampleArgs& a) {
+  if (a.split != "train" && a.split != "validation")
+    throw UsageError("split: expected 'train' or 'validation', got '" + a.split + "'");
+  const sample::SourceOptions so = source_options(a);
+  auto ds = read_for_python(a.path, a.poses, false, true);
+  py::gil_scoped_release unlocked;
+  return {std::make_shared<const sample::DataSource>(ds, so, a.all_frames,
+                                                     a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation)};
+}
+
+// The jitter draw of sample i in an epoch (the same pair always gives the same crop).
+std::uint64_t draw_of(const PySamples& s, std::size_t i) {
+  return sample::mix64(sample::mix64(s.epoch + 0x5eedULL) ^ std::uint64_t(i));
+}
+
+py::dict item(const PySamples& s, std::int64_t index) {
+  const auto& src = *s.src;
+  const std::size_t i = position(index, src.samples().size());
+  const auto& o = src.options();
+  const py::ssize_t k = py::ssize_t(src.times().size());
+  py::array_t<float> image({py::ssize_t(sample::DataSource::kChannels), py::ssize_t(o.height), py::ssize_t(o.width)});
+  py::array_t<float> future({k, py::ssize_t(2)}), heading(k), mask(k);
+  float* img = image.mutable_data();
+  float *xy = future.mutable_data(), *hd = heading.mutable_data(), *mk = mask.mutable_data();
+  {
+    py::gil_scoped_release unlocked;
+    src.load_image(i, img, draw_of(s, i));
+    src.load_future(i, xy, hd, mk);
+  }
+  const auto& ref = src.samples()[i];
+  const auto& seq = src.dataset().sequences[ref.seq];
+  py::dict d;
+  d["image"] = image;
+  d["speed"] = py::array_t<float>(std::vector<py::ssize_t>{}, std::vector<float>{src.speed(i)}.data());
+  d["future"] = future;
+  d["heading"] = heading;
+  d["mask"] = mask;
+  d["env"] = ref.env;
+  d["sequence"] = seq.info.name;
+  d["index"] = seq.frames[ref.frame].index;
+  d["sample"] = i;
+  return d;
+}
+
+template <class T>
+py::array_t<T> as_array(const std::vector<T>& v, std::vector<py::ssize_t> shape) {
+  py::array_t<T> a(shape);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
+  const auto& src = *s.src;
+  std::vector<std::size_t> idx;
+  for (auto i : indices) idx.push_back(position(i, src.samples().size()));
+  sample::Batch b;
+  {
+    py::gil_scoped_release unlocked;
+    b = sample::make_batch(src, idx, true, sample::mix64(s.epoch + 0xba7cULL));
+  }
+  const py::ssize_t n = b.n, k = b.k;
+  py::dict d;
+  d["image"] = as_array(b.images, {n, b.channels, b.height, b.width});
+  d["speed"] = as_array(b.speed, {n});
+  d["future"] = as_array(b.future, {n, k, 2});
+  d["heading"] = as_array(b.heading, {n, k});
+  d["mask"] = as_array(b.mask, {n, k});
+  d["env"] = as_array(b.env, {n});
+  d["sample"] = as_array(b.sample, {n});
+  return d;
+}
+
+py::array_t<std::int64_t> env_of(const PySamples& s) {
+  const auto& refs = s.src->samples();
+  py::array_t<std::int64_t> a(py::ssize_t(refs.size()));
+  for (std::size_t i = 0; i < refs.size(); ++i) a.mutable_at(py::ssize_t(i)) = refs[i].env;
+  return a;
+}
+
+py::list by_env(const PySamples& s) {
+  py::list l;
+  for (const auto& e : s.src->by_env()) l.append(as_array(std::vector<std::int64_t>(e.begin(), e.end()), {py::ssize_t(e.size())}));
+  return l;
+}
+
+}  // namespace
+
+void bind_samples(py::module_& m) {
+  py::class_<PySamples>(m, "Samples",
+                        R"(The training samples of a dataset, built by the same C++ code as dgtrain's loader.
+
+s[i] is a dict of NumPy arrays: image float32 (6, H, W) in [0, 1] (camera RGB, then route map
+road/edges/route), speed float32 (), future float32 (K, 2), heading float32 (K), mask float32
+(K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i).)")
+      .def(py::init([](const std::filesystem::path& path, int width, int height, std::optional<std::string> routemaps,
+                       std::optional<std::filesystem::path> map, const std::string& route, int crop_width,
+                       int crop_height, double resolution, double jitter_heading_deg, double jitter_offset_m,
+                       std::uint64_t seed, std::optional<std::string> poses, bool camera, bool all_frames,
+                       bool full_future_only, const std::string& split, double val_fraction, int future_points,
+                       double horizon_s, double max_gap_s, bool cache) {
+             SampleArgs a{path, width, height, routemaps.value_or(""), map ? map->string() : "", route,
+                          crop_width, crop_height, resolution, jitter_heading_deg, jitter_offset_m, seed,
+                          poses.value_or(""), camera, all_frames, full_future_only, split, val_fraction,
+                          future_points, horizon_s, max_gap_s, cache};
+             return make(a);
+           }),
+           py::arg("path"), py::arg("width") = 100, py::arg("height") = 50, py::arg("routemaps") = py::none(),
+           py::arg("map") = py::none(), py::arg("route") = "graph", py::arg("crop_width") = 400,
+           py::arg("crop_height") = 200, py::arg("resolution") = 0.5, py::arg("jitter_heading_deg") = 0.0,
+           py::arg("jitter_offset_m") = 0.0, py::arg("seed") = 0, py::arg("poses") = py::none(),
+           py::arg("camera") = true, py::arg("all_frames") = false, py::arg("full_future_only") = true,
+           py::arg("split") = "train", py::arg("val_fraction") = 0.0, py::arg("future_points") = 16,
+           py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("cache") = true,
+           R"(path: dataset folder. width, height: input size (px). routemaps: None = the dataset's only
+route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM file) with
+route source `route` (none|gt-future|graph|snapped) at crop_width x crop_height, `resolution`
+m/px; jitter_heading_deg / jitter_offset_m perturb the crop pose (uniform, seeded by `seed`,
+the sample and the epoch). poses: a pose set. camera=False zeroes the camera channels.
+all_frames: every frame (else those with a complete future, or any valid point when
+full_future_only=False). split / val_fraction: dgtrain's hold-out split. cache: keep decoded
+inputs in memory.)")
+      .def("__len__", [](const PySamples& s) { return s.src->samples().size(); })
+      .def("__getitem__", &item, py::arg("i"))
+      .def("batch", &batch, py::arg("indices"), "The samples stacked along a first axis (decoded on C++ threads).")
+      .def("set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),
+           "Selects the jitter draw of the live crops (default 0).")
+      .def_property_readonly("epoch", [](const PySamples& s) { return s.epoch; })
+      .def_property_readonly("envs", [](const PySamples& s) { return s.src->envs(); })
+      .def_property_readonly("env_of", &env_of, "Environment index of every sample.")
+      .def_property_readonly("by_env", &by_env, "Sample indices of each environment.")
+      .def_property_readonly("warnings", [](const PySamples& s) { return s.src->warnings(); })
+      .def_property_readonly("routemap_set", [](const PySamples& s) { return s.src->routemap_set(); })
+      .def_property_readonly("future_times", [](const PySamples& s) { return s.src->times(); })
+      .def_property_readonly("shape", [](const PySamples& s) {
+        return py::make_tuple(sample::DataSource::kChannels, s.src->options().height, s.src->options().width);
+      })
+      .def("__repr__", [](const PySamples& s) {
+        return "<dgkit.Samples " + std::to_string(s.src->samples().size()) + " samples of '" +
+               s.src->dataset().root.string() + "', route maps '" + s.src->routemap_set() + "'>";
+      });
+}
+
+}  // namespace dgkit::python

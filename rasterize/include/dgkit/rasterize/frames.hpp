@@ -1,0 +1,45 @@
+#pragma once
+// The crop of a dataset frame as dgraster batch draws it: the frame's pose and its route
+// (docs/dgraster.md#routes). One definition for the PNG sets of dgraster batch and the crops
+// that dgkit::sample renders at load time, so both give the same pixels.
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "dgkit/core/dataset.hpp"
+#include "dgkit/rasterize/map.hpp"
+#include "dgkit/rasterize/raster.hpp"
+#include "dgkit/rasterize/route.hpp"
+
+namespace dgkit::rasterize {
+
+// Distance (m) from the ego to the farthest corner of the crop window.
+double crop_reach(const CropOptions& c);
+
+// Routes of the frames of one dataset. The dataset and the graph must outlive it. Thread-safe
+// after construction (route() only reads).
+class FrameRouter {
+ public:
+  // Sets up one Router per sequence for the graph source (goal: the given point, else the
+  // sequence's last frame).
+  FrameRouter(const Dataset& ds, const RoadGraph& g, RouteOptions route, const CropOptions& crop);
+  ~FrameRouter();
+  FrameRouter(const FrameRouter&) = delete;
+  FrameRouter& operator=(const FrameRouter&) = delete;
+
+  const RouteOptions& options() const { return opts_; }
+  // The frame's pose in the dataset frame (x, y, yaw).
+  Pose2 pose(std::size_t seq, std::size_t frame) const;
+  // The route drawn in frame f of sequence s (seen from pose); empty when the source finds none
+  // or is "none".
+  std::vector<Vec2> route(std::size_t seq, std::size_t frame, const Pose2& pose) const;
+
+ private:
+  const Dataset& ds_;
+  const RoadGraph& g_;
+  RouteOptions opts_;
+  double max_len_ = 0.0;
+  std::vector<std::unique_ptr<Router>> routers_;
+};
+
+}  // namespace dgkit::rasterize

@@ -1,0 +1,11 @@
+# dgkit::sample — the one definition of a training sample (torch-free): dgtrain's loader and
+# the Python module build their tensors here. Route-map crops come from PNG sets or are
+# rendered at load time (rasterize).
+add_library(dgkit_sample
+  src/source.cpp
+  src/live.cpp)
+add_library(dgkit::sample ALIAS dgkit_sample)
+target_include_directories(dgkit_sample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dgkit_sample
+  PUBLIC dgkit::core dgkit::rasterize
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)

@@ -1,0 +1,126 @@
+#pragma once
+// The one definition of a training sample (torch-free): the camera image and the route-map
+// crop (6 channels, resized, RGB in [0, 1]), speed, the ground-truth future of core/future.hpp
+// with its heading and valid mask, and the environment. dgtrain's loader and the Python module
+// build their tensors here, so both see the same numbers.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "dgkit/core/dataset.hpp"
+#include "dgkit/core/future.hpp"
+#include "dgkit/sample/live.hpp"
+
+namespace dgkit::sample {
+
+inline constexpr const char* kLiveRoutemaps = "live";
+
+struct SourceOptions {
+  int width = 100, height = 50;
+  // Route-map set: "" = the only set in DATASET/routemaps/ when exactly one exists, a set name,
+  // or "live" = crops rendered at load time with `live` (no crop files).
+  std::string routemaps;
+  LiveOptions live;
+  FutureOptions future;
+  bool full_future_only = true;  // training samples: frames whose every future point is valid
+  bool cache_images = true;      // keep decoded inputs in memory (up to 2 GiB)
+  bool turn_balance = false;     // batches draw left/right turns as often as straight (per env)
+  bool camera = true;            // false: the camera channels are zero (route maps alone)
+  // Hold-out split: the last val_fraction of each sequence's frames is validation; training
+  // frames are those whose whole future ends before the first validation frame.
+  double val_fraction = 0.0;
+  bool live_routemaps() const { return routemaps == kLiveRoutemaps; }
+};
+
+enum class Split { kTrain, kValidation };
+
+struct SampleRef {
+  std::size_t seq = 0, frame = 0;
+  int env = 0;  // index into DataSource::envs()
+};
+
+// The dataset as training samples. Thread-safe after construction.
+class DataSource {
+ public:
+  // Reads route-map crops (DATASET/routemaps/<set>/index.csv) or sets up live rendering;
+  // warnings() says when it trains on the camera image alone or a frame has no crop.
+  DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames = false,
+             Split split = Split::kTrain);
+  ~DataSource();
+
+  const Dataset& dataset() const { return *ds_; }
+  const SourceOptions& options() const { return opts_; }
+  const std::vector<SampleRef>& samples() const { return samples_; }
+  const std::vector<std::string>& envs() const { return envs_; }
+  // Sample indices of each environment.
+  const std::vector<std::vector<std::size_t>>& by_env() const { return by_env_; }
+  // What batches draw from for environment e: by_env()[e], or with turn_balance its left and
+  // right turns repeated up to the count of straight samples (the authors' balancing).
+  const std::vector<std::size_t>& draw_pool(std::size_t e) const { return pools_[e]; }
+  // Turn class counts over the samples: left, right, straight.
+  const std::map<std::string, std::size_t>& turn_counts() const { return turn_counts_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  const std::string& routemap_set() const { return routemap_set_; }
+  const std::vector<double>& times() const { return times_; }
+  double max_speed() const { return max_speed_; }
+
+  static constexpr int kChannels = 6;
+  std::size_t image_floats() const { return std::size_t(kChannels) * opts_.width * opts_.height; }
+  // Writes sample i's 6×H×W input to out (image_floats() floats). draw selects the live
+  // crops' jitter (unused otherwise). Throws DataError naming the file when an image cannot
+  // be read.
+  void load_image(std::size_t i, float* out, std::uint64_t draw = 0) const;
+  // Future of sample i: xy [K*2] metres (ego frame), heading [K] rad, mask [K] (1 = valid).
+  void load_future(std::size_t i, float* xy, float* heading, float* mask) const;
+  float speed(std::size_t i) const;
+
+ private:
+  std::shared_ptr<const Dataset> ds_;
+  SourceOptions opts_;
+  std::vector<double> times_;
+  std::vector<SampleRef> samples_;
+  std::vector<std::string> envs_;
+  std::vector<std::vector<std::size_t>> by_env_;
+  std::vector<std::vector<std::size_t>> pools_;
+  std::map<std::string, std::size_t> turn_counts_;
+  void build_pools(const std::vector<std::string>& turn_of_sample);
+  void choose_routemaps();
+  void load_route(std::size_t i, float* out, std::uint64_t draw) const;
+  std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> routemap_;
+  std::unique_ptr<LiveRoutemaps> live_;
+  std::string routemap_set_;
+  std::vector<std::string> warnings_;
+  double max_speed_ = 0.0;
+  std::size_t cached_floats_ = 0;  // image_floats(), or the camera half when crops are jittered
+  mutable std::vector<std::shared_ptr<const std::vector<float>>> cache_;
+  mutable std::mutex cache_mutex_;
+};
+
+// One batch, row-major, ready to wrap in tensors.
+struct Batch {
+  std::int64_t index = 0;
+  int n = 0, k = 0, channels = 0, height = 0, width = 0;
+  std::vector<float> images;   // [n, C, H, W]
+  std::vector<float> speed;    // [n]
+  std::vector<float> future;   // [n, K, 2]
+  std::vector<float> heading;  // [n, K]
+  std::vector<float> mask;     // [n, K]
+  std::vector<std::int64_t> env;     // [n]
+  std::vector<std::int64_t> sample;  // [n] index into DataSource::samples()
+};
+
+// Fills a batch of the given samples (in order); sample j's crop jitter uses draw
+// mix64(draw ^ mix64(j)). images = false skips decoding.
+Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples, bool images = true,
+                 std::uint64_t draw = 0);
+
+// Mirrors sample j of the batch left <-> right: the camera image about its vertical axis, the
+// route-map crop about the ego's row (its lateral axis; the ego sits on the middle row of a
+// dgraster crop, heading to the right), y and the heading of the future negated.
+void mirror_sample(Batch& b, int j);
+
+}  // namespace dgkit::sample

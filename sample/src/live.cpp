@@ -1,0 +1,82 @@
+#include "dgkit/sample/live.hpp"
+
+#include <cmath>
+#include <random>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
+#include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/frames.hpp"
+#include "dgkit/rasterize/map.hpp"
+#include "dgkit/rasterize/scene.hpp"
+#include "dgkit/rasterize/surface.hpp"
+
+namespace dgkit::sample {
+
+std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::string LiveOptions::check() const {
+  if (map.empty()) return "live route maps need a map file (--map FILE)";
+  if (!(jitter_heading_rad >= 0 && jitter_heading_rad <= 3.15))
+    return "jitter heading = " + std::to_string(jitter_heading_rad) + " rad: must be in [0, pi]";
+  if (!(jitter_offset_m >= 0 && jitter_offset_m <= 100))
+    return "jitter offset = " + std::to_string(jitter_offset_m) + " m: must be in [0, 100]";
+  if (std::string e = crop.check(); !e.empty()) return e;
+  return route.check();
+}
+
+LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::move(opts)) {
+  if (std::string e = opts_.check(); !e.empty()) throw UsageError(e);
+  rasterize::MapOptions mo;
+  mo.strict = opts_.strict;
+  const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
+  graph_ = std::make_unique<rasterize::RoadGraph>(rasterize::read_osm(opts_.map, frame, mo));
+  scene_ = std::make_unique<rasterize::Scene>(rasterize::build_road_surface(*graph_));
+  router_ = std::make_unique<rasterize::FrameRouter>(ds, *graph_, opts_.route, opts_.crop);
+}
+
+LiveRoutemaps::~LiveRoutemaps() = default;
+
+const rasterize::MapStats& LiveRoutemaps::map_stats() const { return graph_->stats; }
+
+void LiveRoutemaps::render(std::size_t seq, std::size_t frame, std::uint64_t draw, rasterize::CropImage& out) const {
+  const rasterize::Pose2 truth = router_->pose(seq, frame);
+  const std::vector<rasterize::Vec2> route = router_->route(seq, frame, truth);
+  rasterize::Pose2 pose = truth;
+  if (opts_.jitter()) {
+    std::mt19937_64 rng(mix64(mix64(opts_.seed ^ 0x6a6974746572ULL) ^ mix64(draw)));
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double along = u(rng) * opts_.jitter_offset_m, across = u(rng) * opts_.jitter_offset_m;
+    const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
+    pose.x += c * along - s * across;
+    pose.y += s * along + c * across;
+    pose.yaw += u(rng) * opts_.jitter_heading_rad;
+  }
+  std::unique_ptr<rasterize::Rasterizer> r;
+  {
+    std::lock_guard lock(pool_mutex_);
+    if (!pool_.empty()) {
+      r = std::move(pool_.back());
+      pool_.pop_back();
+    }
+  }
+  if (!r) r = std::make_unique<rasterize::Rasterizer>(*scene_, opts_.crop);
+#if defined(__SSE__)
+  const unsigned int csr = _mm_getcsr();  // the caller's floating-point mode (Python's, say)
+#endif
+  rasterize::set_denormal_flags_for_this_thread();
+  r->render(pose, route, out);
+#if defined(__SSE__)
+  _mm_setcsr(csr);
+#endif
+  std::lock_guard lock(pool_mutex_);
+  pool_.push_back(std::move(r));
+}
+
+}  // namespace dgkit::sample

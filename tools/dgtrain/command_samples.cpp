@@ -1,0 +1,88 @@
+// dgtrain samples: the training samples a run would see, as JSON (for checks and the Python
+// module's bit-identity test): the same DataSource, options and sample order as training.
+#include <iostream>
+
+#include "../common/cli.hpp"
+#include "commands.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/train/train.hpp"
+
+namespace dgkit::tools::dgtrain {
+
+namespace {
+
+struct SamplesArgs {
+  std::string dataset, output, preset = "cpu-small", config, routemaps, map, route, poses;
+  std::vector<std::int64_t> indices;
+  CLI::Option *o_routemaps = nullptr, *o_map = nullptr, *o_route = nullptr;
+};
+
+train::TrainOptions options_of(const SamplesArgs& a) {
+  train::TrainOptions o = train::preset(a.preset);
+  if (!a.config.empty()) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(read_file(a.config));
+    } catch (const nlohmann::json::exception& e) {
+      throw UsageError("--config " + a.config + ": not valid JSON (" + e.what() + ")");
+    }
+    train::apply_json(o, j, "--config " + a.config);
+  }
+  if (a.o_routemaps->count()) o.routemaps = a.routemaps;
+  if (a.o_map->count()) o.map = std::filesystem::absolute(a.map).string();
+  if (a.o_route->count()) o.route = a.route;
+  if (!a.poses.empty()) o.poses = a.poses;
+  if (std::string e = o.check(); !e.empty()) throw UsageError(e);
+  return o;
+}
+
+nlohmann::json sample_json(const sample::DataSource& src, std::size_t i) {
+  const sample::Batch b = sample::make_batch(src, {i});
+  const auto& ref = src.samples()[i];
+  const auto& seq = src.dataset().sequences[ref.seq];
+  return {{"sample", i},           {"sequence", seq.info.name}, {"index", seq.frames[ref.frame].index},
+          {"env", ref.env},        {"speed", b.speed[0]},       {"image", b.images},
+          {"future", b.future},    {"heading", b.heading},      {"mask", b.mask}};
+}
+
+void run(const SamplesArgs& a) {
+  const train::TrainOptions o = options_of(a);
+  const auto ds = train::open_dataset(a.dataset, o.poses);
+  const sample::DataSource src(ds, train::source_options_of(o));
+  nlohmann::json out{{"dataset", a.dataset},
+                     {"samples_total", src.samples().size()},
+                     {"envs", src.envs()},
+                     {"routemap_set", src.routemap_set()},
+                     {"shape", {sample::DataSource::kChannels, o.image_height, o.image_width}},
+                     {"samples", nlohmann::json::array()}};
+  for (std::int64_t i : a.indices) {
+    if (i < 0 || i >= std::int64_t(src.samples().size()))
+      throw UsageError("--index " + std::to_string(i) + ": the dataset has " + std::to_string(src.samples().size()) +
+                       " training samples (0.." + std::to_string(src.samples().size() - 1) + ")");
+    out["samples"].push_back(sample_json(src, std::size_t(i)));
+  }
+  write_file_atomic(a.output, out.dump() + "\n");
+  std::cout << "wrote " << a.indices.size() << " of " << src.samples().size() << " samples to " << a.output << "\n";
+}
+
+}  // namespace
+
+void add_samples(CLI::App& app) {
+  CLI::App* c = app.add_subcommand("samples", "write training samples (input tensors, future, mask) as JSON, "
+                                              "exactly as a run with these options sees them");
+  auto a = std::make_shared<SamplesArgs>();
+  c->add_option("--dataset", a->dataset, "dgkit dataset folder")->required();
+  c->add_option("-o,--output", a->output, "JSON file to write")->required();
+  c->add_option("--index", a->indices, "sample numbers (0-based, in training order), comma-separated")
+      ->required()->delimiter(',');
+  c->add_option("--preset", a->preset, "preset of the data options (image size, future)")->capture_default_str();
+  c->add_option("--config", a->config, "JSON file of options, applied over the preset");
+  a->o_routemaps = c->add_option("--routemaps", a->routemaps, "route-map set, or live (with --map)");
+  a->o_map = c->add_option("--map", a->map, "--routemaps live: OSM map");
+  a->o_route = c->add_option("--route", a->route, "--routemaps live: route layer");
+  c->add_option("--poses", a->poses, "pose set of the dataset");
+  c->callback([a] { run(*a); });
+}
+
+}  // namespace dgkit::tools::dgtrain
