@@ -63,3 +63,14 @@ include(cli/align.cmake)
 include(cli/synth.cmake)
 include(cli/hardening.cmake)
 include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests
+
+# --- the Python module: pytest, one ctest entry per file (tests/python/helpers.py) ----------
+if(DGKIT_BUILD_PYTHON)
+  foreach(f dataset evaluate raster samples torch)
+    add_test(NAME python.${f}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+        --basetemp=${CMAKE_CURRENT_BINARY_DIR}/work/python-${f} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${f}.py)
+    set_tests_properties(python.${f} PROPERTIES TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DGKIT_BIN=${CMAKE_BINARY_DIR}/tools;DGKIT_SRC=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1")
+  endforeach()
+endif()

@@ -1,5 +1,6 @@
 // dgkit.open_dataset and the Dataset class: frames, images and ground-truth futures.
 #include <cstring>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <opencv2/imgproc.hpp>
@@ -23,12 +24,12 @@ std::shared_ptr<const Dataset> read_for_python(const std::filesystem::path& dir,
 
 namespace {
 
-PyDataset open(const std::filesystem::path& dir, const std::string& poses, bool verify, bool check_images,
-               int points, double horizon_s, double max_gap_s) {
+PyDataset open(const std::filesystem::path& dir, const std::optional<std::string>& poses, bool verify,
+               bool check_images, int points, double horizon_s, double max_gap_s) {
   PyDataset d;
   d.future = future_options(points, horizon_s, max_gap_s);
   d.times = query_times(d.future);
-  d.ds = read_for_python(dir, poses, verify, check_images);
+  d.ds = read_for_python(dir, poses.value_or(""), verify, check_images);
   d.path = dir.string();
   for (std::size_t s = 0; s < d.ds->sequences.size(); ++s)
     for (std::size_t f = 0; f < d.ds->sequences[s].frames.size(); ++f) d.flat.emplace_back(s, f);
@@ -170,7 +171,7 @@ void bind_dataset(py::module_& m) {
         return "<dgkit.Dataset '" + d.path + "': " + std::to_string(d.flat.size()) + " frames, " +
                std::to_string(d.ds->sequences.size()) + " sequences>";
       });
-  m.def("open_dataset", &open, py::arg("path"), py::arg("poses") = "", py::arg("verify_checksums") = true,
+  m.def("open_dataset", &open, py::arg("path"), py::arg("poses") = py::none(), py::arg("verify_checksums") = true,
         py::arg("check_images") = true, py::arg("future_points") = 16, py::arg("horizon_s") = 3.0,
         py::arg("max_gap_s") = 0.3,
         R"(Opens and validates a dgkit dataset as `dgconvert validate` does.

@@ -119,10 +119,11 @@ py::object evaluate(const py::object& ds_arg, const py::object& preds_arg, const
   const metrics::EvalOptions eo = eval_options(a);
   const auto ds = dataset_of(ds_arg);
   auto [preds, name] = predictions_of(preds_arg, *ds, eo.future);
+  const std::string ds_name = dataset_name(ds_arg);
   std::string text;
   {
-    py::gil_scoped_release unlocked;
-    text = metrics::ade_json(metrics::evaluate(*ds, preds, eo), eo, dataset_name(ds_arg), name).dump();
+    py::gil_scoped_release unlocked;  // no Python objects in here
+    text = metrics::ade_json(metrics::evaluate(*ds, preds, eo), eo, ds_name, name).dump();
   }
   return py::module_::import("json").attr("loads")(text);
 }

@@ -131,6 +131,16 @@ py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
   d["mask"] = as_array(b.mask, {n, k});
   d["env"] = as_array(b.env, {n});
   d["sample"] = as_array(b.sample, {n});
+  std::vector<std::int64_t> frame;
+  py::list names;
+  for (std::size_t i : idx) {
+    const auto& ref = src.samples()[i];
+    const auto& seq = src.dataset().sequences[ref.seq];
+    frame.push_back(seq.frames[ref.frame].index);
+    names.append(seq.info.name);
+  }
+  d["index"] = as_array(frame, {n});
+  d["sequence"] = py::module_::import("numpy").attr("array")(names, "str");
   return d;
 }
 

@@ -1,0 +1,226 @@
+#!/usr/bin/python3
+"""Samples per second through a PyTorch DataLoader: dgkit.torch.TrajectoryDataset against a
+plain-Python Dataset that reads the same files the way a user would write it.
+
+    PYTHONPATH=build/release/python bench/python_loader.py [--dataset out/demo/rc] [--json]
+
+Both loaders: DataLoader(batch_size=32, shuffle=True, num_workers=2, persistent_workers=True),
+the same samples (frames with a whole 3 s future), the same tensors (image float32 [6, 50, 100]
+= camera RGB then route map road/edges/route, / 255; speed; future [16, 2]; heading; mask; env).
+
+The plain-Python Dataset: frames.csv with the csv module, the route-map set's index.csv, each
+item's camera PNG and route-map PNG with cv2.imread, BGR -> RGB, cv2.resize INTER_AREA to 100x50,
+/ 255 float32, CHW; the futures by NumPy interpolation of frames.csv (np.interp of x, y in time
+at t + 3 s k / 16, rotated into the ego frame; invalid past the sequence end or across a gap
+over 0.3 s), computed once in __init__ as dgkit computes them once when it opens the dataset.
+
+Phases, each from iter(loader) to the last batch (the first includes starting the workers):
+  cold  epoch 1 of a new DataLoader, after evicting every file of the dataset from the page
+        cache (os.posix_fadvise(POSIX_FADV_DONTNEED) on each file);
+  warm  the next --warm-epochs epochs (files in the page cache).
+Each loader runs --repeat times (interleaved with the others); the medians are reported.
+dgkit runs with cache=False for the like-for-like figures (it decodes every item, as the plain
+loader does) and again with cache=True (decoded inputs kept in memory; each worker process keeps
+the samples it has decoded, so with shuffling the hit rate grows over the warm epochs).
+Opening the dataset (validation, index, futures) is timed separately and not in samples/s.
+"""
+import argparse
+import csv
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset
+
+import dgkit
+import dgkit.torch
+
+ROOT = Path(__file__).resolve().parents[1]
+POINTS, HORIZON_S, MAX_GAP_S = 16, 3.0, 0.3
+
+
+def evict(folder):
+    """Drops every file under folder from the page cache; returns the number of files."""
+    n = 0
+    for dirpath, _, files in os.walk(folder):
+        for name in files:
+            fd = os.open(os.path.join(dirpath, name), os.O_RDONLY)
+            try:
+                os.posix_fadvise(fd, 0, 0, os.POSIX_FADV_DONTNEED)
+            finally:
+                os.close(fd)
+            n += 1
+    return n
+
+
+class PlainDataset(Dataset):
+    """The samples dgkit.Samples gives, read with csv, cv2 and NumPy."""
+
+    def __init__(self, root, routemaps=None, width=100, height=50):
+        self.root = Path(root)
+        self.size = (width, height)
+        with open(self.root / "frames.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        sets = sorted(p.name for p in (self.root / "routemaps").glob("*") if (p / "index.csv").is_file())
+        routemaps = routemaps or (sets[0] if len(sets) == 1 else None)
+        self.crops = {}
+        if routemaps:
+            with open(self.root / "routemaps" / routemaps / "index.csv", newline="") as f:
+                self.crops = {(r["sequence"], int(r["index"])): r["image"] for r in csv.DictReader(f)}
+        self.envs = sorted({r["env"] for r in rows})
+        q = HORIZON_S * np.arange(1, POINTS + 1) / POINTS
+        self.items = []
+        by_seq = {}
+        for r in rows:
+            by_seq.setdefault(r["sequence"], []).append(r)
+        for seq, rs in by_seq.items():
+            t_ns = np.array([int(r["t_ns"]) for r in rs], dtype=np.int64)
+            t = (t_ns - t_ns[0]) * 1e-9
+            x, y, yaw = (np.array([float(r[c]) for r in rs]) for c in ("x", "y", "yaw"))
+            uyaw = np.unwrap(yaw)
+            T = t[:, None] + q[None, :]
+            j = np.clip(np.searchsorted(t, T, side="right") - 1, 0, len(t) - 1)
+            on_frame = np.isclose(t[j], T, rtol=0, atol=1e-9)
+            nxt = np.minimum(j + 1, len(t) - 1)
+            valid = on_frame | ((j + 1 < len(t)) & (t[nxt] - t[j] <= MAX_GAP_S + 1e-9))
+            dx = np.interp(T, t, x) - x[:, None]
+            dy = np.interp(T, t, y) - y[:, None]
+            c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+            fut = np.stack([c * dx + s * dy, -s * dx + c * dy], -1) * valid[..., None]
+            head = (np.interp(T, t, uyaw) - uyaw[:, None]) * valid
+            for i, r in enumerate(rs):
+                if not valid[i].all():  # dgkit.Samples' default: whole futures only
+                    continue
+                self.items.append({
+                    "camera": r["image"], "crop": self.crops.get((seq, int(r["index"]))),
+                    "speed": np.float32(float(r["speed"])),
+                    "future": fut[i].astype(np.float32), "heading": head[i].astype(np.float32),
+                    "mask": valid[i].astype(np.float32), "env": self.envs.index(r["env"]),
+                    "sequence": seq, "index": int(r["index"])})
+
+    def _read(self, rel):
+        img = cv2.cvtColor(cv2.imread(str(self.root / rel)), cv2.COLOR_BGR2RGB)
+        if (img.shape[1], img.shape[0]) != self.size:
+            img = cv2.resize(img, self.size, interpolation=cv2.INTER_AREA)
+        return img.transpose(2, 0, 1).astype(np.float32) / 255.0
+
+    def __len__(self):
+        return len(self.items)
+
+    def __getitem__(self, i):
+        it = self.items[i]
+        cam = self._read(it["camera"])
+        crop = self._read(it["crop"]) if it["crop"] else np.zeros_like(cam)
+        return {"image": torch.from_numpy(np.concatenate([cam, crop])),
+                "speed": torch.tensor(it["speed"]), "future": torch.from_numpy(it["future"]),
+                "heading": torch.from_numpy(it["heading"]), "mask": torch.from_numpy(it["mask"]),
+                "env": torch.tensor(it["env"], dtype=torch.int64)}
+
+
+def run_epochs(dataset, folder, args):
+    """[cold seconds, warm seconds...] for one dataset, one persistent DataLoader."""
+    loader = DataLoader(dataset, batch_size=args.batch, shuffle=True, num_workers=args.workers,
+                        persistent_workers=args.workers > 0,
+                        generator=torch.Generator().manual_seed(0))
+    times = []
+    evict(folder)
+    for _ in range(1 + args.warm_epochs):
+        start, n = time.perf_counter(), 0
+        for batch in loader:
+            n += batch["image"].shape[0]
+        times.append(time.perf_counter() - start)
+        assert n == len(dataset), (n, len(dataset))
+    del loader
+    return times
+
+
+def agreement(plain, dg, count=8):
+    """Largest differences between the two loaders' items (same sample order)."""
+    picks = np.linspace(0, len(plain) - 1, count).astype(int)
+    diff = {"camera": 0.0, "route_map": 0.0, "future_m": 0.0, "heading_rad": 0.0}
+    for i in picks:
+        a, b = plain[int(i)], dg[int(i)]
+        diff["camera"] = max(diff["camera"], float((a["image"][:3] - b["image"][:3]).abs().max()))
+        diff["route_map"] = max(diff["route_map"], float((a["image"][3:] - b["image"][3:]).abs().max()))
+        diff["future_m"] = max(diff["future_m"], float((a["future"] - b["future"]).abs().max()))
+        diff["heading_rad"] = max(diff["heading_rad"], float((a["heading"] - b["heading"]).abs().max()))
+    return diff
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    default = ROOT / "out" / "demo" / "rc"
+    ap.add_argument("--dataset", default=str(default), help=f"dataset folder (default {default})")
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--warm-epochs", type=int, default=2, help="epochs after the cold one")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of cold + warm epochs per loader (medians are reported)")
+    ap.add_argument("--json", action="store_true", help="print the results as JSON")
+    args = ap.parse_args()
+    if args.warm_epochs < 1 or args.repeat < 1:
+        sys.exit("python_loader: --warm-epochs and --repeat must be >= 1")
+    if not (Path(args.dataset) / "dataset.json").is_file():
+        sys.exit(f"python_loader: {args.dataset} is not a dgkit dataset "
+                 "(scripts/quickstart.sh demo makes out/demo/rc)")
+    torch.set_num_threads(1)
+
+    loaders = {}
+    start = time.perf_counter()
+    loaders["python"] = PlainDataset(args.dataset)
+    open_s = {"python": time.perf_counter() - start}
+    for cache in (False, True):
+        name = f"dgkit cache={cache}"
+        start = time.perf_counter()
+        loaders[name] = dgkit.torch.TrajectoryDataset(args.dataset, cache=cache)
+        open_s[name] = time.perf_counter() - start
+    n = len(loaders["python"])
+    if any(len(d) != n for d in loaders.values()):
+        sys.exit(f"python_loader: sample counts differ: { {k: len(d) for k, d in loaders.items()} }")
+    diff = agreement(loaders["python"], loaders["dgkit cache=False"])
+
+    names = ["python", "dgkit cache=False", "dgkit cache=True"]
+    runs = {name: [] for name in names}
+    for r in range(args.repeat):  # interleaved, the order rotated, so drifting load hits all
+        for name in names[r % 3:] + names[:r % 3]:
+            runs[name].append(run_epochs(loaders[name], args.dataset, args))
+    results = []
+    for name in names:
+        cold = statistics.median(t[0] for t in runs[name])
+        warm = statistics.median(w for t in runs[name] for w in t[1:])
+        results.append({"loader": name, "open_s": open_s[name], "cold_s": cold, "warm_s": warm,
+                        "epochs_s": runs[name],
+                        "cold_samples_per_s": n / cold, "warm_samples_per_s": n / warm})
+    by = {r["loader"]: r for r in results}
+    ratios = {
+        "cold": by["dgkit cache=False"]["cold_samples_per_s"] / by["python"]["cold_samples_per_s"],
+        "warm": by["dgkit cache=False"]["warm_samples_per_s"] / by["python"]["warm_samples_per_s"],
+        "cache_warm": by["dgkit cache=True"]["warm_samples_per_s"] / by["python"]["warm_samples_per_s"],
+    }
+    report = {"dataset": args.dataset, "samples": n, "batch": args.batch, "workers": args.workers,
+              "warm_epochs": args.warm_epochs, "repeat": args.repeat, "torch": torch.__version__, "opencv": cv2.__version__,
+              "dgkit": dgkit.__version__, "cpus": os.cpu_count(), "results": results,
+              "ratios_dgkit_over_python": ratios, "max_abs_difference": diff}
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return
+    print(f"{n} samples of {args.dataset}, DataLoader(batch_size={args.batch}, shuffle=True, "
+          f"num_workers={args.workers}), {os.cpu_count()} CPUs, medians of {args.repeat} runs")
+    print(f"{'loader':<20} {'open s':>7} {'cold samples/s':>15} {'warm samples/s':>15}")
+    for r in results:
+        print(f"{r['loader']:<20} {r['open_s']:7.2f} {r['cold_samples_per_s']:15.0f} "
+              f"{r['warm_samples_per_s']:15.0f}")
+    print(f"dgkit cache=False / python: cold {ratios['cold']:.2f}x, warm {ratios['warm']:.2f}x; "
+          f"dgkit cache=True / python, warm: {ratios['cache_warm']:.2f}x")
+    print("largest difference between the loaders' items: " +
+          ", ".join(f"{k} {v:.2g}" for k, v in diff.items()))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,197 @@
+"""dgkit.Samples: the training samples dgtrain trains on, bit for bit."""
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+import dgkit
+from helpers import run_tool
+
+KEYS = ("image", "speed", "future", "heading", "mask", "env", "sequence", "index")
+INDICES = (0, 7, 20, 95)
+
+# The crops `dgraster batch` made in conftest.py: its defaults (400x200 px at 0.5 m/px),
+# route gt-future.
+LIVE = dict(routemaps="live", route="gt-future", crop_width=400, crop_height=200, resolution=0.5)
+
+
+@pytest.fixture(scope="module")
+def samples(data):
+    return dgkit.Samples(str(data.ds))
+
+
+@pytest.fixture(scope="module")
+def live(data):
+    return dgkit.Samples(data.ds, map=str(data.map), **LIVE)
+
+
+def dgtrain_samples(data, tmp_path, indices, *args):
+    out = tmp_path / "samples.json"
+    run_tool("dgtrain", "samples", "--dataset", data.ds, "--index", ",".join(map(str, indices)),
+             "--preset", "cpu-small", *args, "-o", out)
+    return json.loads(out.read_text())
+
+
+def assert_same_sample(got, want, envs):
+    """One sample of dgkit.Samples against one of `dgtrain samples`' JSON, bit for bit in float32
+    (JSON doubles of float32 values read back to the same float32)."""
+    assert got["sequence"] == want["sequence"] and got["index"] == want["index"]
+    env = want["env"]
+    assert (envs[got["env"]] if isinstance(env, str) else got["env"]) == env
+    for key in ("image", "future", "heading", "mask"):
+        g = got[key]
+        assert g.dtype == np.float32, key
+        w = np.array(want[key], dtype=np.float64)
+        assert np.array_equal(w.astype(np.float32), w), f"{key}: not float32 values in the JSON"
+        assert np.array_equal(g.ravel(), w.astype(np.float32)), key
+    assert got["speed"].dtype == np.float32 and got["speed"] == np.float32(want["speed"])
+
+
+def test_length_is_the_frames_with_a_whole_future(samples, future_ref):
+    full = sorted(k for k, (_, valid, _, _) in future_ref.items() if valid.all())
+    assert len(samples) == len(full) == 96
+    assert sorted((samples[i]["sequence"], samples[i]["index"]) for i in range(len(samples))) == full
+
+
+def test_sample_layout(samples, future_ref):
+    s = samples[5]
+    assert set(KEYS) <= set(s), sorted(s)
+    assert s.get("sample", 5) == 5  # an extra key "sample", where present, is the position
+    assert s["image"].shape == (6, 50, 100) and s["image"].dtype == np.float32
+    assert 0.0 <= s["image"].min() and s["image"].max() <= 1.0
+    assert s["future"].shape == (16, 2) and s["heading"].shape == (16,) and s["mask"].shape == (16,)
+    assert s["speed"].shape == ()
+    fut, valid, head, _ = future_ref[(s["sequence"], s["index"])]
+    np.testing.assert_allclose(s["future"], fut, rtol=0, atol=1e-4)  # float32 of the future
+    np.testing.assert_allclose(s["heading"], head, rtol=0, atol=1e-6)
+    assert np.array_equal(s["mask"], valid.astype(np.float32))
+
+
+def test_channels_are_the_stored_images(samples, data):
+    """Camera: the stored 100x50 image / 255 in RGB. Route map: the 400x200 crop of the set,
+    resized to 100x50 by cv2.resize INTER_AREA on the 8-bit image, / 255 — exactly (to float32
+    rounding), so a user's OpenCV pipeline and dgtrain see the same inputs."""
+    rows = {(r["sequence"], int(r["index"])): r for r in data.rows}
+    index = {}
+    for line in (data.ds / "routemaps" / "default" / "index.csv").read_text().splitlines()[1:]:
+        seq, idx, image = line.split(",")
+        index[(seq, int(idx))] = image
+    for i in (0, 50, 90):
+        s = samples[i]
+        key = (s["sequence"], s["index"])
+        cam = cv2.cvtColor(cv2.imread(str(data.ds / rows[key]["image"])), cv2.COLOR_BGR2RGB)
+        np.testing.assert_allclose(s["image"][:3], cam.transpose(2, 0, 1) / 255.0, rtol=0, atol=1e-6)
+        crop = cv2.cvtColor(cv2.imread(str(data.ds / index[key])), cv2.COLOR_BGR2RGB)
+        crop = cv2.resize(crop, (100, 50), interpolation=cv2.INTER_AREA)
+        np.testing.assert_allclose(s["image"][3:], crop.transpose(2, 0, 1) / 255.0, rtol=0, atol=1e-6)
+        assert s["image"][3].any() and s["image"][5].any()  # road and route
+
+
+def test_samples_equal_dgtrain_samples(samples, data, tmp_path):
+    want = dgtrain_samples(data, tmp_path, INDICES)
+    assert want["envs"] == samples.envs
+    assert [w["sample"] for w in want["samples"]] == list(INDICES)
+    for i, w in zip(INDICES, want["samples"]):
+        assert_same_sample(samples[i], w, samples.envs)
+
+
+def test_live_route_maps_equal_dgtrain_live(data, tmp_path):
+    live = dgkit.Samples(data.ds, routemaps="live", map=data.map)  # route "graph", the default
+    want = dgtrain_samples(data, tmp_path, INDICES, "--routemaps", "live", "--map", data.map)
+    for i, w in zip(INDICES, want["samples"]):
+        assert_same_sample(live[i], w, live.envs)
+
+
+def test_live_route_maps_equal_the_png_set(samples, live):
+    """Live crops are rendered by the rasteriser dgraster batch uses, with the same options, into
+    the same 8-bit crop, then resized as the PNG's: equal, not merely close."""
+    assert len(live) == len(samples)
+    for i in range(0, len(samples), 5):
+        a, b = live[i], samples[i]
+        assert np.array_equal(a["image"][3:], b["image"][3:]), i
+        assert np.array_equal(a["image"][:3], b["image"][:3]), i
+        assert np.array_equal(a["future"], b["future"]), i
+
+
+def test_jitter_is_seeded_by_seed_sample_and_epoch(data, live):
+    opts = dict(map=data.map, jitter_heading_deg=10.0, jitter_offset_m=2.0, **LIVE)
+    a = dgkit.Samples(data.ds, seed=1, **opts)
+    b = dgkit.Samples(data.ds, seed=1, **opts)
+    c = dgkit.Samples(data.ds, seed=2, **opts)
+    i = 30
+    first = a[i]["image"]
+    assert np.array_equal(first, b[i]["image"])  # same seed, same epoch: same crop
+    assert not np.array_equal(first[3:], live[i]["image"][3:])  # jitter moved the crop
+    assert np.array_equal(first[:3], live[i]["image"][:3])  # ... and not the camera
+    assert np.array_equal(a[i]["future"], live[i]["future"])  # ... nor the target
+    assert not np.array_equal(first[3:], c[i]["image"][3:])  # another seed
+    a.set_epoch(1)
+    assert not np.array_equal(first[3:], a[i]["image"][3:])  # another epoch
+    a.set_epoch(0)
+    assert np.array_equal(first, a[i]["image"])  # a function of (seed, sample, epoch) only
+
+
+def test_by_env_partitions_the_samples(samples, data):
+    assert samples.envs == ["dusk", "sun"]
+    env_of = samples.env_of
+    assert env_of.dtype == np.int64 and env_of.shape == (len(samples),)
+    parts = samples.by_env
+    assert len(parts) == len(samples.envs)
+    assert all(p.dtype == np.int64 and len(p) > 0 for p in parts)
+    assert np.array_equal(np.sort(np.concatenate(parts)), np.arange(len(samples)))
+    seq_env = {s["name"]: s["env"] for s in data.manifest["sequences"]}
+    for e, part in enumerate(parts):
+        assert (env_of[part] == e).all()
+        for i in part[:: max(1, len(part) // 5)]:
+            s = samples[int(i)]
+            assert s["env"] == e and samples.envs[e] == seq_env[s["sequence"]]
+    assert [len(p) for p in parts] == [80 - 48, 112 - 48]  # dusk, sun: frames minus the last 3 s
+
+
+def test_batch_stacks_the_items(samples):
+    idx = [3, 0, 95, 3]
+    b = samples.batch(idx)
+    assert b["image"].shape == (4, 6, 50, 100) and b["future"].shape == (4, 16, 2)
+    for j, i in enumerate(idx):
+        s = samples[i]
+        for key in ("image", "speed", "future", "heading", "mask", "env", "index"):
+            assert np.array_equal(np.asarray(b[key][j]), np.asarray(s[key])), key
+        assert b["sequence"][j] == s["sequence"]
+
+
+def test_cache_does_not_change_the_samples(samples, data):
+    uncached = dgkit.Samples(data.ds, cache=False)
+    for i in (0, 0, 61):
+        for key in ("image", "speed", "future", "mask"):
+            assert np.array_equal(uncached[i][key], samples[i][key])
+
+
+def test_all_frames_includes_partial_futures(data, future_ref):
+    s = dgkit.Samples(data.ds, full_future_only=False, all_frames=True)
+    assert len(s) == len(data.rows)
+    partial = [i for i in range(len(s)) if not s[i]["mask"].all()]
+    assert len(partial) == 2 * 48
+    for i in partial[:3]:
+        _, valid, _, _ = future_ref[(s[i]["sequence"], s[i]["index"])]
+        assert np.array_equal(s[i]["mask"], valid.astype(np.float32))
+        assert not s[i]["future"][~valid].any()
+
+
+def test_without_route_maps_warns_and_zeroes_the_route_channels(copy_dataset):
+    s = dgkit.Samples(copy_dataset())
+    assert s.warnings and all(isinstance(w, str) for w in s.warnings)
+    assert not s[0]["image"][3:].any()
+    assert s[0]["image"][:3].any()
+
+
+def test_index_errors_and_option_errors(samples, data):
+    with pytest.raises(IndexError):
+        samples[len(samples)]
+    assert samples[-1]["index"] == samples[len(samples) - 1]["index"]
+    with pytest.raises(dgkit.UsageError):
+        dgkit.Samples(data.ds, width=0)
+    with pytest.raises(dgkit.UsageError):
+        dgkit.Samples(data.ds, routemaps="live")  # live crops need map=
+    with pytest.raises(dgkit.UsageError):
+        dgkit.Samples(data.ds, routemaps="live", map=data.map, route="nope")

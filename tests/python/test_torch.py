@@ -1,0 +1,129 @@
+"""dgkit.torch: the samples through torch.utils.data, workers, pickling, per-environment batches."""
+import collections
+import hashlib
+import pickle
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import torch
+from torch.utils.data import DataLoader
+
+import dgkit
+import dgkit.torch
+
+torch.set_num_threads(1)
+
+TENSOR_KEYS = {"image": (torch.float32, (6, 50, 100)), "speed": (torch.float32, ()),
+               "future": (torch.float32, (16, 2)), "heading": (torch.float32, (16,)),
+               "mask": (torch.float32, (16,)), "env": (torch.int64, ())}
+
+
+@pytest.fixture(scope="module")
+def tds(data):
+    return dgkit.torch.TrajectoryDataset(str(data.ds))
+
+
+@pytest.fixture(scope="module")
+def ref(data):
+    """The same samples through dgkit.Samples, keyed by a digest of image and future."""
+    s = dgkit.Samples(str(data.ds))
+    items = [s[i] for i in range(len(s))]
+    by_digest = {digest(it["image"], it["future"]): i for i, it in enumerate(items)}
+    assert len(by_digest) == len(items), "samples must be distinguishable by their content"
+    return SimpleNamespace(samples=s, items=items, by_digest=by_digest)
+
+
+def digest(image, future):
+    image, future = (np.ascontiguousarray(np.asarray(a, dtype=np.float32)) for a in (image, future))
+    return hashlib.sha1(image.tobytes() + future.tobytes()).hexdigest()
+
+
+def assert_item_equals(item, want):
+    for key in TENSOR_KEYS:
+        assert np.array_equal(item[key].numpy(), np.asarray(want[key])), key
+
+
+def test_item_is_a_dict_of_tensors(tds, ref):
+    items = ref.items
+    assert len(tds) == len(items) == 96
+    assert isinstance(tds, torch.utils.data.Dataset)
+    item = tds[10]
+    for key, (dtype, shape) in TENSOR_KEYS.items():
+        assert isinstance(item[key], torch.Tensor), key
+        assert item[key].dtype == dtype and tuple(item[key].shape) == shape, key
+    assert_item_equals(item, items[10])
+    assert tds.envs == ["dusk", "sun"]
+    assert [len(p) for p in tds.by_env] == [32, 64]
+    assert np.array_equal(np.asarray(tds.env_of), ref.samples.env_of)
+
+
+@pytest.mark.parametrize("context", ["fork", "spawn"])
+def test_dataloader_epoch_sees_every_sample_once(tds, ref, context):
+    items, by_digest = ref.items, ref.by_digest
+    loader = DataLoader(tds, batch_size=8, shuffle=True, num_workers=2,
+                        multiprocessing_context=context,
+                        generator=torch.Generator().manual_seed(0))
+    seen = []
+    batches = 0
+    for batch in loader:
+        batches += 1
+        n = batch["image"].shape[0]
+        assert n == 8
+        for key, (dtype, shape) in TENSOR_KEYS.items():
+            assert batch[key].dtype == dtype and tuple(batch[key].shape) == (n,) + shape, key
+        for j in range(n):
+            i = by_digest[digest(batch["image"][j], batch["future"][j])]
+            if "sample" in batch:  # the position in the dataset, where the item carries it
+                assert int(batch["sample"][j]) == i
+            assert_item_equals({k: batch[k][j] for k in TENSOR_KEYS}, items[i])
+            seen.append(i)
+    assert batches == 12
+    assert sorted(seen) == list(range(len(items)))
+    assert seen != sorted(seen)  # shuffled
+
+
+def test_pickle_round_trip_keeps_options_and_items(data):
+    tds = dgkit.torch.TrajectoryDataset(str(data.ds), width=64, height=32, future_points=8)
+    back = pickle.loads(pickle.dumps(tds))
+    assert len(back) == len(tds) and back.envs == tds.envs
+    for i in (0, 17, len(tds) - 1):
+        a, b = tds[i], back[i]
+        assert a["image"].shape == (6, 32, 64) and a["future"].shape == (8, 2)
+        assert sorted(a) == sorted(b)
+        for key in TENSOR_KEYS:
+            assert torch.equal(a[key], b[key]), key
+
+
+def test_environment_batch_sampler_draws_evenly_from_each_env(tds):
+    env_of = np.asarray(tds.env_of)
+    sampler = dgkit.torch.EnvironmentBatchSampler(tds, batch_size=8, num_batches=200, seed=0)
+    batches = [list(b) for b in sampler]
+    assert len(sampler) == len(batches) == 200
+    drawn = collections.Counter()
+    for b in batches:
+        assert len(b) == 8
+        assert collections.Counter(env_of[b].tolist()) == {0: 4, 1: 4}  # batch / E from each
+        drawn.update(b)
+    assert set(drawn) == set(range(len(tds)))  # 800 draws per env reach every sample
+    assert [list(b) for b in dgkit.torch.EnvironmentBatchSampler(tds, 8, 200, seed=0)] == batches
+    assert [list(b) for b in dgkit.torch.EnvironmentBatchSampler(tds, 8, 200, seed=1)] != batches
+
+
+def test_environment_batch_sampler_in_a_dataloader(tds):
+    sampler = dgkit.torch.EnvironmentBatchSampler(tds, batch_size=8, num_batches=3, seed=5)
+    loader = DataLoader(tds, batch_sampler=sampler, num_workers=0)
+    envs = [b["env"].tolist() for b in loader]
+    assert len(envs) == 3
+    assert all(sorted(e) == [0, 0, 0, 0, 1, 1, 1, 1] for e in envs)
+
+
+def test_set_epoch_changes_the_jitter(data):
+    tds = dgkit.torch.TrajectoryDataset(str(data.ds), routemaps="live", map=str(data.map),
+                                        route="gt-future", jitter_heading_deg=10.0, seed=3)
+    first = tds[4]["image"]
+    assert torch.equal(first, tds[4]["image"])
+    tds.set_epoch(1)
+    assert not torch.equal(first[3:], tds[4]["image"][3:])
+    assert torch.equal(first[:3], tds[4]["image"][:3])
