@@ -19,9 +19,14 @@ Phases, each from iter(loader) to the last batch (the first includes starting th
         cache (os.posix_fadvise(POSIX_FADV_DONTNEED) on each file);
   warm  the next --warm-epochs epochs (files in the page cache).
 Each loader runs --repeat times (interleaved with the others); the medians are reported.
-dgkit runs with cache=False for the like-for-like figures (it decodes every item, as the plain
-loader does) and again with cache=True (decoded inputs kept in memory; each worker process keeps
-the samples it has decoded, so with shuffling the hit rate grows over the warm epochs).
+Loaders, each with float32 images (what dgtrain trains on) and uint8 images (the same 8-bit
+values before the / 255: a quarter of the bytes the DataLoader moves between processes):
+  python DTYPE         the plain reader above;
+  dgkit DTYPE          TrajectoryDataset(cache=False): decodes every item, as the plain reader;
+  dgkit DTYPE preload  TrajectoryDataset(cache=True) and .preload(): every sample decoded once
+                       on C++ threads before the workers fork (the preload counts in the cold
+                       time); the workers then serve every epoch from the shared cache.
+Ratios compare dgkit with the plain reader of the same dtype.
 Opening the dataset (validation, index, futures) is timed separately and not in samples/s.
 """
 import argparse
@@ -62,8 +67,9 @@ def evict(folder):
 class PlainDataset(Dataset):
     """The samples dgkit.Samples gives, read with csv, cv2 and NumPy."""
 
-    def __init__(self, root, routemaps=None, width=100, height=50):
+    def __init__(self, root, routemaps=None, width=100, height=50, uint8=False):
         self.root = Path(root)
+        self.uint8 = uint8
         self.size = (width, height)
         with open(self.root / "frames.csv", newline="") as f:
             rows = list(csv.DictReader(f))
@@ -108,7 +114,8 @@ class PlainDataset(Dataset):
         img = cv2.cvtColor(cv2.imread(str(self.root / rel)), cv2.COLOR_BGR2RGB)
         if (img.shape[1], img.shape[0]) != self.size:
             img = cv2.resize(img, self.size, interpolation=cv2.INTER_AREA)
-        return img.transpose(2, 0, 1).astype(np.float32) / 255.0
+        chw = np.ascontiguousarray(img.transpose(2, 0, 1))
+        return chw if self.uint8 else chw.astype(np.float32) / 255.0
 
     def __len__(self):
         return len(self.items)
@@ -123,15 +130,20 @@ class PlainDataset(Dataset):
                 "env": torch.tensor(it["env"], dtype=torch.int64)}
 
 
-def run_epochs(dataset, folder, args):
-    """[cold seconds, warm seconds...] for one dataset, one persistent DataLoader."""
+def run_epochs(make, folder, args):
+    """[cold seconds, warm seconds...] for a freshly made dataset and one persistent DataLoader.
+    make() returns (dataset, preload or None); a preload (dgkit's decode of every sample into
+    its cache, before the workers fork) runs after the eviction and counts in the cold time."""
+    dataset, preload = make()
     loader = DataLoader(dataset, batch_size=args.batch, shuffle=True, num_workers=args.workers,
                         persistent_workers=args.workers > 0,
                         generator=torch.Generator().manual_seed(0))
     times = []
     evict(folder)
-    for _ in range(1 + args.warm_epochs):
+    for epoch in range(1 + args.warm_epochs):
         start, n = time.perf_counter(), 0
+        if epoch == 0 and preload:
+            preload()
         for batch in loader:
             n += batch["image"].shape[0]
         times.append(time.perf_counter() - start)
@@ -171,25 +183,35 @@ def main():
                  "(scripts/quickstart.sh demo makes out/demo/rc)")
     torch.set_num_threads(1)
 
-    loaders = {}
-    start = time.perf_counter()
-    loaders["python"] = PlainDataset(args.dataset)
-    open_s = {"python": time.perf_counter() - start}
-    for cache in (False, True):
-        name = f"dgkit cache={cache}"
-        start = time.perf_counter()
-        loaders[name] = dgkit.torch.TrajectoryDataset(args.dataset, cache=cache)
-        open_s[name] = time.perf_counter() - start
-    n = len(loaders["python"])
-    if any(len(d) != n for d in loaders.values()):
-        sys.exit(f"python_loader: sample counts differ: { {k: len(d) for k, d in loaders.items()} }")
-    diff = agreement(loaders["python"], loaders["dgkit cache=False"])
+    def plain(uint8):
+        return lambda: (PlainDataset(args.dataset, uint8=uint8), None)
 
-    names = ["python", "dgkit cache=False", "dgkit cache=True"]
+    def dg(dtype, cache):
+        def make():
+            d = dgkit.torch.TrajectoryDataset(args.dataset, cache=cache, image_dtype=dtype)
+            return d, ((lambda: d.preload(args.workers)) if cache else None)
+        return make
+
+    makers = {"python float32": plain(False), "python uint8": plain(True),
+              "dgkit float32": dg("float32", False), "dgkit float32 preload": dg("float32", True),
+              "dgkit uint8": dg("uint8", False), "dgkit uint8 preload": dg("uint8", True)}
+    open_s = {}
+    for name, make in makers.items():
+        start = time.perf_counter()
+        d, _ = make()
+        open_s[name] = time.perf_counter() - start
+    ref, dg32 = makers["python float32"]()[0], makers["dgkit float32"]()[0]
+    n = len(ref)
+    if len(dg32) != n:
+        sys.exit(f"python_loader: sample counts differ: {n} / {len(dg32)}")
+    diff = agreement(ref, dg32)
+
+    names = list(makers)
     runs = {name: [] for name in names}
     for r in range(args.repeat):  # interleaved, the order rotated, so drifting load hits all
-        for name in names[r % 3:] + names[:r % 3]:
-            runs[name].append(run_epochs(loaders[name], args.dataset, args))
+        k = r % len(names)
+        for name in names[k:] + names[:k]:
+            runs[name].append(run_epochs(makers[name], args.dataset, args))
     results = []
     for name in names:
         cold = statistics.median(t[0] for t in runs[name])
@@ -198,11 +220,16 @@ def main():
                         "epochs_s": runs[name],
                         "cold_samples_per_s": n / cold, "warm_samples_per_s": n / warm})
     by = {r["loader"]: r for r in results}
-    ratios = {
-        "cold": by["dgkit cache=False"]["cold_samples_per_s"] / by["python"]["cold_samples_per_s"],
-        "warm": by["dgkit cache=False"]["warm_samples_per_s"] / by["python"]["warm_samples_per_s"],
-        "cache_warm": by["dgkit cache=True"]["warm_samples_per_s"] / by["python"]["warm_samples_per_s"],
-    }
+
+    def ratio(a, b, phase):
+        return by[a][phase + "_samples_per_s"] / by[b][phase + "_samples_per_s"]
+
+    ratios = {}  # dgkit over the plain reader of the same image dtype
+    for dtype in ("float32", "uint8"):
+        for variant in ("", " preload"):
+            for phase in ("cold", "warm"):
+                ratios[f"{dtype}{variant.replace(' ', '_')}_{phase}"] = ratio(
+                    f"dgkit {dtype}{variant}", f"python {dtype}", phase)
     report = {"dataset": args.dataset, "samples": n, "batch": args.batch, "workers": args.workers,
               "warm_epochs": args.warm_epochs, "repeat": args.repeat, "torch": torch.__version__, "opencv": cv2.__version__,
               "dgkit": dgkit.__version__, "cpus": os.cpu_count(), "results": results,
@@ -212,12 +239,13 @@ def main():
         return
     print(f"{n} samples of {args.dataset}, DataLoader(batch_size={args.batch}, shuffle=True, "
           f"num_workers={args.workers}), {os.cpu_count()} CPUs, medians of {args.repeat} runs")
-    print(f"{'loader':<20} {'open s':>7} {'cold samples/s':>15} {'warm samples/s':>15}")
+    print(f"{'loader':<24} {'open s':>7} {'cold samples/s':>15} {'warm samples/s':>15}")
     for r in results:
-        print(f"{r['loader']:<20} {r['open_s']:7.2f} {r['cold_samples_per_s']:15.0f} "
+        print(f"{r['loader']:<24} {r['open_s']:7.2f} {r['cold_samples_per_s']:15.0f} "
               f"{r['warm_samples_per_s']:15.0f}")
-    print(f"dgkit cache=False / python: cold {ratios['cold']:.2f}x, warm {ratios['warm']:.2f}x; "
-          f"dgkit cache=True / python, warm: {ratios['cache_warm']:.2f}x")
+    print("dgkit / plain Python reader of the same dtype:")
+    for key, v in ratios.items():
+        print(f"  {key:<24} {v:5.2f}x")
     print("largest difference between the loaders' items: " +
           ", ".join(f"{k} {v:.2g}" for k, v in diff.items()))
 

@@ -20,7 +20,8 @@ __all__ = ["TrajectoryDataset", "EnvironmentBatchSampler"]
 class TrajectoryDataset(_Dataset):
     """A torch Dataset of dgkit.Samples (same options; see help(dgkit.Samples)).
 
-    Item: dict of tensors image float32 [6, H, W], speed float32 [], future float32 [K, 2],
+    Item: dict of tensors image float32 [6, H, W] (uint8 with image_dtype="uint8": convert with
+    batch["image"].float() / 255, bit-identical), speed float32 [], future float32 [K, 2],
     heading float32 [K], mask float32 [K], env int64 [] (index into .envs), sample int64 [].
     Picklable: a spawned DataLoader worker re-opens the dataset with the same options.
     """
@@ -52,6 +53,12 @@ class TrajectoryDataset(_Dataset):
             "env": _torch.tensor(s["env"], dtype=_torch.int64),
             "sample": _torch.tensor(s["sample"], dtype=_torch.int64),
         }
+
+    def preload(self, threads=0):
+        """Decodes every sample into the cache now, on C++ threads (0 = all cores): workers that
+        the DataLoader forks afterwards share it (needs cache=True, the default)."""
+        self._samples.preload(int(threads))
+        return self
 
     @property
     def samples(self):

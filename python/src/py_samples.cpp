@@ -14,6 +14,7 @@ namespace {
 struct PySamples {
   std::shared_ptr<const sample::DataSource> src;
   std::uint64_t epoch = 0;
+  bool uint8 = false;  // images as the 8-bit planes (value * 255 of the float input)
 };
 
 struct SampleArgs {
@@ -30,6 +31,7 @@ struct SampleArgs {
   int points = 16;
   double horizon_s = 3.0, max_gap_s = 0.3;
   bool cache = true;
+  std::string image_dtype = "float32";
 };
 
 sample::SourceOptions source_options(const SampleArgs& a) {
@@ -65,11 +67,14 @@ sample::SourceOptions source_options(const SampleArgs& a) {
 PySamples make(const SampleArgs& a) {
   if (a.split != "train" && a.split != "validation")
     throw UsageError("split: expected 'train' or 'validation', got '" + a.split + "'");
+  if (a.image_dtype != "float32" && a.image_dtype != "uint8")
+    throw UsageError("image_dtype: expected 'float32' or 'uint8', got '" + a.image_dtype + "'");
   const sample::SourceOptions so = source_options(a);
   auto ds = read_for_python(a.path, a.poses, false, true);
   py::gil_scoped_release unlocked;
   return {std::make_shared<const sample::DataSource>(ds, so, a.all_frames,
-                                                     a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation)};
+                                                     a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation),
+          0, a.image_dtype == "uint8"};
 }
 
 // The jitter draw of sample i in an epoch (the same pair always gives the same crop).
@@ -82,13 +87,17 @@ py::dict item(const PySamples& s, std::int64_t index) {
   const std::size_t i = position(index, src.samples().size());
   const auto& o = src.options();
   const py::ssize_t k = py::ssize_t(src.times().size());
-  py::array_t<float> image({py::ssize_t(sample::DataSource::kChannels), py::ssize_t(o.height), py::ssize_t(o.width)});
+  const std::vector<py::ssize_t> shape{sample::DataSource::kChannels, o.height, o.width};
+  py::array image = s.uint8 ? py::array(py::array_t<std::uint8_t>(shape)) : py::array(py::array_t<float>(shape));
   py::array_t<float> future({k, py::ssize_t(2)}), heading(k), mask(k);
-  float* img = image.mutable_data();
+  void* img = image.mutable_data();
   float *xy = future.mutable_data(), *hd = heading.mutable_data(), *mk = mask.mutable_data();
   {
     py::gil_scoped_release unlocked;
-    src.load_image(i, img, draw_of(s, i));
+    if (s.uint8)
+      src.load_planes(i, static_cast<std::uint8_t*>(img), draw_of(s, i));
+    else
+      src.load_image(i, static_cast<float*>(img), draw_of(s, i));
     src.load_future(i, xy, hd, mk);
   }
   const auto& ref = src.samples()[i];
@@ -118,13 +127,24 @@ py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
   std::vector<std::size_t> idx;
   for (auto i : indices) idx.push_back(position(i, src.samples().size()));
   sample::Batch b;
+  std::vector<std::uint8_t> planes;
   {
     py::gil_scoped_release unlocked;
-    b = sample::make_batch(src, idx, true, sample::mix64(s.epoch + 0xba7cULL));
+    b = sample::make_batch(src, idx, !s.uint8, sample::mix64(s.epoch + 0xba7cULL));
+    if (s.uint8) {  // the draws make_batch uses, on the 8-bit planes
+      planes.resize(src.image_bytes() * idx.size());
+      for (std::size_t j = 0; j < idx.size(); ++j)
+        src.load_planes(idx[j], planes.data() + src.image_bytes() * j,
+                        sample::mix64(sample::mix64(s.epoch + 0xba7cULL) ^ sample::mix64(std::uint64_t(j))));
+    }
   }
   const py::ssize_t n = b.n, k = b.k;
+  const auto& o = src.options();
   py::dict d;
-  d["image"] = as_array(b.images, {n, b.channels, b.height, b.width});
+  if (s.uint8)
+    d["image"] = as_array(planes, {n, sample::DataSource::kChannels, o.height, o.width});
+  else
+    d["image"] = as_array(b.images, {n, b.channels, b.height, b.width});
   d["speed"] = as_array(b.speed, {n});
   d["future"] = as_array(b.future, {n, k, 2});
   d["heading"] = as_array(b.heading, {n, k});
@@ -171,11 +191,11 @@ road/edges/route), speed float32 (), future float32 (K, 2), heading float32 (K),
                        int crop_height, double resolution, double jitter_heading_deg, double jitter_offset_m,
                        std::uint64_t seed, std::optional<std::string> poses, bool camera, bool all_frames,
                        bool full_future_only, const std::string& split, double val_fraction, int future_points,
-                       double horizon_s, double max_gap_s, bool cache) {
+                       double horizon_s, double max_gap_s, bool cache, const std::string& image_dtype) {
              SampleArgs a{path, width, height, routemaps.value_or(""), map ? map->string() : "", route,
                           crop_width, crop_height, resolution, jitter_heading_deg, jitter_offset_m, seed,
                           poses.value_or(""), camera, all_frames, full_future_only, split, val_fraction,
-                          future_points, horizon_s, max_gap_s, cache};
+                          future_points, horizon_s, max_gap_s, cache, image_dtype};
              return make(a);
            }),
            py::arg("path"), py::arg("width") = 100, py::arg("height") = 50, py::arg("routemaps") = py::none(),
@@ -185,6 +205,7 @@ road/edges/route), speed float32 (), future float32 (K, 2), heading float32 (K),
            py::arg("camera") = true, py::arg("all_frames") = false, py::arg("full_future_only") = true,
            py::arg("split") = "train", py::arg("val_fraction") = 0.0, py::arg("future_points") = 16,
            py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("cache") = true,
+           py::arg("image_dtype") = "float32",
            R"(path: dataset folder. width, height: input size (px). routemaps: None = the dataset's only
 route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM file) with
 route source `route` (none|gt-future|graph|snapped) at crop_width x crop_height, `resolution`
@@ -192,10 +213,19 @@ m/px; jitter_heading_deg / jitter_offset_m perturb the crop pose (uniform, seede
 the sample and the epoch). poses: a pose set. camera=False zeroes the camera channels.
 all_frames: every frame (else those with a complete future, or any valid point when
 full_future_only=False). split / val_fraction: dgtrain's hold-out split. cache: keep decoded
-inputs in memory.)")
+inputs in memory (8-bit, up to 2 GiB). image_dtype: 'float32' (dgtrain's input, in [0, 1]) or
+'uint8' (the same values * 255: a quarter of the bytes to move between processes;
+image.float() / 255 gives the float32 input bit for bit).)")
       .def("__len__", [](const PySamples& s) { return s.src->samples().size(); })
       .def("__getitem__", &item, py::arg("i"))
       .def("batch", &batch, py::arg("indices"), "The samples stacked along a first axis (decoded on C++ threads).")
+      .def("preload", [](const PySamples& s, int threads) {
+             py::gil_scoped_release unlocked;
+             s.src->preload(threads);
+           }, py::arg("threads") = 0,
+           "Decodes every sample into the cache on C++ threads (0 = all cores). DataLoader workers "
+           "forked afterwards share it, so every epoch is served from memory.")
+      .def_property_readonly("image_dtype", [](const PySamples& s) { return s.uint8 ? "uint8" : "float32"; })
       .def("set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),
            "Selects the jitter draw of the live crops (default 0).")
       .def_property_readonly("epoch", [](const PySamples& s) { return s.epoch; })

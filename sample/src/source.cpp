@@ -1,12 +1,14 @@
 #include "dgkit/sample/source.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
@@ -60,8 +62,8 @@ std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> read_route
 }
 
 // Resizes an 8-bit 3-channel image to w×h (INTER_AREA) and writes its planes in the order
-// `order` (indices of m's channels) as floats in [0, 1].
-void planes_into(cv::Mat m, int w, int h, const int (&order)[3], float* out) {
+// `order` (indices of m's channels): three 8-bit planes of w×h.
+void planes_into(cv::Mat m, int w, int h, const int (&order)[3], std::uint8_t* out) {
   if (m.cols != w || m.rows != h) {
     cv::Mat r;
     cv::resize(m, r, cv::Size(w, h), 0, 0, cv::INTER_AREA);
@@ -70,9 +72,11 @@ void planes_into(cv::Mat m, int w, int h, const int (&order)[3], float* out) {
   const std::size_t plane = std::size_t(w) * h;
   for (int y = 0; y < h; ++y) {
     const auto* row = m.ptr<cv::Vec3b>(y);
+    std::uint8_t* p0 = out + std::size_t(y) * w;
     for (int x = 0; x < w; ++x) {
-      const std::size_t p = std::size_t(y) * w + x;
-      for (int c = 0; c < 3; ++c) out[std::size_t(c) * plane + p] = row[x][order[c]] / 255.0f;
+      p0[x] = row[x][order[0]];
+      p0[plane + x] = row[x][order[1]];
+      p0[2 * plane + x] = row[x][order[2]];
     }
   }
 }
@@ -80,7 +84,7 @@ void planes_into(cv::Mat m, int w, int h, const int (&order)[3], float* out) {
 constexpr int kFromBgr[3] = {2, 1, 0};  // imread's B, G, R -> R, G, B
 constexpr int kFromRgb[3] = {0, 1, 2};
 
-void decode_into(const std::filesystem::path& file, int w, int h, float* out) {
+void decode_into(const std::filesystem::path& file, int w, int h, std::uint8_t* out) {
   cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
   if (m.empty()) throw DataError(file.string(), 0, "cannot read the image");
   planes_into(m, w, h, kFromBgr, out);
@@ -118,7 +122,8 @@ DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bo
         if (opts_.full_future_only ? !full : !any) continue;
       }
       by_env_[env].push_back(samples_.size());
-      samples_.push_back({si, fi, env});
+      samples_.push_back({si, fi, env, samples_.size()});
+      store_future(fut);
       turns.push_back(turn_class(fut, kTurnThresholdRad));
       max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
     }
@@ -128,12 +133,26 @@ DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bo
       warnings_.push_back("environment '" + envs_[e] + "' has no frame with a complete future");
   build_pools(turns);
   choose_routemaps();
-  cached_floats_ = live_ && opts_.live.jitter() ? image_floats() / 2 : image_floats();
-  if (opts_.cache_images && samples_.size() * cached_floats_ * sizeof(float) <= kCacheLimitBytes)
+  cached_bytes_ = live_ && opts_.live.jitter() ? image_bytes() / 2 : image_bytes();
+  if (opts_.cache_images && samples_.size() * cached_bytes_ <= kCacheLimitBytes)
     cache_.resize(samples_.size());
 }
 
 DataSource::~DataSource() = default;
+
+// Row layout per sample: x, y interleaved [2K], heading [K], mask [K]; 0 where invalid.
+void DataSource::store_future(const std::vector<FuturePoint>& fut) {
+  const std::size_t k = fut.size(), base = futures_.size();
+  futures_.resize(base + 4 * k, 0.0f);
+  float* f = futures_.data() + base;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (!fut[j].valid) continue;
+    f[2 * j] = float(fut[j].x);
+    f[2 * j + 1] = float(fut[j].y);
+    f[2 * k + j] = float(fut[j].yaw);
+    f[3 * k + j] = 1.0f;
+  }
+}
 
 void DataSource::build_pools(const std::vector<std::string>& turn_of_sample) {
   for (const auto& t : turn_of_sample) ++turn_counts_[t];
@@ -193,15 +212,23 @@ void DataSource::choose_routemaps() {
 }
 
 void DataSource::load_image(std::size_t i, float* out, std::uint64_t draw) const {
-  const std::size_t n = image_floats(), half = n / 2;
-  std::shared_ptr<const std::vector<float>> hit;
+  thread_local std::vector<std::uint8_t> planes;
+  planes.resize(image_bytes());
+  load_planes(i, planes.data(), draw);
+  // The float input is the 8-bit value / 255 (exactly: the same division for every reader).
+  for (std::size_t k = 0; k < planes.size(); ++k) out[k] = planes[k] / 255.0f;
+}
+
+void DataSource::load_planes(std::size_t i, std::uint8_t* out, std::uint64_t draw) const {
+  const std::size_t n = image_bytes(), half = n / 2;
+  std::shared_ptr<const std::vector<std::uint8_t>> hit;
   if (!cache_.empty()) {
     std::lock_guard lock(cache_mutex_);
     hit = cache_.at(i);
   }
   if (hit) {
     std::copy(hit->begin(), hit->end(), out);
-    if (cached_floats_ < n) load_route(i, out + half, draw);
+    if (cached_bytes_ < n) load_route(i, out + half, draw);
     return;
   }
   const auto& ref = samples_.at(i);
@@ -209,19 +236,41 @@ void DataSource::load_image(std::size_t i, float* out, std::uint64_t draw) const
   if (opts_.camera)
     decode_into(ds_->image_path(seq, seq.frames[ref.frame]), opts_.width, opts_.height, out);
   else
-    std::fill(out, out + half, 0.0f);
+    std::fill(out, out + half, std::uint8_t(0));
   load_route(i, out + half, draw);
   if (!cache_.empty()) {
-    auto copy = std::make_shared<const std::vector<float>>(out, out + cached_floats_);
+    auto copy = std::make_shared<const std::vector<std::uint8_t>>(out, out + cached_bytes_);
     std::lock_guard lock(cache_mutex_);
     cache_[i] = std::move(copy);
   }
 }
 
-void DataSource::load_route(std::size_t i, float* out, std::uint64_t draw) const {
+void DataSource::preload(int threads) const {
+  if (cache_.empty()) return;
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    std::vector<std::uint8_t> buf(image_bytes());
+    try {
+      for (std::size_t i = next++; i < samples_.size(); i = next++) load_planes(i, buf.data(), 0);
+    } catch (...) {
+      std::lock_guard lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = samples_.size();
+    }
+  };
+  std::vector<std::thread> pool;
+  const int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+void DataSource::load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const {
   const auto& ref = samples_.at(i);
   const auto& seq = ds_->sequences[ref.seq];
-  const std::size_t half = image_floats() / 2;
   if (live_) {
     rasterize::CropImage crop;
     live_->render(ref.seq, ref.frame, draw, crop);
@@ -233,19 +282,15 @@ void DataSource::load_route(std::size_t i, float* out, std::uint64_t draw) const
   if (it != routemap_.end())
     decode_into(it->second, opts_.width, opts_.height, out);
   else
-    std::fill(out, out + half, 0.0f);
+    std::fill(out, out + image_bytes() / 2, std::uint8_t(0));
 }
 
 void DataSource::load_future(std::size_t i, float* xy, float* heading, float* mask) const {
-  const auto& ref = samples_.at(i);
-  const auto fut = future_of(ds_->sequences[ref.seq], ref.frame, times_, opts_.future.max_gap_s);
-  for (std::size_t k = 0; k < fut.size(); ++k) {
-    const bool ok = fut[k].valid;
-    xy[2 * k] = ok ? float(fut[k].x) : 0.0f;
-    xy[2 * k + 1] = ok ? float(fut[k].y) : 0.0f;
-    heading[k] = ok ? float(fut[k].yaw) : 0.0f;
-    mask[k] = ok ? 1.0f : 0.0f;
-  }
+  const std::size_t k = times_.size();
+  const float* f = futures_.data() + samples_.at(i).ordinal * 4 * k;
+  std::copy(f, f + 2 * k, xy);
+  std::copy(f + 2 * k, f + 3 * k, heading);
+  std::copy(f + 3 * k, f + 4 * k, mask);
 }
 
 float DataSource::speed(std::size_t i) const {

@@ -195,3 +195,40 @@ def test_index_errors_and_option_errors(samples, data):
         dgkit.Samples(data.ds, routemaps="live")  # live crops need map=
     with pytest.raises(dgkit.UsageError):
         dgkit.Samples(data.ds, routemaps="live", map=data.map, route="nope")
+
+
+def test_uint8_images_are_the_float_input_times_255(data):
+    """image_dtype='uint8' gives the 8-bit planes; / 255 in float32 is the float input bit for bit,
+    for single items and batches, from files and from live crops with jitter."""
+    for opts in ({}, dict(LIVE, map=str(data.map), jitter_heading_deg=4.0, jitter_offset_m=1.0, seed=3)):
+        f32 = dgkit.Samples(str(data.ds), **opts)
+        u8 = dgkit.Samples(str(data.ds), image_dtype="uint8", **opts)
+        assert u8.image_dtype == "uint8" and f32.image_dtype == "float32"
+        for i in (0, 33, 95):
+            a, b = f32[i], u8[i]
+            assert b["image"].dtype == np.uint8 and b["image"].shape == a["image"].shape
+            assert np.array_equal(b["image"].astype(np.float32) / np.float32(255), a["image"])
+            assert np.array_equal(a["future"], b["future"])
+        ba, bb = f32.batch([4, 2, 4]), u8.batch([4, 2, 4])
+        assert bb["image"].dtype == np.uint8
+        assert np.array_equal(bb["image"].astype(np.float32) / np.float32(255), ba["image"])
+    with pytest.raises(dgkit.UsageError, match="image_dtype"):
+        dgkit.Samples(str(data.ds), image_dtype="float16")
+
+
+def test_preload_fills_the_cache_with_the_same_samples(data, copy_dataset):
+    """preload() decodes every sample once: afterwards the items are served from memory (still
+    equal to a fresh reader's) even when the image files are gone."""
+    root = copy_dataset("pre", routemaps=True)
+    s = dgkit.Samples(str(root))
+    s.preload(threads=2)
+    fresh = dgkit.Samples(str(data.ds), cache=False)
+    import shutil
+    shutil.rmtree(root / "images")
+    shutil.rmtree(root / "routemaps")
+    for i in (0, 50, 95):
+        assert np.array_equal(s[i]["image"], fresh[i]["image"])
+    nocache = dgkit.Samples(str(data.ds), cache=False)
+    nocache.preload()  # a no-op without the cache
+    with pytest.raises(dgkit.DataError):  # without the cache the files are needed again
+        dgkit.Samples(str(root), cache=False)[0]

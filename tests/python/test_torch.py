@@ -127,3 +127,19 @@ def test_set_epoch_changes_the_jitter(data):
     tds.set_epoch(1)
     assert not torch.equal(first[3:], tds[4]["image"][3:])
     assert torch.equal(first[:3], tds[4]["image"][:3])
+
+
+def test_preloaded_uint8_dataset_in_two_workers(data, ref):
+    """A preloaded uint8 dataset through two forked workers: every sample once, and
+    image.float() / 255 equals the float32 items."""
+    ds = dgkit.torch.TrajectoryDataset(str(data.ds), image_dtype="uint8").preload(2)
+    loader = DataLoader(ds, batch_size=8, shuffle=True, num_workers=2,
+                        multiprocessing_context="fork", generator=torch.Generator().manual_seed(1))
+    seen = []
+    for batch in loader:
+        assert batch["image"].dtype == torch.uint8
+        for j, i in enumerate(batch["sample"].tolist()):
+            want = torch.from_numpy(ref.items[i]["image"])
+            assert torch.equal(batch["image"][j].float() / 255, want)
+            seen.append(i)
+    assert sorted(seen) == list(range(len(ds)))

@@ -40,7 +40,8 @@ enum class Split { kTrain, kValidation };
 
 struct SampleRef {
   std::size_t seq = 0, frame = 0;
-  int env = 0;  // index into DataSource::envs()
+  int env = 0;            // index into DataSource::envs()
+  std::size_t ordinal = 0;  // position in DataSource::samples()
 };
 
 // The dataset as training samples. Thread-safe after construction.
@@ -70,10 +71,17 @@ class DataSource {
 
   static constexpr int kChannels = 6;
   std::size_t image_floats() const { return std::size_t(kChannels) * opts_.width * opts_.height; }
-  // Writes sample i's 6×H×W input to out (image_floats() floats). draw selects the live
-  // crops' jitter (unused otherwise). Throws DataError naming the file when an image cannot
-  // be read.
+  std::size_t image_bytes() const { return image_floats(); }
+  // Writes sample i's 6×H×W input to out (image_floats() floats in [0, 1]: the 8-bit planes of
+  // load_planes divided by 255). draw selects the live crops' jitter (unused otherwise).
+  // Throws DataError naming the file when an image cannot be read.
   void load_image(std::size_t i, float* out, std::uint64_t draw = 0) const;
+  // The same input as 8-bit planes (image_bytes()): the resized camera R, G, B, then the
+  // route map's road, edges, route. What the cache holds.
+  void load_planes(std::size_t i, std::uint8_t* out, std::uint64_t draw = 0) const;
+  // Decodes every sample into the cache on `threads` threads (0 = all cores); a no-op
+  // without the cache. Processes forked afterwards (DataLoader workers) share it.
+  void preload(int threads = 0) const;
   // Future of sample i: xy [K*2] metres (ego frame), heading [K] rad, mask [K] (1 = valid).
   void load_future(std::size_t i, float* xy, float* heading, float* mask) const;
   float speed(std::size_t i) const;
@@ -89,14 +97,16 @@ class DataSource {
   std::map<std::string, std::size_t> turn_counts_;
   void build_pools(const std::vector<std::string>& turn_of_sample);
   void choose_routemaps();
-  void load_route(std::size_t i, float* out, std::uint64_t draw) const;
+  void load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const;
+  void store_future(const std::vector<FuturePoint>& fut);
+  std::vector<float> futures_;  // per sample: xy [2K], heading [K], mask [K]
   std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> routemap_;
   std::unique_ptr<LiveRoutemaps> live_;
   std::string routemap_set_;
   std::vector<std::string> warnings_;
   double max_speed_ = 0.0;
-  std::size_t cached_floats_ = 0;  // image_floats(), or the camera half when crops are jittered
-  mutable std::vector<std::shared_ptr<const std::vector<float>>> cache_;
+  std::size_t cached_bytes_ = 0;  // image_bytes(), or the camera half when crops are jittered
+  mutable std::vector<std::shared_ptr<const std::vector<std::uint8_t>>> cache_;
   mutable std::mutex cache_mutex_;
 };
 
