@@ -15,6 +15,9 @@ if [ -z "${DGKIT_DEMO_BIN:-}" ] || [ "$mode" = test ]; then
   scripts/install-deps.sh
   cmake --preset release >/dev/null
   cmake --build --preset release -j"$jobs"
+  # `import dgkit` for the system's python3 (/usr/local/lib/python3.X/dist-packages).
+  cmake --install build/release --component python >/dev/null ||
+    echo "quickstart: could not install the Python package dgkit (not root?): use PYTHONPATH=build/release/python" >&2
 fi
 
 if [ "$mode" = test ]; then
