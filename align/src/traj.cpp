@@ -195,27 +195,69 @@ std::string RpeOptions::check() const {
     return "--delta: expected a whole number of frames >= 1, got " + text::format_double(delta);
   if (unit == DeltaUnit::kMetres && (!std::isfinite(delta) || delta <= 0.0))
     return "--delta: expected a distance > 0 m, got " + text::format_double(delta);
+  if (!(rel_delta_tol >= 0.0 && rel_delta_tol <= 10.0))
+    return "--delta-tol: expected a relative tolerance in [0, 10], got " + text::format_double(rel_delta_tol);
   return {};
 }
 
-Errors rpe(std::span<const Pose> ref, std::span<const Pose> est, const RpeOptions& o) {
-  const std::size_t n = std::min(ref.size(), est.size());
-  std::vector<std::pair<std::size_t, std::size_t>> ids;
-  if (o.unit == DeltaUnit::kFrames) {
-    const auto d = static_cast<std::size_t>(o.delta);
-    for (std::size_t i = 0; i + d < n; i += o.all_pairs ? 1 : d) ids.emplace_back(i, i + d);
-  } else {
-    std::vector<double> path(n, 0.0);  // cumulative reference path length
-    for (std::size_t i = 1; i < n; ++i) path[i] = path[i - 1] + (ref[i].p - ref[i - 1].p).norm();
-    std::size_t i = 0, j = 1;
-    while (i < n && j < n) {
-      if (j <= i) j = i + 1;
-      while (j < n && path[j] - path[i] < o.delta) ++j;
-      if (j >= n) break;
-      ids.emplace_back(i, j);
-      i = o.all_pairs ? i + 1 : j;
+namespace {
+
+using Pairs = std::vector<std::pair<std::size_t, std::size_t>>;
+
+Pairs pairs_by_index(std::size_t n, std::size_t d, bool all_pairs) {
+  Pairs ids;
+  for (std::size_t i = 0; i + d < n; i += all_pairs ? 1 : d) ids.emplace_back(i, i + d);
+  return ids;
+}
+
+// evo's consecutive rule: the path accumulated since the last kept pose, pose by pose.
+Pairs pairs_by_path(std::span<const Pose> poses, double delta) {
+  std::vector<std::size_t> kept;
+  double path = 0.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (i > 0) path += (poses[i].p - poses[i - 1].p).norm();
+    if (path >= delta) {
+      kept.push_back(i);
+      path = 0.0;
     }
   }
+  Pairs ids;
+  for (std::size_t k = 1; k < kept.size(); ++k) ids.emplace_back(kept[k - 1], kept[k]);
+  return ids;
+}
+
+// evo's all-pairs rule: for each i the j > i whose path from i is nearest delta (the first of
+// equals), within tol.
+Pairs all_pairs_by_path(std::span<const Pose> poses, double delta, double tol) {
+  const std::size_t n = poses.size();
+  std::vector<double> acc(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i) acc[i] = acc[i - 1] + (poses[i].p - poses[i - 1].p).norm();
+  Pairs ids;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    std::size_t best = i + 1;
+    double best_err = std::abs(acc[i + 1] - acc[i] - delta);
+    for (std::size_t j = i + 2; j < n; ++j) {
+      const double err = std::abs(acc[j] - acc[i] - delta);
+      if (err < best_err) best = j, best_err = err;
+      if (acc[j] - acc[i] > delta + best_err) break;  // the path only grows: nothing nearer
+    }
+    if (best_err <= tol) ids.emplace_back(i, best);
+  }
+  return ids;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, std::size_t>> rpe_pairs(std::span<const Pose> ref, std::span<const Pose> est,
+                                                           const RpeOptions& o) {
+  const std::size_t n = std::min(ref.size(), est.size());
+  if (o.unit == DeltaUnit::kFrames) return pairs_by_index(n, static_cast<std::size_t>(o.delta), o.all_pairs);
+  const auto poses = (o.pairs_from_reference ? ref : est).first(n);
+  return o.all_pairs ? all_pairs_by_path(poses, o.delta, o.rel_delta_tol * o.delta) : pairs_by_path(poses, o.delta);
+}
+
+Errors rpe(std::span<const Pose> ref, std::span<const Pose> est, const RpeOptions& o) {
+  const auto ids = rpe_pairs(ref, est, o);
   Errors e;
   for (const auto& [i, j] : ids) {
     const Eigen::Quaterniond qr = ref[i].q.conjugate() * ref[j].q;

@@ -67,28 +67,75 @@ void Coverage::fill_convex(const Vec2* pts, int n, int subsamples) {
     if (!(p.y < q.y)) continue;  // horizontal: never crossed by a sub-scanline
     edges[ne++] = {p.y, q.y, p.x, (q.x - p.x) / (q.y - p.y)};
   }
-  for (long k = k0; k <= k1; ++k) {
-    const double y = (static_cast<double>(k) + 0.5) / s;
-    double xl = 1e300, xr = -1e300;
-    for (int i = 0; i < ne; ++i) {
-      const ScanEdge& e = edges[i];
+  if (k1 < k0) return;
+  // Edge by edge over its own sub-scanlines (not every edge for every sub-scanline): the
+  // leftmost and rightmost crossing of each sub-scanline, then one span each.
+  const std::size_t rows = static_cast<std::size_t>(k1 - k0 + 1);
+  double bounds_buf[2 * 256];
+  std::vector<double> bounds_vec;
+  double* xl = bounds_buf;
+  if (rows > 256) {
+    bounds_vec.resize(2 * rows);
+    xl = bounds_vec.data();
+  }
+  double* xr = xl + rows;
+  std::fill(xl, xl + rows, 1e300);
+  std::fill(xr, xr + rows, -1e300);
+  for (int i = 0; i < ne; ++i) {
+    const ScanEdge& e = edges[i];
+    // Sub-scanlines with e.y0 <= y < e.y1, y = (k + 0.5) / s.
+    // One more at each end: the exact test below decides (y as computed here).
+    const long ka = std::max(k0, static_cast<long>(std::ceil(e.y0 * s - 0.5)) - 1);
+    const long kb = std::min(k1, static_cast<long>(std::ceil(e.y1 * s - 0.5)));
+    for (long k = ka; k <= kb; ++k) {
+      const double y = (static_cast<double>(k) + 0.5) / s;
       if (!(e.y0 <= y && y < e.y1)) continue;
       const double x = e.x0 + (y - e.y0) * e.slope;
-      xl = std::min(xl, x);
-      xr = std::max(xr, x);
+      const std::size_t r = static_cast<std::size_t>(k - k0);
+      xl[r] = std::min(xl[r], x);
+      xr[r] = std::max(xr[r], x);
     }
-    xl = std::max(xl, 0.0);
-    xr = std::min(xr, static_cast<double>(width_));
-    if (!(xl < xr)) continue;
-    float* row = data_.data() + static_cast<std::size_t>(k / subsamples) * width_;
-    const int i0 = static_cast<int>(xl), i1 = static_cast<int>(xr);
-    if (i0 == i1) {
-      row[i0] += static_cast<float>(xr - xl) * w;
-      continue;
-    }
-    row[i0] += static_cast<float>(i0 + 1 - xl) * w;
-    for (int i = i0 + 1; i < i1; ++i) row[i] += w;
-    if (i1 < width_) row[i1] += static_cast<float>(xr - i1) * w;
+  }
+  for (long k = k0; k <= k1; ++k) {
+    const std::size_t r = static_cast<std::size_t>(k - k0);
+    span(k, subsamples, xl[r], xr[r], w);
+  }
+}
+
+inline void Coverage::span(long k, int subsamples, double xl, double xr, float w) {
+  xl = std::max(xl, 0.0);
+  xr = std::min(xr, static_cast<double>(width_));
+  if (!(xl < xr)) return;
+  float* row = data_.data() + static_cast<std::size_t>(k / subsamples) * width_;
+  const int i0 = static_cast<int>(xl), i1 = static_cast<int>(xr);
+  if (i0 == i1) {
+    row[i0] += static_cast<float>(xr - xl) * w;
+    return;
+  }
+  row[i0] += static_cast<float>(i0 + 1 - xl) * w;
+  for (int i = i0 + 1; i < i1; ++i) row[i] += w;
+  if (i1 < width_) row[i1] += static_cast<float>(xr - i1) * w;
+}
+
+void Coverage::fill_triangle(Vec2 a, Vec2 b, Vec2 c, int subsamples) {
+  if (a.y > b.y) std::swap(a, b);
+  if (b.y > c.y) std::swap(b, c);
+  if (a.y > b.y) std::swap(a, b);
+  const double xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
+  if (c.y <= 0.0 || a.y >= height_ || xmax <= 0.0 || xmin >= width_ || !(a.y < c.y)) return;
+  const double s = subsamples;
+  const float w = static_cast<float>(1.0 / s);
+  const long k0 = std::max(0L, static_cast<long>(std::ceil(a.y * s - 0.5)));
+  const long k1 = std::min(static_cast<long>(height_) * subsamples - 1, static_cast<long>(std::ceil(c.y * s - 0.5)) - 1);
+  // Lower end first, slope divided once: the crossings fill_convex computes, to the bit.
+  const double long_slope = (c.x - a.x) / (c.y - a.y);
+  const double ab_slope = a.y < b.y ? (b.x - a.x) / (b.y - a.y) : 0.0;
+  const double bc_slope = b.y < c.y ? (c.x - b.x) / (c.y - b.y) : 0.0;
+  for (long k = k0; k <= k1; ++k) {
+    const double y = (static_cast<double>(k) + 0.5) / s;
+    const double x_long = a.x + (y - a.y) * long_slope;
+    const double x_short = y < b.y ? a.x + (y - a.y) * ab_slope : b.x + (y - b.y) * bc_slope;
+    span(k, subsamples, std::min(x_long, x_short), std::max(x_long, x_short), w);
   }
 }
 
@@ -111,6 +158,11 @@ Vec2 Rasterizer::to_pixel(const Pose2& ego, Vec2 p) const {
   return {opts_.ego_u * opts_.width + x / opts_.resolution, opts_.ego_v * opts_.height - y / opts_.resolution};
 }
 
+Rasterizer::ToPixel Rasterizer::to_pixel_of(const Pose2& ego) const {
+  return {std::cos(ego.yaw), std::sin(ego.yaw), ego.x, ego.y, opts_.ego_u * opts_.width, opts_.ego_v * opts_.height,
+          1.0 / opts_.resolution};
+}
+
 std::pair<Vec2, double> Rasterizer::window_disc(const Pose2& ego) const {
   const double r = opts_.resolution;
   const double x = (0.5 - opts_.ego_u) * opts_.width * r;   // ego frame, forward
@@ -129,20 +181,20 @@ void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage
   edges_.reset(W, H);
   route_.reset(W, H);
   const auto& surf = scene_.surface();
+  const ToPixel px = to_pixel_of(ego);
   for (const std::uint32_t t : cand_.triangles) {
     const Triangle& tr = surf.triangles[t];
-    const Vec2 p[3] = {to_pixel(ego, tr.a), to_pixel(ego, tr.b), to_pixel(ego, tr.c)};
-    road_.fill_convex(p, 3, S);
+    road_.fill_triangle(px(tr.a), px(tr.b), px(tr.c), S);
   }
   if (opts_.edge_width_px > 0.0)
     for (const std::uint32_t e : cand_.edges) {
       const Segment& sg = surf.boundary[e];
-      edges_.line(to_pixel(ego, sg.a), to_pixel(ego, sg.b), opts_.edge_width_px, S);
+      edges_.line(px(sg.a), px(sg.b), opts_.edge_width_px, S);
     }
   if (route.size() >= 2) {
     std::vector<Vec2> line;
     line.reserve(route.size());
-    for (const Vec2& p : route) line.push_back(to_pixel(ego, p));
+    for (const Vec2& p : route) line.push_back(px(p));
     SurfaceOptions so;
     so.disc_sides = 8;
     for (const auto& poly : buffer_polyline(line, 0.5 * opts_.route_width_m / opts_.resolution, so))

@@ -20,7 +20,7 @@ dgkit_cli_test(NAME align.traj.yaw
 
 dgkit_cli_test(NAME align.traj.origin_and_first_n
   COMMAND sh -c "${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --dof origin && ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --n-align 3 --delta 2 --delta-unit m --all-pairs"
-  STDOUT_MATCH "alignment: origin on 1 pairs\n.*APE trans \\(m\\)${ZERO_ROW}.*alignment: se3 on 3 pairs\n.*APE trans \\(m\\)${ZERO_ROW}.*RPE over 2 m, all pairs: [0-9]+ pairs\n$")
+  STDOUT_MATCH "alignment: origin on 1 pairs\n.*APE trans \\(m\\)${ZERO_ROW}.*alignment: se3 on 3 pairs\n.*APE trans \\(m\\)${ZERO_ROW}.*RPE over 2 m of estimate path, all pairs: [0-9]+ pairs\n$")
 
 dgkit_cli_test(NAME align.traj.se3_cannot_scale
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.tum --t-offset -0.5

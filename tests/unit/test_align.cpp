@@ -198,13 +198,48 @@ TEST(AlignErrors, ApeAndRpeHandComputed) {
   EXPECT_NEAR(rpe(ref, est, o).trans[0], 1.0, 1e-12);
   o.all_pairs = true;
   EXPECT_EQ(rpe(ref, est, o).trans.size(), 2u);
-  // Delta in metres along the reference: 1.5 m -> pairs (0, 2); all pairs (0,2), (1,3).
+}
+
+// The pose pairs of evo_rpe (evo/core/filters.py), worked by hand on the trajectories above.
+// Reference path steps: 1, 1, 1 m. Estimate path steps: sqrt 2, 1, sqrt 5 m (cumulative 0,
+// 1.414, 2.414, 4.650).
+TEST(AlignErrors, RpePairsAreEvos) {
+  std::vector<Pose> ref(4), est(4);
+  for (int i = 0; i < 4; ++i) ref[i].p = est[i].p = {double(i), 0.0, 0.0};
+  est[1].p.y() = 1.0;
+  est[2].p.y() = 1.0;
+  est[3].p.y() = 3.0;
+  using P = std::vector<std::pair<std::size_t, std::size_t>>;
+  RpeOptions o;
   o.unit = DeltaUnit::kMetres;
+  // Consecutive, the estimate's path (evo's default), 1.5 m: the path since the last kept pose
+  // reaches 1.5 at pose 2 (2.414) and again at pose 3 (2.236): one pair, (2, 3), not (0, ...).
   o.delta = 1.5;
-  o.all_pairs = false;
-  EXPECT_EQ(rpe(ref, est, o).trans.size(), 1u);
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{2, 3}}));
+  // All pairs, tolerance 10 % (0.15 m): from 0 the nearest to 1.5 is pose 1 (1.414, off 0.086);
+  // from 1 the nearest is pose 2 (1.0, off 0.5 > 0.15): dropped; from 2 pose 3 (2.236): dropped.
   o.all_pairs = true;
-  EXPECT_EQ(rpe(ref, est, o).trans.size(), 2u);
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{0, 1}}));
+  // The reference's path (--pairs-from-reference), consecutive, 1 m: poses 1, 2, 3 are kept.
+  o = {};
+  o.unit = DeltaUnit::kMetres;
+  o.pairs_from_reference = true;
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{1, 2}, {2, 3}}));
+  // ... all pairs at 2 m: (0, 2) and (1, 3) exactly; from 2 only 1 m is left.
+  o.delta = 2.0;
+  o.all_pairs = true;
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{0, 2}, {1, 3}}));
+  // A looser tolerance keeps the nearest even when far: 2 -> 3 (1 m off a 2 m delta).
+  o.rel_delta_tol = 0.5;
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{0, 2}, {1, 3}, {2, 3}}));
+  // Frames: 0, d, 2d, ... consecutive; every i with all pairs.
+  o = {};
+  o.delta = 1;
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{0, 1}, {1, 2}, {2, 3}}));
+  o.delta = 2;
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{0, 2}}));
+  o.all_pairs = true;
+  EXPECT_EQ(rpe_pairs(ref, est, o), (P{{0, 2}, {1, 3}}));
 }
 
 TEST(AlignAssociate, OffsetGapsAndDifferentLengths) {

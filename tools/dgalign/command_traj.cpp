@@ -35,6 +35,8 @@ std::string stats_line(const char* what, const align::Stats& s) {
 
 std::string delta_str(const align::RpeOptions& o) {
   return text::format_double(o.delta) + (o.unit == align::DeltaUnit::kFrames ? " frames" : " m") +
+         (o.unit == align::DeltaUnit::kMetres ? (o.pairs_from_reference ? " of reference path" : " of estimate path")
+                                               : "") +
          (o.all_pairs ? ", all pairs" : "");
 }
 
@@ -48,7 +50,9 @@ nlohmann::ordered_json options_json(const TrajArgs& a) {
           {"t_offset_s", o.assoc.t_offset_s},
           {"delta", o.rpe.delta},
           {"delta_unit", o.rpe.unit == align::DeltaUnit::kFrames ? "frames" : "m"},
-          {"all_pairs", o.rpe.all_pairs}};
+          {"all_pairs", o.rpe.all_pairs},
+          {"pairs_from", o.rpe.pairs_from_reference ? "reference" : "estimate"},
+          {"delta_tol", o.rpe.rel_delta_tol}};
 }
 
 // The --plot figure: top-down view of the reference and the aligned estimate (equal aspect),
@@ -197,6 +201,11 @@ void add_traj(CLI::App& app) {
        "RPE step unit: f (frames) or m (metres along the reference)")
       ->default_str("f");
   c->add_flag("--all-pairs", a->opts.rpe.all_pairs, "RPE from every pose, not consecutive segments");
+  c->add_flag("--pairs-from-reference", a->opts.rpe.pairs_from_reference,
+              "--delta-unit m: measure the path on the reference, not on the estimate (evo's --pairs_from_reference)");
+  c->add_option("--delta-tol", a->opts.rpe.rel_delta_tol,
+                "--delta-unit m --all-pairs: keep a pair when its path is within this share of --delta (evo's --delta_tol)")
+      ->capture_default_str();
   c->add_option("--format", a->format, "text or json")
       ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();

@@ -111,14 +111,25 @@ Errors ape(std::span<const Pose> ref, std::span<const Pose> est);
 enum class DeltaUnit { kFrames, kMetres };
 bool parse_delta_unit(std::string_view s, DeltaUnit& out);  // "f"/"frames", "m"/"metres"
 struct RpeOptions {
-  double delta = 1.0;                    // frames (integer >= 1) or metres (> 0) of the ref path
+  double delta = 1.0;                    // frames (integer >= 1) or metres (> 0) of path
   DeltaUnit unit = DeltaUnit::kFrames;
   bool all_pairs = false;                // every start pose, not consecutive segments (evo default)
+  // Metres: the path measured on the estimate (false, evo's default) or on the reference
+  // (evo's --pairs_from_reference).
+  bool pairs_from_reference = false;
+  double rel_delta_tol = 0.1;            // metres with all_pairs: |path - delta| <= tol * delta (evo's --delta_tol)
   std::string check() const;
 };
-// Relative pose error (ref_i^-1 ref_j)^-1 (est_i^-1 est_j) over pose pairs (i, j) of the
-// associated sequences: j = i + delta frames, or the first j whose reference path length from
-// i reaches delta metres. Without all_pairs the next segment starts at j.
+// The pose pairs (i, j) of evo_rpe (evo/core/filters.py), on the associated sequences:
+// - frames: i = 0, d, 2d, ... and j = i + d; with all_pairs every i.
+// - metres, consecutive: the poses where the path accumulated since the previous such pose
+//   (from pose 0 for the first) reaches delta; pairs of consecutive ones. The first pair thus
+//   starts delta metres in, not at pose 0.
+// - metres, all_pairs: for every i, the j > i whose path from i is nearest delta, kept when
+//   within rel_delta_tol * delta.
+std::vector<std::pair<std::size_t, std::size_t>> rpe_pairs(std::span<const Pose> ref, std::span<const Pose> est,
+                                                           const RpeOptions& o);
+// Relative pose error (ref_i^-1 ref_j)^-1 (est_i^-1 est_j) over rpe_pairs.
 Errors rpe(std::span<const Pose> ref, std::span<const Pose> est, const RpeOptions& o);
 
 // --- the whole `dgalign traj` computation, callable from tests -----------------------------

@@ -43,12 +43,18 @@ class Coverage {
  public:
   void reset(int width, int height);
   void fill_convex(const Vec2* pts, int n, int subsamples);
+  // fill_convex of a triangle, bit for bit, without the general polygon's edge search: the
+  // two edges a sub-scanline crosses are known from the vertices sorted by y.
+  void fill_triangle(Vec2 a, Vec2 b, Vec2 c, int subsamples);
   // A line of the given width (px) from a to b, as a quad.
   void line(Vec2 a, Vec2 b, double width_px, int subsamples);
   float at(int u, int v) const { return data_[static_cast<std::size_t>(v) * width_ + u]; }
   const float* data() const { return data_.data(); }
 
  private:
+  // Adds the horizontal coverage of [xl, xr) (clipped to the row) with weight w to sub-scanline
+  // k's row.
+  void span(long k, int subsamples, double xl, double xr, float w);
   int width_ = 0, height_ = 0;
   std::vector<float> data_;
 };
@@ -64,6 +70,15 @@ class Rasterizer {
 
   // Frame point -> crop pixel coordinates for the given ego pose.
   Vec2 to_pixel(const Pose2& ego, Vec2 p) const;
+  // The same map with the rotation computed once (render draws hundreds of points).
+  struct ToPixel {
+    double c, s, ex, ey, u0, v0, inv_res;
+    Vec2 operator()(Vec2 p) const {
+      const double dx = p.x - ex, dy = p.y - ey;
+      return {u0 + (c * dx + s * dy) * inv_res, v0 - (-s * dx + c * dy) * inv_res};
+    }
+  };
+  ToPixel to_pixel_of(const Pose2& ego) const;
   // Centre (frame coordinates) and radius (m) of the disc covering the crop window.
   std::pair<Vec2, double> window_disc(const Pose2& ego) const;
   std::size_t last_triangles() const { return cand_.triangles.size(); }
