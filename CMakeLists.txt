@@ -49,6 +49,10 @@ find_package(Threads REQUIRED)
 find_package(Osmium REQUIRED)   # cmake/FindOsmium.cmake
 find_package(CGAL REQUIRED)
 find_package(embree 3 REQUIRED)
+# OpenDRIVE: pugixml parses the XML (rasterize's reader), PROJ turns the <geoReference> into
+# WGS84 (core's georeference.cpp, shared by rasterize and convert).
+find_package(pugixml REQUIRED)
+find_package(PROJ REQUIRED CONFIG)  # libproj-dev: target PROJ::proj
 # PCL: registration pulls features -> 2d, whose optional VTK (visualisation, unused here) drags in
 # VTK's MPI targets and fails the generate step; we use no PCL visualisation, so skip VTK.
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)

@@ -1,4 +1,5 @@
-# dgkit::core — the dataset format and what every layer shares. Light dependencies only.
+# dgkit::core — the dataset format and what every layer shares. Light dependencies only
+# (PROJ and pugixml stay private to src/georeference.cpp's OpenDRIVE <geoReference> reader).
 add_library(dgkit_core
   src/checksum.cpp
   src/dataset.cpp
@@ -6,6 +7,7 @@ add_library(dgkit_core
   src/fs.cpp
   src/future.cpp
   src/geodesy.cpp
+  src/georeference.cpp
   src/pose.cpp
   src/progress.cpp
   src/runtime.cpp
@@ -17,4 +19,4 @@ target_include_directories(dgkit_core PUBLIC
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(dgkit_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE GeographicLib::GeographicLib OpenSSL::Crypto dgkit_warnings)
+  PRIVATE GeographicLib::GeographicLib OpenSSL::Crypto PROJ::proj pugixml::pugixml dgkit_warnings)

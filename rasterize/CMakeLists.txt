@@ -1,13 +1,17 @@
-# dgkit::rasterize — OSM road graphs and route-map crops. Heavy dependencies stay inside one
-# translation unit each, behind narrow headers: libosmium (src/osm.cpp roads, src/osm_areas.cpp buildings and land use), CGAL (src/surface.cpp),
+# dgkit::rasterize — OSM and OpenDRIVE road graphs and route-map crops. Heavy dependencies stay
+# inside one translation unit each, behind narrow headers: libosmium (src/osm.cpp roads,
+# src/osm_areas.cpp buildings and land use), pugixml (src/opendrive.cpp), CGAL (src/surface.cpp),
 # Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
   src/frames.cpp
   src/graph.cpp
+  src/opendrive.cpp
+  src/opendrive_geometry.cpp
   src/osm.cpp
   src/osm_areas.cpp
   src/raster.cpp
+  src/read_map.cpp
   src/route.cpp
   src/scene.cpp
   src/surface.cpp)
@@ -15,7 +19,7 @@ add_library(dgkit::rasterize ALIAS dgkit_rasterize)
 target_include_directories(dgkit_rasterize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dgkit_rasterize
   PUBLIC dgkit::core nlohmann_json::nlohmann_json
-  PRIVATE Osmium::Osmium CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE Osmium::Osmium pugixml::pugixml CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
     dgkit_warnings)
 # CGAL wants -frounding-math only where it is used.
 # -fno-sanitize=vptr (a no-op without -fsanitize): CGAL's arrangement DCEL downcasts its

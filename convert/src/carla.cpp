@@ -10,6 +10,7 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
+#include "dgkit/core/georeference.hpp"
 #include "dgkit/core/pose.hpp"
 #include "dgkit/core/text.hpp"
 
@@ -229,23 +230,9 @@ RecorderLog read_carla_recorder(const fs::path& path) {
 }
 
 GeoPoint read_xodr_georeference(const fs::path& xodr) {
-  const std::string body = read_file(xodr);
-  const auto g = body.find("<geoReference");
-  const auto end = body.find("</geoReference>", g);
-  if (g == std::string::npos || end == std::string::npos)
-    throw DataError(xodr.string(), 0, "no <geoReference> element");
-  const std::string ref = body.substr(g, end - g);
-  const auto value = [&](const char* key) {
-    const auto k = ref.find(key);
-    if (k == std::string::npos) throw DataError(xodr.string(), 0, std::string("<geoReference> has no ") + key);
-    std::size_t e = k + std::strlen(key);
-    while (e < ref.size() && ref[e] != ' ' && ref[e] != ']' && ref[e] != '<') ++e;
-    double v;
-    if (!text::parse_double(ref.substr(k + std::strlen(key), e - k - std::strlen(key)), v))
-      throw DataError(xodr.string(), 0, std::string("<geoReference> ") + key + ": not a number");
-    return v;
-  };
-  return {value("+lat_0="), value("+lon_0="), 0.0};
+  const auto ref = read_opendrive_georeference(xodr);
+  if (!ref) throw DataError(xodr.string(), 0, "no <geoReference> element");
+  return GeoReference(*ref, xodr.string()).to_wgs84(0.0, 0.0);
 }
 
 ReaderInfo CarlaReader::info() const {

@@ -30,7 +30,7 @@ std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, c
   py::gil_scoped_release unlocked;
   rasterize::MapOptions mo;
   mo.strict = strict;
-  m->graph = rasterize::read_osm(file, m->frame, mo);
+  m->graph = rasterize::read_map(file, m->frame, mo);
   m->scene = std::make_unique<rasterize::Scene>(rasterize::build_road_surface(m->graph));
   return m;
 }

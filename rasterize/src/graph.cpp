@@ -183,6 +183,12 @@ std::optional<Match> RoadGraph::match(Vec2 p, double yaw, double max_dist, doubl
 }
 
 std::string describe(const MapStats& s) {
+  if (s.odr_roads > 0)
+    return "OpenDRIVE: " + std::to_string(s.odr_roads) + " roads (" + std::to_string(s.drivable_ways) +
+           " with driving lanes), " + std::to_string(s.odr_junctions) + " junctions, " +
+           std::to_string(s.odr_contacts) + " road contacts (" + std::to_string(s.odr_contacts_missing) +
+           " links naming roads not in the file); " + std::to_string(s.nodes) + " graph nodes; " +
+           (s.file_frame ? "in the file's own inertial frame" : "placed through its <geoReference>");
   std::string out = std::to_string(s.nodes) + " nodes, " + std::to_string(s.ways) + " ways (" +
                     std::to_string(s.highway_ways) + " highway, " + std::to_string(s.drivable_ways) +
                     " drivable), " + std::to_string(s.relations) + " relations";

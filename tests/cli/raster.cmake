@@ -55,3 +55,27 @@ dgkit_cli_test(NAME raster.usage.bad_route
 dgkit_cli_test(NAME raster.usage.pose_twice
   COMMAND ${DGR} crop --map ${OXF} --lat 51.76 --lon -1.262 --x 3 --y 4 --yaw 0 -o c.png
   EXIT 2 STDERR_MATCH "exactly one of --lat/--lon, --x/--y or --sequence/--index")
+
+# OpenDRIVE maps (docs/dgraster.md#opendrive-maps): CARLA's Town01 (tests/fixtures/carla), at the
+# first waypoint of leaderboard 1.0 devtest route 0, heading north (file frame), with the graph
+# route to its second waypoint; the ego pixel (100, 100) must be road (red) and route (blue).
+set(T01 "@SRC@/tests/fixtures/carla/Town01.xodr")
+set(ODR "@SRC@/tests/fixtures/opendrive")
+# (No ';' in the check: CMake would split the command there.)
+set(EGO_ON_ROAD_AND_ROUTE "/usr/bin/python3 -c \"__import__('sys').exit(0 if (lambda i: i[100,100,2] > 200 and i[100,100,0] > 200)(__import__('cv2').imread('t.png')) else 1)\"")
+dgkit_cli_test(NAME raster.crop_town01_xodr_file_frame
+  COMMAND sh -c "${DGR} crop --map ${T01} --x 338.7 --y -226.75 --yaw 1.5712 --route graph --goal 321.99,-194.67 -o t.png && ${EGO_ON_ROAD_AND_ROUTE}"
+  STDOUT_MATCH "^t.png: 400x200 px, 0.5 m/px, pose x 338.7 y -226.75 yaw 1.5712, route graph\n$")
+
+# The same place through the geoReference (PROJ tmerc at 49 N 8 E) into the ENU frame there.
+dgkit_cli_test(NAME raster.crop_town01_xodr_georeferenced
+  COMMAND sh -c "${DGR} crop --map ${T01} --origin 49,8 --x 338.7 --y -226.75 --yaw 1.5712 --route graph --goal 321.99,-194.67 -o t.png && ${EGO_ON_ROAD_AND_ROUTE}"
+  STDOUT_MATCH "^t.png: 400x200 px, 0.5 m/px, pose x 338.7 y -226.75 yaw 1.5712, route graph\n$")
+
+dgkit_cli_test(NAME raster.broken.xodr_param_poly3
+  COMMAND ${DGR} crop --map ${ODR}/broken_paramPoly3.xodr --x 0 --y 0 --yaw 0 -o c.png
+  EXIT 1 STDERR_MATCH "^dgraster: error: file '[^']*broken_paramPoly3.xodr' line 9: road 7: geometry 2: paramPoly3 without pRange\n$")
+
+dgkit_cli_test(NAME raster.usage.xy_without_frame_osm
+  COMMAND ${DGR} crop --map ${OXF} --x 3 --y 4 --yaw 0 -o c.png
+  EXIT 2 STDERR_MATCH "--x/--y need --dataset DIR or --origin LAT,LON\\[,ALT\\] \\(or an OpenDRIVE --map")

@@ -46,7 +46,7 @@ void run_map(const MapArgs& a) {
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   rasterize::MapOptions mo;
   mo.strict = a.strict_map;
-  const rasterize::RoadGraph g = rasterize::read_osm(a.map, frame, mo);
+  const rasterize::RoadGraph g = rasterize::read_map(a.map, frame, mo);
   if (g.stats.ways_with_missing_nodes > 0)
     std::cerr << "dgalign: warning: map '" << a.map << "': " << g.stats.ways_with_missing_nodes
               << " drivable way(s) reference " << g.stats.missing_node_refs
@@ -113,7 +113,7 @@ void add_map(CLI::App& app) {
   auto& o = a->opts;
   CLI::App* c = app.add_subcommand("map", "ICP of a dataset's trajectories onto OSM roads; a new pose set");
   c->add_option("--dataset", a->dataset, "dgkit dataset folder (the pose set is added to it)")->required();
-  c->add_option("--map", a->map, "OpenStreetMap file (.osm, .osm.bz2, .osm.gz, .pbf)")->required();
+  c->add_option("--map", a->map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")->required();
   c->add_option_function<std::string>(
        "--mode",
        [a](const std::string& v) {

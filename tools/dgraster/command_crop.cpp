@@ -1,5 +1,6 @@
-// dgraster crop: one crop at a pose given by lat/lon, by x/y in a dataset's frame, or by a
-// dataset frame (--sequence/--index, which also enables the gt-future and snapped routes).
+// dgraster crop: one crop at a pose given by lat/lon, by x/y in a dataset's frame (or, for an
+// OpenDRIVE map, in the file's own frame), or by a dataset frame (--sequence/--index, which also
+// enables the gt-future and snapped routes).
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -36,8 +37,12 @@ void run(const Args& a) {
   if (has_xy && (std::isnan(a.x) || std::isnan(a.y))) throw UsageError("--x and --y go together");
   if (has_frame && (a.sequence.empty() || a.index < 0)) throw UsageError("--sequence and --index go together");
   if (!has_frame && std::isnan(a.yaw)) throw UsageError("--yaw RAD is required (ENU: 0 = east, counter-clockwise)");
-  if ((has_xy || has_frame) && a.dataset.empty() && a.origin.empty())
-    throw UsageError(has_frame ? "--sequence/--index need --dataset DIR" : "--x/--y need --dataset DIR or --origin LAT,LON[,ALT]");
+  // An OpenDRIVE map has its own frame: --x/--y alone are the file's inertial x/y (m).
+  const bool file_frame = has_xy && a.dataset.empty() && a.origin.empty() && rasterize::is_opendrive_file(a.map.map);
+  if ((has_xy || has_frame) && a.dataset.empty() && a.origin.empty() && !file_frame)
+    throw UsageError(has_frame ? "--sequence/--index need --dataset DIR"
+                               : "--x/--y need --dataset DIR or --origin LAT,LON[,ALT] (or an OpenDRIVE --map, "
+                                 "whose own x/y they then are)");
   if (!a.dataset.empty() && !a.origin.empty()) throw UsageError("--dataset and --origin exclude each other");
 
   std::optional<Dataset> ds;
@@ -81,7 +86,9 @@ void run(const Args& a) {
   if (route_opts.source == rasterize::RouteSource::kGraph && !route_opts.goal && seq == nullptr)
     throw UsageError("--route graph needs --goal X,Y (or a dataset frame, whose sequence end is the goal)");
 
-  const auto g = load_map(a.map, frame);
+  MapArgs map_args = a.map;
+  map_args.file_frame = file_frame;
+  const auto g = load_map(map_args, frame);
   const auto scene = build_scene(g);
   rasterize::Rasterizer r(*scene, crop);
   const double reach = 2.0 * std::hypot(std::max(crop.ego_u, 1 - crop.ego_u) * crop.width,
@@ -120,8 +127,8 @@ void add_crop(CLI::App& app) {
   cmd->add_option("--lat", a->lat, "ego latitude (deg, WGS84)");
   cmd->add_option("--lon", a->lon, "ego longitude (deg, WGS84)");
   cmd->add_option("--yaw", a->yaw, "heading (rad, ENU: 0 = east, counter-clockwise)");
-  cmd->add_option("--x", a->x, "ego x in the frame (m, east)");
-  cmd->add_option("--y", a->y, "ego y in the frame (m, north)");
+  cmd->add_option("--x", a->x, "ego x in the frame (m, east; an OpenDRIVE map alone: the file's x)");
+  cmd->add_option("--y", a->y, "ego y in the frame (m, north; an OpenDRIVE map alone: the file's y)");
   cmd->add_option("--dataset", a->dataset, "dgkit dataset whose frame --x/--y (or --sequence/--index) refer to");
   cmd->add_option("--origin", a->origin, "frame origin LAT,LON[,ALT] for --x/--y without a dataset");
   cmd->add_option("--sequence", a->sequence, "pose of this dataset sequence's frame --index");

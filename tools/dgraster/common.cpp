@@ -10,7 +10,8 @@
 namespace dgkit::tools::dgraster {
 
 void add_map_options(CLI::App* cmd, MapArgs& a) {
-  cmd->add_option("--map", a.map, "OpenStreetMap file: .osm, .osm.bz2, .osm.gz or .pbf")->required();
+  cmd->add_option("--map", a.map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")
+      ->required();
   cmd->add_flag("--strict", a.strict, "a drivable way referencing a node not in the file is an error");
 }
 
@@ -82,8 +83,18 @@ rasterize::RouteOptions resolve(const RouteArgs& a) {
 rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame) {
   rasterize::MapOptions mo;
   mo.strict = a.strict;
-  auto g = rasterize::read_osm(a.map, frame, mo);
+  mo.file_frame = a.file_frame;
+  auto g = rasterize::read_map(a.map, frame, mo);
   const auto& s = g.stats;
+  if (s.odr_roads > 0) {
+    if (s.odr_contacts_missing > 0)
+      std::cerr << "dgraster: warning: map '" << a.map << "': " << s.odr_contacts_missing
+                << " road link(s) or junction connection(s) name a road that is not in the file; left unconnected\n";
+    if (s.drivable_ways == 0)
+      std::cerr << "dgraster: warning: map '" << a.map << "': no road has a driving lane (" << s.odr_roads
+                << " roads in all); crops will have an empty road layer\n";
+    return g;
+  }
   if (s.ways_with_missing_nodes > 0)
     std::cerr << "dgraster: warning: map '" << a.map << "': " << s.ways_with_missing_nodes
               << " drivable way(s) reference " << s.missing_node_refs << " node(s) not in the file (first: way "

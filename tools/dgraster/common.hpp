@@ -12,6 +12,7 @@ namespace dgkit::tools::dgraster {
 struct MapArgs {
   std::string map;
   bool strict = false;
+  bool file_frame = false;  // OpenDRIVE: the file's own x/y (crop --x/--y without a frame)
 };
 struct CropArgs {
   rasterize::CropOptions crop;

@@ -38,7 +38,9 @@ struct RecorderLog {
 // Throws DataError(file, 0, "... at byte offset N ...") on a malformed file.
 RecorderLog read_carla_recorder(const std::filesystem::path& file);
 
-// "+lat_0=49 +lon_0=8" of an OpenDRIVE <geoReference>; alt 0. Throws DataError if absent.
+// The latitude/longitude of the inertial origin (x = y = 0) of an OpenDRIVE file, through its
+// <geoReference> (core/georeference.hpp: PROJ; "+lat_0=49 +lon_0=8" gives 49, 8); alt 0.
+// Throws DataError if absent or not a projection PROJ knows.
 GeoPoint read_xodr_georeference(const std::filesystem::path& xodr);
 
 struct CarlaOptions {

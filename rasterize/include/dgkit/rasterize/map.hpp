@@ -1,7 +1,8 @@
 #pragma once
-// Road graph from OpenStreetMap (XML or PBF, read with libosmium), projected into a local
-// metric frame (core's LocalFrame: ENU of the dataset, or a frame given on the command line).
-// No libosmium types here: the reader lives in src/osm.cpp, behind this header.
+// Road graph from OpenStreetMap (XML or PBF, read with libosmium) or OpenDRIVE (.xodr, read
+// with pugixml: opendrive.hpp), projected into a local metric frame (core's LocalFrame: ENU of
+// the dataset, or a frame given on the command line). No libosmium or pugixml types here: the
+// readers live in src/osm.cpp and src/opendrive.cpp, behind this header; read_map picks one.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -74,11 +75,26 @@ struct MapStats {
   std::int64_t relation_members = 0;
   std::int64_t relation_members_missing = 0;
   std::int64_t first_missing_way = 0, first_missing_node = 0;  // for the warning
+  // OpenDRIVE only (read_opendrive; ways/drivable_ways then count roads and roads with a
+  // driving lane): junctions, the road-to-road contacts found through <link> and <junction>
+  // (and those naming a road or junction that is not in the file), and the frame.
+  std::int64_t odr_roads = 0, odr_junctions = 0, odr_contacts = 0, odr_contacts_missing = 0;
+  // True when the graph is in the file's own inertial frame (x east, y north, m) rather than
+  // the requested LocalFrame: an OpenDRIVE file without <geoReference>, or MapOptions::file_frame.
+  bool file_frame = false;
 };
 
 struct MapOptions {
-  // Turn a drivable way that references a node not in the file into a DataError.
+  // Turn a drivable way that references a node not in the file into a DataError (OSM).
   bool strict = false;
+  // OpenDRIVE: keep the file's inertial x/y (m) even when it has a <geoReference>; the
+  // LocalFrame argument is then unused (crops at --x/--y in the file's own coordinates).
+  bool file_frame = false;
+  // OpenDRIVE: step between samples of poly3/paramPoly3 reference lines and of roads whose
+  // lane widths or offset vary (m); lines with constant lanes are sampled at their ends, arcs
+  // and spirals for a chord error of 2 cm (steps from this to 5 m). Every geometry and
+  // lane-section boundary is a sample too.
+  double opendrive_step_m = 0.5;
 };
 
 struct Match {
@@ -121,6 +137,12 @@ class RoadGraph {
 // in frame. Throws DataError naming the file (and line for XML syntax errors).
 RoadGraph read_osm(const std::filesystem::path& file, const LocalFrame& frame,
                    const MapOptions& opts = {});
+
+// The map reader for a file name: OpenDRIVE for .xodr (any case), OpenStreetMap otherwise.
+RoadGraph read_map(const std::filesystem::path& file, const LocalFrame& frame,
+                   const MapOptions& opts = {});
+// True when read_map reads file as OpenDRIVE.
+bool is_opendrive_file(const std::filesystem::path& file);
 
 // Human-readable one-paragraph summary of stats (counts of what was cut or missing).
 std::string describe(const MapStats& s);
