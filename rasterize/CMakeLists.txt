@@ -7,6 +7,7 @@ add_library(dgkit_rasterize
   src/frames.cpp
   src/graph.cpp
   src/opendrive.cpp
+  src/opendrive_parse.cpp
   src/opendrive_geometry.cpp
   src/osm.cpp
   src/osm_areas.cpp

@@ -1,10 +1,8 @@
 // dgkit.Samples: the training samples dgtrain trains on (dgkit::sample), as NumPy arrays.
 #include <cmath>
-#include <numbers>
 
 #include "bindings.hpp"
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/route.hpp"
 #include "dgkit/sample/source.hpp"
 
 namespace dgkit::python {
@@ -49,15 +47,8 @@ sample::SourceOptions source_options(const SampleArgs& a) {
   so.val_fraction = a.val_fraction;
   if (so.live_routemaps()) {
     if (!a.map.empty()) require_exists(a.map, "map");
-    so.live.map = a.map;
-    so.live.crop.width = a.crop_width;
-    so.live.crop.height = a.crop_height;
-    so.live.crop.resolution = a.resolution;
-    if (!rasterize::parse_route_source(a.route, so.live.route.source))
-      throw UsageError("route: expected none, gt-future, graph or snapped, got '" + a.route + "'");
-    so.live.jitter_heading_rad = a.jitter_heading_deg * std::numbers::pi / 180.0;
-    so.live.jitter_offset_m = a.jitter_offset_m;
-    so.live.seed = a.seed;
+    so.live = sample::live_options(a.map, a.route, a.crop_width, a.crop_height, a.resolution, a.jitter_heading_deg,
+                                   a.jitter_offset_m, a.seed);
   } else if (!a.map.empty()) {
     throw UsageError("map: only with routemaps='live' (crop files come from DATASET/routemaps/<set>/)");
   }

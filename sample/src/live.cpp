@@ -1,6 +1,7 @@
 #include "dgkit/sample/live.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -29,6 +30,21 @@ std::string LiveOptions::check() const {
     return "jitter offset = " + std::to_string(jitter_offset_m) + " m: must be in [0, 100]";
   if (std::string e = crop.check(); !e.empty()) return e;
   return route.check();
+}
+
+LiveOptions live_options(const std::string& map, const std::string& route, int crop_width, int crop_height,
+                         double resolution, double jitter_heading_deg, double jitter_offset_m, std::uint64_t seed) {
+  LiveOptions o;
+  o.map = map;
+  o.crop.width = crop_width;
+  o.crop.height = crop_height;
+  o.crop.resolution = resolution;
+  if (!rasterize::parse_route_source(route, o.route.source))
+    throw UsageError("route = " + route + ": expected none, gt-future, graph or snapped");
+  o.jitter_heading_rad = jitter_heading_deg * std::numbers::pi / 180.0;
+  o.jitter_offset_m = jitter_offset_m;
+  o.seed = seed;
+  return o;
 }
 
 LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::move(opts)) {

@@ -135,16 +135,6 @@ def reference_future(rows, points=16, horizon_s=3.0, max_gap_s=0.3):
     return out
 
 
-def evict(folder):
-    """Drops a folder's files from the page cache (cold-cache reads)."""
-    for dirpath, _, files in os.walk(folder):
-        for name in files:
-            fd = os.open(os.path.join(dirpath, name), os.O_RDONLY)
-            try:
-                os.posix_fadvise(fd, 0, 0, os.POSIX_FADV_DONTNEED)
-            finally:
-                os.close(fd)
-
 
 def rewrite_frames_csv(ds, edit):
     """Applies edit(list of lines) to DS/frames.csv and updates the manifest's size and SHA-256

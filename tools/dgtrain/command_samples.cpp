@@ -79,7 +79,7 @@ void add_samples(CLI::App& app) {
   c->add_option("--preset", a->preset, "preset of the data options (image size, future)")->capture_default_str();
   c->add_option("--config", a->config, "JSON file of options, applied over the preset");
   a->o_routemaps = c->add_option("--routemaps", a->routemaps, "route-map set, or live (with --map)");
-  a->o_map = c->add_option("--map", a->map, "--routemaps live: OSM map");
+  a->o_map = c->add_option("--map", a->map, "--routemaps live: OSM or OpenDRIVE map");
   a->o_route = c->add_option("--route", a->route, "--routemaps live: route layer");
   c->add_option("--poses", a->poses, "pose set of the dataset");
   c->callback([a] { run(*a); });

@@ -103,7 +103,7 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   v.o_device = c->add_option("--device", v.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
   v.o_routemaps = c->add_option("--routemaps", v.routemaps,
                                 "route-map set (default: the only one), or live: crops drawn at load time from --map");
-  v.o_map = c->add_option("--map", v.map, "--routemaps live: OSM map (.osm, .osm.bz2, .pbf) the crops are drawn from");
+  v.o_map = c->add_option("--map", v.map, "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn from");
   v.o_route = c->add_option("--route", v.route, "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
   v.o_jitter_heading = c->add_option("--jitter-heading", v.jitter_heading,
                                      "--routemaps live: turn each training crop by U(-D, D) degrees");

@@ -2,10 +2,8 @@
 #include "net.hpp"
 
 #include <map>
-#include <numbers>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/route.hpp"
 #include "dgkit/train/train.hpp"
 
 namespace dgkit::train {
@@ -40,17 +38,9 @@ SourceOptions source_options_of(const TrainOptions& o) {
   so.cache_images = o.cache_images;
   so.turn_balance = o.turn_balance;
   so.val_fraction = o.val_fraction;
-  if (so.live_routemaps()) {
-    so.live.map = o.map;
-    so.live.crop.width = o.crop_width;
-    so.live.crop.height = o.crop_height;
-    so.live.crop.resolution = o.crop_resolution;
-    if (!rasterize::parse_route_source(o.route, so.live.route.source))
-      throw UsageError("route = " + o.route + ": expected none, gt-future, graph or snapped");
-    so.live.jitter_heading_rad = o.jitter_heading_deg * std::numbers::pi / 180.0;
-    so.live.jitter_offset_m = o.jitter_offset_m;
-    so.live.seed = o.seed;
-  }
+  if (so.live_routemaps())
+    so.live = sample::live_options(o.map, o.route, o.crop_width, o.crop_height, o.crop_resolution,
+                                   o.jitter_heading_deg, o.jitter_offset_m, o.seed);
   return so;
 }
 

@@ -23,7 +23,7 @@ struct MapStats;
 namespace dgkit::sample {
 
 struct LiveOptions {
-  std::filesystem::path map;      // OSM file (.osm, .osm.bz2, .pbf)
+  std::filesystem::path map;      // OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) file
   rasterize::CropOptions crop;    // dgraster's defaults: 400×200 at 0.5 m/px
   rasterize::RouteOptions route;  // dgraster batch's default source: graph
   // Augmentation: the crop pose is moved by a uniform draw in ±jitter_offset_m along and
@@ -35,6 +35,11 @@ struct LiveOptions {
   bool jitter() const { return jitter_heading_rad > 0 || jitter_offset_m > 0; }
   std::string check() const;      // "" when valid, else the field, value and rule
 };
+
+// Live options from the values a user gives (dgtrain's options, the Python arguments): the
+// route source by name, the jitter in degrees and metres. UsageError for an unknown route.
+LiveOptions live_options(const std::string& map, const std::string& route, int crop_width, int crop_height,
+                         double resolution, double jitter_heading_deg, double jitter_offset_m, std::uint64_t seed);
 
 // Thread-safe after construction. The dataset must outlive it.
 class LiveRoutemaps {
