@@ -37,7 +37,7 @@ osm=samples/osm/oxford.osm.bz2
 origin=51.7520,-1.2577,0
 render="--map $osm --origin $origin --width 160"  # height keeps each camera's aspect
 store="--origin $origin --width 200 --height 100"
-steps=11
+steps=12
 n=0
 demo_t0=$(date +%s.%N)
 step() {  # step LABEL COMMAND...: one progress line per step with its time
@@ -107,6 +107,12 @@ for m in Ours E2E-NT CV; do
 done
 # shellcheck disable=SC2086
 step "dgeval compare" sh -c "$bin/dgeval compare $specs --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --bootstrap 500 --format csv -o $out/table.csv"
+# The same data from Python: a plain PyTorch loop on dgkit.torch.TrajectoryDataset, scored with
+# dgkit.evaluate (docs/python.md).
+pypath=${DGKIT_DEMO_BIN:+$DGKIT_DEMO_BIN/../python}
+step "python: samples/python/train_minimal.py (PyTorch on dgkit.torch)" \
+  env PYTHONPATH="${pypath:-build/release/python}" /usr/bin/python3 samples/python/train_minimal.py \
+  --dataset "$out/rc" --test "$out/heldout" --out "$out/pred_python_heldout.csv" --steps 400
 awk -v a="$demo_t0" -v b="$(date +%s.%N)" 'BEGIN { printf "demo total: %.1f s\n", b - a }'
 
 echo "== converted poses vs the generated ground truth (dgalign APE, m)"
@@ -119,3 +125,6 @@ echo "   a third run of the same style on another route (in-domain), the rest ar
 echo "   At this budget the models are not converged: see docs/experiment.md for the full runs."
 # shellcheck disable=SC2086
 $bin/dgeval compare $specs --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --bootstrap 500
+echo "== the same RobotCar data from Python (samples/python/train_minimal.py, $out/step12.log):"
+echo "   a small CNN in plain PyTorch, 400 steps, on the held-out run"
+sed -n '/^method/,$p' "$out/step12.log" | sed 's/^/   /'

@@ -148,10 +148,11 @@ def main():
     preds = predict(model, args.test, args.batch)
     dgkit.write_predictions(args.out, preds)
     print(f"wrote {len(preds['t'])} predicted points to {args.out}")
-    print(f"\n{'method':<10} {'ADE (m)':>8} {'FDE (m)':>8} {'scored':>7}   on {args.test}")
+    print(f"\n{'method':<10} {'ADE (m)':>8} {'95 % CI':>15} {'FDE (m)':>8} {'scored':>7}   on {args.test}")
     for name, source in (("minimal", args.out), ("cv", "cv")):
-        r = dgkit.evaluate(args.test, source)
-        print(f"{name:<10} {r['ade']:8.3f} {r['fde']:8.3f} {r['scored']:7d}")
+        r = dgkit.evaluate(args.test, source, bootstrap=500)  # percentile bootstrap over frames
+        lo, hi = r["ci95"]["ade"]
+        print(f"{name:<10} {r['ade']:8.3f} {f'[{lo:.3f}, {hi:.3f}]':>15} {r['fde']:8.3f} {r['scored']:7d}")
 
 
 if __name__ == "__main__":
