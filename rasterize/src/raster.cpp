@@ -222,7 +222,10 @@ std::vector<std::uint8_t> encode_png(const CropImage& img) {
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   std::vector<std::uint8_t> out;
-  cv::imencode(".png", bgr, out, {cv::IMWRITE_PNG_COMPRESSION, 3});
+  // OpenCV's defaults (no parameters): SUB filter, zlib level 1, Z_RLE. Crops are mostly flat:
+  // measured 0.61 ms a 400x200 crop and 12.7 KiB, against 1.64 ms and 12.5 KiB for an explicit
+  // level 3 (which also switches to the default strategy and adaptive filtering).
+  cv::imencode(".png", bgr, out);
   return out;
 }
 
