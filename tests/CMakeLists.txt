@@ -74,4 +74,10 @@ if(DGKIT_BUILD_PYTHON)
     set_tests_properties(python.${f} PROPERTIES TIMEOUT 900
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DGKIT_BIN=${CMAKE_BINARY_DIR}/tools;DGKIT_SRC=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1")
   endforeach()
+  # `cmake --install --component python` into a fresh prefix gives a package that imports from
+  # there (not from the build tree) with its help texts.
+  set(_inst ${CMAKE_CURRENT_BINARY_DIR}/work/python-install)
+  add_test(NAME python.install
+    COMMAND sh -c "rm -rf '${_inst}' && ${CMAKE_COMMAND} --install '${CMAKE_BINARY_DIR}' --prefix '${_inst}' --component python > /dev/null && cd / && env -u PYTHONPATH PYTHONPATH='${_inst}/${DGKIT_PYTHON_INSTALL_DIR}' ${Python_EXECUTABLE} -c \"import dgkit, dgkit.raster, dgkit.torch; assert dgkit.__file__.startswith('${_inst}'), dgkit.__file__; assert 'validates' in dgkit.open_dataset.__doc__; print('installed', dgkit.__version__)\"")
+  set_tests_properties(python.install PROPERTIES PASS_REGULAR_EXPRESSION "installed [0-9]+\\.[0-9]+")
 endif()
