@@ -14,7 +14,7 @@ target_link_libraries(bench_eval PRIVATE dgkit::metrics nlohmann_json::nlohmann_
 target_compile_definitions(bench_eval PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_executable(bench_raster bench_raster.cpp)
-target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_imgproc nlohmann_json::nlohmann_json
+target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_imgproc nlohmann_json::nlohmann_json TBB::tbb
   dgkit_warnings)
 target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

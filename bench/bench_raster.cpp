@@ -6,7 +6,10 @@
 //      roads and one for the route): bench/raster_baseline.py, run by /usr/bin/python3 on the
 //      same crops (target >= 10x faster); also the same algorithm transcribed to C++, the
 //      stricter comparison, whose pixels must match the Python's;
-//   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x).
+//   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x);
+//   4. crops per second written as files by run_batch (dgraster batch's code: routes, drawing,
+//      PNG, atomic files, all threads) against the Python baseline drawing and cv2.imwrite-ing
+//      the same crops in one process (target >= 5x).
 //
 //   bench_raster [--crops N] [--repeat R]
 #include <algorithm>
@@ -21,8 +24,10 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include "dgkit/rasterize/batch.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/route.hpp"
 #include "dgkit/rasterize/surface.hpp"
@@ -146,6 +151,42 @@ nlohmann::json python_baseline(const std::vector<Polyline>& map, const std::vect
   return out;
 }
 
+namespace fs = std::filesystem;
+
+int tbb_threads() { return tbb::this_task_arena::max_concurrency(); }
+
+// dgraster batch's own code (run_batch: routes, drawing, PNG, atomic files) on a one-sequence
+// dataset of the bench poses, written to a temporary folder; best of repeat, ms per crop.
+double batch_ms_per_crop(const RoadGraph& g, const Scene& scene, const std::vector<Pose2>& poses,
+                         const CropOptions& opts, int repeat) {
+  Dataset ds;
+  ds.root = fs::temp_directory_path() / ("dgkit-bench-batch-" + std::to_string(::getpid()));
+  Sequence seq;
+  seq.info.name = "bench";
+  seq.info.env = "bench";
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    Frame f;
+    f.index = static_cast<std::int64_t>(i);
+    f.t_ns = static_cast<std::int64_t>(i) * 100'000'000;
+    f.p = {poses[i].x, poses[i].y, 0.0};
+    f.yaw = poses[i].yaw;
+    seq.frames.push_back(f);
+  }
+  ds.sequences.push_back(std::move(seq));
+  BatchOptions bo;
+  bo.crop = opts;
+  bo.route.source = RouteSource::kGraph;
+  double best = 1e300;
+  for (int r = 0; r < repeat; ++r) {
+    fs::remove_all(ds.root);  // run_batch keeps existing crops (resume): start empty
+    const auto t0 = Clock::now();
+    (void)run_batch(ds, g, scene, bo, {{"bench", 1}});
+    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / static_cast<double>(poses.size()));
+  }
+  fs::remove_all(ds.root);
+  return best;
+}
+
 template <class F>
 double ms_per(int n, int repeat, F&& f) {
   double best = 1e300;
@@ -236,6 +277,7 @@ int main(int argc, char** argv) {
     baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt);
     checksum += static_cast<long long>(cv::sum(road)[0] + cv::sum(rt)[0]);
   }
+  const double batch_ms = batch_ms_per_crop(g, scene1, poses, opts, repeat);
   const auto py = python_baseline(map1, poses, routes, opts, radius, repeat);
   if (py.is_null()) {
     std::fprintf(stderr, "bench_raster: the Python baseline failed (needs /usr/bin/python3 with python3-opencv)\n");
@@ -263,5 +305,9 @@ int main(int argc, char** argv) {
               "10x the Python baseline is %.3f ms per crop\n",
               fixed_ms, py1 / 10.0);
   std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
+  const double py_written = py["ms_per_crop_written"].get<double>();
+  std::printf("4. batch, crops drawn and written as PNG files: dgraster run_batch (graph routes, %d threads) %.0f crops/s; "
+              "Python draw + cv2.imwrite (1 process) %.0f crops/s: %.2fx (target >= 5x)\n",
+              tbb_threads(), 1e3 / batch_ms, 1e3 / py_written, py_written / batch_ms);
   return std::llabs(checksum - py_sum) <= checksum / 10000 ? 0 : 1;
 }

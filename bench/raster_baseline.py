@@ -10,6 +10,7 @@ anti-aliased with sub-pixel shift, one layer for roads and one for the route.
   raster_baseline.py DIR   (files written by bench_raster) -> JSON on stdout
 """
 import json
+import os
 import sys
 import time
 
@@ -71,7 +72,19 @@ def main(d):
         for i in range(len(poses)):
             crop(i)
         best = min(best, (time.perf_counter() - t0) * 1e3 / len(poses))
-    json.dump({"ms_per_crop": best, "checksum": checksum, "cv2": cv2.__version__,
+    # What a Python batch tool does per frame: draw, then cv2.imwrite the crop (road, an empty
+    # edge layer and the route as the three channels, as dgraster's files hold them).
+    out_dir = f"{d}/png"
+    os.makedirs(out_dir, exist_ok=True)
+    empty = np.zeros((h, w), np.uint8)
+    best_written = float("inf")
+    for _ in range(meta["repeat"]):
+        t0 = time.perf_counter()
+        for i in range(len(poses)):
+            road, rt = crop(i)
+            cv2.imwrite(f"{out_dir}/{i:06d}.png", cv2.merge([rt, empty, road]))
+        best_written = min(best_written, (time.perf_counter() - t0) * 1e3 / len(poses))
+    json.dump({"ms_per_crop": best, "ms_per_crop_written": best_written, "checksum": checksum, "cv2": cv2.__version__,
                "numpy": np.__version__, "threads": cv2.getNumThreads()}, sys.stdout)
 
 
