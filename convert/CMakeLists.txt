@@ -4,6 +4,7 @@ add_library(dgkit_convert
   src/carla.cpp
   src/kitti.cpp
   src/pipeline.cpp
+  src/staging.cpp
   src/robotcar.cpp)
 add_library(dgkit::convert ALIAS dgkit_convert)
 target_include_directories(dgkit_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

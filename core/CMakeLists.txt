@@ -7,6 +7,7 @@ add_library(dgkit_core
   src/fs.cpp
   src/future.cpp
   src/geodesy.cpp
+  src/pose_set.cpp
   src/georeference.cpp
   src/pose.cpp
   src/progress.cpp
