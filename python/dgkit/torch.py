@@ -22,13 +22,15 @@ class TrajectoryDataset(_Dataset):
 
     Item: dict of tensors image float32 [6, H, W] (uint8 with image_dtype="uint8": convert with
     batch["image"].float() / 255, bit-identical), speed float32 [], future float32 [K, 2],
-    heading float32 [K], mask float32 [K], env int64 [] (index into .envs), sample int64 [].
+    heading float32 [K], mask float32 [K], env int64 [] (index into .envs), dataset int64 []
+    (which of several paths), sample int64 []. path: a dataset folder or a list of them.
     Picklable: a spawned DataLoader worker re-opens the dataset with the same options.
     """
 
     def __init__(self, path, **options):
-        self._args = (str(path), dict(options))
-        self._samples = Samples(str(path), **options)
+        paths = [str(p) for p in path] if isinstance(path, (list, tuple)) else str(path)
+        self._args = (paths, dict(options))
+        self._samples = Samples(paths, **options)
 
     def __getstate__(self):
         return {"args": self._args, "epoch": self._samples.epoch}
@@ -51,6 +53,7 @@ class TrajectoryDataset(_Dataset):
             "heading": _torch.from_numpy(s["heading"]),
             "mask": _torch.from_numpy(s["mask"]),
             "env": _torch.tensor(s["env"], dtype=_torch.int64),
+            "dataset": _torch.tensor(s["dataset"], dtype=_torch.int64),
             "sample": _torch.tensor(s["sample"], dtype=_torch.int64),
         }
 

@@ -1,5 +1,6 @@
 // dgkit.Samples: the training samples dgtrain trains on (dgkit::sample), as NumPy arrays.
 #include <cmath>
+#include <variant>
 
 #include "bindings.hpp"
 #include "dgkit/core/error.hpp"
@@ -9,6 +10,14 @@ namespace dgkit::python {
 
 namespace {
 
+using Paths = std::vector<std::filesystem::path>;
+using PathOrPaths = std::variant<std::filesystem::path, Paths>;
+
+Paths as_list(const PathOrPaths& p) {
+  if (const auto* one = std::get_if<std::filesystem::path>(&p)) return {*one};
+  return std::get<Paths>(p);
+}
+
 struct PySamples {
   std::shared_ptr<const sample::DataSource> src;
   std::uint64_t epoch = 0;
@@ -16,9 +25,11 @@ struct PySamples {
 };
 
 struct SampleArgs {
-  std::filesystem::path path;
+  std::vector<std::filesystem::path> paths;  // one or several datasets
   int width = 100, height = 50;
-  std::string routemaps, map, route = "graph";
+  std::string routemaps;
+  std::vector<std::filesystem::path> maps;   // live: one for all datasets or one each
+  std::string route = "graph";
   int crop_width = 400, crop_height = 200;
   double resolution = 0.5, jitter_heading_deg = 0.0, jitter_offset_m = 0.0;
   std::uint64_t seed = 0;
@@ -46,10 +57,14 @@ sample::SourceOptions source_options(const SampleArgs& a) {
   so.camera = a.camera;
   so.val_fraction = a.val_fraction;
   if (so.live_routemaps()) {
-    if (!a.map.empty()) require_exists(a.map, "map");
-    so.live = sample::live_options(a.map, a.route, a.crop_width, a.crop_height, a.resolution, a.jitter_heading_deg,
-                                   a.jitter_offset_m, a.seed);
-  } else if (!a.map.empty()) {
+    for (const auto& m : a.maps) require_exists(m, "map");
+    if (a.maps.size() > 1 && a.maps.size() != a.paths.size())
+      throw UsageError("map: " + std::to_string(a.maps.size()) + " maps for " + std::to_string(a.paths.size()) +
+                       " datasets: give one map for all or one per dataset, in the same order");
+    so.live = sample::live_options(a.maps.empty() ? std::string() : a.maps[0].string(), a.route, a.crop_width,
+                                   a.crop_height, a.resolution, a.jitter_heading_deg, a.jitter_offset_m, a.seed);
+    if (a.maps.size() > 1) so.maps = a.maps;
+  } else if (!a.maps.empty()) {
     throw UsageError("map: only with routemaps='live' (crop files come from DATASET/routemaps/<set>/)");
   }
   return so;
@@ -61,9 +76,11 @@ PySamples make(const SampleArgs& a) {
   if (a.image_dtype != "float32" && a.image_dtype != "uint8")
     throw UsageError("image_dtype: expected 'float32' or 'uint8', got '" + a.image_dtype + "'");
   const sample::SourceOptions so = source_options(a);
-  auto ds = read_for_python(a.path, a.poses, false, true);
+  if (a.paths.empty()) throw UsageError("path: no dataset given");
+  std::vector<std::shared_ptr<const Dataset>> ds;
+  for (const auto& p : a.paths) ds.push_back(read_for_python(p, a.poses, false, true));
   py::gil_scoped_release unlocked;
-  return {std::make_shared<const sample::DataSource>(ds, so, a.all_frames,
+  return {std::make_shared<const sample::DataSource>(std::move(ds), so, a.all_frames,
                                                      a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation),
           0, a.image_dtype == "uint8"};
 }
@@ -92,7 +109,7 @@ py::dict item(const PySamples& s, std::int64_t index) {
     src.load_future(i, xy, hd, mk);
   }
   const auto& ref = src.samples()[i];
-  const auto& seq = src.dataset().sequences[ref.seq];
+  const auto& seq = src.sequence(ref);
   py::dict d;
   d["image"] = image;
   d["speed"] = py::array_t<float>(std::vector<py::ssize_t>{}, std::vector<float>{src.speed(i)}.data());
@@ -100,6 +117,7 @@ py::dict item(const PySamples& s, std::int64_t index) {
   d["heading"] = heading;
   d["mask"] = mask;
   d["env"] = ref.env;
+  d["dataset"] = ref.part;
   d["sequence"] = seq.info.name;
   d["index"] = seq.frames[ref.frame].index;
   d["sample"] = i;
@@ -142,15 +160,17 @@ py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
   d["mask"] = as_array(b.mask, {n, k});
   d["env"] = as_array(b.env, {n});
   d["sample"] = as_array(b.sample, {n});
-  std::vector<std::int64_t> frame;
+  std::vector<std::int64_t> frame, part;
   py::list names;
   for (std::size_t i : idx) {
     const auto& ref = src.samples()[i];
-    const auto& seq = src.dataset().sequences[ref.seq];
+    const auto& seq = src.sequence(ref);
     frame.push_back(seq.frames[ref.frame].index);
+    part.push_back(std::int64_t(ref.part));
     names.append(seq.info.name);
   }
   d["index"] = as_array(frame, {n});
+  d["dataset"] = as_array(part, {n});
   d["sequence"] = py::module_::import("numpy").attr("array")(names, "str");
   return d;
 }
@@ -177,13 +197,13 @@ void bind_samples(py::module_& m) {
 s[i] is a dict of NumPy arrays: image float32 (6, H, W) in [0, 1] (camera RGB, then route map
 road/edges/route), speed float32 (), future float32 (K, 2), heading float32 (K), mask float32
 (K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i).)")
-      .def(py::init([](const std::filesystem::path& path, int width, int height, std::optional<std::string> routemaps,
-                       std::optional<std::filesystem::path> map, const std::string& route, int crop_width,
+      .def(py::init([](const PathOrPaths& path, int width, int height, std::optional<std::string> routemaps,
+                       std::optional<PathOrPaths> map, const std::string& route, int crop_width,
                        int crop_height, double resolution, double jitter_heading_deg, double jitter_offset_m,
                        std::uint64_t seed, std::optional<std::string> poses, bool camera, bool all_frames,
                        bool full_future_only, const std::string& split, double val_fraction, int future_points,
                        double horizon_s, double max_gap_s, bool cache, const std::string& image_dtype) {
-             SampleArgs a{path, width, height, routemaps.value_or(""), map ? map->string() : "", route,
+             SampleArgs a{as_list(path), width, height, routemaps.value_or(""), map ? as_list(*map) : Paths{}, route,
                           crop_width, crop_height, resolution, jitter_heading_deg, jitter_offset_m, seed,
                           poses.value_or(""), camera, all_frames, full_future_only, split, val_fraction,
                           future_points, horizon_s, max_gap_s, cache, image_dtype};
@@ -197,8 +217,10 @@ road/edges/route), speed float32 (), future float32 (K, 2), heading float32 (K),
            py::arg("split") = "train", py::arg("val_fraction") = 0.0, py::arg("future_points") = 16,
            py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("cache") = true,
            py::arg("image_dtype") = "float32",
-           R"(path: dataset folder. width, height: input size (px). routemaps: None = the dataset's only
-route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM file) with
+           R"(path: dataset folder, or a list of them (trained on together: environments stay distinct,
+a label found in several is qualified '<folder>/<env>'; s[i]['dataset'] says which). width, height: input size (px). routemaps: None = the dataset's only
+route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM or OpenDRIVE
+file; with several datasets one for all or a list, one each) with
 route source `route` (none|gt-future|graph|snapped) at crop_width x crop_height, `resolution`
 m/px; jitter_heading_deg / jitter_offset_m perturb the crop pose (uniform, seeded by `seed`,
 the sample and the epoch). poses: a pose set. camera=False zeroes the camera channels.
@@ -230,8 +252,10 @@ image.float() / 255 gives the float32 input bit for bit).)")
         return py::make_tuple(sample::DataSource::kChannels, s.src->options().height, s.src->options().width);
       })
       .def("__repr__", [](const PySamples& s) {
-        return "<dgkit.Samples " + std::to_string(s.src->samples().size()) + " samples of '" +
-               s.src->dataset().root.string() + "', route maps '" + s.src->routemap_set() + "'>";
+        std::string roots;
+        for (std::size_t p = 0; p < s.src->parts(); ++p) roots += (p ? "', '" : "") + s.src->dataset(p).root.string();
+        return "<dgkit.Samples " + std::to_string(s.src->samples().size()) + " samples of '" + roots +
+               "', route maps '" + s.src->routemap_set() + "'>";
       });
 }
 

@@ -93,49 +93,102 @@ void decode_into(const std::filesystem::path& file, int w, int h, std::uint8_t* 
 }  // namespace
 
 DataSource::DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames, Split split)
-    : ds_(std::move(ds)), opts_(std::move(opts)) {
+    : DataSource(std::vector<std::shared_ptr<const Dataset>>{std::move(ds)}, std::move(opts), all_frames, split) {}
+
+DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, SourceOptions opts, bool all_frames,
+                       Split split)
+    : opts_(std::move(opts)) {
+  if (datasets.empty()) throw UsageError("no dataset given");
   if (std::string e = opts_.future.check(); !e.empty()) throw UsageError(e);
   if (!(opts_.val_fraction >= 0 && opts_.val_fraction < 1))
     throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
-  times_ = query_times(opts_.future);
-  std::set<std::string> env_set;
-  for (const auto& s : ds_->sequences) env_set.insert(s.info.env);
-  envs_.assign(env_set.begin(), env_set.end());
-  by_env_.resize(envs_.size());
-  std::vector<std::string> turns;
-  for (std::size_t si = 0; si < ds_->sequences.size(); ++si) {
-    const auto& seq = ds_->sequences[si];
-    const int env = int(std::find(envs_.begin(), envs_.end(), seq.info.env) - envs_.begin());
-    const std::size_t n = seq.frames.size();
-    const auto val_first = std::size_t(std::ceil(double(n) * (1.0 - opts_.val_fraction)));
-    const double val_t = val_first < n ? double(seq.frames[val_first].t_ns) * 1e-9 : std::numeric_limits<double>::infinity();
-    for (std::size_t fi = 0; fi < n; ++fi) {
-      if (opts_.val_fraction > 0) {
-        const bool in_val = fi >= val_first;
-        if (split == Split::kValidation ? !in_val : (in_val || double(seq.frames[fi].t_ns) * 1e-9 + opts_.future.horizon_s >= val_t))
-          continue;
-      }
-      const auto fut = future_of(seq, fi, times_, opts_.future.max_gap_s);
-      if (!all_frames) {
-        const bool full = std::all_of(fut.begin(), fut.end(), [](const FuturePoint& p) { return p.valid; });
-        const bool any = std::any_of(fut.begin(), fut.end(), [](const FuturePoint& p) { return p.valid; });
-        if (opts_.full_future_only ? !full : !any) continue;
-      }
-      by_env_[env].push_back(samples_.size());
-      samples_.push_back({si, fi, env, samples_.size()});
-      store_future(fut);
-      turns.push_back(turn_class(fut, kTurnThresholdRad));
-      max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
-    }
+  if (opts_.live_routemaps() && opts_.maps.size() > 1 && opts_.maps.size() != datasets.size())
+    throw UsageError("maps: " + std::to_string(opts_.maps.size()) + " maps for " + std::to_string(datasets.size()) +
+                     " datasets: give one map for all or one per dataset, in the same order");
+  for (auto& d : datasets) {
+    if (!d) throw UsageError("no dataset given");
+    parts_.push_back({std::move(d), {}, {}, {}, {}});
   }
+  times_ = query_times(opts_.future);
+  label_envs();
+  std::vector<std::string> turns;
+  collect_samples(all_frames, split, turns);
   for (std::size_t e = 0; e < envs_.size(); ++e)
     if (by_env_[e].empty())
       warnings_.push_back("environment '" + envs_[e] + "' has no frame with a complete future");
   build_pools(turns);
-  choose_routemaps();
-  cached_bytes_ = live_ && opts_.live.jitter() ? image_bytes() / 2 : image_bytes();
+  std::vector<std::string> sets;
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    choose_routemaps(parts_[p], p);
+    if (std::find(sets.begin(), sets.end(), parts_[p].routemap_set) == sets.end()) sets.push_back(parts_[p].routemap_set);
+  }
+  for (const auto& n : sets) routemap_set_ += (routemap_set_.empty() ? "" : ", ") + n;
+  const bool jittered = opts_.live_routemaps() && opts_.live.jitter();
+  cached_bytes_ = jittered ? image_bytes() / 2 : image_bytes();
   if (opts_.cache_images && samples_.size() * cached_bytes_ <= kCacheLimitBytes)
     cache_.resize(samples_.size());
+}
+
+// Environment labels: each sequence's own; one found in several datasets becomes
+// "<folder>/<env>" in each (folder: the dataset folder's name, or "dataset<i>" when two
+// datasets share a folder name). Sorted, as with one dataset.
+void DataSource::label_envs() {
+  std::map<std::string, std::set<std::size_t>> parts_of;
+  for (std::size_t p = 0; p < parts_.size(); ++p)
+    for (const auto& s : parts_[p].ds->sequences) parts_of[s.info.env].insert(p);
+  std::vector<std::string> folder(parts_.size());
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    folder[p] = std::filesystem::absolute(parts_[p].ds->root).lexically_normal().filename().string();
+    if (folder[p].empty()) folder[p] = std::filesystem::absolute(parts_[p].ds->root).parent_path().filename().string();
+  }
+  std::vector<std::string> qualifier = folder;
+  for (std::size_t p = 0; p < parts_.size(); ++p)
+    if (std::count(folder.begin(), folder.end(), folder[p]) > 1) qualifier[p] = "dataset" + std::to_string(p + 1);
+  const auto label = [&](std::size_t p, const std::string& env) {
+    return parts_of[env].size() > 1 ? qualifier[p] + "/" + env : env;
+  };
+  std::set<std::string> env_set;
+  for (std::size_t p = 0; p < parts_.size(); ++p)
+    for (const auto& s : parts_[p].ds->sequences) env_set.insert(label(p, s.info.env));
+  envs_.assign(env_set.begin(), env_set.end());
+  by_env_.resize(envs_.size());
+  for (std::size_t p = 0; p < parts_.size(); ++p)
+    for (const auto& s : parts_[p].ds->sequences)
+      parts_[p].seq_env.push_back(int(std::find(envs_.begin(), envs_.end(), label(p, s.info.env)) - envs_.begin()));
+}
+
+void DataSource::collect_samples(bool all_frames, Split split, std::vector<std::string>& turns) {
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    const Dataset& ds = *parts_[p].ds;
+    for (std::size_t si = 0; si < ds.sequences.size(); ++si) {
+      const auto& seq = ds.sequences[si];
+      const int env = parts_[p].seq_env[si];
+      const std::size_t n = seq.frames.size();
+      const auto val_first = std::size_t(std::ceil(double(n) * (1.0 - opts_.val_fraction)));
+      const double val_t = val_first < n ? double(seq.frames[val_first].t_ns) * 1e-9
+                                         : std::numeric_limits<double>::infinity();
+      for (std::size_t fi = 0; fi < n; ++fi) {
+        if (opts_.val_fraction > 0) {
+          const bool in_val = fi >= val_first;
+          if (split == Split::kValidation
+                  ? !in_val
+                  : (in_val || double(seq.frames[fi].t_ns) * 1e-9 + opts_.future.horizon_s >= val_t))
+            continue;
+        }
+        const auto fut = future_of(seq, fi, times_, opts_.future.max_gap_s);
+        if (!all_frames) {
+          const bool full = std::all_of(fut.begin(), fut.end(), [](const FuturePoint& q) { return q.valid; });
+          const bool any = std::any_of(fut.begin(), fut.end(), [](const FuturePoint& q) { return q.valid; });
+          if (opts_.full_future_only ? !full : !any) continue;
+        }
+        by_env_[env].push_back(samples_.size());
+        samples_.push_back({p, si, fi, env, samples_.size()});
+        store_future(fut);
+        turns.push_back(turn_class(fut, kTurnThresholdRad));
+        max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
+      }
+    }
+  }
 }
 
 DataSource::~DataSource() = default;
@@ -170,8 +223,16 @@ void DataSource::build_pools(const std::vector<std::string>& turn_of_sample) {
   }
 }
 
-void DataSource::choose_routemaps() {
-  const auto rm_root = ds_->root / "routemaps";
+void DataSource::choose_routemaps(Part& part, std::size_t index) {
+  const Dataset& ds = *part.ds;
+  const auto rm_root = ds.root / "routemaps";
+  if (opts_.live_routemaps()) {
+    LiveOptions lo = opts_.live;
+    if (!opts_.maps.empty()) lo.map = opts_.maps.size() == 1 ? opts_.maps[0] : opts_.maps[index];
+    part.live = std::make_unique<LiveRoutemaps>(ds, lo);
+    part.routemap_set = kLiveRoutemaps;
+    return;
+  }
   std::vector<std::string> sets;
   std::error_code ec;
   if (std::filesystem::is_directory(rm_root, ec))
@@ -179,11 +240,6 @@ void DataSource::choose_routemaps() {
       if (d.is_directory() && std::filesystem::exists(d.path() / "index.csv"))
         sets.push_back(d.path().filename().string());
   std::sort(sets.begin(), sets.end());
-  if (opts_.live_routemaps()) {
-    live_ = std::make_unique<LiveRoutemaps>(*ds_, opts_.live);
-    routemap_set_ = kLiveRoutemaps;
-    return;
-  }
   std::string chosen = opts_.routemaps;
   const auto list = [&] {
     std::string s;
@@ -193,22 +249,24 @@ void DataSource::choose_routemaps() {
   if (!chosen.empty() && std::find(sets.begin(), sets.end(), chosen) == sets.end())
     throw UsageError("--routemaps: no set '" + chosen + "' in " + rm_root.string() + " (found: " + list() + ")");
   if (chosen.empty() && sets.size() > 1)
-    throw UsageError("--routemaps: the dataset has several route-map sets (" + list() + "); choose one");
+    throw UsageError("--routemaps: " + ds.root.string() + " has several route-map sets (" + list() + "); choose one");
   if (chosen.empty() && sets.size() == 1) chosen = sets[0];
   if (chosen.empty()) {
     warnings_.push_back("no route maps in " + rm_root.string() +
                         ": training on the camera image alone (route channels are zero)");
     return;
   }
-  routemap_set_ = chosen;
-  routemap_ = read_routemap_index(ds_->root, rm_root / chosen / "index.csv");
-  std::size_t missing = 0;
-  for (const auto& s : samples_)
-    if (!routemap_.count({ds_->sequences[s.seq].info.name, ds_->sequences[s.seq].frames[s.frame].index}))
-      ++missing;
+  part.routemap_set = chosen;
+  part.routemap = read_routemap_index(ds.root, rm_root / chosen / "index.csv");
+  std::size_t missing = 0, of = 0;
+  for (const auto& s : samples_) {
+    if (s.part != index) continue;
+    ++of;
+    if (!part.routemap.count({ds.sequences[s.seq].info.name, ds.sequences[s.seq].frames[s.frame].index})) ++missing;
+  }
   if (missing > 0)
-    warnings_.push_back(std::to_string(missing) + " of " + std::to_string(samples_.size()) +
-                        " frames have no crop in route-map set '" + chosen + "' (zero route channels)");
+    warnings_.push_back(std::to_string(missing) + " of " + std::to_string(of) + " frames of " + ds.root.string() +
+                        " have no crop in route-map set '" + chosen + "' (zero route channels)");
 }
 
 void DataSource::load_image(std::size_t i, float* out, std::uint64_t draw) const {
@@ -232,9 +290,10 @@ void DataSource::load_planes(std::size_t i, std::uint8_t* out, std::uint64_t dra
     return;
   }
   const auto& ref = samples_.at(i);
-  const auto& seq = ds_->sequences[ref.seq];
+  const Dataset& ds = *parts_[ref.part].ds;
+  const auto& seq = ds.sequences[ref.seq];
   if (opts_.camera)
-    decode_into(ds_->image_path(seq, seq.frames[ref.frame]), opts_.width, opts_.height, out);
+    decode_into(ds.image_path(seq, seq.frames[ref.frame]), opts_.width, opts_.height, out);
   else
     std::fill(out, out + half, std::uint8_t(0));
   load_route(i, out + half, draw);
@@ -270,16 +329,17 @@ void DataSource::preload(int threads) const {
 
 void DataSource::load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const {
   const auto& ref = samples_.at(i);
-  const auto& seq = ds_->sequences[ref.seq];
-  if (live_) {
+  const Part& part = parts_[ref.part];
+  const auto& seq = part.ds->sequences[ref.seq];
+  if (part.live) {
     rasterize::CropImage crop;
-    live_->render(ref.seq, ref.frame, draw, crop);
+    part.live->render(ref.seq, ref.frame, draw, crop);
     planes_into(cv::Mat(crop.height, crop.width, CV_8UC3, crop.pixels.data()), opts_.width, opts_.height,
                 kFromRgb, out);
     return;
   }
-  const auto it = routemap_.find({seq.info.name, seq.frames[ref.frame].index});
-  if (it != routemap_.end())
+  const auto it = part.routemap.find({seq.info.name, seq.frames[ref.frame].index});
+  if (it != part.routemap.end())
     decode_into(it->second, opts_.width, opts_.height, out);
   else
     std::fill(out, out + image_bytes() / 2, std::uint8_t(0));
@@ -295,7 +355,7 @@ void DataSource::load_future(std::size_t i, float* xy, float* heading, float* ma
 
 float DataSource::speed(std::size_t i) const {
   const auto& ref = samples_.at(i);
-  return float(ds_->sequences[ref.seq].frames[ref.frame].speed);
+  return float(sequence(ref).frames[ref.frame].speed);
 }
 
 Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples, bool images, std::uint64_t draw) {

@@ -26,6 +26,27 @@ dgkit_cli_test(NAME train.two_processes_match_one
   COMMAND sh -c "export DGKIT_FILE_STORE=@WORK@/store WORLD_SIZE=2 && RANK=1 ${DGT} e2e-nt --dataset ds -o r1 --steps 4 --batch 4 --norm none --threads 1 > /dev/null 2>&1 & RANK=0 WORLD_SIZE=2 DGKIT_FILE_STORE=@WORK@/store ${DGT} e2e-nt --dataset ds -o r0 --steps 4 --batch 4 --norm none --threads 1 2> /dev/null && wait && env -u WORLD_SIZE -u DGKIT_FILE_STORE ${DGT} e2e-nt --dataset ds -o single --steps 4 --batch 4 --norm none --threads 1 2> /dev/null && /usr/bin/python3 @SRC@/tests/cli/train_compare_losses.py r0/metrics.jsonl single/metrics.jsonl"
   STDOUT_MATCH "losses match: 4 steps")
 
+# Several datasets in one run: KITTI's drive converted twice, once labelled "kitti" (the
+# default) and once "rain". Each keeps its label; the run lists both datasets; predict takes
+# either. A second "kitti" would be qualified by its folder: ds/kitti and ds2/kitti.
+set(MAKE_TDS2 "${MAKE_TDS}execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync --env rain -o @WORK@/ds2 OUTPUT_QUIET)\nexecute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/ds3 OUTPUT_QUIET)\n")
+set(SHOW_CFG "/usr/bin/python3 @SRC@/tests/cli/show_train_config.py")
+dgkit_cli_test(NAME train.several_datasets
+  SETUP "${MAKE_TDS2}"
+  COMMAND sh -c "${DGT} dal --dataset ds --dataset ds2 -o run ${TINY} 2> /dev/null > /dev/null && ${SHOW_CFG} run/config.json && ${DGT} predict --model run/model.pt --dataset ds2 -o p.csv && ${DGT} e2e-nt --dataset ds --dataset ds3 -o run3 --steps 1 --threads 2 2> /dev/null > /dev/null && ${SHOW_CFG} run3/config.json"
+  STDERR_MATCH "^dgtrain: warning: no route maps in ds2/routemaps"
+  STDOUT_MATCH "^envs kitti rain ; datasets ds ds2 ; single False\nwrote 154 predicted frames \\(2464 rows\\) to p.csv\nenvs ds/kitti ds3/kitti ; datasets ds ds3 ; single False\n$")
+
+dgkit_cli_test(NAME train.usage.maps_per_dataset
+  SETUP "${MAKE_TDS2}"
+  COMMAND ${DGT} e2e-nt --dataset ds --dataset ds2 --routemaps live --map @SRC@/samples/osm/oxford.osm.bz2 --map a.osm --map b.osm -o run --steps 1
+  EXIT 2 STDERR_MATCH "--map: 3 maps for 2 datasets: give one map for all or one per --dataset")
+
+dgkit_cli_test(NAME train.usage.dataset_twice
+  SETUP "${MAKE_TDS}"
+  COMMAND ${DGT} e2e-nt --dataset ds --dataset ./ds -o run --steps 1
+  EXIT 2 STDERR_MATCH "--dataset ./ds is given twice")
+
 dgkit_cli_test(NAME train.usage.unknown_preset
   COMMAND ${DGT} ours --dataset ds -o run --preset huge
   EXIT 2 STDERR_MATCH "--preset: unknown preset 'huge' \\(known: cpu-small, cpu, paper\\)")
@@ -67,6 +88,14 @@ dgkit_cli_test(NAME train.live.trains_and_predicts_without_crop_files
   SETUP "${MAKE_SYNTH}"
   COMMAND sh -c "${DGT} e2e-nt --dataset ds -o run --routemaps live --map ${OSM} --route gt-future --jitter-heading 5 --jitter-offset 1 --steps 3 --batch 4 --threads 1 && ${DGT} predict --model run/model.pt --dataset ds -o p.csv --threads 1"
   STDOUT_MATCH "dgtrain e2e-nt: 3 steps.*wrote 112 predicted frames")
+
+# Live crops of two datasets, a map each (here the same file twice): predict needs the test
+# dataset's map (--map), since the model has one per training dataset.
+dgkit_cli_test(NAME train.live.several_datasets_and_maps
+  SETUP "${MAKE_SYNTH}file(COPY @WORK@/ds/ DESTINATION @WORK@/ds2)\n"
+  COMMAND sh -c "${DGT} e2e-nt --dataset ds --dataset ds2 -o run --routemaps live --map ${OSM} --map ${OSM} --steps 2 --batch 4 --threads 1 > /dev/null && ! ${DGT} predict --model run/model.pt --dataset ds2 -o p.csv --threads 1 && ${DGT} predict --model run/model.pt --dataset ds2 --map ${OSM} -o p.csv --threads 1"
+  STDERR_MATCH "--map: the model was trained on 2 datasets with a map each; give the map of ds2"
+  STDOUT_MATCH "^wrote 112 predicted frames")
 
 dgkit_cli_test(NAME train.usage.live_needs_map
   COMMAND ${DGT} e2e-nt --dataset ds -o run --routemaps live

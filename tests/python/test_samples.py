@@ -232,3 +232,36 @@ def test_preload_fills_the_cache_with_the_same_samples(data, copy_dataset):
     nocache.preload()  # a no-op without the cache
     with pytest.raises(dgkit.DataError):  # without the cache the files are needed again
         dgkit.Samples(str(root), cache=False)[0]
+
+
+def test_several_datasets_keep_their_samples_and_distinct_environments(samples, data, copy_dataset, tmp_path):
+    """Samples([A, B]) is A's samples then B's, each as the dataset gives it alone; the same
+    environment in both datasets becomes two, qualified by the folder names; the module and
+    `dgtrain samples --dataset A --dataset B` agree bit for bit."""
+    a, b = copy_dataset("A", routemaps=True), copy_dataset("B", routemaps=True)
+    both = dgkit.Samples([a, b])
+    n = len(samples)
+    assert len(both) == 2 * n
+    assert both.envs == sorted([f"A/{e}" for e in samples.envs] + [f"B/{e}" for e in samples.envs])
+    for i in (0, 7, n - 1):
+        for part, folder in ((0, "A"), (1, "B")):
+            got, want = both[part * n + i], samples[i]
+            assert got["dataset"] == part
+            assert both.envs[got["env"]] == f"{folder}/{samples.envs[want['env']]}"
+            for key in ("image", "future", "heading", "mask", "speed"):
+                assert np.array_equal(got[key], want[key]), (key, part, i)
+    batch = both.batch([0, n])
+    assert list(batch["dataset"]) == [0, 1]
+    out = tmp_path / "two.json"
+    run_tool("dgtrain", "samples", "--dataset", a, "--dataset", b, "--index", f"3,{n + 3}",
+             "--preset", "cpu-small", "-o", out)
+    want = json.loads(out.read_text())
+    assert want["envs"] == both.envs
+    for i, w in zip((3, n + 3), want["samples"]):
+        assert w["dataset"] == (0 if i < n else 1)
+        assert_same_sample(both[i], w, both.envs)
+    # Live crops: one map for both datasets, or one each; a wrong count is an error.
+    live2 = dgkit.Samples([a, b], routemaps="live", map=[data.map, data.map], **{k: v for k, v in LIVE.items() if k != "routemaps"})
+    assert np.array_equal(live2[n + 7]["image"], both[n + 7]["image"])
+    with pytest.raises(dgkit.UsageError, match="3 maps for 2 datasets"):
+        dgkit.Samples([a, b], routemaps="live", map=[data.map] * 3)

@@ -20,7 +20,7 @@ namespace {
 
 RunResult train_run(const TrainOptions& o, const fs::path& ds, const fs::path& run) {
   RunOptions r;
-  r.dataset = ds;
+  r.datasets = {ds};
   r.run_dir = run;
   return run_training(o, r);
 }

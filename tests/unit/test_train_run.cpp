@@ -31,7 +31,7 @@ std::vector<double> losses(const fs::path& run) {
 RunResult train_tiny(const TrainOptions& o, const fs::path& ds, const fs::path& run, bool resume = false,
                      std::int64_t stop = -1, std::vector<std::string>* info = nullptr) {
   RunOptions r;
-  r.dataset = ds;
+  r.datasets = {ds};
   r.run_dir = run;
   r.resume = resume;
   r.stop_after = stop;

@@ -13,7 +13,8 @@ namespace dgkit::tools::dgtrain {
 namespace {
 
 struct SamplesArgs {
-  std::string dataset, output, preset = "cpu-small", config, routemaps, map, route, poses;
+  std::vector<std::string> datasets, maps;
+  std::string output, preset = "cpu-small", config, routemaps, route, poses;
   std::vector<std::int64_t> indices;
   CLI::Option *o_routemaps = nullptr, *o_map = nullptr, *o_route = nullptr;
 };
@@ -30,7 +31,10 @@ train::TrainOptions options_of(const SamplesArgs& a) {
     train::apply_json(o, j, "--config " + a.config);
   }
   if (a.o_routemaps->count()) o.routemaps = a.routemaps;
-  if (a.o_map->count()) o.map = std::filesystem::absolute(a.map).string();
+  if (a.o_map->count()) {
+    o.map.clear();
+    for (const auto& m : a.maps) o.map.push_back(std::filesystem::absolute(m).string());
+  }
   if (a.o_route->count()) o.route = a.route;
   if (!a.poses.empty()) o.poses = a.poses;
   if (std::string e = o.check(); !e.empty()) throw UsageError(e);
@@ -40,17 +44,18 @@ train::TrainOptions options_of(const SamplesArgs& a) {
 nlohmann::json sample_json(const sample::DataSource& src, std::size_t i) {
   const sample::Batch b = sample::make_batch(src, {i});
   const auto& ref = src.samples()[i];
-  const auto& seq = src.dataset().sequences[ref.seq];
-  return {{"sample", i},           {"sequence", seq.info.name}, {"index", seq.frames[ref.frame].index},
-          {"env", ref.env},        {"speed", b.speed[0]},       {"image", b.images},
-          {"future", b.future},    {"heading", b.heading},      {"mask", b.mask}};
+  const auto& seq = src.sequence(ref);
+  return {{"sample", i},        {"dataset", ref.part},          {"sequence", seq.info.name},
+          {"index", seq.frames[ref.frame].index}, {"env", ref.env}, {"speed", b.speed[0]},
+          {"image", b.images},  {"future", b.future},          {"heading", b.heading},
+          {"mask", b.mask}};
 }
 
 void run(const SamplesArgs& a) {
   const train::TrainOptions o = options_of(a);
-  const auto ds = train::open_dataset(a.dataset, o.poses);
-  const sample::DataSource src(ds, train::source_options_of(o));
-  nlohmann::json out{{"dataset", a.dataset},
+  const std::vector<std::filesystem::path> dirs(a.datasets.begin(), a.datasets.end());
+  const sample::DataSource src(train::open_datasets(dirs, o.poses), train::source_options_of(o));
+  nlohmann::json out{{"dataset", a.datasets.size() == 1 ? nlohmann::json(a.datasets[0]) : nlohmann::json(a.datasets)},
                      {"samples_total", src.samples().size()},
                      {"envs", src.envs()},
                      {"routemap_set", src.routemap_set()},
@@ -72,14 +77,16 @@ void add_samples(CLI::App& app) {
   CLI::App* c = app.add_subcommand("samples", "write training samples (input tensors, future, mask) as JSON, "
                                               "exactly as a run with these options sees them");
   auto a = std::make_shared<SamplesArgs>();
-  c->add_option("--dataset", a->dataset, "dgkit dataset folder")->required();
+  c->add_option("--dataset", a->datasets, "dgkit dataset folder; repeat for several, as in training")
+      ->required()->allow_extra_args(false);
   c->add_option("-o,--output", a->output, "JSON file to write")->required();
   c->add_option("--index", a->indices, "sample numbers (0-based, in training order), comma-separated")
       ->required()->delimiter(',');
   c->add_option("--preset", a->preset, "preset of the data options (image size, future)")->capture_default_str();
   c->add_option("--config", a->config, "JSON file of options, applied over the preset");
   a->o_routemaps = c->add_option("--routemaps", a->routemaps, "route-map set, or live (with --map)");
-  a->o_map = c->add_option("--map", a->map, "--routemaps live: OSM or OpenDRIVE map");
+  a->o_map = c->add_option("--map", a->maps, "--routemaps live: OSM or OpenDRIVE map (one, or one per --dataset)")
+                 ->allow_extra_args(false);
   a->o_route = c->add_option("--route", a->route, "--routemaps live: route layer");
   c->add_option("--poses", a->poses, "pose set of the dataset");
   c->callback([a] { run(*a); });

@@ -25,7 +25,8 @@ struct Overrides {
   std::uint64_t seed = 0;
   int threads = 0, batch = 0, loader_threads = 0, latent_steps = 0;
   double lr = 0, lambda = 0;
-  std::string device, routemaps, poses, norm, map, route;
+  std::string device, routemaps, poses, norm, route;
+  std::vector<std::string> maps;
   double jitter_heading = 0, jitter_offset = 0;
   CLI::Option *o_steps = nullptr, *o_gan = nullptr, *o_pre = nullptr, *o_seed = nullptr,
               *o_threads = nullptr, *o_batch = nullptr, *o_lr = nullptr, *o_lambda = nullptr,
@@ -37,7 +38,8 @@ struct Overrides {
 struct TrainArgs {
   std::string method;
   train::RunOptions run;
-  std::string dataset, output;
+  std::vector<std::string> datasets;
+  std::string output;
   bool resume = false;
   std::int64_t stop_after = -1;
   Overrides ov;
@@ -67,7 +69,13 @@ train::TrainOptions effective(const TrainArgs& a) {
   if (v.o_device->count()) o.device = v.device;
   if (v.o_routemaps->count()) o.routemaps = v.routemaps;
   if (v.o_poses->count()) o.poses = v.poses;
-  if (v.o_map->count()) o.map = std::filesystem::absolute(v.map).string();  // predict runs elsewhere
+  if (v.o_map->count()) {  // stored absolute: predict runs elsewhere
+    o.map.clear();
+    for (const auto& m : v.maps) o.map.push_back(std::filesystem::absolute(m).string());
+  }
+  if (o.map.size() > 1 && o.map.size() != a.datasets.size())
+    throw UsageError("--map: " + std::to_string(o.map.size()) + " maps for " + std::to_string(a.datasets.size()) +
+                     " datasets: give one map for all or one per --dataset, in the same order");
   if (v.o_route->count()) o.route = v.route;
   if (v.o_jitter_heading->count()) o.jitter_heading_deg = v.jitter_heading;
   if (v.o_jitter_offset->count()) o.jitter_offset_m = v.jitter_offset;
@@ -84,7 +92,9 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   CLI::App* c = app.add_subcommand(m.name, m.summary);
   auto a = std::make_shared<TrainArgs>();
   a->method = m.name;
-  c->add_option("--dataset", a->dataset, "dgkit dataset folder (dgconvert output)")->required();
+  c->add_option("--dataset", a->datasets,
+                "dgkit dataset folder (dgconvert output); repeat to train on several (environments stay distinct)")
+      ->required()->allow_extra_args(false);
   c->add_option("-o,--output", a->output, "run folder: config.json, metrics.jsonl, checkpoints, model.pt")->required();
   c->add_option("--preset", a->ov.preset, "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
       ->capture_default_str();
@@ -103,7 +113,10 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   v.o_device = c->add_option("--device", v.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
   v.o_routemaps = c->add_option("--routemaps", v.routemaps,
                                 "route-map set (default: the only one), or live: crops drawn at load time from --map");
-  v.o_map = c->add_option("--map", v.map, "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn from");
+  v.o_map = c->add_option("--map", v.maps,
+                          "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn "
+                          "from; one for all datasets or one per --dataset, in order")
+                  ->allow_extra_args(false);
   v.o_route = c->add_option("--route", v.route, "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
   v.o_jitter_heading = c->add_option("--jitter-heading", v.jitter_heading,
                                      "--routemaps live: turn each training crop by U(-D, D) degrees");
@@ -117,7 +130,7 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   c->callback([a] {
     const train::TrainOptions o = effective(*a);
     train::RunOptions r;
-    r.dataset = a->dataset;
+    r.datasets.assign(a->datasets.begin(), a->datasets.end());
     r.run_dir = a->output;
     r.resume = a->resume;
     r.stop_after = a->stop_after;

@@ -68,7 +68,7 @@ void Trainer::final_evaluation(RunResult& res) {
     SourceOptions so = src_->options();
     so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;
     so.cache_images = false;
-    src = std::make_shared<DataSource>(ds_, so);
+    src = std::make_shared<DataSource>(dss_, so);
   }
   const EvalFigures f = evaluate_model(net_, o_, *src, dev_);
   res.eval_risk = f.risk;

@@ -12,7 +12,7 @@ std::vector<std::size_t> batch_samples(const DataSource& src, const LoaderOption
   std::vector<std::size_t> envs;
   for (std::size_t e = 0; e < src.by_env().size(); ++e)
     if (!src.by_env()[e].empty()) envs.push_back(e);
-  if (envs.empty()) throw DataError(src.dataset().root.string(), 0, "no training samples (no frame has a complete future)");
+  if (envs.empty()) throw DataError(src.dataset(0).root.string(), 0, "no training samples (no frame has a complete future)");
   const int per = std::max(1, o.batch / int(envs.size()));
   std::vector<std::size_t> out;
   for (std::size_t e : envs) {

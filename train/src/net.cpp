@@ -38,9 +38,11 @@ SourceOptions source_options_of(const TrainOptions& o) {
   so.cache_images = o.cache_images;
   so.turn_balance = o.turn_balance;
   so.val_fraction = o.val_fraction;
-  if (so.live_routemaps())
-    so.live = sample::live_options(o.map, o.route, o.crop_width, o.crop_height, o.crop_resolution,
-                                   o.jitter_heading_deg, o.jitter_offset_m, o.seed);
+  if (so.live_routemaps()) {
+    so.live = sample::live_options(o.map.empty() ? std::string() : o.map[0], o.route, o.crop_width, o.crop_height,
+                                   o.crop_resolution, o.jitter_heading_deg, o.jitter_offset_m, o.seed);
+    if (o.map.size() > 1) so.maps.assign(o.map.begin(), o.map.end());
+  }
   return so;
 }
 
@@ -50,6 +52,19 @@ std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const st
   auto ds = std::make_shared<Dataset>(read_dataset(dir, ro));
   if (!poses.empty()) *ds = apply_pose_set(std::move(*ds), poses);
   return ds;
+}
+
+std::vector<std::shared_ptr<const Dataset>> open_datasets(const std::vector<std::filesystem::path>& dirs,
+                                                         const std::string& poses) {
+  if (dirs.empty()) throw UsageError("no dataset given (--dataset DIR)");
+  std::vector<std::shared_ptr<const Dataset>> out;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (std::filesystem::weakly_canonical(dirs[i]) == std::filesystem::weakly_canonical(dirs[j]))
+        throw UsageError("--dataset " + dirs[i].string() + " is given twice");
+    out.push_back(open_dataset(dirs[i], poses));
+  }
+  return out;
 }
 
 namespace detail {

@@ -13,6 +13,7 @@
 namespace dgkit::train::detail {
 
 using train::open_dataset;  // train.hpp
+using train::open_datasets;
 using train::source_options_of;
 
 // All modules of a method, from its row of the method table: enc<k>/dec<k> (k < rip_k for an

@@ -181,7 +181,9 @@ std::string TrainOptions::check() const {
     return bad("image_width x image_height", std::to_string(image_width) + "x" +
                std::to_string(image_height), "must be at least 8x8");
   if (routemaps == "live" && map.empty()) return bad("routemaps", "live", "needs a map file (--map FILE)");
-  if (routemaps != "live" && !map.empty()) return bad("map", map, "only with routemaps = live (--routemaps live)");
+  if (routemaps != "live" && !map.empty()) return bad("map", map[0], "only with routemaps = live (--routemaps live)");
+  for (const auto& m : map)
+    if (m.empty()) return bad("map", "\"\"", "an empty file name");
   if (route != "none" && route != "gt-future" && route != "graph" && route != "snapped")
     return bad("route", route, "expected none, gt-future, graph or snapped");
   if (!(jitter_heading_deg >= 0 && jitter_heading_deg <= 180))
@@ -308,6 +310,13 @@ bool get_checked(const nlohmann::json& v, T& out) {
     if (!v.is_string()) return false;
     out = v.get<std::string>();
   } else {  // std::vector of one of the above
+    if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      if (v.is_string()) {  // a list of one (options written before lists); "" = none
+        out.clear();
+        if (!v.get<std::string>().empty()) out.push_back(v.get<std::string>());
+        return true;
+      }
+    }
     if (!v.is_array()) return false;
     T tmp;
     for (const auto& e : v) {

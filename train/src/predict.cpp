@@ -28,6 +28,18 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
   so.turn_balance = false;  // every frame, once
   so.val_fraction = 0.0;
   so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;  // live crops at the frames' poses
+  if (so.live_routemaps()) {
+    if (!po.map.empty()) {
+      so.live.map = po.map;
+      so.maps.clear();
+    } else if (o.map.size() > 1) {
+      throw UsageError("--map: the model was trained on " + std::to_string(o.map.size()) +
+                       " datasets with a map each; give the map of " + po.dataset.string());
+    }
+  } else if (!po.map.empty()) {
+    throw UsageError("--map " + po.map.string() + ": the model reads route-map crops from files (set '" +
+                     o.routemaps + "'), not from a map");
+  }
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)
     for (const auto& w : src.warnings()) warn(w);
@@ -43,7 +55,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
     const auto* p = pred.data_ptr<float>();
     for (int j = 0; j < t.n; ++j) {
       const auto& ref = samples[ids[j]];
-      const auto& seq = ds->sequences[ref.seq];
+      const auto& seq = src.sequence(ref);
       PredictedTrajectory tr;
       tr.sequence = seq.info.name;
       tr.index = seq.frames[ref.frame].index;

@@ -60,6 +60,19 @@ std::vector<Stage> stages_of(const TrainOptions& o) {
   return out;
 }
 
+namespace {
+
+// The manifest's SHA-256 for one dataset; for several, the SHA-256 of their digests, one per
+// line in order (resume checks that the same datasets are given in the same order).
+std::string manifests_sha256(const std::vector<fs::path>& dirs) {
+  if (dirs.size() == 1) return sha256_file(dirs[0] / kManifestName);
+  std::string lines;
+  for (const auto& d : dirs) lines += sha256_file(d / kManifestName) + "\n";
+  return sha256_hex({reinterpret_cast<const std::uint8_t*>(lines.data()), lines.size()});
+}
+
+}  // namespace
+
 Trainer::Trainer(const TrainOptions& o, const RunOptions& r) : o_(o), r_(r), dev_(device_of(o.device)) {}
 
 double Trainer::lam(std::int64_t step) const {
@@ -76,19 +89,20 @@ double Trainer::lr_factor(const Stage& st, std::int64_t step) const {
 }
 
 void Trainer::open_data() {
-  ds_ = open_dataset(r_.dataset, o_.poses);
+  dss_ = open_datasets(r_.datasets, o_.poses);
   SourceOptions so = source_options_of(o_);
-  src_ = std::make_shared<DataSource>(ds_, so);
+  src_ = std::make_shared<DataSource>(dss_, so);
   if (o_.val_fraction > 0) {
     so.cache_images = false;
     so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;  // scored on the frames' own poses
-    val_ = std::make_shared<DataSource>(ds_, so, false, Split::kValidation);
+    val_ = std::make_shared<DataSource>(dss_, so, false, Split::kValidation);
   }
   if (r_.warn && comm_->rank() == 0)
     for (const auto& w : src_->warnings()) r_.warn(w);
   if (src_->samples().empty())
-    throw DataError(r_.dataset.string(), 0,
-                    "no frame has a complete " + std::to_string(o_.horizon_s) + " s future to train on");
+    throw DataError(r_.datasets[0].string(), 0,
+                    std::string(r_.datasets.size() > 1 ? "no dataset has a frame with" : "no frame has") +
+                        " a complete " + std::to_string(o_.horizon_s) + " s future to train on");
   if (method_info(o_.method).needs_envs && src_->envs().size() < 2 && r_.warn && comm_->rank() == 0)
     r_.warn(o_.method + ": the dataset has one environment; the domain classifier has nothing to separate");
   vmax_ = o_.max_speed_mps > 0 ? o_.max_speed_mps : std::max(1.0, src_->max_speed());
@@ -97,7 +111,7 @@ void Trainer::open_data() {
 void Trainer::start_meta() {
   meta_.method = o_.method;
   meta_.options = to_json(o_);
-  meta_.manifest_sha256 = sha256_file(r_.dataset / kManifestName);
+  meta_.manifest_sha256 = manifests_sha256(r_.datasets);
   meta_.provenance = nlohmann::json::parse(r_.provenance_json);
   meta_.n_envs = int(src_->envs().size());
   meta_.envs = src_->envs();
@@ -149,7 +163,9 @@ void Trainer::write_config() const {
   nlohmann::ordered_json cfg;
   cfg["options"] = nlohmann::ordered_json::parse(to_json_text(o_));
   cfg["dgkit_version"] = kVersion;
-  cfg["dataset"] = fs::absolute(r_.dataset).string();
+  if (r_.datasets.size() == 1) cfg["dataset"] = fs::absolute(r_.datasets[0]).string();
+  cfg["datasets"] = nlohmann::ordered_json::array();
+  for (const auto& d : r_.datasets) cfg["datasets"].push_back(fs::absolute(d).string());
   cfg["dataset_manifest_sha256"] = meta_.manifest_sha256;
   cfg["envs"] = src_->envs();
   cfg["routemaps"] = src_->routemap_set();

@@ -96,7 +96,7 @@ class Trainer {
   RunOptions r_;
   torch::Device dev_;
   std::unique_ptr<Comm> comm_;
-  std::shared_ptr<Dataset> ds_;
+  std::vector<std::shared_ptr<const Dataset>> dss_;  // the datasets trained on, in order
   std::shared_ptr<const DataSource> src_;
   std::shared_ptr<const DataSource> val_;  // validation samples (val_fraction > 0)
   Net net_{nullptr};

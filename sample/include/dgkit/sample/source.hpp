@@ -25,6 +25,9 @@ struct SourceOptions {
   // or "live" = crops rendered at load time with `live` (no crop files).
   std::string routemaps;
   LiveOptions live;
+  // Live crops with several datasets: the map of each dataset, in order (live.map is then
+  // ignored); empty: live.map for every dataset.
+  std::vector<std::filesystem::path> maps;
   FutureOptions future;
   bool full_future_only = true;  // training samples: frames whose every future point is valid
   bool cache_images = true;      // keep decoded inputs in memory (up to 2 GiB)
@@ -39,24 +42,35 @@ struct SourceOptions {
 enum class Split { kTrain, kValidation };
 
 struct SampleRef {
+  std::size_t part = 0;   // which dataset (index into the constructor's list)
   std::size_t seq = 0, frame = 0;
   int env = 0;            // index into DataSource::envs()
   std::size_t ordinal = 0;  // position in DataSource::samples()
 };
 
-// The dataset as training samples. Thread-safe after construction.
+// One or several datasets as training samples. Thread-safe after construction.
+//
+// With several datasets every sequence keeps its environment label, and environments stay
+// distinct across datasets: a label found in more than one of them is qualified by its
+// dataset's folder name, "<folder>/<env>" (docs/dgtrain.md#several-datasets).
 class DataSource {
  public:
   // Reads route-map crops (DATASET/routemaps/<set>/index.csv) or sets up live rendering;
   // warnings() says when it trains on the camera image alone or a frame has no crop.
   DataSource(std::shared_ptr<const Dataset> ds, SourceOptions opts, bool all_frames = false,
              Split split = Split::kTrain);
+  DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, SourceOptions opts, bool all_frames = false,
+             Split split = Split::kTrain);
   ~DataSource();
 
-  const Dataset& dataset() const { return *ds_; }
+  std::size_t parts() const { return parts_.size(); }
+  const Dataset& dataset(std::size_t part = 0) const { return *parts_.at(part).ds; }
+  const Sequence& sequence(const SampleRef& r) const { return parts_[r.part].ds->sequences[r.seq]; }
   const SourceOptions& options() const { return opts_; }
   const std::vector<SampleRef>& samples() const { return samples_; }
   const std::vector<std::string>& envs() const { return envs_; }
+  // The environment (index into envs()) of every sequence of dataset `part`, in order.
+  const std::vector<int>& sequence_envs(std::size_t part) const { return parts_.at(part).seq_env; }
   // Sample indices of each environment.
   const std::vector<std::vector<std::size_t>>& by_env() const { return by_env_; }
   // What batches draw from for environment e: by_env()[e], or with turn_balance its left and
@@ -65,6 +79,8 @@ class DataSource {
   // Turn class counts over the samples: left, right, straight.
   const std::map<std::string, std::size_t>& turn_counts() const { return turn_counts_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
+  // The route-map set trained on ("live" for live crops; with several datasets and different
+  // sets, their names joined by ", ").
   const std::string& routemap_set() const { return routemap_set_; }
   const std::vector<double>& times() const { return times_; }
   double max_speed() const { return max_speed_; }
@@ -87,7 +103,14 @@ class DataSource {
   float speed(std::size_t i) const;
 
  private:
-  std::shared_ptr<const Dataset> ds_;
+  struct Part {
+    std::shared_ptr<const Dataset> ds;
+    std::vector<int> seq_env;  // env index of each sequence
+    std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> routemap;
+    std::unique_ptr<LiveRoutemaps> live;
+    std::string routemap_set;
+  };
+  std::vector<Part> parts_;
   SourceOptions opts_;
   std::vector<double> times_;
   std::vector<SampleRef> samples_;
@@ -95,13 +118,13 @@ class DataSource {
   std::vector<std::vector<std::size_t>> by_env_;
   std::vector<std::vector<std::size_t>> pools_;
   std::map<std::string, std::size_t> turn_counts_;
+  void label_envs();
+  void collect_samples(bool all_frames, Split split, std::vector<std::string>& turns);
   void build_pools(const std::vector<std::string>& turn_of_sample);
-  void choose_routemaps();
+  void choose_routemaps(Part& part, std::size_t index);
   void load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const;
   void store_future(const std::vector<FuturePoint>& fut);
   std::vector<float> futures_;  // per sample: xy [2K], heading [K], mask [K]
-  std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> routemap_;
-  std::unique_ptr<LiveRoutemaps> live_;
   std::string routemap_set_;
   std::vector<std::string> warnings_;
   double max_speed_ = 0.0;

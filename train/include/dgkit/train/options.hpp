@@ -54,7 +54,10 @@ struct TrainOptions {
   int image_height = 50;
   std::string routemaps;   // route-map set under DATASET/routemaps/; "" = the only one, if any;
                            // "live" = crops rendered at load time from `map` (no crop files)
-  std::string map;         // live: OSM file (stored absolute)
+  // live: the map file (OSM or OpenDRIVE, stored absolute); with several datasets one for all
+  // of them or one per dataset, in the order of the datasets. A plain string in JSON is a
+  // list of one ("" = none).
+  std::vector<std::string> map;
   std::string route = "graph";   // live: route source (none, gt-future, graph, snapped)
   int crop_width = 400, crop_height = 200;  // live: crop size (px) before the resize ...
   double crop_resolution = 0.5;             // ... and scale (m/px), dgraster's defaults

@@ -29,7 +29,8 @@ struct DistOptions {
 };
 
 struct RunOptions {
-  std::filesystem::path dataset;
+  // The datasets trained on, at least one (several: docs/dgtrain.md#several-datasets).
+  std::vector<std::filesystem::path> datasets;
   std::filesystem::path run_dir;
   bool resume = false;           // continue from run_dir/last.pt
   std::int64_t stop_after = -1;  // testing: stop (as if killed) after this many steps in total
@@ -63,6 +64,9 @@ struct PredictOptions {
   std::filesystem::path model;
   std::filesystem::path dataset;
   std::string poses;  // pose set of the dataset to predict on ("" = frames.csv's poses)
+  // Live route maps: the map of this dataset; "" = the model's own when it was trained with
+  // one map (a model trained on several datasets with a map each needs it).
+  std::filesystem::path map;
   int batch = 32;
   int threads = 0;
   std::string device = "cpu";
@@ -79,10 +83,13 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& opts,
                                          const std::function<void(const std::string&)>& warn = {});
 
 // The data options of a model: image size, inputs, route-map set (or live crops), the future.
-// dgtrain trains on DataSource(open_dataset(dir, o.poses), source_options_of(o)).
+// dgtrain trains on DataSource(open_datasets(dirs, o.poses), source_options_of(o)).
 sample::SourceOptions source_options_of(const TrainOptions& o);
 // A dataset read for training or prediction (checksums not verified) with a pose set applied.
 std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses);
+// Several, in order; UsageError when none is given or one is given twice.
+std::vector<std::shared_ptr<const Dataset>> open_datasets(const std::vector<std::filesystem::path>& dirs,
+                                                         const std::string& poses);
 
 // Reads a checkpoint's metadata (JSON text: method, stage, step, options, dgkit version,
 // dataset manifest hash).
