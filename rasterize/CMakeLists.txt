@@ -15,6 +15,7 @@ add_library(dgkit_rasterize
   src/read_map.cpp
   src/route.cpp
   src/scene.cpp
+  src/scene_tiles.cpp
   src/surface.cpp)
 add_library(dgkit::rasterize ALIAS dgkit_rasterize)
 target_include_directories(dgkit_rasterize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -31,7 +31,7 @@ std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, c
   rasterize::MapOptions mo;
   mo.strict = strict;
   m->graph = rasterize::read_map(file, m->frame, mo);
-  m->scene = std::make_unique<rasterize::Scene>(rasterize::build_road_surface(m->graph));
+  m->scene = std::make_unique<rasterize::Scene>(m->graph);
   return m;
 }
 
@@ -107,7 +107,7 @@ void bind_raster(py::module_& top) {
       })
       .def_property_readonly("nodes", [](const PyMap& p) { return p.graph.nodes.size(); })
       .def_property_readonly("ways", [](const PyMap& p) { return p.graph.ways.size(); })
-      .def_property_readonly("triangles", [](const PyMap& p) { return p.scene->surface().triangles.size(); })
+      .def_property_readonly("triangles", [](const PyMap& p) { return p.scene->stats().triangles; })
       .def_property_readonly("stats", [](const PyMap& p) {
         const auto& s = p.graph.stats;
         py::dict d;

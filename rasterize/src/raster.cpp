@@ -180,17 +180,10 @@ void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage
   road_.reset(W, H);
   edges_.reset(W, H);
   route_.reset(W, H);
-  const auto& surf = scene_.surface();
   const ToPixel px = to_pixel_of(ego);
-  for (const std::uint32_t t : cand_.triangles) {
-    const Triangle& tr = surf.triangles[t];
-    road_.fill_triangle(px(tr.a), px(tr.b), px(tr.c), S);
-  }
+  for (const Triangle* tr : cand_.triangles) road_.fill_triangle(px(tr->a), px(tr->b), px(tr->c), S);
   if (opts_.edge_width_px > 0.0)
-    for (const std::uint32_t e : cand_.edges) {
-      const Segment& sg = surf.boundary[e];
-      edges_.line(px(sg.a), px(sg.b), opts_.edge_width_px, S);
-    }
+    for (const Segment* sg : cand_.edges) edges_.line(px(sg->a), px(sg->b), opts_.edge_width_px, S);
   if (route.size() >= 2) {
     std::vector<Vec2> line;
     line.reserve(route.size());

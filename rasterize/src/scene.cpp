@@ -1,4 +1,5 @@
-// Embree 3 scene and point queries. The only translation unit that includes Embree.
+// The whole scene: Embree 3 BVH and point queries (the only translation unit that includes
+// Embree); the lazily tiled one is src/scene_tiles.cpp.
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "dgkit/rasterize/scene.hpp"
+#include "scene_tiles.hpp"
 
 namespace dgkit::rasterize {
 
@@ -28,9 +30,15 @@ void edge_bounds(const RTCBoundsFunctionArguments* args) {
   b->upper_z = 0.01f;
 }
 
+struct Collect {
+  const RoadSurface* surface;
+  Candidates* out;
+};
+
 bool collect(RTCPointQueryFunctionArguments* args) {
-  auto* out = static_cast<Candidates*>(args->userPtr);
-  (args->geomID == kTriangleGeom ? out->triangles : out->edges).push_back(args->primID);
+  const auto* c = static_cast<const Collect*>(args->userPtr);
+  if (args->geomID == kTriangleGeom) c->out->triangles.push_back(&c->surface->triangles[args->primID]);
+  else c->out->edges.push_back(&c->surface->boundary[args->primID]);
   return false;  // the query domain is unchanged
 }
 
@@ -44,6 +52,7 @@ void check(RTCDevice dev, const char* what) {
 }  // namespace
 
 struct Scene::Impl {
+  RoadSurface surface;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   ~Impl() {
@@ -57,14 +66,16 @@ void set_denormal_flags_for_this_thread() {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
-Scene::Scene(RoadSurface surface) : surface_(std::move(surface)), impl_(std::make_unique<Impl>()) {
+Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
+  impl_->surface = std::move(surface);
+  RoadSurface& surf = impl_->surface;
   set_denormal_flags_for_this_thread();
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw std::runtime_error("embree: cannot create a device");
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
 
-  const auto& tris = surface_.triangles;
+  const auto& tris = surf.triangles;
   if (!tris.empty()) {
   RTCGeometry tg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -85,11 +96,11 @@ Scene::Scene(RoadSurface surface) : surface_(std::move(surface)), impl_(std::mak
   rtcReleaseGeometry(tg);
   }
 
-  if (!surface_.boundary.empty()) {
+  if (!surf.boundary.empty()) {
   RTCGeometry eg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(eg, static_cast<unsigned>(surface_.boundary.size()));
-  rtcSetGeometryUserData(eg, surface_.boundary.data());
-  rtcSetGeometryBoundsFunction(eg, edge_bounds, surface_.boundary.data());
+  rtcSetGeometryUserPrimitiveCount(eg, static_cast<unsigned>(surf.boundary.size()));
+  rtcSetGeometryUserData(eg, surf.boundary.data());
+  rtcSetGeometryBoundsFunction(eg, edge_bounds, surf.boundary.data());
   rtcCommitGeometry(eg);
   rtcAttachGeometryByID(impl_->scene, eg, kEdgeGeom);
   rtcReleaseGeometry(eg);
@@ -99,12 +110,23 @@ Scene::Scene(RoadSurface surface) : surface_(std::move(surface)), impl_(std::mak
   check(impl_->device, "building the scene");
 }
 
+Scene::Scene(const RoadGraph& g, const SceneOptions& opts) : tiles_(std::make_unique<Tiles>(g, opts)) {}
+
 Scene::~Scene() = default;
+
+SceneStats Scene::stats() const {
+  if (tiles_) return tiles_->stats();
+  return {1, 1, impl_->surface.triangles.size(), impl_->surface.boundary.size()};
+}
 
 void Scene::query(Vec2 center, double radius, Candidates& out) const {
   out.triangles.clear();
   out.edges.clear();
-  if (surface_.triangles.empty() && surface_.boundary.empty()) return;
+  if (tiles_) {
+    tiles_->query(center, radius, out);
+    return;
+  }
+  if (impl_->surface.triangles.empty() && impl_->surface.boundary.empty()) return;
   alignas(16) RTCPointQuery q;
   q.x = static_cast<float>(center.x);
   q.y = static_cast<float>(center.y);
@@ -113,12 +135,15 @@ void Scene::query(Vec2 center, double radius, Candidates& out) const {
   q.radius = static_cast<float>(radius);
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
-  rtcPointQuery(impl_->scene, &q, &ctx, collect, &out);
-  // Sorted, so the accumulation order (and thus every output byte) is deterministic.
-  for (auto* v : {&out.triangles, &out.edges}) {
-    std::sort(v->begin(), v->end());
-    v->erase(std::unique(v->begin(), v->end()), v->end());
-  }
+  Collect c{&impl_->surface, &out};
+  rtcPointQuery(impl_->scene, &q, &ctx, collect, &c);
+  // Sorted (by address: by index), so the accumulation order is deterministic.
+  const auto sort_unique = [](auto& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  };
+  sort_unique(out.triangles);
+  sort_unique(out.edges);
 }
 
 }  // namespace dgkit::rasterize

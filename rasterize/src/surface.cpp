@@ -6,6 +6,7 @@
 #include <CGAL/Polygon_set_2.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 
+#include <algorithm>
 #include <cmath>
 #include <list>
 
@@ -104,43 +105,53 @@ std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, do
   return out;
 }
 
-RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts) {
-  RoadSurface s;
+namespace {
+
+PolygonSet union_of(const std::vector<std::vector<Vec2>>& polygons) {
   std::vector<Polygon> polys;
-  for (const auto& w : g.ways) {
-    std::vector<Vec2> line;
-    for (auto n : w.nodes) line.push_back(g.nodes[n]);
-    for (const auto& p : buffer_polyline(line, 0.5 * w.width_m, opts)) polys.push_back(to_polygon(p));
-  }
-  s.input_polygons = polys.size();
-  if (polys.empty()) return s;
+  polys.reserve(polygons.size());
+  for (const auto& p : polygons) polys.push_back(to_polygon(p));
   PolygonSet set;
   set.join(polys.begin(), polys.end());
+  return set;
+}
+
+std::vector<PolygonWithHoles> polygons_of(const PolygonSet& set) {
   std::vector<PolygonWithHoles> pwhs;
   set.polygons_with_holes(std::back_inserter(pwhs));
+  return pwhs;
+}
 
-  CDT cdt;
-  const auto add_ring = [&](const Polygon& ring) {
-    std::vector<IK::Point_2> pts;
-    for (auto v = ring.vertices_begin(); v != ring.vertices_end(); ++v) {
-      const Vec2 p = to_vec(*v);
-      pts.emplace_back(p.x, p.y);
-    }
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const auto& a = pts[i];
-      const auto& b = pts[(i + 1) % pts.size()];
-      s.boundary.push_back({{a.x(), a.y()}, {b.x(), b.y()}});
-      if (a != b) cdt.insert_constraint(a, b);
-    }
+// Every ring (outer boundaries and holes) of pwhs as points, rounded to double.
+template <class F>
+void for_each_ring(const std::vector<PolygonWithHoles>& pwhs, RoadSurface& s, F&& f) {
+  const auto ring_points = [](const Polygon& ring) {
+    std::vector<Vec2> pts;
+    for (auto v = ring.vertices_begin(); v != ring.vertices_end(); ++v) pts.push_back(to_vec(*v));
+    return pts;
   };
   for (const auto& pwh : pwhs) {
     ++s.polygons;
-    add_ring(pwh.outer_boundary());
+    f(ring_points(pwh.outer_boundary()));
     for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) {
       ++s.holes;
-      add_ring(*h);
+      f(ring_points(*h));
     }
   }
+}
+
+// The inside faces of the constrained Delaunay triangulation of the rings, into s.triangles;
+// with_boundary: the ring edges into s.boundary too.
+void triangulate(const std::vector<PolygonWithHoles>& pwhs, bool with_boundary, RoadSurface& s) {
+  CDT cdt;
+  for_each_ring(pwhs, s, [&](const std::vector<Vec2>& ring) {
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+      const Vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
+      if (with_boundary) s.boundary.push_back({a, b});
+      if (a.x != b.x || a.y != b.y) cdt.insert_constraint(IK::Point_2(a.x, a.y), IK::Point_2(b.x, b.y));
+    }
+  });
+  if (cdt.dimension() < 2) return;  // nothing inside (a box the union only touches)
   mark_domains(cdt);
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (!f->info().inside()) continue;
@@ -149,6 +160,65 @@ RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts) {
     const auto& c = f->vertex(2)->point();
     s.triangles.push_back({{a.x(), a.y()}, {b.x(), b.y()}, {c.x(), c.y()}});
   }
+}
+
+bool in_half_open(const Box& b, Vec2 p) { return p.x >= b.min_x && p.x < b.max_x && p.y >= b.min_y && p.y < b.max_y; }
+
+// The part of a-b inside the closed box (Liang-Barsky), kept when its midpoint is in the
+// half-open box. Neighbouring boxes compute a shared cut point with the same operations (their
+// shared side enters once as max, once as min, negated exactly), so pieces meet bit for bit.
+void clip_segment(Vec2 a, Vec2 b, const Box& box, std::vector<Segment>& out) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  double t0 = 0.0, t1 = 1.0;
+  const auto clip = [&](double p, double q) {  // keeps t with p * t <= q
+    if (p == 0.0) return q >= 0.0;
+    const double r = q / p;
+    if (p < 0.0) {
+      if (r > t1) return false;
+      t0 = std::max(t0, r);
+    } else {
+      if (r < t0) return false;
+      t1 = std::min(t1, r);
+    }
+    return true;
+  };
+  if (!clip(-dx, a.x - box.min_x) || !clip(dx, box.max_x - a.x) || !clip(-dy, a.y - box.min_y) ||
+      !clip(dy, box.max_y - a.y))
+    return;
+  const Vec2 p = t0 > 0.0 ? Vec2{a.x + t0 * dx, a.y + t0 * dy} : a;
+  const Vec2 q = t1 < 1.0 ? Vec2{a.x + t1 * dx, a.y + t1 * dy} : b;
+  if (in_half_open(box, {0.5 * (p.x + q.x), 0.5 * (p.y + q.y)})) out.push_back({p, q});
+}
+
+}  // namespace
+
+RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts) {
+  std::vector<std::vector<Vec2>> polygons;
+  for (const auto& w : g.ways) {
+    std::vector<Vec2> line;
+    for (auto n : w.nodes) line.push_back(g.nodes[n]);
+    for (auto& p : buffer_polyline(line, 0.5 * w.width_m, opts)) polygons.push_back(std::move(p));
+  }
+  RoadSurface s;
+  s.input_polygons = polygons.size();
+  if (polygons.empty()) return s;
+  triangulate(polygons_of(union_of(polygons)), true, s);
+  return s;
+}
+
+RoadSurface build_surface_in(const std::vector<std::vector<Vec2>>& polygons, const Box& box) {
+  RoadSurface s;
+  s.input_polygons = polygons.size();
+  if (polygons.empty()) return s;
+  const PolygonSet all = union_of(polygons);
+  RoadSurface rings;  // counts of the unclipped union, not reported
+  for_each_ring(polygons_of(all), rings, [&](const std::vector<Vec2>& ring) {
+    for (std::size_t i = 0; i < ring.size(); ++i) clip_segment(ring[i], ring[(i + 1) % ring.size()], box, s.boundary);
+  });
+  PolygonSet inside = all;
+  inside.intersection(to_polygon({{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y},
+                                  {box.min_x, box.max_y}}));
+  triangulate(polygons_of(inside), false, s);
   return s;
 }
 

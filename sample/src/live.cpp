@@ -53,7 +53,7 @@ LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::m
   mo.strict = opts_.strict;
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   graph_ = std::make_unique<rasterize::RoadGraph>(rasterize::read_map(opts_.map, frame, mo));
-  scene_ = std::make_unique<rasterize::Scene>(rasterize::build_road_surface(*graph_));
+  scene_ = std::make_unique<rasterize::Scene>(*graph_);
   router_ = std::make_unique<rasterize::FrameRouter>(ds, *graph_, opts_.route, opts_.crop);
 }
 

@@ -74,8 +74,8 @@ void run(const Args& a) {
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const auto rep = rasterize::run_batch(ds, g, *scene, bo, record);
   std::cout << "map: " << rasterize::describe(g.stats) << "\n"
-            << "surface: " << scene->surface().triangles.size() << " triangles, "
-            << scene->surface().boundary.size() << " edge segments\n"
+            << "surface: " << scene->stats().tiles_built << " of " << scene->stats().tiles << " tiles built, "
+            << scene->stats().triangles << " triangles, " << scene->stats().edges << " edge segments\n"
             << "crops: " << rep.selected << " of " << rep.frames << " frames"
             << (bo.shard_count > 1 ? " (shard " + a.shard + ")" : "") << ", " << rep.written << " written, "
             << rep.kept << " kept, " << rep.no_route << " without a route -> " << rep.index.string() << "\n";

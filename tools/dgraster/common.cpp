@@ -5,7 +5,6 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
-#include "dgkit/rasterize/surface.hpp"
 
 namespace dgkit::tools::dgraster {
 
@@ -107,7 +106,7 @@ rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame) {
 }
 
 std::unique_ptr<rasterize::Scene> build_scene(const rasterize::RoadGraph& g) {
-  return std::make_unique<rasterize::Scene>(rasterize::build_road_surface(g));
+  return std::make_unique<rasterize::Scene>(g);
 }
 
 nlohmann::json crop_json(const rasterize::CropOptions& c) {

@@ -3,7 +3,8 @@
 // width (a rectangle per segment, a disc at ends and bends), all unioned exactly
 // (Polygon_set_2, exact kernel), then triangulated (constrained Delaunay, inside faces only).
 // The union makes the triangles disjoint, so the rasteriser can add their coverage without
-// double counting, and its boundary is the road edge (kerb) layer.
+// double counting, and its boundary is the road edge (kerb) layer. build_surface_in does the
+// same for the part of the union inside one box: the lazily built tiles of scene.hpp.
 #include <cstddef>
 #include <vector>
 
@@ -36,6 +37,19 @@ std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, do
                                                const SurfaceOptions& opts = {});
 
 RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts = {});
+
+// An axis-aligned box [min_x, max_x) x [min_y, max_y) (m).
+struct Box {
+  double min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+};
+
+// The surface of the union of polygons (as buffer_polyline gives them) inside box: triangles
+// of the union clipped exactly to the box (so the triangles of neighbouring boxes are disjoint
+// and meet on shared vertices), and the union's boundary cut at the box, each piece kept by
+// the box its midpoint lies in (half-open), so no box adds edges along its own sides and a
+// piece on a side belongs to one box. Equal to build_road_surface's surface inside box when
+// polygons holds every polygon that reaches the box.
+RoadSurface build_surface_in(const std::vector<std::vector<Vec2>>& polygons, const Box& box);
 
 // The same surface shifted by (dx, dy) appended n times (bench: a map n times larger).
 RoadSurface tile_surface(const RoadSurface& s, int nx, int ny, double dx, double dy);
