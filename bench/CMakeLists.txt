@@ -13,9 +13,11 @@ add_executable(bench_eval bench_eval.cpp)
 target_link_libraries(bench_eval PRIVATE dgkit::metrics nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(bench_eval PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-add_executable(bench_raster bench_raster.cpp)
+add_executable(bench_raster bench_raster.cpp bench_raster_mapsize.cpp)
 target_link_libraries(bench_raster PRIVATE dgkit::rasterize opencv_core opencv_imgproc nlohmann_json::nlohmann_json TBB::tbb
-  dgkit_warnings)
+  Osmium::Osmium dgkit_warnings)
+# libosmium's headers (the map generator of figure 5) trip -Wconversion and -Wshadow.
+set_source_files_properties(bench_raster_mapsize.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
 target_compile_definitions(bench_raster PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

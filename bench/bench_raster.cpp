@@ -9,9 +9,12 @@
 //   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x);
 //   4. crops per second written as files by run_batch (dgraster batch's code: routes, drawing,
 //      PNG, atomic files, all threads) against the Python baseline drawing and cv2.imwrite-ing
-//      the same crops in one process (target >= 5x).
+//      the same crops in one process (target >= 5x);
+//   5. setup (read, surface, first crop), memory and ms per crop on Oxford, 10x and 100x tiled
+//      copies of it, whole-map union against lazy tiles (bench_raster_mapsize.cpp; targets at
+//      100x: setup and memory <= 2x Oxford's, ms per crop <= 1.3x).
 //
-//   bench_raster [--crops N] [--repeat R]
+//   bench_raster [--crops N] [--repeat R] [--only-map-size] [--no-old-at-100] [--keep-maps DIR]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -31,6 +34,7 @@
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/route.hpp"
 #include "dgkit/rasterize/surface.hpp"
+#include "bench_raster_mapsize.hpp"
 
 using namespace dgkit;
 using namespace dgkit::rasterize;
@@ -201,11 +205,19 @@ double ms_per(int n, int repeat, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && !std::strcmp(argv[1], "--map-size-case")) return bench::map_size_case(argc, argv);
   int crops = 400, repeat = 3;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool only_map_size = false, old_at_100 = true;
+  const char* keep_maps = nullptr;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--only-map-size")) only_map_size = true;
+    if (!std::strcmp(argv[i], "--no-old-at-100")) old_at_100 = false;
+    if (i + 1 >= argc) continue;
     if (!std::strcmp(argv[i], "--crops")) crops = std::max(1, std::atoi(argv[i + 1]));
     if (!std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[i + 1]));
+    if (!std::strcmp(argv[i], "--keep-maps")) keep_maps = argv[i + 1];
   }
+  if (only_map_size) return bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
   set_denormal_flags_for_this_thread();
   const LocalFrame frame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});
   auto t0 = Clock::now();
@@ -309,5 +321,7 @@ int main(int argc, char** argv) {
   std::printf("4. batch, crops drawn and written as PNG files: dgraster run_batch (graph routes, %d threads) %.0f crops/s; "
               "Python draw + cv2.imwrite (1 process) %.0f crops/s: %.2fx (target >= 5x)\n",
               tbb_threads(), 1e3 / batch_ms, 1e3 / py_written, py_written / batch_ms);
-  return std::llabs(checksum - py_sum) <= checksum / 10000 ? 0 : 1;
+  std::fflush(stdout);
+  const int fig5 = bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
+  return std::llabs(checksum - py_sum) <= checksum / 10000 && fig5 == 0 ? 0 : 1;
 }

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <unordered_map>
-#include <unordered_set>
+#include <algorithm>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/rasterize/map.hpp"
@@ -52,12 +52,12 @@ class RoadHandler : public osmium::handler::Handler {
                                     ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
     ++g_.stats.nodes;
     if (g_.stats.has_bounds && !bounds_.contains(n.location())) ++g_.stats.nodes_outside_bounds;
-    node_ids_.insert(n.id());
+    node_ids_.push_back(n.id());
   }
 
   void way(const osmium::Way& w) {
     ++g_.stats.ways;
-    way_ids_.insert(w.id());
+    way_ids_.push_back(w.id());
     const char* hw = w.tags()["highway"];
     if (hw == nullptr) return;
     ++g_.stats.highway_ways;
@@ -120,16 +120,18 @@ class RoadHandler : public osmium::handler::Handler {
 
   void relation(const osmium::Relation& r) {
     ++g_.stats.relations;
-    relation_ids_.insert(r.id());
+    relation_ids_.push_back(r.id());
     for (const auto& m : r.members()) members_.emplace_back(m.type(), m.ref());
   }
 
   void finish() {
     g_.stats.relation_members = static_cast<std::int64_t>(members_.size());
+    for (auto* ids : {&node_ids_, &way_ids_, &relation_ids_}) std::sort(ids->begin(), ids->end());
     for (const auto& [type, ref] : members_) {
-      const bool known = type == osmium::item_type::node   ? node_ids_.count(ref) > 0
-                         : type == osmium::item_type::way  ? way_ids_.count(ref) > 0
-                                                           : relation_ids_.count(ref) > 0;
+      const auto& ids = type == osmium::item_type::node  ? node_ids_
+                        : type == osmium::item_type::way ? way_ids_
+                                                         : relation_ids_;
+      const bool known = std::binary_search(ids.begin(), ids.end(), ref);
       if (!known) ++g_.stats.relation_members_missing;
     }
   }
@@ -141,7 +143,9 @@ class RoadHandler : public osmium::handler::Handler {
   osmium::Box bounds_;
   RoadGraph& g_;
   std::unordered_map<std::int64_t, std::uint32_t> graph_index_;
-  std::unordered_set<std::int64_t> node_ids_, way_ids_, relation_ids_;
+  // Every id in the file, for the relation members missing from it: sorted vectors, 8 bytes an
+  // id (a hash set took ~6x the memory and a fifth of the time of reading a large extract).
+  std::vector<std::int64_t> node_ids_, way_ids_, relation_ids_;
   std::vector<std::pair<osmium::item_type, std::int64_t>> members_;
 };
 
