@@ -20,6 +20,7 @@
 #include <random>
 #include <string>
 
+#include "dgkit/rasterize/map_cache.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/route.hpp"
 #include "dgkit/rasterize/surface.hpp"
@@ -88,13 +89,14 @@ struct Row {
   std::string map;
   int copies = 0;
   double mb = 0;
-  nlohmann::json old_case, new_case;
+  nlohmann::json old_case, new_case, cached_case;
 };
 
 nlohmann::json run_case(const char* self, const fs::path& map, const char* mode, int crops, int repeat,
-                        std::size_t first_edges) {
+                        std::size_t first_edges, double tile_m = SceneOptions{}.tile_m) {
   const std::string cmd = std::string(self) + " --map-size-case " + map.string() + " " + mode + " " +
-                          std::to_string(crops) + " " + std::to_string(repeat) + " " + std::to_string(first_edges);
+                          std::to_string(crops) + " " + std::to_string(repeat) + " " + std::to_string(first_edges) +
+                          " " + std::to_string(tile_m);
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return nullptr;
   std::string out;
@@ -108,22 +110,34 @@ nlohmann::json run_case(const char* self, const fs::path& map, const char* mode,
 double num(const nlohmann::json& j, const char* k) { return j.is_object() ? j.value(k, 0.0) : 0.0; }
 
 void print_row(const Row& r, const Row& base) {
-  for (const char* mode : {"old", "new"}) {
-    const auto& c = std::string(mode) == "old" ? r.old_case : r.new_case;
-    const auto& b = std::string(mode) == "old" ? base.old_case : base.new_case;
+  for (const std::string mode : {"old", "new", "new+cache"}) {
+    const auto& c = mode == "old" ? r.old_case : mode == "new" ? r.new_case : r.cached_case;
+    const auto& b = mode == "old" ? base.old_case : mode == "new" ? base.new_case : base.cached_case;
     if (!c.is_object()) {
-      std::printf("   %-9s %4dx %6.1f MB  %-3s  (not run)\n", r.map.c_str(), r.copies, r.mb, mode);
+      std::printf("   %-7s %4dx %5.1f MB  %-9s (not run)\n", r.map.c_str(), r.copies, r.mb, mode.c_str());
       continue;
     }
     const double setup = num(c, "read_s") + num(c, "scene_s") + num(c, "first_crop_s");
     const double bsetup = num(b, "read_s") + num(b, "scene_s") + num(b, "first_crop_s");
-    std::printf("   %-9s %4dx %6.1f MB  %-3s  read %6.2f s  surface %6.2f s  1st crop %6.3f s  = %6.2f s (%5.2fx)"
+    std::printf("   %-7s %4dx %5.1f MB  %-9s read %6.3f s  surface %6.2f s  1st crop %6.3f s  = %6.2f s (%5.2fx)"
                 "  mem %7.1f MB (%5.2fx; graph %6.1f)  %.3f ms/crop (%4.2fx)  tiles %g/%g\n",
-                r.map.c_str(), r.copies, r.mb, mode, num(c, "read_s"), num(c, "scene_s"), num(c, "first_crop_s"), setup,
+                r.map.c_str(), r.copies, r.mb, mode.c_str(), num(c, "read_s"), num(c, "scene_s"), num(c, "first_crop_s"), setup,
                 setup / bsetup, num(c, "mem_mb"), num(c, "mem_mb") / num(b, "mem_mb"), num(c, "graph_mb"),
                 num(c, "ms_per_crop"), num(c, "ms_per_crop") / num(b, "ms_per_crop"), num(c, "tiles_built"),
                 num(c, "tiles"));
   }
+}
+
+void print_ratios(const nlohmann::json& o, const nlohmann::json& c, const char* what) {
+  if (!o.is_object() || !c.is_object()) return;
+  const double so = num(o, "read_s") + num(o, "scene_s") + num(o, "first_crop_s");
+  const double sc = num(c, "read_s") + num(c, "scene_s") + num(c, "first_crop_s");
+  std::printf("   %s, 100x vs Oxford: setup %.2fx (without reading the map %.2fx), memory %.2fx (without the graph "
+              "%.2fx) (targets <= 2x); ms per crop %.2fx (target <= 1.3x); graph route setup (one goal) %.1f vs %.1f ms\n",
+              what, sc / so, (num(c, "scene_s") + num(c, "first_crop_s")) / (num(o, "scene_s") + num(o, "first_crop_s")),
+              num(c, "mem_mb") / num(o, "mem_mb"),
+              (num(c, "mem_mb") - num(c, "graph_mb")) / (num(o, "mem_mb") - num(o, "graph_mb")),
+              num(c, "ms_per_crop") / num(o, "ms_per_crop"), 1e3 * num(c, "router_s"), 1e3 * num(o, "router_s"));
 }
 
 }  // namespace
@@ -131,13 +145,17 @@ void print_row(const Row& r, const Row& base) {
 int map_size_case(int argc, char** argv) {
   if (argc < 7) return 2;
   const fs::path map = argv[2];
-  const bool old = std::string(argv[3]) == "old";
+  const std::string mode = argv[3];
+  const bool old = mode == "old";
   const int crops = std::atoi(argv[4]), repeat = std::atoi(argv[5]);
   const auto first_edges = static_cast<std::size_t>(std::atoll(argv[6]));
   set_denormal_flags_for_this_thread();
   const double rss0 = rss_mb();
   auto t0 = Clock::now();
-  const RoadGraph g = read_map(map, LocalFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0}));
+  const LocalFrame frame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});
+  MapCacheReport cache;
+  const RoadGraph g = mode == "cached" ? read_map_cached(map, frame, {}, default_map_cache(map), cache)
+                                       : read_map(map, frame);
   const double read_s = seconds_since(t0), graph_mb = rss_mb() - rss0;
   // Poses on edges of the first copy near its centre, the same in every map.
   std::mt19937 rng(42);
@@ -151,7 +169,9 @@ int map_size_case(int argc, char** argv) {
     poses.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), std::atan2(b.y - a.y, b.x - a.x)});
   }
   t0 = Clock::now();
-  const auto scene = old ? std::make_unique<Scene>(build_road_surface(g)) : std::make_unique<Scene>(g);
+  SceneOptions so;
+  if (argc > 7) so.tile_m = std::atof(argv[7]);
+  const auto scene = old ? std::make_unique<Scene>(build_road_surface(g)) : std::make_unique<Scene>(g, so);
   const double scene_s = seconds_since(t0);
   Rasterizer r(*scene, CropOptions{});
   CropImage img;
@@ -161,7 +181,7 @@ int map_size_case(int argc, char** argv) {
   const auto tiles_one = scene->stats();
   t0 = Clock::now();
   for (const auto& p : poses) r.render(p, {}, img);
-  const double first_pass_ms = 1e3 * seconds_since(t0) / crops;
+  const double first_pass_ms = 1e3 * seconds_since(t0) / crops, mem_pass_mb = rss_mb() - rss0;
   double best = 1e300;
   for (int k = 0; k < repeat; ++k) {
     t0 = Clock::now();
@@ -176,10 +196,11 @@ int map_size_case(int argc, char** argv) {
   const nlohmann::json j = {{"read_s", read_s},          {"graph_mb", graph_mb},
                             {"scene_s", scene_s},        {"first_crop_s", first_crop_s},
                             {"mem_mb", mem_mb},          {"peak_mb", peak_rss_mb() - rss0},
-                            {"ms_per_crop", best},       {"first_pass_ms_per_crop", first_pass_ms},
+                            {"ms_per_crop", best},       {"first_pass_ms_per_crop", first_pass_ms}, {"mem_pass_mb", mem_pass_mb},
                             {"router_s", router_s},      {"tiles", tiles_one.tiles},
                             {"tiles_built", tiles_one.tiles_built}, {"tiles_built_all", scene->stats().tiles_built},
-                            {"nodes", g.nodes.size()},   {"ways", g.ways.size()}};
+                            {"nodes", g.nodes.size()},   {"ways", g.ways.size()},
+                            {"cache_hit", cache.hit}};
   std::printf("%s\n", j.dump().c_str());
   return 0;
 }
@@ -201,21 +222,23 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
     rows[k].mb = static_cast<double>(fs::file_size(f)) / (1024.0 * 1024.0);
     if (k + 1 < rows.size() || old_at_largest) rows[k].old_case = run_case(self, f, "old", crops, repeat, first_edges);
     rows[k].new_case = run_case(self, f, "new", crops, repeat, first_edges);
+    (void)run_case(self, f, "cached", 1, 1, first_edges);  // writes the cache file
+    rows[k].cached_case = run_case(self, f, "cached", crops, repeat, first_edges);
     print_row(rows[k], rows[0]);
     std::fflush(stdout);
   }
-  const auto& o = rows[0].new_case;
-  const auto& c = rows.back().new_case;
-  if (o.is_object() && c.is_object()) {
-    const double so = num(o, "read_s") + num(o, "scene_s") + num(o, "first_crop_s");
-    const double sc = num(c, "read_s") + num(c, "scene_s") + num(c, "first_crop_s");
-    std::printf("   lazy tiles, 100x vs Oxford: setup %.2fx (without reading the file %.2fx), memory %.2fx (without the "
-                "graph %.2fx) (targets <= 2x); ms per crop %.2fx (target <= 1.3x); graph route setup (one goal) %.1f vs %.1f ms\n",
-                sc / so, (num(c, "scene_s") + num(c, "first_crop_s")) / (num(o, "scene_s") + num(o, "first_crop_s")),
-                num(c, "mem_mb") / num(o, "mem_mb"),
-                (num(c, "mem_mb") - num(c, "graph_mb")) / (num(o, "mem_mb") - num(o, "graph_mb")),
-                num(c, "ms_per_crop") / num(o, "ms_per_crop"), 1e3 * num(c, "router_s"), 1e3 * num(o, "router_s"));
+  // The tile size: the first crop's setup against the cost of a drive (the first pass builds
+  // the tiles its 400 m disc of poses reaches) and a warm crop, on the largest map.
+  const fs::path largest = dir / "oxford-100x.osm.pbf";
+  std::printf("   tile size on the 100x map: side, first crop (s), first pass (ms per crop), warm (ms per crop), "
+              "memory after the first pass (MB), tiles built\n");
+  for (const double t : {64.0, 128.0, 256.0, 512.0, 1024.0}) {
+    const auto j = run_case(self, largest, "new", crops, repeat, first_edges, t);
+    std::printf("   %6.0f m  %6.3f  %6.3f  %6.3f  %6.1f  %g\n", t, num(j, "first_crop_s"),
+                num(j, "first_pass_ms_per_crop"), num(j, "ms_per_crop"), num(j, "mem_pass_mb"), num(j, "tiles_built_all"));
   }
+  print_ratios(rows[0].new_case, rows.back().new_case, "lazy tiles (first run)");
+  print_ratios(rows[0].cached_case, rows.back().cached_case, "lazy tiles + graph cache (second run)");
   if (!keep_dir) fs::remove_all(dir);
   for (const auto& r : rows)
     if (!r.new_case.is_object()) return 1;

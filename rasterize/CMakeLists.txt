@@ -6,6 +6,7 @@ add_library(dgkit_rasterize
   src/batch.cpp
   src/frames.cpp
   src/graph.cpp
+  src/map_cache.cpp
   src/opendrive.cpp
   src/opendrive_parse.cpp
   src/opendrive_geometry.cpp

@@ -22,6 +22,7 @@ add_executable(dgkit_tests
   unit/test_raster_crop.cpp
   unit/test_raster_pbf.cpp
   unit/test_raster_tiles.cpp
+  unit/test_map_cache.cpp
   unit/test_opendrive.cpp
   unit/test_fuzz_regressions.cpp
   unit/test_synth_drive.cpp

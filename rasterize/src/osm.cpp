@@ -15,6 +15,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/rasterize/map.hpp"
 #include "osm_errors.hpp"
+#include "osm_roads.hpp"
 
 namespace dgkit::rasterize {
 
@@ -42,9 +43,8 @@ int parse_lanes(const char* s) {
 
 class RoadHandler : public osmium::handler::Handler {
  public:
-  RoadHandler(const std::string& file, const LocalFrame& frame, const MapOptions& opts,
-              const osmium::Box& bounds, RoadGraph& g)
-      : file_(file), frame_(frame), opts_(opts), bounds_(bounds), g_(g) {}
+  RoadHandler(const std::string& file, const MapOptions& opts, const osmium::Box& bounds, OsmRoads& g)
+      : file_(file), opts_(opts), bounds_(bounds), g_(g) {}
 
   void node(const osmium::Node& n) {
     if (!n.location().valid())  // e.g. lat="1e300", or no lat/lon: not a cut extract, a broken file
@@ -96,9 +96,7 @@ class RoadHandler : public osmium::handler::Handler {
       auto it = graph_index_.find(nr.ref());
       std::uint32_t idx;
       if (it == graph_index_.end()) {
-        const Eigen::Vector3d p = frame_.forward(
-            {nr.location().lat(), nr.location().lon(), frame_.origin().alt});
-        idx = g_.add_node({p.x(), p.y()}, nr.ref());
+        idx = g_.add_node(nr.location().lat(), nr.location().lon(), nr.ref());
         graph_index_.emplace(nr.ref(), idx);
       } else {
         idx = it->second;
@@ -111,7 +109,7 @@ class RoadHandler : public osmium::handler::Handler {
       if (r.size() < 2) continue;
       Way piece = proto;
       piece.nodes = std::move(r);
-      g_.add_way(std::move(piece));
+      g_.ways.push_back(std::move(piece));
       ++kept;
     }
     if (kept == 0) ++g_.stats.ways_dropped;
@@ -138,10 +136,9 @@ class RoadHandler : public osmium::handler::Handler {
 
  private:
   const std::string& file_;
-  const LocalFrame& frame_;
   const MapOptions& opts_;
   osmium::Box bounds_;
-  RoadGraph& g_;
+  OsmRoads& g_;
   std::unordered_map<std::int64_t, std::uint32_t> graph_index_;
   // Every id in the file, for the relation members missing from it: sorted vectors, 8 bytes an
   // id (a hash set took ~6x the memory and a fifth of the time of reading a large extract).
@@ -151,11 +148,17 @@ class RoadHandler : public osmium::handler::Handler {
 
 }  // namespace
 
-RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame,
-                   const MapOptions& opts) {
+std::uint32_t OsmRoads::add_node(double node_lat, double node_lon, std::int64_t id) {
+  lat.push_back(node_lat);
+  lon.push_back(node_lon);
+  node_ids.push_back(id);
+  return static_cast<std::uint32_t>(node_ids.size() - 1);
+}
+
+OsmRoads read_osm_roads(const std::filesystem::path& path, const MapOptions& opts) {
   const std::string file = path.string();
   if (!std::filesystem::is_regular_file(path)) throw DataError(file, 0, "no such map file");
-  RoadGraph g;
+  OsmRoads g;
   detail::with_osm_errors(file, [&] {
     osmium::io::Reader reader{osmium::io::File{file}};
     const osmium::Box bounds = reader.header().box();
@@ -163,13 +166,30 @@ RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame,
     Index pos, neg;
     LocationHandler locations{pos, neg};
     locations.ignore_errors();  // missing nodes are counted by RoadHandler
-    RoadHandler roads{file, frame, opts, bounds, g};
+    RoadHandler roads{file, opts, bounds, g};
     osmium::apply(reader, locations, roads);
     reader.close();
     roads.finish();
   });
+  return g;
+}
+
+RoadGraph project(const OsmRoads& roads, const LocalFrame& frame) {
+  RoadGraph g;
+  g.stats = roads.stats;
+  g.nodes.reserve(roads.node_ids.size());
+  g.node_ids.reserve(roads.node_ids.size());
+  for (std::size_t i = 0; i < roads.node_ids.size(); ++i) {
+    const Eigen::Vector3d p = frame.forward({roads.lat[i], roads.lon[i], frame.origin().alt});
+    g.add_node({p.x(), p.y()}, roads.node_ids[i]);
+  }
+  for (const auto& w : roads.ways) g.add_way(w);
   g.finalize();
   return g;
+}
+
+RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame, const MapOptions& opts) {
+  return project(read_osm_roads(path, opts), frame);
 }
 
 }  // namespace dgkit::rasterize

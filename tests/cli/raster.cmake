@@ -11,6 +11,15 @@ dgkit_cli_test(NAME raster.crop_oxford_latlon
   COMMAND sh -c "${DGR} crop --map ${OXF} --lat 51.7598 --lon -1.2617 --yaw 0.5 -o c.png && ${DGR} crop --map ${OXF} --lat 51.7598 --lon -1.2617 --yaw 0.5 -o d.png --width 200 --height 100 --resolution 1 --ego 0.5,0.5 && ${DGR} crop --map ${OXF} --lat 51.7598 --lon -1.2617 --yaw 0.5 -o e.png >/dev/null && cmp c.png e.png"
   STDOUT_MATCH "^c.png: 400x200 px, 0.5 m/px, pose x 0 y 0 yaw 0.5, route none\nd.png: 200x100 px, 1 m/px")
 
+# The graph cache (docs/dgraster.md#map-size-tiles-and-the-graph-cache): written next to a copy
+# of the map, then used; the crop is the same byte for byte; a corrupt cache is rewritten with a
+# warning, never an error.
+dgkit_cli_test(NAME raster.map_cache
+  COMMAND sh -c "cp ${OXF} m.osm.bz2 && ${DGR} crop --map m.osm.bz2 --lat 51.7598 --lon -1.2617 --yaw 0.5 -o a.png >/dev/null && ${DGR} crop --map m.osm.bz2 --map-cache auto --lat 51.7598 --lon -1.2617 --yaw 0.5 -o b.png >/dev/null && test -s m.osm.bz2.dgkit-graph && ${DGR} crop --map m.osm.bz2 --map-cache auto --lat 51.7598 --lon -1.2617 --yaw 0.5 -o c.png && cmp a.png b.png && cmp a.png c.png && echo garbage > m.osm.bz2.dgkit-graph && ${DGR} crop --map m.osm.bz2 --map-cache auto --lat 51.7598 --lon -1.2617 --yaw 0.5 -o d.png >/dev/null && cmp a.png d.png && ${DGR} crop --map m.osm.bz2 --map-cache auto --lat 51.7598 --lon -1.2617 --yaw 0.5 -o e.png >/dev/null"
+  STDOUT_MATCH "^c.png: 400x200 px"
+  STDERR_MATCH "^dgraster: warning: --map-cache: cache file 'm.osm.bz2.dgkit-graph' ignored: not a dgkit graph cache
+$")
+
 dgkit_cli_test(NAME raster.synth_validate_batch_resume
   SETUP "${MAKE_OXDS}"
   COMMAND sh -c "@BIN@/dgconvert validate ds && ${DGR} batch --dataset ds --map ${OXF} --route graph && ${DGR} batch --dataset ds --map ${OXF} --route graph && head -2 ds/routemaps/default/index.csv"

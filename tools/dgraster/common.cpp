@@ -5,6 +5,7 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
+#include "dgkit/rasterize/map_cache.hpp"
 
 namespace dgkit::tools::dgraster {
 
@@ -12,6 +13,10 @@ void add_map_options(CLI::App* cmd, MapArgs& a) {
   cmd->add_option("--map", a.map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")
       ->required();
   cmd->add_flag("--strict", a.strict, "a drivable way referencing a node not in the file is an error");
+  cmd->add_option("--map-cache", a.cache,
+                  "parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to the map) or a file; "
+                  "keyed by the map's SHA-256 and --strict, rewritten when it does not match")
+      ->capture_default_str();
 }
 
 void add_crop_options(CLI::App* cmd, CropArgs& a) {
@@ -83,7 +88,17 @@ rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame) {
   rasterize::MapOptions mo;
   mo.strict = a.strict;
   mo.file_frame = a.file_frame;
-  auto g = rasterize::read_map(a.map, frame, mo);
+  rasterize::RoadGraph g;
+  if (a.cache == "none") {
+    g = rasterize::read_map(a.map, frame, mo);
+  } else {
+    if (a.cache.empty()) throw UsageError("--map-cache: expected none, auto or a file name, got ''");
+    const auto file = a.cache == "auto" ? rasterize::default_map_cache(a.map) : std::filesystem::path(a.cache);
+    rasterize::MapCacheReport rep;
+    g = rasterize::read_map_cached(a.map, frame, mo, file, rep);
+    if (!rep.note.empty() && !rasterize::is_opendrive_file(a.map))
+      std::cerr << "dgraster: warning: --map-cache: " << rep.note << "\n";
+  }
   const auto& s = g.stats;
   if (s.odr_roads > 0) {
     if (s.odr_contacts_missing > 0)

@@ -13,6 +13,7 @@ struct MapArgs {
   std::string map;
   bool strict = false;
   bool file_frame = false;  // OpenDRIVE: the file's own x/y (crop --x/--y without a frame)
+  std::string cache = "none";  // road graph cache file: none, auto (next to the map) or a path
 };
 struct CropArgs {
   rasterize::CropOptions crop;
