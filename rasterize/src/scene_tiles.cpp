@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "dgkit/core/error.hpp"
 
@@ -62,8 +63,11 @@ bool disc_reaches(const T& b, Vec2 c, double r2) {
 }  // namespace
 
 std::string SceneOptions::check() const {
-  if (!(tile_m >= 1.0 && tile_m <= 100000.0))
-    return "tile_m = " + std::to_string(tile_m) + ": must be in [1, 100000] m";
+  if (!(tile_m >= 1.0 && tile_m <= 100000.0)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", tile_m);
+    return std::string("tile_m = ") + buf + ": must be in [1, 100000] m";
+  }
   if (surface.disc_sides < 3 || surface.disc_sides > 256)
     return "disc_sides = " + std::to_string(surface.disc_sides) + ": must be 3..256";
   return {};
