@@ -120,14 +120,15 @@ for m in $METHODS; do
 done
 for d in $domains; do
   step "dgeval predict cv on $d" "$bin/dgeval" predict --baseline cv --dataset "$out/$d" -o "$out/pred/cv_$d.csv"
+  step "dgeval predict ca on $d" "$bin/dgeval" predict --baseline ca --dataset "$out/$d" -o "$out/pred/ca_$d.csv"
 done
 
 specs=""      # METHOD,DATASET,PREDICTIONS for dgeval compare
 rspecs=""     # the same with the run's config.json for dgeval report
-for m in $METHODS cv; do
+for m in $METHODS cv ca; do
   for d in $domains; do
     specs="$specs $m,$out/$d,$out/pred/${m}_$d.csv"
-    if [ "$m" = cv ]; then rspecs="$rspecs $m,$out/$d,$out/pred/${m}_$d.csv"
+    if [ "$m" = cv ] || [ "$m" = ca ]; then rspecs="$rspecs $m,$out/$d,$out/pred/${m}_$d.csv"
     else rspecs="$rspecs $m,$out/$d,$out/pred/${m}_$d.csv,$out/runs/$m/config.json"; fi
   done
 done

@@ -60,7 +60,7 @@ gen() {  # gen STYLE FRAMES SEED OUT [more dgsynth options]
   $bin/dgsynth $render --style "$style" --frames "$frames" --seed "$seed" -o "$dir" "$@"
 }
 raw=$out/raw
-rm -rf "$out/rc" "$out/heldout" "$out/kitti" "$out/clear" "$out/rain" "$out/run" "$out/run_e2e" "$out"/pred_*.csv "$out"/cv_*.csv
+rm -rf "$out/rc" "$out/heldout" "$out/kitti" "$out/clear" "$out/rain" "$out/run" "$out/run_e2e" "$out"/pred_*.csv "$out"/cv_*.csv "$out"/ca_*.csv
 mkdir -p "$raw"
 
 step "dgsynth robotcar x3 (2 training runs + 1 held-out, 320 frames, 16 Hz)" sh -c "
@@ -91,17 +91,18 @@ step "dgtrain e2e-nt --preset cpu (RobotCar, 3000 steps)" \
 step "dgtrain ours --preset cpu (RobotCar, GAN 1000, latents 100, 1000 + 2000 steps)" \
   $bin/dgtrain ours --dataset "$out/rc" -o "$out/run" --preset cpu --gan-steps 1000 --latent-steps 100 --pretrain-steps 1000 \
   --steps 2000 --threads 2
-step "dgtrain predict x8, dgeval predict --baseline cv x4" sh -c "
+step "dgtrain predict x8, dgeval predict --baseline cv|ca x8" sh -c "
   for d in $domains; do
     $bin/dgtrain predict --model $out/run/model.pt --dataset $out/\$d -o $out/pred_\$d.csv --threads 2 &&
     $bin/dgtrain predict --model $out/run_e2e/model.pt --dataset $out/\$d -o $out/pred_e2e_\$d.csv --threads 2 &&
-    $bin/dgeval predict --baseline cv --dataset $out/\$d -o $out/cv_\$d.csv || exit 1
+    $bin/dgeval predict --baseline cv --dataset $out/\$d -o $out/cv_\$d.csv &&
+    $bin/dgeval predict --baseline ca --dataset $out/\$d -o $out/ca_\$d.csv || exit 1
   done"
 step "dgconvert validate x5" sh -c "for d in rc $domains; do $bin/dgconvert validate $out/\$d || exit 1; done"
 specs=""
-for m in Ours E2E-NT CV; do
+for m in Ours E2E-NT CV CA; do
   for d in $domains; do
-    case $m in Ours) f=pred_$d ;; E2E-NT) f=pred_e2e_$d ;; CV) f=cv_$d ;; esac
+    case $m in Ours) f=pred_$d ;; E2E-NT) f=pred_e2e_$d ;; CV) f=cv_$d ;; CA) f=ca_$d ;; esac
     specs="$specs $m,$out/$d,$out/$f.csv"
   done
 done
@@ -122,7 +123,9 @@ done
 echo "== cross-domain ADE in metres, 95 % bootstrap intervals (table also in $out/table.csv)"
 echo "   trained on two 20 s RobotCar runs with the cpu recipe at a demo budget; robotcar-heldout is"
 echo "   a third run of the same style on another route (in-domain), the rest are other domains."
-echo "   At this budget the models are not converged: see docs/experiment.md for the full runs."
+echo "   CV: constant velocity; CA: constant acceleration from the past 0.5 s (dgeval --baseline ca),"
+echo "   the stronger trivial reference. At this budget the models are not converged; read the"
+echo "   robotcar-heldout column against both rows. docs/experiment.md has the full runs."
 # shellcheck disable=SC2086
 $bin/dgeval compare $specs --train-env 2014-12-09-13-21-02 --train-env 2015-05-19-14-06-38 --bootstrap 500
 echo "== the same RobotCar data from Python (samples/python/train_minimal.py, $out/step12.log):"

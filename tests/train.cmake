@@ -5,9 +5,10 @@ add_executable(dgkit_train_tests
   unit/test_train_nn.cpp
   unit/test_train_run.cpp
   unit/test_train_datasets.cpp
+  unit/test_train_kinematics.cpp
   unit/test_train_learning.cpp
   unit/test_train_fuzz_regressions.cpp)
-target_link_libraries(dgkit_train_tests PRIVATE dgkit::train GTest::gtest
+target_link_libraries(dgkit_train_tests PRIVATE dgkit::train dgkit::metrics GTest::gtest
   opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 # The learning checks look at the model itself (white-box): the library's internal headers.
 target_include_directories(dgkit_train_tests PRIVATE ${PROJECT_SOURCE_DIR}/train/src)

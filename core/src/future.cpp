@@ -105,6 +105,23 @@ void FutureSampler::sample(std::size_t i, const std::vector<double>& times,
   sample_future(seq_, i, times, max_gap_s_, [&](std::size_t j) { return q_[j]; }, out);
 }
 
+double past_acceleration(const Sequence& seq, std::size_t i, double window_s, double max_gap_s) {
+  const auto& f = seq.frames;
+  if (i >= f.size() || i == 0 || !(window_s > 0)) return 0.0;
+  const std::int64_t t0 = f[i].t_ns, from = t0 - std::int64_t(window_s * 1e9);
+  std::size_t j = i;  // walk back to the frame at or before t0 - window, stopping at a gap
+  while (j > 0 && f[j].t_ns > from && double(f[j].t_ns - f[j - 1].t_ns) * 1e-9 <= max_gap_s) --j;
+  double v_then = f[j].speed;
+  std::int64_t t_then = f[j].t_ns;
+  if (f[j].t_ns < from && j + 1 <= i) {  // interpolate inside [j, j+1]
+    const double w = double(from - f[j].t_ns) / double(f[j + 1].t_ns - f[j].t_ns);
+    v_then = f[j].speed + w * (f[j + 1].speed - f[j].speed);
+    t_then = from;
+  }
+  if (t_then >= t0) return 0.0;
+  return (f[i].speed - v_then) / (double(t0 - t_then) * 1e-9);
+}
+
 LonLat split_along_heading(double ex, double ey, double heading) {
   const double c = std::cos(heading), s = std::sin(heading);
   return {c * ex + s * ey, -s * ex + c * ey};

@@ -424,4 +424,38 @@ Predictions predict_constant_velocity(const Dataset& ds, const FutureOptions& fu
   return p;
 }
 
+Predictions predict_constant_acceleration(const Dataset& ds, const FutureOptions& future, double accel_window_s) {
+  if (!(accel_window_s > 0 && accel_window_s <= 10))
+    throw UsageError("accel window = " + std::to_string(accel_window_s) + " s: must be in (0, 10]");
+  const std::vector<double> qt = query_times(future);
+  Predictions p;
+  p.file = "<constant-acceleration baseline>";
+  for (const auto& seq : ds.sequences) {
+    for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+      const Frame& f = seq.frames[i];
+      const double c = std::cos(f.yaw), s = std::sin(f.yaw);
+      const double vx = c * f.v.x() + s * f.v.y(), vy = -s * f.v.x() + c * f.v.y();
+      const double v = std::hypot(vx, vy);
+      const double ux = v > 1e-6 ? vx / v : 1.0, uy = v > 1e-6 ? vy / v : 0.0;
+      const double a = past_acceleration(seq, i, accel_window_s, future.max_gap_s);
+      const double t_stop = a < 0 ? v / -a : std::numeric_limits<double>::infinity();
+      PredictionSample smp{seq.info.name, f.index, 0, 1.0, {}};
+      for (double t : qt) {
+        const double tt = std::min(t, t_stop);
+        const double d = v * tt + 0.5 * a * tt * tt;
+        smp.points.push_back({t, ux * d, uy * d, 0});
+      }
+      p.samples.push_back(std::move(smp));
+    }
+  }
+  return p;
+}
+
+Predictions predict_baseline(const Dataset& ds, const std::string& name, const FutureOptions& future,
+                             double accel_window_s) {
+  if (name == "cv") return predict_constant_velocity(ds, future);
+  if (name == "ca") return predict_constant_acceleration(ds, future, accel_window_s);
+  throw UsageError("--baseline: expected " + std::string(kBaselineNames) + ", got '" + name + "'");
+}
+
 }  // namespace dgkit::metrics

@@ -49,6 +49,7 @@ class TrajectoryDataset(_Dataset):
         return {
             "image": _torch.from_numpy(s["image"]),
             "speed": _torch.from_numpy(s["speed"]),
+            "accel": _torch.from_numpy(s["accel"]),
             "future": _torch.from_numpy(s["future"]),
             "heading": _torch.from_numpy(s["heading"]),
             "mask": _torch.from_numpy(s["mask"]),

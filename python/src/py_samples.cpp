@@ -113,6 +113,7 @@ py::dict item(const PySamples& s, std::int64_t index) {
   py::dict d;
   d["image"] = image;
   d["speed"] = py::array_t<float>(std::vector<py::ssize_t>{}, std::vector<float>{src.speed(i)}.data());
+  d["accel"] = py::array_t<float>(std::vector<py::ssize_t>{}, std::vector<float>{src.accel(i)}.data());
   d["future"] = future;
   d["heading"] = heading;
   d["mask"] = mask;
@@ -155,6 +156,7 @@ py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
   else
     d["image"] = as_array(b.images, {n, b.channels, b.height, b.width});
   d["speed"] = as_array(b.speed, {n});
+  d["accel"] = as_array(b.accel, {n});
   d["future"] = as_array(b.future, {n, k, 2});
   d["heading"] = as_array(b.heading, {n, k});
   d["mask"] = as_array(b.mask, {n, k});
@@ -195,7 +197,8 @@ void bind_samples(py::module_& m) {
                         R"(The training samples of a dataset, built by the same C++ code as dgtrain's loader.
 
 s[i] is a dict of NumPy arrays: image float32 (6, H, W) in [0, 1] (camera RGB, then route map
-road/edges/route), speed float32 (), future float32 (K, 2), heading float32 (K), mask float32
+road/edges/route), speed float32 (), accel float32 () (m/s², the recent acceleration from past
+frames: (v(t) - v(t - 0.5 s)) / 0.5 s, as dgtrain computes it), future float32 (K, 2), heading float32 (K), mask float32
 (K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i).)")
       .def(py::init([](const PathOrPaths& path, int width, int height, std::optional<std::string> routemaps,
                        std::optional<PathOrPaths> map, const std::string& route, int crop_width,

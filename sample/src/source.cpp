@@ -102,6 +102,8 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
   if (std::string e = opts_.future.check(); !e.empty()) throw UsageError(e);
   if (!(opts_.val_fraction >= 0 && opts_.val_fraction < 1))
     throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
+  if (!(opts_.accel_window_s > 0 && opts_.accel_window_s <= 10))
+    throw UsageError("accel_window_s = " + std::to_string(opts_.accel_window_s) + ": must be in (0, 10] s");
   if (opts_.live_routemaps() && opts_.maps.size() > 1 && opts_.maps.size() != datasets.size())
     throw UsageError("maps: " + std::to_string(opts_.maps.size()) + " maps for " + std::to_string(datasets.size()) +
                      " datasets: give one map for all or one per dataset, in the same order");
@@ -184,6 +186,7 @@ void DataSource::collect_samples(bool all_frames, Split split, std::vector<std::
         by_env_[env].push_back(samples_.size());
         samples_.push_back({p, si, fi, env, samples_.size()});
         store_future(fut);
+        accel_.push_back(float(past_acceleration(seq, fi, opts_.accel_window_s, opts_.future.max_gap_s)));
         turns.push_back(turn_class(fut, kTurnThresholdRad));
         max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
       }
@@ -368,6 +371,7 @@ Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples,
   const std::size_t img = src.image_floats();
   if (images) b.images.resize(img * b.n);
   b.speed.resize(b.n);
+  b.accel.resize(b.n);
   b.future.resize(std::size_t(b.n) * b.k * 2);
   b.heading.resize(std::size_t(b.n) * b.k);
   b.mask.resize(std::size_t(b.n) * b.k);
@@ -379,6 +383,7 @@ Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples,
     src.load_future(s, b.future.data() + std::size_t(j) * b.k * 2, b.heading.data() + std::size_t(j) * b.k,
                     b.mask.data() + std::size_t(j) * b.k);
     b.speed[j] = src.speed(s);
+    b.accel[j] = src.accel(s);
     b.env[j] = src.samples()[s].env;
     b.sample[j] = std::int64_t(s);
   }

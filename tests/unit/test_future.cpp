@@ -103,3 +103,28 @@ TEST(Future, SamplerGivesExactlyFutureOf) {
     }
   }
 }
+
+namespace {
+// Straight east from rest... at v0 with constant acceleration a (m/s²), x = v0 t + a t²/2.
+std::function<test::State(double)> accelerating(double v0, double a) {
+  return [=](double t) { return test::State{v0 * t + 0.5 * a * t * t, 0, 0, v0 + a * t, 0}; };
+}
+}  // namespace
+
+TEST(Future, PastAccelerationIsTheSpeedChangeOverThePastWindow) {
+  const Sequence s = test::make_sequence("a", "e", 40, 0.1, accelerating(2.0, 1.5));
+  EXPECT_EQ(past_acceleration(s, 0, 0.5, 0.3), 0.0);            // no past at the first frame
+  EXPECT_NEAR(past_acceleration(s, 2, 0.5, 0.3), 1.5, 1e-9);    // the window shrinks to frame 0
+  EXPECT_NEAR(past_acceleration(s, 20, 0.5, 0.3), 1.5, 1e-9);
+  EXPECT_NEAR(past_acceleration(s, 20, 0.25, 0.3), 1.5, 1e-9);  // between frames: interpolated
+  // Only the past counts: a speed that is constant up to frame 20 and then rises gives 0 there.
+  Sequence step = test::make_sequence("b", "e", 40, 0.1, test::straight(5.0, 0.0));
+  for (std::size_t i = 21; i < step.frames.size(); ++i) step.frames[i].speed = 9.0;
+  EXPECT_EQ(past_acceleration(step, 20, 0.5, 0.3), 0.0);
+  EXPECT_NEAR(past_acceleration(step, 23, 0.5, 0.3), (9.0 - 5.0) / 0.5, 1e-9);
+  // Across a gap longer than max_gap_s the window ends at the gap: frames 10.. are 2 s later.
+  Sequence gap = test::make_sequence("c", "e", 30, 0.1, accelerating(2.0, 1.5));
+  for (std::size_t i = 10; i < gap.frames.size(); ++i) gap.frames[i].t_ns += 2'000'000'000;
+  EXPECT_NEAR(past_acceleration(gap, 12, 0.5, 0.3), (gap.frames[12].speed - gap.frames[10].speed) / 0.2, 1e-9);
+  EXPECT_EQ(past_acceleration(gap, 10, 0.5, 0.3), 0.0);
+}

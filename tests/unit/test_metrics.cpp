@@ -325,3 +325,35 @@ TEST(MetricsAudit, TurnClassThresholds) {
   EXPECT_EQ(turn_class(fut({{0.3, true}, {0.0, false}}), th), "left");      // last valid point
   EXPECT_EQ(turn_class(fut({{0.3, false}}), th), "unknown");
 }
+
+TEST(Metrics, ConstantAccelerationBaseline) {
+  // Accelerating at 1.5 m/s² from 2 m/s: exact once the past window is full (frame 5 on at
+  // 10 Hz), where constant velocity misses by a t² / 2.
+  Dataset ds;
+  const double v0 = 2.0, a = 1.5;
+  ds.sequences.push_back(test::make_sequence("acc", "e", 60, 0.1, [=](double t) {
+    return test::State{v0 * t + 0.5 * a * t * t, 0, 0, v0 + a * t, 0};
+  }));
+  const Predictions p = predict_baseline(ds, "ca", {});
+  ASSERT_EQ(p.samples.size(), 60u);
+  for (std::size_t i = 0; i < 40; ++i) {  // the window shrinks near the start: still exact, but 0 at frame 0
+    const double v = v0 + a * 0.1 * double(i), ai = i == 0 ? 0.0 : a;
+    for (const auto& q : p.samples[i].points) ASSERT_NEAR(q.x, v * q.t + 0.5 * ai * q.t * q.t, 1e-9) << i;
+  }
+  // Scored against the interpolated ground truth (linear between 10 Hz frames, hence 2e-3): only
+  // frame 0 of the 30 with a whole future is off, by constant velocity's error.
+  const EvalReport ca = evaluate(ds, p, {}), cv = evaluate(ds, predict_baseline(ds, "cv", {}), {});
+  double cv_ade = 0;
+  for (double t : query_times({})) cv_ade += 0.5 * a * t * t / 16;
+  ASSERT_EQ(cv.all.scored, 30);
+  EXPECT_NEAR(cv.all.ade, cv_ade, 2e-3);
+  EXPECT_NEAR(ca.all.ade, cv_ade / 30, 2e-3);
+  // Braking: the prediction stops where the speed reaches zero (v² / 2|a|) and stays there.
+  Dataset br;
+  br.sequences.push_back(test::make_sequence("brake", "e", 30, 0.1, [](double t) {
+    return test::State{8.0 * t - 2.0 * t * t, 0, 0, 8.0 - 4.0 * t, 0};
+  }));
+  const auto& last = predict_baseline(br, "ca", {}).samples[10].points.back();  // v = 4, a = -4
+  EXPECT_NEAR(last.x, 4.0 * 4.0 / (2 * 4.0), 1e-9);
+  EXPECT_THROW(predict_baseline(br, "cx", {}), UsageError);
+}

@@ -111,8 +111,9 @@ TEST(TrainLearning, PredictionsFollowTheConditioningSpeed) {
   so.height = o.image_height;
   DataSource src(d, so);
   Batch b = make_batch(src, {0, 0});
-  auto t = train::detail::to_tensors(b, src.times(), torch::Device(torch::kCPU));
+  auto t = train::detail::to_tensors(b, src.times(), torch::Device(torch::kCPU), o);
   t.v = torch::tensor({3.0f, 6.0f});
+  t.kin = t.v;
   const auto pred = train::detail::predict_batch(net, o, t);
   const double x3 = pred[0][15][0].item<double>(), x6 = pred[1][15][0].item<double>();
   EXPECT_GT(x3, 4.5);  // about 9 m

@@ -13,6 +13,7 @@ struct Args {
   std::string dataset;
   std::string pred;
   std::string baseline;
+  double accel_window_s = kAccelWindowS;  // --accel-window: the ca baseline's past window
   std::string by = "none";
   std::string mask = "valid";
   std::string minade = "argoverse";

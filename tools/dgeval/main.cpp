@@ -109,22 +109,24 @@ Dataset load(const Args& a) {
 void run_ade(const Args& a) {
   check_common(a);
   if (a.pred.empty() == a.baseline.empty())
-    throw UsageError("--ade needs exactly one of --pred FILE or --baseline cv");
+    throw UsageError("--ade needs exactly one of --pred FILE or --baseline cv|ca");
   const metrics::EvalOptions eo = to_eval_options(a);
   const Dataset ds = load(a);
   const metrics::Predictions preds = a.pred.empty()
-                                         ? metrics::predict_constant_velocity(ds, eo.future)
+                                         ? metrics::predict_baseline(ds, a.baseline, eo.future, a.accel_window_s)
                                          : metrics::read_predictions(a.pred);
   const auto report = metrics::evaluate(ds, preds, eo);
-  emit(a.output, render(a, eo, report, a.pred.empty() ? "baseline cv" : a.pred));
+  emit(a.output, render(a, eo, report, a.pred.empty() ? "baseline " + a.baseline : a.pred));
 }
 
 }  // namespace
 
 void check_common(const Args& a) {
   if (std::string e = a.eval.check(); !e.empty()) throw UsageError(e);
-  if (!a.baseline.empty() && a.baseline != "cv")
-    throw UsageError("--baseline: expected 'cv' (constant velocity), got '" + a.baseline + "'");
+  if (!a.baseline.empty() && a.baseline != "cv" && a.baseline != "ca")
+    throw UsageError("--baseline: expected " + std::string(metrics::kBaselineNames) + ", got '" + a.baseline + "'");
+  if (!(a.accel_window_s > 0 && a.accel_window_s <= 10))
+    throw UsageError("--accel-window " + std::to_string(a.accel_window_s) + ": must be in (0, 10] s");
 }
 
 metrics::EvalOptions to_eval_options(const Args& a) {
@@ -200,7 +202,9 @@ int main(int argc, char** argv) {
   app.add_flag("--ade", a->ade, "ADE/FDE and longitudinal/lateral error of --pred or --baseline");
   app.add_option("--dataset", a->dataset, "dgkit dataset folder");
   app.add_option("--pred", a->pred, "predictions CSV (docs/dgeval.md)");
-  app.add_option("--baseline", a->baseline, "score a built-in predictor instead: cv");
+  app.add_option("--baseline", a->baseline, "score a built-in predictor instead: cv or ca");
+  app.add_option("--accel-window", a->accel_window_s, "ca: the past window of the acceleration (s)")
+      ->capture_default_str();
   app.add_option("--by", a->by, "also per group: env, sequence, turn or none")->capture_default_str();
   add_eval_options(&app, a.get());
   app.add_option("--format", a->format, "table, json or csv")
@@ -214,7 +218,9 @@ int main(int argc, char** argv) {
 
   CLI::App* predict = app.add_subcommand("predict", "write the predictions of a built-in baseline");
   auto p = std::make_shared<Args>();
-  predict->add_option("--baseline", p->baseline, "cv (constant velocity)")->required();
+  predict->add_option("--baseline", p->baseline, metrics::kBaselineNames)->required();
+  predict->add_option("--accel-window", p->accel_window_s, "ca: the past window of the acceleration (s)")
+      ->capture_default_str();
   predict->add_option("--dataset", p->dataset, "dgkit dataset folder")->required();
   predict->add_option("-o,--output", p->output, "predictions CSV to write")->required();
   predict->add_option("--points", p->eval.future.points, "query times per frame")->capture_default_str();
@@ -222,7 +228,7 @@ int main(int argc, char** argv) {
   predict->callback([p] {
     check_common(*p);
     const Dataset ds = load(*p);
-    const auto preds = metrics::predict_constant_velocity(ds, p->eval.future);
+    const auto preds = metrics::predict_baseline(ds, p->baseline, p->eval.future, p->accel_window_s);
     metrics::write_predictions(p->output, preds);
     std::size_t rows = 0;
     for (const auto& s : preds.samples) rows += s.points.size();

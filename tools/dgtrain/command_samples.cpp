@@ -46,7 +46,7 @@ nlohmann::json sample_json(const sample::DataSource& src, std::size_t i) {
   const auto& ref = src.samples()[i];
   const auto& seq = src.sequence(ref);
   return {{"sample", i},        {"dataset", ref.part},          {"sequence", seq.info.name},
-          {"index", seq.frames[ref.frame].index}, {"env", ref.env}, {"speed", b.speed[0]},
+          {"index", seq.frames[ref.frame].index}, {"env", ref.env}, {"speed", b.speed[0]}, {"accel", b.accel[0]},
           {"image", b.images},  {"future", b.future},          {"heading", b.heading},
           {"mask", b.mask}};
 }

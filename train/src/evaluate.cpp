@@ -8,7 +8,8 @@ namespace dgkit::train::detail {
 using torch::Tensor;
 
 EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& src, const torch::Device& dev,
-                           bool constant_velocity) {
+                           Scored what) {
+  const bool reference = what != Scored::kModel;
   const bool was_training = net->is_training();
   net->eval();
   EvalFigures f;
@@ -17,11 +18,13 @@ EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& sr
   for (std::size_t lo = 0; lo < n; lo += 64) {
     std::vector<std::size_t> ids;
     for (std::size_t i = lo; i < std::min(n, lo + 64); ++i) ids.push_back(i);
-    Batch b = make_batch(src, ids, !constant_velocity);
-    Tensors t = to_tensors(b, src.times(), dev);
-    const Tensor pred = constant_velocity
-                            ? torch::stack({t.v.unsqueeze(1) * t.t, torch::zeros_like(t.t)}, 2)
+    Batch b = make_batch(src, ids, !reference);
+    Tensors t = to_tensors(b, src.times(), dev, o);
+    Tensor pred = reference ? torch::stack({t.v.unsqueeze(1) * t.t, torch::zeros_like(t.t)}, 2)
                             : predict_batch(net, o, t);
+    if (what == Scored::kConstantAcceleration) pred = pred + ca_offset(t.t, t.v, t.a);
+    // With decoder_base "ca" the targets are relative to t.base; so must a reference be.
+    if (reference && t.base.defined()) pred = pred - t.base;
     torch::NoGradGuard ng;
     // nn::risk is a mean over valid points: weight each batch by its point count.
     const double pts = t.mask.sum().item<double>();
@@ -53,11 +56,15 @@ void Trainer::validate(const Stage& st, std::int64_t step) {
 // The trivial reference x = v·t on the validation frames, once at the start of a run.
 void Trainer::log_validation_reference() {
   if (!val_ || val_->samples().empty() || comm_->rank() != 0) return;
-  const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, true);
+  const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantVelocity);
+  const EvalFigures ca = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantAcceleration);
   append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "x = v t"},
                   {"val_risk", cv.risk}, {"val_ade_m", cv.ade_m}, {"val_samples", cv.samples}});
-  char line[128];
-  std::snprintf(line, sizeof line, "validation: %zu frames, x = v t scores ADE %.3f m", cv.samples, cv.ade_m);
+  append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "ca"},
+                  {"val_risk", ca.risk}, {"val_ade_m", ca.ade_m}, {"val_samples", ca.samples}});
+  char line[160];
+  std::snprintf(line, sizeof line, "validation: %zu frames, x = v t scores ADE %.3f m, constant acceleration %.3f m",
+                cv.samples, cv.ade_m, ca.ade_m);
   log(line);
 }
 

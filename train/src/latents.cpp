@@ -18,7 +18,7 @@ Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t
   auto& g = net_->dec[0];
   const auto gparams = g->parameters();
   Batch b = make_batch(*src_, ids, false);
-  Tensors t = to_tensors(b, src_->times(), dev_);
+  Tensors t = to_tensors(b, src_->times(), dev_, o_);
   torch::manual_seed(seed);
   auto z = torch::randn({t.n, o_.latent_dim}, t.v.options()).requires_grad_(true);
   torch::optim::Adam opt({z}, torch::optim::AdamOptions(o_.latent_lr));
@@ -53,7 +53,7 @@ Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t
 namespace {
 
 // Mean over samples of the mean point error (m) of G(t, z, v) against the futures.
-double latent_ade(Net& net, const DataSource& src, const Tensor& z, const torch::Device& dev) {
+double latent_ade(Net& net, const TrainOptions& o, const DataSource& src, const Tensor& z, const torch::Device& dev) {
   torch::NoGradGuard ng;
   double sum = 0;
   const std::size_t n = src.samples().size();
@@ -61,7 +61,7 @@ double latent_ade(Net& net, const DataSource& src, const Tensor& z, const torch:
     std::vector<std::size_t> ids;
     for (std::size_t i = lo; i < std::min(n, lo + 512); ++i) ids.push_back(i);
     Batch b = make_batch(src, ids, false);
-    Tensors t = to_tensors(b, src.times(), dev);
+    Tensors t = to_tensors(b, src.times(), dev, o);
     const auto pred = net->dec[0]->forward(t.t, z.index_select(0, t.sample), t.v);
     const auto err = (pred - t.y).norm(2, 2) * t.mask;  // [B, K]
     sum += (err.sum(1) / t.mask.sum(1).clamp_min(1.0)).sum().item<double>();
@@ -119,7 +119,7 @@ void Trainer::load_or_compute_latents(bool log_gate) {
       ++chunks;
     }
   latents_ = z_all.to(dev_);
-  const double ade = latent_ade(net_, *src_, latents_, dev_);
+  const double ade = latent_ade(net_, o_, *src_, latents_, dev_);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::ordered_json gate{{"stage", "latents"}, {"step", 0}, {"total_step", total_ + 1},
                                     {"risk", chunks ? risk_sum / double(chunks) : 0.0}, {"latent_ade_m", ade},

@@ -22,6 +22,8 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   ec.out = m.points_head ? 2 * o.future_points : m.diva ? 2 * o.latent_dim : o.latent_dim;
   ec.norm = o.norm;
   ec.speed_scale_mps = o.speed_scale_mps;
+  ec.kinematic_inputs = o.kinematics == "speed+accel" ? 2 : 1;
+  ec.accel_scale_mps2 = o.accel_scale_mps2;
   ec.mixstyle = m.mixstyle;
   ec.mixstyle_p = o.mixstyle_p;
   ec.mixstyle_alpha = o.mixstyle_alpha;
@@ -38,6 +40,7 @@ SourceOptions source_options_of(const TrainOptions& o) {
   so.cache_images = o.cache_images;
   so.turn_balance = o.turn_balance;
   so.val_fraction = o.val_fraction;
+  so.accel_window_s = o.accel_window_s;
   if (so.live_routemaps()) {
     so.live = sample::live_options(o.map.empty() ? std::string() : o.map[0], o.route, o.crop_width, o.crop_height,
                                    o.crop_resolution, o.jitter_heading_deg, o.jitter_offset_m, o.seed);
@@ -72,7 +75,8 @@ namespace detail {
 using torch::Tensor;
 
 NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method)) {
-  const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == "cv"};
+  const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base != "none",
+                      o.decoder_base == "ca"};
   const nn::EncoderConfig ec = nn::encoder_config(o);
   const int members = info->ensemble ? o.rip_k : 1;
   for (int k = 0; k < members; ++k) {
@@ -113,13 +117,25 @@ Tensor NetImpl::latent(std::size_t k, const Tensor& img, const Tensor& v) {
   return qd ? nn::DiagGaussian::split(out).mean : out;
 }
 
-Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Device& dev) {
+Tensor ca_offset(const Tensor& t, const Tensor& v, const Tensor& a) {
+  const auto v1 = v.unsqueeze(1), a1 = a.unsqueeze(1);
+  // Braking: the distance stops growing at t_stop = v / -a.
+  const auto t_stop = torch::where(a1 < 0, v1 / (-a1).clamp_min(1e-6), torch::full_like(v1, 1e9));
+  const auto tt = torch::minimum(t, t_stop);
+  const auto dx = v1 * tt + 0.5 * a1 * tt * tt - v1 * t;
+  return torch::stack({dx, torch::zeros_like(dx)}, 2);
+}
+
+Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Device& dev, const TrainOptions& o) {
   Tensors t;
   t.n = b.n;
   const auto f = torch::TensorOptions().dtype(torch::kFloat32);
   const auto l = torch::TensorOptions().dtype(torch::kInt64);
   if (!b.images.empty()) t.img = torch::from_blob(b.images.data(), {b.n, b.channels, b.height, b.width}, f).to(dev, false, true);
   t.v = torch::from_blob(b.speed.data(), {b.n}, f).to(dev, false, true);
+  t.kin = t.v;
+  if (o.kinematics == "speed+accel")
+    t.kin = torch::stack({t.v, torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true)}, 1);
   t.y = torch::from_blob(b.future.data(), {b.n, b.k, 2}, f).to(dev, false, true);
   t.head = torch::from_blob(b.heading.data(), {b.n, b.k}, f).to(dev, false, true);
   t.mask = torch::from_blob(b.mask.data(), {b.n, b.k}, f).to(dev, false, true);
@@ -127,6 +143,11 @@ Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Devi
   t.sample = torch::from_blob(b.sample.data(), {b.n}, l).to(dev, false, true);
   std::vector<float> tv(times.begin(), times.end());
   t.t = torch::from_blob(tv.data(), {1, b.k}, f).to(dev, false, true).expand({b.n, b.k});
+  t.a = torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true);
+  if (o.decoder_base == "ca") {
+    t.base = ca_offset(t.t, t.v, t.a);
+    t.y = t.y - t.base;
+  }
   return t;
 }
 
@@ -165,9 +186,9 @@ Tensor predict_batch(Net& net, const TrainOptions& o, const Tensors& t) {
   std::vector<Tensor> members;
   {
     torch::NoGradGuard ng;
-    if (net->info->points_head) return net->enc[0]->forward(t.img, t.v).view({t.n, -1, 2}) * o.dist_scale_m;
+    if (net->info->points_head) return net->enc[0]->forward(t.img, t.kin).view({t.n, -1, 2}) * o.dist_scale_m;
     for (std::size_t k = 0; k < net->enc.size(); ++k)
-      members.push_back(net->dec[k]->forward(t.t, net->latent(k, t.img, t.v), t.v));
+      members.push_back(net->dec[k]->forward(t.t, net->latent(k, t.img, t.kin), t.v));
   }
   if (members.size() == 1) return members[0];
   const auto all = torch::stack(members, 0);

@@ -37,9 +37,21 @@ TORCH_MODULE(Net);
 // A batch as tensors on the device.
 struct Tensors {
   torch::Tensor img, v, t, y, head, mask, env, sample;
+  torch::Tensor a;    // [B] the recent acceleration (m/s², DataSource::accel)
+  torch::Tensor kin;  // the encoder's kinematic input: v [B], or [B, 2] speed and acceleration
+  // decoder_base "ca": [B, K, 2], constant acceleration's path minus constant velocity's,
+  // (v·t + a·t²/2 held at the stop - v·t, 0). y holds the future minus base, so every stage
+  // learns the deviation from constant acceleration; predictions add base back (predict()).
+  // Undefined otherwise.
+  torch::Tensor base;
   std::int64_t n = 0;
 };
-Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Device& dev);
+// Constant acceleration's path minus constant velocity's, [B, K, 2]: (v·t + a·t²/2 held from
+// the stop on - v·t, 0) for t [B, K], v and a [B] (metrics' ca baseline, the same rule).
+torch::Tensor ca_offset(const torch::Tensor& t, const torch::Tensor& v, const torch::Tensor& a);
+
+// The batch as tensors on dev; kin holds what o's encoder takes (o.kinematics).
+Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Device& dev, const TrainOptions& o);
 // Row indices of each environment present in the batch (ascending env id).
 std::vector<torch::Tensor> env_rows(const Tensors& t);
 

@@ -33,6 +33,11 @@ DecoderImpl::DecoderImpl(int latent, int width, Scales s) : scales(s), latent_di
   l4 = register_module("l4", torch::nn::Linear(width, width / 2));
   out = register_module("out", torch::nn::Linear(width / 2, 2));
   init_weights(*this);
+  if (scales.zero_start) {
+    torch::NoGradGuard ng;
+    out->weight.zero_();
+    out->bias.zero_();
+  }
 }
 
 torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& z,
@@ -127,7 +132,7 @@ EncoderImpl::EncoderImpl(EncoderConfig c) : cfg(std::move(c)) {
   }
   TORCH_CHECK(cfg.pool == "flatten" || cfg.pool == "mean", "encoder: unknown pool '", cfg.pool, "'");
   feature_dim_ = cfg.pool == "mean" ? std::int64_t(in) : std::int64_t(in) * map.first * map.second;
-  fc1 = register_module("fc1", torch::nn::Linear(feature_dim_ + 1, cfg.fc));
+  fc1 = register_module("fc1", torch::nn::Linear(feature_dim_ + cfg.kinematic_inputs, cfg.fc));
   fc2 = register_module("fc2", torch::nn::Linear(cfg.fc, cfg.out));
   init_weights(*this);
 }
@@ -151,7 +156,13 @@ torch::Tensor EncoderImpl::features(const torch::Tensor& image) {
 }
 
 torch::Tensor EncoderImpl::head(const torch::Tensor& f, const torch::Tensor& v) {
-  auto h = torch::cat({f, (v / cfg.speed_scale_mps).unsqueeze(1)}, 1);
+  const auto k = v.dim() == 1 ? v.unsqueeze(1) : v;
+  TORCH_CHECK(k.size(1) == cfg.kinematic_inputs, "encoder: ", k.size(1), " kinematic inputs, configured for ",
+              cfg.kinematic_inputs);
+  const auto scaled = cfg.kinematic_inputs == 1
+                          ? k / cfg.speed_scale_mps
+                          : torch::cat({k.slice(1, 0, 1) / cfg.speed_scale_mps, k.slice(1, 1, 2) / cfg.accel_scale_mps2}, 1);
+  auto h = torch::cat({f, scaled}, 1);
   return fc2(leaky(fc1(h)));
 }
 

@@ -15,7 +15,7 @@ namespace {
 #define DGKIT_TRAIN_FIELDS(X)                                                                  \
   X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(crop_width) X(crop_height) X(crop_resolution) \
   X(jitter_heading_deg) X(jitter_offset_m) X(poses) X(future_points) X(horizon_s) \
-  X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) X(turn_balance) X(mirror) X(val_fraction) X(val_every)    \
+  X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) X(kinematics) X(accel_window_s) X(accel_scale_mps2) X(turn_balance) X(mirror) X(val_fraction) X(val_every)    \
   X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_pool) X(encoder_fc)                       \
   X(latent_dim) X(decoder_width) X(decoder_base) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
   X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(lr_schedule) X(steps) X(gan_steps)        \
@@ -212,8 +212,13 @@ std::string TrainOptions::check() const {
   if (!(mirror >= 0 && mirror <= 1)) return bad("mirror", std::to_string(mirror), "must be in [0, 1]");
   if (inputs != "camera+route" && inputs != "route")
     return bad("inputs", inputs, "expected camera+route or route");
-  if (decoder_base != "none" && decoder_base != "cv")
-    return bad("decoder_base", decoder_base, "expected none or cv");
+  if (kinematics != "speed" && kinematics != "speed+accel")
+    return bad("kinematics", kinematics, "expected speed or speed+accel");
+  if (!(accel_window_s > 0 && accel_window_s <= 10))
+    return bad("accel_window_s", std::to_string(accel_window_s), "must be in (0, 10] s");
+  if (!(accel_scale_mps2 > 0)) return bad("accel_scale_mps2", std::to_string(accel_scale_mps2), "must be > 0");
+  if (decoder_base != "none" && decoder_base != "cv" && decoder_base != "ca")
+    return bad("decoder_base", decoder_base, "expected none, cv or ca");
   if (encoder_pool != "flatten" && encoder_pool != "mean")
     return bad("encoder_pool", encoder_pool, "expected flatten or mean");
   if (!(weight_decay >= 0)) return bad("weight_decay", std::to_string(weight_decay), "must be >= 0");

@@ -50,8 +50,10 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
     std::vector<std::size_t> ids;
     for (std::size_t i = lo; i < std::min(samples.size(), lo + po.batch); ++i) ids.push_back(i);
     Batch b = make_batch(src, ids, true);
-    detail::Tensors t = detail::to_tensors(b, src.times(), dev);
-    const auto pred = detail::predict_batch(net, o, t).to(torch::kCPU).contiguous();
+    detail::Tensors t = detail::to_tensors(b, src.times(), dev, o);
+    auto pred = detail::predict_batch(net, o, t);
+    if (t.base.defined()) pred = pred + t.base;  // decoder_base "ca": back to the ego frame
+    pred = pred.to(torch::kCPU).contiguous();
     const auto* p = pred.data_ptr<float>();
     for (int j = 0; j < t.n; ++j) {
       const auto& ref = samples[ids[j]];

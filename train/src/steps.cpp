@@ -91,7 +91,7 @@ StepLog Trainer::step_regress(const Stage& st, Tensors& t, const Optimizers& opt
   auto& enc = net_->enc[st.member];
   auto& dec = net_->dec[st.member];
   const auto f = enc->features(t.img);
-  const auto z = enc->head(f, t.v);
+  const auto z = enc->head(f, t.kin);
   const auto pred = dec->forward(t.t, z, t.v);
   const auto dparams = dec->parameters();
   const double lm = st.info.nirm ? lam(step) : 0.0;
@@ -136,7 +136,7 @@ StepLog Trainer::step_regress(const Stage& st, Tensors& t, const Optimizers& opt
 StepLog Trainer::step_pretrain(const Stage&, Tensors& t, const Optimizers& opts, std::int64_t) {
   auto& enc = net_->enc[0];
   const auto target = latents_.index_select(0, t.sample);
-  const auto loss = torch::mse_loss(enc->forward(t.img, t.v), target);
+  const auto loss = torch::mse_loss(enc->forward(t.img, t.kin), target);
   opts[0]->zero_grad();
   backward_into(loss, enc->parameters());
   opts[0]->step();
@@ -174,7 +174,7 @@ StepLog Trainer::irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64
 }
 
 StepLog Trainer::step_traj_irm(const Stage&, Tensors& t, const Optimizers& opts, std::int64_t step) {
-  const auto out = net_->enc[0]->forward(t.img, t.v).view({t.n, -1, 2}) * o_.dist_scale_m;
+  const auto out = net_->enc[0]->forward(t.img, t.kin).view({t.n, -1, 2}) * o_.dist_scale_m;
   return irmv1_step(t, *opts[0], step, out.options(), [&](const Tensor& r, const Tensor& w) {
     return nn::risk(w * out.index_select(0, r), t.y.index_select(0, r), t.head.index_select(0, r),
                     t.mask.index_select(0, r), o_.alpha, o_.dist_scale_m);
@@ -182,7 +182,7 @@ StepLog Trainer::step_traj_irm(const Stage&, Tensors& t, const Optimizers& opts,
 }
 
 StepLog Trainer::step_latent_irm(const Stage&, Tensors& t, const Optimizers& opts, std::int64_t step) {
-  const auto zp = net_->enc[0]->forward(t.img, t.v);
+  const auto zp = net_->enc[0]->forward(t.img, t.kin);
   const auto target = latents_.index_select(0, t.sample);
   return irmv1_step(t, *opts[0], step, zp.options(), [&](const Tensor& r, const Tensor& w) {
     return torch::mse_loss(w * zp.index_select(0, r), target.index_select(0, r));
@@ -199,9 +199,9 @@ StepLog Trainer::step_diva(const Stage&, Tensors& t, const Optimizers& opts, std
   namespace F = torch::nn::functional;
   auto& n = *net_;
   using nn::DiagGaussian;
-  const auto qy = DiagGaussian::split(n.enc[0]->forward(t.img, t.v));
-  const auto qd = DiagGaussian::split(n.qd->forward(t.img, t.v));
-  const auto qx = DiagGaussian::split(n.qx->forward(t.img, t.v));
+  const auto qy = DiagGaussian::split(n.enc[0]->forward(t.img, t.kin));
+  const auto qd = DiagGaussian::split(n.qd->forward(t.img, t.kin));
+  const auto qx = DiagGaussian::split(n.qx->forward(t.img, t.kin));
   const auto zy = qy.sample(), zd = qd.sample(), zx = qx.sample();
 
   const auto onehot = F::one_hot(t.env, n.cd->options.out_features()).to(zd.scalar_type());

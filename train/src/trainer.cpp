@@ -288,7 +288,7 @@ bool Trainer::run_stage(int si, std::int64_t first, std::optional<torch::seriali
     const double wait = loader.wait_seconds() - w0;
     torch::manual_seed(mix(o_.seed ^ mix(std::uint64_t(si) * 1000003ULL + std::uint64_t(step))));
     if (st.info.kind != StepKind::kGan) set_lr(*optp[0], o_.lr * lr_factor(st, step));
-    Tensors t = to_tensors(b, src_->times(), dev_);
+    Tensors t = to_tensors(b, src_->times(), dev_, o_);
     const StepLog l = this->step(st, t, optp, step);
     if (!std::isfinite(l.loss))
       throw DataError(r_.run_dir.string(), 0, st.name + " step " + std::to_string(step) + ": loss is not finite (" +

@@ -109,9 +109,12 @@ class Trainer {
   std::int64_t timed_ = 0;
 };
 
-// Eval-mode figures of net over the samples of src (batches of 64); constant_velocity scores
-// x = v·t, y = 0 instead (the trivial reference).
+// What evaluate_model scores: the model, or a trivial reference on the same frames: constant
+// velocity (x = v·t, y = 0) or constant acceleration (dgeval's ca rule, accel_window_s).
+enum class Scored { kModel, kConstantVelocity, kConstantAcceleration };
+
+// Eval-mode figures over the samples of src (batches of 64).
 EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& src, const torch::Device& dev,
-                           bool constant_velocity = false);
+                           Scored what = Scored::kModel);
 
 }  // namespace dgkit::train::detail

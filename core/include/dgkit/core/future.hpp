@@ -48,6 +48,13 @@ class FutureSampler {
   std::vector<Eigen::Quaterniond> q_;
 };
 
+// The vehicle's recent longitudinal acceleration (m/s²): (speed(t_i) - speed(t_i - window_s)) /
+// window_s, speed interpolated linearly in time between frames. Only the past is used, as a
+// vehicle's odometry gives it at prediction time. Near the sequence start the window shrinks to
+// the first frame (0 at the first frame); across a gap longer than max_gap_s it ends at the gap.
+double past_acceleration(const Sequence& seq, std::size_t i, double window_s, double max_gap_s);
+inline constexpr double kAccelWindowS = 0.5;  // dgtrain's accel_window_s and dgeval's ca default
+
 // Split of an error vector (pred - truth, ego frame) into the component along and across the
 // ground-truth heading at that point (point.yaw): {longitudinal, lateral}.
 struct LonLat {

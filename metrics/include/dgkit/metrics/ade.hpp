@@ -104,4 +104,15 @@ EvalReport evaluate(const Dataset& ds, const Predictions& preds, const EvalOptio
 // every query time of every frame.
 Predictions predict_constant_velocity(const Dataset& ds, const FutureOptions& future);
 
+// Constant-acceleration baseline: along the direction of the frame's velocity (the heading when
+// at rest), the distance v·t + a·t²/2 with a = core's past_acceleration over accel_window_s
+// (past frames only), held at the point where the speed reaches zero.
+Predictions predict_constant_acceleration(const Dataset& ds, const FutureOptions& future,
+                                          double accel_window_s = kAccelWindowS);
+
+// The built-in baselines by name: "cv" or "ca"; UsageError naming the known ones otherwise.
+Predictions predict_baseline(const Dataset& ds, const std::string& name, const FutureOptions& future,
+                             double accel_window_s = kAccelWindowS);
+inline constexpr const char* kBaselineNames = "cv (constant velocity) or ca (constant acceleration)";
+
 }  // namespace dgkit::metrics

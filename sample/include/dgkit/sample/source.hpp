@@ -30,6 +30,7 @@ struct SourceOptions {
   std::vector<std::filesystem::path> maps;
   FutureOptions future;
   bool full_future_only = true;  // training samples: frames whose every future point is valid
+  double accel_window_s = kAccelWindowS;  // accel(): core's past_acceleration over this window
   bool cache_images = true;      // keep decoded inputs in memory (up to 2 GiB)
   bool turn_balance = false;     // batches draw left/right turns as often as straight (per env)
   bool camera = true;            // false: the camera channels are zero (route maps alone)
@@ -101,6 +102,8 @@ class DataSource {
   // Future of sample i: xy [K*2] metres (ego frame), heading [K] rad, mask [K] (1 = valid).
   void load_future(std::size_t i, float* xy, float* heading, float* mask) const;
   float speed(std::size_t i) const;
+  // Recent longitudinal acceleration of sample i (m/s², core/future.hpp past_acceleration).
+  float accel(std::size_t i) const { return accel_.at(i); }
 
  private:
   struct Part {
@@ -125,6 +128,7 @@ class DataSource {
   void load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const;
   void store_future(const std::vector<FuturePoint>& fut);
   std::vector<float> futures_;  // per sample: xy [2K], heading [K], mask [K]
+  std::vector<float> accel_;    // per sample
   std::string routemap_set_;
   std::vector<std::string> warnings_;
   double max_speed_ = 0.0;
@@ -139,6 +143,7 @@ struct Batch {
   int n = 0, k = 0, channels = 0, height = 0, width = 0;
   std::vector<float> images;   // [n, C, H, W]
   std::vector<float> speed;    // [n]
+  std::vector<float> accel;    // [n] m/s², the recent acceleration (DataSource::accel)
   std::vector<float> future;   // [n, K, 2]
   std::vector<float> heading;  // [n, K]
   std::vector<float> mask;     // [n, K]

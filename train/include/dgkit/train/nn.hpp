@@ -18,6 +18,10 @@ struct Scales {
   // Add the constant-velocity path (v·t, 0) to the output, so that the network learns the
   // deviation from x = v·t (decoder_base "cv"); off in the paper's decoder.
   bool cv_base = false;
+  // The output layer starts at zero, so that the untrained model is its base exactly
+  // (decoder_base "ca": constant acceleration) and training moves away from it only as far
+  // as the data asks.
+  bool zero_start = false;
 };
 
 // Neural trajectory G(t, z, v) of Wang et al. 2021: MLP (2 + L) -> W -> W -> W -> W/2 with
@@ -63,11 +67,15 @@ struct EncoderConfig {
   std::string norm = "batch";  // batch, group, none
   std::string pool = "flatten";  // the last map: flatten (the authors') or mean (global average)
   double speed_scale_mps = 10.0;
+  // The head's kinematic inputs: 1 = the speed (the paper's), 2 = the speed and the recent
+  // acceleration / accel_scale_mps2 (option kinematics "speed+accel").
+  int kinematic_inputs = 1;
+  double accel_scale_mps2 = 2.0;
   bool mixstyle = false;       // MixStyle after the first two blocks (training mode only)
   double mixstyle_p = 0.5, mixstyle_alpha = 0.1;
 };
 
-// Φ(V, M, v).
+// Φ(V, M, v). v: [B] speeds (m/s), or [B, 2] speed and acceleration (kinematic_inputs 2).
 struct EncoderImpl : torch::nn::Module {
   explicit EncoderImpl(EncoderConfig cfg);
   torch::Tensor features(const torch::Tensor& image);  // [B, feature_dim()] (flattened map)

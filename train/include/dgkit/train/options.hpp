@@ -72,6 +72,13 @@ struct TrainOptions {
   bool cache_images = true;  // keep decoded, resized inputs in memory when they fit in 2 GiB
 
   std::string inputs = "camera+route";  // or "route": camera channels zero (an ablation)
+  // What the encoder's head is given beside the image: "speed" (the paper's v) or
+  // "speed+accel": v and the recent acceleration, (v(t) - v(t - accel_window_s)) /
+  // accel_window_s from past frames only (core/future.hpp past_acceleration), divided by
+  // accel_scale_mps2. Not in the paper (docs/dgtrain.md#what-differs-from-the-papers-published-code).
+  std::string kinematics = "speed";
+  double accel_window_s = 0.5;
+  double accel_scale_mps2 = 2.0;
   bool turn_balance = true;
   double mirror = 0.0;  // probability of mirroring a training sample left <-> right (not in gan)  // left and right turns drawn as often as straight driving (per env)
   double val_fraction = 0.0;  // the last share of each sequence's frames is held out (0 = none)
@@ -87,7 +94,9 @@ struct TrainOptions {
   int decoder_width = 128; // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
   int critic_width = 128;  // WGAN critic MLP width
   std::string norm = "batch";  // encoder normalisation: batch, group or none
-  std::string decoder_base = "none";  // none (the paper's G) or cv: G adds (v·t, 0) to its output
+  std::string decoder_base = "none";  // none (the paper's G) or cv: G adds (v·t, 0) to its output;
+                                      // ca: also the targets are taken relative to constant
+                                      // acceleration (accel_window_s), added back at prediction
   double time_scale_s = 3.0;   // decoder input t / time_scale
   double dist_scale_m = 25.0;  // decoder output * dist_scale (and risk on positions / dist_scale)
   double speed_scale_mps = 10.0;  // speed inputs / speed_scale

@@ -1,0 +1,111 @@
+// The kinematic options of dgtrain: the acceleration input (kinematics "speed+accel") and
+// targets relative to constant acceleration (decoder_base "ca"). Checked against metrics'
+// ca baseline, an independent implementation of the same rule in double precision.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "dgkit/core/future.hpp"
+#include "dgkit/metrics/ade.hpp"
+#include "dgkit/train/train.hpp"
+#include "net.hpp"
+#include "test_train_fixture.hpp"
+
+using namespace dgkit;
+using namespace dgkit::train;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A drive that accelerates and then brakes (speed 2 -> 8 -> 0 m/s), straight east.
+test::State accel_then_brake(double t) {
+  const double t1 = std::min(t, 4.0), t2 = std::max(0.0, std::min(t - 4.0, 4.0));
+  const double x = 2.0 * t1 + 0.75 * t1 * t1 + 8.0 * t2 - 1.0 * t2 * t2;
+  const double v = t < 4.0 ? 2.0 + 1.5 * t : std::max(0.0, 8.0 - 2.0 * (t - 4.0));
+  return {x, 0.0, 0.0, v, 0.0};
+}
+
+const fs::path& kin_dataset() {
+  static const fs::path p = test::train_dataset_of(
+      "kin", {test::make_sequence("a", "sunny", 100, 0.1, accel_then_brake), test::make_sequence("b", "rain", 100, 0.1, accel_then_brake)});
+  return p;
+}
+
+}  // namespace
+
+TEST(TrainKinematics, SamplesCarryCoresPastAcceleration) {
+  const auto ds = std::make_shared<Dataset>(read_dataset(kin_dataset()));
+  sample::SourceOptions so;
+  so.width = 32;
+  so.height = 16;
+  const sample::DataSource src(ds, so);
+  ASSERT_FALSE(src.samples().empty());
+  const sample::Batch b = sample::make_batch(src, {0, 20, 45}, false);
+  for (int j = 0; j < b.n; ++j) {
+    const auto& ref = src.samples()[std::size_t(b.sample[j])];
+    EXPECT_FLOAT_EQ(b.accel[j], float(past_acceleration(ds->sequences[ref.seq], ref.frame, 0.5, 0.3)));
+  }
+  EXPECT_NEAR(b.accel[1], 1.5, 1e-4);  // frame 20 (t = 2 s): accelerating
+  EXPECT_NEAR(b.accel[2], -2.0, 1e-4); // frame 45 (t = 4.5 s): braking
+}
+
+// With decoder_base "ca" the untrained model (its output layer starts at zero) predicts
+// constant acceleration exactly: what predict() writes equals dgeval's ca baseline.
+TEST(TrainKinematics, UntrainedCaModelIsTheConstantAccelerationBaseline) {
+  TrainOptions o = test::tiny_options("e2e-nt");
+  o.decoder_base = "ca";
+  o.kinematics = "speed+accel";
+  o.steps = 0;
+  const auto run = test::temp_dir("kin-ca");
+  RunOptions r;
+  r.datasets = {kin_dataset()};
+  r.run_dir = run;
+  run_training(o, r);
+  PredictOptions po;
+  po.model = run / "model.pt";
+  po.dataset = kin_dataset();
+  const auto pred = predict(po);
+  const Dataset ds = read_dataset(kin_dataset());
+  const metrics::Predictions ca = metrics::predict_baseline(ds, "ca", {});
+  ASSERT_EQ(pred.size(), ca.samples.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < pred.size(); ++i) {
+    ASSERT_EQ(pred[i].sequence, ca.samples[i].sequence);
+    ASSERT_EQ(pred[i].index, ca.samples[i].index);
+    for (std::size_t k = 0; k < pred[i].t.size(); ++k) {
+      worst = std::max(worst, std::abs(pred[i].x[k] - ca.samples[i].points[k].x));
+      worst = std::max(worst, std::abs(pred[i].y[k] - ca.samples[i].points[k].y));
+    }
+  }
+  EXPECT_LT(worst, 1e-3);  // float32 against double: metres
+}
+
+// kinematics "speed+accel": the encoder's head sees the acceleration (the same input with
+// another acceleration gives another trajectory); "speed" ignores it.
+TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
+  for (const std::string kin : {"speed", "speed+accel"}) {
+    TrainOptions o = test::tiny_options("e2e-nt");
+    o.kinematics = kin;
+    train::detail::Net net(o, 2);
+    net->eval();
+    const auto ds = std::make_shared<Dataset>(read_dataset(kin_dataset()));
+    sample::SourceOptions so;
+    so.width = o.image_width;
+    so.height = o.image_height;
+    const sample::DataSource src(ds, so);
+    sample::Batch b = sample::make_batch(src, {20, 20});
+    b.accel[1] = -3.0f;
+    const auto t = train::detail::to_tensors(b, src.times(), torch::Device(torch::kCPU), o);
+    const auto p = train::detail::predict_batch(net, o, t);
+    const double diff = (p[0] - p[1]).abs().max().item<double>();
+    // (identical rows of a batch may differ by float rounding, about 1e-5 m)
+    if (kin == "speed") EXPECT_LT(diff, 1e-4);
+    else EXPECT_GT(diff, 1e-2) << "the acceleration does not reach the encoder";
+  }
+  TrainOptions bad = test::tiny_options("e2e-nt");
+  bad.kinematics = "jerk";
+  EXPECT_NE(bad.check().find("kinematics"), std::string::npos);
+  bad.kinematics = "speed";
+  bad.decoder_base = "cx";
+  EXPECT_NE(bad.check().find("decoder_base"), std::string::npos);
+}
