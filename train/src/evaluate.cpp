@@ -53,7 +53,8 @@ void Trainer::validate(const Stage& st, std::int64_t step) {
   log(line);
 }
 
-// The trivial reference x = v·t on the validation frames, once at the start of a run.
+// The trivial references x = v·t and constant acceleration on the validation frames, once at
+// the start of a run.
 void Trainer::log_validation_reference() {
   if (!val_ || val_->samples().empty() || comm_->rank() != 0) return;
   const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantVelocity);
