@@ -124,7 +124,8 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
     choose_routemaps(parts_[p], p);
     if (std::find(sets.begin(), sets.end(), parts_[p].routemap_set) == sets.end()) sets.push_back(parts_[p].routemap_set);
   }
-  for (const auto& n : sets) routemap_set_ += (routemap_set_.empty() ? "" : ", ") + n;
+  for (const auto& n : sets)
+    if (!n.empty()) routemap_set_ += (routemap_set_.empty() ? "" : ", ") + n;
   const bool jittered = opts_.live_routemaps() && opts_.live.jitter();
   cached_bytes_ = jittered ? image_bytes() / 2 : image_bytes();
   if (opts_.cache_images && samples_.size() * cached_bytes_ <= kCacheLimitBytes)
