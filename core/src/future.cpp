@@ -105,6 +105,10 @@ void FutureSampler::sample(std::size_t i, const std::vector<double>& times,
   sample_future(seq_, i, times, max_gap_s_, [&](std::size_t j) { return q_[j]; }, out);
 }
 
+std::string accel_window_rule(double window_s) {
+  return window_s > 0 && window_s <= 10 ? std::string() : "must be in (0, 10] s";
+}
+
 double past_acceleration(const Sequence& seq, std::size_t i, double window_s, double max_gap_s) {
   const auto& f = seq.frames;
   if (i >= f.size() || i == 0 || !(window_s > 0)) return 0.0;

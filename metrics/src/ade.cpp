@@ -425,8 +425,8 @@ Predictions predict_constant_velocity(const Dataset& ds, const FutureOptions& fu
 }
 
 Predictions predict_constant_acceleration(const Dataset& ds, const FutureOptions& future, double accel_window_s) {
-  if (!(accel_window_s > 0 && accel_window_s <= 10))
-    throw UsageError("accel window = " + std::to_string(accel_window_s) + " s: must be in (0, 10]");
+  if (std::string e = accel_window_rule(accel_window_s); !e.empty())
+    throw UsageError("accel window = " + std::to_string(accel_window_s) + " s: " + e);
   const std::vector<double> qt = query_times(future);
   Predictions p;
   p.file = "<constant-acceleration baseline>";
@@ -450,6 +450,8 @@ Predictions predict_constant_acceleration(const Dataset& ds, const FutureOptions
   }
   return p;
 }
+
+bool is_baseline(const std::string& name) { return name == "cv" || name == "ca"; }
 
 Predictions predict_baseline(const Dataset& ds, const std::string& name, const FutureOptions& future,
                              double accel_window_s) {

@@ -58,9 +58,6 @@ sample::SourceOptions source_options(const SampleArgs& a) {
   so.val_fraction = a.val_fraction;
   if (so.live_routemaps()) {
     for (const auto& m : a.maps) require_exists(m, "map");
-    if (a.maps.size() > 1 && a.maps.size() != a.paths.size())
-      throw UsageError("map: " + std::to_string(a.maps.size()) + " maps for " + std::to_string(a.paths.size()) +
-                       " datasets: give one map for all or one per dataset, in the same order");
     so.live = sample::live_options(a.maps.empty() ? std::string() : a.maps[0].string(), a.route, a.crop_width,
                                    a.crop_height, a.resolution, a.jitter_heading_deg, a.jitter_offset_m, a.seed);
     if (a.maps.size() > 1) so.maps = a.maps;

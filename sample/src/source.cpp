@@ -102,8 +102,8 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
   if (std::string e = opts_.future.check(); !e.empty()) throw UsageError(e);
   if (!(opts_.val_fraction >= 0 && opts_.val_fraction < 1))
     throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
-  if (!(opts_.accel_window_s > 0 && opts_.accel_window_s <= 10))
-    throw UsageError("accel_window_s = " + std::to_string(opts_.accel_window_s) + ": must be in (0, 10] s");
+  if (std::string e = accel_window_rule(opts_.accel_window_s); !e.empty())
+    throw UsageError("accel_window_s = " + std::to_string(opts_.accel_window_s) + ": " + e);
   if (opts_.live_routemaps() && opts_.maps.size() > 1 && opts_.maps.size() != datasets.size())
     throw UsageError("maps: " + std::to_string(opts_.maps.size()) + " maps for " + std::to_string(datasets.size()) +
                      " datasets: give one map for all or one per dataset, in the same order");

@@ -40,7 +40,7 @@ dgkit_cli_test(NAME train.several_datasets
 dgkit_cli_test(NAME train.usage.maps_per_dataset
   SETUP "${MAKE_TDS2}"
   COMMAND ${DGT} e2e-nt --dataset ds --dataset ds2 --routemaps live --map @SRC@/samples/osm/oxford.osm.bz2 --map a.osm --map b.osm -o run --steps 1
-  EXIT 2 STDERR_MATCH "--map: 3 maps for 2 datasets: give one map for all or one per --dataset")
+  EXIT 2 STDERR_MATCH "maps: 3 maps for 2 datasets: give one map for all or one per dataset")
 
 dgkit_cli_test(NAME train.usage.dataset_twice
   SETUP "${MAKE_TDS}"

@@ -123,10 +123,10 @@ void run_ade(const Args& a) {
 
 void check_common(const Args& a) {
   if (std::string e = a.eval.check(); !e.empty()) throw UsageError(e);
-  if (!a.baseline.empty() && a.baseline != "cv" && a.baseline != "ca")
+  if (!a.baseline.empty() && !metrics::is_baseline(a.baseline))
     throw UsageError("--baseline: expected " + std::string(metrics::kBaselineNames) + ", got '" + a.baseline + "'");
-  if (!(a.accel_window_s > 0 && a.accel_window_s <= 10))
-    throw UsageError("--accel-window " + std::to_string(a.accel_window_s) + ": must be in (0, 10] s");
+  if (std::string e = accel_window_rule(a.accel_window_s); !e.empty())
+    throw UsageError("--accel-window " + std::to_string(a.accel_window_s) + ": " + e);
 }
 
 metrics::EvalOptions to_eval_options(const Args& a) {

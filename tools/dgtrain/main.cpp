@@ -73,9 +73,6 @@ train::TrainOptions effective(const TrainArgs& a) {
     o.map.clear();
     for (const auto& m : v.maps) o.map.push_back(std::filesystem::absolute(m).string());
   }
-  if (o.map.size() > 1 && o.map.size() != a.datasets.size())
-    throw UsageError("--map: " + std::to_string(o.map.size()) + " maps for " + std::to_string(a.datasets.size()) +
-                     " datasets: give one map for all or one per --dataset, in the same order");
   if (v.o_route->count()) o.route = v.route;
   if (v.o_jitter_heading->count()) o.jitter_heading_deg = v.jitter_heading;
   if (v.o_jitter_offset->count()) o.jitter_offset_m = v.jitter_offset;

@@ -133,9 +133,8 @@ Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Devi
   const auto l = torch::TensorOptions().dtype(torch::kInt64);
   if (!b.images.empty()) t.img = torch::from_blob(b.images.data(), {b.n, b.channels, b.height, b.width}, f).to(dev, false, true);
   t.v = torch::from_blob(b.speed.data(), {b.n}, f).to(dev, false, true);
-  t.kin = t.v;
-  if (o.kinematics == "speed+accel")
-    t.kin = torch::stack({t.v, torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true)}, 1);
+  t.a = torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true);
+  t.kin = o.kinematics == "speed+accel" ? torch::stack({t.v, t.a}, 1) : t.v;
   t.y = torch::from_blob(b.future.data(), {b.n, b.k, 2}, f).to(dev, false, true);
   t.head = torch::from_blob(b.heading.data(), {b.n, b.k}, f).to(dev, false, true);
   t.mask = torch::from_blob(b.mask.data(), {b.n, b.k}, f).to(dev, false, true);
@@ -143,7 +142,6 @@ Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Devi
   t.sample = torch::from_blob(b.sample.data(), {b.n}, l).to(dev, false, true);
   std::vector<float> tv(times.begin(), times.end());
   t.t = torch::from_blob(tv.data(), {1, b.k}, f).to(dev, false, true).expand({b.n, b.k});
-  t.a = torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true);
   if (o.decoder_base == "ca") {
     t.base = ca_offset(t.t, t.v, t.a);
     t.y = t.y - t.base;

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dgkit/core/error.hpp"
+#include "dgkit/core/future.hpp"
 
 namespace dgkit::train {
 
@@ -214,8 +215,8 @@ std::string TrainOptions::check() const {
     return bad("inputs", inputs, "expected camera+route or route");
   if (kinematics != "speed" && kinematics != "speed+accel")
     return bad("kinematics", kinematics, "expected speed or speed+accel");
-  if (!(accel_window_s > 0 && accel_window_s <= 10))
-    return bad("accel_window_s", std::to_string(accel_window_s), "must be in (0, 10] s");
+  if (std::string e = accel_window_rule(accel_window_s); !e.empty())
+    return bad("accel_window_s", std::to_string(accel_window_s), e);
   if (!(accel_scale_mps2 > 0)) return bad("accel_scale_mps2", std::to_string(accel_scale_mps2), "must be > 0");
   if (decoder_base != "none" && decoder_base != "cv" && decoder_base != "ca")
     return bad("decoder_base", decoder_base, "expected none, cv or ca");

@@ -54,6 +54,8 @@ class FutureSampler {
 // the first frame (0 at the first frame); across a gap longer than max_gap_s it ends at the gap.
 double past_acceleration(const Sequence& seq, std::size_t i, double window_s, double max_gap_s);
 inline constexpr double kAccelWindowS = 0.5;  // dgtrain's accel_window_s and dgeval's ca default
+// "" when window_s is a valid window, else the rule it breaks ("must be in (0, 10] s").
+std::string accel_window_rule(double window_s);
 
 // Split of an error vector (pred - truth, ego frame) into the component along and across the
 // ground-truth heading at that point (point.yaw): {longitudinal, lateral}.

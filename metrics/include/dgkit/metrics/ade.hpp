@@ -113,6 +113,7 @@ Predictions predict_constant_acceleration(const Dataset& ds, const FutureOptions
 // The built-in baselines by name: "cv" or "ca"; UsageError naming the known ones otherwise.
 Predictions predict_baseline(const Dataset& ds, const std::string& name, const FutureOptions& future,
                              double accel_window_s = kAccelWindowS);
+bool is_baseline(const std::string& name);
 inline constexpr const char* kBaselineNames = "cv (constant velocity) or ca (constant acceleration)";
 
 }  // namespace dgkit::metrics
