@@ -121,7 +121,8 @@ TEST(TrainLearning, PredictionsFollowTheConditioningSpeed) {
 }
 
 // ours: the inferred latents make the frozen GAN decoder reproduce the training futures
-// (stage 2's gate, ADE under 0.5 m), and stage 3 ends with the weighted penalty below the risk.
+// (stage 2's gate, ADE under 0.5 m, with the recipe's early stop), and stage 3 ends with the
+// weighted penalty below the risk.
 TEST(TrainLearning, OursStagesPassTheirGates) {
   std::vector<Sequence> seqs;
   int i = 0;
@@ -141,6 +142,7 @@ TEST(TrainLearning, OursStagesPassTheirGates) {
   o.gan_steps = 600;
   o.n_critic = 1;
   o.latent_steps = 300;
+  o.latent_tol = cpu.latent_tol;
   o.latent_batch = 64;
   o.decoder_width = 128;
   o.latent_dim = 16;
@@ -149,13 +151,15 @@ TEST(TrainLearning, OursStagesPassTheirGates) {
   o.lambda_warmup = 50;
   const auto run = test::temp_dir("learn-ours-run");
   train_run(o, ds, run);
-  double latent_ade = -1, risk = -1, penalty = -1, lambda = -1;
+  double latent_ade = -1, iterations = -1, risk = -1, penalty = -1, lambda = -1;
   for (const auto& j : metrics(run)) {
-    if (j["stage"] == "latents") latent_ade = j["latent_ade_m"];
+    if (j["stage"] == "latents") latent_ade = j["latent_ade_m"], iterations = j["iterations"];
     if (j["stage"] == "finetune" && j.contains("loss")) risk = j["risk"], penalty = j["penalty"], lambda = j["lambda"];
   }
   EXPECT_GE(latent_ade, 0.0);
   EXPECT_LT(latent_ade, 0.5);
+  EXPECT_GE(iterations, 1.0);
+  EXPECT_LE(iterations, double(o.latent_steps));
   EXPECT_GT(risk, 0.0);
   EXPECT_LT(lambda * penalty, risk);
 }

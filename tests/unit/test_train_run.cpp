@@ -196,6 +196,31 @@ TEST(TrainRun, OursFreezesTheGanDecoderAndCachesLatents) {
   EXPECT_EQ(cfg["options"]["steps"], 4);
 }
 
+// Stage 2 runs every latent_steps iteration unless latent_tol is set; then each chunk stops at a
+// window boundary once it gains less than that fraction, and the stage logs how many it ran.
+TEST(TrainRun, LatentInferenceStopsEarlyOnlyWhenAskedTo) {
+  const auto iterations = [](const TrainOptions& o, const std::string& name) {
+    const auto run = test::temp_dir(name);
+    train_tiny(o, shared_ds(), run);
+    std::ifstream in(run / "metrics.jsonl");
+    std::string line;
+    while (std::getline(in, line))
+      if (const auto j = nlohmann::json::parse(line); j["stage"] == "latents") return j["iterations"].get<double>();
+    return -1.0;
+  };
+  auto o = test::tiny_options("ours");
+  o.steps = 2;
+  o.gan_steps = 2;
+  o.pretrain_steps = 1;
+  o.latent_steps = 4 * kLatentWindow;
+  o.latent_batch = 1000;  // one chunk per environment: the mean is over whole chunks
+  EXPECT_DOUBLE_EQ(iterations(o, "latents-all"), double(o.latent_steps));
+  o.latent_tol = 0.9;  // stops at the first window that does not gain 90 %
+  const double stopped = iterations(o, "latents-early");
+  EXPECT_LT(stopped, double(o.latent_steps));
+  EXPECT_GE(stopped, double(kLatentWindow));
+}
+
 // DIVA's published re-implementation trains only its regression term; here every part of the
 // objective must move its own parameters: the three encoders, both learned priors (only the KL
 // terms reach them), the domain classifier (only the CE), the image decoder (only the

@@ -12,9 +12,11 @@ namespace fs = std::filesystem;
 using torch::Tensor;
 
 // ẑ = argmin_z R(z, G_w0) + latent_lambda ‖∇_w R‖² + λ2 ‖z‖² for one chunk of samples: Adam
-// (latent_lr) from z ~ N(0, I) for latent_steps iterations, keeping each sample's best iterate
-// by its own R + λ2 ‖z‖² (the penalty is a property of the chunk, not of one sample).
-Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, double& risk_out) {
+// (latent_lr) from z ~ N(0, I) for up to latent_steps iterations, keeping each sample's best
+// iterate by its own R + λ2 ‖z‖² (the penalty is a property of the chunk, not of one sample).
+// With latent_tol > 0 the chunk stops once the mean of those best scores gained less than
+// latent_tol of itself over the last kLatentWindow iterations.
+Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, LatentChunk& out) {
   auto& g = net_->dec[0];
   const auto gparams = g->parameters();
   Batch b = make_batch(*src_, ids, false);
@@ -25,7 +27,9 @@ Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t
   auto best = z.detach().clone();
   auto best_loss = torch::full({t.n}, std::numeric_limits<float>::infinity(), t.v.options());
   const bool mean_norm = o_.penalty_norm == "mean";
-  for (int it = 0; it <= o_.latent_steps; ++it) {
+  double window_start = std::numeric_limits<double>::infinity();
+  int it = 0;
+  for (;; ++it) {
     const auto pred = g->forward(t.t, z, t.v);
     const auto per = nn::risk_per_sample(pred, t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m);
     {  // the iterate before this step's update
@@ -36,6 +40,11 @@ Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t
       best = torch::where(better.unsqueeze(1), z.detach(), best);
     }
     if (it == o_.latent_steps) break;
+    if (o_.latent_tol > 0 && it % kLatentWindow == 0) {
+      const double now = best_loss.mean().item<double>();
+      if (it > 0 && window_start - now < o_.latent_tol * now) break;
+      window_start = now;
+    }
     const auto r = nn::risk(pred, t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m);
     Tensor loss = r + o_.latent_lambda2 * z.pow(2).sum(1).mean();
     if (o_.latent_lambda > 0) loss = loss + o_.latent_lambda * nn::grad_norm_penalty(r, gparams, mean_norm);
@@ -45,8 +54,9 @@ Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t
   }
   {
     torch::NoGradGuard ng;
-    risk_out = nn::risk(g->forward(t.t, best, t.v), t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m).item<double>();
+    out.risk = nn::risk(g->forward(t.t, best, t.v), t.y, t.head, t.mask, o_.alpha, o_.dist_scale_m).item<double>();
   }
+  out.iterations = it;
   return best;
 }
 
@@ -80,7 +90,7 @@ void Trainer::load_or_compute_latents(bool log_gate) {
   // order, so the bytes of equal checkpoints differ (and a resumed run would miss the cache).
   const std::string dec_hash = parameters_digest(dec_file, "dec0.");
   const nlohmann::json key_j{{"decoder_weights_sha256", dec_hash}, {"dataset", meta_.manifest_sha256},
-                             {"latent_steps", o_.latent_steps}, {"latent_lr", o_.latent_lr},
+                             {"latent_steps", o_.latent_steps}, {"latent_tol", o_.latent_tol}, {"latent_lr", o_.latent_lr},
                              {"latent_lambda", o_.latent_lambda}, {"latent_lambda2", o_.latent_lambda2},
                              {"latent_batch", o_.latent_batch}, {"penalty_norm", o_.penalty_norm},
                              {"alpha", o_.alpha}, {"points", o_.future_points}, {"horizon_s", o_.horizon_s},
@@ -107,15 +117,16 @@ void Trainer::load_or_compute_latents(bool log_gate) {
   const std::size_t n = src_->samples().size();
   auto z_all = torch::zeros({std::int64_t(n), o_.latent_dim});
   double risk_sum = 0;
-  std::size_t chunks = 0;
+  std::size_t chunks = 0, iterations = 0;
   for (const auto& pool : src_->by_env())
     for (std::size_t lo = 0; lo < pool.size(); lo += std::size_t(o_.latent_batch)) {
       const std::vector<std::size_t> ids(pool.begin() + lo, pool.begin() + std::min(pool.size(), lo + o_.latent_batch));
-      double r = 0;
-      const auto z = infer_latents(ids, mix(o_.seed ^ mix(0x1a7e47ULL + chunks)), r);
+      LatentChunk c;
+      const auto z = infer_latents(ids, mix(o_.seed ^ mix(0x1a7e47ULL + chunks)), c);
       const auto idx = torch::tensor(std::vector<std::int64_t>(ids.begin(), ids.end()), torch::kInt64);
       z_all.index_copy_(0, idx, z.to(torch::kCPU));
-      risk_sum += r;
+      risk_sum += c.risk;
+      iterations += std::size_t(c.iterations);
       ++chunks;
     }
   latents_ = z_all.to(dev_);
@@ -123,6 +134,7 @@ void Trainer::load_or_compute_latents(bool log_gate) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::ordered_json gate{{"stage", "latents"}, {"step", 0}, {"total_step", total_ + 1},
                                     {"risk", chunks ? risk_sum / double(chunks) : 0.0}, {"latent_ade_m", ade},
+                                    {"iterations", chunks ? double(iterations) / double(chunks) : 0.0},
                                     {"seconds", s}};
   if (comm_->rank() == 0) {
     fs::create_directories(cache.parent_path());
@@ -135,9 +147,10 @@ void Trainer::load_or_compute_latents(bool log_gate) {
     write_file_atomic(cache, out.str());
   }
   if (log_gate) append_metrics(gate);
-  char line[160];
-  std::snprintf(line, sizeof line, "latents: inferred %zu in %.1f s, decoder on them: ADE %.3f m (risk %.4g); cached as ",
-                n, s, ade, chunks ? risk_sum / double(chunks) : 0.0);
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "latents: inferred %zu in %.1f s (%.0f iterations per chunk), decoder on them: ADE %.3f m (risk %.4g); cached as ",
+                n, s, chunks ? double(iterations) / double(chunks) : 0.0, ade, chunks ? risk_sum / double(chunks) : 0.0);
   log(line + cache.filename().string());
 }
 

@@ -85,7 +85,11 @@ class Trainer {
   // latents.cpp
   // Infers (or loads from the cache) the latents; log_gate appends the stage's metrics line.
   void load_or_compute_latents(bool log_gate);
-  torch::Tensor infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, double& risk_out);
+  struct LatentChunk {
+    double risk = 0;     // of the kept latents
+    int iterations = 0;  // Adam iterations run (latent_steps unless latent_tol stopped it)
+  };
+  torch::Tensor infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, LatentChunk& out);
 
   // evaluate.cpp
   void validate(const Stage& st, std::int64_t step);

@@ -45,6 +45,9 @@ bool is_method(const std::string& name);
 // The row of a method; throws UsageError for an unknown name.
 const MethodInfo& method_info(const std::string& name);
 
+// Iterations over which latent inference measures its progress (TrainOptions::latent_tol).
+inline constexpr int kLatentWindow = 25;
+
 struct TrainOptions {
   std::string method = "ours";
   std::string preset = "cpu-small";  // informational: the preset the values started from
@@ -119,6 +122,8 @@ struct TrainOptions {
   double gan_mirror = 0.5;  // probability of mirroring a real trajectory (y -> -y) in stage 1
   double max_speed_mps = 0.0;  // ṽ ~ U(0, max); 0 = the largest speed in the training data
   int latent_steps = 50;   // Adam iterations per latent batch (stage 2); the best iterate is kept
+  double latent_tol = 0.0;  // a chunk stops early once its mean best score gained less than this
+                            // fraction over the last kLatentWindow iterations (0 = all latent_steps)
   double latent_lr = 0.1;
   double latent_lambda = 0.1;    // NIRM penalty weight while inferring latents
   double latent_lambda2 = 1e-5;  // ‖z‖² weight (risk in units of 25 m: 1e-2 outweighed a 2 m error)
