@@ -14,7 +14,10 @@
 //      copies of it, whole-map union against lazy tiles (bench_raster_mapsize.cpp; targets at
 //      100x: setup and memory <= 2x Oxford's, ms per crop <= 1.3x).
 //
-//   bench_raster [--crops N] [--repeat R] [--only-map-size] [--no-old-at-100] [--keep-maps DIR]
+//   bench_raster [--crops N] [--repeat R] [--only-draw | --only-batch | --only-map-size]
+//                [--no-old-at-100] [--keep-maps DIR]
+// --only-draw: figures 1-3 (drawing in memory); --only-batch: figure 4 (drawing + storage);
+// --only-map-size: figure 5. Each --only-* still runs the Python baseline it compares with.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -207,10 +210,12 @@ double ms_per(int n, int repeat, F&& f) {
 int main(int argc, char** argv) {
   if (argc > 1 && !std::strcmp(argv[1], "--map-size-case")) return bench::map_size_case(argc, argv);
   int crops = 400, repeat = 3;
-  bool only_map_size = false, old_at_100 = true;
+  bool only_map_size = false, only_draw = false, only_batch = false, old_at_100 = true;
   const char* keep_maps = nullptr;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--only-map-size")) only_map_size = true;
+    if (!std::strcmp(argv[i], "--only-draw")) only_draw = true;
+    if (!std::strcmp(argv[i], "--only-batch")) only_batch = true;
     if (!std::strcmp(argv[i], "--no-old-at-100")) old_at_100 = false;
     if (i + 1 >= argc) continue;
     if (!std::strcmp(argv[i], "--crops")) crops = std::max(1, std::atoi(argv[i + 1]));
@@ -289,7 +294,7 @@ int main(int argc, char** argv) {
     baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt);
     checksum += static_cast<long long>(cv::sum(road)[0] + cv::sum(rt)[0]);
   }
-  const double batch_ms = batch_ms_per_crop(g, scene1, poses, opts, repeat);
+  const double batch_ms = only_draw ? 0.0 : batch_ms_per_crop(g, scene1, poses, opts, repeat);
   const auto py = python_baseline(map1, poses, routes, opts, radius, repeat);
   if (py.is_null()) {
     std::fprintf(stderr, "bench_raster: the Python baseline failed (needs /usr/bin/python3 with python3-opencv)\n");
@@ -322,6 +327,6 @@ int main(int argc, char** argv) {
               "Python draw + cv2.imwrite (1 process) %.0f crops/s: %.2fx (target >= 5x)\n",
               tbb_threads(), 1e3 / batch_ms, 1e3 / py_written, py_written / batch_ms);
   std::fflush(stdout);
-  const int fig5 = bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
+  const int fig5 = only_draw || only_batch ? 0 : bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
   return std::llabs(checksum - py_sum) <= checksum / 10000 && fig5 == 0 ? 0 : 1;
 }

@@ -4,6 +4,7 @@
 # Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
+  src/coverage.cpp
   src/frames.cpp
   src/graph.cpp
   src/map_cache.cpp
@@ -31,6 +32,8 @@ target_link_libraries(dgkit_rasterize
 # minutes per map in the asan preset. The rest of dgkit keeps the check.
 set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS
   "-Wno-conversion;-Wno-shadow;-fno-sanitize=vptr")
+# The running sum of coverage differences is an OpenMP simd scan (no OpenMP runtime).
+set_source_files_properties(src/coverage.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
 set_source_files_properties(src/osm.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
 # libosmium's area builder trips a GCC 12 false positive (strlen of an empty user name).
 set_source_files_properties(src/osm_areas.cpp PROPERTIES COMPILE_OPTIONS

@@ -19,6 +19,7 @@ add_executable(dgkit_tests
   unit/test_align.cpp
   unit/test_align_map.cpp
   unit/test_raster.cpp
+  unit/test_raster_coverage.cpp
   unit/test_raster_crop.cpp
   unit/test_raster_pbf.cpp
   unit/test_raster_tiles.cpp

@@ -1,7 +1,7 @@
 #pragma once
 // Ego-centred route-map crops: the window around a pose, rotated to its heading, drawn from
 // the scene's candidates by an anti-aliased coverage rasteriser (convex polygons, exact
-// horizontal coverage on `subsamples` sub-scanlines per row).
+// horizontal coverage on `subsamples` sub-scanlines per row, 16-bit fixed point: coverage.hpp).
 //
 // Crop coordinates: column u to the right, row v down, pixel (u, v) covers [u, u+1) x [v, v+1).
 // The ego frame (x forward, y left) maps to u = ego_u * width + x / resolution,
@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "dgkit/rasterize/coverage.hpp"
 #include "dgkit/rasterize/scene.hpp"
 
 namespace dgkit::rasterize {
@@ -36,27 +37,6 @@ struct CropImage {
   std::uint8_t at(int u, int v, int channel) const {
     return pixels[(static_cast<std::size_t>(v) * width + u) * 3 + channel];
   }
-};
-
-// Float coverage of one channel, filled additively by convex polygons in pixel coordinates.
-class Coverage {
- public:
-  void reset(int width, int height);
-  void fill_convex(const Vec2* pts, int n, int subsamples);
-  // fill_convex of a triangle, bit for bit, without the general polygon's edge search: the
-  // two edges a sub-scanline crosses are known from the vertices sorted by y.
-  void fill_triangle(Vec2 a, Vec2 b, Vec2 c, int subsamples);
-  // A line of the given width (px) from a to b, as a quad.
-  void line(Vec2 a, Vec2 b, double width_px, int subsamples);
-  float at(int u, int v) const { return data_[static_cast<std::size_t>(v) * width_ + u]; }
-  const float* data() const { return data_.data(); }
-
- private:
-  // Adds the horizontal coverage of [xl, xr) (clipped to the row) with weight w to sub-scanline
-  // k's row.
-  void span(long k, int subsamples, double xl, double xr, float w);
-  int width_ = 0, height_ = 0;
-  std::vector<float> data_;
 };
 
 // Not thread-safe: one per thread (it owns its buffers).
