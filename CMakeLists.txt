@@ -70,6 +70,8 @@ if(DGKIT_BUILD_PYTHON)
 endif()
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # libcairo2-dev: dgeval's PNG figures
 add_library(Cairo::Cairo ALIAS PkgConfig::CAIRO)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # libzstd-dev: packed crop sets
+find_package(ZLIB REQUIRED)  # crc32 of packed crops
 
 # GeographicLib's find module defines variables, not a target: wrap it once.
 add_library(dgkit_geographiclib INTERFACE)

@@ -5,6 +5,9 @@
 add_library(dgkit_rasterize
   src/batch.cpp
   src/coverage.cpp
+  src/crop_pack.cpp
+  src/crop_set.cpp
+  src/batch_packed.cpp
   src/frames.cpp
   src/graph.cpp
   src/map_cache.cpp
@@ -23,7 +26,7 @@ add_library(dgkit::rasterize ALIAS dgkit_rasterize)
 target_include_directories(dgkit_rasterize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dgkit_rasterize
   PUBLIC dgkit::core nlohmann_json::nlohmann_json
-  PRIVATE Osmium::Osmium pugixml::pugixml CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE Osmium::Osmium pugixml::pugixml PkgConfig::ZSTD ZLIB::ZLIB CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
     dgkit_warnings)
 # CGAL wants -frounding-math only where it is used.
 # -fno-sanitize=vptr (a no-op without -fsanitize): CGAL's arrangement DCEL downcasts its

@@ -12,7 +12,7 @@ libgtest-dev libbenchmark-dev python3-pandas python3-opencv
 clang-14 libclang-rt-14-dev
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch
 pybind11-dev python3-dev python3-numpy python3-pytest
-libpugixml-dev libproj-dev"
+libpugixml-dev libproj-dev libzstd-dev libspng-dev"
 
 missing=""
 for p in $PKGS; do

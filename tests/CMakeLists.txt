@@ -21,6 +21,7 @@ add_executable(dgkit_tests
   unit/test_raster.cpp
   unit/test_raster_coverage.cpp
   unit/test_raster_crop.cpp
+  unit/test_raster_packed.cpp
   unit/test_raster_pbf.cpp
   unit/test_raster_tiles.cpp
   unit/test_map_cache.cpp
@@ -29,7 +30,7 @@ add_executable(dgkit_tests
   unit/test_synth_drive.cpp
   unit/test_synth_render.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align dgkit::align_map
-  dgkit::synth Osmium::Osmium
+  dgkit::synth dgkit::sample Osmium::Osmium
   GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

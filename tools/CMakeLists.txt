@@ -10,7 +10,7 @@ add_executable(dgconvert
   dgconvert/command_carla.cpp
   dgconvert/source_command.cpp
   dgconvert/command_validate.cpp)
-target_link_libraries(dgconvert PRIVATE dgkit_cli dgkit::convert dgkit_warnings)
+target_link_libraries(dgconvert PRIVATE dgkit_cli dgkit::convert dgkit::rasterize dgkit_warnings)
 
 add_executable(dgeval dgeval/main.cpp dgeval/command_plot.cpp dgeval/command_report.cpp
   dgeval/command_diagnose.cpp)

@@ -13,7 +13,9 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/progress.hpp"
 #include "dgkit/core/text.hpp"
+#include "batch_internal.hpp"
 #include "dgkit/rasterize/batch.hpp"
+#include "dgkit/rasterize/crop_pack.hpp"
 #include "dgkit/rasterize/frames.hpp"
 
 namespace dgkit::rasterize {
@@ -22,22 +24,55 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Item {
-  std::size_t seq = 0, frame = 0;
-};
+using detail::Item;
 
 std::string shard_suffix(int k, int n) {
   return "shard-" + std::to_string(k) + "-of-" + std::to_string(n);
 }
 
-std::string index_csv(const Dataset& ds, const std::string& name, const std::vector<Item>& items) {
+std::string index_csv(const Dataset& ds, const std::vector<Item>& items, const std::vector<std::string>& images) {
   std::string out = "sequence,index,image\n";
-  for (const auto& it : items) {
-    const Sequence& s = ds.sequences[it.seq];
-    const Frame& f = s.frames[it.frame];
-    out += s.info.name + "," + std::to_string(f.index) + "," + crop_path(name, s.info.name, f.index) + "\n";
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const Sequence& s = ds.sequences[items[k].seq];
+    out += s.info.name + "," + std::to_string(s.frames[items[k].frame].index) + "," + images[k] + "\n";
   }
   return out;
+}
+
+std::vector<std::string> png_paths(const Dataset& ds, const std::string& name, const std::vector<Item>& items) {
+  std::vector<std::string> out;
+  for (const auto& it : items)
+    out.push_back(crop_path(name, ds.sequences[it.seq].info.name, ds.sequences[it.seq].frames[it.frame].index));
+  return out;
+}
+
+// dgraster batch's PNG store: one file per crop; one that exists is kept.
+void run_png(const Dataset& ds, const Scene& scene, const FrameRouter& router, const BatchOptions& opts,
+             const std::vector<Item>& items, Progress& progress, detail::Counters& counts) {
+  tbb::enumerable_thread_specific<std::unique_ptr<Rasterizer>> rasterizers;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 4), [&](const auto& range) {
+    set_denormal_flags_for_this_thread();
+    auto& r = rasterizers.local();
+    if (!r) r = std::make_unique<Rasterizer>(scene, opts.crop);
+    CropImage img;
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const Sequence& seq = ds.sequences[items[k].seq];
+      const Frame& f = seq.frames[items[k].frame];
+      const fs::path out = ds.root / crop_path(opts.name, seq.info.name, f.index);
+      if (fs::exists(out)) {
+        ++counts.kept;
+        progress.tick();
+        continue;
+      }
+      const Pose2 pose = router.pose(items[k].seq, items[k].frame);
+      const std::vector<Vec2> route = router.route(items[k].seq, items[k].frame, pose);
+      if (opts.route.source != RouteSource::kNone && route.size() < 2) ++counts.no_route;
+      r->render(pose, route, img);
+      write_file_atomic(out, encode_png(img));
+      ++counts.written;
+      progress.tick();
+    }
+  });
 }
 
 // What the set holds, not what this run did (written/kept depend on where an earlier run was
@@ -47,6 +82,15 @@ nlohmann::json counts_json(const BatchReport& r) {
 }
 
 }  // namespace
+
+const char* to_string(CropStore s) { return s == CropStore::kPacked ? "packed" : "png"; }
+
+bool parse_crop_store(const std::string& s, CropStore& out) {
+  if (s == "png") out = CropStore::kPng;
+  else if (s == "packed") out = CropStore::kPacked;
+  else return false;
+  return true;
+}
 
 std::string BatchOptions::check() const {
   if (name.empty() || !is_contained_relative_path(name) || name.find('/') != std::string::npos)
@@ -65,8 +109,10 @@ std::string crop_path(const std::string& name, const std::string& sequence, std:
 }
 
 BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
-                      const BatchOptions& opts, const nlohmann::json& record) {
+                      const BatchOptions& opts, const nlohmann::json& options_record) {
   if (std::string e = opts.check(); !e.empty()) throw UsageError(e);
+  nlohmann::json record = options_record;
+  if (opts.store == CropStore::kPacked) record["store"] = "packed";  // only then: PNG sets resume unchanged
   const fs::path set_dir = ds.root / kRoutemapsDir / opts.name;
   fs::create_directories(set_dir);
   const fs::path options_file = set_dir / "options.json";
@@ -77,6 +123,9 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
       if (old.is_object())
         for (const auto& [k, v] : record.items())
           if (!old.contains(k) || old[k] != v) diff += (diff.empty() ? "" : ", ") + k;
+      if (old.is_object())
+        for (const auto& [k, v] : old.items())
+          if (!record.contains(k)) diff += (diff.empty() ? "" : ", ") + k;
       throw UsageError("routemaps set '" + opts.name + "' in " + ds.root.string() +
                        " was made with different options (" + (diff.empty() ? "format" : diff) +
                        "); choose another --name or remove " + set_dir.string());
@@ -99,9 +148,8 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
 
   {  // temporaries of a killed run of this shard (other shards may be writing theirs)
     std::vector<fs::path> mine;
-    for (const auto& it : items)
-      mine.push_back(ds.root / crop_path(opts.name, ds.sequences[it.seq].info.name,
-                                         ds.sequences[it.seq].frames[it.frame].index));
+    if (opts.store == CropStore::kPng)
+      for (const auto& rel : png_paths(ds, opts.name, items)) mine.push_back(ds.root / rel);
     const std::string sfx = opts.shard_count > 1 ? "." + shard_suffix(opts.shard_index, opts.shard_count) : "";
     mine.push_back(set_dir / ("index" + sfx + ".csv"));
     mine.push_back(set_dir / ("routemaps" + sfx + ".json"));
@@ -109,47 +157,31 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
     remove_stale_temporaries_of(mine);
   }
   Progress progress("crops", rep.selected, opts.progress);
-  std::atomic<std::int64_t> written{0}, kept{0}, no_route{0};
-  tbb::enumerable_thread_specific<std::unique_ptr<Rasterizer>> rasterizers;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 4), [&](const auto& range) {
-    set_denormal_flags_for_this_thread();
-    auto& r = rasterizers.local();
-    if (!r) r = std::make_unique<Rasterizer>(scene, opts.crop);
-    CropImage img;
-    for (std::size_t k = range.begin(); k != range.end(); ++k) {
-      const Sequence& seq = ds.sequences[items[k].seq];
-      const Frame& f = seq.frames[items[k].frame];
-      const fs::path out = ds.root / crop_path(opts.name, seq.info.name, f.index);
-      if (fs::exists(out)) {
-        ++kept;
-        progress.tick();
-        continue;
-      }
-      const Pose2 pose = router.pose(items[k].seq, items[k].frame);
-      const std::vector<Vec2> route = router.route(items[k].seq, items[k].frame, pose);
-      if (opts.route.source != RouteSource::kNone && route.size() < 2) ++no_route;
-      r->render(pose, route, img);
-      write_file_atomic(out, encode_png(img));
-      ++written;
-      progress.tick();
-    }
-  });
+  detail::Counters counts;
+  std::vector<std::string> images;
+  if (opts.store == CropStore::kPacked) {
+    images = detail::run_packed(ds, scene, router, opts, items, progress, counts);
+  } else {
+    run_png(ds, scene, router, opts, items, progress, counts);
+    images = png_paths(ds, opts.name, items);
+  }
   progress.finish();
-  rep.written = written;
-  rep.kept = kept;
-  rep.no_route = no_route;
+  rep.written = counts.written;
+  rep.kept = counts.kept;
+  rep.no_route = counts.no_route;
 
   nlohmann::json summary = record;
   summary["counts"] = counts_json(rep);
+  if (opts.store == CropStore::kPacked) summary["files"] = detail::pack_checksums(ds, images);
   if (opts.shard_count > 1) {
     const std::string sfx = shard_suffix(opts.shard_index, opts.shard_count);
     rep.index = set_dir / ("index." + sfx + ".csv");
-    write_file_atomic(rep.index, index_csv(ds, opts.name, items));
+    write_file_atomic(rep.index, index_csv(ds, items, images));
     summary["shard"] = {{"index", opts.shard_index}, {"count", opts.shard_count}};
     write_file_atomic(set_dir / ("routemaps." + sfx + ".json"), summary.dump(2) + "\n");
   } else {
     rep.index = set_dir / "index.csv";
-    write_file_atomic(rep.index, index_csv(ds, opts.name, items));
+    write_file_atomic(rep.index, index_csv(ds, items, images));
     write_file_atomic(set_dir / "routemaps.json", summary.dump(2) + "\n");
   }
   return rep;
@@ -211,7 +243,12 @@ BatchReport merge_shards(const Dataset& ds, const std::string& name) {
       rep.no_route += j["counts"]["no_route"].get<std::int64_t>();
     }
   }
+  auto summary = nlohmann::json::parse(read_file(set_dir / "options.json"));
+  const bool packed = summary.value("store", std::string("png")) == "packed";
+  std::map<std::pair<std::string, std::int64_t>, detail::PackedFrame> in_packs;
+  if (packed) in_packs = detail::packed_frames(ds, name, 0, 0);
   std::vector<Item> items;
+  std::vector<std::string> images;
   for (std::size_t s = 0; s < ds.sequences.size(); ++s)
     for (std::size_t f = 0; f < ds.sequences[s].frames.size(); ++f) {
       const auto& seq = ds.sequences[s];
@@ -221,17 +258,21 @@ BatchReport merge_shards(const Dataset& ds, const std::string& name) {
                                                  " is in no shard index (was the dataset changed?)");
       if (!fs::exists(ds.root / rows[key]))
         throw DataError(set_dir.string(), 0, "crop " + rows[key] + " is listed but missing");
+      if (packed && (!in_packs.count(key) || in_packs[key].pack != rows[key]))
+        throw DataError((ds.root / rows[key]).string(), 0, "frame " + key.first + "/" + std::to_string(key.second) +
+                                                               " is listed in this pack but not in it");
       items.push_back({s, f});
+      images.push_back(rows[key]);
     }
   if (rows.size() != items.size())
     throw DataError(set_dir.string(), 0, std::to_string(rows.size() - items.size()) +
                                              " shard rows name frames not in the dataset");
   rep.frames = rep.selected = static_cast<std::int64_t>(items.size());
-  auto summary = nlohmann::json::parse(read_file(set_dir / "options.json"));
   summary["counts"] = counts_json(rep);
+  if (packed) summary["files"] = detail::pack_checksums(ds, images);
   summary["merged_shards"] = count;
   rep.index = set_dir / "index.csv";
-  write_file_atomic(rep.index, index_csv(ds, name, items));
+  write_file_atomic(rep.index, index_csv(ds, items, images));
   write_file_atomic(set_dir / "routemaps.json", summary.dump(2) + "\n");
   return rep;
 }

@@ -109,7 +109,8 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
                      " datasets: give one map for all or one per dataset, in the same order");
   for (auto& d : datasets) {
     if (!d) throw UsageError("no dataset given");
-    parts_.push_back({std::move(d), {}, {}, {}, {}});
+    parts_.emplace_back();
+    parts_.back().ds = std::move(d);
   }
   times_ = query_times(opts_.future);
   label_envs();
@@ -262,6 +263,7 @@ void DataSource::choose_routemaps(Part& part, std::size_t index) {
   }
   part.routemap_set = chosen;
   part.routemap = read_routemap_index(ds.root, rm_root / chosen / "index.csv");
+  index_packs(part);
   std::size_t missing = 0, of = 0;
   for (const auto& s : samples_) {
     if (s.part != index) continue;
@@ -271,6 +273,22 @@ void DataSource::choose_routemaps(Part& part, std::size_t index) {
   if (missing > 0)
     warnings_.push_back(std::to_string(missing) + " of " + std::to_string(of) + " frames of " + ds.root.string() +
                         " have no crop in route-map set '" + chosen + "' (zero route channels)");
+}
+
+void DataSource::index_packs(Part& part) {
+  for (const auto& [key, file] : part.routemap) {
+    if (file.extension() != rasterize::kPackExtension) continue;
+    auto it = part.packs.find(file);
+    if (it == part.packs.end())
+      it = part.packs.emplace(file, std::make_shared<const rasterize::PackIndex>(rasterize::read_pack_index(file))).first;
+    const auto& recs = it->second->records;
+    std::size_t r = 0;
+    while (r < recs.size() && recs[r].frame != key.second) ++r;
+    if (r == recs.size())
+      throw DataError(file.string(), 0, "frame " + std::to_string(key.second) + " of sequence " + key.first +
+                                            " is listed in index.csv but not in this pack");
+    part.packed[key] = {it->second.get(), r};
+  }
 }
 
 void DataSource::load_image(std::size_t i, float* out, std::uint64_t draw) const {
@@ -342,7 +360,14 @@ void DataSource::load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw
                 kFromRgb, out);
     return;
   }
-  const auto it = part.routemap.find({seq.info.name, seq.frames[ref.frame].index});
+  const auto key = std::make_pair(seq.info.name, seq.frames[ref.frame].index);
+  if (const auto p = part.packed.find(key); p != part.packed.end()) {
+    rasterize::CropImage crop = rasterize::read_pack_crop(*p->second.first, p->second.second);
+    planes_into(cv::Mat(crop.height, crop.width, CV_8UC3, crop.pixels.data()), opts_.width, opts_.height,
+                kFromRgb, out);
+    return;
+  }
+  const auto it = part.routemap.find(key);
   if (it != part.routemap.end())
     decode_into(it->second, opts_.width, opts_.height, out);
   else

@@ -7,6 +7,7 @@
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/summary.hpp"
+#include "dgkit/rasterize/crop_set.hpp"
 
 namespace dgkit::tools::dgconvert {
 
@@ -30,20 +31,29 @@ void add_validate(CLI::App& app) {
     ro.verify_checksums = !a->no_checksums;
     try {
       const Dataset ds = read_dataset(a->dir, ro);
+      const auto sets = rasterize::validate_crop_sets(ds, !a->no_checksums);
+      nlohmann::json sets_json = nlohmann::json::array();
+      std::string sets_text;
+      for (const auto& s : sets) {
+        sets_json.push_back({{"name", s.name}, {"store", s.store}, {"crops", s.crops}, {"packs", s.packs}});
+        sets_text += "\nroute maps '" + s.name + "': " + std::to_string(s.crops) + " crops (" + s.store +
+                     (s.store == "packed" ? ", " + std::to_string(s.packs) + " packs" : "") + ")" +
+                     (a->no_checksums ? "" : " checked");
+      }
       std::int64_t frames = 0;
       for (const auto& s : ds.sequences) frames += static_cast<std::int64_t>(s.frames.size());
       if (a->json)
         std::cout << nlohmann::json{{"valid", true}, {"dataset", a->dir},
                                     {"sequences", ds.sequences.size()}, {"frames", frames},
                                     {"files_checked", ds.manifest.files.size()},
-                                    {"checksums", !a->no_checksums}}
+                                    {"checksums", !a->no_checksums}, {"routemaps", sets_json}}
                          .dump(2)
                   << "\n";
       else
         std::cout << a->dir << ": valid dgkit dataset v" << ds.manifest.format_version << ", "
                   << ds.sequences.size() << " sequence(s), " << frames << " frames, "
                   << ds.manifest.files.size() << " files"
-                  << (a->no_checksums ? " (images not hashed)" : " checksummed") << "\n";
+                  << (a->no_checksums ? " (images not hashed)" : " checksummed") << sets_text << "\n";
     } catch (const DataError& e) {
       if (a->json)
         std::cout << nlohmann::json{{"valid", false}, {"dataset", a->dir}, {"error", e.what()},

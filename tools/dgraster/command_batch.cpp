@@ -22,6 +22,7 @@ struct Args {
   RouteArgs route;
   std::string dataset, name = "default", shard;
   std::string poses;  // pose set to crop from (DATASET/poses/<poses>/); empty: frames.csv
+  std::string store = "png";
   int threads = 0;
   bool no_progress = false;
 };
@@ -51,6 +52,8 @@ void run(const Args& a) {
                        a.shard + "'");
     }
   }
+  if (!rasterize::parse_crop_store(a.store, bo.store))
+    throw UsageError("--store: expected png or packed, got '" + a.store + "'");
   if (a.threads < 0) throw UsageError("--threads: must be >= 0 (0: all cores), got " + std::to_string(a.threads));
   if (std::string e = bo.check(); !e.empty()) throw UsageError(e);
   bo.progress = !a.no_progress && Progress::stderr_is_terminal();
@@ -68,7 +71,8 @@ void run(const Args& a) {
       {"crop", crop_json(bo.crop)},
       {"route", route_json(bo.route)},
       {"layout", {{"index", "index.csv: sequence,index,image (relative to the dataset)"},
-                  {"png", "R road, G road edges, B route; 8-bit coverage"}}}};
+                  {bo.store == rasterize::CropStore::kPacked ? "packed" : "png",
+                   "R road, G road edges, B route; 8-bit coverage"}}}};
   if (!a.poses.empty()) record["poses"] = a.poses;  // only then: older sets resume unchanged
   const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
@@ -92,6 +96,10 @@ void add_batch(CLI::App& app) {
   cmd->add_option("--poses", a->poses,
                   "crop from this pose set of the dataset (e.g. icp from dgalign map) instead of frames.csv");
   cmd->add_option("--shard", a->shard, "only shard K of N (0 <= K < N): frames whose position is K mod N");
+  cmd->add_option("--store", a->store,
+                  "png: one PNG file per crop; packed: packs of up to 256 zstd crops per sequence with an index "
+                  "(docs/format.md#packed-route-map-crops)")
+      ->capture_default_str();
   cmd->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--no-progress", a->no_progress, "no progress bar even on a terminal");
   add_crop_options(cmd, a->crop);

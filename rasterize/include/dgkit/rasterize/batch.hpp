@@ -1,6 +1,8 @@
 #pragma once
 // Crops for every frame of a dataset, stored beside it (docs/dgraster.md#layout):
-//   DATASET/routemaps/<name>/<sequence>/<index:06d>.png   one crop per frame
+//   DATASET/routemaps/<name>/<sequence>/<index:06d>.png   one crop per frame (store png), or
+//   DATASET/routemaps/<name>/<sequence>/<first:06d>.dgcrops  packs of up to 256 crops (store
+//                                                            packed, crop_pack.hpp)
 //   DATASET/routemaps/<name>/options.json                 effective options, written first
 //   DATASET/routemaps/<name>/index.csv                    sequence,index,image (complete runs)
 //   DATASET/routemaps/<name>/routemaps.json               options + counts, written last
@@ -24,8 +26,14 @@ namespace dgkit::rasterize {
 
 inline constexpr const char* kRoutemapsDir = "routemaps";
 
+enum class CropStore { kPng, kPacked };
+// "png" / "packed"; parse_crop_store returns false for anything else.
+const char* to_string(CropStore s);
+bool parse_crop_store(const std::string& s, CropStore& out);
+
 struct BatchOptions {
   std::string name = "default";  // the set: DATASET/routemaps/<name>/
+  CropStore store = CropStore::kPng;  // one PNG file per crop, or packs (docs/format.md)
   CropOptions crop;
   RouteOptions route;
   int shard_index = 0;  // K
@@ -47,12 +55,13 @@ struct BatchReport {
 std::string crop_path(const std::string& name, const std::string& sequence, std::int64_t index);
 
 // record: the effective options to store (map file and digest, crop and route options, dgkit
-// version); compared with options.json of an existing set (UsageError when different).
+// version; "store": "packed" is added for packed sets); compared with options.json of an
+// existing set (UsageError when different).
 BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
                       const BatchOptions& opts, const nlohmann::json& record);
 
 // Assembles index.csv and routemaps.json from the shard files of a set; DataError naming what
-// is missing (a shard, a frame's crop) or overlapping.
+// is missing (a shard, a frame's crop, a frame in its pack) or overlapping.
 BatchReport merge_shards(const Dataset& ds, const std::string& name);
 
 }  // namespace dgkit::rasterize

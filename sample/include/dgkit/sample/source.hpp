@@ -13,6 +13,7 @@
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/future.hpp"
+#include "dgkit/rasterize/crop_pack.hpp"
 #include "dgkit/sample/live.hpp"
 
 namespace dgkit::sample {
@@ -110,6 +111,10 @@ class DataSource {
     std::shared_ptr<const Dataset> ds;
     std::vector<int> seq_env;  // env index of each sequence
     std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> routemap;
+    // Packed sets (docs/format.md#packed-route-map-crops): each pack's index, read once, and
+    // every frame's pack and record.
+    std::map<std::filesystem::path, std::shared_ptr<const rasterize::PackIndex>> packs;
+    std::map<std::pair<std::string, std::int64_t>, std::pair<const rasterize::PackIndex*, std::size_t>> packed;
     std::unique_ptr<LiveRoutemaps> live;
     std::string routemap_set;
   };
@@ -125,6 +130,7 @@ class DataSource {
   void collect_samples(bool all_frames, Split split, std::vector<std::string>& turns);
   void build_pools(const std::vector<std::string>& turn_of_sample);
   void choose_routemaps(Part& part, std::size_t index);
+  void index_packs(Part& part);
   void load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const;
   void store_future(const std::vector<FuturePoint>& fut);
   std::vector<float> futures_;  // per sample: xy [2K], heading [K], mask [K]
