@@ -7,9 +7,9 @@
 //      same crops (target >= 10x faster); also the same algorithm transcribed to C++, the
 //      stricter comparison, whose pixels must match the Python's;
 //   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x);
-//   4. crops per second written as files by run_batch (dgraster batch's code: routes, drawing,
-//      PNG, atomic files, all threads) against the Python baseline drawing and cv2.imwrite-ing
-//      the same crops in one process (target >= 5x);
+//   4. crops per second stored by run_batch (dgraster batch's code: routes, drawing, PNG files
+//      or packs (--store packed), atomic files, all threads) against the Python baseline drawing
+//      and cv2.imwrite-ing the same crops in one process (target >= 5x);
 //   5. setup (read, surface, first crop), memory and ms per crop on Oxford, 10x and 100x tiled
 //      copies of it, whole-map union against lazy tiles (bench_raster_mapsize.cpp; targets at
 //      100x: setup and memory <= 2x Oxford's, ms per crop <= 1.3x).
@@ -165,7 +165,7 @@ int tbb_threads() { return tbb::this_task_arena::max_concurrency(); }
 // dgraster batch's own code (run_batch: routes, drawing, PNG, atomic files) on a one-sequence
 // dataset of the bench poses, written to a temporary folder; best of repeat, ms per crop.
 double batch_ms_per_crop(const RoadGraph& g, const Scene& scene, const std::vector<Pose2>& poses,
-                         const CropOptions& opts, int repeat) {
+                         const CropOptions& opts, int repeat, CropStore store) {
   Dataset ds;
   ds.root = fs::temp_directory_path() / ("dgkit-bench-batch-" + std::to_string(::getpid()));
   Sequence seq;
@@ -183,6 +183,7 @@ double batch_ms_per_crop(const RoadGraph& g, const Scene& scene, const std::vect
   BatchOptions bo;
   bo.crop = opts;
   bo.route.source = RouteSource::kGraph;
+  bo.store = store;
   double best = 1e300;
   for (int r = 0; r < repeat; ++r) {
     fs::remove_all(ds.root);  // run_batch keeps existing crops (resume): start empty
@@ -294,7 +295,8 @@ int main(int argc, char** argv) {
     baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt);
     checksum += static_cast<long long>(cv::sum(road)[0] + cv::sum(rt)[0]);
   }
-  const double batch_ms = only_draw ? 0.0 : batch_ms_per_crop(g, scene1, poses, opts, repeat);
+  const double batch_ms = only_draw ? 0.0 : batch_ms_per_crop(g, scene1, poses, opts, repeat, CropStore::kPng);
+  const double packed_ms = only_draw ? 0.0 : batch_ms_per_crop(g, scene1, poses, opts, repeat, CropStore::kPacked);
   const auto py = python_baseline(map1, poses, routes, opts, radius, repeat);
   if (py.is_null()) {
     std::fprintf(stderr, "bench_raster: the Python baseline failed (needs /usr/bin/python3 with python3-opencv)\n");
@@ -318,14 +320,15 @@ int main(int argc, char** argv) {
               std::llabs(checksum - py_sum) <= checksum / 10000 ? "match" : "DO NOT MATCH", checksum, py_sum);
   std::printf("3. map 10x larger (5x2 tiles, %zu triangles): %.3f ms per crop = %.2fx the 1x time (target <= 1.3x); baseline %.3f ms = %.2fx\n",
               tiled.triangles.size(), ours10, ours10 / ours1, base10, base10 / base1);
-  std::printf("   of it, fixed per crop (empty window: clear 3 float layers, convert, interleave): %.3f ms; "
+  std::printf("   of it, fixed per crop (empty window: 3 empty integer layers to 8 bits, interleave): %.3f ms; "
               "10x the Python baseline is %.3f ms per crop\n",
               fixed_ms, py1 / 10.0);
   std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
   const double py_written = py["ms_per_crop_written"].get<double>();
-  std::printf("4. batch, crops drawn and written as PNG files: dgraster run_batch (graph routes, %d threads) %.0f crops/s; "
-              "Python draw + cv2.imwrite (1 process) %.0f crops/s: %.2fx (target >= 5x)\n",
-              tbb_threads(), 1e3 / batch_ms, 1e3 / py_written, py_written / batch_ms);
+  std::printf("4. batch, crops drawn and stored: dgraster run_batch (graph routes, %d threads) --store packed %.0f crops/s, "
+              "--store png %.0f crops/s; Python draw + cv2.imwrite (1 process) %.0f crops/s: packed %.2fx, png %.2fx "
+              "(target >= 5x)\n",
+              tbb_threads(), 1e3 / packed_ms, 1e3 / batch_ms, 1e3 / py_written, py_written / packed_ms, py_written / batch_ms);
   std::fflush(stdout);
   const int fig5 = only_draw || only_batch ? 0 : bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
   return std::llabs(checksum - py_sum) <= checksum / 10000 && fig5 == 0 ? 0 : 1;

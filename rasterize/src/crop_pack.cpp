@@ -43,12 +43,14 @@ std::string record_name(std::size_t i, std::int64_t frame) {
 }  // namespace
 
 std::vector<std::uint8_t> compress_crop(const CropImage& img) {
-  std::vector<std::uint8_t> out(ZSTD_compressBound(img.pixels.size()));
+  // One context and one worst-case buffer per thread: a fresh 240 KB buffer per crop would be
+  // mapped and faulted in every time (glibc serves it with mmap), several times zstd's cost.
   thread_local std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> ctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
-  const std::size_t n = ZSTD_compressCCtx(ctx.get(), out.data(), out.size(), img.pixels.data(), img.pixels.size(), kZstdLevel);
+  thread_local std::vector<std::uint8_t> buf;
+  buf.resize(ZSTD_compressBound(img.pixels.size()));
+  const std::size_t n = ZSTD_compressCCtx(ctx.get(), buf.data(), buf.size(), img.pixels.data(), img.pixels.size(), kZstdLevel);
   if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
-  out.resize(n);
-  return out;
+  return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
 }
 
 void write_pack(const std::filesystem::path& file, int width, int height,
