@@ -30,6 +30,24 @@ dgkit_cli_test(NAME raster.shards_merge_and_routes
   COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --route snapped --name s --shard 0/2 && ${DGR} batch --dataset ds --map ${OXF} --route snapped --name s --shard 1/2 && ${DGR} merge --dataset ds --name s && ${DGR} batch --dataset ds --map ${OXF} --route gt-future --max-gap 1 --name gt --threads 1 && ${DGR} crop --map ${OXF} --dataset ds --sequence synthetic_0 --index 3 --route graph -o g.png"
   STDOUT_MATCH "crops: [0-9]+ of [0-9]+ frames \\(shard 0/2\\).*index.shard-0-of-2.csv.*\\(shard 1/2\\).*merged: [0-9]+ crops -> ds/routemaps/s/index.csv.*crops: 168 of 168 frames, 168 written, 0 kept, 1 without a route -> ds/routemaps/gt/index.csv\ng.png: 400x200 px, 0.5 m/px.*route graph\n$")
 
+# Packed crop sets (docs/format.md#packed-route-map-crops): shards, merge, resume, validation;
+# a flipped byte in a pack is exit 1 naming the file and the record.
+dgkit_cli_test(NAME raster.packed_shards_merge_validate
+  SETUP "${MAKE_OXDS}"
+  COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --store packed --shard 0/2 && ${DGR} batch --dataset ds --map ${OXF} --store packed --shard 1/2 && ${DGR} merge --dataset ds && ${DGR} batch --dataset ds --map ${OXF} --store packed && @BIN@/dgconvert validate ds && head -2 ds/routemaps/default/index.csv"
+  STDOUT_MATCH "merged: 168 crops -> ds/routemaps/default/index.csv\n.*crops: 168 of 168 frames, 0 written, 168 kept.*route maps 'default': 168 crops \\(packed, 2 packs\\) checked\nsequence,index,image\nsynthetic_0,0,routemaps/default/synthetic_0/000000.dgcrops\n$")
+
+dgkit_cli_test(NAME raster.broken.packed_corrupt_record
+  SETUP "${MAKE_OXDS}"
+  COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --store packed > /dev/null && printf 'XXXX' | dd of=ds/routemaps/default/synthetic_0/000000.dgcrops bs=1 seek=9000 conv=notrunc 2>/dev/null && @BIN@/dgconvert validate ds"
+  EXIT 1 STDERR_MATCH "^dgconvert: error: file 'ds/routemaps/default/synthetic_0/000000.dgcrops': record [0-9]+ \\(frame [0-9]+\\): CRC-32 mismatch \\(corrupt\\)
+$")
+
+dgkit_cli_test(NAME raster.usage.bad_store
+  SETUP "${MAKE_OXDS}"
+  COMMAND ${DGR} batch --dataset ds --map ${OXF} --store zip
+  EXIT 2 STDERR_MATCH "--store: expected png or packed, got 'zip'")
+
 dgkit_cli_test(NAME raster.options_mismatch
   SETUP "${MAKE_OXDS}"
   COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --route none >/dev/null && ${DGR} batch --dataset ds --map ${OXF} --route none --resolution 0.25"
