@@ -40,8 +40,7 @@ dgkit_cli_test(NAME raster.packed_shards_merge_validate
 dgkit_cli_test(NAME raster.broken.packed_corrupt_record
   SETUP "${MAKE_OXDS}"
   COMMAND sh -c "${DGR} batch --dataset ds --map ${OXF} --store packed > /dev/null && printf 'XXXX' | dd of=ds/routemaps/default/synthetic_0/000000.dgcrops bs=1 seek=9000 conv=notrunc 2>/dev/null && @BIN@/dgconvert validate ds"
-  EXIT 1 STDERR_MATCH "^dgconvert: error: file 'ds/routemaps/default/synthetic_0/000000.dgcrops': record [0-9]+ \\(frame [0-9]+\\): CRC-32 mismatch \\(corrupt\\)
-$")
+  EXIT 1 STDERR_MATCH "^dgconvert: error: file 'ds/routemaps/default/synthetic_0/000000.dgcrops': record [0-9]+ \\(frame [0-9]+\\): CRC-32 mismatch \\(corrupt\\)\n$")
 
 dgkit_cli_test(NAME raster.usage.bad_store
   SETUP "${MAKE_OXDS}"

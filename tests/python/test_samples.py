@@ -1,12 +1,13 @@
 """dgkit.Samples: the training samples dgtrain trains on, bit for bit."""
 import json
+import struct
 
 import cv2
 import numpy as np
 import pytest
 
 import dgkit
-from helpers import run_tool
+from helpers import MAP, run_tool
 
 KEYS = ("image", "speed", "future", "heading", "mask", "env", "sequence", "index")
 INDICES = (0, 7, 20, 95)
@@ -265,3 +266,27 @@ def test_several_datasets_keep_their_samples_and_distinct_environments(samples, 
     assert np.array_equal(live2[n + 7]["image"], both[n + 7]["image"])
     with pytest.raises(dgkit.UsageError, match="3 maps for 2 datasets"):
         dgkit.Samples([a, b], routemaps="live", map=[data.map] * 3)
+
+
+def test_packed_crop_set_gives_the_png_sets_arrays(data, copy_dataset):
+    """A set written with `dgraster batch --store packed` (docs/format.md#packed-route-map-crops)
+    reads to the same arrays as the PNG set of the same options, bit for bit; dgconvert validate
+    accepts it and names the pack and record when one is corrupt."""
+    root = copy_dataset("packed", routemaps=True)
+    run_tool("dgraster", "batch", "--dataset", root, "--map", MAP, "--route", "gt-future",
+             "--store", "packed", "--name", "packed", "--no-progress")
+    png = dgkit.Samples(str(root), routemaps="default", cache=False)
+    packed = dgkit.Samples(str(root), routemaps="packed", cache=False)
+    assert len(png) == len(packed)
+    for i in range(len(png)):
+        assert np.array_equal(png[i]["image"], packed[i]["image"]), i
+    run_tool("dgconvert", "validate", root)
+    pack = sorted((root / "routemaps" / "packed").glob("*/*.dgcrops"))[0]
+    b = bytearray(pack.read_bytes())
+    offset = struct.unpack_from("<qQII", b, 40)[1]  # record 0 (format version 1)
+    b[offset + 2] ^= 0xFF
+    pack.write_bytes(bytes(b))
+    broken = dgkit.Samples(str(root), routemaps="packed", cache=False)
+    with pytest.raises(dgkit.DataError, match=r"\.dgcrops'.*record 0 \(frame 0\): CRC-32 mismatch"):
+        for i in range(len(broken)):
+            broken[i]
