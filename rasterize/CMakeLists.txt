@@ -4,6 +4,10 @@
 # Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
+  src/coverage.cpp
+  src/crop_pack.cpp
+  src/crop_set.cpp
+  src/batch_packed.cpp
   src/frames.cpp
   src/graph.cpp
   src/map_cache.cpp
@@ -22,7 +26,7 @@ add_library(dgkit::rasterize ALIAS dgkit_rasterize)
 target_include_directories(dgkit_rasterize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dgkit_rasterize
   PUBLIC dgkit::core nlohmann_json::nlohmann_json
-  PRIVATE Osmium::Osmium pugixml::pugixml CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE Osmium::Osmium pugixml::pugixml PkgConfig::ZSTD ZLIB::ZLIB CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
     dgkit_warnings)
 # CGAL wants -frounding-math only where it is used.
 # -fno-sanitize=vptr (a no-op without -fsanitize): CGAL's arrangement DCEL downcasts its
@@ -31,6 +35,8 @@ target_link_libraries(dgkit_rasterize
 # minutes per map in the asan preset. The rest of dgkit keeps the check.
 set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS
   "-Wno-conversion;-Wno-shadow;-fno-sanitize=vptr")
+# The running sum of coverage differences is an OpenMP simd scan (no OpenMP runtime).
+set_source_files_properties(src/coverage.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
 set_source_files_properties(src/osm.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
 # libosmium's area builder trips a GCC 12 false positive (strlen of an empty user name).
 set_source_files_properties(src/osm_areas.cpp PROPERTIES COMPILE_OPTIONS
