@@ -4,11 +4,15 @@ add_library(dgkit_align
   src/traj.cpp
   src/traj_io.cpp)
 add_library(dgkit::align ALIAS dgkit_align)
-target_include_directories(dgkit_align PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dgkit_align PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_align
   PUBLIC dgkit::core Eigen3::Eigen
-  PRIVATE dgkit_warnings)
+  PRIVATE $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_align align HEADERS dgkit/align/traj.hpp)
 
+if(NOT DGKIT_BUILD_ALIGN_MAP)  # PCL, and rasterize (CGAL, Embree): see the top-level CMakeLists.txt
+  return()
+endif()
 # dgkit::align_map — ICP of dataset trajectories onto OSM roads (`dgalign map`), pose sets.
 # Layering: it sits above dgkit::align and dgkit::rasterize, because the road graph has one
 # reader in the product (rasterize::read_osm) and alignment is align's job; putting it in
@@ -21,6 +25,7 @@ add_library(dgkit_align_map
 add_library(dgkit::align_map ALIAS dgkit_align_map)
 target_link_libraries(dgkit_align_map
   PUBLIC dgkit::align dgkit::rasterize nlohmann_json::nlohmann_json
-  PRIVATE PCL::PCL dgkit_warnings)
+  PRIVATE PCL::PCL $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_align_map align_map HEADERS dgkit/align/map.hpp)
 # GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as inlined from PCL's ICP.
 set_source_files_properties(src/map_icp.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")

@@ -1,5 +1,4 @@
 # dgkit::convert — source readers (one per raw format) and the shared conversion pipeline.
-find_package(ZLIB REQUIRED)  # .json.gz measurement logs (CARLA)
 add_library(dgkit_convert
   src/carla.cpp
   src/kitti.cpp
@@ -7,10 +6,14 @@ add_library(dgkit_convert
   src/staging.cpp
   src/robotcar.cpp)
 add_library(dgkit::convert ALIAS dgkit_convert)
-target_include_directories(dgkit_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Bundled reference files (RobotCar SDK models/extrinsics), found in the source tree.
+target_include_directories(dgkit_convert PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# Bundled reference files (RobotCar SDK models/extrinsics): found in share/dgkit/ of an
+# installed tool, else in the source tree (dgkit::find_data).
 target_compile_definitions(dgkit_convert PRIVATE
   DGKIT_CONVERT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(dgkit_convert
   PUBLIC dgkit::core
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb ZLIB::ZLIB nlohmann_json::nlohmann_json dgkit_warnings)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb ZLIB::ZLIB nlohmann_json::nlohmann_json
+    $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_convert convert)
+install(DIRECTORY data/robotcar DESTINATION ${DGKIT_INSTALL_DATADIR} COMPONENT tools)

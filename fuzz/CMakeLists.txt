@@ -5,6 +5,9 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DGKIT_FUZZ needs clang (CC=clang-14 CXX=clang++-14)")
 endif()
 
+if(NOT TARGET Osmium::Osmium)  # found for rasterize; the fuzzers need it even without it
+  find_package(Osmium REQUIRED)
+endif()
 # The parsers of rasterize (OSM) and train (config files) without the rest of their libraries:
 # CGAL, Embree and LibTorch need not be built with the sanitizers for the fuzzers.
 add_library(dgkit_fuzz_parsers STATIC

@@ -10,6 +10,7 @@ add_library(dgkit_metrics
   src/predictions.cpp
   src/report.cpp)
 add_library(dgkit::metrics ALIAS dgkit_metrics)
-target_include_directories(dgkit_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dgkit_metrics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_metrics PUBLIC dgkit::core nlohmann_json::nlohmann_json PRIVATE TBB::tbb Cairo::Cairo OpenSSL::Crypto
-  opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
+  opencv_core opencv_imgproc opencv_imgcodecs $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_metrics metrics)

@@ -19,11 +19,12 @@ add_library(dgkit_rasterize
   src/scene_tiles.cpp
   src/surface.cpp)
 add_library(dgkit::rasterize ALIAS dgkit_rasterize)
-target_include_directories(dgkit_rasterize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dgkit_rasterize PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_rasterize
   PUBLIC dgkit::core nlohmann_json::nlohmann_json
   PRIVATE Osmium::Osmium pugixml::pugixml CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
-    dgkit_warnings)
+    $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_rasterize rasterize)
 # CGAL wants -frounding-math only where it is used.
 # -fno-sanitize=vptr (a no-op without -fsanitize): CGAL's arrangement DCEL downcasts its
 # vertex, halfedge and face records, which UBSan's vptr check reports; suppressed, each of the

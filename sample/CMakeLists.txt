@@ -5,7 +5,8 @@ add_library(dgkit_sample
   src/source.cpp
   src/live.cpp)
 add_library(dgkit::sample ALIAS dgkit_sample)
-target_include_directories(dgkit_sample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dgkit_sample PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_sample
   PUBLIC dgkit::core dgkit::rasterize
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_sample sample)

@@ -1,6 +1,8 @@
 #!/bin/sh
 # Installs the Debian 12 packages dgkit builds and tests with. Idempotent: installs only what
 # is missing (a few seconds when everything is there). Run as root.
+# pandoc: man pages from docs/*.md; man-db, bash-completion: their tests; dpkg-dev and file:
+# `cpack -G DEB` (dpkg-shlibdeps).
 set -eu
 PKGS="cmake g++ make pkg-config ccache
 libeigen3-dev libgeographiclib-dev nlohmann-json3-dev libssl-dev zlib1g-dev
@@ -12,7 +14,8 @@ libgtest-dev libbenchmark-dev python3-pandas python3-opencv
 clang-14 libclang-rt-14-dev
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch
 pybind11-dev python3-dev python3-numpy python3-pytest
-libpugixml-dev libproj-dev"
+libpugixml-dev libproj-dev
+pandoc man-db bash-completion dpkg-dev file"
 
 missing=""
 for p in $PKGS; do

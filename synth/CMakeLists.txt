@@ -6,11 +6,12 @@
 file(GLOB DGKIT_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(dgkit_synth ${DGKIT_SYNTH_SOURCES})
 add_library(dgkit::synth ALIAS dgkit_synth)
-target_include_directories(dgkit_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(dgkit_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dgkit_synth
   PUBLIC dgkit::core dgkit::rasterize Eigen3::Eigen opencv_core
-  PRIVATE embree TBB::tbb CGAL::CGAL GeographicLib::GeographicLib opencv_imgproc opencv_imgcodecs dgkit_warnings)
+  PRIVATE embree TBB::tbb CGAL::CGAL GeographicLib::GeographicLib opencv_imgproc opencv_imgcodecs $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_synth synth)
 # CGAL (roof and land use triangulation) only in world_triangulate.cpp, with its warnings off.
 set_source_files_properties(src/world_triangulate.cpp PROPERTIES
   COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow;-fno-sanitize=vptr")  # see rasterize/CMakeLists.txt

@@ -3,6 +3,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# One binary; the parts of it whose library a DGKIT_WITH_* option left out are not compiled.
 add_executable(dgkit_tests
   unit/test_main.cpp
   unit/test_text.cpp
@@ -16,20 +17,26 @@ add_executable(dgkit_tests
   unit/test_report.cpp
   unit/test_robotcar.cpp
   unit/test_carla.cpp
-  unit/test_align.cpp
-  unit/test_align_map.cpp
-  unit/test_raster.cpp
-  unit/test_raster_crop.cpp
-  unit/test_raster_pbf.cpp
-  unit/test_raster_tiles.cpp
-  unit/test_map_cache.cpp
-  unit/test_opendrive.cpp
-  unit/test_fuzz_regressions.cpp
-  unit/test_synth_drive.cpp
-  unit/test_synth_render.cpp)
-target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::rasterize dgkit::align dgkit::align_map
-  dgkit::synth Osmium::Osmium
+  unit/test_align.cpp)
+target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::align
   GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+if(DGKIT_BUILD_RASTERIZE)
+  target_sources(dgkit_tests PRIVATE
+    unit/test_raster.cpp
+    unit/test_raster_crop.cpp
+    unit/test_raster_pbf.cpp
+    unit/test_raster_tiles.cpp
+    unit/test_map_cache.cpp
+    unit/test_opendrive.cpp
+    unit/test_fuzz_regressions.cpp  # the OSM parser's entry point is in it
+    unit/test_synth_drive.cpp
+    unit/test_synth_render.cpp)
+  target_link_libraries(dgkit_tests PRIVATE dgkit::rasterize dgkit::synth Osmium::Osmium)
+endif()
+if(DGKIT_BUILD_ALIGN_MAP)
+  target_sources(dgkit_tests PRIVATE unit/test_align_map.cpp)
+  target_link_libraries(dgkit_tests PRIVATE dgkit::align_map)
+endif()
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
@@ -41,8 +48,20 @@ gtest_discover_tests(dgkit_tests DISCOVERY_TIMEOUT 60)
 # Runs the tool in a fresh work folder (${WORK}); fails on a different exit code, on any stderr
 # unless STDERR_MATCH is given (which then must match), and on stdout differing from STDOUT.
 set(DGKIT_CLI_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+# A test that runs a tool or subcommand this build left out (DGKIT_LEFT_OUT: "dgtrain",
+# "dgalign map", ...) is not added; configure reports how many were skipped.
+set_property(GLOBAL PROPERTY DGKIT_CLI_SKIPPED 0)
 function(dgkit_cli_test)
   cmake_parse_arguments(T "" "NAME;EXIT;STDOUT;STDOUT_MATCH;STDERR_MATCH;SETUP" "COMMAND" ${ARGN})
+  foreach(part IN LISTS DGKIT_LEFT_OUT)
+    # the part's name followed by a word end (parts are plain names: no regex characters)
+    if("${T_COMMAND} ${T_SETUP} " MATCHES "@BIN@/${part}[ ;\"']")
+      get_property(n GLOBAL PROPERTY DGKIT_CLI_SKIPPED)
+      math(EXPR n "${n} + 1")
+      set_property(GLOBAL PROPERTY DGKIT_CLI_SKIPPED ${n})
+      return()
+    endif()
+  endforeach()
   if(NOT DEFINED T_EXIT)
     set(T_EXIT 0)
   endif()
@@ -65,10 +84,18 @@ include(cli/carla.cmake)
 include(cli/align.cmake)
 include(cli/synth.cmake)
 include(cli/hardening.cmake)
-include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests
+if(DGKIT_BUILD_TRAIN)
+  include(train.cmake)  # dgkit_train_tests (torch) and the dgtrain CLI tests
+endif()
+include(cli/completion.cmake)  # bash completion of every tool
+include(install.cmake)         # cmake --install, the downstream project, man pages, cpack
+get_property(_skipped GLOBAL PROPERTY DGKIT_CLI_SKIPPED)
+if(_skipped GREATER 0)
+  message(STATUS "dgkit: ${_skipped} command-line tests skipped: they run a tool or subcommand left out")
+endif()
 
 # --- the Python module: pytest, one ctest entry per file (tests/python/helpers.py) ----------
-if(DGKIT_BUILD_PYTHON)
+if(DGKIT_BUILD_PYTHON_MODULE)
   foreach(f dataset evaluate raster samples torch)
     add_test(NAME python.${f}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider

@@ -13,7 +13,8 @@ add_library(dgkit_train
   src/predict.cpp
   src/dist.cpp)
 add_library(dgkit::train ALIAS dgkit_train)
-target_include_directories(dgkit_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dgkit_train PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_train
   PUBLIC dgkit::core dgkit::sample torch Threads::Threads
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs $<BUILD_INTERFACE:dgkit_warnings>)
+dgkit_install_library(dgkit_train train)

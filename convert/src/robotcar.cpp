@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 
+#include "dgkit/core/data_files.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/pose.hpp"
@@ -280,10 +281,8 @@ Eigen::Matrix4d read_robotcar_extrinsics(const fs::path& path) {
   return G;
 }
 
-fs::path robotcar_default_models() { return fs::path(DGKIT_CONVERT_DATA_DIR) / "robotcar" / "models"; }
-fs::path robotcar_default_extrinsics() {
-  return fs::path(DGKIT_CONVERT_DATA_DIR) / "robotcar" / "extrinsics";
-}
+fs::path robotcar_default_models() { return find_data("robotcar/models", DGKIT_CONVERT_DATA_DIR); }
+fs::path robotcar_default_extrinsics() { return find_data("robotcar/extrinsics", DGKIT_CONVERT_DATA_DIR); }
 
 ReaderInfo RobotCarReader::info() const {
   return {"robotcar", "Oxford (Radar) RobotCar runs (YYYY-MM-DD-HH-MM-SS/, INS + VO + Bayer camera)",

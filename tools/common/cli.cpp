@@ -1,5 +1,7 @@
 #include "cli.hpp"
 
+#include "completion.hpp"
+
 #include <cstdio>
 #include <iostream>
 
@@ -41,6 +43,15 @@ int run_app(CLI::App& app, int argc, char** argv) {
         throw UsageError("argument " + std::to_string(i) + " ('" + text::printable(a) +
                          "') is not printable UTF-8 text; dgkit records its command line in JSON "
                          "(rename the path or reach it through a symlink with a UTF-8 name)");
+    }
+    // `TOOL --completion bash`: the completion script of this very definition (hidden from
+    // --help; the build generates and installs it, tools/CMakeLists.txt).
+    if (argc >= 2 && std::string_view(argv[1]) == "--completion") {
+      if (argc != 3 || std::string_view(argv[2]) != "bash")
+        throw UsageError("--completion: give the shell, and only bash is supported ('" + name +
+                         " --completion bash')");
+      std::cout << bash_completion(app);
+      return 0;
     }
     app.parse(argc, argv);
     return 0;

@@ -10,6 +10,7 @@ namespace dgkit::tools {
 
 // Parses argv and runs the selected callback, mapping failures to the documented exit codes:
 // 0 ok, 1 bad data (DataError), 2 bad arguments (CLI11 errors, UsageError), 3 internal error.
+// `TOOL --completion bash` prints the tool's bash completion script instead (completion.hpp).
 int run_app(CLI::App& app, int argc, char** argv);
 
 // {"dgkit_version", "command_line": [...], "options": options}

@@ -2,7 +2,9 @@
 //   dgalign traj --ref A --est B [--dof se3|sim3|yaw|origin] [--format text|json]
 //   dgalign map --dataset DIR --map M.osm [--mode 2d|3d] [--window-m N] [--name icp] [--dry-run]
 #include "../common/cli.hpp"
+#ifdef DGKIT_HAVE_ALIGN_MAP
 #include "command_map.hpp"
+#endif
 #include "command_traj.hpp"
 #include "dgkit/core/runtime.hpp"
 #include "dgkit/core/version.hpp"
@@ -13,7 +15,12 @@ int main(int argc, char** argv) {
                "dgalign"};
   app.set_version_flag("--version", dgkit::kVersion);
   dgkit::tools::dgalign::add_traj(app);
+#ifdef DGKIT_HAVE_ALIGN_MAP  // dgkit::align_map: PCL, and rasterize (CGAL, Embree)
   dgkit::tools::dgalign::add_map(app);
+#else
+  app.footer("This dgalign is built without 'dgalign map' (ICP onto the OSM roads needs PCL, CGAL and Embree: "
+             "configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON).");
+#endif
   app.require_subcommand(1);
   return dgkit::tools::run_app(app, argc, argv);
 }

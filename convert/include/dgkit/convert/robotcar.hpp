@@ -66,7 +66,8 @@ struct RobotCarOptions {
   std::filesystem::path lut;             // undistortion LUT (float64 u then v planes)
 };
 
-// The folders bundled with dgkit (copies of the SDK's models/ and extrinsics/).
+// The folders bundled with dgkit (copies of the SDK's models/ and extrinsics/): share/dgkit/robotcar/ of
+// an installed dgkit, else the source tree's convert/data/robotcar/ (dgkit::find_data).
 std::filesystem::path robotcar_default_models();
 std::filesystem::path robotcar_default_extrinsics();
 
