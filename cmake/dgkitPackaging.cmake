@@ -22,10 +22,10 @@ set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${CPACK_PACKAGE_CONTACT}")
 set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME dgkit)
 set(CPACK_DEBIAN_TOOLS_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_TOOLS_PACKAGE_SHLIBDEPS ON)
-set(CPACK_COMPONENT_TOOLS_DESCRIPTION "dgkit command-line tools
- dgconvert (KITTI, RobotCar, CARLA raw logs to one dataset format), dgeval (metrics, cross-domain
- tables, figures, reports), dgalign (trajectory and map alignment) and, when built with them,
- dgraster (route-map crops), dgsynth (synthetic raw logs) and dgtrain (LibTorch training).")
+# Descriptions: one paragraph each, after the summary line (CPACK_PACKAGE_DESCRIPTION_SUMMARY).
+set(CPACK_COMPONENT_TOOLS_DESCRIPTION "The command-line tools: dgconvert (KITTI, RobotCar, CARLA raw logs to one dataset format), dgeval (metrics, cross-domain
+tables, figures, reports), dgalign (trajectory and map alignment) and, when built with them,
+dgraster (route-map crops), dgsynth (synthetic raw logs) and dgtrain (LibTorch training).")
 
 # The -dev packages whose headers and CMake configs the installed dgkitConfig.cmake needs.
 set(_dev_depends "dgkit (= ${PROJECT_VERSION}-${CPACK_DEBIAN_PACKAGE_RELEASE})" cmake pkg-config
@@ -44,7 +44,7 @@ endif()
 list(JOIN _dev_depends ", " CPACK_DEBIAN_DEV_PACKAGE_DEPENDS)
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME libdgkit-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
-set(CPACK_COMPONENT_DEV_DESCRIPTION "dgkit libraries and headers (static), with the CMake package
- find_package(dgkit) giving dgkit::core, dgkit::convert, dgkit::align, dgkit::metrics and the other
- libraries this build made.")
+set(CPACK_COMPONENT_DEV_DESCRIPTION "The static libraries, their headers and the CMake package:
+find_package(dgkit) gives dgkit::core, dgkit::convert, dgkit::align, dgkit::metrics and the other
+libraries this build made.")
 include(CPack)

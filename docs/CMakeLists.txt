@@ -8,11 +8,12 @@ endif()
 set(_pages "")
 foreach(t IN LISTS DGKIT_TOOLS)
   set(page ${PROJECT_BINARY_DIR}/man/${t}.1)
-  # The page's first heading (`# dgconvert(1)`) becomes its title; NAME, SYNOPSIS, ... sections.
+  # man.lua: the page's first heading gives way to the title TOOL(1); NAME, SYNOPSIS, ... sections.
   add_custom_command(OUTPUT ${page}
-    COMMAND ${PANDOC_EXECUTABLE} -s -t man --shift-heading-level-by=-1 -M title=${t} -M section=1
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/man
+    COMMAND ${PANDOC_EXECUTABLE} -s -t man --lua-filter ${CMAKE_CURRENT_SOURCE_DIR}/man.lua -M title=${t} -M section=1
       "-M" "header=dgkit manual" "-M" "footer=dgkit ${PROJECT_VERSION}" -M date= ${CMAKE_CURRENT_SOURCE_DIR}/${t}.md -o ${page}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.md
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.md ${CMAKE_CURRENT_SOURCE_DIR}/man.lua
     COMMENT "man page ${t}.1" VERBATIM)
   list(APPEND _pages ${page})
 endforeach()

@@ -34,6 +34,21 @@ check() {  # check SUBCOMMAND...: one level (the tool itself when none)
   fi
   got=$(offer "$@" "-")
   [ "$got" = "$flags" ] || fail "'$tool $* -<TAB>' offers [$(echo $got)], --help lists options [$(echo $flags)]"
+  # an option that --help shows with a type ("--map TEXT") takes the next word as its value: the
+  # completion must not offer options there; after a flag it must
+  local line names n kind
+  while IFS= read -r line; do
+    names=${line#  }; names=${names%% *}
+    case $line in "  $names "[!\ ]*) kind=value ;; *) kind=flag ;; esac
+    for n in ${names//,/ }; do
+      got=$(offer "$@" "$n" "-")
+      if [ $kind = flag ]; then
+        [ "$got" = "$flags" ] || fail "'$tool $* $n -<TAB>': $n is a flag, yet options are not offered after it"
+      else
+        [ "$got" != "$flags" ] || fail "'$tool $* $n -<TAB>': $n takes a value, yet options are offered for it"
+      fi
+    done
+  done < <(printf '%s\n' "$help" | grep '^  -')
   echo "ok: $tool${*:+ $*}: $(echo "$subs" | grep -c .) subcommands, $(echo "$flags" | grep -c .) options"
   levels=$((levels + 1))
   for sub in $subs; do

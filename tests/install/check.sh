@@ -35,13 +35,13 @@ downstream)
 robotcar-models)
   # The installed dgconvert finds the RobotCar SDK models in PREFIX/share/dgkit, without --models.
   "$prefix/bin/dgconvert" robotcar "$src/samples/robotcar/2014-12-09-13-21-02" -o rc >/dev/null
-  grep -q "\"models\": *\"$prefix/share/dgkit/robotcar/models\"" rc/manifest.json ||
-    fail "rc/manifest.json does not name $prefix/share/dgkit/robotcar/models: $(grep -o '"models": *"[^"]*"' rc/manifest.json)"
+  grep -q "\"models\": *\"$prefix/share/dgkit/robotcar/models\"" rc/dataset.json ||
+    fail "rc/dataset.json does not name $prefix/share/dgkit/robotcar/models: $(grep -o '"models": *"[^"]*"' rc/dataset.json)"
   "$prefix/bin/dgconvert" validate rc >/dev/null
   # --models still overrides it.
   cp -r "$src/convert/data/robotcar/models" mine
   "$prefix/bin/dgconvert" robotcar "$src/samples/robotcar/2014-12-09-13-21-02" --models mine -o rc2 >/dev/null
-  grep -q '"models": *"mine"' rc2/manifest.json || fail "--models mine not recorded in rc2/manifest.json"
+  grep -q '"models": *"mine"' rc2/dataset.json || fail "--models mine not recorded in rc2/dataset.json"
   echo "models from $prefix/share/dgkit/robotcar/models; --models overrides"
   ;;
 man)
@@ -52,6 +52,7 @@ man)
     printf '%s\n' "$page" | grep -q "^NAME" || fail "man $t: no NAME section"
     printf '%s\n' "$page" | grep -q "^SYNOPSIS" || fail "man $t: no SYNOPSIS section"
     printf '%s\n' "$page" | grep -q "^ *$t" || fail "man $t: the page does not name $t"
+    printf '%s\n' "$page" | sed -n 1p | grep -q "^$t(1) " || fail "man $t: header '$(printf '%s\n' "$page" | sed -n 1p)'"
     echo "man $t: $(printf '%s\n' "$page" | sed -n '1p' | tr -s ' ')"
   done
   ;;

@@ -39,7 +39,7 @@ void collect(const CLI::App& app, const std::string& path, std::vector<Level>& o
     std::vector<std::string> names;
     for (const auto& s : o->get_snames()) names.push_back("-" + s);
     for (const auto& s : o->get_lnames()) names.push_back("--" + s);
-    const bool takes_value = o->get_type_size_max() > 0;  // flags have type size 0
+    const bool takes_value = o->get_expected_max() > 0;  // a flag expects none
     const std::string values = takes_value ? member_values(*o) : std::string();
     for (const auto& n : names) {
       l.options.push_back(n);
