@@ -13,7 +13,8 @@ build=build/nodeps
 jobs=$(nproc 2>/dev/null || echo 2)
 t0=$(date +%s)
 mkdir -p build
-cmake --preset nodeps -DCMAKE_DISABLE_FIND_PACKAGE_Torch=ON -DCMAKE_DISABLE_FIND_PACKAGE_PCL=ON \
+# --fresh: a new cache each time, so the unused-variable list below is this configure's.
+cmake --preset nodeps --fresh -DCMAKE_DISABLE_FIND_PACKAGE_Torch=ON -DCMAKE_DISABLE_FIND_PACKAGE_PCL=ON \
   -DCMAKE_DISABLE_FIND_PACKAGE_CGAL=ON -DCMAKE_DISABLE_FIND_PACKAGE_embree=ON > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
 grep '^-- dgkit:' "$build.configure.log"

@@ -49,13 +49,14 @@ gtest_discover_tests(dgkit_tests DISCOVERY_TIMEOUT 60)
 # unless STDERR_MATCH is given (which then must match), and on stdout differing from STDOUT.
 set(DGKIT_CLI_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
 # A test that runs a tool or subcommand this build left out (DGKIT_LEFT_OUT: "dgtrain",
-# "dgalign map", ...) is not added; configure reports how many were skipped.
+# "dgalign map", ...) in COMMAND, SETUP or USES (text of a script it runs, with @BIN@ for the
+# tools folder) is not added; configure reports how many were skipped.
 set_property(GLOBAL PROPERTY DGKIT_CLI_SKIPPED 0)
 function(dgkit_cli_test)
-  cmake_parse_arguments(T "" "NAME;EXIT;STDOUT;STDOUT_MATCH;STDERR_MATCH;SETUP" "COMMAND" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;EXIT;STDOUT;STDOUT_MATCH;STDERR_MATCH;SETUP;USES" "COMMAND" ${ARGN})
   foreach(part IN LISTS DGKIT_LEFT_OUT)
     # the part's name followed by a word end (parts are plain names: no regex characters)
-    if("${T_COMMAND} ${T_SETUP} " MATCHES "@BIN@/${part}[ ;\"']")
+    if("${T_COMMAND} ${T_SETUP} ${T_USES} " MATCHES "@BIN@/${part}[ ;\"']")
       get_property(n GLOBAL PROPERTY DGKIT_CLI_SKIPPED)
       math(EXPR n "${n} + 1")
       set_property(GLOBAL PROPERTY DGKIT_CLI_SKIPPED ${n})

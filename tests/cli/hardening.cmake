@@ -36,8 +36,18 @@ file(GLOB DGKIT_BROKEN_CASES LIST_DIRECTORIES true CONFIGURE_DEPENDS
 foreach(c IN LISTS DGKIT_BROKEN_CASES)
   if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/broken/${c})
     string(REPLACE "/" "." n "${c}")
+    # what the case runs (cmd, and setup when it has one), so a case of a left-out tool is skipped
+    file(GLOB case_files ${PROJECT_SOURCE_DIR}/tests/broken/${c}/cmd ${PROJECT_SOURCE_DIR}/tests/broken/${c}/setup)
+    set(case_cmd "")
+    foreach(f IN LISTS case_files)
+      file(READ ${f} text)
+      string(APPEND case_cmd " ${text}")
+    endforeach()
+    string(REPLACE "$BIN/" "@BIN@/" case_cmd "${case_cmd}")
+    string(REGEX REPLACE "[\";]" " " case_cmd "${case_cmd}")
     dgkit_cli_test(NAME broken.${n}
       COMMAND sh @SRC@/tests/broken/run_case.sh @SRC@/tests/broken/${c} @BIN@ @SRC@
+      USES "${case_cmd}"
       STDOUT_MATCH "^${c}: exit [0-9]+: ")
   endif()
 endforeach()
