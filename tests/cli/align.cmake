@@ -149,3 +149,12 @@ dgkit_cli_test(NAME align.traj.plot_png
 dgkit_cli_test(NAME align.traj.usage.plot_not_png
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.tum --plot t.jpg
   EXIT 2 STDERR_MATCH "--plot: must end in .png")
+
+# Built without dgkit::align_map (DGKIT_WITH_PCL, _CGAL or _EMBREE OFF): `dgalign map` is a
+# usage error that says why, and --help notes it.
+if(NOT DGKIT_BUILD_ALIGN_MAP)
+  add_test(NAME cli.align.map_left_out
+    COMMAND sh -c "'$<TARGET_FILE:dgalign>' map --dataset ds 2>&1; echo exit=$?; '$<TARGET_FILE:dgalign>' --help | tail -1")
+  set_tests_properties(cli.align.map_left_out PROPERTIES PASS_REGULAR_EXPRESSION
+    "^dgalign: error: this dgalign is built without 'dgalign map' \\(ICP onto the OSM roads needs PCL, CGAL and Embree: configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON\\)\nexit=2\nNote: this dgalign is built without 'dgalign map'")
+endif()

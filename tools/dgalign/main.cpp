@@ -1,6 +1,10 @@
 // dgalign: align trajectories (docs/dgalign.md).
 //   dgalign traj --ref A --est B [--dof se3|sim3|yaw|origin] [--format text|json]
 //   dgalign map --dataset DIR --map M.osm [--mode 2d|3d] [--window-m N] [--name icp] [--dry-run]
+#include <iostream>
+#include <string>
+#include <string_view>
+
 #include "../common/cli.hpp"
 #ifdef DGKIT_HAVE_ALIGN_MAP
 #include "command_map.hpp"
@@ -18,8 +22,14 @@ int main(int argc, char** argv) {
 #ifdef DGKIT_HAVE_ALIGN_MAP  // dgkit::align_map: PCL, and rasterize (CGAL, Embree)
   dgkit::tools::dgalign::add_map(app);
 #else
-  app.footer("This dgalign is built without 'dgalign map' (ICP onto the OSM roads needs PCL, CGAL and Embree: "
-             "configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON).");
+  const char* no_map =
+      "this dgalign is built without 'dgalign map' (ICP onto the OSM roads needs PCL, CGAL and Embree: "
+      "configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON)";
+  app.footer(std::string("Note: ") + no_map + ".");
+  if (argc > 1 && std::string_view(argv[1]) == "map") {
+    std::cerr << "dgalign: error: " << no_map << "\n";
+    return 2;  // bad arguments
+  }
 #endif
   app.require_subcommand(1);
   return dgkit::tools::run_app(app, argc, argv);
