@@ -7,7 +7,9 @@
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/summary.hpp"
+#ifdef DGKIT_HAVE_RASTERIZE
 #include "dgkit/rasterize/crop_set.hpp"
+#endif
 
 namespace dgkit::tools::dgconvert {
 
@@ -17,6 +19,25 @@ struct DirArgs {
   bool json = false;
   bool no_checksums = false;
 };
+
+// The route-map crop sets (rasterize::validate_crop_sets) as JSON and as lines of text; a
+// dgconvert built without dgkit::rasterize says it did not check them (JSON null).
+void check_crop_sets(const Dataset& ds, bool checksums, nlohmann::json& sets_json, std::string& sets_text) {
+#ifdef DGKIT_HAVE_RASTERIZE
+  sets_json = nlohmann::json::array();
+  for (const auto& s : rasterize::validate_crop_sets(ds, checksums)) {
+    sets_json.push_back({{"name", s.name}, {"store", s.store}, {"crops", s.crops}, {"packs", s.packs}});
+    sets_text += "\nroute maps '" + s.name + "': " + std::to_string(s.crops) + " crops (" + s.store +
+                 (s.store == "packed" ? ", " + std::to_string(s.packs) + " packs" : "") + ")" +
+                 (checksums ? " checked" : "");
+  }
+#else
+  sets_json = nullptr;
+  if (std::filesystem::exists(ds.root / "routemaps"))
+    sets_text = "\nroute maps not checked: this dgconvert was built without dgkit::rasterize "
+                "(DGKIT_WITH_CGAL/DGKIT_WITH_EMBREE OFF)";
+#endif
+}
 }  // namespace
 
 void add_validate(CLI::App& app) {
@@ -31,15 +52,9 @@ void add_validate(CLI::App& app) {
     ro.verify_checksums = !a->no_checksums;
     try {
       const Dataset ds = read_dataset(a->dir, ro);
-      const auto sets = rasterize::validate_crop_sets(ds, !a->no_checksums);
-      nlohmann::json sets_json = nlohmann::json::array();
+      nlohmann::json sets_json;
       std::string sets_text;
-      for (const auto& s : sets) {
-        sets_json.push_back({{"name", s.name}, {"store", s.store}, {"crops", s.crops}, {"packs", s.packs}});
-        sets_text += "\nroute maps '" + s.name + "': " + std::to_string(s.crops) + " crops (" + s.store +
-                     (s.store == "packed" ? ", " + std::to_string(s.packs) + " packs" : "") + ")" +
-                     (a->no_checksums ? "" : " checked");
-      }
+      check_crop_sets(ds, !a->no_checksums, sets_json, sets_text);
       std::int64_t frames = 0;
       for (const auto& s : ds.sequences) frames += static_cast<std::int64_t>(s.frames.size());
       if (a->json)
