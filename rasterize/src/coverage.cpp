@@ -1,4 +1,4 @@
-// Exact-area coverage of convex polygons in 16-bit fixed point (coverage.hpp).
+// Exact-area coverage of convex polygons in integer fixed point (coverage.hpp).
 #include "dgkit/rasterize/coverage.hpp"
 
 #include <algorithm>

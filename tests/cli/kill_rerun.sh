@@ -4,8 +4,10 @@
 # completion (adding RERUN_ARG, e.g. --resume); finally one run killed at every point in turn on
 # the same output before it completes. After every completed rerun the output must equal the
 # reference (diff -r, or COMPARE) and hold no temporary file (*.dgkit-tmp). A kill of the first
-# series that finds the run finished is retried at half the delay (up to 3 times). Fails unless
-# at least half of the kills hit a running process.
+# series that finds the run finished is retried at half the delay (up to 7 times, so that a
+# machine faster than during the reference cannot make it miss). Fails unless at least half of
+# the first series' kills hit a running process. The successive kills resume ever shorter runs
+# and are not counted: a miss there is expected and still checked by the final comparison.
 #   kill_rerun.sh [-t TEMPLATE] [-r RERUN_ARG [-w FILE]] [-c COMPARE] [-n COUNT | -f "FRACTIONS"] OUT -- COMMAND...
 # Kill points: COUNT (default 5) fractions drawn uniformly from [0.02, 0.98) with the seed
 # $DGKIT_KILL_SEED (default: from the clock), which every message prints so that a failing
@@ -92,11 +94,11 @@ for f in $fractions; do
   # A kill that found the run already finished (the machine was faster than during the
   # reference) is retried at half the delay, up to three times: the check must not depend on
   # how busy the machine is.
-  for attempt in 1 2 3 4; do
+  for attempt in 1 2 3 4 5 6 7 8; do
     fresh
     before=$killed
     run_killed "$ms" "$@"
-    if [ "$killed" -gt "$before" ] || [ "$attempt" -eq 4 ]; then break; fi
+    if [ "$killed" -gt "$before" ] || [ "$attempt" -eq 8 ]; then break; fi
     tried=$((tried - 1))
     ms=$((ms / 2))
   done
@@ -105,6 +107,7 @@ for f in $fractions; do
   check "a kill at ${ms} ms"
 done
 
+first_killed=$killed first_tried=$tried
 fresh
 for f in $fractions; do
   ms=$(awk "BEGIN{printf \"%d\", $total * $f}")
@@ -115,8 +118,8 @@ done
 complete "$@" $(rerun_arg)
 check "successive kills"
 
-if [ $((2 * killed)) -lt "$tried" ]; then
-  echo "kill_rerun: only $killed of $tried kills hit a running process (the run takes ${total} ms; $draw)" >&2
+if [ $((2 * first_killed)) -lt "$first_tried" ]; then
+  echo "kill_rerun: only $first_killed of $first_tried kills hit a running process (the run takes ${total} ms; $draw)" >&2
   exit 1
 fi
-echo "kill_rerun: $killed of $tried kills landed at $kind points ($draw), every rerun identical to the reference"
+echo "kill_rerun: $first_killed of $first_tried kills landed at $kind points ($draw), every rerun identical to the reference"
