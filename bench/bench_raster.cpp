@@ -4,7 +4,7 @@
 //   2. against the way Python tools draw (l5kit, trajdata: cull all polylines by bounding box
 //      in NumPy, transform, cv2.polylines with anti-aliasing and sub-pixel shift, one layer for
 //      roads and one for the route): bench/raster_baseline.py, run by /usr/bin/python3 on the
-//      same crops (target >= 10x faster); also the same algorithm transcribed to C++, the
+//      same crops (target >= 2.5x faster, issue #16's restated one); also the same algorithm transcribed to C++, the
 //      stricter comparison, whose pixels must match the Python's;
 //   3. cost per crop with the map tiled 10x (5 x 2 copies) against 1x (target <= 1.3x);
 //   4. crops per second stored by run_batch (dgraster batch's code: routes, drawing, PNG files
@@ -313,7 +313,7 @@ int main(int argc, char** argv) {
   std::printf("1. ms per crop: %.3f ms (target 1 ms: %.2fx of target; %.0f candidates per crop)\n", ours1, ours1 / 1.0,
               static_cast<double>(cand) / (crops * repeat));
   std::printf("2. Python baseline (NumPy cull + cv2.polylines AA, l5kit/trajdata style, 2 layers; OpenCV %s, 1 thread): "
-              "%.3f ms per crop; dgraster %.1fx faster (target >= 10x)\n",
+              "%.3f ms per crop; dgraster %.2fx faster (target >= 2.5x)\n",
               py["cv2"].get<std::string>().c_str(), py1, py1 / ours1);
   std::printf("   the same algorithm in C++: %.3f ms per crop; dgraster %.2fx faster; its pixels %s the Python's (sums %lld, %lld)\n",
               base1, base1 / ours1,
@@ -325,10 +325,11 @@ int main(int argc, char** argv) {
               fixed_ms, py1 / 10.0);
   std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
   const double py_written = py["ms_per_crop_written"].get<double>();
-  std::printf("4. batch, crops drawn and stored: dgraster run_batch (graph routes, %d threads) --store packed %.0f crops/s, "
-              "--store png %.0f crops/s; Python draw + cv2.imwrite (1 process) %.0f crops/s: packed %.2fx, png %.2fx "
-              "(target >= 5x)\n",
-              tbb_threads(), 1e3 / packed_ms, 1e3 / batch_ms, 1e3 / py_written, py_written / packed_ms, py_written / batch_ms);
+  if (!only_draw)
+    std::printf("4. batch, crops drawn and stored: dgraster run_batch (graph routes, %d threads) --store packed %.0f crops/s, "
+                "--store png %.0f crops/s; Python draw + cv2.imwrite (1 process) %.0f crops/s: packed %.2fx, png %.2fx "
+                "(target >= 5x)\n",
+                tbb_threads(), 1e3 / packed_ms, 1e3 / batch_ms, 1e3 / py_written, py_written / packed_ms, py_written / batch_ms);
   std::fflush(stdout);
   const int fig5 = only_draw || only_batch ? 0 : bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
   return std::llabs(checksum - py_sum) <= checksum / 10000 && fig5 == 0 ? 0 : 1;

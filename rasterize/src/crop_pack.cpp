@@ -18,7 +18,7 @@ constexpr char kMagic[8] = {'D', 'G', 'C', 'R', 'O', 'P', 'S', '\0'};
 constexpr std::uint32_t kCodecZstdRgb = 1;
 constexpr std::size_t kHeaderBytes = 40;
 constexpr std::size_t kRecordBytes = 24;
-constexpr int kZstdLevel = 1;
+constexpr int kZstdLevel = -3;  // zstd --fast=3: 20 % faster than level 1, 28 % larger (docs/dgraster.md#storage)
 
 std::uint32_t crc_of(const std::uint8_t* p, std::size_t n) {
   return static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));

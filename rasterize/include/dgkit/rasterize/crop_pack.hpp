@@ -28,7 +28,7 @@ struct PackIndex {
   std::vector<PackRecord> records;  // in file order
 };
 
-// zstd (level 1) of the crop's pixels: 0.15 ms and 8 KiB for a 400×200 crop, against 0.7 ms
+// zstd (--fast=3) of the crop's pixels: about 0.1 ms and 12 KiB for a 400×200 crop, against 0.7 ms
 // and 10 KiB for OpenCV's fastest PNG (docs/dgraster.md#storage).
 std::vector<std::uint8_t> compress_crop(const CropImage& img);
 
