@@ -122,6 +122,12 @@ PackIndex read_pack_index(const std::filesystem::path& file) {
   return p;
 }
 
+std::optional<std::size_t> find_record(const PackIndex& pack, std::int64_t frame) {
+  for (std::size_t r = 0; r < pack.records.size(); ++r)
+    if (pack.records[r].frame == frame) return r;
+  return std::nullopt;
+}
+
 CropImage read_pack_crop(const PackIndex& pack, std::size_t i) {
   const PackRecord& rec = pack.records.at(i);
   const std::string f = pack.file.string();

@@ -1,6 +1,7 @@
 // dgconvert validate's check of route-map crop sets (crop_set.hpp).
 #include "dgkit/rasterize/crop_set.hpp"
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -16,36 +17,6 @@ namespace dgkit::rasterize {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Row {
-  std::string sequence, image;
-  std::int64_t index = 0;
-  std::int64_t line = 0;
-};
-
-std::vector<Row> read_index(const fs::path& file) {
-  std::istringstream in(read_file(file));
-  std::string line;
-  std::vector<Row> rows;
-  std::int64_t no = 0;
-  while (std::getline(in, line)) {
-    ++no;
-    if (no == 1) {
-      if (line != "sequence,index,image") throw DataError(file.string(), 1, "expected header 'sequence,index,image'");
-      continue;
-    }
-    const auto f = text::split(line, ',');
-    Row r;
-    r.line = no;
-    if (f.size() != 3 || !text::parse_int64(f[1], r.index))
-      throw DataError(file.string(), no, "expected sequence,index,image with an integer index");
-    r.sequence = std::string(f[0]);
-    r.image = std::string(f[2]);
-    if (!is_contained_relative_path(r.image)) throw DataError(file.string(), no, "image path '" + r.image + "' leaves the dataset");
-    rows.push_back(std::move(r));
-  }
-  return rows;
-}
 
 // Every record of the pack decompresses and matches its CRC-32; size and SHA-256 as listed.
 void check_pack(const Dataset& ds, const std::string& rel, const PackIndex& p, const nlohmann::json& files) {
@@ -69,7 +40,7 @@ CropSetReport validate_set(const Dataset& ds, const fs::path& dir, bool checksum
   const auto j = fs::exists(meta) ? nlohmann::json::parse(read_file(meta), nullptr, false) : nlohmann::json();
   if (fs::exists(meta) && !j.is_object()) throw DataError(meta.string(), 0, "not a JSON object");
   rep.store = j.is_object() ? j.value("store", std::string("png")) : "png";
-  const auto rows = read_index(dir / "index.csv");
+  const auto rows = read_crop_index(dir / "index.csv");
   rep.crops = static_cast<std::int64_t>(rows.size());
   std::map<std::string, PackIndex> packs;
   for (const auto& r : rows) {
@@ -79,9 +50,7 @@ CropSetReport validate_set(const Dataset& ds, const fs::path& dir, bool checksum
     if (file.extension() != kPackExtension) continue;
     auto it = packs.find(r.image);
     if (it == packs.end()) it = packs.emplace(r.image, read_pack_index(file)).first;
-    bool found = false;
-    for (const auto& rec : it->second.records) found = found || rec.frame == r.index;
-    if (!found)
+    if (!find_record(it->second, r.index))
       throw DataError(file.string(), 0, "frame " + std::to_string(r.index) + " of sequence " + r.sequence +
                                             " (index.csv line " + std::to_string(r.line) + ") is not in this pack");
   }
@@ -92,6 +61,43 @@ CropSetReport validate_set(const Dataset& ds, const fs::path& dir, bool checksum
 }
 
 }  // namespace
+
+std::vector<CropIndexRow> read_crop_index(const fs::path& file) {
+  std::istringstream in(read_file(file));
+  const std::string f = file.string();
+  std::vector<CropIndexRow> rows;
+  std::string line;
+  std::int64_t no = 0;
+  int c_seq = -1, c_idx = -1, c_img = -1;
+  while (std::getline(in, line)) {
+    ++no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto cols = text::split(line, ',');
+    if (c_seq < 0 && c_idx < 0 && c_img < 0) {  // the header
+      for (std::size_t i = 0; i < cols.size(); ++i) {
+        if (cols[i] == "sequence") c_seq = int(i);
+        if (cols[i] == "index") c_idx = int(i);
+        if (cols[i] == "image") c_img = int(i);
+      }
+      if (c_seq < 0 || c_idx < 0 || c_img < 0) throw DataError(f, no, "expected columns sequence,index,image");
+      continue;
+    }
+    const int need = std::max({c_seq, c_idx, c_img}) + 1;
+    if (int(cols.size()) < need)
+      throw DataError(f, no, "expected " + std::to_string(need) + " fields, found " + std::to_string(cols.size()));
+    CropIndexRow r;
+    r.line = no;
+    if (!text::parse_int64(cols[c_idx], r.index))
+      throw DataError(f, no, "column 'index': expected an integer, got '" + std::string(cols[c_idx]) + "'");
+    r.sequence = std::string(cols[c_seq]);
+    r.image = std::string(cols[c_img]);
+    if (!is_contained_relative_path(r.image)) throw DataError(f, no, "image path '" + r.image + "' leaves the dataset");
+    rows.push_back(std::move(r));
+  }
+  if (c_seq < 0) throw DataError(f, 1, "expected columns sequence,index,image");
+  return rows;
+}
 
 std::vector<CropSetReport> validate_crop_sets(const Dataset& ds, bool checksums) {
   std::vector<CropSetReport> out;

@@ -13,6 +13,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
+#include "dgkit/rasterize/crop_set.hpp"
 
 namespace dgkit::sample {
 
@@ -25,39 +26,7 @@ constexpr std::size_t kCacheLimitBytes = std::size_t(2) << 30;
 std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> read_routemap_index(
     const std::filesystem::path& root, const std::filesystem::path& index) {
   std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> out;
-  const std::string text = read_file(index);
-  std::istringstream in(text);
-  std::string line;
-  std::int64_t no = 0;
-  int c_seq = -1, c_idx = -1, c_img = -1;
-  while (std::getline(in, line)) {
-    ++no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto f = text::split(line, ',');
-    if (no == 1) {
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        if (f[i] == "sequence") c_seq = int(i);
-        if (f[i] == "index") c_idx = int(i);
-        if (f[i] == "image") c_img = int(i);
-      }
-      if (c_seq < 0 || c_idx < 0 || c_img < 0)
-        throw DataError(index.string(), 1, "expected columns sequence,index,image");
-      continue;
-    }
-    const int need = std::max({c_seq, c_idx, c_img}) + 1;
-    if (int(f.size()) < need)
-      throw DataError(index.string(), no, "expected " + std::to_string(need) + " fields, found " +
-                                              std::to_string(f.size()));
-    std::int64_t idx = 0;
-    if (!text::parse_int64(f[c_idx], idx))
-      throw DataError(index.string(), no, "column 'index': expected an integer, got '" +
-                                              std::string(f[c_idx]) + "'");
-    const std::string img(f[c_img]);
-    if (!is_contained_relative_path(img))
-      throw DataError(index.string(), no, "image path '" + img + "' leaves the dataset");
-    out[{std::string(f[c_seq]), idx}] = root / img;
-  }
+  for (auto& r : rasterize::read_crop_index(index)) out[{std::move(r.sequence), r.index}] = root / r.image;
   return out;
 }
 
@@ -281,13 +250,11 @@ void DataSource::index_packs(Part& part) {
     auto it = part.packs.find(file);
     if (it == part.packs.end())
       it = part.packs.emplace(file, std::make_shared<const rasterize::PackIndex>(rasterize::read_pack_index(file))).first;
-    const auto& recs = it->second->records;
-    std::size_t r = 0;
-    while (r < recs.size() && recs[r].frame != key.second) ++r;
-    if (r == recs.size())
+    const auto r = rasterize::find_record(*it->second, key.second);
+    if (!r)
       throw DataError(file.string(), 0, "frame " + std::to_string(key.second) + " of sequence " + key.first +
                                             " is listed in index.csv but not in this pack");
-    part.packed[key] = {it->second.get(), r};
+    part.packed[key] = {it->second.get(), *r};
   }
 }
 

@@ -5,6 +5,7 @@
 // (write_file_atomic), so a file that exists is complete.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ void write_pack(const std::filesystem::path& file, int width, int height,
 // Reads and checks the header and index (magic, version, codec, sizes, the index's CRC-32,
 // records inside the file). DataError naming the file and what was expected otherwise.
 PackIndex read_pack_index(const std::filesystem::path& file);
+
+// The position in pack.records of the frame's crop, or nullopt when the pack does not hold it.
+std::optional<std::size_t> find_record(const PackIndex& pack, std::int64_t frame);
 
 // Reads one record, checks its CRC-32 and decompresses it (exactly width × height × 3 bytes).
 // DataError naming the file, the record and the frame when it does not match.
