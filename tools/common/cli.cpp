@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <map>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
@@ -14,6 +15,18 @@ namespace dgkit::tools {
 
 namespace {
 std::vector<std::string> g_argv;
+
+std::map<std::string, std::string, std::less<>>& flag_names() {
+  static std::map<std::string, std::string, std::less<>> m;
+  return m;
+}
+}  // namespace
+
+void name_flag(std::string_view field, std::string_view flag) { flag_names()[std::string(field)] = flag; }
+
+std::string flag_for(std::string_view field) {
+  const auto it = flag_names().find(field);
+  return it == flag_names().end() ? std::string() : it->second;
 }
 
 const std::vector<std::string>& command_line() { return g_argv; }
@@ -63,6 +76,10 @@ int run_app(CLI::App& app, int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << name << ": error: " << e.what() << "\n(run '" << name << " --help' for usage)\n";
+    return static_cast<int>(ExitCode::kUsage);
+  } catch (const OptionError& e) {
+    const std::string flag = flag_for(e.field());
+    std::cerr << name << ": error: " << (flag.empty() ? std::string(e.what()) : std::string(flag).append(e.rest())) << "\n";
     return static_cast<int>(ExitCode::kUsage);
   } catch (const UsageError& e) {
     std::cerr << name << ": error: " << e.what() << "\n";

@@ -5,6 +5,9 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
+
+#include "dgkit/core/enum_table.hpp"
 
 namespace dgkit::tools {
 
@@ -12,6 +15,30 @@ namespace dgkit::tools {
 // 0 ok, 1 bad data (DataError), 2 bad arguments (CLI11 errors, UsageError), 3 internal error.
 // `TOOL --completion bash` prints the tool's bash completion script instead (completion.hpp).
 int run_app(CLI::App& app, int argc, char** argv);
+
+// Says that the options field `field` (as a library's OptionError names it, e.g.
+// "crop.size_px") is set by `flag`: run_app then reports "--size = 0: rule" instead of
+// "crop.size_px = 0: rule". Call it where the flag is bound, next to the binding.
+void name_flag(std::string_view field, std::string_view flag);
+
+// The flag that sets field, or "" (name_flag).
+std::string flag_for(std::string_view field);
+
+// An option whose value is one of table's names, stored into target; --help lists the names
+// and a wrong one is a usage error that lists them too.
+template <class E, std::size_t N>
+CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const EnumTable<E, N>& table,
+                      const std::string& help) {
+  std::vector<std::pair<std::string, E>> map = table.spellings();
+  return app->add_option(flag, target, help)
+      ->transform(CLI::CheckedTransformer(map).description(""))
+      ->type_name("{" + [&] {
+        std::string s;
+        for (const auto& n : table.names()) s += (s.empty() ? "" : "|") + n;
+        return s;
+      }() + "}")
+      ->default_str(std::string(table.name(target)));
+}
 
 // {"dgkit_version", "command_line": [...], "options": options}
 nlohmann::json provenance(const nlohmann::json& options);

@@ -31,6 +31,27 @@ class UsageError : public std::runtime_error {
   explicit UsageError(const char* what);
 };
 
+// A bad option value, found by a library's options check (an options struct's check()).
+// Libraries never quote command-line flags: the message names the field as the struct spells
+// it ("field = value: rule"; nested structs dotted, "crop.size_px"), and a tool that bound
+// the field to a flag says the flag instead (tools::name_flag, tools/common/cli.hpp).
+class OptionError : public UsageError {
+ public:
+  // message: "field = value: rule" (the field is the text before " = ", or before ": ").
+  explicit OptionError(const std::string& message);
+  OptionError(std::string field, const std::string& value, const std::string& rule);
+  const std::string& field() const noexcept { return field_; }
+  // The message after the field: " = value: rule".
+  const std::string& rest() const noexcept { return rest_; }
+
+ private:
+  std::string field_;
+  std::string rest_;
+};
+
+// Throws OptionError(check) when check (an options struct's check() result) is not empty.
+void throw_if_invalid(const std::string& check);
+
 // "file 'a/b.txt' line 12: " (or without the line when line <= 0).
 std::string where(const std::string& file, std::int64_t line = 0);
 
