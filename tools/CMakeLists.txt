@@ -47,6 +47,7 @@ if(DGKIT_BUILD_RASTERIZE)
     dgraster/common.cpp
     dgraster/command_crop.cpp
     dgraster/command_batch.cpp
+    dgraster/command_merge.cpp
     dgraster/command_synth_drive.cpp)
   target_link_libraries(dgraster PRIVATE dgkit_cli dgkit::rasterize TBB::tbb opencv_core opencv_imgcodecs
     dgkit_warnings)

@@ -12,47 +12,23 @@
 
 namespace dgkit::align {
 
-bool parse_map_mode(std::string_view s, MapMode& out) {
-  if (s == "2d") out = MapMode::k2d;
-  else if (s == "3d") out = MapMode::k3d;
-  else return false;
-  return true;
-}
-std::string to_string(MapMode m) { return m == MapMode::k2d ? "2d" : "3d"; }
-
-bool parse_lane_mode(std::string_view s, LaneMode& out) {
-  if (s == "centre" || s == "center") out = LaneMode::kCentre;
-  else if (s == "right") out = LaneMode::kRight;
-  else if (s == "left") out = LaneMode::kLeft;
-  else return false;
-  return true;
-}
-std::string to_string(LaneMode m) {
-  switch (m) {
-    case LaneMode::kCentre: return "centre";
-    case LaneMode::kRight: return "right";
-    case LaneMode::kLeft: return "left";
-  }
-  return "centre";
-}
-
 std::string MapAlignOptions::check() const {
-  const auto bad = [](const char* flag, double v, const char* rule) {
-    return std::string(flag) + ": " + rule + ", got " + text::format_double(v);
+  const auto bad = [](const char* field, double v, const char* rule) {
+    return std::string(field) + " = " + text::format_double(v) + ": " + rule;
   };
-  if (!(max_corr_m > 0 && max_corr_m <= 1000)) return bad("--max-corr", max_corr_m, "must be in (0, 1000] m");
+  if (!(max_corr_m > 0 && max_corr_m <= 1000)) return bad("max_corr_m", max_corr_m, "must be in (0, 1000] m");
   if (!(window_m == 0 || (window_m >= 10 && window_m <= 1e6)))
-    return bad("--window-m", window_m, "must be 0 (per sequence) or in [10, 1e6] m");
-  if (!(sample_m >= 0.05 && sample_m <= 10)) return bad("--sample-m", sample_m, "must be in [0.05, 10] m");
-  if (!(track_step_m >= 0 && track_step_m <= 100)) return bad("--track-step-m", track_step_m, "must be in [0, 100] m");
+    return bad("window_m", window_m, "must be 0 (per sequence) or in [10, 1e6] m");
+  if (!(sample_m >= 0.05 && sample_m <= 10)) return bad("sample_m", sample_m, "must be in [0.05, 10] m");
+  if (!(track_step_m >= 0 && track_step_m <= 100)) return bad("track_step_m", track_step_m, "must be in [0, 100] m");
   if (!(heading_weight >= 0 && heading_weight <= 1000))
-    return bad("--heading-weight", heading_weight, "must be in [0, 1000] m");
+    return bad("heading_weight", heading_weight, "must be in [0, 1000] m");
   if (max_iterations < 1 || max_iterations > 10000)
-    return "--max-iterations: must be in [1, 10000], got " + std::to_string(max_iterations);
-  if (!(min_inliers >= 0 && min_inliers <= 1)) return bad("--min-inliers", min_inliers, "must be in [0, 1]");
-  if (!(max_shift_m > 0)) return bad("--max-shift", max_shift_m, "must be > 0 m");
-  if (!(max_rot_deg > 0 && max_rot_deg <= 180)) return bad("--max-rot", max_rot_deg, "must be in (0, 180] deg");
-  if (!(min_gain_m >= 0)) return bad("--min-gain", min_gain_m, "must be >= 0 m");
+    return "max_iterations = " + std::to_string(max_iterations) + ": must be in [1, 10000]";
+  if (!(min_inliers >= 0 && min_inliers <= 1)) return bad("min_inliers", min_inliers, "must be in [0, 1]");
+  if (!(max_shift_m > 0)) return bad("max_shift_m", max_shift_m, "must be > 0 m");
+  if (!(max_rot_deg > 0 && max_rot_deg <= 180)) return bad("max_rot_deg", max_rot_deg, "must be in (0, 180] deg");
+  if (!(min_gain_m >= 0)) return bad("min_gain_m", min_gain_m, "must be >= 0 m");
   return {};
 }
 
@@ -145,7 +121,7 @@ nlohmann::json window_json(const WindowFit& w) {
 }  // namespace
 
 nlohmann::json options_json(const MapAlignOptions& o) {
-  return {{"mode", to_string(o.mode)},          {"lanes", to_string(o.lanes)},
+  return {{"mode", std::string(kMapModeNames.name(o.mode))},          {"lanes", std::string(kLaneModeNames.name(o.lanes))},
           {"max_corr_m", o.max_corr_m},         {"window_m", o.window_m},
           {"sample_m", o.sample_m},             {"track_step_m", o.track_step_m},
           {"heading_weight", o.heading_weight}, {"max_iterations", o.max_iterations},

@@ -312,11 +312,130 @@ std::vector<Eigen::Vector3d> apply(const Transform& t, std::span<const Eigen::Ve
   return out;
 }
 
+// A sequence's poses with the path length s at each.
+struct Track {
+  std::span<const Eigen::Vector3d> p;
+  std::span<const double> yaw;
+  std::vector<double> s;
+};
+
+constexpr std::size_t kMinPoints = 10;  // ICP needs at least this many track points
+
+// Window w refined from the sequence transform; the sequence transform kept (fallback) when the
+// window has too few poses, does not converge or fits no better.
+WindowFit fit_window(const MapTarget& map, const Track& t, WindowFit w, const Transform& seq, double fine,
+                     const MapAlignOptions& o) {
+  const MapTarget::Impl& m = map.impl();
+  w.transform = seq;
+  const Source src = make_source(m, t.p, t.yaw, t.s, w.first, w.last, o);
+  if (src.cloud->size() < kMinPoints) {
+    w.fallback = true;
+    w.note = "too few poses";
+    return w;
+  }
+  WindowFit f = w;
+  run_icp(m, src, fine, seq, o, f);
+  if (!f.converged) {
+    w.fallback = true;
+    w.note = f.note;
+    return w;
+  }
+  const DistanceStats with_seq = map.stats(apply(seq, t.p, w.first, w.last));
+  const DistanceStats with_own = map.stats(apply(f.transform, t.p, w.first, w.last));
+  if (with_own.inliers < o.min_inliers || with_own.mean > with_seq.mean) {
+    w.fallback = true;
+    w.note = "no better than the sequence transform";
+    return w;
+  }
+  return f;
+}
+
+// Windows of about window_m of path, each fitted (fit_window).
+std::vector<WindowFit> fit_windows(const MapTarget& map, const Track& t, const Transform& seq, double fine,
+                                   const MapAlignOptions& o) {
+  std::vector<WindowFit> out;
+  const double total = t.s.back();
+  const auto n = static_cast<std::size_t>(std::max(1.0, std::round(total / o.window_m)));
+  const double len = total / static_cast<double>(n);
+  std::size_t first = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    WindowFit w;
+    w.first = first;
+    w.s_from = static_cast<double>(k) * len;
+    w.s_to = k + 1 == n ? total : static_cast<double>(k + 1) * len;
+    std::size_t last = first;
+    while (last + 1 < t.p.size() && (k + 1 == n || t.s[last + 1] < w.s_to)) ++last;
+    w.last = last;
+    first = last + 1;
+    out.push_back(fit_window(map, t, w, seq, fine, o));
+    if (first >= t.p.size()) break;
+  }
+  return out;
+}
+
+// The transform of window k holds at its centre, linear in between, constant beyond.
+void blend(const std::vector<WindowFit>& used, const Track& t, TrackFit& r) {
+  std::vector<double> mid;
+  for (const auto& w : used) mid.push_back(0.5 * (w.s_from + w.s_to));
+  for (std::size_t i = 0; i < t.p.size(); ++i) {
+    std::size_t k = 0;
+    while (k + 1 < mid.size() && mid[k + 1] <= t.s[i]) ++k;
+    double wgt = 0.0;
+    if (k + 1 < mid.size() && t.s[i] > mid[k]) wgt = (t.s[i] - mid[k]) / (mid[k + 1] - mid[k]);
+    const Transform& a = used[k].transform;
+    const Transform& b = used[std::min(k + 1, used.size() - 1)].transform;
+    const Eigen::Vector3d pa = a.rotation * t.p[i] + a.translation;
+    const Eigen::Vector3d pb = b.rotation * t.p[i] + b.translation;
+    r.positions[i] = (1.0 - wgt) * pa + wgt * pb;
+    r.rotations[i] = Eigen::Quaterniond(a.rotation).slerp(wgt, Eigen::Quaterniond(b.rotation)).normalized();
+  }
+}
+
+// Why the fitted track is refused ("" when it is not): too few inliers, beyond limits, worse.
+std::string refusal_of(const TrackFit& r, const MapAlignOptions& o) {
+  if (r.after.inliers < o.min_inliers)
+    return "not converged: after the fit only " + std::to_string(100.0 * r.after.inliers) +
+           " % of the poses lie within --max-corr " + std::to_string(o.max_corr_m) + " m of a road (--min-inliers " +
+           std::to_string(o.min_inliers) + ")";
+  if (r.max_shift_m > o.max_shift_m)
+    return "beyond limits: the correction moves a pose by " + std::to_string(r.max_shift_m) + " m (--max-shift " +
+           std::to_string(o.max_shift_m) + " m)";
+  if (r.rot_deg > o.max_rot_deg)
+    return "beyond limits: the correction rotates by " + std::to_string(r.rot_deg) + " deg (--max-rot " +
+           std::to_string(o.max_rot_deg) + " deg)";
+  if (r.after.mean > r.before.mean + o.min_gain_m)
+    return "worse: the mean distance to the nearest road would grow from " + std::to_string(r.before.mean) +
+           " m to " + std::to_string(r.after.mean) + " m";
+  return {};
+}
+
+// The whole track: a coarse pass, then a fine pass from its result; false (and r.refusal) when
+// the track is too short or ICP does not converge.
+bool fit_sequence(const MapTarget& map, const Track& t, double fine, const MapAlignOptions& o, TrackFit& r) {
+  const MapTarget::Impl& m = map.impl();
+  r.sequence.first = 0;
+  r.sequence.last = t.p.size() - 1;
+  r.sequence.s_to = t.s.back();
+  const Source all = make_source(m, t.p, t.yaw, t.s, 0, t.p.size() - 1, o);
+  if (all.cloud->size() < kMinPoints) {
+    r.refusal = "not converged: " + std::to_string(all.cloud->size()) + " poses " + std::to_string(o.track_step_m) +
+                " m apart (at least " + std::to_string(kMinPoints) + " needed: the track is too short)";
+    return false;
+  }
+  run_icp(m, all, o.max_corr_m, Transform{}, o, r.sequence);
+  if (r.sequence.converged) run_icp(m, all, fine, r.sequence.transform, o, r.sequence);
+  if (!r.sequence.converged) {
+    r.refusal = "not converged: ICP " + r.sequence.note + " (--max-corr " + std::to_string(o.max_corr_m) +
+                " m; the track's mean distance to a road is " + std::to_string(r.before.mean) + " m)";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 TrackFit fit_track(const MapTarget& map, std::span<const Eigen::Vector3d> p, std::span<const double> yaw,
                    const MapAlignOptions& o) {
-  const MapTarget::Impl& m = map.impl();
   TrackFit r;
   r.before = map.stats(p);
   r.positions.assign(p.begin(), p.end());
@@ -326,104 +445,20 @@ TrackFit fit_track(const MapTarget& map, std::span<const Eigen::Vector3d> p, std
     r.refusal = "not converged: the sequence has no poses";
     return r;
   }
-  std::vector<double> s(p.size(), 0.0);
-  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i] - p[i - 1]).head<2>().norm();
+  Track t{p, yaw, std::vector<double>(p.size(), 0.0)};
+  for (std::size_t i = 1; i < p.size(); ++i) t.s[i] = t.s[i - 1] + (p[i] - p[i - 1]).head<2>().norm();
   const double fine = std::max(o.max_corr_m / 4.0, 2.0 * o.sample_m);
-  constexpr std::size_t kMinPoints = 10;
-
-  // The whole track: coarse pass, then a fine pass from its result.
-  r.sequence.first = 0;
-  r.sequence.last = p.size() - 1;
-  r.sequence.s_to = s.back();
-  const Source all = make_source(m, p, yaw, s, 0, p.size() - 1, o);
-  if (all.cloud->size() < kMinPoints) {
-    r.refusal = "not converged: " + std::to_string(all.cloud->size()) + " poses " + std::to_string(o.track_step_m) +
-                " m apart (at least " + std::to_string(kMinPoints) + " needed: the track is too short)";
-    return r;
-  }
-  run_icp(m, all, o.max_corr_m, Transform{}, o, r.sequence);
-  if (r.sequence.converged) run_icp(m, all, fine, r.sequence.transform, o, r.sequence);
-  if (!r.sequence.converged) {
-    r.refusal = "not converged: ICP " + r.sequence.note + " (--max-corr " + std::to_string(o.max_corr_m) +
-                " m; the track's mean distance to a road is " + std::to_string(r.before.mean) + " m)";
-    return r;
-  }
-
-  // Windows: each refined from the sequence transform, blended at their centres.
+  if (!fit_sequence(map, t, fine, o, r)) return r;
   std::vector<WindowFit> used{r.sequence};
-  if (o.window_m > 0.0 && s.back() > o.window_m) {
-    const auto n = static_cast<std::size_t>(std::max(1.0, std::round(s.back() / o.window_m)));
-    const double len = s.back() / static_cast<double>(n);
-    std::size_t first = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      WindowFit w;
-      w.first = first;
-      w.s_from = static_cast<double>(k) * len;
-      w.s_to = k + 1 == n ? s.back() : static_cast<double>(k + 1) * len;
-      std::size_t last = first;
-      while (last + 1 < p.size() && (k + 1 == n || s[last + 1] < w.s_to)) ++last;
-      w.last = last;
-      first = last + 1;
-      w.transform = r.sequence.transform;
-      const Source src = make_source(m, p, yaw, s, w.first, w.last, o);
-      if (src.cloud->size() < kMinPoints) {
-        w.fallback = true;
-        w.note = "too few poses";
-      } else {
-        WindowFit f = w;
-        run_icp(m, src, fine, r.sequence.transform, o, f);
-        if (!f.converged) {
-          w.fallback = true;
-          w.note = f.note;
-        } else {
-          const DistanceStats with_seq = map.stats(apply(r.sequence.transform, p, w.first, w.last));
-          const DistanceStats with_own = map.stats(apply(f.transform, p, w.first, w.last));
-          if (with_own.inliers < o.min_inliers || with_own.mean > with_seq.mean) {
-            w.fallback = true;
-            w.note = "no better than the sequence transform";
-          } else {
-            w = f;
-          }
-        }
-      }
-      r.windows.push_back(w);
-      if (first >= p.size()) break;
-    }
+  if (o.window_m > 0.0 && t.s.back() > o.window_m) {
+    r.windows = fit_windows(map, t, r.sequence.transform, fine, o);
     used = r.windows;
   }
-
-  // Blend: the transform of window k holds at its centre, linear in between, constant beyond.
-  std::vector<double> mid;
-  for (const auto& w : used) mid.push_back(0.5 * (w.s_from + w.s_to));
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    std::size_t k = 0;
-    while (k + 1 < mid.size() && mid[k + 1] <= s[i]) ++k;
-    double wgt = 0.0;
-    if (k + 1 < mid.size() && s[i] > mid[k]) wgt = (s[i] - mid[k]) / (mid[k + 1] - mid[k]);
-    const Transform& a = used[k].transform;
-    const Transform& b = used[std::min(k + 1, used.size() - 1)].transform;
-    const Eigen::Vector3d pa = a.rotation * p[i] + a.translation;
-    const Eigen::Vector3d pb = b.rotation * p[i] + b.translation;
-    r.positions[i] = (1.0 - wgt) * pa + wgt * pb;
-    r.rotations[i] = Eigen::Quaterniond(a.rotation).slerp(wgt, Eigen::Quaterniond(b.rotation)).normalized();
-  }
+  blend(used, t, r);
   r.after = map.stats(r.positions);
   for (std::size_t i = 0; i < p.size(); ++i) r.max_shift_m = std::max(r.max_shift_m, (r.positions[i] - p[i]).norm());
   for (const auto& w : used) r.rot_deg = std::max(r.rot_deg, rotation_deg(w.transform));
-
-  if (r.after.inliers < o.min_inliers)
-    r.refusal = "not converged: after the fit only " + std::to_string(100.0 * r.after.inliers) +
-                " % of the poses lie within --max-corr " + std::to_string(o.max_corr_m) + " m of a road (--min-inliers " +
-                std::to_string(o.min_inliers) + ")";
-  else if (r.max_shift_m > o.max_shift_m)
-    r.refusal = "beyond limits: the correction moves a pose by " + std::to_string(r.max_shift_m) +
-                " m (--max-shift " + std::to_string(o.max_shift_m) + " m)";
-  else if (r.rot_deg > o.max_rot_deg)
-    r.refusal = "beyond limits: the correction rotates by " + std::to_string(r.rot_deg) + " deg (--max-rot " +
-                std::to_string(o.max_rot_deg) + " deg)";
-  else if (r.after.mean > r.before.mean + o.min_gain_m)
-    r.refusal = "worse: the mean distance to the nearest road would grow from " + std::to_string(r.before.mean) +
-                " m to " + std::to_string(r.after.mean) + " m";
+  r.refusal = refusal_of(r, o);
   r.gain_below_min = r.before.mean - r.after.mean < o.min_gain_m;
   return r;
 }

@@ -32,9 +32,9 @@ double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 
 std::string AssociationOptions::check() const {
   if (!std::isfinite(t_max_diff_s) || t_max_diff_s < 0.0)
-    return "--t-max-diff: expected a time >= 0 s, got " + text::format_double(t_max_diff_s);
+    return "t_max_diff_s = " + text::format_double(t_max_diff_s) + ": expected a time >= 0 s";
   if (!std::isfinite(t_offset_s) || std::abs(t_offset_s) > 1e9)
-    return "--t-offset: expected a finite time within 1e9 s, got " + text::format_double(t_offset_s);
+    return "t_offset_s = " + text::format_double(t_offset_s) + ": expected a finite time within 1e9 s";
   return {};
 }
 
@@ -68,25 +68,6 @@ Association associate(const Trajectory& ref, const Trajectory& est, const Associ
 
 // --- alignment -----------------------------------------------------------------------------
 
-bool parse_dof(std::string_view s, Dof& out) {
-  if (s == "se3") out = Dof::kSe3;
-  else if (s == "sim3") out = Dof::kSim3;
-  else if (s == "yaw") out = Dof::kYaw;
-  else if (s == "origin") out = Dof::kOrigin;
-  else return false;
-  return true;
-}
-
-std::string to_string(Dof d) {
-  switch (d) {
-    case Dof::kSe3: return "se3";
-    case Dof::kSim3: return "sim3";
-    case Dof::kYaw: return "yaw";
-    case Dof::kOrigin: return "origin";
-  }
-  return "?";
-}
-
 std::size_t min_pairs(Dof d) {
   switch (d) {
     case Dof::kSe3:
@@ -117,7 +98,7 @@ Transform fit(std::span<const Pose> ref, std::span<const Pose> est, Dof dof, std
   if (ref.size() != est.size()) throw DataError("fit: reference and estimate differ in length");
   if (n == 0 || n > ref.size()) n = ref.size();
   if (n < min_pairs(dof))
-    throw DataError("--dof " + to_string(dof) + " needs at least " + std::to_string(min_pairs(dof)) +
+    throw DataError("alignment " + std::string(kDofNames.name(dof)) + " needs at least " + std::to_string(min_pairs(dof)) +
                     " associated poses, got " + std::to_string(n));
   Transform t;
   if (dof == Dof::kOrigin) {
@@ -140,7 +121,7 @@ Transform fit(std::span<const Pose> ref, std::span<const Pose> est, Dof dof, std
   const Eigen::Matrix3d sr = m.topLeftCorner<3, 3>();
   t.scale = dof == Dof::kSim3 ? std::cbrt(sr.determinant()) : 1.0;
   if (!std::isfinite(t.scale) || t.scale <= 0.0 || !sr.allFinite())
-    throw DataError("--dof " + to_string(dof) + ": the estimate's positions do not spread (all equal), "
+    throw DataError("alignment " + std::string(kDofNames.name(dof)) + ": the estimate's positions do not spread (all equal), "
                     "no scale can be fitted");
   t.rotation = sr / t.scale;
   t.translation = m.topRightCorner<3, 1>();
@@ -183,20 +164,13 @@ Errors ape(std::span<const Pose> ref, std::span<const Pose> est) {
   return e;
 }
 
-bool parse_delta_unit(std::string_view s, DeltaUnit& out) {
-  if (s == "f" || s == "frames") out = DeltaUnit::kFrames;
-  else if (s == "m" || s == "metres" || s == "meters") out = DeltaUnit::kMetres;
-  else return false;
-  return true;
-}
-
 std::string RpeOptions::check() const {
   if (unit == DeltaUnit::kFrames && (!(delta >= 1.0) || delta != std::floor(delta) || delta > 1e9))
-    return "--delta: expected a whole number of frames >= 1, got " + text::format_double(delta);
+    return "delta = " + text::format_double(delta) + ": expected a whole number of frames >= 1";
   if (unit == DeltaUnit::kMetres && (!std::isfinite(delta) || delta <= 0.0))
-    return "--delta: expected a distance > 0 m, got " + text::format_double(delta);
+    return "delta = " + text::format_double(delta) + ": expected a distance > 0 m";
   if (!(rel_delta_tol >= 0.0 && rel_delta_tol <= 10.0))
-    return "--delta-tol: expected a relative tolerance in [0, 10], got " + text::format_double(rel_delta_tol);
+    return "rel_delta_tol = " + text::format_double(rel_delta_tol) + ": expected a relative tolerance in [0, 10]";
   return {};
 }
 
@@ -276,13 +250,14 @@ Errors rpe(std::span<const Pose> ref, std::span<const Pose> est, const RpeOption
 // --- the whole computation -----------------------------------------------------------------
 
 std::string TrajOptions::check() const {
-  if (std::string e = assoc.check(); !e.empty()) return e;
-  if (n_align < 0) return "--n-align: expected a count >= 0 (0: all), got " + std::to_string(n_align);
-  return rpe.check();
+  if (std::string e = assoc.check(); !e.empty()) return "assoc." + e;
+  if (n_align < 0) return "n_align = " + std::to_string(n_align) + ": expected a count >= 0 (0: all)";
+  if (std::string e = rpe.check(); !e.empty()) return "rpe." + e;
+  return {};
 }
 
 TrajReport evaluate(const Trajectory& ref, const Trajectory& est, const TrajOptions& o) {
-  if (std::string e = o.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(o.check());
   TrajReport r;
   r.ref_poses = ref.poses.size();
   r.est_poses = est.poses.size();

@@ -51,14 +51,6 @@ std::int64_t seconds(std::string_view tok, const std::string& file, std::int64_t
 
 }  // namespace
 
-bool parse_pose_format(std::string_view s, PoseFormat& out) {
-  if (s == "auto") out = PoseFormat::kAuto;
-  else if (s == "tum") out = PoseFormat::kTum;
-  else if (s == "kitti") out = PoseFormat::kKitti;
-  else return false;
-  return true;
-}
-
 bool parse_seconds_ns(std::string_view tok, std::int64_t& ns) {
   // Exact path for [-]digits[.digits] (up to 9 fraction digits used; more are rounded away
   // through the floating-point path).
@@ -234,7 +226,7 @@ Trajectory read_trajectory(const SourceSpec& spec) {
   }
   if (f == PoseFormat::kTum) return parse_tum(body, spec.path);
   if (spec.times.empty())
-    throw UsageError("'" + spec.path + "' is a KITTI pose file: give its timestamps file (--ref-times/--est-times)");
+    throw OptionError("times", "''", "'" + spec.path + "' is a KITTI pose file: give its timestamps file");
   return parse_kitti(body, spec.path, read_file(spec.times), spec.times);
 }
 

@@ -15,6 +15,7 @@
 #include "dgkit/core/text.hpp"
 #include "batch_internal.hpp"
 #include "dgkit/rasterize/batch.hpp"
+#include "dgkit/rasterize/crop_set.hpp"
 #include "dgkit/rasterize/crop_pack.hpp"
 #include "dgkit/rasterize/frames.hpp"
 
@@ -83,23 +84,15 @@ nlohmann::json counts_json(const BatchReport& r) {
 
 }  // namespace
 
-const char* to_string(CropStore s) { return s == CropStore::kPacked ? "packed" : "png"; }
-
-bool parse_crop_store(const std::string& s, CropStore& out) {
-  if (s == "png") out = CropStore::kPng;
-  else if (s == "packed") out = CropStore::kPacked;
-  else return false;
-  return true;
-}
-
 std::string BatchOptions::check() const {
   if (name.empty() || !is_contained_relative_path(name) || name.find('/') != std::string::npos)
     return "name = '" + name + "': must be one plain folder name";
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
     return "shard = " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
            ": expected K/N with 0 <= K < N";
-  if (std::string e = crop.check(); !e.empty()) return e;
-  return route.check();
+  if (std::string e = crop.check(); !e.empty()) return "crop." + e;
+  if (std::string e = route.check(); !e.empty()) return "route." + e;
+  return {};
 }
 
 std::string crop_path(const std::string& name, const std::string& sequence, std::int64_t index) {
@@ -110,7 +103,7 @@ std::string crop_path(const std::string& name, const std::string& sequence, std:
 
 BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
                       const BatchOptions& opts, const nlohmann::json& options_record) {
-  if (std::string e = opts.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(opts.check());
   nlohmann::json record = options_record;
   if (opts.store == CropStore::kPacked) record["store"] = "packed";  // only then: PNG sets resume unchanged
   const fs::path set_dir = ds.root / kRoutemapsDir / opts.name;
@@ -187,13 +180,15 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
   return rep;
 }
 
-BatchReport merge_shards(const Dataset& ds, const std::string& name) {
-  const fs::path set_dir = ds.root / kRoutemapsDir / name;
-  if (!fs::is_directory(set_dir))
-    throw DataError(set_dir.string(), 0, "no routemaps set '" + name + "' in this dataset");
+namespace {
+
+using FrameKey = std::pair<std::string, std::int64_t>;
+
+// The finished shards' index files, by K; all of one count N, every K < N present.
+std::map<int, fs::path> finished_shards(const fs::path& set_dir, int& count) {
   const std::regex re(R"(index\.shard-([0-9]+)-of-([0-9]+)\.csv)");
   std::map<int, fs::path> shards;
-  int count = 0;
+  count = 0;
   for (const auto& e : fs::directory_iterator(set_dir)) {
     std::smatch m;
     const std::string fn = e.path().filename().string();
@@ -202,71 +197,83 @@ BatchReport merge_shards(const Dataset& ds, const std::string& name) {
     if (!text::parse_int64(m[1].str(), k64) || !text::parse_int64(m[2].str(), n64) || k64 > 1000000 ||
         n64 > 1000000)
       throw DataError(e.path().string(), 0, "shard number out of range");
-    const int k = static_cast<int>(k64), n = static_cast<int>(n64);
+    const int n = static_cast<int>(n64);
     if (count != 0 && n != count)
       throw DataError(e.path().string(), 0, "shard files of different counts (" + std::to_string(count) +
                                                 " and " + std::to_string(n) + ") in one set; remove the stale ones");
     count = n;
-    shards[k] = e.path();
+    shards[static_cast<int>(k64)] = e.path();
   }
   if (count == 0) throw DataError(set_dir.string(), 0, "no index.shard-K-of-N.csv files to merge");
   for (int k = 0; k < count; ++k)
     if (!shards.count(k))
       throw DataError(set_dir.string(), 0, "shard " + std::to_string(k) + " of " + std::to_string(count) +
                                                " has not finished (no index." + shard_suffix(k, count) + ".csv)");
-  std::map<std::pair<std::string, std::int64_t>, std::string> rows;
-  BatchReport rep;
+  return shards;
+}
+
+// The shards' rows, frame -> crop (a frame in two shards is an error), and their no-route counts.
+std::map<FrameKey, std::string> shard_rows(const std::map<int, fs::path>& shards, const fs::path& set_dir, int count,
+                                           BatchReport& rep) {
+  std::map<FrameKey, std::string> rows;
   for (const auto& [k, path] : shards) {
-    std::ifstream in(path);
-    std::string line;
-    std::int64_t ln = 0;
-    while (std::getline(in, line)) {
-      ++ln;
-      if (ln == 1) {
-        if (line != "sequence,index,image") throw DataError(path.string(), 1, "expected header 'sequence,index,image'");
-        continue;
-      }
-      const auto parts = text::split(line, ',');
-      if (parts.size() != 3) throw DataError(path.string(), ln, "expected 3 fields");
-      std::int64_t index = 0;
-      if (!text::parse_int64(parts[1], index))
-        throw DataError(path.string(), ln, "column 'index': expected an integer, got '" + std::string(parts[1]) + "'");
-      const auto key = std::make_pair(std::string(parts[0]), index);
-      if (!rows.emplace(key, std::string(parts[2])).second)
-        throw DataError(path.string(), ln, "frame " + key.first + "/" + std::to_string(key.second) +
-                                               " is also in another shard");
+    for (auto& r : read_crop_index(path)) {
+      const FrameKey key{r.sequence, r.index};
+      if (!rows.emplace(key, std::move(r.image)).second)
+        throw DataError(path.string(), r.line, "frame " + key.first + "/" + std::to_string(key.second) +
+                                                   " is also in another shard");
     }
     const auto j = nlohmann::json::parse(
         read_file(set_dir / ("routemaps." + shard_suffix(k, count) + ".json")), nullptr, false);
-    if (j.is_object() && j.contains("counts") && j["counts"].is_object() &&
-        j["counts"].contains("no_route") && j["counts"]["no_route"].is_number_integer()) {
+    if (j.is_object() && j.contains("counts") && j["counts"].is_object() && j["counts"].contains("no_route") &&
+        j["counts"]["no_route"].is_number_integer())
       rep.no_route += j["counts"]["no_route"].get<std::int64_t>();
-    }
   }
-  auto summary = nlohmann::json::parse(read_file(set_dir / "options.json"));
-  const bool packed = summary.value("store", std::string("png")) == "packed";
-  std::map<std::pair<std::string, std::int64_t>, detail::PackedFrame> in_packs;
+  return rows;
+}
+
+// Every dataset frame in dataset order with its crop, which must exist (and, packed, hold it).
+void merged_items(const Dataset& ds, const std::string& name, const fs::path& set_dir,
+                  std::map<FrameKey, std::string>& rows, bool packed, std::vector<Item>& items,
+                  std::vector<std::string>& images) {
+  std::map<FrameKey, detail::PackedFrame> in_packs;
   if (packed) in_packs = detail::packed_frames(ds, name, 0, 0);
-  std::vector<Item> items;
-  std::vector<std::string> images;
   for (std::size_t s = 0; s < ds.sequences.size(); ++s)
     for (std::size_t f = 0; f < ds.sequences[s].frames.size(); ++f) {
       const auto& seq = ds.sequences[s];
-      const auto key = std::make_pair(seq.info.name, seq.frames[f].index);
-      if (!rows.count(key))
+      const FrameKey key{seq.info.name, seq.frames[f].index};
+      const auto it = rows.find(key);
+      if (it == rows.end())
         throw DataError(set_dir.string(), 0, "frame " + key.first + "/" + std::to_string(key.second) +
                                                  " is in no shard index (was the dataset changed?)");
-      if (!fs::exists(ds.root / rows[key]))
-        throw DataError(set_dir.string(), 0, "crop " + rows[key] + " is listed but missing");
-      if (packed && (!in_packs.count(key) || in_packs[key].pack != rows[key]))
-        throw DataError((ds.root / rows[key]).string(), 0, "frame " + key.first + "/" + std::to_string(key.second) +
-                                                               " is listed in this pack but not in it");
+      if (!fs::exists(ds.root / it->second))
+        throw DataError(set_dir.string(), 0, "crop " + it->second + " is listed but missing");
+      if (packed && (!in_packs.count(key) || in_packs[key].pack != it->second))
+        throw DataError((ds.root / it->second).string(), 0,
+                        "frame " + key.first + "/" + std::to_string(key.second) + " is listed in this pack but not in it");
       items.push_back({s, f});
-      images.push_back(rows[key]);
+      images.push_back(it->second);
     }
   if (rows.size() != items.size())
-    throw DataError(set_dir.string(), 0, std::to_string(rows.size() - items.size()) +
-                                             " shard rows name frames not in the dataset");
+    throw DataError(set_dir.string(), 0,
+                    std::to_string(rows.size() - items.size()) + " shard rows name frames not in the dataset");
+}
+
+}  // namespace
+
+BatchReport merge_shards(const Dataset& ds, const std::string& name) {
+  const fs::path set_dir = ds.root / kRoutemapsDir / name;
+  if (!fs::is_directory(set_dir))
+    throw DataError(set_dir.string(), 0, "no routemaps set '" + name + "' in this dataset");
+  int count = 0;
+  const auto shards = finished_shards(set_dir, count);
+  BatchReport rep;
+  auto rows = shard_rows(shards, set_dir, count, rep);
+  auto summary = nlohmann::json::parse(read_file(set_dir / "options.json"));
+  const bool packed = summary.value("store", std::string("png")) == "packed";
+  std::vector<Item> items;
+  std::vector<std::string> images;
+  merged_items(ds, name, set_dir, rows, packed, items, images);
   rep.frames = rep.selected = static_cast<std::int64_t>(items.size());
   summary["counts"] = counts_json(rep);
   if (packed) summary["files"] = detail::pack_checksums(ds, images);

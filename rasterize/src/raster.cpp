@@ -27,7 +27,7 @@ std::string CropOptions::check() const {
 }
 
 Rasterizer::Rasterizer(const Scene& scene, const CropOptions& opts) : scene_(scene), opts_(opts) {
-  if (std::string e = opts.check(); !e.empty()) throw UsageError("crop options: " + e);
+  throw_if_invalid(opts.check());
 }
 
 Vec2 Rasterizer::to_pixel(const Pose2& ego, Vec2 p) const {

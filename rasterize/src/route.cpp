@@ -51,31 +51,12 @@ void extend_straight(const RoadGraph& g, std::uint32_t e, std::vector<Vec2>& lin
 
 }  // namespace
 
-std::string_view to_string(RouteSource s) {
-  switch (s) {
-    case RouteSource::kNone: return "none";
-    case RouteSource::kGtFuture: return "gt-future";
-    case RouteSource::kGraph: return "graph";
-    case RouteSource::kSnapped: return "snapped";
-  }
-  return "none";
-}
-
-bool parse_route_source(std::string_view s, RouteSource& out) {
-  for (RouteSource r : {RouteSource::kNone, RouteSource::kGtFuture, RouteSource::kGraph, RouteSource::kSnapped})
-    if (s == to_string(r)) {
-      out = r;
-      return true;
-    }
-  return false;
-}
-
 std::string RouteOptions::check() const {
   char buf[128];
-  if (!(horizon_s > 0.0)) { std::snprintf(buf, sizeof buf, "route horizon = %g: must be > 0 s", horizon_s); return buf; }
-  if (!(step_s > 0.0) || step_s > horizon_s) { std::snprintf(buf, sizeof buf, "route step = %g: must be in (0, horizon]", step_s); return buf; }
-  if (!(match_m > 0.0)) { std::snprintf(buf, sizeof buf, "match radius = %g: must be > 0 m", match_m); return buf; }
-  if (!(max_length_m >= 0.0)) { std::snprintf(buf, sizeof buf, "route length = %g: must be >= 0 m", max_length_m); return buf; }
+  if (!(horizon_s > 0.0)) { std::snprintf(buf, sizeof buf, "horizon_s = %g: must be > 0 s", horizon_s); return buf; }
+  if (!(step_s > 0.0) || step_s > horizon_s) { std::snprintf(buf, sizeof buf, "step_s = %g: must be in (0, horizon_s]", step_s); return buf; }
+  if (!(match_m > 0.0)) { std::snprintf(buf, sizeof buf, "match_m = %g: must be > 0 m", match_m); return buf; }
+  if (!(max_length_m >= 0.0)) { std::snprintf(buf, sizeof buf, "max_length_m = %g: must be >= 0 m", max_length_m); return buf; }
   return {};
 }
 

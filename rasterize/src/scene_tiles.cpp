@@ -69,12 +69,12 @@ std::string SceneOptions::check() const {
     return std::string("tile_m = ") + buf + ": must be in [1, 100000] m";
   }
   if (surface.disc_sides < 3 || surface.disc_sides > 256)
-    return "disc_sides = " + std::to_string(surface.disc_sides) + ": must be 3..256";
+    return "surface.disc_sides = " + std::to_string(surface.disc_sides) + ": must be 3..256";
   return {};
 }
 
 Scene::Tiles::Tiles(const RoadGraph& g, const SceneOptions& opts) : g_(g), opts_(opts) {
-  if (std::string e = opts.check(); !e.empty()) throw UsageError("scene options: " + e);
+  throw_if_invalid(opts.check());
   for (std::uint32_t w = 0; w < g.ways.size(); ++w) bucket(w);
 }
 

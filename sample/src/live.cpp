@@ -8,6 +8,7 @@
 #endif
 
 #include "dgkit/core/error.hpp"
+#include "dgkit/core/text.hpp"
 #include "dgkit/rasterize/frames.hpp"
 #include "dgkit/rasterize/map.hpp"
 #include "dgkit/rasterize/scene.hpp"
@@ -23,13 +24,14 @@ std::uint64_t mix64(std::uint64_t x) {
 }
 
 std::string LiveOptions::check() const {
-  if (map.empty()) return "live route maps need a map file (--map FILE)";
+  if (map.empty()) return "map = '': live route maps need a map file";
   if (!(jitter_heading_rad >= 0 && jitter_heading_rad <= 3.15))
-    return "jitter heading = " + std::to_string(jitter_heading_rad) + " rad: must be in [0, pi]";
+    return "jitter_heading_rad = " + text::format_double(jitter_heading_rad) + ": must be in [0, pi]";
   if (!(jitter_offset_m >= 0 && jitter_offset_m <= 100))
-    return "jitter offset = " + std::to_string(jitter_offset_m) + " m: must be in [0, 100]";
-  if (std::string e = crop.check(); !e.empty()) return e;
-  return route.check();
+    return "jitter_offset_m = " + text::format_double(jitter_offset_m) + ": must be in [0, 100] m";
+  if (std::string e = crop.check(); !e.empty()) return "crop." + e;
+  if (std::string e = route.check(); !e.empty()) return "route." + e;
+  return {};
 }
 
 LiveOptions live_options(const std::string& map, const std::string& route, int crop_width, int crop_height,
@@ -39,8 +41,8 @@ LiveOptions live_options(const std::string& map, const std::string& route, int c
   o.crop.width = crop_width;
   o.crop.height = crop_height;
   o.crop.resolution = resolution;
-  if (!rasterize::parse_route_source(route, o.route.source))
-    throw UsageError("route = " + route + ": expected none, gt-future, graph or snapped");
+  if (!rasterize::kRouteSourceNames.parse(route, o.route.source))
+    throw OptionError("route", "'" + route + "'", "expected " + rasterize::kRouteSourceNames.choices());
   o.jitter_heading_rad = jitter_heading_deg * std::numbers::pi / 180.0;
   o.jitter_offset_m = jitter_offset_m;
   o.seed = seed;
@@ -48,7 +50,7 @@ LiveOptions live_options(const std::string& map, const std::string& route, int c
 }
 
 LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::move(opts)) {
-  if (std::string e = opts_.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(opts_.check());
   rasterize::MapOptions mo;
   mo.strict = opts_.strict;
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);

@@ -57,7 +57,7 @@ dgkit_cli_test(NAME align.broken.truncated_kitti
 
 dgkit_cli_test(NAME align.broken.kitti_without_times
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.kitti
-  EXIT 2 STDERR_MATCH "is a KITTI pose file: give its timestamps file \\(--ref-times/--est-times\\)\n$")
+  EXIT 2 STDERR_MATCH "^dgalign: error: --est-times = '': '[^']*' is a KITTI pose file: give its timestamps file\n$")
 
 dgkit_cli_test(NAME align.broken.missing_file
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est nope.tum
@@ -65,11 +65,11 @@ dgkit_cli_test(NAME align.broken.missing_file
 
 dgkit_cli_test(NAME align.usage.bad_dof
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --dof se2
-  EXIT 2 STDERR_MATCH "--dof: expected se3, sim3, yaw or origin, got 'se2'")
+  EXIT 2 STDERR_MATCH "^dgalign: error: --dof = 'se2': expected se3, sim3, yaw or origin\n$")
 
 dgkit_cli_test(NAME align.usage.bad_delta
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --delta 0
-  EXIT 2 STDERR_MATCH "^dgalign: error: --delta: expected a whole number of frames >= 1, got 0\n$")
+  EXIT 2 STDERR_MATCH "^dgalign: error: --delta = 0: expected a whole number of frames >= 1\n$")
 
 # --- dgalign map: a synthetic drive along the Oxford map's roads (dgraster synth-drive; the
 # bundled RobotCar sample is synthetic and does not follow the roads), moved off them by a known
@@ -135,12 +135,12 @@ dgkit_cli_test(NAME align.broken.map_far_away
 
 dgkit_cli_test(NAME align.usage.map_options
   COMMAND sh -c "${DGA} map --dataset ds --map m.osm --mode 4d"
-  EXIT 2 STDERR_MATCH "^dgalign: error: --mode: expected 2d or 3d, got '4d'")
+  EXIT 2 STDERR_MATCH "^dgalign: error: --mode = '4d': expected 2d or 3d")
 
 dgkit_cli_test(NAME align.usage.map_window
   SETUP "${MAKE_OXDS}"
   COMMAND ${DGA} map --dataset ds --map ${OXF} --window-m 5
-  EXIT 2 STDERR_MATCH "^dgalign: error: --window-m: must be 0 \\(per sequence\\) or in \\[10, 1e6\\] m, got 5\n$")
+  EXIT 2 STDERR_MATCH "^dgalign: error: --window-m = 5: must be 0 \\(per sequence\\) or in \\[10, 1e6\\] m\n$")
 
 # --plot: one PNG, the top-down view (900x640) above the APE along the path (900x320).
 dgkit_cli_test(NAME align.traj.plot_png

@@ -45,7 +45,7 @@ dgkit_cli_test(NAME raster.broken.packed_corrupt_record
 dgkit_cli_test(NAME raster.usage.bad_store
   SETUP "${MAKE_OXDS}"
   COMMAND ${DGR} batch --dataset ds --map ${OXF} --store zip
-  EXIT 2 STDERR_MATCH "--store: expected png or packed, got 'zip'")
+  EXIT 2 STDERR_MATCH "^dgraster: error: --store = 'zip': expected png or packed\n$")
 
 dgkit_cli_test(NAME raster.options_mismatch
   SETUP "${MAKE_OXDS}"
@@ -76,7 +76,12 @@ dgkit_cli_test(NAME raster.usage.bad_shard
 
 dgkit_cli_test(NAME raster.usage.bad_route
   COMMAND ${DGR} crop --map ${OXF} --lat 51.76 --lon -1.262 --yaw 0 -o c.png --route future
-  EXIT 2 STDERR_MATCH "--route: expected none, gt-future, graph or snapped, got 'future'")
+  EXIT 2 STDERR_MATCH "^dgraster: error: --route = 'future': expected none, gt-future, graph or snapped\n$")
+
+# A library options check names the field; the tool says the flag that set it.
+dgkit_cli_test(NAME raster.usage.option_names_flag
+  COMMAND ${DGR} crop --map ${OXF} --lat 51.76 --lon -1.262 --yaw 0 -o c.png --width 4
+  EXIT 2 STDERR_MATCH "^dgraster: error: --width = 4: must be 8..8192 px\n$")
 
 dgkit_cli_test(NAME raster.usage.pose_twice
   COMMAND ${DGR} crop --map ${OXF} --lat 51.76 --lon -1.262 --x 3 --y 4 --yaw 0 -o c.png

@@ -379,18 +379,31 @@ TEST(AlignRead, SecondsParsing) {
   for (const char* bad : {"", "nan", "inf", "1.2.3", "-", "1e30", "abc"}) EXPECT_FALSE(parse_seconds_ns(bad, ns)) << bad;
 }
 
-TEST(AlignOptions, ChecksNameTheFlag) {
+TEST(AlignOptions, ChecksNameTheField) {
   TrajOptions o;
   EXPECT_EQ(o.check(), "");
   o.assoc.t_max_diff_s = -1;
-  EXPECT_EQ(o.check(), "--t-max-diff: expected a time >= 0 s, got -1");
+  EXPECT_EQ(o.check(), "assoc.t_max_diff_s = -1: expected a time >= 0 s");
+  try {
+    evaluate({}, {}, o);
+    ADD_FAILURE() << "no OptionError";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "assoc.t_max_diff_s");
+    EXPECT_EQ(e.rest(), " = -1: expected a time >= 0 s");
+  }
   o = {};
   o.rpe.delta = 1.5;
-  EXPECT_EQ(o.check(), "--delta: expected a whole number of frames >= 1, got 1.5");
+  EXPECT_EQ(o.check(), "rpe.delta = 1.5: expected a whole number of frames >= 1");
   o.rpe.unit = DeltaUnit::kMetres;
   EXPECT_EQ(o.check(), "");
   Dof d;
-  EXPECT_FALSE(parse_dof("se2", d));
-  ASSERT_TRUE(parse_dof("yaw", d));
-  EXPECT_EQ(to_string(d), "yaw");
+  EXPECT_FALSE(kDofNames.parse("se2", d));
+  ASSERT_TRUE(kDofNames.parse("yaw", d));
+  EXPECT_EQ(kDofNames.name(d), "yaw");
+  EXPECT_EQ(kDofNames.choices(), "se3, sim3, yaw or origin");
+  DeltaUnit u = DeltaUnit::kFrames;
+  ASSERT_TRUE(kDeltaUnitNames.parse("metres", u));  // an alias
+  EXPECT_EQ(u, DeltaUnit::kMetres);
+  EXPECT_EQ(kDeltaUnitNames.name(u), "m");
+  EXPECT_EQ(kDeltaUnitNames.names(), (std::vector<std::string>{"f", "m"}));
 }

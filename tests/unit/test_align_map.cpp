@@ -256,23 +256,25 @@ TEST(AlignMap, NoRoadNearThePoses) {
   EXPECT_THROW(MapTarget(g, o, {5000, 5000}, {6000, 6000}), DataError);
 }
 
-TEST(AlignMap, OptionsNameTheFlag) {
+TEST(AlignMap, OptionsNameTheField) {
   MapAlignOptions o;
   EXPECT_EQ(o.check(), "");
   o.max_corr_m = 0;
-  EXPECT_EQ(o.check(), "--max-corr: must be in (0, 1000] m, got 0");
+  EXPECT_EQ(o.check(), "max_corr_m = 0: must be in (0, 1000] m");
   o = {};
   o.window_m = 5;
-  EXPECT_EQ(o.check(), "--window-m: must be 0 (per sequence) or in [10, 1e6] m, got 5");
+  EXPECT_EQ(o.check(), "window_m = 5: must be 0 (per sequence) or in [10, 1e6] m");
   o = {};
   o.min_inliers = 1.5;
-  EXPECT_EQ(o.check(), "--min-inliers: must be in [0, 1], got 1.5");
+  EXPECT_EQ(o.check(), "min_inliers = 1.5: must be in [0, 1]");
   MapMode m;
   LaneMode l;
-  EXPECT_TRUE(parse_map_mode("3d", m));
-  EXPECT_FALSE(parse_map_mode("2D", m));
-  EXPECT_TRUE(parse_lane_mode("left", l));
-  EXPECT_FALSE(parse_lane_mode("middle", l));
+  EXPECT_TRUE(kMapModeNames.parse("3d", m));
+  EXPECT_FALSE(kMapModeNames.parse("2D", m));
+  EXPECT_TRUE(kLaneModeNames.parse("left", l));
+  EXPECT_FALSE(kLaneModeNames.parse("middle", l));
+  ASSERT_TRUE(kLaneModeNames.parse("center", l));
+  EXPECT_EQ(kLaneModeNames.name(l), "centre");
 }
 
 // --- a dataset on the grid, its pose set, and core's pose set reader ---------------------------

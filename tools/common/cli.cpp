@@ -2,6 +2,7 @@
 
 #include "completion.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -42,6 +43,23 @@ void emit(const std::string& path, const std::string& text) {
   } else {
     write_file_atomic(path, text);
   }
+}
+
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
+                                  std::size_t n_alt) {
+  std::vector<double> out;
+  for (const auto& p : text::split(value, ',')) {
+    double v;
+    if (!text::parse_double(text::trim(p), v) || !std::isfinite(v)) {
+      out.clear();
+      break;
+    }
+    out.push_back(v);
+  }
+  if (out.size() != n && (n_alt == 0 || out.size() != n_alt))
+    throw UsageError(flag + ": expected " + std::to_string(n) + (n_alt ? " or " + std::to_string(n_alt) : "") +
+                     " comma-separated numbers, got '" + value + "'");
+  return out;
 }
 
 int run_app(CLI::App& app, int argc, char** argv) {

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "dgkit/core/enum_table.hpp"
+#include "dgkit/core/error.hpp"
 
 namespace dgkit::tools {
 
@@ -24,21 +25,38 @@ void name_flag(std::string_view field, std::string_view flag);
 // The flag that sets field, or "" (name_flag).
 std::string flag_for(std::string_view field);
 
-// An option whose value is one of table's names, stored into target; --help lists the names
-// and a wrong one is a usage error that lists them too.
+// add_option bound to an options field, with name_flag: the one place a field meets its flag.
+template <class T>
+CLI::Option* add_field(CLI::App* app, const std::string& flag, T& target, std::string_view field,
+                       const std::string& help) {
+  name_flag(field, flag.substr(flag.rfind(',') + 1));
+  return app->add_option(flag, target, help);
+}
+
+// An option whose value is one of table's names (aliases included), stored into target; --help
+// lists the canonical names, and a wrong one is a usage error that lists them:
+// "--dof = 'se2': expected se3, sim3, yaw or origin". target must outlive parsing.
 template <class E, std::size_t N>
 CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const EnumTable<E, N>& table,
                       const std::string& help) {
-  std::vector<std::pair<std::string, E>> map = table.spellings();
-  return app->add_option(flag, target, help)
-      ->transform(CLI::CheckedTransformer(map).description(""))
-      ->type_name("{" + [&] {
-        std::string s;
-        for (const auto& n : table.names()) s += (s.empty() ? "" : "|") + n;
-        return s;
-      }() + "}")
+  const std::string shown = flag.substr(flag.rfind(',') + 1);
+  std::string type;
+  for (const auto& n : table.names()) type += (type.empty() ? "" : "|") + n;
+  return app
+      ->add_option_function<std::string>(
+          flag,
+          [&target, &table, shown](const std::string& v) {
+            if (!table.parse(v, target)) throw UsageError(shown + " = '" + v + "': expected " + table.choices());
+          },
+          help)
+      ->type_name("{" + type + "}")
       ->default_str(std::string(table.name(target)));
 }
+
+// value as n (or n_alt, when not 0) comma-separated finite numbers ("0.25,0.5"); a UsageError
+// naming the flag otherwise.
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
+                                  std::size_t n_alt = 0);
 
 // {"dgkit_version", "command_line": [...], "options": options}
 nlohmann::json provenance(const nlohmann::json& options);

@@ -33,7 +33,7 @@ std::string f3(double v) {
 }
 
 void run_map(const MapArgs& a) {
-  if (std::string e = a.opts.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(a.opts.check());
   if (!text::is_safe_name(a.name))
     throw UsageError("--name: '" + a.name + "' is not a valid pose set name ([A-Za-z0-9_.+-]{1,128})");
   ReadOptions ro;
@@ -75,8 +75,8 @@ std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool wr
     j["provenance"] = provenance(args_json(a));
     return j.dump(2) + "\n";
   }
-  std::string out = "dgalign map: " + a.dataset + " onto " + a.map + " (" + align::to_string(o.mode) + ", lanes " +
-                    align::to_string(o.lanes) + ", max-corr " + text::format_double(o.max_corr_m) + " m, " +
+  std::string out = "dgalign map: " + a.dataset + " onto " + a.map + " (" + std::string(align::kMapModeNames.name(o.mode)) + ", lanes " +
+                    std::string(align::kLaneModeNames.name(o.lanes)) + ", max-corr " + text::format_double(o.max_corr_m) + " m, " +
                     (o.window_m > 0 ? "windows of " + text::format_double(o.window_m) + " m" : "per sequence") +
                     ")\n";
   out += "map: " + std::to_string(r.map_points) + " points sampled every " + text::format_double(o.sample_m) +
@@ -114,35 +114,23 @@ void add_map(CLI::App& app) {
   CLI::App* c = app.add_subcommand("map", "ICP of a dataset's trajectories onto OSM roads; a new pose set");
   c->add_option("--dataset", a->dataset, "dgkit dataset folder (the pose set is added to it)")->required();
   c->add_option("--map", a->map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")->required();
-  c->add_option_function<std::string>(
-       "--mode",
-       [a](const std::string& v) {
-         if (!align::parse_map_mode(v, a->opts.mode)) throw UsageError("--mode: expected 2d or 3d, got '" + v + "'");
-       },
-       "2d (x, y, yaw) or 3d (6 DoF onto the map plane z = 0)")
-      ->default_str("2d");
-  c->add_option_function<std::string>(
-       "--lanes",
-       [a](const std::string& v) {
-         if (!align::parse_lane_mode(v, a->opts.lanes))
-           throw UsageError("--lanes: expected centre, right or left, got '" + v + "'");
-       },
-       "pull onto way centre lines, or lane centres for right- or left-hand traffic")
-      ->default_str("centre");
-  c->add_option("--max-corr", o.max_corr_m, "largest correspondence distance (m); a second pass uses a quarter")
+  add_enum(c, "--mode", o.mode, align::kMapModeNames, "2d (x, y, yaw) or 3d (6 DoF onto the map plane z = 0)");
+  add_enum(c, "--lanes", o.lanes, align::kLaneModeNames,
+           "pull onto way centre lines, or lane centres for right- or left-hand traffic");
+  add_field(c, "--max-corr", o.max_corr_m, "max_corr_m", "largest correspondence distance (m); a second pass uses a quarter")
       ->capture_default_str();
-  c->add_option("--window-m", o.window_m, "one transform per window of this much path, blended (0: per sequence)")
+  add_field(c, "--window-m", o.window_m, "window_m", "one transform per window of this much path, blended (0: per sequence)")
       ->capture_default_str();
-  c->add_option("--sample-m", o.sample_m, "spacing of the map points (m)")->capture_default_str();
-  c->add_option("--track-step-m", o.track_step_m, "ICP uses one pose per this much path (m)")->capture_default_str();
-  c->add_option("--heading-weight", o.heading_weight, "lanes right/left: metres one radian of heading costs")
+  add_field(c, "--sample-m", o.sample_m, "sample_m", "spacing of the map points (m)")->capture_default_str();
+  add_field(c, "--track-step-m", o.track_step_m, "track_step_m", "ICP uses one pose per this much path (m)")->capture_default_str();
+  add_field(c, "--heading-weight", o.heading_weight, "heading_weight", "lanes right/left: metres one radian of heading costs")
       ->capture_default_str();
-  c->add_option("--max-iterations", o.max_iterations, "ICP iterations per pass")->capture_default_str();
-  c->add_option("--min-inliers", o.min_inliers, "refuse unless this fraction of poses ends within --max-corr")
+  add_field(c, "--max-iterations", o.max_iterations, "max_iterations", "ICP iterations per pass")->capture_default_str();
+  add_field(c, "--min-inliers", o.min_inliers, "min_inliers", "refuse unless this fraction of poses ends within --max-corr")
       ->capture_default_str();
-  c->add_option("--max-shift", o.max_shift_m, "refuse a correction moving any pose farther (m)")->capture_default_str();
-  c->add_option("--max-rot", o.max_rot_deg, "refuse a correction rotating more (deg)")->capture_default_str();
-  c->add_option("--min-gain", o.min_gain_m, "below this gain of the mean distance on every sequence: nothing written (m)")
+  add_field(c, "--max-shift", o.max_shift_m, "max_shift_m", "refuse a correction moving any pose farther (m)")->capture_default_str();
+  add_field(c, "--max-rot", o.max_rot_deg, "max_rot_deg", "refuse a correction rotating more (deg)")->capture_default_str();
+  add_field(c, "--min-gain", o.min_gain_m, "min_gain_m", "below this gain of the mean distance on every sequence: nothing written (m)")
       ->capture_default_str();
   c->add_option("--name", a->name, "pose set name: DATASET/poses/NAME/")->capture_default_str();
   c->add_flag("--dry-run", a->dry_run, "report only, write nothing");

@@ -44,7 +44,7 @@ nlohmann::ordered_json options_json(const TrajArgs& a) {
   const auto& o = a.opts;
   return {{"ref", a.ref.path},
           {"est", a.est.path},
-          {"dof", align::to_string(o.dof)},
+          {"dof", std::string(align::kDofNames.name(o.dof))},
           {"n_align", o.n_align},
           {"t_max_diff_s", o.assoc.t_max_diff_s},
           {"t_offset_s", o.assoc.t_offset_s},
@@ -62,7 +62,7 @@ void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Tr
   namespace plot = metrics::plot;
   const align::Association& as = r.association;
   plot::Series sr{"reference", {}, {}, {}, {}, true, false, 0};
-  plot::Series se{"estimate, aligned (" + align::to_string(a.opts.dof) + ")", {}, {}, {}, {}, true, false, 1};
+  plot::Series se{"estimate, aligned (" + std::string(align::kDofNames.name(a.opts.dof)) + ")", {}, {}, {}, {}, true, false, 1};
   plot::Series err{"APE translation", {}, {}, {}, {}, true, false, 1};
   double along = 0;
   for (std::size_t i = 0; i < as.size(); ++i) {
@@ -93,10 +93,20 @@ void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Tr
   plot::write_png(a.plot, plot::render_charts({top, bottom}));
 }
 
+// A KITTI pose file without its timestamps: the library names its field (times), this side's flag.
+align::Trajectory read_side(const align::SourceSpec& s, const std::string& times_flag) {
+  try {
+    return align::read_trajectory(s);
+  } catch (const OptionError& e) {
+    if (e.field() != "times") throw;
+    throw UsageError(times_flag + e.rest());
+  }
+}
+
 void run_traj(const TrajArgs& a) {
-  if (std::string e = a.opts.check(); !e.empty()) throw UsageError(e);
-  const align::Trajectory ref = align::read_trajectory(a.ref);
-  const align::Trajectory est = align::read_trajectory(a.est);
+  throw_if_invalid(a.opts.check());
+  const align::Trajectory ref = read_side(a.ref, "--ref-times");
+  const align::Trajectory est = read_side(a.est, "--est-times");
   const align::TrajReport r = align::evaluate(ref, est, a.opts);
   emit(a.output, render_traj(a, r));
   if (!a.plot.empty()) write_plot(a, ref, est, r);
@@ -106,14 +116,8 @@ void add_source(CLI::App* c, const std::string& which, align::SourceSpec* s, con
   c->add_option("--" + which, s->path,
                 what + ": TUM or KITTI pose file, or dgkit dataset DIR[:SEQUENCE]")->required();
   c->add_option("--" + which + "-times", s->times, "timestamps of a KITTI " + which + " pose file");
-  c->add_option_function<std::string>(
-       "--" + which + "-format",
-       [s, which](const std::string& v) {
-         if (!align::parse_pose_format(v, s->format))
-           throw UsageError("--" + which + "-format: expected auto, tum or kitti, got '" + v + "'");
-       },
-       "pose file format: auto (8 columns TUM, 12 KITTI), tum or kitti")
-      ->default_str("auto");
+  add_enum(c, "--" + which + "-format", s->format, align::kPoseFormatNames,
+           "pose file format: auto (8 columns TUM, 12 KITTI), tum or kitti");
 }
 
 }  // namespace
@@ -132,7 +136,7 @@ std::string render_traj(const TrajArgs& a, const align::TrajReport& r) {
       return j;
     };
     nlohmann::ordered_json j;
-    j["dof"] = align::to_string(o.dof);
+    j["dof"] = std::string(align::kDofNames.name(o.dof));
     j["transform"] = rows(m);
     j["rotation"] = rows(r.transform.rotation);
     j["scale"] = r.transform.scale;
@@ -151,7 +155,7 @@ std::string render_traj(const TrajArgs& a, const align::TrajReport& r) {
          std::to_string(r.est_poses) + "; |dt| <= " + text::format_double(o.assoc.t_max_diff_s) +
          " s, offset " + text::format_double(o.assoc.t_offset_s) + " s, max |dt| " +
          text::format_double(r.max_abs_dt_s) + " s)\n";
-  out += "alignment: " + align::to_string(o.dof) + " on " + std::to_string(r.aligned_on) + " pairs\n";
+  out += "alignment: " + std::string(align::kDofNames.name(o.dof)) + " on " + std::to_string(r.aligned_on) + " pairs\n";
   out += "scale: " + fmt(r.transform.scale) + "\n";
   out += "transform (estimate -> reference):\n";
   for (int i = 0; i < 4; ++i) {
@@ -177,33 +181,21 @@ void add_traj(CLI::App& app) {
   CLI::App* c = app.add_subcommand("traj", "align an estimated trajectory onto a reference; APE and RPE");
   add_source(c, "ref", &a->ref, "reference");
   add_source(c, "est", &a->est, "estimate");
-  c->add_option("--t-max-diff", a->opts.assoc.t_max_diff_s, "largest time difference of an associated pair (s)")
+  add_field(c, "--t-max-diff", a->opts.assoc.t_max_diff_s, "assoc.t_max_diff_s", "largest time difference of an associated pair (s)")
       ->capture_default_str();
-  c->add_option("--t-offset", a->opts.assoc.t_offset_s, "added to the estimate's times before association (s)")
+  add_field(c, "--t-offset", a->opts.assoc.t_offset_s, "assoc.t_offset_s", "added to the estimate's times before association (s)")
       ->capture_default_str();
-  c->add_option_function<std::string>(
-       "--dof",
-       [a](const std::string& v) {
-         if (!align::parse_dof(v, a->opts.dof))
-           throw UsageError("--dof: expected se3, sim3, yaw or origin, got '" + v + "'");
-       },
-       "alignment: se3, sim3 (with scale), yaw (4-DoF: about z + translation) or origin (first poses)")
-      ->default_str("se3");
-  c->add_option("--n-align", a->opts.n_align, "align on the first N associated poses only (0: all)")
+  add_enum(c, "--dof", a->opts.dof, align::kDofNames,
+           "alignment: se3, sim3 (with scale), yaw (4-DoF: about z + translation) or origin (first poses)");
+  add_field(c, "--n-align", a->opts.n_align, "n_align", "align on the first N associated poses only (0: all)")
       ->capture_default_str();
-  c->add_option("--delta", a->opts.rpe.delta, "RPE step, in --delta-unit")->capture_default_str();
-  c->add_option_function<std::string>(
-       "--delta-unit",
-       [a](const std::string& v) {
-         if (!align::parse_delta_unit(v, a->opts.rpe.unit))
-           throw UsageError("--delta-unit: expected f (frames) or m (metres of reference path), got '" + v + "'");
-       },
-       "RPE step unit: f (frames) or m (metres along the reference)")
-      ->default_str("f");
+  add_field(c, "--delta", a->opts.rpe.delta, "rpe.delta", "RPE step, in --delta-unit")->capture_default_str();
+  add_enum(c, "--delta-unit", a->opts.rpe.unit, align::kDeltaUnitNames,
+           "RPE step unit: f (frames) or m (metres of path; also frames, metres)");
   c->add_flag("--all-pairs", a->opts.rpe.all_pairs, "RPE from every pose, not consecutive segments");
   c->add_flag("--pairs-from-reference", a->opts.rpe.pairs_from_reference,
               "--delta-unit m: measure the path on the reference, not on the estimate (evo's --pairs_from_reference)");
-  c->add_option("--delta-tol", a->opts.rpe.rel_delta_tol,
+  add_field(c, "--delta-tol", a->opts.rpe.rel_delta_tol, "rpe.rel_delta_tol",
                 "--delta-unit m --all-pairs: keep a pair when its path is within this share of --delta (evo's --delta_tol)")
       ->capture_default_str();
   c->add_option("--format", a->format, "text or json")

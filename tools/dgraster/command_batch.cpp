@@ -22,17 +22,10 @@ struct Args {
   RouteArgs route;
   std::string dataset, name = "default", shard;
   std::string poses;  // pose set to crop from (DATASET/poses/<poses>/); empty: frames.csv
-  std::string store = "png";
+  rasterize::CropStore store = rasterize::CropStore::kPng;
   int threads = 0;
   bool no_progress = false;
 };
-
-Dataset load_dataset(const std::string& dir) {
-  ReadOptions ro;
-  ro.verify_checksums = false;  // crops need the poses only (frames.csv is still verified)
-  ro.check_images = false;
-  return read_dataset(dir, ro);
-}
 
 void run(const Args& a) {
   rasterize::BatchOptions bo;
@@ -52,12 +45,11 @@ void run(const Args& a) {
                        a.shard + "'");
     }
   }
-  if (!rasterize::parse_crop_store(a.store, bo.store))
-    throw UsageError("--store: expected png or packed, got '" + a.store + "'");
+  bo.store = a.store;
   if (a.threads < 0) throw UsageError("--threads: must be >= 0 (0: all cores), got " + std::to_string(a.threads));
-  if (std::string e = bo.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(bo.check());
   bo.progress = !a.no_progress && Progress::stderr_is_terminal();
-  Dataset ds = load_dataset(a.dataset);
+  Dataset ds = read_dataset_poses(a.dataset);
   if (!a.poses.empty()) ds = apply_pose_set(std::move(ds), a.poses);
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   const auto g = load_map(a.map, frame);
@@ -71,7 +63,7 @@ void run(const Args& a) {
       {"crop", crop_json(bo.crop)},
       {"route", route_json(bo.route)},
       {"layout", {{"index", "index.csv: sequence,index,image (relative to the dataset)"},
-                  {bo.store == rasterize::CropStore::kPacked ? "packed" : "png",
+                  {rasterize::kCropStoreNames.name(bo.store),
                    "R road, G road edges, B route; 8-bit coverage"}}}};
   if (!a.poses.empty()) record["poses"] = a.poses;  // only then: older sets resume unchanged
   const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -96,28 +88,14 @@ void add_batch(CLI::App& app) {
   cmd->add_option("--poses", a->poses,
                   "crop from this pose set of the dataset (e.g. icp from dgalign map) instead of frames.csv");
   cmd->add_option("--shard", a->shard, "only shard K of N (0 <= K < N): frames whose position is K mod N");
-  cmd->add_option("--store", a->store,
-                  "png: one PNG file per crop; packed: packs of up to 256 zstd crops per sequence with an index "
-                  "(docs/format.md#packed-route-map-crops)")
-      ->capture_default_str();
+  add_enum(cmd, "--store", a->store, rasterize::kCropStoreNames,
+           "png: one PNG file per crop; packed: packs of up to 256 zstd crops per sequence with an index "
+           "(docs/format.md#packed-route-map-crops)");
   cmd->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--no-progress", a->no_progress, "no progress bar even on a terminal");
   add_crop_options(cmd, a->crop);
-  add_route_options(cmd, a->route, "graph");
+  add_route_options(cmd, a->route, rasterize::RouteSource::kGraph);
   cmd->callback([a] { run(*a); });
-}
-
-void add_merge(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("merge", "assemble index.csv of a set from its finished shards");
-  auto dataset = std::make_shared<std::string>();
-  auto name = std::make_shared<std::string>("default");
-  cmd->add_option("--dataset", *dataset, "dgkit dataset folder")->required();
-  cmd->add_option("--name", *name, "set name")->capture_default_str();
-  cmd->callback([dataset, name] {
-    const Dataset ds = load_dataset(*dataset);
-    const auto rep = rasterize::merge_shards(ds, *name);
-    std::cout << "merged: " << rep.frames << " crops -> " << rep.index.string() << "\n";
-  });
 }
 
 }  // namespace dgkit::tools::dgraster

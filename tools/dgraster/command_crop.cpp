@@ -25,9 +25,9 @@ struct Args {
   std::int64_t index = -1;
 };
 
-void run(const Args& a) {
-  const auto crop = resolve(a.crop);
-  const auto route_opts = resolve(a.route);
+// Exactly one way of giving the pose, with what it needs; true when --x/--y are an OpenDRIVE
+// map's own coordinates.
+bool check_pose_args(const Args& a) {
   const bool has_ll = !std::isnan(a.lat) || !std::isnan(a.lon);
   const bool has_xy = !std::isnan(a.x) || !std::isnan(a.y);
   const bool has_frame = !a.sequence.empty() || a.index >= 0;
@@ -44,78 +44,101 @@ void run(const Args& a) {
                                : "--x/--y need --dataset DIR or --origin LAT,LON[,ALT] (or an OpenDRIVE --map, "
                                  "whose own x/y they then are)");
   if (!a.dataset.empty() && !a.origin.empty()) throw UsageError("--dataset and --origin exclude each other");
+  return file_frame;
+}
 
+// Where the crop is: the frame, the ego pose in it and, for --sequence/--index, the dataset frame.
+struct Placement {
   std::optional<Dataset> ds;
   const Sequence* seq = nullptr;
-  std::size_t fi = 0;
-  GeoPoint origin;
-  FrameKind kind = FrameKind::kEnuWgs84;
+  std::size_t index = 0;
+  LocalFrame frame{FrameKind::kEnuWgs84, GeoPoint{}};
+  rasterize::Pose2 pose;
+};
+
+LocalFrame frame_of(const Args& a, const std::optional<Dataset>& ds) {
+  if (ds) return {ds->manifest.frame, ds->manifest.origin};
+  if (!a.origin.empty()) {
+    const auto v = parse_numbers("--origin", a.origin, 2, 3);
+    return {FrameKind::kEnuWgs84, {v[0], v[1], v.size() == 3 ? v[2] : 0.0}};
+  }
+  return {FrameKind::kEnuWgs84, {a.lat, a.lon, 0.0}};
+}
+
+Placement place(const Args& a) {
+  Placement at;
   if (!a.dataset.empty()) {
     ReadOptions ro;
     ro.verify_checksums = false;
     ro.check_images = false;
-    ds = read_dataset(a.dataset, ro);
-    origin = ds->manifest.origin;
-    kind = ds->manifest.frame;
-  } else if (!a.origin.empty()) {
-    const auto v = parse_numbers("--origin", a.origin, 2, 3);
-    origin = {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
-  } else {
-    origin = {a.lat, a.lon, 0.0};
+    at.ds = read_dataset(a.dataset, ro);
   }
-  const LocalFrame frame(kind, origin);
-  rasterize::Pose2 pose;
-  if (has_frame) {
-    seq = ds->find(a.sequence);
-    if (seq == nullptr) throw UsageError("--sequence: '" + a.sequence + "' is not in " + a.dataset);
-    if (a.index >= static_cast<std::int64_t>(seq->frames.size()))
+  at.frame = frame_of(a, at.ds);
+  if (!a.sequence.empty()) {
+    at.seq = at.ds->find(a.sequence);
+    if (at.seq == nullptr) throw UsageError("--sequence: '" + a.sequence + "' is not in " + a.dataset);
+    if (a.index >= static_cast<std::int64_t>(at.seq->frames.size()))
       throw UsageError("--index: " + std::to_string(a.index) + " is past the sequence's " +
-                       std::to_string(seq->frames.size()) + " frames");
-    fi = static_cast<std::size_t>(a.index);
-    const Frame& f = seq->frames[fi];
-    pose = {f.p.x(), f.p.y(), std::isnan(a.yaw) ? f.yaw : a.yaw};
-  } else if (has_xy) {
-    pose = {a.x, a.y, a.yaw};
+                       std::to_string(at.seq->frames.size()) + " frames");
+    at.index = static_cast<std::size_t>(a.index);
+    const Frame& f = at.seq->frames[at.index];
+    at.pose = {f.p.x(), f.p.y(), std::isnan(a.yaw) ? f.yaw : a.yaw};
+  } else if (!std::isnan(a.x)) {
+    at.pose = {a.x, a.y, a.yaw};
   } else {
-    const Eigen::Vector3d p = frame.forward({a.lat, a.lon, origin.alt});
-    pose = {p.x(), p.y(), a.yaw};
+    const Eigen::Vector3d p = at.frame.forward({a.lat, a.lon, at.frame.origin().alt});
+    at.pose = {p.x(), p.y(), a.yaw};
   }
-  if ((route_opts.source == rasterize::RouteSource::kGtFuture ||
-       route_opts.source == rasterize::RouteSource::kSnapped) && seq == nullptr)
-    throw UsageError("--route " + a.route.source + " needs a dataset frame: --dataset DIR --sequence S --index I");
-  if (route_opts.source == rasterize::RouteSource::kGraph && !route_opts.goal && seq == nullptr)
-    throw UsageError("--route graph needs --goal X,Y (or a dataset frame, whose sequence end is the goal)");
+  return at;
+}
 
+void check_route_source(const rasterize::RouteOptions& o, const Placement& at) {
+  if ((o.source == rasterize::RouteSource::kGtFuture || o.source == rasterize::RouteSource::kSnapped) &&
+      at.seq == nullptr)
+    throw UsageError("--route " + std::string(rasterize::kRouteSourceNames.name(o.source)) +
+                     " needs a dataset frame: --dataset DIR --sequence S --index I");
+  if (o.source == rasterize::RouteSource::kGraph && !o.goal && at.seq == nullptr)
+    throw UsageError("--route graph needs --goal X,Y (or a dataset frame, whose sequence end is the goal)");
+}
+
+std::vector<rasterize::Vec2> route_of(const rasterize::RoadGraph& g, const rasterize::RouteOptions& o,
+                                      const Placement& at, double max_len) {
+  switch (o.source) {
+    case rasterize::RouteSource::kNone: return {};
+    case rasterize::RouteSource::kGtFuture: return rasterize::gt_future_route(*at.seq, at.index, o, max_len);
+    case rasterize::RouteSource::kSnapped: return rasterize::snapped_route(g, *at.seq, at.index, o.match_m, max_len);
+    case rasterize::RouteSource::kGraph: {
+      rasterize::Router router(g);
+      const auto& last = at.seq ? at.seq->frames.back() : Frame{};
+      const rasterize::Vec2 goal = o.goal ? *o.goal : rasterize::Vec2{last.p.x(), last.p.y()};
+      if (router.set_goal(goal, o.goal ? -100.0 : last.yaw, o.match_m)) return router.route_from(at.pose, o.match_m, max_len);
+      return {};
+    }
+  }
+  return {};
+}
+
+void run(const Args& a) {
+  const auto crop = resolve(a.crop);
+  const auto route_opts = resolve(a.route);
   MapArgs map_args = a.map;
-  map_args.file_frame = file_frame;
-  const auto g = load_map(map_args, frame);
+  map_args.file_frame = check_pose_args(a);
+  const Placement at = place(a);
+  check_route_source(route_opts, at);
+  const auto g = load_map(map_args, at.frame);
   const auto scene = build_scene(g);
   rasterize::Rasterizer r(*scene, crop);
   const double reach = 2.0 * std::hypot(std::max(crop.ego_u, 1 - crop.ego_u) * crop.width,
                                         std::max(crop.ego_v, 1 - crop.ego_v) * crop.height) * crop.resolution;
-  const double max_len = route_opts.max_length_m > 0 ? route_opts.max_length_m : reach;
-  std::vector<rasterize::Vec2> route;
-  switch (route_opts.source) {
-    case rasterize::RouteSource::kNone: break;
-    case rasterize::RouteSource::kGtFuture: route = rasterize::gt_future_route(*seq, fi, route_opts, max_len); break;
-    case rasterize::RouteSource::kSnapped: route = rasterize::snapped_route(g, *seq, fi, route_opts.match_m, max_len); break;
-    case rasterize::RouteSource::kGraph: {
-      rasterize::Router router(g);
-      const rasterize::Vec2 goal = route_opts.goal ? *route_opts.goal
-                                                   : rasterize::Vec2{seq->frames.back().p.x(), seq->frames.back().p.y()};
-      if (router.set_goal(goal, route_opts.goal ? -100.0 : seq->frames.back().yaw, route_opts.match_m))
-        route = router.route_from(pose, route_opts.match_m, max_len);
-      break;
-    }
-  }
+  const auto route = route_of(g, route_opts, at, route_opts.max_length_m > 0 ? route_opts.max_length_m : reach);
   rasterize::CropImage img;
   rasterize::set_denormal_flags_for_this_thread();
-  r.render(pose, route, img);
+  r.render(at.pose, route, img);
   write_file_atomic(a.output, encode_png(img));
-  std::cout << a.output << ": " << img.width << "x" << img.height << " px, " << crop.resolution
-            << " m/px, pose x " << pose.x << " y " << pose.y << " yaw " << pose.yaw << ", route "
-            << a.route.source << (route_opts.source != rasterize::RouteSource::kNone && route.size() < 2 ? " (no route found)" : "")
-            << "\n";
+  const bool no_route = route_opts.source != rasterize::RouteSource::kNone && route.size() < 2;
+  std::cout << a.output << ": " << img.width << "x" << img.height << " px, " << crop.resolution << " m/px, pose x "
+            << at.pose.x << " y " << at.pose.y << " yaw " << at.pose.yaw << ", route "
+            << rasterize::kRouteSourceNames.name(route_opts.source) << (no_route ? " (no route found)" : "") << "\n";
 }
 
 }  // namespace
@@ -135,7 +158,7 @@ void add_crop(CLI::App& app) {
   cmd->add_option("--index", a->index, "frame index in --sequence");
   cmd->add_option("-o,--output", a->output, "PNG to write")->required();
   add_crop_options(cmd, a->crop);
-  add_route_options(cmd, a->route, "none");
+  add_route_options(cmd, a->route, rasterize::RouteSource::kNone);
   cmd->callback([a] { run(*a); });
 }
 

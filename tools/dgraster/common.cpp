@@ -21,44 +21,33 @@ void add_map_options(CLI::App* cmd, MapArgs& a) {
 
 void add_crop_options(CLI::App* cmd, CropArgs& a) {
   auto& c = a.crop;
-  cmd->add_option("--width", c.width, "crop width (px)")->capture_default_str();
-  cmd->add_option("--height", c.height, "crop height (px)")->capture_default_str();
-  cmd->add_option("--resolution", c.resolution, "metres per pixel")->capture_default_str();
+  add_field(cmd, "--width", c.width, "width", "crop width (px)")->capture_default_str();
+  add_field(cmd, "--height", c.height, "height", "crop height (px)")->capture_default_str();
+  add_field(cmd, "--resolution", c.resolution, "resolution", "metres per pixel")->capture_default_str();
   cmd->add_option("--ego", a.ego, "ego position in the crop as fractions U,V of width and height (default 0.25,0.5)");
-  cmd->add_option("--route-width", c.route_width_m, "width of the drawn route (m)")->capture_default_str();
-  cmd->add_option("--edge-width", c.edge_width_px, "width of the road-edge lines (px; 0: none)")->capture_default_str();
-  cmd->add_option("--subsamples", c.subsamples, "sub-scanlines per row (anti-aliasing)")->capture_default_str();
+  name_flag("ego_u", "--ego");
+  name_flag("ego_v", "--ego");
+  add_field(cmd, "--route-width", c.route_width_m, "route_width", "width of the drawn route (m)")->capture_default_str();
+  add_field(cmd, "--edge-width", c.edge_width_px, "edge_width", "width of the road-edge lines (px; 0: none)")
+      ->capture_default_str();
+  add_field(cmd, "--subsamples", c.subsamples, "subsamples", "sub-scanlines per row (anti-aliasing)")
+      ->capture_default_str();
 }
 
-void add_route_options(CLI::App* cmd, RouteArgs& a, const std::string& default_source) {
-  a.source = default_source;
-  cmd->add_option("--route", a.source, "route layer: none, gt-future, graph or snapped (docs/dgraster.md)")
-      ->capture_default_str();
+void add_route_options(CLI::App* cmd, RouteArgs& a, rasterize::RouteSource default_source) {
+  a.route.source = default_source;
+  add_enum(cmd, "--route", a.route.source, rasterize::kRouteSourceNames,
+           "route layer: none, gt-future, graph or snapped (docs/dgraster.md)");
   cmd->add_option("--goal", a.goal, "graph: goal X,Y in the frame (default: the sequence's last frame)");
-  cmd->add_option("--route-horizon", a.route.horizon_s, "gt-future: seconds of future drawn")->capture_default_str();
-  cmd->add_option("--max-gap", a.route.max_gap_s, "gt-future: no future across a longer gap between frames (s)")
+  add_field(cmd, "--route-horizon", a.route.horizon_s, "horizon_s", "gt-future: seconds of future drawn")
       ->capture_default_str();
-  cmd->add_option("--match-radius", a.route.match_m, "map matching: farthest edge (m)")->capture_default_str();
-  cmd->add_option("--route-length", a.route.max_length_m, "cut the route at this length (m; 0: twice the crop's reach)")
+  add_field(cmd, "--max-gap", a.route.max_gap_s, "max_gap_s",
+            "gt-future: no future across a longer gap between frames (s)")
       ->capture_default_str();
-}
-
-std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
-                                  std::size_t n_alt) {
-  const auto parts = text::split(value, ',');
-  std::vector<double> out;
-  for (const auto& p : parts) {
-    double v;
-    if (!text::parse_double(text::trim(p), v) || !std::isfinite(v)) {
-      out.clear();
-      break;
-    }
-    out.push_back(v);
-  }
-  if (out.size() != n && (n_alt == 0 || out.size() != n_alt))
-    throw UsageError(flag + ": expected " + std::to_string(n) + (n_alt ? " or " + std::to_string(n_alt) : "") +
-                     " comma-separated numbers, got '" + value + "'");
-  return out;
+  add_field(cmd, "--match-radius", a.route.match_m, "match_m", "map matching: farthest edge (m)")->capture_default_str();
+  add_field(cmd, "--route-length", a.route.max_length_m, "max_length_m",
+            "cut the route at this length (m; 0: twice the crop's reach)")
+      ->capture_default_str();
 }
 
 rasterize::CropOptions resolve(const CropArgs& a) {
@@ -68,20 +57,25 @@ rasterize::CropOptions resolve(const CropArgs& a) {
     c.ego_u = v[0];
     c.ego_v = v[1];
   }
-  if (std::string e = c.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(c.check());
   return c;
 }
 
 rasterize::RouteOptions resolve(const RouteArgs& a) {
   rasterize::RouteOptions r = a.route;
-  if (!rasterize::parse_route_source(a.source, r.source))
-    throw UsageError("--route: expected none, gt-future, graph or snapped, got '" + a.source + "'");
   if (!a.goal.empty()) {
     const auto v = parse_numbers("--goal", a.goal, 2);
     r.goal = rasterize::Vec2{v[0], v[1]};
   }
-  if (std::string e = r.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(r.check());
   return r;
+}
+
+Dataset read_dataset_poses(const std::string& dir) {
+  ReadOptions ro;
+  ro.verify_checksums = false;
+  ro.check_images = false;
+  return read_dataset(dir, ro);
 }
 
 rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame) {
@@ -132,7 +126,7 @@ nlohmann::json crop_json(const rasterize::CropOptions& c) {
 }
 
 nlohmann::json route_json(const rasterize::RouteOptions& r) {
-  nlohmann::json j = {{"source", rasterize::to_string(r.source)}, {"horizon_s", r.horizon_s},
+  nlohmann::json j = {{"source", rasterize::kRouteSourceNames.name(r.source)}, {"horizon_s", r.horizon_s},
                       {"step_s", r.step_s}, {"max_gap_s", r.max_gap_s}, {"match_m", r.match_m},
                       {"max_length_m", r.max_length_m}};
   j["goal"] = r.goal ? nlohmann::json{r.goal->x, r.goal->y} : nlohmann::json("last frame of the sequence");

@@ -20,20 +20,19 @@ struct CropArgs {
   std::string ego;  // "U,V" fractions
 };
 struct RouteArgs {
-  std::string source;
   std::string goal;  // "X,Y" in the frame
-  rasterize::RouteOptions route;
+  rasterize::RouteOptions route;  // route.source set by --route
 };
 
 void add_map_options(CLI::App* cmd, MapArgs& a);
 void add_crop_options(CLI::App* cmd, CropArgs& a);
-void add_route_options(CLI::App* cmd, RouteArgs& a, const std::string& default_source);
+void add_route_options(CLI::App* cmd, RouteArgs& a, rasterize::RouteSource default_source);
 
 rasterize::CropOptions resolve(const CropArgs& a);
 rasterize::RouteOptions resolve(const RouteArgs& a);
-// "A,B" (or "A,B,C" when allow3) of finite numbers; UsageError naming the flag otherwise.
-std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
-                                  std::size_t n_alt = 0);
+// The dataset's frames without checksum or image checks (crops need the poses only;
+// frames.csv is still verified).
+Dataset read_dataset_poses(const std::string& dir);
 
 // Reads the map into frame, prints warnings for what a cut extract lacks.
 rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame);

@@ -25,22 +25,8 @@ namespace {
 
 using synth::RawFormat;
 
-std::vector<double> numbers(const std::string& flag, const std::string& v, std::size_t n, std::size_t n_alt) {
-  std::vector<double> out;
-  for (auto t : text::split(v, ',')) {
-    double d;
-    if (!text::parse_double(text::trim(t), d) || !std::isfinite(d))
-      throw UsageError(flag + ": expected numbers separated by commas, got '" + v + "'");
-    out.push_back(d);
-  }
-  if (out.size() != n && out.size() != n_alt)
-    throw UsageError(flag + ": expected " + std::to_string(n) + (n_alt ? " or " + std::to_string(n_alt) : "") +
-                     " comma-separated numbers, got '" + v + "'");
-  return out;
-}
-
 GeoPoint geo_arg(const std::string& flag, const std::string& v) {
-  const auto n = numbers(flag, v, 2, 3);
+  const auto n = parse_numbers(flag, v, 2, 3);
   if (std::abs(n[0]) > 90 || std::abs(n[1]) > 180) throw UsageError(flag + ": latitude/longitude out of range: '" + v + "'");
   return {n[0], n[1], n.size() == 3 ? n[2] : 0.0};
 }

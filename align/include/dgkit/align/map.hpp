@@ -32,8 +32,7 @@ enum class MapMode {
   k3d,  // 6 DoF (TransformationEstimationSVD) onto the map plane z = 0 (OSM has no heights):
         // also levels the track and moves it to z = 0 — only for flat areas
 };
-bool parse_map_mode(std::string_view s, MapMode& out);  // "2d", "3d"
-std::string to_string(MapMode m);
+inline constexpr auto kMapModeNames = make_enum_table<MapMode>({{MapMode::k2d, "2d"}, {MapMode::k3d, "3d"}});
 
 // Which lines of the map the poses are pulled onto.
 enum class LaneMode {
@@ -43,8 +42,8 @@ enum class LaneMode {
             // matching then also compares headings (heading_weight)
   kLeft,    // the same for left-hand traffic (UK: Oxford)
 };
-bool parse_lane_mode(std::string_view s, LaneMode& out);  // "centre", "right", "left"
-std::string to_string(LaneMode m);
+inline constexpr auto kLaneModeNames = make_enum_table<LaneMode>(
+    {{LaneMode::kCentre, "centre"}, {LaneMode::kRight, "right"}, {LaneMode::kLeft, "left"}, {LaneMode::kCentre, "center"}});
 
 struct MapAlignOptions {
   MapMode mode = MapMode::k2d;
@@ -65,7 +64,7 @@ struct MapAlignOptions {
   // aligned); if that holds for every sequence nothing is written (exit 0). Growth by more than
   // this is a refusal (worse).
   double min_gain_m = 0.01;
-  std::string check() const;  // empty when valid, else a message naming the flag
+  std::string check() const;  // empty when valid, else "field = value: rule"
 };
 
 // Distance of poses to the nearest map line (exact point-to-segment distance), xy only.

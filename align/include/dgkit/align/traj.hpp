@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "dgkit/core/enum_table.hpp"
+
 namespace dgkit::align {
 
 struct Pose {
@@ -27,7 +29,8 @@ struct Trajectory {
 
 // --- readers: every problem throws DataError naming the file and 1-based line ---------------
 enum class PoseFormat { kAuto, kTum, kKitti };
-bool parse_pose_format(std::string_view s, PoseFormat& out);  // "auto", "tum", "kitti"
+inline constexpr auto kPoseFormatNames =
+    make_enum_table<PoseFormat>({{PoseFormat::kAuto, "auto"}, {PoseFormat::kTum, "tum"}, {PoseFormat::kKitti, "kitti"}});
 
 // TUM: "t x y z qx qy qz qw" per line (t in seconds), blank lines and '#' comments skipped.
 // Quaternions with a norm outside 1 +- kQuatNormTolerance are rejected, others normalised.
@@ -58,7 +61,7 @@ bool parse_seconds_ns(std::string_view token, std::int64_t& ns);
 struct AssociationOptions {
   double t_max_diff_s = 0.01;  // a pair's times may differ by at most this (s)
   double t_offset_s = 0.0;     // added to the estimate's times before matching (s)
-  std::string check() const;   // empty when valid, else a message naming the flag
+  std::string check() const;   // empty when valid, else "field = value: rule"
 };
 // Index pairs, one-to-one and increasing in both trajectories: each estimate pose is matched
 // to the nearest reference time within the tolerance (a reference pose claimed twice keeps
@@ -76,8 +79,8 @@ enum class Dof {
   kYaw,     // rotation about z + translation (2-D Umeyama on xy, mean z offset)
   kOrigin,  // the first estimate pose onto the first reference pose
 };
-bool parse_dof(std::string_view s, Dof& out);
-std::string to_string(Dof d);
+inline constexpr auto kDofNames =
+    make_enum_table<Dof>({{Dof::kSe3, "se3"}, {Dof::kSim3, "sim3"}, {Dof::kYaw, "yaw"}, {Dof::kOrigin, "origin"}});
 // Minimum pairs each needs: se3/sim3 3, yaw 2, origin 1.
 std::size_t min_pairs(Dof d);
 
@@ -109,7 +112,9 @@ struct Errors {
 Errors ape(std::span<const Pose> ref, std::span<const Pose> est);
 
 enum class DeltaUnit { kFrames, kMetres };
-bool parse_delta_unit(std::string_view s, DeltaUnit& out);  // "f"/"frames", "m"/"metres"
+inline constexpr auto kDeltaUnitNames = make_enum_table<DeltaUnit>(
+    {{DeltaUnit::kFrames, "f"}, {DeltaUnit::kMetres, "m"}, {DeltaUnit::kFrames, "frames"},
+     {DeltaUnit::kMetres, "metres"}, {DeltaUnit::kMetres, "meters"}});
 struct RpeOptions {
   double delta = 1.0;                    // frames (integer >= 1) or metres (> 0) of path
   DeltaUnit unit = DeltaUnit::kFrames;

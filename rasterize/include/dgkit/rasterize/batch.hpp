@@ -27,9 +27,8 @@ namespace dgkit::rasterize {
 inline constexpr const char* kRoutemapsDir = "routemaps";
 
 enum class CropStore { kPng, kPacked };
-// "png" / "packed"; parse_crop_store returns false for anything else.
-const char* to_string(CropStore s);
-bool parse_crop_store(const std::string& s, CropStore& out);
+inline constexpr auto kCropStoreNames =
+    make_enum_table<CropStore>({{CropStore::kPng, "png"}, {CropStore::kPacked, "packed"}});
 
 struct BatchOptions {
   std::string name = "default";  // the set: DATASET/routemaps/<name>/

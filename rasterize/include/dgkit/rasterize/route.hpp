@@ -13,13 +13,15 @@
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
+#include "dgkit/core/enum_table.hpp"
 #include "dgkit/rasterize/map.hpp"
 
 namespace dgkit::rasterize {
 
 enum class RouteSource { kNone, kGtFuture, kGraph, kSnapped };
-std::string_view to_string(RouteSource s);
-bool parse_route_source(std::string_view s, RouteSource& out);  // none|gt-future|graph|snapped
+inline constexpr auto kRouteSourceNames =
+    make_enum_table<RouteSource>({{RouteSource::kNone, "none"}, {RouteSource::kGtFuture, "gt-future"},
+                                  {RouteSource::kGraph, "graph"}, {RouteSource::kSnapped, "snapped"}});
 
 struct RouteOptions {
   RouteSource source = RouteSource::kGraph;
@@ -29,7 +31,7 @@ struct RouteOptions {
   double match_m = 20.0;    // map matching: farthest edge considered (m)
   double max_length_m = 0;  // route cut at this length along it; 0 = twice the crop's reach
   std::optional<Vec2> goal; // graph: goal in the frame; default the sequence's last frame
-  std::string check() const;
+  std::string check() const;  // "" when valid, else "field = value: rule"
 };
 
 // Truncates a polyline at the given length along it.
