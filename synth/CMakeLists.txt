@@ -10,7 +10,7 @@ target_include_directories(dgkit_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dgkit_synth
   PUBLIC dgkit::core dgkit::rasterize Eigen3::Eigen opencv_core
-  PRIVATE embree TBB::tbb CGAL::CGAL GeographicLib::GeographicLib opencv_imgproc opencv_imgcodecs $<BUILD_INTERFACE:dgkit_warnings>)
+  PRIVATE dgkit::convert embree TBB::tbb CGAL::CGAL GeographicLib::GeographicLib opencv_imgproc opencv_imgcodecs $<BUILD_INTERFACE:dgkit_warnings>)
 dgkit_install_library(dgkit_synth synth)
 # CGAL (roof and land use triangulation) only in world_triangulate.cpp, with its warnings off.
 set_source_files_properties(src/world_triangulate.cpp PROPERTIES

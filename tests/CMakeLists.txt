@@ -32,6 +32,7 @@ if(DGKIT_BUILD_RASTERIZE)
     unit/test_opendrive.cpp
     unit/test_fuzz_regressions.cpp  # the OSM parser's entry point is in it
     unit/test_synth_drive.cpp
+    unit/test_synth_recipe.cpp
     unit/test_synth_render.cpp)
   target_link_libraries(dgkit_tests PRIVATE dgkit::rasterize dgkit::synth dgkit::sample Osmium::Osmium)
 endif()

@@ -29,7 +29,7 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 using detail::Rng;
 
 std::string field_rule(const char* field, double v, const char* rule) {
-  return std::string(field) + ": " + text::format_double(v) + " " + rule;
+  return std::string(field) + " = " + text::format_double(v) + ": " + rule;
 }
 
 // Dijkstra from start over the directed edges; ban_first_to forbids the first edge to that
@@ -275,18 +275,19 @@ std::string VehicleParams::check() const {
   if (!(max_steer_rate > 0)) return field_rule("max_steer_rate", max_steer_rate, "must be > 0");
   if (!(max_accel > 0 && max_decel > 0)) return field_rule("max_accel/max_decel", std::min(max_accel, max_decel), "must be > 0");
   if (!(max_lateral_accel > 0)) return field_rule("max_lateral_accel", max_lateral_accel, "must be > 0");
-  if (!(cruise_speed > 0 && cruise_speed <= 40)) return field_rule("--speed", cruise_speed, "must be in (0, 40] m/s");
+  if (!(cruise_speed > 0 && cruise_speed <= 40)) return field_rule("cruise_speed", cruise_speed, "must be in (0, 40] m/s");
   return {};
 }
 
 std::string DriveOptions::check() const {
-  if (!(duration_s > 0 && duration_s <= 36000)) return field_rule("duration", duration_s, "must be in (0, 36000] s");
+  if (!(duration_s > 0 && duration_s <= 36000)) return field_rule("duration_s", duration_s, "must be in (0, 36000] s");
   if (!(step_hz >= 10 && step_hz <= 10000)) return field_rule("step_hz", step_hz, "must be in [10, 10000]");
-  if (!(lateral_noise_m >= 0 && lateral_noise_m < 2)) return field_rule("--lateral-noise", lateral_noise_m, "must be in [0, 2) m");
+  if (!(lateral_noise_m >= 0 && lateral_noise_m < 2)) return field_rule("lateral_noise_m", lateral_noise_m, "must be in [0, 2) m");
   if (!(lateral_noise_tau_s > 0)) return field_rule("lateral_noise_tau_s", lateral_noise_tau_s, "must be > 0");
-  if (!(stop_probability >= 0 && stop_probability <= 1)) return field_rule("--stop-probability", stop_probability, "must be in [0, 1]");
+  if (!(stop_probability >= 0 && stop_probability <= 1)) return field_rule("stop_probability", stop_probability, "must be in [0, 1]");
   if (!(stop_duration_s >= 0)) return field_rule("stop_duration_s", stop_duration_s, "must be >= 0");
-  return vehicle.check();
+  if (std::string e = vehicle.check(); !e.empty()) return "vehicle." + e;
+  return {};
 }
 
 Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {

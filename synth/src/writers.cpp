@@ -482,17 +482,17 @@ RawFormat format_for_style(std::string_view style) {
 std::string NoiseOptions::check() const {
   for (double v : {pos_white_m, pos_bias_m, att_white_rad, yaw_bias_rad, vel_white_mps, vo_scale_sigma,
                    vo_trans_sigma_m, vo_rot_sigma_rad})
-    if (!(v >= 0 && v < 10)) return "noise: every sigma must be in [0, 10), got " + g(v);
-  if (!(pos_bias_tau_s > 0)) return "noise: pos_bias_tau_s must be > 0, got " + g(pos_bias_tau_s);
+    if (!(v >= 0 && v < 10)) return "sigma = " + g(v) + ": every sigma must be in [0, 10)";
+  if (!(pos_bias_tau_s > 0)) return "pos_bias_tau_s = " + g(pos_bias_tau_s) + ": must be > 0";
   return {};
 }
 
 std::string LogOptions::check(const Drive& d) const {
-  if (frames < 2) return "--frames: at least 2 frames, got " + std::to_string(frames);
+  if (frames < 2) return "frames = " + std::to_string(frames) + ": at least 2 frames";
   if (d.states.empty() || !(d.step_s > 0)) return "the drive has no states";
   const double step_hz = 1.0 / d.step_s;
   if (!(rate_hz > 0) || ratio(step_hz, rate_hz) == 0)
-    return "--rate: " + g(rate_hz) + " Hz does not divide the " + g(step_hz) +
+    return "rate_hz = " + g(rate_hz) + ": " + g(rate_hz) + " Hz does not divide the " + g(step_hz) +
            " Hz integration rate (use e.g. 10, 16, 20, 25, 40, 50)";
   if (format == RawFormat::kRobotCar && ratio(step_hz, ins_rate_hz) == 0)
     return "INS rate " + g(ins_rate_hz) + " Hz does not divide the integration rate";
@@ -502,14 +502,15 @@ std::string LogOptions::check(const Drive& d) const {
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) || !(camera.fy > 0))
     return "camera: size and focal lengths must be positive";
   if (format == RawFormat::kRobotCar && (camera.width % 2 || camera.height % 2))
-    return "camera: the RobotCar Bayer mosaic needs an even width and height, got " +
-           std::to_string(camera.width) + "x" + std::to_string(camera.height);
-  if (!name.empty() && !text::is_safe_name(name)) return "--name: '" + name + "' is not a safe name ([A-Za-z0-9_.+-])";
+    return "camera = " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+           ": the RobotCar Bayer mosaic needs an even width and height";
+  if (!name.empty() && !text::is_safe_name(name)) return "name = '" + name + "': not a safe name ([A-Za-z0-9_.+-])";
   if (format == RawFormat::kKitti && !name.empty() &&
       (name.size() != 4 || name.find_first_not_of("0123456789") != std::string::npos))
-    return "--name: a KITTI drive number has 4 digits, got '" + name + "'";
+    return "name = '" + name + "': a KITTI drive number has 4 digits";
   if (!text::is_safe_name(map_name)) return "map name '" + map_name + "' is not a safe name";
-  return noise.check();
+  if (std::string e = noise.check(); !e.empty()) return "noise." + e;
+  return {};
 }
 
 RawLog make_raw_log(const Drive& d, const LogOptions& o) {

@@ -50,7 +50,7 @@ dgkit_cli_test(NAME synth.broken.unknown_style
 
 dgkit_cli_test(NAME synth.broken.rate
   COMMAND ${SYN} --map ${OSM} --style kitti --frames 5 --rate 15 -o raw
-  EXIT 2 STDERR_MATCH "--rate: 15 Hz does not divide the 400 Hz integration rate")
+  EXIT 2 STDERR_MATCH "--rate = 15: 15 Hz does not divide the 400 Hz integration rate")
 
 dgkit_cli_test(NAME synth.broken.noise_value
   COMMAND ${SYN} --map ${OSM} --style kitti --frames 5 --noise maybe -o raw
@@ -58,7 +58,7 @@ dgkit_cli_test(NAME synth.broken.noise_value
 
 dgkit_cli_test(NAME synth.broken.odd_bayer
   COMMAND ${SYN} --map ${OSM} --style robotcar --frames 5 --width 63 --height 47 -o raw
-  EXIT 2 STDERR_MATCH "Bayer mosaic needs an even width and height, got 63x47")
+  EXIT 2 STDERR_MATCH "^dgsynth: error: --width/--height/--scale = 63x47: the RobotCar Bayer mosaic needs an even width and height\n$")
 
 dgkit_cli_test(NAME synth.broken.no_roads
   SETUP "file(WRITE @WORK@/empty.osm \"<?xml version='1.0' encoding='UTF-8'?>\\n<osm version='0.6'>\\n <node id='1' lat='51.75' lon='-1.25'/>\\n</osm>\\n\")\n"

@@ -483,7 +483,7 @@ TEST(SynthWriters, RejectsRatesOffTheIntegrationGrid) {
     make_raw_log(d, o);
     ADD_FAILURE() << "expected a UsageError";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("--rate: 15 Hz does not divide the 400 Hz"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rate_hz = 15: 15 Hz does not divide the 400 Hz"), std::string::npos) << e.what();
   }
   o.rate_hz = 10;
   o.frames = 100;  // 9.9 s of a 4 s drive

@@ -1,0 +1,71 @@
+#pragma once
+// The whole dgsynth generation, callable without the command line: the request (what the flags
+// give), its recipe (every resolved setting and the JSON that decides whether a re-run resumes),
+// and the run that renders and writes the log (docs/dgsynth.md).
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "dgkit/core/geodesy.hpp"
+#include "dgkit/synth/drive.hpp"
+#include "dgkit/synth/render.hpp"
+#include "dgkit/synth/writers.hpp"
+
+namespace dgkit::synth {
+
+// What a user asks for. Zero or empty fields take the style's or the format's default.
+struct GenerateRequest {
+  std::filesystem::path map;         // OpenStreetMap file
+  std::string style;                 // also picks the format (format_for_style)
+  std::int64_t frames = 0;           // camera frames, 2..1000000
+  std::uint64_t seed = 1;
+  int width = 0, height = 0;         // render size; 0: from scale / the style's camera
+  double scale = 0.0;                // fraction of the style's camera size; 0: native
+  double rate_hz = 0.0;              // camera rate; 0: default_rate(format)
+  std::optional<GeoPoint> route_from, route_to;  // nearest road nodes; default random
+  std::optional<GeoPoint> origin;    // ENU origin; default map_centre(map)
+  std::string env;                   // environment label; default the style (made safe)
+  std::string name;                  // sequence folder (LogOptions::name)
+  std::string start;                 // 'YYYY-MM-DD HH:MM:SS[.f]' UTC; empty: the format's default
+  bool noise = true;                 // sensor noise of the logs
+  std::optional<bool> drive_left;    // default: left for RobotCar, right otherwise
+  double speed = 10.0;               // cruise speed, m/s
+  double lateral_noise_m = 0.15;
+  double stop_probability = 0.3;
+  std::string check() const;         // "" when valid, else "field = value: rule"
+};
+
+// Everything generate_log needs, resolved from a request.
+struct Recipe {
+  std::filesystem::path map;
+  const Style* style = nullptr;
+  RawFormat format = RawFormat::kKitti;
+  GeoPoint origin;
+  std::string env;
+  DriveOptions drive;
+  LogOptions log;
+  nlohmann::ordered_json json;       // what determines the output (synth.json's recipe)
+};
+
+// Camera rate of each format when none is asked for: KITTI 10 Hz, RobotCar 16 Hz, CARLA 20 Hz.
+double default_rate(RawFormat f);
+// The centre of the bounding box of the map's drivable roads, altitude 0.
+GeoPoint map_centre(const std::filesystem::path& map);
+// The style's camera at the asked size (scale, then width and/or height keeping the aspect);
+// OptionError unless 2..8192 px.
+CameraModel render_camera(const CameraModel& c, int width, int height, double scale);
+// An environment label from any text: characters outside [A-Za-z0-9_.-] become '_'.
+std::string safe_env(const std::string& s);
+
+// Validates the request (OptionError naming the field), reads the map's centre when needed.
+Recipe make_recipe(const GenerateRequest& r);
+
+// Simulates the drive, renders and writes the log into out (synth::generate: resumable).
+GenerateSummary generate_log(const Recipe& r, const std::filesystem::path& out, bool progress);
+
+// The dgconvert command that reads the written log.
+std::string convert_command(const Recipe& r, const std::filesystem::path& out);
+
+}  // namespace dgkit::synth
