@@ -1,4 +1,4 @@
-// dgtrain predict --model CKPT --dataset DIR -o PRED.csv  and  dgtrain info CKPT
+// dgtrain predict --model CKPT --dataset DIR -o PRED.csv
 #include <iostream>
 
 #include "../common/cli.hpp"
@@ -38,13 +38,6 @@ void add_predict(CLI::App& app) {
     metrics::write_predictions(*out, preds);
     std::cout << "wrote " << preds.samples.size() << " predicted frames (" << rows << " rows) to " << *out << "\n";
   });
-}
-
-void add_info(CLI::App& app) {
-  CLI::App* c = app.add_subcommand("info", "print a checkpoint's metadata (JSON): method, stage, options, data hash");
-  auto f = std::make_shared<std::string>();
-  c->add_option("checkpoint", *f, "a .pt file of a run")->required();
-  c->callback([f] { std::cout << train::checkpoint_meta(*f) << "\n"; });
 }
 
 }  // namespace dgkit::tools::dgtrain

@@ -1,0 +1,140 @@
+// dgtrain METHOD --dataset DIR -o RUN_DIR [--preset NAME] [--config FILE] [--steps N] ...:
+// one subcommand per training method (train::methods()).
+#include <filesystem>
+#include <functional>
+#include <iostream>
+
+#include "../common/cli.hpp"
+#include "commands.hpp"
+#include "dgkit/core/error.hpp"
+#include "dgkit/core/fs.hpp"
+#include "dgkit/core/progress.hpp"
+#include "dgkit/train/train.hpp"
+
+namespace dgkit::tools::dgtrain {
+
+namespace {
+
+using Setter = std::function<void(train::TrainOptions&)>;
+
+// The preset, the config file over it, then each flag that was given over both.
+struct TrainArgs {
+  std::string method;
+  std::vector<std::string> datasets;
+  std::string output;
+  bool resume = false;
+  std::int64_t stop_after = -1;
+  std::string preset = "cpu-small";
+  std::string config;
+  std::vector<Setter> given;  // one per override flag on the command line
+};
+
+// A flag that sets one TrainOptions field when given, declared once: the binding is the
+// override (no shadow variable, no count() check).
+template <class T>
+CLI::Option* add_override(CLI::App* c, TrainArgs& a, const std::string& flag, T train::TrainOptions::*field,
+                          const std::string& help) {
+  return c->add_option_function<T>(
+      flag, [&a, field](const T& v) { a.given.push_back([field, v](train::TrainOptions& o) { o.*field = v; }); },
+      help);
+}
+
+train::TrainOptions effective(const TrainArgs& a) {
+  train::TrainOptions o = train::preset(a.preset);
+  if (!a.config.empty()) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(read_file(a.config));
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
+      throw UsageError("--config " + a.config + ": not valid JSON (" + e.what() + ")");
+    }
+    train::apply_json(o, j, "--config " + a.config);
+  }
+  o.method = a.method;
+  for (const auto& set : a.given) set(o);
+  if (std::string e = o.check(); !e.empty()) throw UsageError(e);
+  return o;
+}
+
+void add_overrides(CLI::App* c, TrainArgs& a) {
+  using O = train::TrainOptions;
+  add_override(c, a, "--steps", &O::steps, "steps of the main stage (and of gan/pretrain unless set)");
+  add_override(c, a, "--gan-steps", &O::gan_steps, "steps of stage 1 (ours, latent-irmv1)");
+  add_override(c, a, "--pretrain-steps", &O::pretrain_steps, "steps of the encoder pre-training (ours)");
+  add_override(c, a, "--latent-steps", &O::latent_steps, "Adam iterations per latent batch (stage 2)");
+  add_override(c, a, "--seed", &O::seed, "seed of initialisation, sampling and batches");
+  add_override(c, a, "--threads", &O::threads, "torch threads (0 = all cores)");
+  add_override(c, a, "--loader-threads", &O::loader_threads, "data loading threads");
+  add_override(c, a, "--batch", &O::batch, "samples per step (split over environments)");
+  add_override(c, a, "--lr", &O::lr, "Adam learning rate");
+  add_override(c, a, "--lambda", &O::lambda, "NIRM / IRMv1 penalty weight");
+  add_override(c, a, "--device", &O::device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
+  add_override(c, a, "--routemaps", &O::routemaps,
+               "route-map set (default: the only one), or live: crops drawn at load time from --map");
+  c->add_option_function<std::vector<std::string>>(
+       "--map",
+       [&a](const std::vector<std::string>& maps) {
+         std::vector<std::string> abs;  // stored absolute: predict runs elsewhere
+         for (const auto& m : maps) abs.push_back(std::filesystem::absolute(m).string());
+         a.given.push_back([abs](train::TrainOptions& o) { o.map = abs; });
+       },
+       "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn from; one for all "
+       "datasets or one per --dataset, in order")
+      ->allow_extra_args(false);
+  add_override(c, a, "--route", &O::route, "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
+  add_override(c, a, "--jitter-heading", &O::jitter_heading_deg,
+               "--routemaps live: turn each training crop by U(-D, D) degrees");
+  add_override(c, a, "--jitter-offset", &O::jitter_offset_m,
+               "--routemaps live: move each training crop by U(-M, M) m along and across");
+  add_override(c, a, "--poses", &O::poses, "pose set of the dataset (e.g. icp from dgalign map; default: frames.csv)");
+  add_override(c, a, "--norm", &O::norm, "encoder normalisation: batch, group or none");
+}
+
+void warn(const std::string& s) { std::cerr << "dgtrain: warning: " << s << "\n"; }
+
+void run(const TrainArgs& a) {
+  const train::TrainOptions o = effective(a);
+  train::RunOptions r;
+  r.datasets.assign(a.datasets.begin(), a.datasets.end());
+  r.run_dir = a.output;
+  r.resume = a.resume;
+  r.stop_after = a.stop_after;
+  r.progress = Progress::stderr_is_terminal();
+  r.provenance_json = provenance(train::to_json(o)).dump();
+  r.dist = train::DistOptions::from_env();
+  r.warn = warn;
+  r.info = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
+  const auto res = train::run_training(o, r);
+  if (r.dist.rank != 0) return;
+  if (res.stopped_early) {
+    std::cout << "dgtrain " << o.method << ": stopped after " << res.steps << " steps; continue with --resume\n";
+    return;
+  }
+  std::cout << "dgtrain " << o.method << ": " << res.steps << " steps, last loss " << res.last_loss << ", model "
+            << res.model.string() << "\n";
+  std::cout << "eval mode on the training frames: risk " << res.eval_risk << ", ADE " << res.eval_ade_m << " m";
+  if (res.val_ade_m >= 0) std::cout << "; validation ADE " << res.val_ade_m << " m";
+  std::cout << "\n";
+}
+
+}  // namespace
+
+void add_method(CLI::App& app, const train::MethodInfo& m) {
+  CLI::App* c = app.add_subcommand(m.name, m.summary);
+  auto a = std::make_shared<TrainArgs>();
+  a->method = m.name;
+  c->add_option("--dataset", a->datasets,
+                "dgkit dataset folder (dgconvert output); repeat to train on several (environments stay distinct)")
+      ->required()
+      ->allow_extra_args(false);
+  c->add_option("-o,--output", a->output, "run folder: config.json, metrics.jsonl, checkpoints, model.pt")->required();
+  c->add_option("--preset", a->preset, "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
+      ->capture_default_str();
+  c->add_option("--config", a->config, "JSON file of options (docs/dgtrain.md), applied over the preset");
+  add_overrides(c, *a);
+  c->add_flag("--resume", a->resume, "continue the run in --output from its last checkpoint");
+  c->add_option("--stop-after", a->stop_after, "stop after N steps in total, as if killed (testing)")->group("");
+  c->callback([a] { run(*a); });
+}
+
+}  // namespace dgkit::tools::dgtrain
