@@ -7,6 +7,7 @@ add_library(dgkit_rasterize
   src/coverage.cpp
   src/crop_pack.cpp
   src/crop_set.cpp
+  src/embree_device.cpp
   src/batch_packed.cpp
   src/frames.cpp
   src/graph.cpp

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dgkit/rasterize/embree_device.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "scene_tiles.hpp"
 
@@ -42,13 +43,6 @@ bool collect(RTCPointQueryFunctionArguments* args) {
   return false;  // the query domain is unchanged
 }
 
-void check(RTCDevice dev, const char* what) {
-  const RTCError e = rtcGetDeviceError(dev);
-  if (e != RTC_ERROR_NONE)
-    throw std::runtime_error(std::string("embree: ") + what + " failed (error " +
-                             std::to_string(static_cast<int>(e)) + ")");
-}
-
 }  // namespace
 
 struct Scene::Impl {
@@ -70,8 +64,7 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
   impl_->surface = std::move(surface);
   RoadSurface& surf = impl_->surface;
   set_denormal_flags_for_this_thread();
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device) throw std::runtime_error("embree: cannot create a device");
+  impl_->device = new_embree_device();
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
 
@@ -107,7 +100,7 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
   }
 
   rtcCommitScene(impl_->scene);
-  check(impl_->device, "building the scene");
+  check_embree(impl_->device, "building the scene");
 }
 
 Scene::Scene(const RoadGraph& g, const SceneOptions& opts) : tiles_(std::make_unique<Tiles>(g, opts)) {}

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/embree_device.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "world_impl.hpp"
 
@@ -141,13 +142,6 @@ void attach(RTCDevice dev, RTCScene scene, const Mesh& m, bool quads, unsigned i
   rtcReleaseGeometry(geom);
 }
 
-void check(RTCDevice dev, const char* what) {
-  const RTCError e = rtcGetDeviceError(dev);
-  if (e != RTC_ERROR_NONE)
-    throw std::runtime_error(std::string("embree: ") + what + " failed (error " +
-                             std::to_string(static_cast<int>(e)) + ")");
-}
-
 }  // namespace
 
 WorldImpl::WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
@@ -206,8 +200,7 @@ WorldImpl::WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> bu
   stats_.marking_quads = markings.indices_count() / 4;
   prims_[kMarkingGeom].assign(stats_.marking_quads, {Material::kMarking, 0});
 
-  device_ = rtcNewDevice(nullptr);
-  if (!device_) throw std::runtime_error("embree: cannot create a device");
+  device_ = rasterize::new_embree_device();
   scene_ = rtcNewScene(device_);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
   attach(device_, scene_, road, false, kRoadGeom);
@@ -217,7 +210,7 @@ WorldImpl::WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> bu
   attach(device_, scene_, walls, true, kWallGeom);
   attach(device_, scene_, roofs, false, kRoofGeom);
   rtcCommitScene(scene_);
-  check(device_, "building the world scene");
+  rasterize::check_embree(device_, "building the world scene");
 }
 
 WorldImpl::~WorldImpl() {
