@@ -158,3 +158,10 @@ if(NOT DGKIT_BUILD_ALIGN_MAP)
   set_tests_properties(cli.align.map_left_out PROPERTIES PASS_REGULAR_EXPRESSION
     "^dgalign: error: this dgalign is built without 'dgalign map' \\(ICP onto the OSM roads needs PCL, CGAL and Embree: configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON\\)\nexit=2\nNote: this dgalign is built without 'dgalign map'")
 endif()
+
+# One --format vocabulary: --json is --format json; other values name the choices.
+dgkit_cli_test(NAME align.usage.json_is_format_json
+  COMMAND sh -c "${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --json > a.json && ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --format json > b.json && grep -v -e '\"--json\"' -e '\"--format\",' -e '^ *\"json\"$' a.json > a2 && grep -v -e '\"--json\"' -e '\"--format\",' -e '^ *\"json\"$' b.json > b2 && cmp a2 b2 && grep -c '\"ape\"' a.json")
+dgkit_cli_test(NAME align.usage.bad_format
+  COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_yaw.tum --format xml
+  EXIT 2 STDERR_MATCH "^dgalign: error: --format = 'xml': expected text or json\n$")

@@ -2,6 +2,7 @@
 
 #include "completion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -43,6 +44,28 @@ void emit(const std::string& path, const std::string& text) {
   } else {
     write_file_atomic(path, text);
   }
+}
+
+void add_format(CLI::App* app, Format& target, const std::vector<Format>& choices) {
+  std::string names, listed;
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    const std::string n(kFormatNames.name(choices[i]));
+    names += (i ? "|" : "") + n;
+    listed += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + n;
+  }
+  app->add_option_function<std::string>(
+         "--format",
+         [&target, choices, listed](const std::string& v) {
+           Format f = Format::kText;
+           if (!kFormatNames.parse(v, f) || std::find(choices.begin(), choices.end(), f) == choices.end())
+             throw UsageError("--format = '" + v + "': expected " + listed);
+           target = f;
+         },
+         "output format: " + listed)
+      ->type_name("{" + names + "}")
+      ->default_str(std::string(kFormatNames.name(target)));
+  if (std::find(choices.begin(), choices.end(), Format::kJson) != choices.end())
+    app->add_flag_callback("--json", [&target] { target = Format::kJson; }, "same as --format json");
 }
 
 std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,

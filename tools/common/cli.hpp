@@ -53,6 +53,18 @@ CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const E
       ->default_str(std::string(table.name(target)));
 }
 
+// The one output-format vocabulary of every tool: text (what a person reads; "table" is an
+// alias), json, csv, md (Markdown), latex.
+enum class Format { kText, kJson, kCsv, kMarkdown, kLatex };
+inline constexpr auto kFormatNames =
+    make_enum_table<Format>({{Format::kText, "text"}, {Format::kJson, "json"}, {Format::kCsv, "csv"},
+                             {Format::kMarkdown, "md"}, {Format::kLatex, "latex"}, {Format::kText, "table"}});
+
+// --format, restricted to choices (target's value is the default), and --json as the
+// shorthand of --format json when json is a choice. Any other value is a usage error listing
+// the choices.
+void add_format(CLI::App* app, Format& target, const std::vector<Format>& choices);
+
 // value as n (or n_alt, when not 0) comma-separated finite numbers ("0.25,0.5"); a UsageError
 // naming the flag otherwise.
 std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,

@@ -68,7 +68,7 @@ void run_map(const MapArgs& a) {
 
 std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool written) {
   const auto& o = a.opts;
-  if (a.format == "json") {
+  if (a.format == Format::kJson) {
     nlohmann::json j = align::report_json(r);
     j["written"] = written;
     j["pose_set"] = written ? nlohmann::json(a.name) : nlohmann::json(nullptr);
@@ -135,7 +135,7 @@ void add_map(CLI::App& app) {
   c->add_option("--name", a->name, "pose set name: DATASET/poses/NAME/")->capture_default_str();
   c->add_flag("--dry-run", a->dry_run, "report only, write nothing");
   c->add_flag("--strict-map", a->strict_map, "a way referencing a node missing from the map file is an error");
-  c->add_option("--format", a->format, "text or json")->check(CLI::IsMember({"text", "json"}))->capture_default_str();
+  add_format(c, a->format, {Format::kText, Format::kJson});
   c->callback([a] { run_map(*a); });
 }
 

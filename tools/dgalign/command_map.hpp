@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "../common/cli.hpp"
+
 #include "dgkit/align/map.hpp"
 
 namespace dgkit::tools::dgalign {
@@ -15,7 +17,7 @@ struct MapArgs {
   std::string dataset, map;
   align::MapAlignOptions opts;
   std::string name = "icp";     // the pose set: DATASET/poses/<name>/
-  std::string format = "text";  // text or json
+  Format format = Format::kText;  // text or json
   bool dry_run = false;
   bool strict_map = false;
 };

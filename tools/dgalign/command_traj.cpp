@@ -125,7 +125,7 @@ void add_source(CLI::App* c, const std::string& which, align::SourceSpec* s, con
 std::string render_traj(const TrajArgs& a, const align::TrajReport& r) {
   const auto& o = a.opts;
   const Eigen::Matrix4d m = r.transform.matrix();
-  if (a.format == "json") {
+  if (a.format == Format::kJson) {
     const auto rows = [](const auto& mat) {
       nlohmann::ordered_json j = nlohmann::ordered_json::array();
       for (Eigen::Index i = 0; i < mat.rows(); ++i) {
@@ -198,9 +198,7 @@ void add_traj(CLI::App& app) {
   add_field(c, "--delta-tol", a->opts.rpe.rel_delta_tol, "rpe.rel_delta_tol",
                 "--delta-unit m --all-pairs: keep a pair when its path is within this share of --delta (evo's --delta_tol)")
       ->capture_default_str();
-  c->add_option("--format", a->format, "text or json")
-      ->check(CLI::IsMember({"text", "json"}))
-      ->capture_default_str();
+  add_format(c, a->format, {Format::kText, Format::kJson});
   c->add_option("-o,--output", a->output, "write the report here instead of stdout");
   c->add_option("--plot", a->plot, "also write a PNG: both trajectories (top down) and the APE along the path")
       ->check([](const std::string& v) {

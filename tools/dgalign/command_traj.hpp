@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "../common/cli.hpp"
+
 #include "dgkit/align/traj.hpp"
 
 namespace dgkit::tools::dgalign {
@@ -13,7 +15,7 @@ void add_traj(CLI::App& app);
 struct TrajArgs {
   align::SourceSpec ref, est;
   align::TrajOptions opts;
-  std::string format = "text";  // text or json
+  Format format = Format::kText;  // text or json
   std::string output;           // report file; empty: stdout
   std::string plot;             // PNG of both trajectories and the APE along the path; empty: none
 };

@@ -50,7 +50,7 @@ synth::GenerateRequest request(const Args& a) {
 
 void print_summary(const Args& a, const synth::Recipe& rc, const synth::GenerateSummary& sum, const std::string& hint) {
   const std::string format(synth::to_string(rc.format));
-  if (a.json) {
+  if (a.format == Format::kJson) {
     nlohmann::ordered_json j = {{"output", a.output},
                                 {"format", format},
                                 {"up_to_date", sum.up_to_date},
@@ -117,7 +117,7 @@ void add_generate(CLI::App& app, Args& a) {
   app.add_option("--lateral-noise", a.lateral_noise, "lane keeping: std of the lateral offset, m")->default_val(0.15);
   app.add_option("--stop-probability", a.stop_probability, "chance of a stop at each junction of the route")
       ->default_val(0.3);
-  app.add_flag("--json", a.json, "print the summary as JSON");
+  add_format(&app, a.format, {Format::kText, Format::kJson});
 }
 
 int run_generate(const Args& a) {

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include "../common/cli.hpp"
+
 namespace dgkit::tools::dgsynth {
 
 struct Args {
@@ -16,7 +18,7 @@ struct Args {
   double rate = 0.0;             // 0: the format's default
   std::string route_from, route_to, origin, env, name, start, noise = "on", side;
   double speed = 10.0, lateral_noise = 0.15, stop_probability = 0.3;
-  bool json = false;
+  Format format = Format::kText;  // summary: text or json
 };
 
 void add_generate(CLI::App& app, Args& a);
