@@ -4,6 +4,7 @@ add_library(dgkit_core
   src/checksum.cpp
   src/data_files.cpp
   src/dataset.cpp
+  src/manifest_parse.cpp
   src/error.cpp
   src/fs.cpp
   src/future.cpp
