@@ -40,6 +40,20 @@ CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const E
       ->default_str(std::string(table.name(target)));
 }
 
+// The same for a repeatable option: every value given is appended to target.
+template <class E, std::size_t N>
+CLI::Option* add_enum(CLI::App* app, const std::string& flag, std::vector<E>& target, const EnumTable<E, N>& table,
+                      const std::string& help) {
+  std::vector<std::pair<std::string, E>> map = table.spellings();
+  return app->add_option(flag, target, help)
+      ->transform(CLI::CheckedTransformer(map).description(""))
+      ->type_name("{" + [&] {
+        std::string s;
+        for (const auto& n : table.names()) s += (s.empty() ? "" : "|") + n;
+        return s;
+      }() + "}");
+}
+
 // {"dgkit_version", "command_line": [...], "options": options}
 nlohmann::json provenance(const nlohmann::json& options);
 

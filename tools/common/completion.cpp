@@ -18,9 +18,16 @@ struct Level {
   std::vector<std::pair<std::string, std::string>> choices;  // option -> space-separated values
 };
 
-// CLI::IsMember describes itself as "{a,b,c}" in the option's type name ("TEXT:{a,b,c}").
+// CLI::IsMember describes itself as "{a,b,c}" in the option's type name ("TEXT:{a,b,c}"); an
+// option of add_enum (cli.hpp) is typed "{a|b|c}".
 std::string member_values(const CLI::Option& o) {
   const std::string t = o.get_type_name();
+  if (t.size() > 2 && t.front() == '{' && t.back() == '}' && t.find(":{") == std::string::npos) {
+    std::string v = t.substr(1, t.size() - 2);
+    for (char& c : v)
+      if (c == '|') c = ' ';
+    return v;
+  }
   const auto open = t.rfind(":{"), close = t.rfind('}');
   if (open == std::string::npos || close == std::string::npos || close < open) return {};
   std::string v = t.substr(open + 2, close - open - 2);
