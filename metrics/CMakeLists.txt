@@ -3,6 +3,8 @@
 add_library(dgkit_metrics
   src/ade.cpp
   src/ade_json.cpp
+  src/ade_score.cpp
+  src/baselines.cpp
   src/compare.cpp
   src/diagnose.cpp
   src/figures.cpp

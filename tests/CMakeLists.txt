@@ -14,6 +14,7 @@ add_executable(dgkit_tests
   unit/test_kitti.cpp
   unit/test_pipeline.cpp
   unit/test_metrics.cpp
+  unit/test_metrics_stages.cpp
   unit/test_report.cpp
   unit/test_robotcar.cpp
   unit/test_carla.cpp
@@ -39,6 +40,8 @@ if(DGKIT_BUILD_ALIGN_MAP)
   target_sources(dgkit_tests PRIVATE unit/test_align_map.cpp)
   target_link_libraries(dgkit_tests PRIVATE dgkit::align_map)
 endif()
+# The metrics' stage headers (metrics/src/*_stages.hpp), tested on their own.
+target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/metrics/src)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

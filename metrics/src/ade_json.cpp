@@ -12,9 +12,6 @@ nlohmann::ordered_json num(double v) {
 
 }  // namespace
 
-std::string to_string(MinAde m) { return m == MinAde::kNuscenes ? "nuscenes" : "argoverse"; }
-std::string to_string(Miss m) { return m == Miss::kMax ? "max" : "fde"; }
-
 nlohmann::ordered_json metrics_json(const Metrics& m, bool with_ci) {
   nlohmann::ordered_json j{{"ade", num(m.ade)},
                            {"fde", num(m.fde)},

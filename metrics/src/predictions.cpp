@@ -9,17 +9,73 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
+#include "predictions_stages.hpp"
 
 namespace fs = std::filesystem;
 
 namespace dgkit::metrics {
 
+namespace detail {
+
+PredictionColumns parse_prediction_header(std::string_view line, const std::string& f) {
+  PredictionColumns c;
+  const auto cols = text::split(line, ',');
+  c.count = cols.size();
+  for (std::size_t i = 0; i < cols.size(); ++i) {
+    const auto name = text::trim(cols[i]);
+    int* slot = name == "sequence" ? &c.sequence : name == "index" ? &c.index : name == "t" ? &c.t
+              : name == "x" ? &c.x : name == "y" ? &c.y : name == "mode" ? &c.mode
+              : name == "prob" ? &c.prob : nullptr;
+    if (slot) {
+      if (*slot >= 0) throw DataError(f, 1, "column '" + std::string(name) + "' appears twice");
+      *slot = static_cast<int>(i);
+    }
+  }
+  for (auto [slot, name] : {std::pair{c.sequence, "sequence"}, {c.index, "index"}, {c.t, "t"}, {c.x, "x"},
+                            {c.y, "y"}})
+    if (slot < 0)
+      throw DataError(f, 1, std::string("missing column '") + name +
+                                "' (expected header sequence,index,t,x,y[,mode,prob])");
+  if ((c.mode < 0) != (c.prob < 0)) throw DataError(f, 1, "columns 'mode' and 'prob' go together");
+  return c;
+}
+
+void parse_prediction_row(std::string_view line, const PredictionColumns& c, const std::string& f, std::int64_t n,
+                          PredictionsBuilder& rows) {
+  const auto cols = text::split(line, ',');
+  if (cols.size() != c.count)
+    throw DataError(f, n, "expected " + std::to_string(c.count) + " fields, found " + std::to_string(cols.size()));
+  const auto field = [&](int i) { return text::trim(cols[static_cast<std::size_t>(i)]); };
+  const auto num = [&](int i, const char* name) {
+    double v;
+    if (!text::parse_double(field(i), v) || !std::isfinite(v))
+      throw DataError(f, n, std::string("column '") + name + "': expected a finite number, got '" +
+                                std::string(field(i)) + "'");
+    return v;
+  };
+  const auto integer = [&](int i, const char* name) {
+    std::int64_t v;
+    if (!text::parse_int64(field(i), v))
+      throw DataError(f, n, std::string("column '") + name + "': expected an integer, got '" +
+                                std::string(field(i)) + "'");
+    return v;
+  };
+  const std::string seq(field(c.sequence));
+  if (seq.empty()) throw DataError(f, n, "column 'sequence': empty");
+  const std::int64_t index = integer(c.index, "index");
+  const std::int64_t mode = c.modes() ? integer(c.mode, "mode") : 0;
+  const double prob = c.modes() ? num(c.prob, "prob") : 1.0;
+  const double t = num(c.t, "t"), x = num(c.x, "x"), y = num(c.y, "y");
+  rows.add(seq, index, mode, prob, t, x, y, n);
+}
+
+}  // namespace detail
+
 Predictions read_predictions(const fs::path& file) {
   const std::string f = file.string();
   const std::string body = read_file(file);
   std::optional<PredictionsBuilder> rows;
-  int c_seq = -1, c_idx = -1, c_t = -1, c_x = -1, c_y = -1, c_mode = -1, c_prob = -1;
-  std::size_t ncols = 0;
+  detail::PredictionColumns cols;
   std::size_t pos = 0;
   std::int64_t n = 0;
   while (pos < body.size()) {
@@ -30,63 +86,21 @@ Predictions read_predictions(const fs::path& file) {
     ++n;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (n == 1) {
-      const auto cols = text::split(line, ',');
-      ncols = cols.size();
-      for (std::size_t i = 0; i < cols.size(); ++i) {
-        const auto c = text::trim(cols[i]);
-        int* slot = c == "sequence" ? &c_seq : c == "index" ? &c_idx : c == "t" ? &c_t
-                  : c == "x" ? &c_x : c == "y" ? &c_y : c == "mode" ? &c_mode
-                  : c == "prob" ? &c_prob : nullptr;
-        if (slot) {
-          if (*slot >= 0) throw DataError(f, 1, "column '" + std::string(c) + "' appears twice");
-          *slot = static_cast<int>(i);
-        }
-      }
-      for (auto [slot, name] : {std::pair{c_seq, "sequence"}, {c_idx, "index"}, {c_t, "t"},
-                                {c_x, "x"}, {c_y, "y"}})
-        if (slot < 0)
-          throw DataError(f, 1, std::string("missing column '") + name +
-                                    "' (expected header sequence,index,t,x,y[,mode,prob])");
-      if ((c_mode < 0) != (c_prob < 0))
-        throw DataError(f, 1, "columns 'mode' and 'prob' go together");
-      rows.emplace(f, c_mode >= 0);
-      continue;
-    }
-    if (text::trim(line).empty()) {
+      cols = detail::parse_prediction_header(line, f);
+      rows.emplace(f, cols.modes());
+    } else if (text::trim(line).empty()) {
       if (pos >= body.size()) break;
       throw DataError(f, n, "empty line");
+    } else {
+      detail::parse_prediction_row(line, cols, f, n, *rows);
     }
-    const auto cols = text::split(line, ',');
-    if (cols.size() != ncols)
-      throw DataError(f, n, "expected " + std::to_string(ncols) + " fields, found " +
-                                std::to_string(cols.size()));
-    const auto num = [&](int c, const char* name) {
-      double v;
-      const auto tok = text::trim(cols[static_cast<std::size_t>(c)]);
-      if (!text::parse_double(tok, v) || !std::isfinite(v))
-        throw DataError(f, n, std::string("column '") + name + "': expected a finite number, got '" +
-                                  std::string(tok) + "'");
-      return v;
-    };
-    const auto integer = [&](int c, const char* name) {
-      std::int64_t v;
-      const auto tok = text::trim(cols[static_cast<std::size_t>(c)]);
-      if (!text::parse_int64(tok, v))
-        throw DataError(f, n, std::string("column '") + name + "': expected an integer, got '" +
-                                  std::string(tok) + "'");
-      return v;
-    };
-    const std::string seq(text::trim(cols[static_cast<std::size_t>(c_seq)]));
-    if (seq.empty()) throw DataError(f, n, "column 'sequence': empty");
-    const std::int64_t index = integer(c_idx, "index");
-    const bool modes = c_mode >= 0;
-    const std::int64_t mode = modes ? integer(c_mode, "mode") : 0;
-    const double prob = modes ? num(c_prob, "prob") : 1.0;
-    const double t = num(c_t, "t"), x = num(c_x, "x"), y = num(c_y, "y");
-    rows->add(seq, index, mode, prob, t, x, y, n);
   }
   if (n == 0) throw DataError(f, 0, "empty file (expected a header line)");
   return rows->finish();
+}
+
+bool more_probable(const PredictionSample& a, const PredictionSample& b) {
+  return a.prob > b.prob || (a.prob == b.prob && a.mode < b.mode);
 }
 
 PredictionsBuilder::PredictionsBuilder(std::string name, bool has_modes) {

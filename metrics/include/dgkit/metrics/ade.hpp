@@ -7,12 +7,16 @@
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
+#include "dgkit/core/enum_table.hpp"
 #include "dgkit/core/future.hpp"
 #include "dgkit/metrics/predictions.hpp"
 
 namespace dgkit::metrics {
 
 enum class GroupBy { kNone, kEnv, kSequence, kTurn };
+inline constexpr auto kGroupBys = make_enum_table<GroupBy>(
+    {{GroupBy::kNone, "none"}, {GroupBy::kEnv, "env"}, {GroupBy::kSequence, "sequence"}, {GroupBy::kTurn, "turn"}});
+// kGroupBys' names, and "" for none.
 bool parse_group_by(const std::string& s, GroupBy& out);
 std::string to_string(GroupBy g);
 
@@ -21,15 +25,33 @@ enum class Mask {
   kValid,  // mean over valid points only; a sample whose last point is invalid is skipped
   kL5kit,  // invalid points count as zero error and the mean divides by all points (l5kit)
 };
+inline constexpr auto kMasks = make_enum_table<Mask>({{Mask::kValid, "valid"}, {Mask::kL5kit, "l5kit"}});
 bool parse_mask(const std::string& s, Mask& out);
 std::string to_string(Mask m);
 
 // minADE_k convention: the ADE of the mode with the smallest final error (Argoverse) or the
 // smallest ADE over modes (nuScenes).
 enum class MinAde { kArgoverse, kNuscenes };
+inline constexpr auto kMinAdes =
+    make_enum_table<MinAde>({{MinAde::kArgoverse, "argoverse"}, {MinAde::kNuscenes, "nuscenes"}});
+std::string to_string(MinAde m);
 // Miss: the best mode's final error (fde) or its largest point error (max, nuScenes) over
 // the threshold.
 enum class Miss { kFde, kMax };
+inline constexpr auto kMisses = make_enum_table<Miss>({{Miss::kFde, "fde"}, {Miss::kMax, "max"}});
+std::string to_string(Miss m);
+
+// The classes of dgkit::turn_class (core/future.hpp), in the order --by turn numbers its groups.
+enum class TurnClass { kLeft, kRight, kStraight, kUnknown };
+inline constexpr auto kTurnClasses = make_enum_table<TurnClass>({{TurnClass::kLeft, "left"},
+                                                                 {TurnClass::kRight, "right"},
+                                                                 {TurnClass::kStraight, "straight"},
+                                                                 {TurnClass::kUnknown, "unknown"}});
+
+// Why a predicted frame is not scored (the keys of Metrics::skipped_by_reason).
+enum class SkipReason { kFutureIncomplete, kNoValidFuture };
+inline constexpr auto kSkipReasons = make_enum_table<SkipReason>(
+    {{SkipReason::kFutureIncomplete, "future_incomplete"}, {SkipReason::kNoValidFuture, "no_valid_future"}});
 
 struct EvalOptions {
   FutureOptions future;             // ground-truth query times and gap tolerance
@@ -42,6 +64,7 @@ struct EvalOptions {
   double turn_threshold_rad = kTurnThresholdRad;  // |heading change over the horizon| above: left/right
   int bootstrap = 0;                   // resamples for 95 % intervals (0: none)
   std::uint64_t seed = 1;              // bootstrap seed
+  // "" when valid, else "field = value: rule" (the future's own check as core words it).
   std::string check() const;
 };
 
@@ -93,8 +116,8 @@ struct EvalReport {
   std::int64_t frames_without_prediction = 0;
 };
 
-// Scores every predicted frame. Throws DataError(file, line) for a point whose t matches no
-// query time, a frame not in the dataset, or an index out of range.
+// Scores every predicted frame. Throws OptionError for invalid options, DataError(file, line)
+// for a point whose t matches no query time, a frame not in the dataset, or an index out of range.
 EvalReport evaluate(const Dataset& ds, const Predictions& preds, const EvalOptions& opts);
 
 // turn_class (the class of a ground-truth future, --by turn) is dgkit::turn_class of
@@ -110,10 +133,18 @@ Predictions predict_constant_velocity(const Dataset& ds, const FutureOptions& fu
 Predictions predict_constant_acceleration(const Dataset& ds, const FutureOptions& future,
                                           double accel_window_s = kAccelWindowS);
 
-// The built-in baselines by name: "cv" or "ca"; UsageError naming the known ones otherwise.
+// The built-in baselines.
+enum class Baseline { kCv, kCa };
+inline constexpr auto kBaselines = make_enum_table<Baseline>({{Baseline::kCv, "cv"}, {Baseline::kCa, "ca"}});
+inline constexpr const char* kBaselineNames = "cv (constant velocity) or ca (constant acceleration)";
+Predictions predict_baseline(const Dataset& ds, Baseline b, const FutureOptions& future,
+                             double accel_window_s = kAccelWindowS);
+// By name (kBaselines); OptionError "baseline = NAME: expected ..." for another name.
 Predictions predict_baseline(const Dataset& ds, const std::string& name, const FutureOptions& future,
                              double accel_window_s = kAccelWindowS);
 bool is_baseline(const std::string& name);
-inline constexpr const char* kBaselineNames = "cv (constant velocity) or ca (constant acceleration)";
+
+// How the metrics read a dataset: frames.csv only (its checksum is verified), no image checks.
+ReadOptions metrics_read_options();
 
 }  // namespace dgkit::metrics

@@ -16,7 +16,4 @@ nlohmann::ordered_json metrics_json(const Metrics& m, bool with_ci);
 nlohmann::ordered_json ade_json(const EvalReport& r, const EvalOptions& eo, const std::string& dataset,
                                 const std::string& predictions);
 
-std::string to_string(MinAde m);  // argoverse | nuscenes
-std::string to_string(Miss m);    // fde | max
-
 }  // namespace dgkit::metrics

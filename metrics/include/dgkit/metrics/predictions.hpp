@@ -25,6 +25,10 @@ struct PredictionSample {
   std::vector<PredictionPoint> points;  // sorted by t
 };
 
+// True when a is the more probable mode of a frame: a higher prob, on a tie the lower mode (the
+// "most probable mode" of the single-mode metrics and of the figures).
+bool more_probable(const PredictionSample& a, const PredictionSample& b);
+
 struct Predictions {
   std::string file;  // for messages
   bool has_modes = false;
