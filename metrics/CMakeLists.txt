@@ -9,6 +9,8 @@ add_library(dgkit_metrics
   src/diagnose.cpp
   src/figures.cpp
   src/plot.cpp
+  src/plot_chart.cpp
+  src/plot_overlay.cpp
   src/predictions.cpp
   src/report.cpp)
 add_library(dgkit::metrics ALIAS dgkit_metrics)
