@@ -3,11 +3,15 @@
 add_library(dgkit_metrics
   src/ade.cpp
   src/ade_json.cpp
+  src/ade_report.cpp
   src/ade_score.cpp
   src/baselines.cpp
   src/compare.cpp
+  src/compare_render.cpp
   src/diagnose.cpp
+  src/diagnose_render.cpp
   src/figures.cpp
+  src/figures_overlay.cpp
   src/plot.cpp
   src/plot_chart.cpp
   src/plot_overlay.cpp

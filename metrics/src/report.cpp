@@ -25,6 +25,13 @@ std::string base64(std::span<const std::uint8_t> bytes) {
   return out;
 }
 
+ReportRun parse_report_run(const std::string& spec) {
+  const auto parts = text::split(spec, ',');
+  if (parts.size() != 4) return {parse_run_spec(spec), {}};
+  if (parts[3].empty()) throw UsageError("run '" + spec + "': empty CONFIG.json");
+  return {parse_run_spec(spec.substr(0, spec.rfind(','))), std::string(parts[3])};
+}
+
 std::string find_run_config(const RunSpec& run) {
   const fs::path dir = fs::absolute(run.predictions).parent_path();
   for (const fs::path& p : {dir / "config.json", dir.parent_path() / "config.json"})
@@ -156,53 +163,59 @@ code{font-size:90%}
 </style>
 )";
 
-}  // namespace
-
-std::string render_report(const std::vector<ReportRun>& runs, const ReportOptions& opts) {
-  for (const auto& m : opts.metrics)
-    if (!is_table_metric(m)) throw UsageError("--metric: '" + m + "' is not a table metric");
-  std::vector<RunSpec> specs;
-  for (const auto& r : runs) specs.push_back(r.spec);
-  const ScoredRuns scored = score_runs(specs, opts.eval);
-  const auto& eo = opts.eval;
-
-  html out = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + esc(opts.title) +
-             "</title>\n" + kStyle + "</head>\n<body>\n<h1>" + esc(opts.title) + "</h1>\n";
-  out += "<p id=\"settings\">dgkit " + esc(kVersion) + "; ground truth: " + std::to_string(eo.future.points) +
+// The settings paragraph: version, ground truth, conventions, bootstrap.
+html settings(const EvalOptions& eo) {
+  return "<p id=\"settings\">dgkit " + esc(kVersion) + "; ground truth: " + std::to_string(eo.future.points) +
          " points over " + esc(text::format_double(eo.future.horizon_s)) + " s (max gap " +
          esc(text::format_double(eo.future.max_gap_s)) + " s); mask: " + esc(to_string(eo.mask)) +
-         "; minADE: " + (eo.minade == MinAde::kArgoverse ? "argoverse" : "nuscenes") +
-         "; miss: " + (eo.miss == Miss::kFde ? "fde" : "max") + " &gt; " + esc(text::format_double(eo.miss_threshold_m)) +
-         " m; " + (eo.bootstrap > 0 ? "95 % percentile bootstrap intervals, " + std::to_string(eo.bootstrap) +
-                                          " resamples, seed " + std::to_string(eo.seed)
-                                    : std::string("no bootstrap intervals")) +
+         "; minADE: " + to_string(eo.minade) + "; miss: " + to_string(eo.miss) + " &gt; " +
+         esc(text::format_double(eo.miss_threshold_m)) + " m; " +
+         (eo.bootstrap > 0 ? "95 % percentile bootstrap intervals, " + std::to_string(eo.bootstrap) +
+                                 " resamples, seed " + std::to_string(eo.seed)
+                           : std::string("no bootstrap intervals")) +
          ". Metric definitions: docs/dgeval.md.</p>\n";
+}
 
-  out += "<h2 id=\"comparison\">Cross-domain comparison</h2>\n";
-  std::vector<CompareTable> tables;
-  for (const auto& m : opts.metrics) {
-    tables.push_back(make_table(scored, m, opts.train_domains));
-    out += render_table(tables.back(), "html");
-  }
-
-  out += "<h2 id=\"per-domain\">Per run and domain</h2>\n";
-  for (std::size_t i = 0; i < scored.runs.size(); ++i) out += run_domain_table(i, scored.runs[i], scored.reports[i]);
-
-  out += "<h2 id=\"figures\">Figures</h2>\n";
+// The figures section: horizon curves and a bar chart per table.
+html figures(const ScoredRuns& scored, const std::vector<CompareTable>& tables) {
+  html out = "<h2 id=\"figures\">Figures</h2>\n";
   out += img(horizon_figure(scored, false), "fig-horizon", "Error against horizon per method");
   out += img(horizon_figure(scored, true), "fig-horizon-domains", "Error against horizon per method and domain");
   for (const auto& t : tables)
     out += img(domain_figure(t), "fig-domains-" + t.metric, t.metric + " per test domain, a bar per method");
+  return out;
+}
 
-  if (opts.diagnostics) {
-    std::vector<const Dataset*> dss;
-    for (const auto& [name, ds] : scored.datasets) dss.push_back(&ds);
-    const Diagnostics dg = diagnose(dss, opts.diagnose);
-    out += "<h2 id=\"diagnostics-section\">Domain-shift diagnostics</h2>\n" + render_diagnostics(dg, "html");
-    for (const char* w : {"speed", "curvature", "turns"})
-      out += img(diagnostics_figure(dg, w), std::string("fig-diag-") + w, std::string(w) + " per domain");
+// The diagnostics section of every dataset the runs read.
+html diagnostics(const ScoredRuns& scored, const DiagnoseOptions& opts) {
+  std::vector<const Dataset*> dss;
+  for (const auto& [name, ds] : scored.datasets) dss.push_back(&ds);
+  const Diagnostics dg = diagnose(dss, opts);
+  html out = "<h2 id=\"diagnostics-section\">Domain-shift diagnostics</h2>\n" + render_diagnostics_html(dg);
+  for (const auto& [w, which] : kDiagnosticsFigures.spellings())
+    out += img(diagnostics_figure(dg, which), "fig-diag-" + w, w + " per domain");
+  return out;
+}
+
+}  // namespace
+
+std::string render_report(const std::vector<ReportRun>& runs, const ReportOptions& opts) {
+  std::vector<RunSpec> specs;
+  for (const auto& r : runs) specs.push_back(r.spec);
+  const ScoredRuns scored = score_runs(specs, opts.eval);
+
+  html out = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + esc(opts.title) +
+             "</title>\n" + kStyle + "</head>\n<body>\n<h1>" + esc(opts.title) + "</h1>\n" + settings(opts.eval);
+  out += "<h2 id=\"comparison\">Cross-domain comparison</h2>\n";
+  std::vector<CompareTable> tables;
+  for (const auto m : opts.metrics) {
+    tables.push_back(make_table(scored, m, opts.train_domains));
+    out += render_table_html(tables.back());
   }
-
+  out += "<h2 id=\"per-domain\">Per run and domain</h2>\n";
+  for (std::size_t i = 0; i < scored.runs.size(); ++i) out += run_domain_table(i, scored.runs[i], scored.reports[i]);
+  out += figures(scored, tables);
+  if (opts.diagnostics) out += diagnostics(scored, opts.diagnose);
   out += "<h2 id=\"datasets\">Datasets</h2>\n";
   std::size_t di = 0;
   for (const auto& [name, ds] : scored.datasets) out += dataset_summary(di++, name, ds);

@@ -257,7 +257,7 @@ TEST(Diagnose, CurvatureOfAKnownCircleAndOptionChecks) {
   EXPECT_TRUE(std::isnan(future_curvature(f, 10.0)));  // path shorter than min_path
   DiagnoseOptions o;
   o.image_every = 0;
-  EXPECT_NE(o.check().find("--image-every"), std::string::npos);
+  EXPECT_EQ(o.check(), "image_every = 0: expected a positive frame stride");  // the field, not a flag
 }
 
 TEST(Report, Base64HtmlTableAndConfigDiscovery) {

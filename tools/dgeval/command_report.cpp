@@ -32,7 +32,10 @@ void add_report(CLI::App& app) {
     check_common(*a);
     ro->eval = to_eval_options(*a);
     ro->train_domains = {train->begin(), train->end()};
-    if (!mets->empty()) ro->metrics = *mets;
+    if (!mets->empty()) {
+      ro->metrics.clear();
+      for (const auto& m : *mets) ro->metrics.push_back(metrics::parse_table_metric(m));
+    }
     ro->diagnostics = !*no_diag;
     ro->diagnose.future = ro->eval.future;
     ro->diagnose.turn_threshold_rad = ro->eval.turn_threshold_rad;

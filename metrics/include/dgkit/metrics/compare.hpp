@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dgkit/core/enum_table.hpp"
 #include "dgkit/metrics/ade.hpp"
 
 namespace dgkit::metrics {
@@ -22,6 +23,18 @@ struct RunSpec {
 RunSpec parse_run_spec(const std::string& spec);
 
 // The metrics a table can show (lower is better for all).
+enum class TableMetric { kAde, kFde, kLongErr, kLatErr, kMinade, kMinfde, kMissRate, kBrierMinfde };
+inline constexpr auto kTableMetrics = make_enum_table<TableMetric>(
+    {{TableMetric::kAde, "ade"}, {TableMetric::kFde, "fde"}, {TableMetric::kLongErr, "long_err"},
+     {TableMetric::kLatErr, "lat_err"}, {TableMetric::kMinade, "minade"}, {TableMetric::kMinfde, "minfde"},
+     {TableMetric::kMissRate, "miss_rate"}, {TableMetric::kBrierMinfde, "brier_minfde"}});
+// Its caption and axis title ("ADE [m]", "miss rate").
+std::string metric_title(TableMetric metric);
+double metric_value(const Metrics& m, TableMetric metric);
+Interval metric_ci(const Metrics& m, TableMetric metric);  // NaN for the metrics without intervals
+// A kTableMetrics name; OptionError "FIELD = NAME: expected ade, fde, ..." otherwise.
+TableMetric parse_table_metric(const std::string& name, const std::string& field = "metric");
+// By name (NaN for a name that is no table metric).
 bool is_table_metric(const std::string& metric);
 double metric_value(const Metrics& m, const std::string& metric);
 Interval metric_ci(const Metrics& m, const std::string& metric);
@@ -33,7 +46,7 @@ struct CompareCell {
 };
 
 struct CompareTable {
-  std::string metric;                   // e.g. "ade"
+  std::string metric;                   // a kTableMetrics name, e.g. "ade"
   std::vector<std::string> methods;     // in order of first appearance
   std::vector<std::string> domains;     // sorted environment labels
   std::set<std::string> train_domains;  // marked columns
@@ -52,17 +65,30 @@ struct ScoredRuns {
 ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts);
 
 // The table of already scored runs; a (method, domain) pair given twice is a UsageError.
+CompareTable make_table(const ScoredRuns& scored, TableMetric metric, const std::set<std::string>& train_domains);
 CompareTable make_table(const ScoredRuns& scored, const std::string& metric,
-                        const std::set<std::string>& train_domains);
+                        const std::set<std::string>& train_domains);  // parse_table_metric
 
 // Scores every run per environment and tabulates `metric` (score_runs + make_table).
+CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts, TableMetric metric,
+                          const std::set<std::string>& train_domains);
 CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts,
                           const std::string& metric, const std::set<std::string>& train_domains);
 
 // Escapes & < > " ' for HTML text and attribute values.
 std::string html_escape(const std::string& s);
 
-// format: text | md | csv | json | latex | html (a <table id="compare-METRIC"> element)
+// The formats of dgeval compare.
+enum class TableFormat { kText, kMd, kCsv, kJson, kLatex };
+inline constexpr auto kTableFormats = make_enum_table<TableFormat>({{TableFormat::kText, "text"},
+                                                                   {TableFormat::kMd, "md"},
+                                                                   {TableFormat::kCsv, "csv"},
+                                                                   {TableFormat::kJson, "json"},
+                                                                   {TableFormat::kLatex, "latex"}});
+std::string render_table(const CompareTable& t, TableFormat format);
+// The report's <table class="compare" id="compare-METRIC"> element.
+std::string render_table_html(const CompareTable& t);
+// format: a kTableFormats name or html; OptionError "format = NAME: ..." otherwise.
 std::string render_table(const CompareTable& t, const std::string& format);
 
 }  // namespace dgkit::metrics

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
+#include "dgkit/core/enum_table.hpp"
 #include "dgkit/core/future.hpp"
 
 namespace dgkit::metrics {
@@ -21,6 +22,7 @@ struct DiagnoseOptions {
   double curvature_bin = 0.01;         // histogram bin width (1/m)
   double min_path_m = 1.0;             // shorter futures have no curvature (standing still)
   std::string routemaps = "default";   // route-map set (DATASET/routemaps/<name>/index.csv)
+  // "" when valid, else "field = value: rule" (the future's own check as core words it).
   std::string check() const;
 };
 
@@ -59,7 +61,11 @@ struct Diagnostics {
   std::vector<DomainDiagnostics> domains;  // sorted by env
 };
 
-// Reads every sampled image and crop; throws DataError naming a file that cannot be read.
+// Share of the domain's frames in a turn class (a kTurnClasses name); 0 without frames.
+double turn_share(const DomainDiagnostics& d, const std::string& turn_class);
+
+// Reads every sampled image and crop; throws OptionError for invalid options, DataError naming
+// a file that cannot be read.
 Diagnostics diagnose(const std::vector<const Dataset*>& datasets, const DiagnoseOptions& opts);
 
 // Curvature of one future: |yaw at the last valid point| / polyline length from the ego origin
@@ -67,7 +73,14 @@ Diagnostics diagnose(const std::vector<const Dataset*>& datasets, const Diagnose
 // min_path_m.
 double future_curvature(const std::vector<FuturePoint>& future, double min_path_m);
 
-// format: text | json | csv (csv: one row per domain, histograms left out) | html
+// The formats of dgeval diagnose (csv: one row per domain, histograms left out).
+enum class DiagnosticsFormat { kText, kJson, kCsv };
+inline constexpr auto kDiagnosticsFormats = make_enum_table<DiagnosticsFormat>(
+    {{DiagnosticsFormat::kText, "text"}, {DiagnosticsFormat::kJson, "json"}, {DiagnosticsFormat::kCsv, "csv"}});
+std::string render_diagnostics(const Diagnostics& d, DiagnosticsFormat format);
+// The report's <table class="diagnostics" id="diagnostics"> element.
+std::string render_diagnostics_html(const Diagnostics& d);
+// format: a kDiagnosticsFormats name or html; OptionError "format = NAME: ..." otherwise.
 std::string render_diagnostics(const Diagnostics& d, const std::string& format);
 
 }  // namespace dgkit::metrics

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "dgkit/core/enum_table.hpp"
 #include "dgkit/metrics/compare.hpp"
 #include "dgkit/metrics/diagnose.hpp"
 #include "dgkit/metrics/plot.hpp"
@@ -25,8 +26,14 @@ Figure horizon_figure(const ScoredRuns& runs, bool by_domain);
 // intervals as error bars where the table has them. CSV: method,domain,metric,value,ci_lo,ci_hi,scored.
 Figure domain_figure(const CompareTable& table);
 
-// Diagnostics: "speed" or "curvature" (share of frames per histogram bin, a line per domain),
-// "turns" (share of each turn class, bars per domain). CSV: env,bin_lo,bin_hi,share or env,class,share.
+// Diagnostics: speed or curvature (share of frames per histogram bin, a line per domain), turns
+// (share of each turn class, bars per domain). CSV: env,bin_lo,bin_hi,share or env,class,share.
+enum class DiagnosticsFigure { kSpeed, kCurvature, kTurns };
+inline constexpr auto kDiagnosticsFigures = make_enum_table<DiagnosticsFigure>(
+    {{DiagnosticsFigure::kSpeed, "speed"}, {DiagnosticsFigure::kCurvature, "curvature"},
+     {DiagnosticsFigure::kTurns, "turns"}});
+Figure diagnostics_figure(const Diagnostics& d, DiagnosticsFigure which);
+// which: a kDiagnosticsFigures name; OptionError "which = NAME: ..." otherwise.
 Figure diagnostics_figure(const Diagnostics& d, const std::string& which);
 
 struct OverlayRequest {
@@ -39,7 +46,8 @@ struct OverlayRequest {
 };
 // Camera image | route-map crop with the ground-truth future (black) and every method's modes
 // (the most probable solid, others dashed) | top-down axes. CSV: source,mode,prob,t,x,y.
-// Throws UsageError for a frame not in the dataset, DataError for an unreadable image or crop.
+// Throws OptionError (sequence, index) for a frame not in the dataset, DataError for an
+// unreadable image or crop.
 Figure overlay_figure(const OverlayRequest& r);
 
 // Writes FILE.png and the CSV beside it (FILE.csv), both atomically.

@@ -19,11 +19,15 @@ struct ReportRun {
   std::string config;  // dgtrain config.json of the run; empty: discovered (find_run_config)
 };
 
+// Parses "METHOD,DATASET,PREDICTIONS.csv[,CONFIG.json]"; throws UsageError naming the spec.
+ReportRun parse_report_run(const std::string& spec);
+
 struct ReportOptions {
   std::string title = "dgeval report";
   EvalOptions eval;                         // by is forced to env
   std::set<std::string> train_domains;      // marked columns
-  std::vector<std::string> metrics{"ade", "fde", "minade", "minfde", "miss_rate"};
+  std::vector<TableMetric> metrics{TableMetric::kAde, TableMetric::kFde, TableMetric::kMinade, TableMetric::kMinfde,
+                                   TableMetric::kMissRate};
   bool diagnostics = true;                  // the diagnostics section (reads images and crops)
   DiagnoseOptions diagnose;
 };

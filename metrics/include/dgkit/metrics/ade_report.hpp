@@ -1,0 +1,39 @@
+#pragma once
+// The report of `dgeval ade` (docs/dgeval.md, "Output"): a table, CSV or the JSON of ade_json.hpp.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dgkit/core/enum_table.hpp"
+#include "dgkit/metrics/ade.hpp"
+
+namespace dgkit::metrics {
+
+enum class AdeFormat { kTable, kJson, kCsv };
+inline constexpr auto kAdeFormats =
+    make_enum_table<AdeFormat>({{AdeFormat::kTable, "table"}, {AdeFormat::kJson, "json"}, {AdeFormat::kCsv, "csv"}});
+
+// The report of r (scored with eo) in format; dataset and predictions are the names to print.
+std::string render_ade(const EvalReport& r, const EvalOptions& eo, AdeFormat format, const std::string& dataset,
+                       const std::string& predictions);
+
+// The rows of a report: "all", then "BY=GROUP" per group in key order.
+std::vector<std::pair<std::string, const Metrics*>> ade_rows(const EvalReport& r);
+
+// group,ade,fde,...,k (and ade_lo,ade_hi,fde_lo,fde_hi with bootstrap intervals); empty fields
+// for values that are not finite.
+std::string ade_csv(const EvalReport& r, const EvalOptions& eo);
+
+// The table: a header naming the predictions, dataset, future and mask; a row per group (the
+// multi-modal columns when k > 1, the intervals with bootstrap); the k/miss conventions; skip
+// reasons and frames without a prediction.
+std::string ade_table(const EvalReport& r, const EvalOptions& eo, const std::string& dataset,
+                      const std::string& predictions);
+
+// A row of the table (without the newline).
+std::string ade_table_row(const std::string& group, const Metrics& m, bool multi, bool ci);
+
+// "1.234" (3 decimals), "-" when not finite.
+std::string ade_number(double v);
+
+}  // namespace dgkit::metrics
