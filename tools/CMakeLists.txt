@@ -20,8 +20,8 @@ if(DGKIT_BUILD_RASTERIZE)  # validate checks route-map crop sets (packed ones in
   target_compile_definitions(dgconvert PRIVATE DGKIT_HAVE_RASTERIZE)
 endif()
 
-add_executable(dgeval dgeval/main.cpp dgeval/command_plot.cpp dgeval/command_report.cpp
-  dgeval/command_diagnose.cpp)
+add_executable(dgeval dgeval/main.cpp dgeval/command_ade.cpp dgeval/command_compare.cpp dgeval/command_predict.cpp
+  dgeval/command_plot.cpp dgeval/command_report.cpp dgeval/command_diagnose.cpp)
 target_link_libraries(dgeval PRIVATE dgkit_cli dgkit::metrics dgkit_warnings)
 list(APPEND DGKIT_TOOLS dgeval)
 

@@ -68,7 +68,53 @@ dgkit_cli_test(NAME eval.usage.pred_and_baseline
 dgkit_cli_test(NAME eval.usage.bad_by
   SETUP "${MAKE_DS}"
   COMMAND ${DGE} --ade --dataset ds --baseline cv --by weather
-  EXIT 2 STDERR_MATCH "--by: expected env, sequence, turn or none, got 'weather'")
+  EXIT 2 STDERR_MATCH "--by: Check weather value in {none->0,env->1,sequence->2,turn->3}")
+
+# An invalid option value is named by its flag (the library names the options field).
+dgkit_cli_test(NAME eval.usage.bad_turn_deg
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} ade --dataset ds --baseline cv --turn-deg -5
+  EXIT 2 STDERR_MATCH "^dgeval: error: --turn-deg = -5: expected a positive angle\n$")
+
+dgkit_cli_test(NAME eval.usage.bad_accel_window
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} predict --baseline ca --accel-window 11 --dataset ds -o p.csv
+  EXIT 2 STDERR_MATCH "^dgeval: error: --accel-window = 11: must be in \\(0, 10\\] s\n$")
+
+dgkit_cli_test(NAME eval.usage.bad_bootstrap
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} compare CV,ds,p.csv --bootstrap -1
+  EXIT 2 STDERR_MATCH "^dgeval: error: --bootstrap = -1: expected 0..100000 resamples\n$")
+
+# `dgeval ade` and its alias `dgeval --ade` (tests/cli/ade_alias.sh): the same exit code, stdout
+# and stderr byte for byte.
+set(ALIAS sh @SRC@/tests/cli/ade_alias.sh @BIN@/dgeval)
+set(P_MODES "${MAKE_DS}file(WRITE @WORK@/m.csv \"sequence,index,t,x,y,mode,prob\\n2011_09_26_drive_0000_sync,0,3,9,0,0,0.6\\n2011_09_26_drive_0000_sync,0,3,8,1,1,0.4\\n2011_09_26_drive_0000_sync,1,3,2,0,0,1\\n\")")
+dgkit_cli_test(NAME eval.ade_alias.table SETUP "${MAKE_DS}"
+  COMMAND ${ALIAS} --dataset ds --baseline cv --by env
+  STDOUT_MATCH "^same: exit 0, [0-9]+ bytes of stdout, 0 of stderr\n$")
+dgkit_cli_test(NAME eval.ade_alias.json_bootstrap SETUP "${MAKE_DS}"
+  COMMAND ${ALIAS} --dataset ds --baseline ca --by turn --format json --bootstrap 20
+  STDOUT_MATCH "^same: exit 0, [0-9]+ bytes of stdout, 0 of stderr\n$")
+dgkit_cli_test(NAME eval.ade_alias.csv_modes SETUP "${P_MODES}"
+  COMMAND ${ALIAS} --dataset ds --pred m.csv --format csv --by sequence --minade nuscenes --miss max --mask l5kit
+  STDOUT_MATCH "^same: exit 0, [0-9]+ bytes of stdout, 0 of stderr\n$")
+dgkit_cli_test(NAME eval.ade_alias.table_modes_to_file SETUP "${P_MODES}"
+  COMMAND sh -c "sh @SRC@/tests/cli/ade_alias.sh @BIN@/dgeval --dataset ds --pred m.csv --bootstrap 10 -o out.txt && test -s out.txt"
+  STDOUT_MATCH "^same: exit 0, 0 bytes of stdout, 0 of stderr\n$")
+dgkit_cli_test(NAME eval.ade_alias.bad_data SETUP "${P_BAD_T}"
+  COMMAND ${ALIAS} --dataset ds --pred p.csv
+  STDOUT_MATCH "^same: exit 1, 0 bytes of stdout, [0-9]+ of stderr\n$")
+dgkit_cli_test(NAME eval.ade_alias.bad_value SETUP "${MAKE_DS}"
+  COMMAND ${ALIAS} --dataset ds --baseline cv --t-tolerance 0
+  STDOUT_MATCH "^same: exit 2, 0 bytes of stdout, [0-9]+ of stderr\n$")
+dgkit_cli_test(NAME eval.ade_subcommand.pred_and_baseline
+  SETUP "${MAKE_DS}"
+  COMMAND ${DGE} ade --dataset ds --baseline cv --pred x.csv
+  EXIT 2 STDERR_MATCH "^dgeval: error: ade needs exactly one of --pred FILE or --baseline cv\\|ca\n$")
+dgkit_cli_test(NAME eval.ade_subcommand.needs_dataset
+  COMMAND ${DGE} ade --baseline cv
+  EXIT 2 STDERR_MATCH "--dataset is required")
 
 # compare: two methods on two domains (the sample converted twice with different labels).
 set(TWO_DOMAINS "execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/sun --env sunny OUTPUT_QUIET)

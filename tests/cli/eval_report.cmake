@@ -27,7 +27,7 @@ dgkit_cli_test(NAME eval.plot_overlay.broken_crop_geometry
 
 dgkit_cli_test(NAME eval.plot_overlay.frame_not_in_dataset SETUP "${TWO_DOMAINS}"
   COMMAND ${DGE} plot overlay --dataset sun --sequence 2011_09_26_drive_0000_sync --index 154 -o o.png
-  EXIT 2 STDERR_MATCH "--index: frame 154 is not in sequence '2011_09_26_drive_0000_sync' \\(154 frames\\)")
+  EXIT 2 STDERR_MATCH "--index = 154: not a frame of sequence '2011_09_26_drive_0000_sync' \\(154 frames\\)")
 
 dgkit_cli_test(NAME eval.plot.not_png SETUP "${TWO_DOMAINS}"
   COMMAND ${DGE} plot horizon CV,sun,cv_sun.csv -o h.jpg
@@ -61,7 +61,7 @@ dgkit_cli_test(NAME eval.diagnose_csv SETUP "${TWO_DOMAINS}"
 
 dgkit_cli_test(NAME eval.diagnose.bad_stride
   COMMAND ${DGE} diagnose --dataset x --image-every 0
-  EXIT 2 STDERR_MATCH "--image-every: expected a positive frame stride")
+  EXIT 2 STDERR_MATCH "--image-every = 0: expected a positive frame stride")
 
 # Real route-map crops (dgraster batch on the Oxford synthetic drive, 2 Hz, 4x2 black images):
 # the overlay reads the crop and its geometry, diagnose the occupancy; black images have

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "../common/cli.hpp"
-#include "common.hpp"
+#include "commands.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/metrics/figures.hpp"
 
@@ -12,17 +12,15 @@ namespace dgkit::tools::dgeval {
 
 namespace {
 
-ReadOptions light() {
-  ReadOptions ro;
-  ro.verify_checksums = false;
-  ro.check_images = false;
-  return ro;
-}
-
 void done(const std::string& png, const metrics::Figure& f) {
   std::filesystem::path csv = png;
   csv.replace_extension(".csv");
   std::cout << "wrote " << png << " (" << f.png.size() << " bytes) and " << csv.string() << "\n";
+}
+
+void write_and_report(const std::string& png, const metrics::Figure& f) {
+  metrics::write_figure(png, f);
+  done(png, f);
 }
 
 std::vector<metrics::RunSpec> specs_of(const std::vector<std::string>& runs) {
@@ -36,120 +34,129 @@ void check_png_name(const std::string& out) {
     throw UsageError("-o: expected a file name ending in .png (the CSV goes beside it), got '" + out + "'");
 }
 
+// "METHOD=PREDICTIONS.csv" of --pred, read.
+std::pair<std::string, metrics::Predictions> read_method_predictions(const std::string& p) {
+  const auto eq = p.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
+    throw UsageError("--pred '" + p + "': expected METHOD=PREDICTIONS.csv");
+  return {p.substr(0, eq), metrics::read_predictions(p.substr(eq + 1))};
+}
+
+struct RunsArgs {
+  std::vector<std::string> runs;
+  std::string output;
+  MetricArgs metric;
+};
+
+void add_runs_options(CLI::App* c, RunsArgs* a) {
+  c->add_option("runs", a->runs, "runs as METHOD,DATASET,PREDICTIONS.csv")->required();
+  c->add_option("-o,--output", a->output, "PNG to write (FILE.csv beside it)")->required();
+}
+
+void add_horizon(CLI::App* plot) {
+  auto a = std::make_shared<RunsArgs>();
+  auto by_domain = std::make_shared<bool>(false);
+  CLI::App* c = plot->add_subcommand("horizon", "error against horizon, a line per method");
+  add_runs_options(c, a.get());
+  c->add_flag("--by-domain", *by_domain, "a line per method and domain (environment)");
+  add_eval_options(c, &a->metric);
+  c->callback([a, by_domain] {
+    const metrics::EvalOptions eo = eval_options(a->metric);
+    check_png_name(a->output);
+    write_and_report(a->output, metrics::horizon_figure(metrics::score_runs(specs_of(a->runs), eo), *by_domain));
+  });
+}
+
+void add_domains(CLI::App* plot) {
+  auto a = std::make_shared<RunsArgs>();
+  a->metric.eval.bootstrap = 1000;
+  auto train = std::make_shared<std::vector<std::string>>();
+  auto metric = std::make_shared<metrics::TableMetric>(metrics::TableMetric::kAde);
+  CLI::App* c = plot->add_subcommand("domains", "a metric per domain, bars per method, 95 % intervals");
+  add_runs_options(c, a.get());
+  add_enum(c, "--metric", *metric, metrics::kTableMetrics,
+           "ade, fde, long_err, lat_err, minade, minfde, miss_rate or brier_minfde");
+  c->add_option("--train-env", *train, "training domain(s), marked (repeatable)");
+  add_eval_options(c, &a->metric);
+  c->callback([a, train, metric] {
+    const metrics::EvalOptions eo = eval_options(a->metric);
+    check_png_name(a->output);
+    const auto t = metrics::compare_runs(specs_of(a->runs), eo, *metric, {train->begin(), train->end()});
+    write_and_report(a->output, metrics::domain_figure(t));
+  });
+}
+
+struct OverlayArgs {
+  std::string dataset, sequence, output;
+  std::int64_t index = 0;
+  std::vector<std::string> preds;
+  std::string routemaps = "default";
+  FutureOptions future;
+};
+
+void add_overlay(CLI::App* plot) {
+  auto a = std::make_shared<OverlayArgs>();
+  CLI::App* c = plot->add_subcommand(
+      "overlay", "one frame: camera image | route-map crop | top-down axes, ground truth and predictions");
+  c->add_option("--dataset", a->dataset, "dgkit dataset folder")->required();
+  c->add_option("--sequence", a->sequence, "sequence name")->required();
+  name_flag("sequence", "--sequence");
+  c->add_option("--index", a->index, "frame index")->required();
+  name_flag("index", "--index");
+  c->add_option("--pred", a->preds, "METHOD=PREDICTIONS.csv (repeatable)");
+  c->add_option("--routemaps", a->routemaps, "route-map set (DATASET/routemaps/NAME); none drawn when absent")
+      ->capture_default_str();
+  c->add_option("-o,--output", a->output, "PNG to write (FILE.csv beside it)")->required();
+  c->add_option("--points", a->future.points, "query times of the ground truth")->capture_default_str();
+  c->add_option("--horizon", a->future.horizon_s, "last query time (s)")->capture_default_str();
+  c->add_option("--max-gap", a->future.max_gap_s, "no ground truth inside a longer gap (s)")->capture_default_str();
+  c->callback([a] {
+    throw_if_invalid(a->future.check());
+    check_png_name(a->output);
+    std::vector<std::pair<std::string, metrics::Predictions>> loaded;
+    for (const auto& p : a->preds) loaded.push_back(read_method_predictions(p));
+    const Dataset ds = read_dataset(a->dataset, metrics::metrics_read_options());
+    metrics::OverlayRequest r{&ds, a->sequence, a->index, {}, a->routemaps, a->future};
+    for (const auto& [m, p] : loaded) r.methods.emplace_back(m, &p);
+    write_and_report(a->output, metrics::overlay_figure(r));
+  });
+}
+
+struct DiagnosticsArgs {
+  std::vector<std::string> datasets;
+  metrics::DiagnosticsFigure what = metrics::DiagnosticsFigure::kSpeed;
+  std::string output;
+  metrics::DiagnoseOptions opts;
+  double turn_deg = 15.0;
+};
+
+void add_diagnostics(CLI::App* plot) {
+  auto a = std::make_shared<DiagnosticsArgs>();
+  CLI::App* c = plot->add_subcommand("diagnostics", "a diagnostic distribution per domain (see diagnose)");
+  c->add_option("--dataset", a->datasets, "dgkit dataset folder (repeatable)")->required();
+  add_enum(c, "--what", a->what, metrics::kDiagnosticsFigures, "speed, curvature or turns");
+  c->add_option("-o,--output", a->output, "PNG to write (FILE.csv beside it)")->required();
+  add_diagnose_options(c, &a->opts, &a->turn_deg);
+  c->callback([a] {
+    a->opts.turn_threshold_rad = turn_threshold_rad(a->turn_deg);
+    throw_if_invalid(a->opts.check());
+    check_png_name(a->output);
+    const std::vector<Dataset> dss = read_datasets(a->datasets);
+    std::vector<const Dataset*> ptrs;
+    for (const auto& d : dss) ptrs.push_back(&d);
+    write_and_report(a->output, metrics::diagnostics_figure(metrics::diagnose(ptrs, a->opts), a->what));
+  });
+}
+
 }  // namespace
 
 void add_plot(CLI::App& app) {
   CLI::App* plot = app.add_subcommand("plot", "figures as PNG, the plotted numbers as CSV beside them");
   plot->require_subcommand(1);
-
-  {  // horizon
-    auto a = std::make_shared<Args>();
-    auto runs = std::make_shared<std::vector<std::string>>();
-    auto by_domain = std::make_shared<bool>(false);
-    CLI::App* c = plot->add_subcommand("horizon", "error against horizon, a line per method");
-    c->add_option("runs", *runs, "runs as METHOD,DATASET,PREDICTIONS.csv")->required();
-    c->add_option("-o,--output", a->output, "PNG to write (FILE.csv beside it)")->required();
-    c->add_flag("--by-domain", *by_domain, "a line per method and domain (environment)");
-    add_eval_options(c, a.get());
-    c->callback([a, runs, by_domain] {
-      check_common(*a);
-      check_png_name(a->output);
-      const auto scored = metrics::score_runs(specs_of(*runs), to_eval_options(*a));
-      const auto fig = metrics::horizon_figure(scored, *by_domain);
-      metrics::write_figure(a->output, fig);
-      done(a->output, fig);
-    });
-  }
-  {  // domains
-    auto a = std::make_shared<Args>();
-    a->eval.bootstrap = 1000;
-    auto runs = std::make_shared<std::vector<std::string>>();
-    auto train = std::make_shared<std::vector<std::string>>();
-    auto metric = std::make_shared<std::string>("ade");
-    CLI::App* c = plot->add_subcommand("domains", "a metric per domain, bars per method, 95 % intervals");
-    c->add_option("runs", *runs, "runs as METHOD,DATASET,PREDICTIONS.csv")->required();
-    c->add_option("-o,--output", a->output, "PNG to write (FILE.csv beside it)")->required();
-    c->add_option("--metric", *metric, "ade, fde, long_err, lat_err, minade, minfde, miss_rate or brier_minfde")
-        ->capture_default_str();
-    c->add_option("--train-env", *train, "training domain(s), marked (repeatable)");
-    add_eval_options(c, a.get());
-    c->callback([a, runs, train, metric] {
-      check_common(*a);
-      check_png_name(a->output);
-      const auto t = metrics::compare_runs(specs_of(*runs), to_eval_options(*a), *metric, {train->begin(), train->end()});
-      const auto fig = metrics::domain_figure(t);
-      metrics::write_figure(a->output, fig);
-      done(a->output, fig);
-    });
-  }
-  {  // overlay
-    auto a = std::make_shared<Args>();
-    auto preds = std::make_shared<std::vector<std::string>>();
-    auto seq = std::make_shared<std::string>();
-    auto index = std::make_shared<std::int64_t>(0);
-    auto routemaps = std::make_shared<std::string>("default");
-    CLI::App* c = plot->add_subcommand(
-        "overlay", "one frame: camera image | route-map crop | top-down axes, ground truth and predictions");
-    c->add_option("--dataset", a->dataset, "dgkit dataset folder")->required();
-    c->add_option("--sequence", *seq, "sequence name")->required();
-    c->add_option("--index", *index, "frame index")->required();
-    c->add_option("--pred", *preds, "METHOD=PREDICTIONS.csv (repeatable)");
-    c->add_option("--routemaps", *routemaps, "route-map set (DATASET/routemaps/NAME); none drawn when absent")
-        ->capture_default_str();
-    c->add_option("-o,--output", a->output, "PNG to write (FILE.csv beside it)")->required();
-    c->add_option("--points", a->eval.future.points, "query times of the ground truth")->capture_default_str();
-    c->add_option("--horizon", a->eval.future.horizon_s, "last query time (s)")->capture_default_str();
-    c->add_option("--max-gap", a->eval.future.max_gap_s, "no ground truth inside a longer gap (s)")
-        ->capture_default_str();
-    c->callback([a, preds, seq, index, routemaps] {
-      if (std::string e = a->eval.future.check(); !e.empty()) throw UsageError(e);
-      check_png_name(a->output);
-      std::vector<std::pair<std::string, metrics::Predictions>> loaded;
-      for (const auto& p : *preds) {
-        const auto eq = p.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
-          throw UsageError("--pred '" + p + "': expected METHOD=PREDICTIONS.csv");
-        loaded.emplace_back(p.substr(0, eq), metrics::read_predictions(p.substr(eq + 1)));
-      }
-      const Dataset ds = read_dataset(a->dataset, light());
-      metrics::OverlayRequest r;
-      r.dataset = &ds;
-      r.sequence = *seq;
-      r.index = *index;
-      r.routemaps = *routemaps;
-      r.future = a->eval.future;
-      for (const auto& [m, p] : loaded) r.methods.emplace_back(m, &p);
-      const auto fig = metrics::overlay_figure(r);
-      metrics::write_figure(a->output, fig);
-      done(a->output, fig);
-    });
-  }
-  {  // diagnostics
-    auto dsets = std::make_shared<std::vector<std::string>>();
-    auto what = std::make_shared<std::string>("speed");
-    auto out = std::make_shared<std::string>();
-    auto opts = std::make_shared<metrics::DiagnoseOptions>();
-    auto turn_deg = std::make_shared<double>(15.0);
-    CLI::App* c = plot->add_subcommand("diagnostics", "a diagnostic distribution per domain (see diagnose)");
-    c->add_option("--dataset", *dsets, "dgkit dataset folder (repeatable)")->required();
-    c->add_option("--what", *what, "speed, curvature or turns")
-        ->check(CLI::IsMember({"speed", "curvature", "turns"}))
-        ->capture_default_str();
-    c->add_option("-o,--output", *out, "PNG to write (FILE.csv beside it)")->required();
-    add_diagnose_options(c, opts.get(), turn_deg.get());
-    c->callback([dsets, what, out, opts, turn_deg] {
-      opts->turn_threshold_rad = *turn_deg * 3.14159265358979323846 / 180.0;
-      if (std::string e = opts->check(); !e.empty()) throw UsageError(e);
-      check_png_name(*out);
-      std::vector<Dataset> dss;
-      for (const auto& d : *dsets) dss.push_back(read_dataset(d, light()));
-      std::vector<const Dataset*> ptrs;
-      for (const auto& d : dss) ptrs.push_back(&d);
-      const auto fig = metrics::diagnostics_figure(metrics::diagnose(ptrs, *opts), *what);
-      metrics::write_figure(*out, fig);
-      done(*out, fig);
-    });
-  }
+  add_horizon(plot);
+  add_domains(plot);
+  add_overlay(plot);
+  add_diagnostics(plot);
 }
 
 }  // namespace dgkit::tools::dgeval

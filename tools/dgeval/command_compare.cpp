@@ -1,0 +1,43 @@
+// dgeval compare: the cross-domain table, methods x test domains (docs/dgeval.md, "compare").
+#include <memory>
+
+#include "../common/cli.hpp"
+#include "commands.hpp"
+#include "dgkit/metrics/compare.hpp"
+
+namespace dgkit::tools::dgeval {
+
+namespace {
+
+struct CompareArgs {
+  std::vector<std::string> runs;
+  std::vector<std::string> train;
+  metrics::TableMetric metric = metrics::TableMetric::kAde;
+  metrics::TableFormat format = metrics::TableFormat::kText;
+  std::string output;
+  MetricArgs metric_options;
+};
+
+}  // namespace
+
+void add_compare(CLI::App& app) {
+  auto a = std::make_shared<CompareArgs>();
+  CLI::App* c = app.add_subcommand(
+      "compare", "cross-domain table: methods x test domains (environments), best per column marked");
+  c->add_option("runs", a->runs, "runs as METHOD,DATASET,PREDICTIONS.csv")->required();
+  add_enum(c, "--metric", a->metric, metrics::kTableMetrics,
+           "ade, fde, long_err, lat_err, minade, minfde, miss_rate or brier_minfde");
+  c->add_option("--train-env", a->train, "training domain(s), marked in the table (repeatable)");
+  add_enum(c, "--format", a->format, metrics::kTableFormats, "text, md, csv, json or latex");
+  c->add_option("-o,--output", a->output, "write the table here instead of stdout");
+  add_eval_options(c, &a->metric_options);
+  c->callback([a] {
+    const metrics::EvalOptions eo = eval_options(a->metric_options);
+    std::vector<metrics::RunSpec> specs;
+    for (const auto& r : a->runs) specs.push_back(metrics::parse_run_spec(r));
+    const auto table = metrics::compare_runs(specs, eo, a->metric, {a->train.begin(), a->train.end()});
+    emit(a->output, metrics::render_table(table, a->format));
+  });
+}
+
+}  // namespace dgkit::tools::dgeval
