@@ -190,6 +190,22 @@ TEST(DiagnoseStages, SampleSequenceAndSummarize) {
   fs::remove_all(ds.root);
 }
 
+TEST(DiagnoseStages, GreyLevelsAndRoadOccupancy) {
+  const fs::path dir = test::temp_dir("levels");
+  cv::Mat half(2, 4, CV_8UC3, cv::Scalar(0, 0, 0));
+  half(cv::Rect(0, 0, 2, 2)).setTo(cv::Scalar(0, 0, 255));  // left half red: road
+  cv::imwrite((dir / "crop.png").string(), half);
+  EXPECT_DOUBLE_EQ(detail::road_occupancy(dir / "crop.png"), 0.5);
+  cv::Mat grey(2, 2, CV_8UC1, cv::Scalar(0));
+  grey.at<std::uint8_t>(0, 0) = grey.at<std::uint8_t>(0, 1) = 255;  // half white: mean 0.5, RMS contrast 0.5
+  cv::imwrite((dir / "grey.png").string(), grey);
+  const detail::GreyLevels g = detail::grey_levels(dir / "grey.png");
+  EXPECT_DOUBLE_EQ(g.mean, 0.5);
+  EXPECT_DOUBLE_EQ(g.contrast, 0.5);
+  EXPECT_THROW(detail::grey_levels(dir / "none.png"), DataError);
+  fs::remove_all(dir);
+}
+
 TEST(DiagnoseStages, OptionChecksNameTheField) {
   DiagnoseOptions o;
   EXPECT_EQ(o.check(), "");
