@@ -53,6 +53,27 @@ CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const E
       ->default_str(std::string(table.name(target)));
 }
 
+// The same for a repeatable option: every value given is appended to target.
+template <class E, std::size_t N>
+CLI::Option* add_enum(CLI::App* app, const std::string& flag, std::vector<E>& target, const EnumTable<E, N>& table,
+                      const std::string& help) {
+  const std::string shown = flag.substr(flag.rfind(',') + 1);
+  std::string type;
+  for (const auto& n : table.names()) type += (type.empty() ? "" : "|") + n;
+  return app
+      ->add_option_function<std::vector<std::string>>(
+          flag,
+          [&target, &table, shown](const std::vector<std::string>& vs) {
+            for (const auto& v : vs) {
+              E e{};
+              if (!table.parse(v, e)) throw UsageError(shown + " = '" + v + "': expected " + table.choices());
+              target.push_back(e);
+            }
+          },
+          help)
+      ->type_name("{" + type + "}");
+}
+
 // The one output-format vocabulary of every tool: text (what a person reads; "table" is an
 // alias), json, csv, md (Markdown), latex.
 enum class Format { kText, kJson, kCsv, kMarkdown, kLatex };
