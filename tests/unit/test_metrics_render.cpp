@@ -127,7 +127,10 @@ TEST(AdeReport, TableHeaderNotesAndFormats) {
   EXPECT_EQ(render_ade(r, eo, AdeFormat::kTable, "data/k", "p.csv"), t);
   EXPECT_EQ(render_ade(r, eo, AdeFormat::kCsv, "d", "p"), ade_csv(r, eo));
   EXPECT_EQ(render_ade(r, eo, AdeFormat::kJson, "d", "p"), ade_json(r, eo, "d", "p").dump(2) + "\n");
-  EXPECT_EQ(kAdeFormats.choices(), "table, json or csv");
+  EXPECT_EQ(kAdeFormats.choices(), "text, json or csv");
+  AdeFormat f = AdeFormat::kJson;
+  ASSERT_TRUE(kAdeFormats.parse("table", f));  // the older name of text
+  EXPECT_EQ(f, AdeFormat::kTable);
 }
 
 TEST(CompareRender, ViewCellsBestAndWidths) {
