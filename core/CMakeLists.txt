@@ -10,6 +10,7 @@ add_library(dgkit_core
   src/future.cpp
   src/geodesy.cpp
   src/pose_set.cpp
+  src/pose_columns.cpp
   src/georeference.cpp
   src/pose.cpp
   src/progress.cpp

@@ -11,6 +11,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
+#include "pose_columns.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -164,26 +165,7 @@ Frame parse_frame_numbers(const std::vector<std::string_view>& cols, const Seque
     throw DataError(fp, line_no, "column 't_ns': expected an integer (nanoseconds), got '" + std::string(cols[2]) + "'");
   if (!seq.frames.empty() && f.t_ns <= seq.frames.back().t_ns)
     throw DataError(fp, line_no, "column 't_ns': time does not increase within sequence '" + seq.info.name + "'");
-  double v[13];
-  for (int k = 0; k < 13; ++k)
-    if (!text::parse_double(cols[3 + k], v[k]) || !std::isfinite(v[k]))
-      throw DataError(fp, line_no, std::string("column '") + kFrameColumns[3 + k] +
-                                       "': expected a finite number, got '" + std::string(cols[3 + k]) + "'");
-  f.p = {v[0], v[1], v[2]};
-  f.roll = v[3];
-  f.pitch = v[4];
-  f.yaw = v[5];
-  f.v = {v[6], v[7], v[8]};
-  f.speed = v[9];
-  f.geo = {v[10], v[11], v[12]};
-  constexpr double kPi = std::numbers::pi + 1e-9;
-  for (int k = 3; k < 6; ++k)
-    if (std::abs(v[k]) > kPi)
-      throw DataError(fp, line_no, std::string("column '") + kFrameColumns[3 + k] +
-                                       "': angle outside [-pi, pi] (radians expected)");
-  if (f.speed < 0) throw DataError(fp, line_no, "column 'speed': negative");
-  if (std::abs(f.geo.lat) > 90 || std::abs(f.geo.lon) > 180)
-    throw DataError(fp, line_no, "columns 'lat'/'lon': outside WGS84 range (degrees expected)");
+  detail::parse_pose_columns(cols, 3, kFrameColumns, fp, line_no, f);
   return f;
 }
 

@@ -12,6 +12,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
+#include "pose_columns.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -86,26 +87,7 @@ void parse_pose_set_file(const std::string& body, const std::string& fp, Sequenc
       throw DataError(fp, line_no, "column 't_ns': " + std::to_string(t_ns) + " differs from frame " +
                                        std::to_string(index) + "'s time " + std::to_string(f.t_ns) +
                                        " in frames.csv");
-    double v[13];
-    for (int k = 0; k < 13; ++k)
-      if (!text::parse_double(cols[2 + k], v[k]) || !std::isfinite(v[k]))
-        throw DataError(fp, line_no, std::string("column '") + kPoseColumns[2 + k] +
-                                         "': expected a finite number, got '" + std::string(cols[2 + k]) + "'");
-    constexpr double kPi = std::numbers::pi + 1e-9;
-    for (int k = 3; k < 6; ++k)
-      if (std::abs(v[k]) > kPi)
-        throw DataError(fp, line_no, std::string("column '") + kPoseColumns[2 + k] +
-                                         "': angle outside [-pi, pi] (radians expected)");
-    if (v[9] < 0) throw DataError(fp, line_no, "column 'speed': negative");
-    if (std::abs(v[10]) > 90 || std::abs(v[11]) > 180)
-      throw DataError(fp, line_no, "columns 'lat'/'lon': outside WGS84 range (degrees expected)");
-    f.p = {v[0], v[1], v[2]};
-    f.roll = v[3];
-    f.pitch = v[4];
-    f.yaw = v[5];
-    f.v = {v[6], v[7], v[8]};
-    f.speed = v[9];
-    f.geo = {v[10], v[11], v[12]};
+    detail::parse_pose_columns(cols, 2, kPoseColumns, fp, line_no, f);
     ++rows;
   });
   if (rows == 0 && body.empty()) throw DataError(fp, 0, "empty file (expected a header line)");
