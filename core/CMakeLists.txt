@@ -1,6 +1,7 @@
 # dgkit::core — the dataset format and what every layer shares. Light dependencies only
 # (PROJ and pugixml stay private to src/georeference.cpp's OpenDRIVE <geoReference> reader).
 add_library(dgkit_core
+  src/camera.cpp
   src/checksum.cpp
   src/data_files.cpp
   src/dataset.cpp

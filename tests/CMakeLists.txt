@@ -7,6 +7,7 @@ include(GoogleTest)
 add_executable(dgkit_tests
   unit/test_main.cpp
   unit/test_text.cpp
+  unit/test_camera.cpp
   unit/test_geodesy.cpp
   unit/test_pose.cpp
   unit/test_dataset.cpp

@@ -189,16 +189,8 @@ const Style& style(std::string_view name) {
 CameraModel scaled(const CameraModel& c, double factor) {
   if (!(factor > 0) || c.width <= 0 || c.height <= 0)
     throw UsageError("camera scale must be positive (got " + std::to_string(factor) + ")");
-  CameraModel s;
-  s.width = std::max(1, static_cast<int>(std::lround(c.width * factor)));
-  s.height = std::max(1, static_cast<int>(std::lround(c.height * factor)));
-  const double fx = static_cast<double>(s.width) / c.width, fy = static_cast<double>(s.height) / c.height;
-  s.fx = c.fx * fx;
-  s.fy = c.fy * fy;
-  // Pixel centres at integer coordinates: the image edge (-0.5) stays the image edge.
-  s.cx = (c.cx + 0.5) * fx - 0.5;
-  s.cy = (c.cy + 0.5) * fy - 0.5;
-  return s;
+  return c.resized(std::max(1, static_cast<int>(std::lround(c.width * factor))),
+                   std::max(1, static_cast<int>(std::lround(c.height * factor))));
 }
 
 // CARLA cameras are defined by their horizontal field of view: fx = fy = w / (2 tan(fov/2)),

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "dgkit/core/camera.hpp"
 #include "dgkit/core/geodesy.hpp"
 
 namespace dgkit {
@@ -38,11 +39,19 @@ struct Frame {
   std::string image;  // relative to the dataset (copy mode) or the sequence's image_root
 };
 
-struct CameraModel {
+// The camera of a sequence's images: pinhole intrinsics (fx, fy, cx, cy in pixels of the stored
+// images, width and height their size; camera.hpp) and what they are.
+struct CameraModel : CameraIntrinsics {
   std::string model = "pinhole";  // rectified pinhole, no distortion
-  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pixels, of the stored images
-  int width = 0, height = 0;                      // stored image size
   std::string source;  // e.g. "kitti:image_02 P_rect_02"
+
+  // This model with other intrinsics (e.g. resized ones: CameraIntrinsics::resized); model and
+  // source stay.
+  CameraModel with(const CameraIntrinsics& intrinsics) const {
+    CameraModel c = *this;
+    static_cast<CameraIntrinsics&>(c) = intrinsics;
+    return c;
+  }
 };
 
 struct QaFinding {

@@ -20,17 +20,16 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "dgkit/core/camera.hpp"
 #include "dgkit/core/geodesy.hpp"
 #include "dgkit/rasterize/areas.hpp"
 #include "dgkit/rasterize/map.hpp"
 
 namespace dgkit::synth {
 
-// Pinhole intrinsics in pixels, image size in pixels.
-struct CameraModel {
-  int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-};
+// Pinhole intrinsics in pixels, image size in pixels: core's (dgkit/core/camera.hpp), whose
+// resize rule the converters' stored images follow too.
+using CameraModel = CameraIntrinsics;
 
 // Where the camera sits on the vehicle: metres in the vehicle frame (x forward, y left, z up;
 // origin = the point whose pose the logs record, projected onto the ground), and its pitch
