@@ -194,7 +194,7 @@ Manifest parse_manifest(const std::string& text_in, const std::string& file) {
               std::to_string(kFormatVersion));
   m.source_kind = root.at("source_kind").str();
   const Field frame = root.at("frame");
-  if (!parse_frame_kind(frame.at("type").str(), m.frame))
+  if (!kFrameKindNames.parse(frame.at("type").str(), m.frame))
     frame.at("type").fail("expected \"enu\" or \"kitti-mercator\"");
   const Field origin = frame.at("origin");
   m.origin = {origin.at("lat").num(), origin.at("lon").num(), origin.at("alt").num()};

@@ -27,8 +27,10 @@ std::size_t field_end(const std::string& m) {
 }
 }  // namespace
 
+// what() is the message made printable (UsageError); so is rest(), which a tool prints instead.
 OptionError::OptionError(const std::string& message)
-    : UsageError(message), field_(message.substr(0, field_end(message))), rest_(message.substr(field_.size())) {}
+    : UsageError(message), field_(message.substr(0, field_end(message))),
+      rest_(text::printable(message.substr(field_.size()))) {}
 
 OptionError::OptionError(std::string field, const std::string& value, const std::string& rule)
     : OptionError(field.append(" = ").append(value).append(": ").append(rule)) {}

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <vector>
 
+#include "dgkit/core/text.hpp"
+
 namespace dgkit {
 
 namespace {
@@ -12,24 +14,27 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMercatorRadius = 6378137.0;  // what the KITTI devkit uses
 }  // namespace
 
-std::string_view to_string(FrameKind kind) {
-  switch (kind) {
-    case FrameKind::kEnuWgs84: return "enu";
-    case FrameKind::kKittiMercator: return "kitti-mercator";
-  }
-  return "?";
-}
+std::string to_string(FrameKind kind) { return std::string(kFrameKindNames.name(kind)); }
 
-bool parse_frame_kind(std::string_view s, FrameKind& out) {
-  if (s == "enu") {
-    out = FrameKind::kEnuWgs84;
-    return true;
-  }
-  if (s == "kitti-mercator") {
-    out = FrameKind::kKittiMercator;
-    return true;
-  }
-  return false;
+bool parse_lat_lon(std::string_view s, GeoPoint& out, LatLonAlt alt, std::string* why) {
+  const auto fail = [&](const char* rule) {
+    if (why) *why = rule;
+    return false;
+  };
+  const char* form = alt == LatLonAlt::kRequired ? "expected LAT,LON,ALT in degrees and metres"
+                     : alt == LatLonAlt::kNone   ? "expected LAT,LON in degrees"
+                                                 : "expected LAT,LON[,ALT] in degrees and metres";
+  const auto parts = text::split(s, ',');
+  const bool count_ok = alt == LatLonAlt::kRequired ? parts.size() == 3
+                        : alt == LatLonAlt::kNone   ? parts.size() == 2
+                                                    : parts.size() == 2 || parts.size() == 3;
+  if (!count_ok) return fail(form);
+  double v[3] = {0.0, 0.0, 0.0};
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    if (!text::parse_double(text::trim(parts[i]), v[i]) || !std::isfinite(v[i])) return fail(form);
+  if (std::abs(v[0]) > 90 || std::abs(v[1]) > 180) return fail("latitude/longitude out of range");
+  out = {v[0], v[1], v[2]};
+  return true;
 }
 
 struct LocalFrame::Impl {

@@ -69,3 +69,36 @@ TEST(Geodesy, EnuRotationAccountsForMeridianConvergence) {
   EXPECT_NEAR(angle, 0.1 * std::numbers::pi / 180 * std::sin(49.0 * std::numbers::pi / 180), 1e-6);
   EXPECT_TRUE((R.transpose() * R).isIdentity(1e-12));
 }
+
+TEST(Geodesy, FrameKindNamesAreTheManifestSpellings) {
+  FrameKind k = FrameKind::kEnuWgs84;
+  EXPECT_TRUE(kFrameKindNames.parse("kitti-mercator", k));
+  EXPECT_EQ(k, FrameKind::kKittiMercator);
+  EXPECT_FALSE(kFrameKindNames.parse("ENU", k));
+  EXPECT_EQ(to_string(FrameKind::kEnuWgs84), "enu");
+  EXPECT_EQ(kFrameKindNames.choices(), "enu or kitti-mercator");
+}
+
+TEST(Geodesy, ParseLatLonTakesTheFormAskedFor) {
+  GeoPoint g;
+  EXPECT_TRUE(parse_lat_lon("51.752, -1.2577", g));
+  EXPECT_DOUBLE_EQ(g.lat, 51.752);
+  EXPECT_DOUBLE_EQ(g.lon, -1.2577);
+  EXPECT_DOUBLE_EQ(g.alt, 0.0);
+  EXPECT_TRUE(parse_lat_lon("49,8.4,112.5", g, LatLonAlt::kRequired));
+  EXPECT_DOUBLE_EQ(g.alt, 112.5);
+  std::string why;
+  EXPECT_FALSE(parse_lat_lon("49,8.4", g, LatLonAlt::kRequired, &why));
+  EXPECT_EQ(why, "expected LAT,LON,ALT in degrees and metres");
+  EXPECT_DOUBLE_EQ(g.lat, 49.0);  // unchanged
+  EXPECT_FALSE(parse_lat_lon("49,8.4,1", g, LatLonAlt::kNone, &why));
+  EXPECT_EQ(why, "expected LAT,LON in degrees");
+  EXPECT_FALSE(parse_lat_lon("49,x", g, LatLonAlt::kOptional, &why));
+  EXPECT_EQ(why, "expected LAT,LON[,ALT] in degrees and metres");
+  EXPECT_FALSE(parse_lat_lon("49,8,inf", g, LatLonAlt::kOptional, &why));
+  EXPECT_FALSE(parse_lat_lon("", g));
+  EXPECT_FALSE(parse_lat_lon("91,8", g, LatLonAlt::kOptional, &why));
+  EXPECT_EQ(why, "latitude/longitude out of range");
+  EXPECT_FALSE(parse_lat_lon("-45,180.5", g, LatLonAlt::kOptional, &why));
+  EXPECT_TRUE(parse_lat_lon("-90,180", g));
+}

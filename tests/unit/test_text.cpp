@@ -95,4 +95,8 @@ TEST(Text, ErrorsEscapeQuotedBytes) {
   EXPECT_STREQ(e.what(), "file 'in\\xff.csv' line 3: column 'x': expected a number, got '\\x01\\x02'");
   EXPECT_EQ(e.file(), "in\xff.csv");  // the path itself is kept for the program
   EXPECT_STREQ(UsageError("--env '\x1b]0;x'").what(), "--env '\\x1b]0;x'");
+  // An option error's rest (what a tool prints after the flag) is escaped too.
+  const OptionError o("env", "'\x1b]0;x'", "not a valid label");
+  EXPECT_EQ(o.field(), "env");
+  EXPECT_EQ(o.rest(), " = '\\x1b]0;x': not a valid label");
 }

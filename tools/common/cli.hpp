@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include "dgkit/core/enum_table.hpp"
 
@@ -25,18 +26,24 @@ void name_flag(std::string_view field, std::string_view flag);
 std::string flag_for(std::string_view field);
 
 // An option whose value is one of table's names, stored into target; --help lists the names
-// and a wrong one is a usage error that lists them too.
+// and a wrong one is a usage error that lists them too ("--flag: expected a, b or c, got 'x'").
 template <class E, std::size_t N>
 CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const EnumTable<E, N>& table,
                       const std::string& help) {
-  std::vector<std::pair<std::string, E>> map = table.spellings();
+  std::string names;
+  for (const auto& n : table.names()) names += (names.empty() ? "" : "|") + n;
+  // A name to the enum's value as CLI11 reads enums (the underlying integer); nothing else passes.
+  const CLI::Validator to_value(
+      [table](std::string& s) -> std::string {
+        E v{};
+        if (!table.parse(s, v)) return "expected " + table.choices() + ", got '" + s + "'";
+        s = std::to_string(static_cast<std::underlying_type_t<E>>(v));
+        return {};
+      },
+      "", "");
   return app->add_option(flag, target, help)
-      ->transform(CLI::CheckedTransformer(map).description(""))
-      ->type_name("{" + [&] {
-        std::string s;
-        for (const auto& n : table.names()) s += (s.empty() ? "" : "|") + n;
-        return s;
-      }() + "}")
+      ->transform(to_value)
+      ->type_name("{" + names + "}")
       ->default_str(std::string(table.name(target)));
 }
 

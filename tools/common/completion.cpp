@@ -18,14 +18,17 @@ struct Level {
   std::vector<std::pair<std::string, std::string>> choices;  // option -> space-separated values
 };
 
-// CLI::IsMember describes itself as "{a,b,c}" in the option's type name ("TEXT:{a,b,c}").
+// CLI::IsMember describes itself as "{a,b,c}" in the option's type name ("TEXT:{a,b,c}"); an
+// option of add_enum (cli.hpp) has the type name "{a|b|c}".
 std::string member_values(const CLI::Option& o) {
   const std::string t = o.get_type_name();
-  const auto open = t.rfind(":{"), close = t.rfind('}');
+  const bool is_enum = t.size() >= 2 && t.front() == '{' && t.back() == '}';
+  const auto open = is_enum ? std::size_t{0} : t.rfind(":{"), close = t.rfind('}');
   if (open == std::string::npos || close == std::string::npos || close < open) return {};
-  std::string v = t.substr(open + 2, close - open - 2);
+  const std::size_t from = is_enum ? 1 : open + 2;
+  std::string v = t.substr(from, close - from);
   for (char& c : v)
-    if (c == ',') c = ' ';
+    if (c == (is_enum ? '|' : ',')) c = ' ';
   return v;
 }
 

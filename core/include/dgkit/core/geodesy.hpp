@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include "dgkit/core/enum_table.hpp"
+
 namespace dgkit {
 
 struct GeoPoint {
@@ -21,9 +23,23 @@ enum class FrameKind {
   kKittiMercator,
 };
 
-std::string_view to_string(FrameKind kind);
-// Accepts "enu" and "kitti-mercator"; returns false otherwise.
-bool parse_frame_kind(std::string_view s, FrameKind& out);
+// The frames' names in the manifest and on the command line.
+inline constexpr auto kFrameKindNames =
+    make_enum_table<FrameKind>({{FrameKind::kEnuWgs84, "enu"}, {FrameKind::kKittiMercator, "kitti-mercator"}});
+// kFrameKindNames.name(kind). (A std::string: CLI11 finds it by ADL for an option's default.)
+std::string to_string(FrameKind kind);
+
+// How many numbers a "LAT,LON[,ALT]" text may hold.
+enum class LatLonAlt {
+  kOptional,  // LAT,LON or LAT,LON,ALT (ALT 0 when absent)
+  kRequired,  // LAT,LON,ALT
+  kNone,      // LAT,LON (alt 0)
+};
+// Parses "LAT,LON[,ALT]": degrees (WGS84) and metres, comma-separated, blanks around the numbers
+// allowed. False, out unchanged and *why (if given) set, when s is not that, a number is not
+// finite, or |LAT| > 90 or |LON| > 180. *why: "expected LAT,LON,ALT in degrees and metres" (the
+// form asked for) or "latitude/longitude out of range", for a message that names the input.
+bool parse_lat_lon(std::string_view s, GeoPoint& out, LatLonAlt alt = LatLonAlt::kOptional, std::string* why = nullptr);
 
 class LocalFrame {
  public:
