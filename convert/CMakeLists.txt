@@ -1,6 +1,8 @@
 # dgkit::convert — source readers (one per raw format) and the shared conversion pipeline.
 add_library(dgkit_convert
   src/carla.cpp
+  src/frames.cpp
+  src/images.cpp
   src/kitti.cpp
   src/pipeline.cpp
   src/staging.cpp

@@ -14,6 +14,7 @@ add_executable(dgkit_tests
   unit/test_future.cpp
   unit/test_kitti.cpp
   unit/test_pipeline.cpp
+  unit/test_convert_stages.cpp
   unit/test_metrics.cpp
   unit/test_report.cpp
   unit/test_robotcar.cpp
@@ -40,6 +41,8 @@ if(DGKIT_BUILD_ALIGN_MAP)
   target_sources(dgkit_tests PRIVATE unit/test_align_map.cpp)
   target_link_libraries(dgkit_tests PRIVATE dgkit::align_map)
 endif()
+# The stages of convert() are internal to convert/src (test_convert_stages.cpp).
+target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/convert/src)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

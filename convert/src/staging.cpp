@@ -33,8 +33,7 @@ std::string recipe_of(const json& provenance, const std::vector<SourceSequence>&
   return sha256_hex({reinterpret_cast<const std::uint8_t*>(d.data()), d.size()});
 }
 
-
-// --overwrite of a complete dataset converts into this folder inside the output and swaps the
+// Overwriting a complete dataset converts into this folder inside the output and swaps the
 // result into place at the end, so a failure (a full disk) or a kill leaves the old dataset.
 
 // Moves a completed staged conversion (its dataset.json written) over the old dataset. Each step
@@ -82,7 +81,7 @@ OutputPlan prepare_output(const fs::path& out, const std::string& recipe, bool o
   if (!overwrite)
     throw UsageError("output '" + out.string() + "' holds " +
                      (has_manifest ? "a dataset" : "an interrupted conversion") +
-                     " made with different inputs or options; use --overwrite to replace it");
+                     " made with different inputs or options; set the overwrite option to replace it");
   if (has_manifest && !has_journal) {
     fs::create_directories(staging);
     return {staging, false};
@@ -97,6 +96,28 @@ OutputPlan prepare_output(const fs::path& out, const std::string& recipe, bool o
   return {out, false};
 }
 
-// An undistortion look-up table as OpenCV remap maps (output pixel -> source u, v).
+OutputStage::Guard::~Guard() {
+  std::error_code ec;
+  if (armed) fs::remove_all(dir, ec);
+}
+
+OutputStage::OutputStage(const fs::path& out, const std::string& recipe, bool overwrite)
+    : out_(out),
+      plan_(prepare_output(out, recipe, overwrite)),
+      guard_{plan_.dir, plan_.dir != out},
+      writer_(plan_.dir) {
+  write_file_atomic(plan_.dir / kJournal, json{{"recipe", recipe}}.dump() + "\n");
+}
+
+void OutputStage::commit(Manifest manifest, const std::vector<Sequence>& sequences) {
+  writer_.commit(std::move(manifest), sequences);
+  std::error_code ec;
+  fs::remove(plan_.dir / kJournal, ec);
+  if (guard_.armed) {
+    guard_.armed = false;
+    fs::create_directories(plan_.dir / kImagesDir);  // (replaces the old images even when empty)
+    finish_staged(out_);
+  }
+}
 
 }  // namespace dgkit::convert::detail

@@ -248,11 +248,32 @@ TEST(Pipeline, IncreasingSubsetIsTheLongestAndEarliest) {
   }
 }
 
-TEST(Pipeline, OptionsCheckNamesTheOption) {
+TEST(Pipeline, OptionsCheckNamesTheField) {
   ConvertOptions o;
+  EXPECT_EQ(o.check(), "");
   o.width = 2;
-  EXPECT_NE(o.check().find("--width/--height"), std::string::npos);
+  EXPECT_EQ(o.check(), "width = 2: expected 8..8192 pixels");
+  o = {};
+  o.height = 9000;
+  EXPECT_EQ(o.check(), "height = 9000: expected 8..8192 pixels");
   o = {};
   o.images = "link";
-  EXPECT_NE(o.check().find("--images"), std::string::npos);
+  EXPECT_EQ(o.check(), "images = 'link': expected 'copy' or 'reference'");
+  o = {};
+  o.gap_factor = 1.0;
+  EXPECT_EQ(o.check(), "gap_factor = 1: expected a number > 1");
+  o = {};
+  o.max_pose_gap_s = 0;
+  EXPECT_EQ(o.check(), "max_pose_gap_s = 0: expected a positive number of seconds");
+  o = {};
+  o.origin = GeoPoint{95, 8, 0};
+  EXPECT_EQ(o.check(), "origin = 95,8,0: latitude/longitude out of range");
+}
+
+// The recipe's fields, each once: the JSON keys of existing outputs' recipes (resumption).
+TEST(Pipeline, OutputFieldsAreTheRecipeKeys) {
+  std::vector<std::string> names;
+  ConvertOptions{}.output_fields([&](const char* name, const auto&) { names.emplace_back(name); });
+  EXPECT_EQ(names, (std::vector<std::string>{"frame", "origin", "images", "width", "height", "strict", "gap_factor",
+                                             "pose_tolerance_s", "max_pose_gap_s"}));
 }

@@ -13,7 +13,7 @@
 namespace dgkit::convert {
 
 struct ConvertOptions {
-  FrameKind frame = FrameKind::kEnuWgs84;       // --frame enu|kitti-mercator
+  FrameKind frame = FrameKind::kEnuWgs84;       // kFrameKindNames: enu | kitti-mercator
   std::optional<GeoPoint> origin;               // default: first pose of the first sequence
   std::string images = "copy";                  // copy (resized into images/) | reference
   int width = 400;                              // stored image size (copy mode)
@@ -26,8 +26,27 @@ struct ConvertOptions {
   bool overwrite = false;                       // replace a different existing dataset
   bool progress = false;                        // progress bar on stderr
 
-  // Empty when valid, else a message naming the option, its value and the rule.
+  // Empty when valid, else "field = value: rule" (OptionError's form; e.g. "width = 4: expected
+  // 8..8192 pixels").
   std::string check() const;
+
+  // Calls f(name, member) for each field that decides the output, each once, in this order: the
+  // recipe that a re-run must match to resume (the provenance's "options", tools/dgconvert) is
+  // written from this list, so a field added here can never be missing from it. The names are
+  // the recipe's JSON keys. threads, overwrite and progress change how, not what, and are not
+  // listed.
+  template <class F>
+  void output_fields(F&& f) const {
+    f("frame", frame);
+    f("origin", origin);
+    f("images", images);
+    f("width", width);
+    f("height", height);
+    f("strict", strict);
+    f("gap_factor", gap_factor);
+    f("pose_tolerance_s", pose_tolerance_s);
+    f("max_pose_gap_s", max_pose_gap_s);
+  }
 };
 
 struct ConvertSummary {
