@@ -6,7 +6,8 @@ add_library(dgkit_convert
   src/kitti.cpp
   src/pipeline.cpp
   src/staging.cpp
-  src/robotcar.cpp)
+  src/robotcar.cpp
+  src/robotcar_files.cpp)
 add_library(dgkit::convert ALIAS dgkit_convert)
 target_include_directories(dgkit_convert PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # Bundled reference files (RobotCar SDK models/extrinsics): found in share/dgkit/ of an

@@ -103,7 +103,7 @@ inline void carla_recorder(const std::uint8_t* d, std::size_t n) {
   fs::create_directories(images);
   put(f, d, n);
   convert::CarlaOptions opts;
-  opts.images = images;
+  opts.image_dir = images;
   expect_only_data_errors([&] { (void)convert::CarlaReader(opts).read(f); });
 }
 

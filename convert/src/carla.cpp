@@ -143,24 +143,87 @@ Eigen::Quaterniond enu_from_carla_matrix(const Eigen::Matrix3d& R) {
   return Eigen::Quaterniond(kS * R * kS).normalized();
 }
 
+namespace {
+
+// What reading a recorder's packets in order has found so far.
+struct RecorderState {
+  RecorderLog log;
+  bool have_frame = false, have_hero = false;
+  std::uint64_t frame = 0;  // of the last FrameStart
+  double elapsed = 0.0;
+};
+
+void read_frame_start(Bytes b, std::size_t pos, const std::string& file, RecorderState& st) {
+  st.frame = b.get<std::uint64_t>();
+  (void)b.get<double>();  // duration of this frame
+  st.elapsed = b.get<double>();
+  if (!std::isfinite(st.elapsed))
+    throw DataError(file, 0, "FrameStart at byte offset " + std::to_string(pos) + ": elapsed time is not finite");
+  st.have_frame = true;
+}
+
+// The hero: the first actor added with role_name=hero.
+void read_event_add(Bytes b, RecorderState& st) {
+  const auto total = b.get<std::uint16_t>();
+  for (std::uint16_t i = 0; i < total; ++i) {
+    const auto dbid = b.get<std::uint32_t>();
+    (void)b.get<std::uint8_t>();  // actor type
+    for (int k = 0; k < 6; ++k) (void)b.get<float>();  // spawn location, rotation
+    (void)b.get<std::uint32_t>();  // description uid
+    (void)b.fstring();             // blueprint id
+    const auto nattr = b.get<std::uint16_t>();
+    for (std::uint16_t a = 0; a < nattr; ++a) {
+      (void)b.get<std::uint8_t>();
+      const std::string key = b.fstring(), value = b.fstring();
+      if (key == "role_name" && value == "hero" && !st.have_hero) {
+        st.log.hero = dbid;
+        st.have_hero = true;
+      }
+    }
+  }
+}
+
+// The hero's position in this frame (the last packet of a frame wins).
+void read_position(Bytes b, std::size_t pos, const std::string& file, RecorderState& st) {
+  const auto total = b.get<std::uint16_t>();
+  for (std::uint16_t i = 0; i < total; ++i) {
+    const auto dbid = b.get<std::uint32_t>();
+    float v[6];
+    for (float& x : v) x = b.get<float>();
+    if (!st.have_hero || dbid != st.log.hero) continue;
+    if (!st.have_frame)
+      throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) + " before any FrameStart");
+    for (float x : v)
+      if (!std::isfinite(x))
+        throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) +
+                                     ": hero location/rotation is not finite");
+    RecorderFrame f;
+    f.frame = st.frame;
+    f.elapsed_s = st.elapsed;
+    f.location_m = Eigen::Vector3d(v[0], v[1], v[2]) / 100.0;  // cm -> m
+    f.rotation_deg = Eigen::Vector3d(v[3], v[4], v[5]);
+    f.offset = static_cast<std::int64_t>(pos);
+    std::vector<RecorderFrame>& frames = st.log.frames;
+    if (!frames.empty() && frames.back().frame == st.frame) frames.back() = f;
+    else frames.push_back(f);
+  }
+}
+
+}  // namespace
+
 RecorderLog read_carla_recorder(const fs::path& path) {
   const std::string file = path.string();
   const std::string d = read_file(path);
-  RecorderLog log;
+  RecorderState st;
   Bytes h(d, 0, d.size(), file, "recorder header");
-  log.version = h.get<std::uint16_t>();
+  st.log.version = h.get<std::uint16_t>();
   const std::string magic = h.fstring();
   if (magic != "CARLA_RECORDER")
     throw DataError(file, 0, "not a CARLA recorder file (magic '" + magic.substr(0, 32) + "' at byte offset 2)");
-  log.date = h.get<std::int64_t>();
-  log.map = h.fstring();
-  std::size_t pos = h.pos();
-  bool have_frame = false, have_hero = false;
-  std::uint64_t frame = 0;
-  double elapsed = 0.0;
-  while (pos < d.size()) {
-    if (d.size() - pos < 5)
-      throw DataError(file, 0, "truncated packet header at byte offset " + std::to_string(pos));
+  st.log.date = h.get<std::int64_t>();
+  st.log.map = h.fstring();
+  for (std::size_t pos = h.pos(); pos < d.size();) {
+    if (d.size() - pos < 5) throw DataError(file, 0, "truncated packet header at byte offset " + std::to_string(pos));
     const int id = static_cast<std::uint8_t>(d[pos]);
     std::uint32_t size;
     std::memcpy(&size, d.data() + pos + 1, 4);
@@ -170,63 +233,14 @@ RecorderLog read_carla_recorder(const fs::path& path) {
                                    ": size " + std::to_string(size) + " runs past the end of the file (" +
                                    std::to_string(d.size()) + " bytes)");
     const std::size_t end = begin + size;
-    if (id == kFrameStart) {
-      Bytes b(d, begin, end, file, "FrameStart packet");
-      frame = b.get<std::uint64_t>();
-      (void)b.get<double>();  // duration of this frame
-      elapsed = b.get<double>();
-      if (!std::isfinite(elapsed))
-        throw DataError(file, 0, "FrameStart at byte offset " + std::to_string(pos) + ": elapsed time is not finite");
-      have_frame = true;
-    } else if (id == kEventAdd) {
-      Bytes b(d, begin, end, file, "EventAdd packet");
-      const auto total = b.get<std::uint16_t>();
-      for (std::uint16_t i = 0; i < total; ++i) {
-        const auto dbid = b.get<std::uint32_t>();
-        (void)b.get<std::uint8_t>();  // actor type
-        for (int k = 0; k < 6; ++k) (void)b.get<float>();  // spawn location, rotation
-        (void)b.get<std::uint32_t>();  // description uid
-        (void)b.fstring();             // blueprint id
-        const auto nattr = b.get<std::uint16_t>();
-        for (std::uint16_t a = 0; a < nattr; ++a) {
-          (void)b.get<std::uint8_t>();
-          const std::string key = b.fstring(), value = b.fstring();
-          if (key == "role_name" && value == "hero" && !have_hero) {
-            log.hero = dbid;
-            have_hero = true;
-          }
-        }
-      }
-    } else if (id == kPosition) {
-      Bytes b(d, begin, end, file, "Position packet");
-      const auto total = b.get<std::uint16_t>();
-      for (std::uint16_t i = 0; i < total; ++i) {
-        const auto dbid = b.get<std::uint32_t>();
-        float v[6];
-        for (float& x : v) x = b.get<float>();
-        if (!have_hero || dbid != log.hero) continue;
-        if (!have_frame)
-          throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) + " before any FrameStart");
-        for (float x : v)
-          if (!std::isfinite(x))
-            throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) +
-                                         ": hero location/rotation is not finite");
-        RecorderFrame f;
-        f.frame = frame;
-        f.elapsed_s = elapsed;
-        f.location_m = Eigen::Vector3d(v[0], v[1], v[2]) / 100.0;  // cm -> m
-        f.rotation_deg = Eigen::Vector3d(v[3], v[4], v[5]);
-        f.offset = static_cast<std::int64_t>(pos);
-        if (!log.frames.empty() && log.frames.back().frame == frame) log.frames.back() = f;
-        else log.frames.push_back(f);
-      }
-    } else if (id > kLastKnown) {
-      ++log.unknown_packets[id];
-    }
+    if (id == kFrameStart) read_frame_start(Bytes(d, begin, end, file, "FrameStart packet"), pos, file, st);
+    else if (id == kEventAdd) read_event_add(Bytes(d, begin, end, file, "EventAdd packet"), st);
+    else if (id == kPosition) read_position(Bytes(d, begin, end, file, "Position packet"), pos, file, st);
+    else if (id > kLastKnown) ++st.log.unknown_packets[id];
     pos = end;
   }
-  if (!have_hero) throw DataError(file, 0, "no actor with role_name=hero in any EventAdd packet");
-  return log;
+  if (!st.have_hero) throw DataError(file, 0, "no actor with role_name=hero in any EventAdd packet");
+  return std::move(st.log);
 }
 
 GeoPoint read_xodr_georeference(const fs::path& xodr) {
@@ -235,12 +249,22 @@ GeoPoint read_xodr_georeference(const fs::path& xodr) {
   return GeoReference(*ref, xodr.string()).to_wgs84(0.0, 0.0);
 }
 
+std::string CarlaOptions::check() const {
+  if (!(fps > 0) || !std::isfinite(fps))
+    return "fps = " + text::format_double(fps) + ": expected a positive frame rate";
+  if (!(std::abs(georef.lat) <= 90) || !(std::abs(georef.lon) <= 180) || !std::isfinite(georef.alt))
+    return "georef = " + text::format_double(georef.lat) + "," + text::format_double(georef.lon) + "," +
+           text::format_double(georef.alt) + ": latitude/longitude out of range";
+  return {};
+}
+
 ReaderInfo CarlaReader::info() const {
   return {"carla", "CARLA measurement folders (measurements/NNNN.json[.gz] + rgb/) and recorder .log files",
           "docs/source-carla.md"};
 }
 
 SourceSequence CarlaReader::read(const fs::path& input) const {
+  throw_if_invalid(opts_.check());
   std::error_code ec;
   fs::path p = input;
   if (p.filename().empty()) p = p.parent_path();
@@ -248,6 +272,79 @@ SourceSequence CarlaReader::read(const fs::path& input) const {
   if (fs::is_directory(p, ec)) return read_measurements(p);
   throw DataError(p.string(), 0, "CARLA input not found (a measurement folder or a recorder .log)");
 }
+
+namespace {
+
+// The measurement files of measurements/ (NNNN.json or .json.gz) by frame number; DataError for a
+// name that is not a number, a number given twice, or none.
+std::vector<std::pair<std::int64_t, fs::path>> list_measurements(const fs::path& mdir) {
+  std::vector<std::pair<std::int64_t, fs::path>> files;
+  for (const auto& e : fs::directory_iterator(mdir)) {
+    const std::string n = e.path().filename().string();
+    if (!n.ends_with(".json.gz") && !n.ends_with(".json")) continue;
+    const auto num = number_stem(e.path());
+    if (!num) throw DataError(e.path().string(), 0, "measurement file name is not a frame number");
+    files.emplace_back(*num, e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (std::size_t i = 1; i < files.size(); ++i)
+    if (files[i].first == files[i - 1].first)
+      throw DataError(files[i].second.string(), 0, "frame " + std::to_string(files[i].first) + " given twice");
+  if (files.empty()) throw DataError(mdir.string(), 0, "no measurements/NNNN.json or .json.gz files");
+  return files;
+}
+
+// One measurement file as a JSON object (gzip or not; NaN/Infinity read as null).
+json read_measurement(const fs::path& f) {
+  const std::string text = f.extension() == ".gz" ? gunzip(f) : read_file(f);
+  json j;
+  try {
+    j = json::parse(sanitize_nonfinite(text));
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
+    throw DataError(f.string(), 0, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw DataError(f.string(), 0, "expected a JSON object");
+  return j;
+}
+
+// The ego pose of a measurement in ENU: from "ego_matrix" (carla_garage), else from "pos_global"
+// or "x"/"y", "z" and the compass "theta" (rad, 0 = north, clockwise).
+void measurement_pose(const json& j, const std::string& fname, Eigen::Vector3d& p, Eigen::Quaterniond& q) {
+  if (const auto it = j.find("ego_matrix"); it != j.end()) {
+    Eigen::Matrix4d M;
+    bool ok = it->is_array() && it->size() == 4;
+    for (std::size_t r = 0; ok && r < 4; ++r) {
+      ok = (*it)[r].is_array() && (*it)[r].size() == 4;
+      for (std::size_t c = 0; ok && c < 4; ++c) {
+        ok = (*it)[r][c].is_number() && std::isfinite((*it)[r][c].get<double>());
+        if (ok) M(static_cast<int>(r), static_cast<int>(c)) = (*it)[r][c].get<double>();
+      }
+    }
+    if (!ok) throw DataError(fname, 0, "key 'ego_matrix': expected a 4x4 array of finite numbers");
+    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
+      throw DataError(fname, 0, "key 'ego_matrix': the upper-left 3x3 is not a rotation");
+    p = enu_from_carla(M.topRightCorner<3, 1>());
+    q = enu_from_carla_matrix(R);
+    return;
+  }
+  double x, y;
+  if (const auto pg = j.find("pos_global"); pg != j.end()) {
+    if (!pg->is_array() || pg->size() < 2 || !(*pg)[0].is_number() || !(*pg)[1].is_number() ||
+        !std::isfinite((*pg)[0].get<double>()) || !std::isfinite((*pg)[1].get<double>()))
+      throw DataError(fname, 0, "key 'pos_global': expected [x, y] finite numbers");
+    x = (*pg)[0].get<double>();
+    y = (*pg)[1].get<double>();
+  } else {
+    x = number_key(j, "x", fname);
+    y = number_key(j, "y", fname);
+  }
+  const double compass = number_key(j, "theta", fname);
+  p = enu_from_carla({x, y, number_key(j, "z", fname)});
+  q = quat_from_rpy(0.0, 0.0, std::numbers::pi / 2 - compass);
+}
+
+}  // namespace
 
 SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
   std::error_code ec;
@@ -260,68 +357,16 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
     throw DataError(dir.string(), 0, "folder name is not usable as a sequence name ([A-Za-z0-9_.+-])");
   const fs::path mdir = dir / "measurements", rgb = dir / "rgb";
   if (!fs::is_directory(mdir, ec)) throw DataError(mdir.string(), 0, "missing folder (expected measurements/NNNN.json)");
-  std::vector<std::pair<std::int64_t, fs::path>> files;
-  for (const auto& e : fs::directory_iterator(mdir)) {
-    const std::string n = e.path().filename().string();
-    const bool gz = n.ends_with(".json.gz");
-    if (!gz && !n.ends_with(".json")) continue;
-    const auto num = number_stem(e.path());
-    if (!num) throw DataError(e.path().string(), 0, "measurement file name is not a frame number");
-    files.emplace_back(*num, e.path());
-  }
-  std::sort(files.begin(), files.end());
-  for (std::size_t i = 1; i < files.size(); ++i)
-    if (files[i].first == files[i - 1].first)
-      throw DataError(files[i].second.string(), 0, "frame " + std::to_string(files[i].first) + " given twice");
-  if (files.empty()) throw DataError(mdir.string(), 0, "no measurements/NNNN.json or .json.gz files");
+  const auto files = list_measurements(mdir);
   const LocalFrame map(FrameKind::kEnuWgs84, opts_.georef);
   seq.image_root = fs::absolute(rgb);
   for (const auto& [num, f] : files) {
-    const std::string fname = f.string();
-    const std::string text = f.extension() == ".gz" ? gunzip(f) : read_file(f);
-    json j;
-    try {
-      j = json::parse(sanitize_nonfinite(text));
-    } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
-      throw DataError(fname, 0, std::string("not valid JSON: ") + e.what());
-    }
-    if (!j.is_object()) throw DataError(fname, 0, "expected a JSON object");
+    const json j = read_measurement(f);
     const std::int64_t t_ns = std::llround(static_cast<double>(num) * 1e9 / opts_.fps);
     Eigen::Vector3d p;
     Eigen::Quaterniond q;
-    if (const auto it = j.find("ego_matrix"); it != j.end()) {
-      Eigen::Matrix4d M;
-      bool ok = it->is_array() && it->size() == 4;
-      for (std::size_t r = 0; ok && r < 4; ++r) {
-        ok = (*it)[r].is_array() && (*it)[r].size() == 4;
-        for (std::size_t c = 0; ok && c < 4; ++c) {
-          ok = (*it)[r][c].is_number() && std::isfinite((*it)[r][c].get<double>());
-          if (ok) M(static_cast<int>(r), static_cast<int>(c)) = (*it)[r][c].get<double>();
-        }
-      }
-      if (!ok) throw DataError(fname, 0, "key 'ego_matrix': expected a 4x4 array of finite numbers");
-      const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-      if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
-        throw DataError(fname, 0, "key 'ego_matrix': the upper-left 3x3 is not a rotation");
-      p = enu_from_carla(M.topRightCorner<3, 1>());
-      q = enu_from_carla_matrix(R);
-    } else {
-      double x, y;
-      if (const auto pg = j.find("pos_global"); pg != j.end()) {
-        if (!pg->is_array() || pg->size() < 2 || !(*pg)[0].is_number() || !(*pg)[1].is_number() ||
-            !std::isfinite((*pg)[0].get<double>()) || !std::isfinite((*pg)[1].get<double>()))
-          throw DataError(fname, 0, "key 'pos_global': expected [x, y] finite numbers");
-        x = (*pg)[0].get<double>();
-        y = (*pg)[1].get<double>();
-      } else {
-        x = number_key(j, "x", fname);
-        y = number_key(j, "y", fname);
-      }
-      const double compass = number_key(j, "theta", fname);  // rad, 0 = north, clockwise
-      p = enu_from_carla({x, y, number_key(j, "z", fname)});
-      q = quat_from_rpy(0.0, 0.0, std::numbers::pi / 2 - compass);
-    }
-    const double speed = number_key(j, "speed", fname);
+    measurement_pose(j, f.string(), p, q);
+    const double speed = number_key(j, "speed", f.string());
     const Eigen::Vector3d v = speed * (q * Eigen::Vector3d::UnitX());
     seq.poses.push_back(make_pose(map, t_ns, p, q, v, num));
     // Image beside it: rgb/NNNN.png or .jpg, same digits as the measurement.
@@ -336,11 +381,11 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
 
 SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
   std::error_code ec;
-  if (opts_.images.empty())
-    throw UsageError("the recorder holds no images: give --image-dir DIR (frame-numbered NNNN.png|jpg) for '" +
-                     logf.string() + "'");
-  if (!fs::is_directory(opts_.images, ec))
-    throw DataError(opts_.images.string(), 0, "--image-dir folder not found");
+  if (opts_.image_dir.empty())
+    throw OptionError("image_dir: the recorder holds no images: give the folder of its frame-numbered images "
+                      "(NNNN.png|jpg) for '" + logf.string() + "'");
+  if (!fs::is_directory(opts_.image_dir, ec))
+    throw DataError(opts_.image_dir.string(), 0, "--image-dir folder not found");
   const RecorderLog log = read_carla_recorder(logf);
   SourceSequence seq;
   seq.name = logf.stem().string();
@@ -367,9 +412,9 @@ SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
     seq.poses.push_back(make_pose(map, std::llround(f.elapsed_s * 1e9), p[i], q, v,
                                   static_cast<std::int64_t>(f.frame)));
   }
-  seq.image_root = fs::absolute(opts_.images);
+  seq.image_root = fs::absolute(opts_.image_dir);
   std::vector<std::pair<std::int64_t, fs::path>> imgs;
-  for (const auto& e : fs::directory_iterator(opts_.images)) {
+  for (const auto& e : fs::directory_iterator(opts_.image_dir)) {
     const auto ext = e.path().extension();
     if (ext != ".png" && ext != ".jpg") continue;
     if (const auto n = number_stem(e.path())) imgs.emplace_back(*n, e.path());

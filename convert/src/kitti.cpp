@@ -120,26 +120,18 @@ ReaderInfo KittiReader::info() const {
           "docs/source-kitti.md"};
 }
 
-SourceSequence KittiReader::read(const fs::path& drive_in) const {
-  std::error_code ec;
-  fs::path drive = drive_in;
-  if (drive.filename().empty()) drive = drive.parent_path();  // trailing slash
-  if (!fs::is_directory(drive, ec))
-    throw DataError(drive.string(), 0, "KITTI drive folder not found");
-  SourceSequence seq;
-  seq.name = drive.filename().string();
-  seq.env = opts_.env;
-  seq.source = drive_in.string();
-  if (!text::is_safe_name(seq.name))
-    throw DataError(drive.string(), 0, "drive folder name is not usable as a sequence name "
-                                       "([A-Za-z0-9_.+-])");
-  const fs::path oxts = drive / "oxts";
-  const fs::path cam = drive / opts_.camera;
-  for (const fs::path& d : {oxts / "data", cam / "data"})
-    if (!fs::is_directory(d, ec))
-      throw DataError(d.string(), 0, "missing folder (expected a KITTI raw drive layout)");
+std::string KittiOptions::check() const {
+  if (camera.size() != 8 || !camera.starts_with("image_0") || camera.back() < '0' || camera.back() > '3')
+    return "camera = '" + camera + "': expected image_00, image_01, image_02 or image_03";
+  return {};
+}
 
-  // OXTS: one packet per file, indexed like the timestamps.
+namespace {
+
+// The drive's OXTS packets (oxts/data/NNNNNNNNNN.txt, one per stamp of oxts/timestamps.txt) as
+// poses; a missing packet file is a "missing_oxts" finding. Returns the number of stamps.
+std::size_t read_oxts(const fs::path& oxts, SourceSequence& seq) {
+  std::error_code ec;
   const auto oxts_t = read_kitti_timestamps(oxts / "timestamps.txt");
   seq.poses.reserve(oxts_t.size());
   for (std::size_t i = 0; i < oxts_t.size(); ++i) {
@@ -157,8 +149,13 @@ SourceSequence KittiReader::read(const fs::path& drive_in) const {
     const OxtsPacket p = parse_oxts_line(line, f.string(), 1);
     seq.poses.push_back(pose_from_oxts(p, oxts_t[i], static_cast<std::int64_t>(i)));
   }
+  return oxts_t.size();
+}
 
-  // Camera images.
+// The camera's images (data/NNNNNNNNNN.png, one per stamp of timestamps.txt); a missing one is a
+// "missing_image" finding. Returns the number of stamps.
+std::size_t read_images(const fs::path& cam, SourceSequence& seq) {
+  std::error_code ec;
   const auto img_t = read_kitti_timestamps(cam / "timestamps.txt");
   seq.image_root = fs::absolute(cam / "data");
   for (std::size_t i = 0; i < img_t.size(); ++i) {
@@ -169,10 +166,36 @@ SourceSequence KittiReader::read(const fs::path& drive_in) const {
     }
     seq.images.push_back({img_t[i], f, static_cast<std::int64_t>(i)});
   }
-  if (oxts_t.size() != img_t.size())
+  return img_t.size();
+}
+
+}  // namespace
+
+SourceSequence KittiReader::read(const fs::path& drive_in) const {
+  std::error_code ec;
+  fs::path drive = drive_in;
+  if (drive.filename().empty()) drive = drive.parent_path();  // trailing slash
+  if (!fs::is_directory(drive, ec))
+    throw DataError(drive.string(), 0, "KITTI drive folder not found");
+  throw_if_invalid(opts_.check());
+  SourceSequence seq;
+  seq.name = drive.filename().string();
+  seq.env = opts_.env;
+  seq.source = drive_in.string();
+  if (!text::is_safe_name(seq.name))
+    throw DataError(drive.string(), 0, "drive folder name is not usable as a sequence name "
+                                       "([A-Za-z0-9_.+-])");
+  const fs::path oxts = drive / "oxts";
+  const fs::path cam = drive / opts_.camera;
+  for (const fs::path& d : {oxts / "data", cam / "data"})
+    if (!fs::is_directory(d, ec))
+      throw DataError(d.string(), 0, "missing folder (expected a KITTI raw drive layout)");
+  const std::size_t oxts_stamps = read_oxts(oxts, seq);
+  const std::size_t image_stamps = read_images(cam, seq);
+  if (oxts_stamps != image_stamps)
     seq.qa.push_back({seq.name, "count_mismatch", -1,
-                      std::to_string(oxts_t.size()) + " OXTS stamps vs " +
-                          std::to_string(img_t.size()) + " " + opts_.camera + " stamps"});
+                      std::to_string(oxts_stamps) + " OXTS stamps vs " + std::to_string(image_stamps) + " " +
+                          opts_.camera + " stamps"});
 
   const int cam_no = opts_.camera.back() - '0';
   const fs::path calib = drive.parent_path() / "calib_cam_to_cam.txt";

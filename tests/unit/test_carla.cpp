@@ -172,7 +172,7 @@ TEST(Carla, RecorderRoundTrip) {
   const fs::path root = test::temp_dir("carla-rec");
   write_file_atomic(root / "run1.log", make_recorder({.unknown_packet = true}));
   CarlaOptions o;
-  o.images = write_images(root / "rgb", 1000, 60);
+  o.image_dir = write_images(root / "rgb", 1000, 60);
   o.georef = kGeoref;
   SourceSequence s = CarlaReader(o).read(root / "run1.log");
   EXPECT_EQ(s.env, "Town01");
@@ -197,10 +197,20 @@ TEST(Carla, RecorderRoundTrip) {
   fs::remove_all(root);
 }
 
+TEST(Carla, OptionsCheckNamesTheField) {
+  CarlaOptions o;
+  EXPECT_EQ(o.check(), "");
+  o.fps = 0;
+  EXPECT_EQ(o.check(), "fps = 0: expected a positive frame rate");
+  o.fps = 20;
+  o.georef = {91, 0, 0};
+  EXPECT_EQ(o.check(), "georef = 91,0,0: latitude/longitude out of range");
+}
+
 TEST(Carla, RecorderFailureModes) {
   const fs::path root = test::temp_dir("carla-bad");
   CarlaOptions o;
-  o.images = write_images(root / "rgb", 1000, 3);
+  o.image_dir = write_images(root / "rgb", 1000, 3);
   const auto error_of = [&](const std::string& bytes) -> std::string {
     write_file_atomic(root / "bad.log", bytes);
     try {
@@ -229,8 +239,8 @@ TEST(Carla, RecorderFailureModes) {
             std::string::npos);
   EXPECT_NE(error_of(std::string("\x01\x00\x05\x00HELLO", 9)).find("not a CARLA recorder file"), std::string::npos);
   EXPECT_NE(error_of(std::string("\x01\x00", 2)).find("recorder header ends early"), std::string::npos);
-  // No --images: a usage error.
-  o.images.clear();
+  // No image folder: a usage error.
+  o.image_dir.clear();
   write_file_atomic(root / "ok.log", good);
   EXPECT_THROW((void)CarlaReader(o).read(root / "ok.log"), UsageError);
   fs::remove_all(root);

@@ -78,3 +78,16 @@ TEST(Kitti, CameraChoiceAndMissingCalib) {
   EXPECT_THROW(KittiReader(o).read(kDrive), DataError);  // no image_03 folder in the sample
   EXPECT_THROW(read_kitti_camera(kDrive + "/oxts/timestamps.txt", 2), DataError);
 }
+
+TEST(Kitti, OptionsCheckNamesTheCameraField) {
+  KittiOptions o;
+  EXPECT_EQ(o.check(), "");
+  o.camera = "image_07";
+  EXPECT_EQ(o.check(), "camera = 'image_07': expected image_00, image_01, image_02 or image_03");
+  try {
+    (void)KittiReader(o).read(kDrive);
+    ADD_FAILURE() << "expected an OptionError";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "camera");
+  }
+}

@@ -325,6 +325,25 @@ TEST(RobotCar, BrokenRowsNameFileLineAndColumn) {
   fs::remove_all(root);
 }
 
+TEST(RobotCar, PoseModeNamesAndOptionsCheck) {
+  RobotCarPoses p = RobotCarPoses::kIns;
+  EXPECT_TRUE(kRobotCarPosesNames.parse("vo+ins", p));
+  EXPECT_EQ(p, RobotCarPoses::kVoIns);
+  EXPECT_FALSE(kRobotCarPosesNames.parse("gps", p));
+  EXPECT_EQ(kRobotCarPosesNames.name(RobotCarPoses::kVo), "vo");
+  EXPECT_EQ(kRobotCarPosesNames.choices(), "ins, vo or vo+ins");
+  RobotCarOptions o;
+  EXPECT_EQ(o.check(), "");
+  o.camera = "stereo_centre";
+  EXPECT_EQ(o.check(), "camera = 'stereo_centre': unknown RobotCar camera; expected stereo/centre, stereo/left, "
+                       "stereo/right, mono_left, mono_right or mono_rear");
+  o.camera = "mono_rear";
+  o.crop = std::array<int, 4>{0, 200, 1024, 900};
+  EXPECT_EQ(o.check(), "crop = 0,200,1024,900: does not fit the 1024x1024 mono_rear image");
+  o.crop = std::array<int, 4>{0, 200, 1024, 824};
+  EXPECT_EQ(o.check(), "");
+}
+
 TEST(RobotCar, ReadsTheSdkModelFiles) {
   const CameraModel c = read_robotcar_model(robotcar_default_models() / "stereo_narrow_left.txt", 1280, 960);
   EXPECT_DOUBLE_EQ(c.fx, 964.828979);

@@ -410,7 +410,7 @@ TEST(SynthWriters, CarlaMeasurementsAndRecorderRecovered) {
     EXPECT_LT(e.max_rot, 1e-5);
   };
   within(m);
-  co.images = tmp / "raw/recorder/images";
+  co.image_dir = tmp / "raw/recorder/images";
   const Dataset r = convert_with({convert::CarlaReader(co).read(tmp / "raw/recorder/HardRainSunset_route7.log")}, "carla", tmp / "r");
   ASSERT_EQ(r.sequences.at(0).frames.size(), 400u);
   EXPECT_EQ(r.sequences[0].info.env, "dgsynth");  // the recorder's map name

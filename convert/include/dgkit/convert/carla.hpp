@@ -44,10 +44,13 @@ RecorderLog read_carla_recorder(const std::filesystem::path& file);
 GeoPoint read_xodr_georeference(const std::filesystem::path& xodr);
 
 struct CarlaOptions {
-  std::string env;                // empty: the recorder's map name, or "carla"
-  std::filesystem::path images;   // recorder: frame-numbered images (NNNN.png|jpg)
-  double fps = 20.0;              // measurement folders: frames per second of NNNN
-  GeoPoint georef;                // map georeference; the dataset origin unless --origin
+  std::string env;                 // empty: the recorder's map name, or "carla"
+  std::filesystem::path image_dir; // recorder: frame-numbered images (NNNN.png|jpg)
+  double fps = 20.0;               // measurement folders: frames per second of NNNN
+  GeoPoint georef;                 // map georeference; the dataset origin unless one is given
+
+  // Empty when valid, else "field = value: rule" (fps > 0, georef in range).
+  std::string check() const;
 };
 
 class CarlaReader final : public SourceReader {

@@ -35,6 +35,9 @@ CameraModel read_kitti_camera(const std::filesystem::path& calib, int camera);
 struct KittiOptions {
   std::string camera = "image_02";  // image_00 .. image_03
   std::string env = "kitti";
+
+  // Empty when valid, else "field = value: rule" (the camera folder).
+  std::string check() const;
 };
 
 class KittiReader final : public SourceReader {

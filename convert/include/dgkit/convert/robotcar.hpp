@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dgkit/convert/source.hpp"
+#include "dgkit/core/enum_table.hpp"
 
 namespace dgkit::convert {
 
@@ -41,8 +42,11 @@ std::vector<VoRow> read_robotcar_vo(const std::filesystem::path& file);
 std::vector<CameraStamp> read_robotcar_timestamps(const std::filesystem::path& file);
 // SDK model file: line 1 "fx fy cx cy", lines 2-5 G_camera_image (checked, not used).
 CameraModel read_robotcar_model(const std::filesystem::path& file, int width, int height);
-// SDK extrinsics file: one line "x y z roll pitch yaw" -> 4x4 (R = Rz Ry Rx), SDK axes.
+// SDK extrinsics file: one line "x y z roll pitch yaw" -> 4x4 (robotcar_sdk_transform).
 Eigen::Matrix4d read_robotcar_extrinsics(const std::filesystem::path& file);
+// The SDK's transform of x y z roll pitch yaw, as extrinsics files and VO rows give it: 4x4 with
+// R = Rz(yaw) Ry(pitch) Rx(roll), SDK axes (x forward, y right, z down).
+Eigen::Matrix4d robotcar_sdk_transform(double x, double y, double z, double roll, double pitch, double yaw);
 
 // Attitude of a NED roll/pitch/yaw (body x forward, y right, z down) as a dgkit attitude
 // (ENU, body x forward, y left, z up): Rz(pi/2 - yaw) Ry(-pitch) Rx(roll).
@@ -53,8 +57,8 @@ enum class RobotCarPoses {
   kVo,     // VO chain, each unbroken segment anchored at its first INS-covered pose
   kVoIns,  // VO shape, each segment fitted to the INS (rotation + translation), INS velocity
 };
-// "ins", "vo", "vo+ins"
-bool parse_robotcar_poses(std::string_view s, RobotCarPoses& out);
+inline constexpr auto kRobotCarPosesNames = make_enum_table<RobotCarPoses>(
+    {{RobotCarPoses::kIns, "ins"}, {RobotCarPoses::kVo, "vo"}, {RobotCarPoses::kVoIns, "vo+ins"}});
 
 struct RobotCarOptions {
   RobotCarPoses poses = RobotCarPoses::kVoIns;
@@ -64,6 +68,9 @@ struct RobotCarOptions {
   std::filesystem::path extrinsics;      // SDK extrinsics folder (ins.txt)
   std::optional<std::array<int, 4>> crop;  // x, y, w, h of the native image
   std::filesystem::path lut;             // undistortion LUT (float64 u then v planes)
+
+  // Empty when valid, else "field = value: rule": an unknown camera, a crop outside its image.
+  std::string check() const;
 };
 
 // The folders bundled with dgkit (copies of the SDK's models/ and extrinsics/): share/dgkit/robotcar/ of
