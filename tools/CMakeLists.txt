@@ -12,7 +12,8 @@ add_executable(dgconvert
   dgconvert/command_robotcar.cpp
   dgconvert/command_carla.cpp
   dgconvert/source_command.cpp
-  dgconvert/command_validate.cpp)
+  dgconvert/command_validate.cpp
+  dgconvert/command_info.cpp)
 target_link_libraries(dgconvert PRIVATE dgkit_cli dgkit::convert dgkit_warnings)
 list(APPEND DGKIT_TOOLS dgconvert)
 if(DGKIT_BUILD_RASTERIZE)  # validate checks route-map crop sets (packed ones included)

@@ -30,11 +30,11 @@ dgkit_cli_test(NAME carla.broken.nan_compass
 
 dgkit_cli_test(NAME carla.recorder_needs_image_dir
   COMMAND ${DGC} carla ${CREC}/Town01_run.log -o ds
-  EXIT 2 STDERR_MATCH "^dgconvert: error: the recorder holds no images: give --image-dir DIR")
+  EXIT 2 STDERR_MATCH "^dgconvert: error: --image-dir: the recorder holds no images: give the folder of its frame-numbered images")
 
 dgkit_cli_test(NAME carla.bad_fps
   COMMAND ${DGC} carla ${CROUTE} -o ds --fps 0
-  EXIT 2 STDERR_MATCH "^dgconvert: error: --fps: expected a positive frame rate, got 0\n$")
+  EXIT 2 STDERR_MATCH "^dgconvert: error: --fps = 0: expected a positive frame rate\n$")
 
 # Issue #3 spells the recorder's image folder `--images DIR`; it is the same as --image-dir.
 dgkit_cli_test(NAME carla.recorder_images_flag

@@ -87,7 +87,7 @@ dgkit_cli_test(NAME kitti.usage.bad_camera
 
 dgkit_cli_test(NAME kitti.usage.output_holds_other_dataset
   COMMAND sh -c "${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds > /dev/null && ${DGC} kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o ds --width 200 --height 100"
-  EXIT 2 STDERR_MATCH "holds a dataset made with different inputs or options; use --overwrite")
+  EXIT 2 STDERR_MATCH "holds a dataset made with different inputs or options; set the overwrite option to replace it")
 
 dgkit_cli_test(NAME kitti.usage.output_not_empty
   SETUP "file(WRITE @WORK@/ds/notes.txt \"mine\")"

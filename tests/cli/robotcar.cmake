@@ -59,8 +59,8 @@ dgkit_cli_test(NAME robotcar.missing_run
 
 dgkit_cli_test(NAME robotcar.bad_poses_option
   COMMAND ${DGC} robotcar ${RSAMPLE} -o ds --poses gps
-  EXIT 2 STDERR_MATCH "^dgconvert: error: --poses: expected 'ins', 'vo' or 'vo\\+ins', got 'gps'\n$")
+  EXIT 2 STDERR_MATCH "^dgconvert: error: --poses: expected ins, vo or vo\\+ins, got 'gps'\n\\(run 'dgconvert --help' for usage\\)\n$")
 
 dgkit_cli_test(NAME robotcar.bad_crop_option
   COMMAND ${DGC} robotcar ${RSAMPLE} -o ds --crop 0,200,1280,900
-  EXIT 2 STDERR_MATCH "^dgconvert: error: --crop: 0,200,1280,900 does not fit the 1280x960 stereo/centre image\n$")
+  EXIT 2 STDERR_MATCH "^dgconvert: error: --crop = 0,200,1280,900: does not fit the 1280x960 stereo/centre image\n$")

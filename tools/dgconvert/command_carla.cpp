@@ -21,13 +21,9 @@ struct CarlaArgs {
 };
 
 GeoPoint parse_georef(const std::string& s) {
-  const auto parts = text::split(s, ',');
   GeoPoint g;
-  bool ok = (parts.size() == 2 || parts.size() == 3) && text::parse_double(text::trim(parts[0]), g.lat) &&
-            text::parse_double(text::trim(parts[1]), g.lon) &&
-            (parts.size() == 2 || text::parse_double(text::trim(parts[2]), g.alt));
-  if (!ok || std::abs(g.lat) > 90 || std::abs(g.lon) > 180)
-    throw UsageError("--georef: expected LAT,LON[,ALT] in degrees and metres, got '" + s + "'");
+  std::string why;
+  if (!parse_lat_lon(s, g, LatLonAlt::kOptional, &why)) throw UsageError("--georef: " + why + ", got '" + s + "'");
   return g;
 }
 
@@ -41,32 +37,22 @@ void run(CarlaArgs a) {
     a.pipe.conv.images = "copy";
   }
   convert::CarlaOptions co;
-  if (!(a.fps > 0) || !std::isfinite(a.fps))
-    throw UsageError("--fps: expected a positive frame rate, got " + text::format_double(a.fps));
-  if (!a.xodr.empty() && !a.georef.empty()) throw UsageError("--xodr and --georef: give one of them");
   co.fps = a.fps;
-  co.images = a.images;
+  throw_if_invalid(co.check());
+  if (!a.xodr.empty() && !a.georef.empty()) throw UsageError("--xodr and --georef: give one of them");
+  co.image_dir = a.images;
   if (!a.georef.empty()) co.georef = parse_georef(a.georef);
   if (!a.xodr.empty()) co.georef = convert::read_xodr_georeference(a.xodr);
-  std::string default_env;
-  auto env_of = parse_env_labels(a.env, default_env);
+  EnvLabels env = parse_env_labels(a.env, "");  // default: the recorder's map name, or "carla"
   if (a.logs.size() > 1 && !a.images.empty())
     for (const auto& l : a.logs)
       if (std::filesystem::is_regular_file(l))
         throw UsageError("--image-dir pairs one folder with one recorder file; give one .log per run");
   (void)resolve_pipeline_options(a.pipe);
-  std::vector<convert::SourceSequence> seqs;
-  for (const auto& l : a.logs) {
-    co.env = default_env;
-    convert::SourceSequence s = convert::CarlaReader(co).read(l);
-    if (const auto it = env_of.find(s.name); it != env_of.end()) {
-      s.env = it->second;
-      env_of.erase(it);
-    }
-    seqs.push_back(std::move(s));
-  }
-  if (!env_of.empty())
-    throw UsageError("--env: no input named '" + env_of.begin()->first + "' among the inputs");
+  auto seqs = read_inputs(a.logs, std::move(env), "input", [&](const std::string& log, const std::string& label) {
+    co.env = label;
+    return convert::CarlaReader(co).read(log);
+  });
   nlohmann::json options{{"env", a.env}, {"images_dir", a.images}, {"xodr", a.xodr}, {"georef", a.georef},
                          {"fps", a.fps},
                          {"georef_effective", {co.georef.lat, co.georef.lon, co.georef.alt}}};
@@ -84,13 +70,16 @@ void add_carla(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
   cmd->add_option("--image-dir", a->images, "recorder input: folder of frame-numbered images (NNNN.png|jpg)");
+  name_flag("image_dir", "--image-dir");
   cmd->add_option("--fps", a->fps, "measurement folders: frame rate of the NNNN numbering (Hz)")
       ->capture_default_str();
+  name_flag("fps", "--fps");
   cmd->add_option("--xodr", a->xodr, "OpenDRIVE map whose <geoReference> places the map on the globe");
   cmd->add_option("--georef", a->georef, "map georeference LAT,LON[,ALT] (default 0,0,0 as CARLA)");
-  cmd->add_option("--env", a->env,
-                  "environment label: LABEL for all inputs, or NAME=LABEL (repeatable); default: "
-                  "the recorder's map name, or 'carla'");
+  name_flag("georef", "--georef");
+  add_env_option(cmd, a->env,
+                 "environment label: LABEL for all inputs, or NAME=LABEL (repeatable); default: the recorder's map "
+                 "name, or 'carla'");
   add_pipeline_options(cmd, a->pipe, /*kitti_mercator=*/false, /*images_may_be_dir=*/true);
   cmd->callback([a] { run(*a); });
 }

@@ -3,7 +3,6 @@
 
 #include "commands.hpp"
 #include "dgkit/convert/kitti.hpp"
-#include "dgkit/core/error.hpp"
 #include "source_command.hpp"
 
 namespace dgkit::tools::dgconvert {
@@ -19,22 +18,13 @@ struct KittiArgs {
 };
 
 void run(const KittiArgs& a) {
-  std::string default_env = "kitti";
-  auto env_of = parse_env_labels(a.env, default_env);
-  std::vector<convert::SourceSequence> seqs;
-  for (const auto& d : a.drives) {
-    convert::KittiOptions ko;
-    ko.camera = a.camera;
-    ko.env = default_env;
-    convert::SourceSequence s = convert::KittiReader(ko).read(d);
-    if (const auto it = env_of.find(s.name); it != env_of.end()) {
-      s.env = it->second;
-      env_of.erase(it);
-    }
-    seqs.push_back(std::move(s));
-  }
-  if (!env_of.empty())
-    throw UsageError("--env: no drive named '" + env_of.begin()->first + "' among the inputs");
+  convert::KittiOptions ko;
+  ko.camera = a.camera;
+  auto seqs = read_inputs(a.drives, parse_env_labels(a.env, "kitti"), "drive",
+                          [&](const std::string& drive, const std::string& env) {
+                            ko.env = env;
+                            return convert::KittiReader(ko).read(drive);
+                          });
   convert_and_report(std::move(seqs), "kitti", a.output, a.pipe,
                      nlohmann::json{{"camera", a.camera}, {"env", a.env}});
 }
@@ -53,9 +43,8 @@ void add_kitti(CLI::App& app) {
   cmd->add_option("--camera", a->camera, "camera folder")
       ->check(CLI::IsMember({"image_00", "image_01", "image_02", "image_03"}))
       ->capture_default_str();
-  cmd->add_option("--env", a->env,
-                  "environment label: LABEL for all drives, or DRIVE=LABEL (repeatable); "
-                  "default 'kitti'");
+  name_flag("camera", "--camera");
+  add_env_option(cmd, a->env, "environment label: LABEL for all drives, or DRIVE=LABEL (repeatable); default 'kitti'");
   add_pipeline_options(cmd, a->pipe, /*kitti_mercator=*/true);
   cmd->callback([a] { run(*a); });
 }

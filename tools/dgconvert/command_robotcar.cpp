@@ -14,7 +14,7 @@ namespace {
 struct RobotCarArgs {
   std::vector<std::string> runs;
   std::string output;
-  std::string poses = "vo+ins";
+  convert::RobotCarPoses poses = convert::RobotCarPoses::kVoIns;
   std::string camera = "stereo/centre";
   std::vector<std::string> env;  // LABEL for all, or RUN=LABEL
   std::string models, extrinsics, crop, lut;
@@ -37,8 +37,7 @@ std::array<int, 4> parse_crop(const std::string& s) {
 
 void run(const RobotCarArgs& a) {
   convert::RobotCarOptions ro;
-  if (!convert::parse_robotcar_poses(a.poses, ro.poses))
-    throw UsageError("--poses: expected 'ins', 'vo' or 'vo+ins', got '" + a.poses + "'");
+  ro.poses = a.poses;
   ro.camera = a.camera;
   ro.models = a.models;
   ro.extrinsics = a.extrinsics;
@@ -46,24 +45,15 @@ void run(const RobotCarArgs& a) {
   if (!a.crop.empty()) ro.crop = parse_crop(a.crop);
   if (!a.lut.empty() && a.pipe.conv.images != "copy")
     throw UsageError("--lut: only with --images copy (referenced images are left as recorded)");
-  std::string default_env;  // empty: each run's date-time
-  auto env_of = parse_env_labels(a.env, default_env);
+  EnvLabels env = parse_env_labels(a.env, "");  // default: each run's date-time
   // Validate everything before the (slow) reading.
   (void)resolve_pipeline_options(a.pipe);
-
-  std::vector<convert::SourceSequence> seqs;
-  for (const auto& r : a.runs) {
-    ro.env = default_env;
-    convert::SourceSequence s = convert::RobotCarReader(ro).read(r);
-    if (const auto it = env_of.find(s.name); it != env_of.end()) {
-      s.env = it->second;
-      env_of.erase(it);
-    }
-    seqs.push_back(std::move(s));
-  }
-  if (!env_of.empty())
-    throw UsageError("--env: no run named '" + env_of.begin()->first + "' among the inputs");
-  nlohmann::json options{{"poses", a.poses}, {"camera", a.camera}, {"env", a.env},
+  auto seqs = read_inputs(a.runs, std::move(env), "run", [&](const std::string& run, const std::string& label) {
+    ro.env = label;
+    return convert::RobotCarReader(ro).read(run);
+  });
+  nlohmann::json options{{"poses", std::string(convert::kRobotCarPosesNames.name(a.poses))}, {"camera", a.camera},
+                         {"env", a.env},
                          {"models", ro.models.empty() ? convert::robotcar_default_models().string() : a.models},
                          {"extrinsics", ro.extrinsics.empty() ? convert::robotcar_default_extrinsics().string()
                                                               : a.extrinsics},
@@ -80,21 +70,25 @@ void add_robotcar(CLI::App& app) {
                                      std::string(info.description) + " (" + std::string(info.doc) + ")");
   cmd->add_option("runs", a->runs, "RobotCar run folders (YYYY-MM-DD-HH-MM-SS)")->required();
   cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
-  cmd->add_option("--poses", a->poses,
-                  "pose source: ins, vo, or vo+ins (VO shape fitted to the INS, INS velocity)")
-      ->capture_default_str();
+  add_enum(cmd, "--poses", a->poses, convert::kRobotCarPosesNames,
+           "pose source: ins, vo, or vo+ins (VO shape fitted to the INS, INS velocity)");
+  name_flag("poses", "--poses");
   cmd->add_option("--camera", a->camera, "camera: stereo/centre|left|right, mono_left|right|rear")
       ->check(CLI::IsMember({"stereo/centre", "stereo/left", "stereo/right", "mono_left", "mono_right",
                              "mono_rear"}))
       ->capture_default_str();
-  cmd->add_option("--env", a->env,
-                  "environment label: LABEL for all runs, or RUN=LABEL (repeatable); "
-                  "default: the run's date-time");
+  name_flag("camera", "--camera");
+  add_env_option(cmd, a->env,
+                 "environment label: LABEL for all runs, or RUN=LABEL (repeatable); default: the run's date-time");
   cmd->add_option("--models", a->models, "RobotCar SDK models folder (default: bundled copy)");
+  name_flag("models", "--models");
   cmd->add_option("--extrinsics", a->extrinsics, "RobotCar SDK extrinsics folder (default: bundled copy)");
+  name_flag("extrinsics", "--extrinsics");
   cmd->add_option("--crop", a->crop, "crop X,Y,W,H of the native image before resizing "
                                      "(the paper: 0,200,1280,760)");
+  name_flag("crop", "--crop");
   cmd->add_option("--lut", a->lut, "undistortion LUT (float64 u plane then v plane, SDK layout)");
+  name_flag("lut", "--lut");
   add_pipeline_options(cmd, a->pipe);
   cmd->callback([a] { run(*a); });
 }

@@ -1,4 +1,4 @@
-// dgconvert validate DIR and dgconvert info DIR
+// dgconvert validate DIR
 #include <iostream>
 #include <memory>
 
@@ -6,7 +6,6 @@
 #include "commands.hpp"
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/error.hpp"
-#include "dgkit/core/summary.hpp"
 #ifdef DGKIT_HAVE_RASTERIZE
 #include "dgkit/rasterize/crop_set.hpp"
 #endif
@@ -14,7 +13,7 @@
 namespace dgkit::tools::dgconvert {
 
 namespace {
-struct DirArgs {
+struct ValidateArgs {
   std::string dir;
   bool json = false;
   bool no_checksums = false;
@@ -41,7 +40,7 @@ void check_crop_sets(const Dataset& ds, bool checksums, nlohmann::json& sets_jso
 }  // namespace
 
 void add_validate(CLI::App& app) {
-  auto a = std::make_shared<DirArgs>();
+  auto a = std::make_shared<ValidateArgs>();
   CLI::App* cmd = app.add_subcommand(
       "validate", "check a dgkit dataset: manifest, frames.csv, paths, checksums (exit 1 if invalid)");
   cmd->add_option("dataset", a->dir, "dataset folder")->required();
@@ -77,20 +76,6 @@ void add_validate(CLI::App& app) {
                   << "\n";
       throw;
     }
-  });
-}
-
-void add_info(CLI::App& app) {
-  auto a = std::make_shared<DirArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "info", "summarise a dataset: sequences, frames, duration, distance, speeds, envs, QA");
-  cmd->add_option("dataset", a->dir, "dataset folder")->required();
-  cmd->add_flag("--json", a->json, "print the summary as JSON");
-  cmd->callback([a] {
-    ReadOptions ro;
-    ro.verify_checksums = false;
-    const DatasetSummary s = summarize(read_dataset(a->dir, ro));
-    std::cout << (a->json ? summary_json(s) : summary_text(s));
   });
 }
 

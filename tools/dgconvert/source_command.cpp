@@ -1,6 +1,7 @@
 #include "source_command.hpp"
 
 #include <iostream>
+#include <type_traits>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/progress.hpp"
@@ -8,17 +9,20 @@
 
 namespace dgkit::tools::dgconvert {
 
+namespace {
+// --frame of a source without the devkit's projection: kFrameKindNames' "enu" only.
+constexpr auto kEnuOnly = make_enum_table<FrameKind>({{FrameKind::kEnuWgs84, "enu"}});
+}  // namespace
+
 void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator, bool images_may_be_dir) {
   if (kitti_mercator)
-    cmd->add_option("--frame", a.frame,
-                    "local frame: enu (WGS84 ellipsoid, tangent plane) or kitti-mercator (devkit)")
-        ->check(CLI::IsMember({"enu", "kitti-mercator"}))
-        ->capture_default_str();
+    add_enum(cmd, "--frame", a.conv.frame, kFrameKindNames,
+             "local frame: enu (WGS84 ellipsoid, tangent plane) or kitti-mercator (devkit)");
   else
-    cmd->add_option("--frame", a.frame, "local frame: enu (WGS84 ellipsoid, tangent plane)")
-        ->check(CLI::IsMember({"enu"}))
-        ->capture_default_str();
+    add_enum(cmd, "--frame", a.conv.frame, kEnuOnly, "local frame: enu (WGS84 ellipsoid, tangent plane)");
+  name_flag("frame", "--frame");
   cmd->add_option("--origin", a.origin, "frame origin LAT,LON,ALT (default: see the source's page)");
+  name_flag("origin", "--origin");
   if (images_may_be_dir)
     cmd->add_option("--images", a.conv.images,
                     "copy (decode, resize into images/) or reference; or, for a recorder file, "
@@ -28,59 +32,91 @@ void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator, b
     cmd->add_option("--images", a.conv.images, "copy (decode, resize into images/) or reference")
         ->check(CLI::IsMember({"copy", "reference"}))
         ->capture_default_str();
+  name_flag("images", "--images");
   cmd->add_option("--width", a.conv.width, "stored image width (px)")->capture_default_str();
+  name_flag("width", "--width");
   cmd->add_option("--height", a.conv.height, "stored image height (px)")->capture_default_str();
+  name_flag("height", "--height");
   cmd->add_flag("--strict", a.conv.strict, "QA findings are errors (exit 1)");
+  name_flag("strict", "--strict");
   cmd->add_option("--gap-factor", a.conv.gap_factor, "a time step over this times the median is a gap")
       ->capture_default_str();
+  name_flag("gap_factor", "--gap-factor");
   cmd->add_option("--pose-tolerance", a.conv.pose_tolerance_s,
                   "extrapolate poses at most this far past their range (s)")
       ->capture_default_str();
+  name_flag("pose_tolerance_s", "--pose-tolerance");
   cmd->add_option("--max-pose-gap", a.conv.max_pose_gap_s, "never interpolate across a longer pose gap (s)")
       ->capture_default_str();
+  name_flag("max_pose_gap_s", "--max-pose-gap");
   cmd->add_option("--threads", a.conv.threads, "worker threads (0: all cores)")->capture_default_str();
+  name_flag("threads", "--threads");
   cmd->add_flag("--overwrite", a.conv.overwrite, "replace an existing dataset made with other inputs or options");
+  name_flag("overwrite", "--overwrite");
   cmd->add_flag("--json", a.json, "print the summary as JSON");
   cmd->add_flag("--no-progress", a.no_progress, "no progress bar even on a terminal");
 }
 
+void add_env_option(CLI::App* cmd, std::vector<std::string>& env, const std::string& help) {
+  cmd->add_option("--env", env, help);
+  name_flag("env", "--env");
+}
+
 convert::ConvertOptions resolve_pipeline_options(const PipelineArgs& a) {
   convert::ConvertOptions conv = a.conv;
-  if (!parse_frame_kind(a.frame, conv.frame))
-    throw UsageError("--frame: expected 'enu' or 'kitti-mercator', got '" + a.frame + "'");
   if (!a.origin.empty()) {
-    const auto parts = text::split(a.origin, ',');
     GeoPoint g;
-    if (parts.size() != 3 || !text::parse_double(text::trim(parts[0]), g.lat) ||
-        !text::parse_double(text::trim(parts[1]), g.lon) ||
-        !text::parse_double(text::trim(parts[2]), g.alt))
-      throw UsageError("--origin: expected LAT,LON,ALT in degrees and metres, got '" + a.origin + "'");
+    std::string why;
+    if (!parse_lat_lon(a.origin, g, LatLonAlt::kRequired, &why))
+      throw UsageError("--origin: " + why + ", got '" + a.origin + "'");
     conv.origin = g;
   }
   conv.progress = !a.no_progress && Progress::stderr_is_terminal();
-  if (const std::string err = conv.check(); !err.empty()) throw UsageError(err);
+  throw_if_invalid(conv.check());
   return conv;
 }
 
 nlohmann::json pipeline_options_json(const PipelineArgs& a) {
-  return {{"frame", a.frame}, {"origin", a.origin}, {"images", a.conv.images},
-          {"width", a.conv.width}, {"height", a.conv.height}, {"strict", a.conv.strict},
-          {"gap_factor", a.conv.gap_factor}, {"pose_tolerance_s", a.conv.pose_tolerance_s},
-          {"max_pose_gap_s", a.conv.max_pose_gap_s}};
+  nlohmann::json j = nlohmann::json::object();
+  a.conv.output_fields([&](const char* key, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, FrameKind>)
+      j[key] = std::string(kFrameKindNames.name(value));
+    else if constexpr (std::is_same_v<T, std::optional<GeoPoint>>)
+      j[key] = a.origin;  // as given: the recipes of existing outputs hold the text
+    else
+      j[key] = value;
+  });
+  return j;
 }
 
-std::map<std::string, std::string> parse_env_labels(const std::vector<std::string>& env,
-                                                    std::string& default_label) {
-  std::map<std::string, std::string> env_of;
+EnvLabels parse_env_labels(const std::vector<std::string>& env, std::string default_label) {
+  EnvLabels labels{std::move(default_label), {}};
   for (const auto& e : env) {
     const auto eq = e.find('=');
     const std::string label = eq == std::string::npos ? e : e.substr(eq + 1);
-    if (!text::is_safe_name(label))
-      throw UsageError("--env: '" + label + "' is not a valid label ([A-Za-z0-9_.+-])");
-    if (eq == std::string::npos) default_label = label;
-    else env_of[e.substr(0, eq)] = label;
+    if (!text::is_safe_name(label)) throw OptionError("env", "'" + label + "'", "not a valid label ([A-Za-z0-9_.+-])");
+    if (eq == std::string::npos) labels.all = label;
+    else labels.by_name[e.substr(0, eq)] = label;
   }
-  return env_of;
+  return labels;
+}
+
+std::vector<convert::SourceSequence> read_inputs(
+    const std::vector<std::string>& inputs, EnvLabels labels, const std::string& noun,
+    const std::function<convert::SourceSequence(const std::string& input, const std::string& env)>& read) {
+  std::vector<convert::SourceSequence> seqs;
+  for (const auto& input : inputs) {
+    convert::SourceSequence s = read(input, labels.all);
+    if (const auto it = labels.by_name.find(s.name); it != labels.by_name.end()) {
+      s.env = it->second;
+      labels.by_name.erase(it);
+    }
+    seqs.push_back(std::move(s));
+  }
+  if (!labels.by_name.empty())
+    throw UsageError("--env: no " + noun + " named '" + labels.by_name.begin()->first + "' among the inputs");
+  return seqs;
 }
 
 void convert_and_report(std::vector<convert::SourceSequence> seqs, const std::string& kind,
