@@ -7,12 +7,14 @@ include(GoogleTest)
 add_executable(dgkit_tests
   unit/test_main.cpp
   unit/test_text.cpp
+  unit/test_camera.cpp
   unit/test_geodesy.cpp
   unit/test_pose.cpp
   unit/test_dataset.cpp
   unit/test_future.cpp
   unit/test_kitti.cpp
   unit/test_pipeline.cpp
+  unit/test_convert_stages.cpp
   unit/test_metrics.cpp
   unit/test_metrics_stages.cpp
   unit/test_metrics_render.cpp
@@ -45,6 +47,8 @@ if(DGKIT_BUILD_ALIGN_MAP)
 endif()
 # The metrics' stage headers (metrics/src/*_stages.hpp), tested on their own.
 target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/metrics/src)
+# The stages of convert() are internal to convert/src (test_convert_stages.cpp).
+target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/convert/src)
 target_compile_definitions(dgkit_tests PRIVATE
   DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

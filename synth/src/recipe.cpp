@@ -134,8 +134,7 @@ GeoPoint map_centre(const fs::path& map) {
   return {0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), 0.0};
 }
 
-// Focal lengths scale with the size, pixel centres keep their place (the rule the converters'
-// pipeline uses for stored images).
+// CameraIntrinsics::resized: the converters' rule for stored images.
 CameraModel render_camera(const CameraModel& c, int width, int height, double scale) {
   int w = c.width, h = c.height;
   if (scale > 0) {
@@ -147,15 +146,7 @@ CameraModel render_camera(const CameraModel& c, int width, int height, double sc
   else if (height > 0) h = height, w = static_cast<int>(std::lround(static_cast<double>(c.width) * height / c.height));
   if (w < 2 || h < 2 || w > 8192 || h > 8192)
     throw OptionError("width", std::to_string(w) + "x" + std::to_string(h), "the render size must be 2..8192 pixels");
-  CameraModel r = c;
-  const double sx = static_cast<double>(w) / c.width, sy = static_cast<double>(h) / c.height;
-  r.width = w;
-  r.height = h;
-  r.fx *= sx;
-  r.fy *= sy;
-  r.cx = (c.cx + 0.5) * sx - 0.5;
-  r.cy = (c.cy + 0.5) * sy - 0.5;
-  return r;
+  return c.resized(w, h);
 }
 
 std::string safe_env(const std::string& s) {

@@ -68,6 +68,13 @@ void add_format(CLI::App* app, Format& target, const std::vector<Format>& choice
     app->add_flag_callback("--json", [&target] { target = Format::kJson; }, "same as --format json");
 }
 
+GeoPoint parse_lat_lon_flag(const std::string& flag, const std::string& value, LatLonAlt alt) {
+  GeoPoint g;
+  std::string why;
+  if (!parse_lat_lon(value, g, alt, &why)) throw UsageError(flag + ": " + why + ", got '" + value + "'");
+  return g;
+}
+
 std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
                                   std::size_t n_alt) {
   std::vector<double> out;

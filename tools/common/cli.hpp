@@ -6,9 +6,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include "dgkit/core/enum_table.hpp"
 #include "dgkit/core/error.hpp"
+#include "dgkit/core/geodesy.hpp"
 
 namespace dgkit::tools {
 
@@ -85,6 +87,9 @@ inline constexpr auto kFormatNames =
 // shorthand of --format json when json is a choice. Any other value is a usage error listing
 // the choices.
 void add_format(CLI::App* app, Format& target, const std::vector<Format>& choices);
+
+// A flag's "LAT,LON[,ALT]" value (core's parse_lat_lon); a UsageError naming the flag otherwise.
+GeoPoint parse_lat_lon_flag(const std::string& flag, const std::string& value, LatLonAlt alt = LatLonAlt::kOptional);
 
 // value as n (or n_alt, when not 0) comma-separated finite numbers ("0.25,0.5"); a UsageError
 // naming the flag otherwise.

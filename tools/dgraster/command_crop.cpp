@@ -58,10 +58,7 @@ struct Placement {
 
 LocalFrame frame_of(const Args& a, const std::optional<Dataset>& ds) {
   if (ds) return {ds->manifest.frame, ds->manifest.origin};
-  if (!a.origin.empty()) {
-    const auto v = parse_numbers("--origin", a.origin, 2, 3);
-    return {FrameKind::kEnuWgs84, {v[0], v[1], v.size() == 3 ? v[2] : 0.0}};
-  }
+  if (!a.origin.empty()) return {FrameKind::kEnuWgs84, parse_lat_lon_flag("--origin", a.origin)};
   return {FrameKind::kEnuWgs84, {a.lat, a.lon, 0.0}};
 }
 

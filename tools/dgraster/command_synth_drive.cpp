@@ -21,14 +21,13 @@ struct Args {
 };
 
 void run(const Args& a) {
-  const auto f = parse_numbers("--from", a.from, 2);
-  const auto t = parse_numbers("--to", a.to, 2);
+  const GeoPoint origin = parse_lat_lon_flag("--from", a.from, LatLonAlt::kNone);
+  const GeoPoint to = parse_lat_lon_flag("--to", a.to, LatLonAlt::kNone);
   if (!(a.speed > 0.0 && a.speed < 100.0)) throw UsageError("--speed: must be in (0, 100) m/s");
   if (!(a.rate > 0.0 && a.rate <= 1000.0)) throw UsageError("--rate: must be in (0, 1000] Hz");
-  const GeoPoint origin{f[0], f[1], 0.0};
   const LocalFrame frame(FrameKind::kEnuWgs84, origin);
   const auto g = load_map(a.map, frame);
-  const Eigen::Vector3d pt = frame.forward({t[0], t[1], 0.0});
+  const Eigen::Vector3d pt = frame.forward(to);
   const auto path = rasterize::shortest_path(g, {0.0, 0.0}, {pt.x(), pt.y()}, 50.0);
   if (path.size() < 2)
     throw DataError(a.map.map, 0, "no drivable path from " + a.from + " to " + a.to + " (within 50 m of a road)");

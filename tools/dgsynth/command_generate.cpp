@@ -6,6 +6,7 @@
 
 #include "../common/cli.hpp"
 #include "dgkit/core/error.hpp"
+#include "dgkit/core/geodesy.hpp"
 #include "dgkit/core/progress.hpp"
 #include "dgkit/synth/recipe.hpp"
 
@@ -17,8 +18,7 @@ namespace {
 
 std::optional<GeoPoint> geo_arg(const std::string& flag, const std::string& v) {
   if (v.empty()) return std::nullopt;
-  const auto n = parse_numbers(flag, v, 2, 3);
-  return GeoPoint{n[0], n[1], n.size() == 3 ? n[2] : 0.0};
+  return parse_lat_lon_flag(flag, v);
 }
 
 synth::GenerateRequest request(const Args& a) {
