@@ -3,6 +3,7 @@
 // cameras of stored images and the manifest.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -136,6 +137,19 @@ TEST(ConvertStages, InterpolateFramesKeepsReachableImagesAndEscapesReaderFinding
   EXPECT_EQ(qa[0].detail, "bad \\x1b[31m");
   EXPECT_EQ(qa[1].kind, "no_pose");
   EXPECT_EQ(qa[1].index, 3);
+}
+
+TEST(ConvertStages, ProjectPosesRotatesIntoTheDatasetFrame) {
+  const LocalFrame frame(FrameKind::kEnuWgs84, kOrigin);
+  SourceSequence s = seq("a");
+  s.poses = {pose(0), pose(10, {49.001, 8.4, 100.0}), pose(20)};
+  s.poses[1].v_local = {0, 1, 0};  // north at the second pose
+  const PoseTrack t = project_poses(s, {0, 1}, frame);
+  ASSERT_EQ(t.t_ns, (std::vector<std::int64_t>{0, 10}));
+  EXPECT_LT(t.poses[0].p.norm(), 1e-9);           // the origin
+  EXPECT_NEAR(t.poses[1].p.y(), 111.2, 0.1);      // 0.001 deg north
+  EXPECT_NEAR(t.poses[1].v.y(), 1.0, 1e-9);       // the same north at 111 m
+  EXPECT_NEAR(t.poses[1].v.norm(), 1.0, 1e-12);
 }
 
 TEST(ConvertStages, FrameFromPoseSetsAttitudeSpeedAndGeo) {
@@ -342,4 +356,40 @@ TEST(ConvertStages, PlaceFramesAndManifest) {
   EXPECT_DOUBLE_EQ(m.origin.lat, kOrigin.lat);
   o.images = "copy";
   EXPECT_EQ(make_manifest("robotcar", o, kOrigin, f.sequences, {}, "{}").image_width, 400);
+}
+
+TEST(ConvertStages, StoreImagesWritesReferencesOrAdopts) {
+  const fs::path root = test::temp_dir("store-images");
+  fs::create_directories(root / "raw");
+  cv::imwrite((root / "raw" / "000001.png").string(), cv::Mat(16, 32, CV_8UC3, cv::Scalar(10, 20, 30)));
+  std::ofstream(root / "raw" / "000002.png") << "not a png";
+  SourceSequence s = seq("a");
+  s.image_root = root / "raw";
+  std::vector<Pending> pending(2);
+  pending[0].src = root / "raw" / "000001.png";
+  pending[1].src = root / "raw" / "000002.png";
+  ConvertOptions o;
+  o.width = 16;
+  o.height = 8;
+  o.threads = 1;
+  {
+    o.images = "reference";
+    OutputStage out(root / "ref", "r", false);
+    const ImageResults r = store_images(pending, {s}, {std::nullopt}, out, o, "kitti");
+    EXPECT_EQ(pending[1].frame.image, "000002.png");  // relative to the image root, not read
+    EXPECT_EQ(r.written, 0);
+    EXPECT_EQ(r.failed, (std::vector<char>{0, 0}));
+  }
+  o.images = "copy";
+  for (int run = 0; run < 2; ++run) {  // the second run resumes: the written PNG is adopted
+    OutputStage out(root / "copy", "r", false);
+    const ImageResults r = store_images(pending, {s}, {std::nullopt}, out, o, "kitti");
+    EXPECT_EQ(pending[0].frame.image, "images/a/000001.png");
+    EXPECT_EQ(r.written, run == 0 ? 1 : 0);
+    EXPECT_EQ(r.reused, run == 0 ? 0 : 1);
+    EXPECT_EQ(r.failed, (std::vector<char>{0, 1}));
+    EXPECT_EQ(r.fail_msg[1], pending[1].src.string() + ": not a readable image");
+    EXPECT_EQ(cv::imread((root / "copy" / "images/a/000001.png").string()).size(), cv::Size(16, 8));
+  }
+  fs::remove_all(root);
 }
