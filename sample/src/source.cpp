@@ -221,9 +221,9 @@ void DataSource::choose_routemaps(Part& part, std::size_t index) {
     return s.empty() ? std::string("none") : s;
   };
   if (!chosen.empty() && std::find(sets.begin(), sets.end(), chosen) == sets.end())
-    throw UsageError("--routemaps: no set '" + chosen + "' in " + rm_root.string() + " (found: " + list() + ")");
+    throw OptionError("routemaps", "'" + chosen + "'", "no such set in " + rm_root.string() + " (found: " + list() + ")");
   if (chosen.empty() && sets.size() > 1)
-    throw UsageError("--routemaps: " + ds.root.string() + " has several route-map sets (" + list() + "); choose one");
+    throw OptionError("routemaps", "''", ds.root.string() + " has several route-map sets (" + list() + "); choose one");
   if (chosen.empty() && sets.size() == 1) chosen = sets[0];
   if (chosen.empty()) {
     warnings_.push_back("no route maps in " + rm_root.string() +

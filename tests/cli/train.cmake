@@ -105,3 +105,9 @@ dgkit_cli_test(NAME train.usage.samples_index_out_of_range
   SETUP "${MAKE_SYNTH}"
   COMMAND ${DGT} samples --dataset ds --index 5000 -o s.json
   EXIT 2 STDERR_MATCH "--index 5000: the dataset has [0-9]+ training samples")
+
+# The data source names its field (routemaps); dgtrain says the flag.
+dgkit_cli_test(NAME train.usage.unknown_routemaps_set
+  SETUP "${MAKE_SYNTH}"
+  COMMAND ${DGT} e2e-nt --dataset ds -o run --routemaps nosuch --steps 1 --threads 1
+  EXIT 2 STDERR_MATCH "^dgtrain: error: --routemaps = 'nosuch': no such set in [^\n]*routemaps \\(found: none\\)\n$")

@@ -69,6 +69,7 @@ void add_overrides(CLI::App* c, TrainArgs& a) {
   add_override(c, a, "--lr", &O::lr, "Adam learning rate");
   add_override(c, a, "--lambda", &O::lambda, "NIRM / IRMv1 penalty weight");
   add_override(c, a, "--device", &O::device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
+  name_flag("routemaps", "--routemaps");  // sample::DataSource's OptionError
   add_override(c, a, "--routemaps", &O::routemaps,
                "route-map set (default: the only one), or live: crops drawn at load time from --map");
   c->add_option_function<std::vector<std::string>>(
