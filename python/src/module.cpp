@@ -17,7 +17,7 @@ void require_exists(const std::filesystem::path& path, const std::string& what) 
 
 FutureOptions future_options(int points, double horizon_s, double max_gap_s) {
   FutureOptions f{points, horizon_s, max_gap_s};
-  if (std::string e = f.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(f.check());
   return f;
 }
 

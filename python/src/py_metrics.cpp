@@ -111,7 +111,7 @@ metrics::EvalOptions eval_options(const EvalArgs& a) {
   eo.turn_threshold_rad = a.turn_deg * std::numbers::pi / 180.0;
   eo.bootstrap = a.bootstrap;
   eo.seed = a.seed;
-  if (std::string e = eo.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(eo.check());
   return eo;
 }
 

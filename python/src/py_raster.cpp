@@ -63,7 +63,7 @@ rasterize::CropOptions crop_options(int width, int height, double resolution, do
   c.route_width_m = route_width;
   c.edge_width_px = edge_width;
   c.subsamples = subsamples;
-  if (std::string e = c.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(c.check());
   return c;
 }
 

@@ -68,7 +68,7 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
                        Split split)
     : opts_(std::move(opts)) {
   if (datasets.empty()) throw UsageError("no dataset given");
-  if (std::string e = opts_.future.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(opts_.future.check());
   if (!(opts_.val_fraction >= 0 && opts_.val_fraction < 1))
     throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
   if (std::string e = accel_window_rule(opts_.accel_window_s); !e.empty())

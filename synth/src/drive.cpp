@@ -291,7 +291,7 @@ std::string DriveOptions::check() const {
 }
 
 Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {
-  if (const std::string e = o.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(o.check());
   Rng rng(o.seed);
   const VehicleParams& vp = o.vehicle;
   const RoutePlan plan = plan_route(g, o, rng, vp.cruise_speed * o.duration_s + 60.0);

@@ -25,26 +25,12 @@ synth::GenerateRequest request(const Args& a) {
   if (a.noise != "on" && a.noise != "off") throw UsageError("--noise: expected on or off, got '" + a.noise + "'");
   if (!a.side.empty() && a.side != "left" && a.side != "right")
     throw UsageError("--drive-side: expected left or right, got '" + a.side + "'");
-  synth::GenerateRequest r;
-  r.map = a.map;
-  r.style = a.style;
-  r.frames = a.frames;
-  r.seed = a.seed;
-  r.width = a.width;
-  r.height = a.height;
-  r.scale = a.scale;
-  r.rate_hz = a.rate;
+  synth::GenerateRequest r = a.req;
   r.route_from = geo_arg("--route-from", a.route_from);
   r.route_to = geo_arg("--route-to", a.route_to);
   r.origin = geo_arg("--origin", a.origin);
-  r.env = a.env;
-  r.name = a.name;
-  r.start = a.start;
   r.noise = a.noise == "on";
   if (!a.side.empty()) r.drive_left = a.side == "left";
-  r.speed = a.speed;
-  r.lateral_noise_m = a.lateral_noise;
-  r.stop_probability = a.stop_probability;
   return r;
 }
 
@@ -54,7 +40,7 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
     nlohmann::ordered_json j = {{"output", a.output},
                                 {"format", format},
                                 {"up_to_date", sum.up_to_date},
-                                {"frames", a.frames},
+                                {"frames", a.req.frames},
                                 {"images_rendered", sum.images_rendered},
                                 {"images_reused", sum.images_reused},
                                 {"rays", sum.rays},
@@ -68,9 +54,9 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
     const double mrays = sum.seconds > 0 ? static_cast<double>(sum.rays) / sum.seconds * 1e-6 : 0.0;
     char buf[256];
     std::snprintf(buf, sizeof buf, "%lld frames (%lld rendered, %lld reused), %.1f s, %.2f Mrays/s overall",
-                  static_cast<long long>(a.frames), static_cast<long long>(sum.images_rendered),
+                  static_cast<long long>(a.req.frames), static_cast<long long>(sum.images_rendered),
                   static_cast<long long>(sum.images_reused), sum.seconds, mrays);
-    std::cout << "dgsynth: " << format << " log (" << a.style << ", " << rc.log.camera.width << "x"
+    std::cout << "dgsynth: " << format << " log (" << a.req.style << ", " << rc.log.camera.width << "x"
               << rc.log.camera.height << ") -> " << a.output << ": " << buf << "\nconvert: " << hint << "\n";
   }
 }
@@ -78,45 +64,47 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
 }  // namespace
 
 void add_generate(CLI::App& app, Args& a) {
-  for (const auto& [field, flag] : {std::pair{"frames", "--frames"}, {"scale", "--scale"}, {"rate_hz", "--rate"},
-                                    {"route_from", "--route-from"}, {"route_to", "--route-to"}, {"origin", "--origin"},
-                                    {"start", "--start"}, {"width", "--width/--height/--scale"},
-                                    {"camera", "--width/--height/--scale"}, {"name", "--name"},
-                                    {"vehicle.cruise_speed", "--speed"}, {"lateral_noise_m", "--lateral-noise"},
-                                    {"stop_probability", "--stop-probability"}})
+  auto& r = a.req;
+  // Fields checked after parsing (synth::make_recipe) that no single flag below is bound to.
+  for (const auto& [field, flag] : {std::pair{"route_from", "--route-from"}, {"route_to", "--route-to"},
+                                    {"origin", "--origin"}, {"width", "--width/--height/--scale"},
+                                    {"camera", "--width/--height/--scale"}, {"vehicle.cruise_speed", "--speed"}})
     name_flag(field, flag);
-  app.add_option("--map", a.map, "OpenStreetMap file (.osm, .osm.bz2, .pbf): roads, buildings, land use")
+  app.add_option("--map", r.map, "OpenStreetMap file (.osm, .osm.bz2, .pbf): roads, buildings, land use")
       ->required()->check(CLI::ExistingFile);
   std::string styles;
   for (const auto& s : synth::style_names()) styles += (styles.empty() ? "" : ", ") + s;
-  app.add_option("--style", a.style, "domain style, which also picks the format: robotcar -> RobotCar run, "
+  app.add_option("--style", r.style, "domain style, which also picks the format: robotcar -> RobotCar run, "
                                      "kitti -> KITTI raw drive, any CARLA weather -> CARLA log (" + styles + ")")
       ->required();
-  app.add_option("--frames", a.frames, "camera frames to generate (>= 2)")->required();
-  app.add_option("--seed", a.seed, "seed of the route, the driving, the sensor noise and the render noise")
-      ->default_val(1);
+  add_field(&app, "--frames", r.frames, "frames", "camera frames to generate (>= 2)")->required();
+  app.add_option("--seed", r.seed, "seed of the route, the driving, the sensor noise and the render noise")
+      ->capture_default_str();
   app.add_option("-o,--output", a.output, "output folder (written as OUT.dgkit-partial, then renamed)")->required();
-  app.add_option("--width", a.width, "render width (default: the style's camera, or --scale)");
-  app.add_option("--height", a.height, "render height (default: keeps the camera's aspect)");
-  app.add_option("--scale", a.scale, "render at this fraction of the style's camera size (e.g. 0.25)");
-  app.add_option("--rate", a.rate, "camera rate in Hz, a divisor of 400 (default: kitti 10, robotcar 16, CARLA 20)");
+  app.add_option("--width", r.width, "render width (default: the style's camera, or --scale)");
+  app.add_option("--height", r.height, "render height (default: keeps the camera's aspect)");
+  add_field(&app, "--scale", r.scale, "scale", "render at this fraction of the style's camera size (e.g. 0.25)");
+  add_field(&app, "--rate", r.rate_hz, "rate_hz",
+            "camera rate in Hz, a divisor of 400 (default: kitti 10, robotcar 16, CARLA 20)");
   app.add_option("--route-from", a.route_from, "LAT,LON where the route starts (nearest road node; default: random)");
   app.add_option("--route-to", a.route_to, "LAT,LON of the first goal (default: random)");
   app.add_option("--origin", a.origin, "LAT,LON[,ALT] of the ENU frame of the world and the ground truth "
                                        "(default: the centre of the map's roads, altitude 0)");
-  app.add_option("--env", a.env, "environment label recorded in synth.json (CARLA: also the recorder's map name, "
+  app.add_option("--env", r.env, "environment label recorded in synth.json (CARLA: also the recorder's map name, "
                                  "which dgconvert uses as the env); default: the style");
-  app.add_option("--name", a.name, "sequence folder: KITTI drive number (0001), RobotCar run folder (default: "
-                                   "the start time), CARLA route folder (default: STYLE_routeSEED)");
-  app.add_option("--start", a.start, "log clock at the first frame, 'YYYY-MM-DD HH:MM:SS[.f]' UTC (default: "
-                                     "kitti 2011-09-26 11:00:00, robotcar 2014-12-09 13:21:02, CARLA 0)");
+  add_field(&app, "--name", r.name, "name", "sequence folder: KITTI drive number (0001), RobotCar run folder "
+                                            "(default: the start time), CARLA route folder (default: STYLE_routeSEED)");
+  add_field(&app, "--start", r.start, "start", "log clock at the first frame, 'YYYY-MM-DD HH:MM:SS[.f]' UTC "
+                                               "(default: kitti 2011-09-26 11:00:00, robotcar 2014-12-09 13:21:02, CARLA 0)");
   app.add_option("--noise", a.noise, "sensor noise of the logs: on (GNSS/INS noise and bias, VO drift) or off")
-      ->default_val("on");
+      ->capture_default_str();
   app.add_option("--drive-side", a.side, "keep left or right (default: left for robotcar, right otherwise)");
-  app.add_option("--speed", a.speed, "cruise speed on straight roads, m/s")->default_val(10.0);
-  app.add_option("--lateral-noise", a.lateral_noise, "lane keeping: std of the lateral offset, m")->default_val(0.15);
-  app.add_option("--stop-probability", a.stop_probability, "chance of a stop at each junction of the route")
-      ->default_val(0.3);
+  app.add_option("--speed", r.speed, "cruise speed on straight roads, m/s")->capture_default_str();
+  add_field(&app, "--lateral-noise", r.lateral_noise_m, "lateral_noise_m", "lane keeping: std of the lateral offset, m")
+      ->capture_default_str();
+  add_field(&app, "--stop-probability", r.stop_probability, "stop_probability",
+            "chance of a stop at each junction of the route")
+      ->capture_default_str();
   add_format(&app, a.format, {Format::kText, Format::kJson});
 }
 

@@ -6,19 +6,18 @@
 #include <string>
 
 #include "../common/cli.hpp"
+#include "dgkit/synth/recipe.hpp"
 
 namespace dgkit::tools::dgsynth {
 
+// The request's fields are bound to their flags directly (defaults written once, in
+// synth::GenerateRequest); only what needs parsing first is kept as text here.
 struct Args {
-  std::string map, style, output;
-  std::int64_t frames = 0;
-  std::uint64_t seed = 1;
-  int width = 0, height = 0;     // render size; 0: from --scale / the style's camera
-  double scale = 0.0;            // 0: native
-  double rate = 0.0;             // 0: the format's default
-  std::string route_from, route_to, origin, env, name, start, noise = "on", side;
-  double speed = 10.0, lateral_noise = 0.15, stop_probability = 0.3;
-  Format format = Format::kText;  // summary: text or json
+  synth::GenerateRequest req;
+  std::string output;
+  std::string route_from, route_to, origin;  // LAT,LON[,ALT]; empty: the request's default
+  std::string noise = "on", side;            // on|off; left|right (empty: the format's default)
+  Format format = Format::kText;             // summary: text or json
 };
 
 void add_generate(CLI::App& app, Args& a);

@@ -37,7 +37,7 @@ train::TrainOptions options_of(const SamplesArgs& a) {
   }
   if (a.o_route->count()) o.route = a.route;
   if (!a.poses.empty()) o.poses = a.poses;
-  if (std::string e = o.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(o.check());
   return o;
 }
 

@@ -52,7 +52,7 @@ train::TrainOptions effective(const TrainArgs& a) {
   }
   o.method = a.method;
   for (const auto& set : a.given) set(o);
-  if (std::string e = o.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(o.check());
   return o;
 }
 

@@ -328,7 +328,7 @@ bool Trainer::run_stage(int si, std::int64_t first, std::optional<torch::seriali
 }
 
 RunResult Trainer::run() {
-  if (std::string e = o_.check(); !e.empty()) throw UsageError(e);
+  throw_if_invalid(o_.check());
   comm_ = make_comm(r_.dist);
   if (o_.batch % comm_->world() != 0 && comm_->world() > 1)
     throw UsageError("batch " + std::to_string(o_.batch) + " is not divisible by WORLD_SIZE " + std::to_string(comm_->world()));
