@@ -45,8 +45,9 @@ int umeyama_bench(long n) {
   std::normal_distribution<double> walk(0.0, 1.0), noise(0.0, 0.05);
   std::vector<align::Pose> ref(static_cast<std::size_t>(n)), est(static_cast<std::size_t>(n));
   align::Transform truth;
-  truth.rotation = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()))
-                       .toRotationMatrix();
+  truth.rotation =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   truth.translation = {120.0, -40.0, 3.0};
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (long i = 0; i < n; ++i) {
@@ -74,9 +75,10 @@ int umeyama_bench(long n) {
   const double best = time_fit(t);
   const double rot_err = (t.rotation - truth.rotation).cwiseAbs().maxCoeff();
   const double trans_err = (t.translation - truth.translation).norm();
-  std::printf("dgkit Umeyama SE(3), %ld poses, malloc without mmap/trim: %.2f ms (target < 20 ms); |R - R_true| %.2e, "
-              "|t - t_true| %.2e m\n",
-              n, best, rot_err, trans_err);
+  std::printf(
+      "dgkit Umeyama SE(3), %ld poses, malloc without mmap/trim: %.2f ms (target < 20 ms); |R - R_true| %.2e, "
+      "|t - t_true| %.2e m\n",
+      n, best, rot_err, trans_err);
 
   const fs::path dir = fs::temp_directory_path() / ("dgkit-bench-align-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -164,9 +166,10 @@ int icp_bench(double km) {
     best_total = std::min(best_total, t_target + t_fit);
     points = target.points();
   }
-  std::printf("ICP of a %.1f km drive (%zu poses, 2 deg + 3 m off) onto %zu map points: %.0f ms total "
-              "(map points + kd-tree %.0f ms, ICP + statistics %.0f ms; target < 1000 ms)\n",
-              length / 1000, p.size(), points, best_total, best_target, best_fit);
+  std::printf(
+      "ICP of a %.1f km drive (%zu poses, 2 deg + 3 m off) onto %zu map points: %.0f ms total "
+      "(map points + kd-tree %.0f ms, ICP + statistics %.0f ms; target < 1000 ms)\n",
+      length / 1000, p.size(), points, best_total, best_target, best_fit);
   std::printf("  %d ICP iterations; mean distance to the road %.3f m -> %.3f m, p95 %.3f -> %.3f m%s%s\n",
               fit.sequence.iterations, fit.before.mean, fit.after.mean, fit.before.p95, fit.after.p95,
               fit.refusal.empty() ? "" : "; REFUSED: ", fit.refusal.c_str());

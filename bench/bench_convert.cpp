@@ -112,8 +112,8 @@ void dgconvert_robotcar(benchmark::State& state) {
     dgkit::convert::RobotCarOptions ro;
     ro.models = dgkit::convert::robotcar_default_models();
     ro.extrinsics = dgkit::convert::robotcar_default_extrinsics();
-    const auto s = dgkit::convert::convert({dgkit::convert::RobotCarReader(ro).read(g_run)}, "robotcar",
-                                           out, o, R"({"options":{}})");
+    const auto s = dgkit::convert::convert({dgkit::convert::RobotCarReader(ro).read(g_run)}, "robotcar", out, o,
+                                           R"({"options":{}})");
     frames += s.frames;
   }
   state.SetItemsProcessed(frames);
@@ -126,8 +126,8 @@ void dgconvert_kitti(benchmark::State& state) {
     fs::remove_all(out);
     dgkit::convert::ConvertOptions o;
     o.threads = static_cast<int>(state.range(0));
-    const auto s = dgkit::convert::convert({dgkit::convert::KittiReader({}).read(g_drive)}, "kitti",
-                                           out, o, R"({"options":{}})");
+    const auto s =
+        dgkit::convert::convert({dgkit::convert::KittiReader({}).read(g_drive)}, "kitti", out, o, R"({"options":{}})");
     frames += s.frames;
   }
   state.SetItemsProcessed(frames);
@@ -151,14 +151,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (n.rfind("bare_opencv_loop", 0) == 0) kitti = v;
       if (n.rfind("bare_demosaic_loop", 0) == 0) robotcar = v;
     }
-    std::printf("\nframes/s (KITTI: 1242x375 RGB PNG, RobotCar: 1280x960 Bayer PNG -> 400x200 PNG;"
-                " threads/0 = all cores):\n");
+    std::printf(
+        "\nframes/s (KITTI: 1242x375 RGB PNG, RobotCar: 1280x960 Bayer PNG -> 400x200 PNG;"
+        " threads/0 = all cores):\n");
     for (const auto& [n, v] : rates_) {
-      const double base = n.find("robotcar") != std::string::npos || n.rfind("bare_demosaic", 0) == 0
-                              ? robotcar
-                              : kitti;
-      std::printf("  %-40s %8.1f frames/s   ratio vs its bare loop: %.2fx\n", n.c_str(), v,
-                  base > 0 ? v / base : 0.0);
+      const double base =
+          n.find("robotcar") != std::string::npos || n.rfind("bare_demosaic", 0) == 0 ? robotcar : kitti;
+      std::printf("  %-40s %8.1f frames/s   ratio vs its bare loop: %.2fx\n", n.c_str(), v, base > 0 ? v / base : 0.0);
     }
   }
 
@@ -185,10 +184,16 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);  // the bare loop is one plain thread
   benchmark::RegisterBenchmark("bare_opencv_loop", bare_loop)->Unit(benchmark::kMillisecond)->UseRealTime();
   benchmark::RegisterBenchmark("dgconvert_kitti/threads", dgconvert_kitti)
-      ->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Arg(1)
+      ->Arg(0)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   benchmark::RegisterBenchmark("bare_demosaic_loop", bare_demosaic_loop)->Unit(benchmark::kMillisecond)->UseRealTime();
   benchmark::RegisterBenchmark("dgconvert_robotcar/threads", dgconvert_robotcar)
-      ->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Arg(1)
+      ->Arg(0)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();

@@ -100,9 +100,10 @@ int main(int argc, char** argv) {
     std::ofstream(dir / "pred.f64", std::ios::binary)
         .write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(double)));
   }
-  std::ofstream(dir / "meta.json") << nlohmann::json{{"sequences", S}, {"frames", F}, {"points", P}, {"horizon", H}}.dump();
-  const std::string cmd = "/usr/bin/python3 " + std::string(DGKIT_BENCH_DIR) + "/eval_baseline.py " +
-                          dir.string() + " > " + (dir / "numpy.json").string();
+  std::ofstream(dir / "meta.json")
+      << nlohmann::json{{"sequences", S}, {"frames", F}, {"points", P}, {"horizon", H}}.dump();
+  const std::string cmd = "/usr/bin/python3 " + std::string(DGKIT_BENCH_DIR) + "/eval_baseline.py " + dir.string() +
+                          " > " + (dir / "numpy.json").string();
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     std::fprintf(stderr, "bench_eval: NumPy baseline failed (needs /usr/bin/python3 with python3-numpy)\n");
@@ -116,8 +117,8 @@ int main(int argc, char** argv) {
               np["seconds"].get<double>(), np_rate / 1e6, np["ade"].get<double>(), np["fde"].get<double>(),
               np["scored"].get<long long>());
   std::printf("ratio dgkit / NumPy: %.2fx   (target: >= 10 M points/s)\n", points / best / np_rate);
-  const bool same = std::abs(np["ade"].get<double>() - rep.all.ade) < 1e-6 &&
-                    std::abs(np["fde"].get<double>() - rep.all.fde) < 1e-6;
+  const bool same =
+      std::abs(np["ade"].get<double>() - rep.all.ade) < 1e-6 && std::abs(np["fde"].get<double>() - rep.all.fde) < 1e-6;
   std::printf("same ADE/FDE as NumPy: %s\n", same ? "yes" : "NO");
   return same ? 0 : 1;
 }

@@ -98,8 +98,8 @@ void baseline_crop(const std::vector<Polyline>& map, const Pose2& ego, const std
     for (const auto& q : p.pts) pts.push_back(px(q));
     const cv::Point* d = pts.data();
     const int n = static_cast<int>(pts.size());
-    cv::polylines(road, &d, &n, 1, false, cv::Scalar(255), std::max(1, static_cast<int>(std::lround(p.width / o.resolution))),
-                  cv::LINE_AA, kShift);
+    cv::polylines(road, &d, &n, 1, false, cv::Scalar(255),
+                  std::max(1, static_cast<int>(std::lround(p.width / o.resolution))), cv::LINE_AA, kShift);
   }
   pts.clear();
   for (const auto& q : route) pts.push_back(px(q));
@@ -142,10 +142,11 @@ nlohmann::json python_baseline(const std::vector<Polyline>& map, const std::vect
   write_raw(dir / "poses.f64", pose);
   write_raw(dir / "route_pts.f64", rpts);
   write_raw(dir / "route_off.i64", roff);
-  std::ofstream(dir / "meta.json") << nlohmann::json{{"width", o.width}, {"height", o.height},
+  std::ofstream(dir / "meta.json") << nlohmann::json{{"width", o.width},           {"height", o.height},
                                                      {"resolution", o.resolution}, {"ego_u", o.ego_u},
-                                                     {"ego_v", o.ego_v}, {"route_width_m", o.route_width_m},
-                                                     {"radius", radius}, {"repeat", repeat}}.dump();
+                                                     {"ego_v", o.ego_v},           {"route_width_m", o.route_width_m},
+                                                     {"radius", radius},           {"repeat", repeat}}
+                                          .dump();
   const std::string cmd = "OMP_NUM_THREADS=1 /usr/bin/python3 " + std::string(DGKIT_BENCH_DIR) +
                           "/raster_baseline.py " + dir.string() + " > " + (dir / "out.json").string();
   nlohmann::json out;
@@ -189,7 +190,8 @@ double batch_ms_per_crop(const RoadGraph& g, const Scene& scene, const std::vect
     fs::remove_all(ds.root);  // run_batch keeps existing crops (resume): start empty
     const auto t0 = Clock::now();
     (void)run_batch(ds, g, scene, bo, {{"bench", 1}});
-    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / static_cast<double>(poses.size()));
+    best = std::min(
+        best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / static_cast<double>(poses.size()));
   }
   fs::remove_all(ds.root);
   return best;
@@ -280,16 +282,20 @@ int main(int argc, char** argv) {
   // no route): clearing the three coverage layers, the 8-bit conversion and the interleave.
   const Pose2 nowhere{1e6, 1e6, 0.3};
   const double fixed_ms = ms_per(crops, repeat, [&](int) { r1.render(nowhere, {}, img); });
-  double png_ms = ms_per(std::min(crops, 100), 1, [&](int i) {
-    r1.render(poses[i], routes[i], img);
-    (void)encode_png(img);
-  }) - ours1;
+  double png_ms = ms_per(std::min(crops, 100), 1,
+                         [&](int i) {
+                           r1.render(poses[i], routes[i], img);
+                           (void)encode_png(img);
+                         }) -
+                  ours1;
 
   const auto map1 = polylines_of(g, 1, 1, 0, 0), map10 = polylines_of(g, 5, 2, dx, dy);
   const double radius = r1.window_disc(poses[0]).second + 10.0;  // ego-centred box, as the tools do
   cv::Mat road, rt;
-  const double base1 = ms_per(crops, repeat, [&](int i) { baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt); });
-  const double base10 = ms_per(crops, repeat, [&](int i) { baseline_crop(map10, poses[i], routes[i], opts, radius, road, rt); });
+  const double base1 =
+      ms_per(crops, repeat, [&](int i) { baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt); });
+  const double base10 =
+      ms_per(crops, repeat, [&](int i) { baseline_crop(map10, poses[i], routes[i], opts, radius, road, rt); });
   long long checksum = 0;
   for (int i = 0; i < crops; ++i) {
     baseline_crop(map1, poses[i], routes[i], opts, radius, road, rt);
@@ -305,31 +311,41 @@ int main(int argc, char** argv) {
   const double py1 = py["ms_per_crop"].get<double>();
   const long long py_sum = py["checksum"].get<long long>();
 
-  std::printf("dgraster bench: samples/osm/oxford.osm.bz2, %d crops of %dx%d px at %g m/px with road, edge and route layers,\n"
-              "one core, in memory, best of %d runs (%zu crops with a graph route)\n",
-              crops, opts.width, opts.height, opts.resolution, repeat, with_route);
-  std::printf("setup: read %.2f s, CGAL union+triangulation %.2f s (%zu triangles, %zu edge segments), Embree scene %.3f s\n",
-              t_read, t_surface, surface.triangles.size(), surface.boundary.size(), t_scene);
+  std::printf(
+      "dgraster bench: samples/osm/oxford.osm.bz2, %d crops of %dx%d px at %g m/px with road, edge and route layers,\n"
+      "one core, in memory, best of %d runs (%zu crops with a graph route)\n",
+      crops, opts.width, opts.height, opts.resolution, repeat, with_route);
+  std::printf(
+      "setup: read %.2f s, CGAL union+triangulation %.2f s (%zu triangles, %zu edge segments), Embree scene %.3f s\n",
+      t_read, t_surface, surface.triangles.size(), surface.boundary.size(), t_scene);
   std::printf("1. ms per crop: %.3f ms (target 1 ms: %.2fx of target; %.0f candidates per crop)\n", ours1, ours1 / 1.0,
               static_cast<double>(cand) / (crops * repeat));
-  std::printf("2. Python baseline (NumPy cull + cv2.polylines AA, l5kit/trajdata style, 2 layers; OpenCV %s, 1 thread): "
-              "%.3f ms per crop; dgraster %.2fx faster (target >= 2.5x)\n",
-              py["cv2"].get<std::string>().c_str(), py1, py1 / ours1);
-  std::printf("   the same algorithm in C++: %.3f ms per crop; dgraster %.2fx faster; its pixels %s the Python's (sums %lld, %lld)\n",
-              base1, base1 / ours1,
-              std::llabs(checksum - py_sum) <= checksum / 10000 ? "match" : "DO NOT MATCH", checksum, py_sum);
-  std::printf("3. map 10x larger (5x2 tiles, %zu triangles): %.3f ms per crop = %.2fx the 1x time (target <= 1.3x); baseline %.3f ms = %.2fx\n",
-              tiled.triangles.size(), ours10, ours10 / ours1, base10, base10 / base1);
-  std::printf("   of it, fixed per crop (empty window: 3 empty integer layers to 8 bits, interleave): %.3f ms; "
-              "10x the Python baseline is %.3f ms per crop\n",
-              fixed_ms, py1 / 10.0);
+  std::printf(
+      "2. Python baseline (NumPy cull + cv2.polylines AA, l5kit/trajdata style, 2 layers; OpenCV %s, 1 thread): "
+      "%.3f ms per crop; dgraster %.2fx faster (target >= 2.5x)\n",
+      py["cv2"].get<std::string>().c_str(), py1, py1 / ours1);
+  std::printf(
+      "   the same algorithm in C++: %.3f ms per crop; dgraster %.2fx faster; its pixels %s the Python's (sums %lld, "
+      "%lld)\n",
+      base1, base1 / ours1, std::llabs(checksum - py_sum) <= checksum / 10000 ? "match" : "DO NOT MATCH", checksum,
+      py_sum);
+  std::printf(
+      "3. map 10x larger (5x2 tiles, %zu triangles): %.3f ms per crop = %.2fx the 1x time (target <= 1.3x); baseline "
+      "%.3f ms = %.2fx\n",
+      tiled.triangles.size(), ours10, ours10 / ours1, base10, base10 / base1);
+  std::printf(
+      "   of it, fixed per crop (empty window: 3 empty integer layers to 8 bits, interleave): %.3f ms; "
+      "10x the Python baseline is %.3f ms per crop\n",
+      fixed_ms, py1 / 10.0);
   std::printf("not timed above: graph route %.3f ms per crop, PNG encoding %.3f ms per crop\n", route_ms, png_ms);
   const double py_written = py["ms_per_crop_written"].get<double>();
   if (!only_draw)
-    std::printf("4. batch, crops drawn and stored: dgraster run_batch (graph routes, %d threads) --store packed %.0f crops/s, "
-                "--store png %.0f crops/s; Python draw + cv2.imwrite (1 process) %.0f crops/s: packed %.2fx, png %.2fx "
-                "(target >= 5x)\n",
-                tbb_threads(), 1e3 / packed_ms, 1e3 / batch_ms, 1e3 / py_written, py_written / packed_ms, py_written / batch_ms);
+    std::printf(
+        "4. batch, crops drawn and stored: dgraster run_batch (graph routes, %d threads) --store packed %.0f crops/s, "
+        "--store png %.0f crops/s; Python draw + cv2.imwrite (1 process) %.0f crops/s: packed %.2fx, png %.2fx "
+        "(target >= 5x)\n",
+        tbb_threads(), 1e3 / packed_ms, 1e3 / batch_ms, 1e3 / py_written, py_written / packed_ms,
+        py_written / batch_ms);
   std::fflush(stdout);
   const int fig5 = only_draw || only_batch ? 0 : bench::map_size_series(argv[0], crops, repeat, old_at_100, keep_maps);
   return std::llabs(checksum - py_sum) <= checksum / 10000 && fig5 == 0 ? 0 : 1;

@@ -119,12 +119,12 @@ void print_row(const Row& r, const Row& base) {
     }
     const double setup = num(c, "read_s") + num(c, "scene_s") + num(c, "first_crop_s");
     const double bsetup = num(b, "read_s") + num(b, "scene_s") + num(b, "first_crop_s");
-    std::printf("   %-7s %4dx %5.1f MB  %-9s read %6.3f s  surface %6.2f s  1st crop %6.3f s  = %6.2f s (%5.2fx)"
-                "  mem %7.1f MB (%5.2fx; graph %6.1f)  %.3f ms/crop (%4.2fx)  tiles %g/%g\n",
-                r.map.c_str(), r.copies, r.mb, mode.c_str(), num(c, "read_s"), num(c, "scene_s"), num(c, "first_crop_s"), setup,
-                setup / bsetup, num(c, "mem_mb"), num(c, "mem_mb") / num(b, "mem_mb"), num(c, "graph_mb"),
-                num(c, "ms_per_crop"), num(c, "ms_per_crop") / num(b, "ms_per_crop"), num(c, "tiles_built"),
-                num(c, "tiles"));
+    std::printf(
+        "   %-7s %4dx %5.1f MB  %-9s read %6.3f s  surface %6.2f s  1st crop %6.3f s  = %6.2f s (%5.2fx)"
+        "  mem %7.1f MB (%5.2fx; graph %6.1f)  %.3f ms/crop (%4.2fx)  tiles %g/%g\n",
+        r.map.c_str(), r.copies, r.mb, mode.c_str(), num(c, "read_s"), num(c, "scene_s"), num(c, "first_crop_s"), setup,
+        setup / bsetup, num(c, "mem_mb"), num(c, "mem_mb") / num(b, "mem_mb"), num(c, "graph_mb"),
+        num(c, "ms_per_crop"), num(c, "ms_per_crop") / num(b, "ms_per_crop"), num(c, "tiles_built"), num(c, "tiles"));
   }
 }
 
@@ -132,12 +132,13 @@ void print_ratios(const nlohmann::json& o, const nlohmann::json& c, const char* 
   if (!o.is_object() || !c.is_object()) return;
   const double so = num(o, "read_s") + num(o, "scene_s") + num(o, "first_crop_s");
   const double sc = num(c, "read_s") + num(c, "scene_s") + num(c, "first_crop_s");
-  std::printf("   %s, 100x vs Oxford: setup %.2fx (without reading the map %.2fx), memory %.2fx (without the graph "
-              "%.2fx) (targets <= 2x); ms per crop %.2fx (target <= 1.3x); graph route setup (one goal) %.1f vs %.1f ms\n",
-              what, sc / so, (num(c, "scene_s") + num(c, "first_crop_s")) / (num(o, "scene_s") + num(o, "first_crop_s")),
-              num(c, "mem_mb") / num(o, "mem_mb"),
-              (num(c, "mem_mb") - num(c, "graph_mb")) / (num(o, "mem_mb") - num(o, "graph_mb")),
-              num(c, "ms_per_crop") / num(o, "ms_per_crop"), 1e3 * num(c, "router_s"), 1e3 * num(o, "router_s"));
+  std::printf(
+      "   %s, 100x vs Oxford: setup %.2fx (without reading the map %.2fx), memory %.2fx (without the graph "
+      "%.2fx) (targets <= 2x); ms per crop %.2fx (target <= 1.3x); graph route setup (one goal) %.1f vs %.1f ms\n",
+      what, sc / so, (num(c, "scene_s") + num(c, "first_crop_s")) / (num(o, "scene_s") + num(o, "first_crop_s")),
+      num(c, "mem_mb") / num(o, "mem_mb"),
+      (num(c, "mem_mb") - num(c, "graph_mb")) / (num(o, "mem_mb") - num(o, "graph_mb")),
+      num(c, "ms_per_crop") / num(o, "ms_per_crop"), 1e3 * num(c, "router_s"), 1e3 * num(o, "router_s"));
 }
 
 }  // namespace
@@ -154,8 +155,8 @@ int map_size_case(int argc, char** argv) {
   auto t0 = Clock::now();
   const LocalFrame frame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});
   MapCacheReport cache;
-  const RoadGraph g = mode == "cached" ? read_map_cached(map, frame, {}, default_map_cache(map), cache)
-                                       : read_map(map, frame);
+  const RoadGraph g =
+      mode == "cached" ? read_map_cached(map, frame, {}, default_map_cache(map), cache) : read_map(map, frame);
   const double read_s = seconds_since(t0), graph_mb = rss_mb() - rss0;
   // Poses on edges of the first copy near its centre, the same in every map.
   std::mt19937 rng(42);
@@ -193,13 +194,21 @@ int map_size_case(int argc, char** argv) {
   Router router(g);
   router.set_goal({poses[0].x, poses[0].y}, -100.0, 20.0);
   const double router_s = seconds_since(t0);
-  const nlohmann::json j = {{"read_s", read_s},          {"graph_mb", graph_mb},
-                            {"scene_s", scene_s},        {"first_crop_s", first_crop_s},
-                            {"mem_mb", mem_mb},          {"peak_mb", peak_rss_mb() - rss0},
-                            {"ms_per_crop", best},       {"first_pass_ms_per_crop", first_pass_ms}, {"mem_pass_mb", mem_pass_mb},
-                            {"router_s", router_s},      {"tiles", tiles_one.tiles},
-                            {"tiles_built", tiles_one.tiles_built}, {"tiles_built_all", scene->stats().tiles_built},
-                            {"nodes", g.nodes.size()},   {"ways", g.ways.size()},
+  const nlohmann::json j = {{"read_s", read_s},
+                            {"graph_mb", graph_mb},
+                            {"scene_s", scene_s},
+                            {"first_crop_s", first_crop_s},
+                            {"mem_mb", mem_mb},
+                            {"peak_mb", peak_rss_mb() - rss0},
+                            {"ms_per_crop", best},
+                            {"first_pass_ms_per_crop", first_pass_ms},
+                            {"mem_pass_mb", mem_pass_mb},
+                            {"router_s", router_s},
+                            {"tiles", tiles_one.tiles},
+                            {"tiles_built", tiles_one.tiles_built},
+                            {"tiles_built_all", scene->stats().tiles_built},
+                            {"nodes", g.nodes.size()},
+                            {"ways", g.ways.size()},
                             {"cache_hit", cache.hit}};
   std::printf("%s\n", j.dump().c_str());
   return 0;
@@ -207,15 +216,18 @@ int map_size_case(int argc, char** argv) {
 
 int map_size_series(const char* self, int crops, int repeat, bool old_at_largest, const char* keep_dir) {
   const fs::path src = std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2";
-  const fs::path dir = keep_dir ? fs::path(keep_dir) : fs::temp_directory_path() / ("dgkit-bench-maps-" + std::to_string(::getpid()));
+  const fs::path dir =
+      keep_dir ? fs::path(keep_dir) : fs::temp_directory_path() / ("dgkit-bench-maps-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::vector<Row> rows = {{"oxford", 1, 0, {}, {}}, {"tiled", 10, 0, {}, {}}, {"country", 100, 0, {}, {}}};
   const int nx[] = {1, 5, 10}, ny[] = {1, 2, 10};
   const std::size_t first_edges =
       read_map(src, LocalFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0})).edges.size();
-  std::printf("5. map size (tiled copies of samples/osm/oxford.osm.bz2 as PBF, fresh process each; setup = read + "
-              "surface + first crop; mem = RSS after the first crop minus RSS before reading; ms/crop: %d crops near "
-              "the first copy's centre, best of %d, after a first pass):\n", crops, repeat);
+  std::printf(
+      "5. map size (tiled copies of samples/osm/oxford.osm.bz2 as PBF, fresh process each; setup = read + "
+      "surface + first crop; mem = RSS after the first crop minus RSS before reading; ms/crop: %d crops near "
+      "the first copy's centre, best of %d, after a first pass):\n",
+      crops, repeat);
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const fs::path f = dir / ("oxford-" + std::to_string(rows[k].copies) + "x.osm.pbf");
     write_tiled(src, f, nx[k], ny[k]);
@@ -230,12 +242,14 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
   // The tile size: the first crop's setup against the cost of a drive (the first pass builds
   // the tiles its 400 m disc of poses reaches) and a warm crop, on the largest map.
   const fs::path largest = dir / "oxford-100x.osm.pbf";
-  std::printf("   tile size on the 100x map: side, first crop (s), first pass (ms per crop), warm (ms per crop), "
-              "memory after the first pass (MB), tiles built\n");
+  std::printf(
+      "   tile size on the 100x map: side, first crop (s), first pass (ms per crop), warm (ms per crop), "
+      "memory after the first pass (MB), tiles built\n");
   for (const double t : {64.0, 128.0, 256.0, 512.0, 1024.0}) {
     const auto j = run_case(self, largest, "new", crops, repeat, first_edges, t);
     std::printf("   %6.0f m  %6.3f  %6.3f  %6.3f  %6.1f  %g\n", t, num(j, "first_crop_s"),
-                num(j, "first_pass_ms_per_crop"), num(j, "ms_per_crop"), num(j, "mem_pass_mb"), num(j, "tiles_built_all"));
+                num(j, "first_pass_ms_per_crop"), num(j, "ms_per_crop"), num(j, "mem_pass_mb"),
+                num(j, "tiles_built_all"));
   }
   print_ratios(rows[0].new_case, rows.back().new_case, "lazy tiles (first run)");
   print_ratios(rows[0].cached_case, rows.back().cached_case, "lazy tiles + graph cache (second run)");

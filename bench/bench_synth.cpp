@@ -43,8 +43,8 @@ struct Result {
   std::uint64_t rays = 0;
 };
 
-Result measure(const World& world, const std::vector<CameraPose>& poses, const CameraModel& cam,
-               const Style& st, TraceMode mode, int repeat) {
+Result measure(const World& world, const std::vector<CameraPose>& poses, const CameraModel& cam, const Style& st,
+               TraceMode mode, int repeat) {
   Result best;
   RenderOptions opts;
   opts.trace = mode;
@@ -88,17 +88,19 @@ int main(int argc, char** argv) {
   for (int i = 0; i < frames; ++i) {
     const auto& e = g.edges[(g.edges.size() * (2 * i + 1)) / (2 * frames)];
     const auto a = g.nodes[e.from], b = g.nodes[e.to];
-    vehicles.push_back({Eigen::Vector3d(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), 0.0),
-                        std::atan2(b.y - a.y, b.x - a.x)});
+    vehicles.push_back({Eigen::Vector3d(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), 0.0), std::atan2(b.y - a.y, b.x - a.x)});
   }
 
-  std::printf("dgsynth render bench: samples/osm/oxford.osm.bz2 (%zu road triangles, %zu buildings, "
-              "%zu building triangles, %zu marking quads; world built in %.2f s)\n",
-              ws.road_triangles, ws.buildings, ws.building_triangles, ws.marking_quads, t_world);
-  std::printf("%d frames per style and size, best of %d runs, %d threads (TBB); rays = primary + "
-              "shadow + wet-road reflection\n\n", frames, repeat, nthreads);
-  std::printf("%-16s %-10s %12s %10s %14s %14s %8s\n", "style", "size", "rays/frame", "ms/frame",
-              "packet rays/s", "single rays/s", "ratio");
+  std::printf(
+      "dgsynth render bench: samples/osm/oxford.osm.bz2 (%zu road triangles, %zu buildings, "
+      "%zu building triangles, %zu marking quads; world built in %.2f s)\n",
+      ws.road_triangles, ws.buildings, ws.building_triangles, ws.marking_quads, t_world);
+  std::printf(
+      "%d frames per style and size, best of %d runs, %d threads (TBB); rays = primary + "
+      "shadow + wet-road reflection\n\n",
+      frames, repeat, nthreads);
+  std::printf("%-16s %-10s %12s %10s %14s %14s %8s\n", "style", "size", "rays/frame", "ms/frame", "packet rays/s",
+              "single rays/s", "ratio");
   double log_ratio = 0;
   int n = 0;
   for (const auto& name : style_names()) {
@@ -110,13 +112,12 @@ int main(int argc, char** argv) {
       const Result one = measure(*world, poses, cam, st, TraceMode::kSingle, repeat);
       const std::string size = std::to_string(cam.width) + "x" + std::to_string(cam.height);
       std::printf("%-16s %-10s %12llu %10.1f %13.2fM %13.2fM %7.2fx\n", name.c_str(), size.c_str(),
-                  static_cast<unsigned long long>(pk.rays), pk.ms_per_frame, pk.rays_per_s / 1e6,
-                  one.rays_per_s / 1e6, pk.rays_per_s / one.rays_per_s);
+                  static_cast<unsigned long long>(pk.rays), pk.ms_per_frame, pk.rays_per_s / 1e6, one.rays_per_s / 1e6,
+                  pk.rays_per_s / one.rays_per_s);
       log_ratio += std::log(pk.rays_per_s / one.rays_per_s);
       ++n;
     }
   }
-  std::printf("\npackets / single rays, geometric mean over styles and sizes: %.2fx\n",
-              std::exp(log_ratio / n));
+  std::printf("\npackets / single rays, geometric mean over styles and sizes: %.2fx\n", std::exp(log_ratio / n));
   return 0;
 }

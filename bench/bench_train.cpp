@@ -120,19 +120,21 @@ int main(int argc, char** argv) {
   const double cpp_rss = peak_rss_mb();
   std::size_t params = 0;
   for (const auto& p : m.enc->parameters()) params += p.numel();
-  std::printf("model (preset %s): batch %d of 6x%dx%d, encoder %s k %s s %s -> %lld features, fc %d (%zu parameters), "
-              "decoder %d, Adam, %d threads\n",
-              o.preset.c_str(), batch, o.image_height, o.image_width, joined(o.encoder_channels).c_str(),
-              joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(),
-              static_cast<long long>(m.enc->feature_dim()), o.encoder_fc, params, o.decoder_width, c.threads);
+  std::printf(
+      "model (preset %s): batch %d of 6x%dx%d, encoder %s k %s s %s -> %lld features, fc %d (%zu parameters), "
+      "decoder %d, Adam, %d threads\n",
+      o.preset.c_str(), batch, o.image_height, o.image_width, joined(o.encoder_channels).c_str(),
+      joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(),
+      static_cast<long long>(m.enc->feature_dim()), o.encoder_fc, params, o.decoder_width, c.threads);
   std::printf("C++    step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", cpp[0], cpp[1], cpp_rss);
   if (c.python) {
     const std::string cmd = "/usr/bin/python3 " DGKIT_BENCH_DIR "/train_baseline.py --batch " + std::to_string(batch) +
-                            " --height " + std::to_string(o.image_height) + " --width " + std::to_string(o.image_width) +
-                            " --channels " + joined(o.encoder_channels) + " --kernels " + joined(o.encoder_kernels) +
-                            " --strides " + joined(o.encoder_strides) + " --fc " + std::to_string(o.encoder_fc) +
-                            " --decoder-width " + std::to_string(o.decoder_width) + " --steps " +
-                            std::to_string(c.steps) + " --threads " + std::to_string(c.threads);
+                            " --height " + std::to_string(o.image_height) + " --width " +
+                            std::to_string(o.image_width) + " --channels " + joined(o.encoder_channels) +
+                            " --kernels " + joined(o.encoder_kernels) + " --strides " + joined(o.encoder_strides) +
+                            " --fc " + std::to_string(o.encoder_fc) + " --decoder-width " +
+                            std::to_string(o.decoder_width) + " --steps " + std::to_string(c.steps) + " --threads " +
+                            std::to_string(c.threads);
     FILE* p = popen(cmd.c_str(), "r");
     std::string out;
     char buf[512];
@@ -144,7 +146,8 @@ int main(int argc, char** argv) {
       const auto j = nlohmann::json::parse(out);
       const double pr = j["risk_ms"], pn = j["nirm_ms"], prss = j["peak_rss_mb"];
       std::printf("Python step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", pr, pn, prss);
-      std::printf("ratio python/C++: risk %.2f, risk+NIRM %.2f (>= 1.0: C++ as fast or faster)\n", pr / cpp[0], pn / cpp[1]);
+      std::printf("ratio python/C++: risk %.2f, risk+NIRM %.2f (>= 1.0: C++ as fast or faster)\n", pr / cpp[0],
+                  pn / cpp[1]);
     }
   }
   // Stage 2: inferring the latents of one batch (50 Adam steps with the NIRM term), which the

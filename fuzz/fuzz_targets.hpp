@@ -53,8 +53,7 @@ void expect_only_data_errors(F&& f) {
   try {
     f();
   } catch (const DataError&) {
-  } catch (const UsageError&) {
-  }
+  } catch (const UsageError&) {}
 }
 
 // (1) One OXTS packet line, then its pose.

@@ -49,9 +49,7 @@ inline void traj_kitti(const std::uint8_t* d, std::size_t n) {
     const auto lines = std::count(poses.begin(), poses.end(), '\n') + 1;
     for (std::ptrdiff_t i = 0; i < lines && i < 100000; ++i) times += std::to_string(i) + ".1\n";
   }
-  expect_only_data_errors(
-      [&] { (void)align::parse_kitti(poses, "fuzz.kitti", times, "fuzz.times"); });
+  expect_only_data_errors([&] { (void)align::parse_kitti(poses, "fuzz.kitti", times, "fuzz.times"); });
 }
-
 
 }  // namespace dgkit::fuzz

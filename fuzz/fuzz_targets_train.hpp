@@ -25,8 +25,7 @@ inline void train_config(const std::uint8_t* d, std::size_t n) {
     (void)o.check();
     (void)train::to_json_text(o);
   } catch (const UsageError&) {
-  } catch (const DataError&) {
-  }
+  } catch (const DataError&) {}
 }
 
 }  // namespace dgkit::fuzz

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Installs the Debian 12 packages dgkit builds and tests with. Idempotent: installs only what
 # is missing (a few seconds when everything is there). Run as root.
-# pandoc: man pages from docs/*.md; man-db, bash-completion: their tests; dpkg-dev and file:
+# clang-format-14: the lint.clang_format test; pandoc: man pages from docs/*.md; man-db, bash-completion: their tests; dpkg-dev and file:
 # `cpack -G DEB` (dpkg-shlibdeps).
 set -eu
 PKGS="cmake g++ make pkg-config ccache
@@ -11,7 +11,7 @@ libosmium2-dev libprotozero-dev libcgal-dev libembree-dev libexpat1-dev libbz2-d
 libpcl-dev
 libgmp-dev libmpfr-dev libboost-dev
 libgtest-dev libbenchmark-dev python3-pandas python3-opencv
-clang-14 libclang-rt-14-dev
+clang-14 libclang-rt-14-dev clang-format-14
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch
 pybind11-dev python3-dev python3-numpy python3-pytest
 libpugixml-dev libproj-dev libzstd-dev

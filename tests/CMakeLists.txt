@@ -102,6 +102,15 @@ if(DGKIT_BUILD_TRAIN)
 endif()
 include(cli/completion.cmake)  # bash completion of every tool
 include(install.cmake)         # cmake --install, the downstream project, man pages, cpack
+# The tree keeps the style of .clang-format (checked only with clang-format 14: other versions
+# lay out some constructs differently).
+find_program(DGKIT_CLANG_FORMAT NAMES clang-format-14)
+if(DGKIT_CLANG_FORMAT)
+  add_test(NAME lint.clang_format COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+  set_tests_properties(lint.clang_format PROPERTIES ENVIRONMENT "CLANG_FORMAT=${DGKIT_CLANG_FORMAT}")
+else()
+  message(STATUS "dgkit: clang-format-14 not found: lint.clang_format left out")
+endif()
 get_property(_skipped GLOBAL PROPERTY DGKIT_CLI_SKIPPED)
 if(_skipped GREATER 0)
   message(STATUS "dgkit: ${_skipped} command-line tests skipped: they run a tool or subcommand left out")

@@ -64,7 +64,7 @@ MapAlignReport align_to_map(const Dataset& ds, const rasterize::RoadGraph& g, co
   if (!rep.status.empty()) return rep;
   if (!any_gain) {
     rep.status = "already aligned";
-    rep.message = "the mean distance to the nearest road improves by less than --min-gain " +
+    rep.message = "the mean distance to the nearest road improves by less than min_gain_m = " +
                   text::format_double(o.min_gain_m) + " m on every sequence: nothing to correct, no pose set written";
     return rep;
   }
@@ -121,12 +121,18 @@ nlohmann::json window_json(const WindowFit& w) {
 }  // namespace
 
 nlohmann::json options_json(const MapAlignOptions& o) {
-  return {{"mode", std::string(kMapModeNames.name(o.mode))},          {"lanes", std::string(kLaneModeNames.name(o.lanes))},
-          {"max_corr_m", o.max_corr_m},         {"window_m", o.window_m},
-          {"sample_m", o.sample_m},             {"track_step_m", o.track_step_m},
-          {"heading_weight", o.heading_weight}, {"max_iterations", o.max_iterations},
-          {"min_inliers", o.min_inliers},       {"max_shift_m", o.max_shift_m},
-          {"max_rot_deg", o.max_rot_deg},       {"min_gain_m", o.min_gain_m}};
+  return {{"mode", std::string(kMapModeNames.name(o.mode))},
+          {"lanes", std::string(kLaneModeNames.name(o.lanes))},
+          {"max_corr_m", o.max_corr_m},
+          {"window_m", o.window_m},
+          {"sample_m", o.sample_m},
+          {"track_step_m", o.track_step_m},
+          {"heading_weight", o.heading_weight},
+          {"max_iterations", o.max_iterations},
+          {"min_inliers", o.min_inliers},
+          {"max_shift_m", o.max_shift_m},
+          {"max_rot_deg", o.max_rot_deg},
+          {"min_gain_m", o.min_gain_m}};
 }
 
 nlohmann::json report_json(const MapAlignReport& r) {

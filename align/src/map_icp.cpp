@@ -172,11 +172,10 @@ MapTarget::MapTarget(const rasterize::RoadGraph& g, const MapAlignOptions& o, Ei
     }
   }
   if (m.cloud->empty())
-    throw DataError("no road of the map lies within the area of the poses (" + std::to_string(hi.x() - lo.x()) +
-                    " x " + std::to_string(hi.y() - lo.y()) + " m around them): is it the right map?");
+    throw DataError("no road of the map lies within the area of the poses (" + std::to_string(hi.x() - lo.x()) + " x " +
+                    std::to_string(hi.y() - lo.y()) + " m around them): is it the right map?");
   const int dims = o.mode == MapMode::k3d ? 3 : (m.directed ? 4 : 2);
-  m.icp_tree->setPointRepresentation(
-      std::make_shared<Representation>(dims, static_cast<float>(o.heading_weight)));
+  m.icp_tree->setPointRepresentation(std::make_shared<Representation>(dims, static_cast<float>(o.heading_weight)));
   m.icp_tree->setInputCloud(m.cloud);
   m.xy_tree.setInputCloud(m.xy);
 }
@@ -395,17 +394,17 @@ void blend(const std::vector<WindowFit>& used, const Track& t, TrackFit& r) {
 std::string refusal_of(const TrackFit& r, const MapAlignOptions& o) {
   if (r.after.inliers < o.min_inliers)
     return "not converged: after the fit only " + std::to_string(100.0 * r.after.inliers) +
-           " % of the poses lie within --max-corr " + std::to_string(o.max_corr_m) + " m of a road (--min-inliers " +
-           std::to_string(o.min_inliers) + ")";
+           " % of the poses lie within max_corr_m = " + std::to_string(o.max_corr_m) +
+           " m of a road (min_inliers = " + std::to_string(o.min_inliers) + ")";
   if (r.max_shift_m > o.max_shift_m)
-    return "beyond limits: the correction moves a pose by " + std::to_string(r.max_shift_m) + " m (--max-shift " +
-           std::to_string(o.max_shift_m) + " m)";
+    return "beyond limits: the correction moves a pose by " + std::to_string(r.max_shift_m) +
+           " m (max_shift_m = " + std::to_string(o.max_shift_m) + " m)";
   if (r.rot_deg > o.max_rot_deg)
-    return "beyond limits: the correction rotates by " + std::to_string(r.rot_deg) + " deg (--max-rot " +
-           std::to_string(o.max_rot_deg) + " deg)";
+    return "beyond limits: the correction rotates by " + std::to_string(r.rot_deg) +
+           " deg (max_rot_deg = " + std::to_string(o.max_rot_deg) + " deg)";
   if (r.after.mean > r.before.mean + o.min_gain_m)
-    return "worse: the mean distance to the nearest road would grow from " + std::to_string(r.before.mean) +
-           " m to " + std::to_string(r.after.mean) + " m";
+    return "worse: the mean distance to the nearest road would grow from " + std::to_string(r.before.mean) + " m to " +
+           std::to_string(r.after.mean) + " m";
   return {};
 }
 
@@ -425,7 +424,7 @@ bool fit_sequence(const MapTarget& map, const Track& t, double fine, const MapAl
   run_icp(m, all, o.max_corr_m, Transform{}, o, r.sequence);
   if (r.sequence.converged) run_icp(m, all, fine, r.sequence.transform, o, r.sequence);
   if (!r.sequence.converged) {
-    r.refusal = "not converged: ICP " + r.sequence.note + " (--max-corr " + std::to_string(o.max_corr_m) +
+    r.refusal = "not converged: ICP " + r.sequence.note + " (max_corr_m = " + std::to_string(o.max_corr_m) +
                 " m; the track's mean distance to a road is " + std::to_string(r.before.mean) + " m)";
     return false;
   }

@@ -22,9 +22,7 @@ PositionMap positions(std::span<const Pose> poses, std::size_t n) {
                      Eigen::OuterStride<>(static_cast<Eigen::Index>(sizeof(Pose) / sizeof(double))));
 }
 
-double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return a.angularDistance(b) * kRadToDeg;
-}
+double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.angularDistance(b) * kRadToDeg; }
 
 }  // namespace
 
@@ -98,8 +96,8 @@ Transform fit(std::span<const Pose> ref, std::span<const Pose> est, Dof dof, std
   if (ref.size() != est.size()) throw DataError("fit: reference and estimate differ in length");
   if (n == 0 || n > ref.size()) n = ref.size();
   if (n < min_pairs(dof))
-    throw DataError("alignment " + std::string(kDofNames.name(dof)) + " needs at least " + std::to_string(min_pairs(dof)) +
-                    " associated poses, got " + std::to_string(n));
+    throw DataError("alignment " + std::string(kDofNames.name(dof)) + " needs at least " +
+                    std::to_string(min_pairs(dof)) + " associated poses, got " + std::to_string(n));
   Transform t;
   if (dof == Dof::kOrigin) {
     t.rotation = (ref[0].q * est[0].q.conjugate()).normalized().toRotationMatrix();
@@ -121,7 +119,8 @@ Transform fit(std::span<const Pose> ref, std::span<const Pose> est, Dof dof, std
   const Eigen::Matrix3d sr = m.topLeftCorner<3, 3>();
   t.scale = dof == Dof::kSim3 ? std::cbrt(sr.determinant()) : 1.0;
   if (!std::isfinite(t.scale) || t.scale <= 0.0 || !sr.allFinite())
-    throw DataError("alignment " + std::string(kDofNames.name(dof)) + ": the estimate's positions do not spread (all equal), "
+    throw DataError("alignment " + std::string(kDofNames.name(dof)) +
+                    ": the estimate's positions do not spread (all equal), "
                     "no scale can be fitted");
   t.rotation = sr / t.scale;
   t.translation = m.topRightCorner<3, 1>();
@@ -268,10 +267,10 @@ TrajReport evaluate(const Trajectory& ref, const Trajectory& est, const TrajOpti
     throw DataError("no estimate pose of '" + est.source + "' lies within " +
                     text::format_double(o.assoc.t_max_diff_s) + " s of a reference pose of '" + ref.source +
                     "' (times: reference " + text::format_double(static_cast<double>(ref.poses.front().t_ns) * 1e-9) +
-                    ".." + text::format_double(static_cast<double>(ref.poses.back().t_ns) * 1e-9) +
-                    " s, estimate " + text::format_double(static_cast<double>(est.poses.front().t_ns) * 1e-9) + ".." +
+                    ".." + text::format_double(static_cast<double>(ref.poses.back().t_ns) * 1e-9) + " s, estimate " +
+                    text::format_double(static_cast<double>(est.poses.front().t_ns) * 1e-9) + ".." +
                     text::format_double(static_cast<double>(est.poses.back().t_ns) * 1e-9) +
-                    " s; see --t-offset and --t-max-diff)");
+                    " s; see t_offset_s and t_max_diff_s)");
   std::vector<Pose> rp, ep;
   rp.reserve(r.pairs);
   ep.reserve(r.pairs);
@@ -279,8 +278,8 @@ TrajReport evaluate(const Trajectory& ref, const Trajectory& est, const TrajOpti
   for (std::size_t k = 0; k < r.pairs; ++k) {
     rp.push_back(ref.poses[a.ref[k]]);
     ep.push_back(est.poses[a.est[k]]);
-    r.max_abs_dt_s = std::max(r.max_abs_dt_s,
-                              std::abs(static_cast<double>(rp.back().t_ns - ep.back().t_ns - offset)) * 1e-9);
+    r.max_abs_dt_s =
+        std::max(r.max_abs_dt_s, std::abs(static_cast<double>(rp.back().t_ns - ep.back().t_ns - offset)) * 1e-9);
   }
   const auto n = static_cast<std::size_t>(o.n_align);
   r.aligned_on = o.dof == Dof::kOrigin ? 1 : (n == 0 || n > r.pairs ? r.pairs : n);

@@ -61,7 +61,8 @@ bool parse_seconds_ns(std::string_view tok, std::int64_t& ns) {
   const std::string_view ip = s.substr(0, dot);
   const std::string_view fp = dot == std::string_view::npos ? std::string_view{} : s.substr(dot + 1);
   const auto digits = [](std::string_view d) {
-    for (char c : d) if (c < '0' || c > '9') return false;
+    for (char c : d)
+      if (c < '0' || c > '9') return false;
     return true;
   };
   if (!ip.empty() && digits(ip) && digits(fp) && fp.size() <= 9 && ip.size() <= 9 + 9) {
@@ -88,8 +89,7 @@ Trajectory parse_tum(std::string_view body, const std::string& file) {
     if (is_skipped(line)) return;
     const auto tok = text::split_ws(line);
     if (tok.size() != 8)
-      throw DataError(file, ln, "expected 8 values 't x y z qx qy qz qw' (TUM), got " +
-                                    std::to_string(tok.size()));
+      throw DataError(file, ln, "expected 8 values 't x y z qx qy qz qw' (TUM), got " + std::to_string(tok.size()));
     Pose p;
     p.t_ns = seconds(tok[0], file, ln);
     static const char* names[] = {"t", "x", "y", "z", "qx", "qy", "qz", "qw"};
@@ -99,8 +99,9 @@ Trajectory parse_tum(std::string_view body, const std::string& file) {
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     const double norm = q.norm();
     if (std::abs(norm - 1.0) > kQuatNormTolerance)
-      throw DataError(file, ln, "quaternion (qx qy qz qw) has norm " + text::format_double(norm) +
-                                    ", expected 1 (within " + text::format_double(kQuatNormTolerance) + ")");
+      throw DataError(file, ln,
+                      "quaternion (qx qy qz qw) has norm " + text::format_double(norm) + ", expected 1 (within " +
+                          text::format_double(kQuatNormTolerance) + ")");
     p.q = q.normalized();
     tr.poses.push_back(p);
     check_increasing(tr, file, ln);
@@ -141,11 +142,11 @@ Trajectory parse_kitti(std::string_view poses, const std::string& poses_file, st
     const double ortho = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (ortho > kRotationTolerance || r.determinant() < 0.0)
       throw DataError(poses_file, ln,
-                      "the 3x3 block is not a rotation (|R^T R - I| max " + text::format_double(ortho) +
-                          ", det " + text::format_double(r.determinant()) + ")");
+                      "the 3x3 block is not a rotation (|R^T R - I| max " + text::format_double(ortho) + ", det " +
+                          text::format_double(r.determinant()) + ")");
     if (k >= t.size())
-      throw DataError(times_file, 0, "has " + std::to_string(t.size()) + " timestamps, fewer than the poses in '" +
-                                         poses_file + "'");
+      throw DataError(times_file, 0,
+                      "has " + std::to_string(t.size()) + " timestamps, fewer than the poses in '" + poses_file + "'");
     Pose p;
     p.t_ns = t[k++];
     p.p = m.col(3);
@@ -155,8 +156,9 @@ Trajectory parse_kitti(std::string_view poses, const std::string& poses_file, st
   });
   if (tr.poses.empty()) throw DataError(poses_file, 0, "no poses");
   if (k != t.size())
-    throw DataError(times_file, 0, "has " + std::to_string(t.size()) + " timestamps but '" + poses_file +
-                                       "' has " + std::to_string(k) + " poses");
+    throw DataError(
+        times_file, 0,
+        "has " + std::to_string(t.size()) + " timestamps but '" + poses_file + "' has " + std::to_string(k) + " poses");
   return tr;
 }
 
@@ -178,8 +180,9 @@ Trajectory read_dataset_trajectory(const std::string& spec) {
     if (ds.sequences.size() != 1) {
       std::string names;
       for (const auto& x : ds.sequences) names += (names.empty() ? "" : ", ") + x.info.name;
-      throw DataError(dir, 0, "has " + std::to_string(ds.sequences.size()) +
-                                  " sequences; name one as DIR:SEQUENCE (" + names + ")");
+      throw DataError(
+          dir, 0,
+          "has " + std::to_string(ds.sequences.size()) + " sequences; name one as DIR:SEQUENCE (" + names + ")");
     }
     s = &ds.sequences.front();
   } else {
@@ -195,8 +198,8 @@ Trajectory read_dataset_trajectory(const std::string& spec) {
     p.q = quat_from_rpy(f.roll, f.pitch, f.yaw);
     tr.poses.push_back(p);
     if (tr.poses.size() >= 2 && p.t_ns <= tr.poses[tr.poses.size() - 2].t_ns)
-      throw DataError(dir, 0, "sequence '" + s->info.name + "': time not increasing at frame " +
-                                  std::to_string(f.index));
+      throw DataError(dir, 0,
+                      "sequence '" + s->info.name + "': time not increasing at frame " + std::to_string(f.index));
   }
   if (tr.poses.empty()) throw DataError(dir, 0, "sequence '" + s->info.name + "' has no frames");
   return tr;
@@ -217,12 +220,15 @@ Trajectory read_trajectory(const SourceSpec& spec) {
       cols = text::split_ws(line).size();
       at = ln;
     });
-    if (cols == 8) f = PoseFormat::kTum;
-    else if (cols == 12) f = PoseFormat::kKitti;
-    else if (cols == 0) throw DataError(spec.path, 0, "no poses");
+    if (cols == 8)
+      f = PoseFormat::kTum;
+    else if (cols == 12)
+      f = PoseFormat::kKitti;
+    else if (cols == 0)
+      throw DataError(spec.path, 0, "no poses");
     else
-      throw DataError(spec.path, at, "cannot tell the format: " + std::to_string(cols) +
-                                         " values (TUM has 8, KITTI 12)");
+      throw DataError(spec.path, at,
+                      "cannot tell the format: " + std::to_string(cols) + " values (TUM has 8, KITTI 12)");
   }
   if (f == PoseFormat::kTum) return parse_tum(body, spec.path);
   if (spec.times.empty())

@@ -53,8 +53,9 @@ class Bytes {
  private:
   void need(std::size_t n) const {
     if (pos_ + n > end_)
-      throw DataError(file_, 0, std::string(what_) + " ends early: " + std::to_string(n) +
-                                    " more bytes needed at byte offset " + std::to_string(pos_));
+      throw DataError(file_, 0,
+                      std::string(what_) + " ends early: " + std::to_string(n) + " more bytes needed at byte offset " +
+                          std::to_string(pos_));
   }
   const std::string& d_;
   std::size_t pos_, end_;
@@ -88,15 +89,29 @@ std::string sanitize_nonfinite(const std::string& s) {
     const char c = s[i];
     if (in_str) {
       out += c;
-      if (c == '\\' && i + 1 < s.size()) out += s[++i];
-      else if (c == '"') in_str = false;
+      if (c == '\\' && i + 1 < s.size())
+        out += s[++i];
+      else if (c == '"')
+        in_str = false;
       continue;
     }
     if (c == '"') in_str = true;
     const auto word = [&](const char* w) { return s.compare(i, std::strlen(w), w) == 0; };
-    if (word("NaN")) { out += "null"; i += 2; continue; }
-    if (word("-Infinity")) { out += "null"; i += 8; continue; }
-    if (word("Infinity")) { out += "null"; i += 7; continue; }
+    if (word("NaN")) {
+      out += "null";
+      i += 2;
+      continue;
+    }
+    if (word("-Infinity")) {
+      out += "null";
+      i += 8;
+      continue;
+    }
+    if (word("Infinity")) {
+      out += "null";
+      i += 7;
+      continue;
+    }
     out += c;
   }
   return out;
@@ -106,8 +121,9 @@ double number_key(const json& j, const char* key, const std::string& file, doubl
   const auto it = j.find(key);
   if (it == j.end()) return missing;  // CARLA 0.8 writers omit zero values
   if (!it->is_number() || !std::isfinite(it->get<double>()))
-    throw DataError(file, 0, std::string("key '") + key + "': expected a finite number, got " +
-                                 (it->is_null() ? "NaN/null" : it->dump()));
+    throw DataError(
+        file, 0,
+        std::string("key '") + key + "': expected a finite number, got " + (it->is_null() ? "NaN/null" : it->dump()));
   return it->get<double>();
 }
 
@@ -167,10 +183,10 @@ void read_event_add(Bytes b, RecorderState& st) {
   const auto total = b.get<std::uint16_t>();
   for (std::uint16_t i = 0; i < total; ++i) {
     const auto dbid = b.get<std::uint32_t>();
-    (void)b.get<std::uint8_t>();  // actor type
+    (void)b.get<std::uint8_t>();                       // actor type
     for (int k = 0; k < 6; ++k) (void)b.get<float>();  // spawn location, rotation
-    (void)b.get<std::uint32_t>();  // description uid
-    (void)b.fstring();             // blueprint id
+    (void)b.get<std::uint32_t>();                      // description uid
+    (void)b.fstring();                                 // blueprint id
     const auto nattr = b.get<std::uint16_t>();
     for (std::uint16_t a = 0; a < nattr; ++a) {
       (void)b.get<std::uint8_t>();
@@ -195,8 +211,9 @@ void read_position(Bytes b, std::size_t pos, const std::string& file, RecorderSt
       throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) + " before any FrameStart");
     for (float x : v)
       if (!std::isfinite(x))
-        throw DataError(file, 0, "Position packet at byte offset " + std::to_string(pos) +
-                                     ": hero location/rotation is not finite");
+        throw DataError(
+            file, 0,
+            "Position packet at byte offset " + std::to_string(pos) + ": hero location/rotation is not finite");
     RecorderFrame f;
     f.frame = st.frame;
     f.elapsed_s = st.elapsed;
@@ -204,8 +221,10 @@ void read_position(Bytes b, std::size_t pos, const std::string& file, RecorderSt
     f.rotation_deg = Eigen::Vector3d(v[3], v[4], v[5]);
     f.offset = static_cast<std::int64_t>(pos);
     std::vector<RecorderFrame>& frames = st.log.frames;
-    if (!frames.empty() && frames.back().frame == st.frame) frames.back() = f;
-    else frames.push_back(f);
+    if (!frames.empty() && frames.back().frame == st.frame)
+      frames.back() = f;
+    else
+      frames.push_back(f);
   }
 }
 
@@ -229,14 +248,19 @@ RecorderLog read_carla_recorder(const fs::path& path) {
     std::memcpy(&size, d.data() + pos + 1, 4);
     const std::size_t begin = pos + 5;
     if (size > d.size() - begin)
-      throw DataError(file, 0, "packet id " + std::to_string(id) + " at byte offset " + std::to_string(pos) +
-                                   ": size " + std::to_string(size) + " runs past the end of the file (" +
-                                   std::to_string(d.size()) + " bytes)");
+      throw DataError(file, 0,
+                      "packet id " + std::to_string(id) + " at byte offset " + std::to_string(pos) + ": size " +
+                          std::to_string(size) + " runs past the end of the file (" + std::to_string(d.size()) +
+                          " bytes)");
     const std::size_t end = begin + size;
-    if (id == kFrameStart) read_frame_start(Bytes(d, begin, end, file, "FrameStart packet"), pos, file, st);
-    else if (id == kEventAdd) read_event_add(Bytes(d, begin, end, file, "EventAdd packet"), st);
-    else if (id == kPosition) read_position(Bytes(d, begin, end, file, "Position packet"), pos, file, st);
-    else if (id > kLastKnown) ++st.log.unknown_packets[id];
+    if (id == kFrameStart)
+      read_frame_start(Bytes(d, begin, end, file, "FrameStart packet"), pos, file, st);
+    else if (id == kEventAdd)
+      read_event_add(Bytes(d, begin, end, file, "EventAdd packet"), st);
+    else if (id == kPosition)
+      read_position(Bytes(d, begin, end, file, "Position packet"), pos, file, st);
+    else if (id > kLastKnown)
+      ++st.log.unknown_packets[id];
     pos = end;
   }
   if (!st.have_hero) throw DataError(file, 0, "no actor with role_name=hero in any EventAdd packet");
@@ -356,7 +380,8 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
   if (!text::is_safe_name(seq.name))
     throw DataError(dir.string(), 0, "folder name is not usable as a sequence name ([A-Za-z0-9_.+-])");
   const fs::path mdir = dir / "measurements", rgb = dir / "rgb";
-  if (!fs::is_directory(mdir, ec)) throw DataError(mdir.string(), 0, "missing folder (expected measurements/NNNN.json)");
+  if (!fs::is_directory(mdir, ec))
+    throw DataError(mdir.string(), 0, "missing folder (expected measurements/NNNN.json)");
   const auto files = list_measurements(mdir);
   const LocalFrame map(FrameKind::kEnuWgs84, opts_.georef);
   seq.image_root = fs::absolute(rgb);
@@ -373,8 +398,10 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
     const std::string stem = f.filename().string().substr(0, f.filename().string().find('.'));
     fs::path img = rgb / (stem + ".png");
     if (!fs::exists(img, ec)) img = rgb / (stem + ".jpg");
-    if (fs::exists(img, ec)) seq.images.push_back({t_ns, img, num});
-    else seq.qa.push_back({seq.name, "missing_image", num, (rgb / (stem + ".png|jpg")).string()});
+    if (fs::exists(img, ec))
+      seq.images.push_back({t_ns, img, num});
+    else
+      seq.qa.push_back({seq.name, "missing_image", num, (rgb / (stem + ".png|jpg")).string()});
   }
   return seq;
 }
@@ -382,10 +409,12 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
 SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
   std::error_code ec;
   if (opts_.image_dir.empty())
-    throw OptionError("image_dir: the recorder holds no images: give the folder of its frame-numbered images "
-                      "(NNNN.png|jpg) for '" + logf.string() + "'");
+    throw OptionError(
+        "image_dir: the recorder holds no images: give the folder of its frame-numbered images "
+        "(NNNN.png|jpg) for '" +
+        logf.string() + "'");
   if (!fs::is_directory(opts_.image_dir, ec))
-    throw DataError(opts_.image_dir.string(), 0, "--image-dir folder not found");
+    throw DataError(opts_.image_dir.string(), 0, "image_dir: folder not found");
   const RecorderLog log = read_carla_recorder(logf);
   SourceSequence seq;
   seq.name = logf.stem().string();
@@ -409,8 +438,8 @@ SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
     const double dt = log.frames[b].elapsed_s - log.frames[a].elapsed_s;
     const Eigen::Vector3d v = dt > 0 ? Eigen::Vector3d((p[b] - p[a]) / dt) : Eigen::Vector3d::Zero();
     const Eigen::Quaterniond q = enu_from_carla_rpy_deg(f.rotation_deg.x(), f.rotation_deg.y(), f.rotation_deg.z());
-    seq.poses.push_back(make_pose(map, std::llround(f.elapsed_s * 1e9), p[i], q, v,
-                                  static_cast<std::int64_t>(f.frame)));
+    seq.poses.push_back(
+        make_pose(map, std::llround(f.elapsed_s * 1e9), p[i], q, v, static_cast<std::int64_t>(f.frame)));
   }
   seq.image_root = fs::absolute(opts_.image_dir);
   std::vector<std::pair<std::int64_t, fs::path>> imgs;
@@ -424,8 +453,8 @@ SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
     const auto it = std::lower_bound(log.frames.begin(), log.frames.end(), static_cast<std::uint64_t>(n),
                                      [](const RecorderFrame& fr, std::uint64_t v) { return fr.frame < v; });
     if (it == log.frames.end() || it->frame != static_cast<std::uint64_t>(n)) {
-      seq.qa.push_back({seq.name, "unmatched_image", n, f.string() + ": no hero pose at recorder frame " +
-                                                            std::to_string(n) + "; not used"});
+      seq.qa.push_back({seq.name, "unmatched_image", n,
+                        f.string() + ": no hero pose at recorder frame " + std::to_string(n) + "; not used"});
       continue;
     }
     seq.images.push_back({std::llround(it->elapsed_s * 1e9), f, n});

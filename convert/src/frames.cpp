@@ -120,8 +120,8 @@ std::pair<std::vector<std::size_t>, std::vector<std::size_t>> check_streams(cons
 
 }  // namespace
 
-Frames interpolate_frames(const std::vector<SourceSequence>& seqs, const LocalFrame& frame,
-                          const ConvertOptions& opts, std::vector<QaFinding>& qa) {
+Frames interpolate_frames(const std::vector<SourceSequence>& seqs, const LocalFrame& frame, const ConvertOptions& opts,
+                          std::vector<QaFinding>& qa) {
   Frames out;
   const PoseReach reach = pose_reach(opts);
   for (std::size_t si = 0; si < seqs.size(); ++si) {
@@ -148,8 +148,8 @@ Frames interpolate_frames(const std::vector<SourceSequence>& seqs, const LocalFr
 
 void check_strict(const ConvertOptions& opts, const std::vector<QaFinding>& qa) {
   if (!opts.strict || qa.empty()) return;
-  throw DataError(std::to_string(qa.size()) + " QA finding(s) with --strict; first: " + qa.front().sequence + ": " +
-                  qa.front().kind + ": " + qa.front().detail);
+  throw DataError(std::to_string(qa.size()) + " QA finding(s) with strict = true; first: " + qa.front().sequence +
+                  ": " + qa.front().kind + ": " + qa.front().detail);
 }
 
 void place_frames(Frames& frames, const std::vector<char>& failed, const std::vector<SourceSequence>& seqs,

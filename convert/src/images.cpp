@@ -20,16 +20,14 @@ namespace fs = std::filesystem;
 namespace dgkit::convert::detail {
 
 Lut load_lut(const fs::path& file, const std::optional<CameraModel>& camera) {
-  if (!camera)
-    throw DataError(file.string(), 0, "an undistortion LUT needs the camera model's native image size");
+  if (!camera) throw DataError(file.string(), 0, "an undistortion LUT needs the camera model's native image size");
   const std::string body = read_file(file);
   const std::size_t n = static_cast<std::size_t>(camera->width) * static_cast<std::size_t>(camera->height);
   if (body.size() != 2 * n * sizeof(double))
-    throw DataError(file.string(), 0, "undistortion LUT: expected " + std::to_string(2 * n * sizeof(double)) +
-                                          " bytes (float64 u and v planes of " +
-                                          std::to_string(camera->width) + "x" +
-                                          std::to_string(camera->height) + "), found " +
-                                          std::to_string(body.size()));
+    throw DataError(file.string(), 0,
+                    "undistortion LUT: expected " + std::to_string(2 * n * sizeof(double)) +
+                        " bytes (float64 u and v planes of " + std::to_string(camera->width) + "x" +
+                        std::to_string(camera->height) + "), found " + std::to_string(body.size()));
   Lut lut;
   lut.map_u.create(camera->height, camera->width, CV_32FC1);
   lut.map_v.create(camera->height, camera->width, CV_32FC1);
@@ -163,8 +161,8 @@ bool store_image(Pending& p, const SourceSequence& s, const Lut* lut, OutputStag
 }  // namespace
 
 ImageResults store_images(std::vector<Pending>& pending, const std::vector<SourceSequence>& seqs,
-                          const std::vector<std::optional<Lut>>& luts, OutputStage& output,
-                          const ConvertOptions& opts, const std::string& source_kind) {
+                          const std::vector<std::optional<Lut>>& luts, OutputStage& output, const ConvertOptions& opts,
+                          const std::string& source_kind) {
   const bool copy = opts.images == "copy";
   ImageResults r;
   r.failed.assign(pending.size(), 0);
@@ -179,8 +177,8 @@ ImageResults store_images(std::vector<Pending>& pending, const std::vector<Sourc
   tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t i) {
     Pending& p = pending[i];
     const auto& lut = luts[p.seq];
-    const bool ok = store_image(p, seqs[p.seq], lut ? &*lut : nullptr, output, opts, r.native[i], r.fail_msg[i],
-                                written, reused);
+    const bool ok =
+        store_image(p, seqs[p.seq], lut ? &*lut : nullptr, output, opts, r.native[i], r.fail_msg[i], written, reused);
     if (!ok) r.failed[i] = 1;
     if (copy) progress.tick();
   });
@@ -195,8 +193,8 @@ void report_unreadable(const std::vector<Pending>& pending, const std::vector<So
                        const ImageResults& images, std::vector<QaFinding>& qa) {
   for (std::size_t i = 0; i < pending.size(); ++i)
     if (images.failed[i])
-      qa.push_back({seqs[pending[i].seq].name, "unreadable_image", pending[i].record,
-                    images.fail_msg[i] + "; frame dropped"});
+      qa.push_back(
+          {seqs[pending[i].seq].name, "unreadable_image", pending[i].record, images.fail_msg[i] + "; frame dropped"});
 }
 
 CameraModel stored_camera(const CameraModel& native, const ImageDecode& d, const ConvertOptions& opts) {

@@ -21,21 +21,20 @@ std::string ten_digits(std::int64_t i) {
   return buf;
 }
 
-
 }  // namespace
 
 OxtsPacket parse_oxts_line(std::string_view line, const std::string& file, std::int64_t line_no) {
   const auto tok = text::split_ws(line);
   if (tok.size() != kOxtsFields.size())
-    throw DataError(file, line_no, "OXTS packet: expected 30 values, found " +
-                                       std::to_string(tok.size()) +
-                                       (tok.size() < 30 ? " (truncated?)" : ""));
+    throw DataError(file, line_no,
+                    "OXTS packet: expected 30 values, found " + std::to_string(tok.size()) +
+                        (tok.size() < 30 ? " (truncated?)" : ""));
   OxtsPacket p;
   for (std::size_t i = 0; i < tok.size(); ++i) {
     if (!text::parse_double(tok[i], p.v[i]) || !std::isfinite(p.v[i]))
-      throw DataError(file, line_no, "OXTS field " + std::to_string(i + 1) + " '" +
-                                         kOxtsFields[i] + "': expected a finite number, got '" +
-                                         std::string(tok[i]) + "'");
+      throw DataError(file, line_no,
+                      "OXTS field " + std::to_string(i + 1) + " '" + kOxtsFields[i] +
+                          "': expected a finite number, got '" + std::string(tok[i]) + "'");
   }
   if (std::abs(p.v[0]) > 90.0 || std::abs(p.v[1]) > 180.0)
     throw DataError(file, line_no, "OXTS lat/lon outside WGS84 range (degrees expected)");
@@ -64,8 +63,7 @@ std::vector<std::int64_t> read_kitti_timestamps(const fs::path& file) {
     std::int64_t ns;
     if (!text::parse_datetime_ns(line, ns))
       throw DataError(file.string(), n,
-                      "expected a timestamp 'YYYY-MM-DD HH:MM:SS.fffffffff', got '" +
-                          std::string(line) + "'");
+                      "expected a timestamp 'YYYY-MM-DD HH:MM:SS.fffffffff', got '" + std::string(line) + "'");
     out.push_back(ns);
   });
   return out;
@@ -96,8 +94,9 @@ CameraModel read_kitti_camera(const fs::path& calib, int camera) {
     const auto it = values.find(key);
     if (it == values.end()) throw DataError(calib.string(), 0, "missing '" + key + ":'");
     if (it->second.size() != count)
-      throw DataError(calib.string(), line, key + ": expected " + std::to_string(count) +
-                                                " values, found " + std::to_string(it->second.size()));
+      throw DataError(
+          calib.string(), line,
+          key + ": expected " + std::to_string(count) + " values, found " + std::to_string(it->second.size()));
     return it->second;
   };
   const auto P = need(pkey, 12, pline);
@@ -116,8 +115,7 @@ CameraModel read_kitti_camera(const fs::path& calib, int camera) {
 }
 
 ReaderInfo KittiReader::info() const {
-  return {"kitti", "KITTI raw drives (<date>/<date>_drive_NNNN_sync/, OXTS + camera)",
-          "docs/source-kitti.md"};
+  return {"kitti", "KITTI raw drives (<date>/<date>_drive_NNNN_sync/, OXTS + camera)", "docs/source-kitti.md"};
 }
 
 std::string KittiOptions::check() const {
@@ -175,21 +173,20 @@ SourceSequence KittiReader::read(const fs::path& drive_in) const {
   std::error_code ec;
   fs::path drive = drive_in;
   if (drive.filename().empty()) drive = drive.parent_path();  // trailing slash
-  if (!fs::is_directory(drive, ec))
-    throw DataError(drive.string(), 0, "KITTI drive folder not found");
+  if (!fs::is_directory(drive, ec)) throw DataError(drive.string(), 0, "KITTI drive folder not found");
   throw_if_invalid(opts_.check());
   SourceSequence seq;
   seq.name = drive.filename().string();
   seq.env = opts_.env;
   seq.source = drive_in.string();
   if (!text::is_safe_name(seq.name))
-    throw DataError(drive.string(), 0, "drive folder name is not usable as a sequence name "
-                                       "([A-Za-z0-9_.+-])");
+    throw DataError(drive.string(), 0,
+                    "drive folder name is not usable as a sequence name "
+                    "([A-Za-z0-9_.+-])");
   const fs::path oxts = drive / "oxts";
   const fs::path cam = drive / opts_.camera;
   for (const fs::path& d : {oxts / "data", cam / "data"})
-    if (!fs::is_directory(d, ec))
-      throw DataError(d.string(), 0, "missing folder (expected a KITTI raw drive layout)");
+    if (!fs::is_directory(d, ec)) throw DataError(d.string(), 0, "missing folder (expected a KITTI raw drive layout)");
   const std::size_t oxts_stamps = read_oxts(oxts, seq);
   const std::size_t image_stamps = read_images(cam, seq);
   if (oxts_stamps != image_stamps)

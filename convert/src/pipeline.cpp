@@ -47,11 +47,13 @@ std::vector<std::size_t> increasing_subset(const std::vector<std::int64_t>& t) {
   std::vector<std::int64_t> tails;  // tails[k]: largest stamp that starts a run of k + 1
   for (std::size_t i = n; i-- > 0;) {
     // A run of k + 1 can start at t[i] when some run of k starts above it.
-    const auto pos = std::lower_bound(tails.begin(), tails.end(), t[i],
-                                      [](std::int64_t a, std::int64_t b) { return a > b; });
+    const auto pos =
+        std::lower_bound(tails.begin(), tails.end(), t[i], [](std::int64_t a, std::int64_t b) { return a > b; });
     run[i] = static_cast<std::size_t>(pos - tails.begin()) + 1;
-    if (pos == tails.end()) tails.push_back(t[i]);
-    else *pos = t[i];
+    if (pos == tails.end())
+      tails.push_back(t[i]);
+    else
+      *pos = t[i];
   }
   // The earliest positions that still allow the longest run: a clean stream keeps every
   // record, and where two choices are equally long the earlier records are kept.
@@ -65,20 +67,23 @@ std::vector<std::size_t> increasing_subset(const std::vector<std::int64_t>& t) {
   return kept;
 }
 
-std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t,
-                                     const std::vector<std::int64_t>& records,
+std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t, const std::vector<std::int64_t>& records,
                                      const std::string& sequence, const std::string& stream,
                                      std::vector<QaFinding>& qa) {
   // One bad stamp (a jump into the future or the past) drops only itself, not the rest of
   // the stream as a greedy "keep what is after the last kept" scan would.
   const std::vector<std::size_t> kept = increasing_subset(t);
   for (std::size_t k = 0, i = 0; i < t.size(); ++i) {
-    if (k < kept.size() && kept[k] == i) { ++k; continue; }
+    if (k < kept.size() && kept[k] == i) {
+      ++k;
+      continue;
+    }
     const bool has_prev = k > 0, has_next = k < kept.size();
     const std::int64_t prev = has_prev ? t[kept[k - 1]] : 0, next = has_next ? t[kept[k]] : 0;
     const bool dup = (has_prev && t[i] == prev) || (has_next && t[i] == next);
     std::string where;
-    if (has_prev) where += "after record " + std::to_string(records[kept[k - 1]]) + " at " + std::to_string(prev) + " ns";
+    if (has_prev)
+      where += "after record " + std::to_string(records[kept[k - 1]]) + " at " + std::to_string(prev) + " ns";
     if (has_prev && has_next) where += " and ";
     if (has_next) where += "before record " + std::to_string(records[kept[k]]) + " at " + std::to_string(next) + " ns";
     qa.push_back({sequence, dup ? "duplicate_time" : "non_monotonic_time", records[i],
@@ -88,24 +93,22 @@ std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t,
   return kept;
 }
 
-std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t,
-                                      const std::vector<std::int64_t>& records,
-                                      const std::string& sequence, const std::string& stream,
-                                      double gap_factor, std::vector<QaFinding>& qa) {
+std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t, const std::vector<std::int64_t>& records,
+                                      const std::string& sequence, const std::string& stream, double gap_factor,
+                                      std::vector<QaFinding>& qa) {
   const std::vector<std::size_t> kept = check_order(t, records, sequence, stream, qa);
   if (kept.size() < 3) return kept;
   std::vector<std::int64_t> steps;
   for (std::size_t k = 1; k < kept.size(); ++k) steps.push_back(t[kept[k]] - t[kept[k - 1]]);
   std::vector<std::int64_t> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
-                   sorted.end());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
   const double median = static_cast<double>(sorted[sorted.size() / 2]);
   for (std::size_t k = 0; k < steps.size(); ++k) {
     if (static_cast<double>(steps[k]) > gap_factor * median) {
       qa.push_back({sequence, "gap", records[kept[k + 1]],
-                    stream + ": " + text::format_double(static_cast<double>(steps[k]) * 1e-9) +
-                        " s before record " + std::to_string(records[kept[k + 1]]) + " (median " +
-                        text::format_double(median * 1e-9) + " s)"});
+                    stream + ": " + text::format_double(static_cast<double>(steps[k]) * 1e-9) + " s before record " +
+                        std::to_string(records[kept[k + 1]]) + " (median " + text::format_double(median * 1e-9) +
+                        " s)"});
     }
   }
   return kept;

@@ -127,7 +127,7 @@ namespace {
 std::vector<InsRow> read_ins(const fs::path& ins_file, SourceSequence& seq) {
   std::error_code ec;
   if (!fs::exists(ins_file, ec))
-    throw DataError(ins_file.string(), 0, "missing (every --poses mode needs the INS solution)");
+    throw DataError(ins_file.string(), 0, "missing (every poses mode needs the INS solution)");
   std::vector<InsRow> ins = read_robotcar_ins(ins_file);
   if (ins.empty()) throw DataError(ins_file.string(), 0, "no INS rows");
   for (std::size_t i = 0; i < ins.size();) {
@@ -192,7 +192,7 @@ PoseStream ins_poses(const std::vector<InsRow>& ins, const InsTrack& track) {
     out.t.push_back(tn);
     out.rec.push_back(r.line);
     out.s.push_back((it != track.t.end() && *it == tn) ? track.s[static_cast<std::size_t>(it - track.t.begin())]
-                                                        : track.at(tn));
+                                                       : track.at(tn));
   }
   return out;
 }
@@ -279,7 +279,7 @@ PoseStream vo_poses(const fs::path& run, const InsTrack& track, RobotCarPoses po
   if (!fs::exists(vo_file, ec) && fs::exists(run / "gt" / "radar_odometry.csv", ec))
     vo_file = run / "gt" / "radar_odometry.csv";
   if (!fs::exists(vo_file, ec))
-    throw DataError(vo_file.string(), 0, "missing (needed by --poses vo and vo+ins; use --poses ins)");
+    throw DataError(vo_file.string(), 0, "missing (needed by poses = vo and vo+ins; use poses = ins)");
   const std::vector<VoSegment> segs = chain_vo(read_robotcar_vo(vo_file), vo_file.string(), seq);
   PoseStream out;
   for (std::size_t si = 0; si < segs.size(); ++si) {
@@ -353,7 +353,7 @@ void set_camera(const RobotCarOptions& opts, const Camera& cam, SourceSequence& 
   const fs::path models = opts.models.empty() ? robotcar_default_models() : opts.models;
   const fs::path model_file = models / (std::string(cam.model) + ".txt");
   if (!fs::exists(model_file, ec))
-    throw DataError(model_file.string(), 0, "camera model file not found (--models DIR)");
+    throw DataError(model_file.string(), 0, "camera model file not found (models = the SDK models folder)");
   seq.camera = read_robotcar_model(model_file, cam.width, cam.height);
   seq.decode.bayer = cam.bayer;
   if (opts.crop) {

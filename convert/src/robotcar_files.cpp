@@ -16,22 +16,22 @@ namespace dgkit::convert {
 
 namespace {
 
-constexpr const char* kInsColumns[] = {
-    "timestamp", "ins_status", "latitude", "longitude", "altitude", "northing", "easting",
-    "down", "utm_zone", "velocity_north", "velocity_east", "velocity_down", "roll", "pitch", "yaw"};
-constexpr const char* kVoColumns[] = {"source_timestamp", "destination_timestamp", "x", "y", "z",
-                                      "roll", "pitch", "yaw"};
+constexpr const char* kInsColumns[] = {"timestamp",     "ins_status",    "latitude", "longitude", "altitude",
+                                       "northing",      "easting",       "down",     "utm_zone",  "velocity_north",
+                                       "velocity_east", "velocity_down", "roll",     "pitch",     "yaw"};
+constexpr const char* kVoColumns[] = {
+    "source_timestamp", "destination_timestamp", "x", "y", "z", "roll", "pitch", "yaw"};
 
 // Splits a CSV row and checks its column count against the header.
 template <std::size_t N>
-std::vector<std::string_view> row_fields(std::string_view line, const char* const (&)[N],
-                                         const std::string& file, std::int64_t n,
-                                         std::size_t extra = 0) {
+std::vector<std::string_view> row_fields(std::string_view line, const char* const (&)[N], const std::string& file,
+                                         std::int64_t n, std::size_t extra = 0) {
   auto f = text::split(line, ',');
   for (auto& x : f) x = text::trim(x);
   if (f.size() != N + extra)
-    throw DataError(file, n, "expected " + std::to_string(N + extra) + " comma-separated columns, found " +
-                                 std::to_string(f.size()) + (f.size() < N + extra ? " (truncated row?)" : ""));
+    throw DataError(file, n,
+                    "expected " + std::to_string(N + extra) + " comma-separated columns, found " +
+                        std::to_string(f.size()) + (f.size() < N + extra ? " (truncated row?)" : ""));
   return f;
 }
 
@@ -48,23 +48,22 @@ void check_header(std::string_view line, const char* const (&columns)[N], const 
   }
 }
 
-std::int64_t stamp_field(std::string_view tok, const char* column, const std::string& file,
-                         std::int64_t n) {
+std::int64_t stamp_field(std::string_view tok, const char* column, const std::string& file, std::int64_t n) {
   std::int64_t v;
   // Integer parse only (some files zero-pad the stamps): never through a float.
   // At most INT64_MAX / 1000: the stamps become nanoseconds (year 2262).
   if (!text::parse_int64(tok, v) || v < 0 || v > INT64_MAX / 1000)
-    throw DataError(file, n, std::string("column '") + column +
-                                 "': expected UNIX microseconds (a non-negative integer up to " +
-                                 std::to_string(INT64_MAX / 1000) + "), got '" + std::string(tok) + "'");
+    throw DataError(file, n,
+                    std::string("column '") + column + "': expected UNIX microseconds (a non-negative integer up to " +
+                        std::to_string(INT64_MAX / 1000) + "), got '" + std::string(tok) + "'");
   return v;
 }
 
 double number_field(std::string_view tok, const char* column, const std::string& file, std::int64_t n) {
   double v;
   if (!text::parse_double(tok, v) || !std::isfinite(v))
-    throw DataError(file, n, std::string("column '") + column + "': expected a finite number, got '" +
-                                 std::string(tok) + "'");
+    throw DataError(file, n,
+                    std::string("column '") + column + "': expected a finite number, got '" + std::string(tok) + "'");
   return v;
 }
 
@@ -138,8 +137,7 @@ std::vector<CameraStamp> read_robotcar_timestamps(const fs::path& path) {
     if (text::trim(line).empty()) return;
     const auto tok = text::split_ws(line);
     if (tok.size() != 2)
-      throw DataError(file, n, "expected 'TIMESTAMP CHUNK', found " + std::to_string(tok.size()) +
-                                   " fields");
+      throw DataError(file, n, "expected 'TIMESTAMP CHUNK', found " + std::to_string(tok.size()) + " fields");
     CameraStamp s;
     s.line = n;
     s.token = std::string(tok[0]);
@@ -160,13 +158,12 @@ CameraModel read_robotcar_model(const fs::path& path, int width, int height) {
     std::vector<double> v;
     for (auto t : text::split_ws(line)) v.push_back(number_field(t, "value", file, n));
     const std::size_t want = 4;
-    if (v.size() != want)
-      throw DataError(file, n, "expected 4 numbers, found " + std::to_string(v.size()));
+    if (v.size() != want) throw DataError(file, n, "expected 4 numbers, found " + std::to_string(v.size()));
     rows.push_back(std::move(v));
   });
   if (rows.size() != 5)
-    throw DataError(file, 0, "expected 5 lines (fx fy cx cy, then the 4x4 G_camera_image), found " +
-                                 std::to_string(rows.size()));
+    throw DataError(
+        file, 0, "expected 5 lines (fx fy cx cy, then the 4x4 G_camera_image), found " + std::to_string(rows.size()));
   CameraModel c;
   c.fx = rows[0][0];
   c.fy = rows[0][1];

@@ -69,8 +69,8 @@ struct Frames {
 };
 // Every sequence: its reader's findings (escaped for terminal and JSON), stream QA of its
 // poses and images (check_stream), and a frame at each kept image that a pose reaches.
-Frames interpolate_frames(const std::vector<SourceSequence>& seqs, const LocalFrame& frame,
-                          const ConvertOptions& opts, std::vector<QaFinding>& qa);
+Frames interpolate_frames(const std::vector<SourceSequence>& seqs, const LocalFrame& frame, const ConvertOptions& opts,
+                          std::vector<QaFinding>& qa);
 
 // With opts.strict, any finding is a DataError naming their count and the first.
 void check_strict(const ConvertOptions& opts, const std::vector<QaFinding>& qa);
@@ -110,8 +110,8 @@ struct ImageResults {
 // parallel, opts.threads), or adopted from the interrupted run being resumed; in reference
 // mode the path relative to the sequence's image root.
 ImageResults store_images(std::vector<Pending>& pending, const std::vector<SourceSequence>& seqs,
-                          const std::vector<std::optional<Lut>>& luts, OutputStage& output,
-                          const ConvertOptions& opts, const std::string& source_kind);
+                          const std::vector<std::optional<Lut>>& luts, OutputStage& output, const ConvertOptions& opts,
+                          const std::string& source_kind);
 
 // An "unreadable_image" finding for each failed image.
 void report_unreadable(const std::vector<Pending>& pending, const std::vector<SourceSequence>& seqs,

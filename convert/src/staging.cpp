@@ -23,8 +23,7 @@ std::string recipe_in(const fs::path& file) {
 
 }  // namespace
 
-std::string recipe_of(const json& provenance, const std::vector<SourceSequence>& seqs,
-                      const std::string& kind) {
+std::string recipe_of(const json& provenance, const std::vector<SourceSequence>& seqs, const std::string& kind) {
   json r{{"source_kind", kind}, {"options", provenance.value("options", json::object())}};
   json inputs = json::array();
   for (const auto& s : seqs) inputs.push_back(fs::absolute(s.source).lexically_normal().string());
@@ -56,8 +55,7 @@ void finish_staged(const fs::path& out) {
 OutputPlan prepare_output(const fs::path& out, const std::string& recipe, bool overwrite) {
   std::error_code ec;
   if (!fs::exists(out, ec)) return {out, false};
-  if (!fs::is_directory(out, ec))
-    throw UsageError("output '" + out.string() + "' exists and is not a folder");
+  if (!fs::is_directory(out, ec)) throw UsageError("output '" + out.string() + "' exists and is not a folder");
   if (fs::is_empty(out, ec)) return {out, false};
   const fs::path staging = out / kStaging;
   if (fs::exists(staging, ec)) {

@@ -33,9 +33,8 @@ std::string header_line() {
 }
 
 ordered_json camera_to_json(const CameraModel& c) {
-  return ordered_json{{"model", c.model}, {"fx", c.fx},         {"fy", c.fy},
-              {"cx", c.cx},       {"cy", c.cy},         {"width", c.width},
-              {"height", c.height}, {"source", c.source}};
+  return ordered_json{{"model", c.model}, {"fx", c.fx},       {"fy", c.fy},         {"cx", c.cx},
+                      {"cy", c.cy},       {"width", c.width}, {"height", c.height}, {"source", c.source}};
 }
 
 }  // namespace
@@ -62,8 +61,8 @@ std::string frames_csv(const std::vector<Sequence>& sequences) {
       out += std::to_string(f.index);
       out += ',';
       out += std::to_string(f.t_ns);
-      for (double v : {f.p.x(), f.p.y(), f.p.z(), f.roll, f.pitch, f.yaw, f.v.x(), f.v.y(),
-                       f.v.z(), f.speed, f.geo.lat, f.geo.lon, f.geo.alt}) {
+      for (double v : {f.p.x(), f.p.y(), f.p.z(), f.roll, f.pitch, f.yaw, f.v.x(), f.v.y(), f.v.z(), f.speed, f.geo.lat,
+                       f.geo.lon, f.geo.alt}) {
         out += ',';
         out += format_double(v);
       }
@@ -80,16 +79,18 @@ std::string frames_csv(const std::vector<Sequence>& sequences) {
 std::string manifest_json(const Manifest& m) {
   ordered_json seqs = ordered_json::array();
   for (const auto& s : m.sequences) {
-    ordered_json js{{"name", s.name}, {"env", s.env}, {"source", s.source}, {"frames", s.frames},
-            {"camera", s.camera ? camera_to_json(*s.camera) : ordered_json(nullptr)}};
+    ordered_json js{{"name", s.name},
+                    {"env", s.env},
+                    {"source", s.source},
+                    {"frames", s.frames},
+                    {"camera", s.camera ? camera_to_json(*s.camera) : ordered_json(nullptr)}};
     if (!s.image_root.empty()) js["image_root"] = s.image_root;
     seqs.push_back(std::move(js));
   }
   ordered_json findings = ordered_json::array();
   std::map<std::string, std::int64_t> by_kind;
   for (const auto& q : m.qa) {
-    findings.push_back(
-        {{"sequence", q.sequence}, {"kind", q.kind}, {"index", q.index}, {"detail", q.detail}});
+    findings.push_back({{"sequence", q.sequence}, {"kind", q.kind}, {"index", q.index}, {"detail", q.detail}});
     ++by_kind[q.kind];
   }
   ordered_json files = ordered_json::object();
@@ -136,14 +137,16 @@ void check_listed_files(const fs::path& root, const Manifest& m, const std::stri
   const fs::path canon_root = fs::weakly_canonical(root, ec);
   for (const auto& [rel, e] : m.files) {
     const fs::path p = root / rel;
-    if (!fs::is_regular_file(p, ec)) throw DataError(ctx, 0, "listed file '" + rel + "' is missing or not a regular file");
+    if (!fs::is_regular_file(p, ec))
+      throw DataError(ctx, 0, "listed file '" + rel + "' is missing or not a regular file");
     const fs::path canon = fs::weakly_canonical(p, ec);
     const auto [a, b] = std::mismatch(canon_root.begin(), canon_root.end(), canon.begin(), canon.end());
     if (a != canon_root.end()) throw DataError(ctx, 0, "listed file '" + rel + "' resolves outside the dataset");
     const auto size = fs::file_size(p, ec);
     if (size != e.bytes)
-      throw DataError(ctx, 0, "listed file '" + rel + "' has " + std::to_string(size) + " bytes, manifest says " +
-                                  std::to_string(e.bytes));
+      throw DataError(
+          ctx, 0,
+          "listed file '" + rel + "' has " + std::to_string(size) + " bytes, manifest says " + std::to_string(e.bytes));
     const bool verify = opts.verify_checksums || rel == kFramesName;  // frames.csv always
     if (verify && !e.sha256.empty() && sha256_file(p) != e.sha256)
       throw DataError(ctx, 0, "checksum mismatch for '" + rel + "' (file changed or corrupt)");
@@ -159,10 +162,12 @@ Frame parse_frame_numbers(const std::vector<std::string_view>& cols, const Seque
   if (!text::parse_int64(cols[1], f.index))
     throw DataError(fp, line_no, "column 'index': expected an integer, got '" + std::string(cols[1]) + "'");
   if (f.index != static_cast<std::int64_t>(seq.frames.size()))
-    throw DataError(fp, line_no, "column 'index': expected " + std::to_string(seq.frames.size()) +
-                                     " (contiguous from 0), got " + std::to_string(f.index));
+    throw DataError(fp, line_no,
+                    "column 'index': expected " + std::to_string(seq.frames.size()) + " (contiguous from 0), got " +
+                        std::to_string(f.index));
   if (!text::parse_int64(cols[2], f.t_ns))
-    throw DataError(fp, line_no, "column 't_ns': expected an integer (nanoseconds), got '" + std::string(cols[2]) + "'");
+    throw DataError(fp, line_no,
+                    "column 't_ns': expected an integer (nanoseconds), got '" + std::string(cols[2]) + "'");
   if (!seq.frames.empty() && f.t_ns <= seq.frames.back().t_ns)
     throw DataError(fp, line_no, "column 't_ns': time does not increase within sequence '" + seq.info.name + "'");
   detail::parse_pose_columns(cols, 3, kFrameColumns, fp, line_no, f);
@@ -175,16 +180,19 @@ void check_frame_image_env(const std::vector<std::string_view>& cols, const Fram
                            const Manifest& m, const ReadOptions& opts, const std::string& fp, std::int64_t line_no) {
   std::error_code ec;
   if (!is_contained_relative_path(f.image))
-    throw DataError(fp, line_no, "column 'image': '" + f.image + "' must be a relative path that stays inside its root");
+    throw DataError(fp, line_no,
+                    "column 'image': '" + f.image + "' must be a relative path that stays inside its root");
   if (m.image_mode == "copy" && !m.files.contains(f.image))
     throw DataError(fp, line_no, "column 'image': '" + f.image + "' is not listed in dataset.json");
   if (m.image_mode == "reference" && opts.check_images &&
       !fs::is_regular_file(fs::path(seq.info.image_root) / f.image, ec))
-    throw DataError(fp, line_no, "column 'image': referenced image '" +
-                                     (fs::path(seq.info.image_root) / f.image).string() + "' does not exist");
+    throw DataError(
+        fp, line_no,
+        "column 'image': referenced image '" + (fs::path(seq.info.image_root) / f.image).string() + "' does not exist");
   if (cols[17] != seq.info.env)
-    throw DataError(fp, line_no, "column 'env': '" + std::string(cols[17]) + "' differs from the sequence's label '" +
-                                     seq.info.env + "'");
+    throw DataError(
+        fp, line_no,
+        "column 'env': '" + std::string(cols[17]) + "' differs from the sequence's label '" + seq.info.env + "'");
 }
 
 // frames.csv into ds.sequences (one per manifest sequence, rows contiguous per sequence).
@@ -219,8 +227,9 @@ class FramesReader {
     if (line_no == 0) throw DataError(fp_, 0, "empty file (expected a header line)");
     for (const auto& seq : ds_.sequences)
       if (static_cast<std::int64_t>(seq.frames.size()) != seq.info.frames)
-        throw DataError(fp_, 0, "sequence '" + seq.info.name + "' has " + std::to_string(seq.frames.size()) +
-                                    " rows, dataset.json says " + std::to_string(seq.info.frames));
+        throw DataError(fp_, 0,
+                        "sequence '" + seq.info.name + "' has " + std::to_string(seq.frames.size()) +
+                            " rows, dataset.json says " + std::to_string(seq.info.frames));
   }
 
  private:
@@ -228,8 +237,8 @@ class FramesReader {
     if (line.empty()) throw DataError(fp_, line_no, "empty line");
     const auto cols = text::split(line, ',');
     if (cols.size() != kColumns)
-      throw DataError(fp_, line_no, "expected " + std::to_string(kColumns) + " fields, found " +
-                                        std::to_string(cols.size()));
+      throw DataError(fp_, line_no,
+                      "expected " + std::to_string(kColumns) + " fields, found " + std::to_string(cols.size()));
     Sequence& seq = sequence_of(std::string(cols[0]), line_no);
     Frame f = parse_frame_numbers(cols, seq, fp_, line_no);
     f.image = std::string(cols[16]);
@@ -265,7 +274,8 @@ Dataset read_dataset(const fs::path& root, const ReadOptions& opts) {
   ds.root = root;
   const fs::path manifest_path = root / kManifestName;
   if (!fs::exists(manifest_path, ec))
-    throw DataError(manifest_path.string(), 0, "missing: not a dgkit dataset (or an interrupted conversion; re-run it)");
+    throw DataError(manifest_path.string(), 0,
+                    "missing: not a dgkit dataset (or an interrupted conversion; re-run it)");
   ds.manifest = parse_manifest(read_file(manifest_path), manifest_path.string());
   check_listed_files(root, ds.manifest, manifest_path.string(), opts);
   FramesReader(ds, opts).read();
@@ -282,8 +292,7 @@ DatasetWriter::DatasetWriter(fs::path root) : root_(std::move(root)) {
 }
 
 void DatasetWriter::put_file(const std::string& rel, std::span<const std::uint8_t> bytes) {
-  if (!is_contained_relative_path(rel))
-    throw std::invalid_argument("DatasetWriter: path escapes the dataset: " + rel);
+  if (!is_contained_relative_path(rel)) throw std::invalid_argument("DatasetWriter: path escapes the dataset: " + rel);
   const fs::path p = root_ / rel;
   std::error_code ec;
   fs::create_directories(p.parent_path(), ec);
@@ -306,8 +315,7 @@ bool DatasetWriter::adopt_existing(const std::string& rel) {
 
 void DatasetWriter::commit(Manifest manifest, const std::vector<Sequence>& sequences) {
   const std::string csv = frames_csv(sequences);
-  put_file(kFramesName, std::span<const std::uint8_t>(
-                            reinterpret_cast<const std::uint8_t*>(csv.data()), csv.size()));
+  put_file(kFramesName, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(csv.data()), csv.size()));
   {
     std::lock_guard lock(mutex_);
     for (const auto& [k, v] : files_) manifest.files[k] = v;

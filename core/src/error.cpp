@@ -29,7 +29,8 @@ std::size_t field_end(const std::string& m) {
 
 // what() is the message made printable (UsageError); so is rest(), which a tool prints instead.
 OptionError::OptionError(const std::string& message)
-    : UsageError(message), field_(message.substr(0, field_end(message))),
+    : UsageError(message),
+      field_(message.substr(0, field_end(message))),
       rest_(text::printable(message.substr(field_.size()))) {}
 
 OptionError::OptionError(std::string field, const std::string& value, const std::string& rule)

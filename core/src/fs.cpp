@@ -23,8 +23,7 @@ void write_file_atomic(const fs::path& path, std::span<const std::uint8_t> bytes
   fs::path tmp = path;
   tmp += "." + std::to_string(::getpid()) + "-" + tid.str() + std::string(kTempSuffix);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw DataError(path.string(), 0, std::string("cannot create file: ") + std::strerror(errno));
+  if (fd < 0) throw DataError(path.string(), 0, std::string("cannot create file: ") + std::strerror(errno));
   std::size_t off = 0;
   while (off < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + off, bytes.size() - off);
@@ -50,8 +49,8 @@ void write_file_atomic(const fs::path& path, std::span<const std::uint8_t> bytes
 }
 
 void write_file_atomic(const fs::path& path, std::string_view text) {
-  write_file_atomic(path, std::span<const std::uint8_t>(
-                              reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  write_file_atomic(path,
+                    std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
 }
 
 void append_file(const fs::path& path, std::string_view text) {
@@ -86,8 +85,7 @@ std::size_t remove_stale_temporaries(const fs::path& root) {
   std::size_t n = 0;
   std::error_code ec;
   if (!fs::is_directory(root, ec)) return 0;
-  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::end(it);
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::end(it); it.increment(ec)) {
     if (it->is_regular_file(ec) && it->path().filename().string().ends_with(kTempSuffix)) {
       if (fs::remove(it->path(), ec)) ++n;
     }

@@ -2,25 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "dgkit/core/pose.hpp"
 
 namespace dgkit {
 
 std::string FutureOptions::check() const {
-  if (points < 1 || points > 10000)
-    return "future points must be in 1..10000, got " + std::to_string(points);
+  if (points < 1 || points > 10000) return "future points must be in 1..10000, got " + std::to_string(points);
   if (!(horizon_s > 0.0) || !std::isfinite(horizon_s) || horizon_s > 3600.0)
     return "future horizon must be in (0, 3600] s";
-  if (!(max_gap_s > 0.0) || !std::isfinite(max_gap_s))
-    return "future max gap must be a positive number of seconds";
+  if (!(max_gap_s > 0.0) || !std::isfinite(max_gap_s)) return "future max gap must be a positive number of seconds";
   return {};
 }
 
 std::vector<double> query_times(const FutureOptions& opts) {
   std::vector<double> t(static_cast<std::size_t>(opts.points));
-  for (int k = 1; k <= opts.points; ++k)
-    t[static_cast<std::size_t>(k - 1)] = opts.horizon_s * k / opts.points;
+  for (int k = 1; k <= opts.points; ++k) t[static_cast<std::size_t>(k - 1)] = opts.horizon_s * k / opts.points;
   return t;
 }
 
@@ -28,8 +27,8 @@ namespace {
 
 // The one implementation behind future_of and FutureSampler; quat(j) gives frame j's orientation.
 template <typename QuatOf>
-void sample_future(const Sequence& seq, std::size_t i, const std::vector<double>& times,
-                   double max_gap_s, QuatOf&& quat, std::vector<FuturePoint>& out) {
+void sample_future(const Sequence& seq, std::size_t i, const std::vector<double>& times, double max_gap_s,
+                   QuatOf&& quat, std::vector<FuturePoint>& out) {
   const auto& fr = seq.frames;
   const Frame& cur = fr.at(i);
   const double yaw0 = cur.yaw;
@@ -57,8 +56,7 @@ void sample_future(const Sequence& seq, std::size_t i, const std::vector<double>
     } else if (j + 1 < fr.size() && fr[j + 1].t_ns - fr[j].t_ns <= max_gap_ns) {
       const Frame& a = fr[j];
       const Frame& b = fr[j + 1];
-      const double w =
-          static_cast<double>(target - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+      const double w = static_cast<double>(target - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
       p = a.p + w * (b.p - a.p);
       q = quat(j).slerp(w, quat(j + 1));
     } else {
@@ -83,15 +81,16 @@ void sample_future(const Sequence& seq, std::size_t i, const std::vector<double>
 
 }  // namespace
 
-std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i,
-                                   const std::vector<double>& times, double max_gap_s) {
+std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i, const std::vector<double>& times,
+                                   double max_gap_s) {
   std::vector<FuturePoint> out;
-  sample_future(seq, i, times, max_gap_s,
-                [&](std::size_t j) {
-                  const Frame& f = seq.frames[j];
-                  return quat_from_rpy(f.roll, f.pitch, f.yaw);
-                },
-                out);
+  sample_future(
+      seq, i, times, max_gap_s,
+      [&](std::size_t j) {
+        const Frame& f = seq.frames[j];
+        return quat_from_rpy(f.roll, f.pitch, f.yaw);
+      },
+      out);
   return out;
 }
 
@@ -100,9 +99,9 @@ FutureSampler::FutureSampler(const Sequence& seq, double max_gap_s) : seq_(seq),
   for (const Frame& f : seq.frames) q_.push_back(quat_from_rpy(f.roll, f.pitch, f.yaw));
 }
 
-void FutureSampler::sample(std::size_t i, const std::vector<double>& times,
-                           std::vector<FuturePoint>& out) const {
-  sample_future(seq_, i, times, max_gap_s_, [&](std::size_t j) { return q_[j]; }, out);
+void FutureSampler::sample(std::size_t i, const std::vector<double>& times, std::vector<FuturePoint>& out) const {
+  sample_future(
+      seq_, i, times, max_gap_s_, [&](std::size_t j) { return q_[j]; }, out);
 }
 
 std::string accel_window_rule(double window_s) {
@@ -124,6 +123,27 @@ double past_acceleration(const Sequence& seq, std::size_t i, double window_s, do
   }
   if (t_then >= t0) return 0.0;
   return (f[i].speed - v_then) / (double(t0 - t_then) * 1e-9);
+}
+
+void past_motion(const Sequence& seq, std::size_t i, double window_s, int points, double max_gap_s, float* speeds,
+                 float* turns) {
+  const auto& f = seq.frames;
+  if (i >= f.size())
+    throw std::out_of_range("past_motion: frame " + std::to_string(i) + " of " + std::to_string(f.size()));
+  const std::int64_t t0 = f[i].t_ns;
+  std::size_t j = i;  // the earliest frame reached: times before it take its state
+  for (int k = 1; k <= points; ++k) {
+    const std::int64_t tk = t0 - std::int64_t(std::llround(window_s * 1e9 * k / points));
+    while (j > 0 && f[j].t_ns > tk && double(f[j].t_ns - f[j - 1].t_ns) * 1e-9 <= max_gap_s) --j;
+    double v = f[j].speed, yaw = f[j].yaw;
+    if (f[j].t_ns < tk && j < i) {  // tk lies inside [j, j+1]
+      const double w = double(tk - f[j].t_ns) / double(f[j + 1].t_ns - f[j].t_ns);
+      v += w * (f[j + 1].speed - v);
+      yaw += w * wrap_angle(f[j + 1].yaw - yaw);
+    }
+    speeds[k - 1] = float(v);
+    turns[k - 1] = float(wrap_angle(f[i].yaw - yaw));
+  }
 }
 
 LonLat split_along_heading(double ex, double ey, double heading) {

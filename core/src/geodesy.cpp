@@ -48,8 +48,7 @@ LocalFrame::LocalFrame(FrameKind kind, GeoPoint origin)
   impl_->enu.Reset(origin.lat, origin.lon, origin.alt);
   impl_->merc_scale = std::cos(origin.lat * kDeg);
   const double s = impl_->merc_scale * kMercatorRadius;
-  impl_->merc_origin = {s * origin.lon * kDeg,
-                        s * std::log(std::tan((90.0 + origin.lat) * kDeg / 2.0))};
+  impl_->merc_origin = {s * origin.lon * kDeg, s * std::log(std::tan((90.0 + origin.lat) * kDeg / 2.0))};
 }
 
 LocalFrame::~LocalFrame() = default;
@@ -68,8 +67,7 @@ Eigen::Vector3d LocalFrame::forward(const GeoPoint& g) const {
   if (kind_ == FrameKind::kKittiMercator) {
     const double s = impl_->merc_scale * kMercatorRadius;
     return {s * g.lon * kDeg - impl_->merc_origin.x(),
-            s * std::log(std::tan((90.0 + g.lat) * kDeg / 2.0)) - impl_->merc_origin.y(),
-            g.alt - origin_.alt};
+            s * std::log(std::tan((90.0 + g.lat) * kDeg / 2.0)) - impl_->merc_origin.y(), g.alt - origin_.alt};
   }
   Eigen::Vector3d p;
   impl_->enu.Forward(g.lat, g.lon, g.alt, p.x(), p.y(), p.z());

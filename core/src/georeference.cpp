@@ -47,9 +47,10 @@ GeoReference::GeoReference(const std::string& definition, const std::string& fil
   proj_log_level(impl_->ctx, PJ_LOG_NONE);
   const auto fail = [&](const char* what) {
     const int err = proj_context_errno(impl_->ctx);
-    throw DataError(file, 0, std::string("<geoReference> '") + std::string(text::trim(definition)) + "': " + what +
-                                 (err != 0 ? std::string(" (PROJ: ") + proj_context_errno_string(impl_->ctx, err) + ")"
-                                           : std::string()));
+    throw DataError(
+        file, 0,
+        std::string("<geoReference> '") + std::string(text::trim(definition)) + "': " + what +
+            (err != 0 ? std::string(" (PROJ: ") + proj_context_errno_string(impl_->ctx, err) + ")" : std::string()));
   };
   PJ* raw = proj_create_crs_to_crs(impl_->ctx, definition_.c_str(), "EPSG:4326", nullptr);
   if (raw == nullptr) fail("not a projection PROJ can invert to WGS84");

@@ -24,9 +24,7 @@ struct Field {
   std::string path;
   const std::string& file;
 
-  [[noreturn]] void fail(const std::string& what) const {
-    throw DataError(file, 0, "field '" + path + "': " + what);
-  }
+  [[noreturn]] void fail(const std::string& what) const { throw DataError(file, 0, "field '" + path + "': " + what); }
   Field at(const std::string& key) const {
     if (!j.is_object()) fail("expected an object");
     const auto it = j.find(key);

@@ -10,8 +10,8 @@ Eigen::Quaterniond quat_from_rpy(double roll, double pitch, double yaw) {
   const double cr = std::cos(0.5 * roll), sr = std::sin(0.5 * roll);
   const double cp = std::cos(0.5 * pitch), sp = std::sin(0.5 * pitch);
   const double cy = std::cos(0.5 * yaw), sy = std::sin(0.5 * yaw);
-  return Eigen::Quaterniond(cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr,
-                            cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr);
+  return Eigen::Quaterniond(cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr,
+                            sy * cp * cr - cy * sp * sr);
 }
 
 Eigen::Vector3d rpy_from_quat(const Eigen::Quaterniond& q) {

@@ -42,8 +42,8 @@ std::string pose_set_csv(const Sequence& seq) {
     out += std::to_string(f.index);
     out += ',';
     out += std::to_string(f.t_ns);
-    for (double v : {f.p.x(), f.p.y(), f.p.z(), f.roll, f.pitch, f.yaw, f.v.x(), f.v.y(), f.v.z(), f.speed,
-                     f.geo.lat, f.geo.lon, f.geo.alt}) {
+    for (double v : {f.p.x(), f.p.y(), f.p.z(), f.roll, f.pitch, f.yaw, f.v.x(), f.v.y(), f.v.z(), f.speed, f.geo.lat,
+                     f.geo.lon, f.geo.alt}) {
       out += ',';
       out += format_double(v);
     }
@@ -68,32 +68,35 @@ void parse_pose_set_file(const std::string& body, const std::string& fp, Sequenc
     if (line.empty()) throw DataError(fp, line_no, "empty line");
     const auto cols = text::split(line, ',');
     if (cols.size() != kCols)
-      throw DataError(fp, line_no, "expected " + std::to_string(kCols) + " fields, found " +
-                                       std::to_string(cols.size()));
+      throw DataError(fp, line_no,
+                      "expected " + std::to_string(kCols) + " fields, found " + std::to_string(cols.size()));
     std::int64_t index = 0, t_ns = 0;
     if (!text::parse_int64(cols[0], index))
       throw DataError(fp, line_no, "column 'index': expected an integer, got '" + std::string(cols[0]) + "'");
     if (index != rows)
-      throw DataError(fp, line_no, "column 'index': expected " + std::to_string(rows) +
-                                       " (contiguous from 0), got " + std::to_string(index));
+      throw DataError(
+          fp, line_no,
+          "column 'index': expected " + std::to_string(rows) + " (contiguous from 0), got " + std::to_string(index));
     if (rows >= static_cast<std::int64_t>(seq.frames.size()))
-      throw DataError(fp, line_no, "more rows than the " + std::to_string(seq.frames.size()) +
-                                       " frames of sequence '" + seq.info.name + "'");
+      throw DataError(
+          fp, line_no,
+          "more rows than the " + std::to_string(seq.frames.size()) + " frames of sequence '" + seq.info.name + "'");
     Frame& f = seq.frames[static_cast<std::size_t>(rows)];
     if (!text::parse_int64(cols[1], t_ns))
-      throw DataError(fp, line_no, "column 't_ns': expected an integer (nanoseconds), got '" +
-                                       std::string(cols[1]) + "'");
+      throw DataError(fp, line_no,
+                      "column 't_ns': expected an integer (nanoseconds), got '" + std::string(cols[1]) + "'");
     if (t_ns != f.t_ns)
-      throw DataError(fp, line_no, "column 't_ns': " + std::to_string(t_ns) + " differs from frame " +
-                                       std::to_string(index) + "'s time " + std::to_string(f.t_ns) +
-                                       " in frames.csv");
+      throw DataError(fp, line_no,
+                      "column 't_ns': " + std::to_string(t_ns) + " differs from frame " + std::to_string(index) +
+                          "'s time " + std::to_string(f.t_ns) + " in frames.csv");
     detail::parse_pose_columns(cols, 2, kPoseColumns, fp, line_no, f);
     ++rows;
   });
   if (rows == 0 && body.empty()) throw DataError(fp, 0, "empty file (expected a header line)");
   if (rows != static_cast<std::int64_t>(seq.frames.size()))
-    throw DataError(fp, 0, std::to_string(rows) + " rows, sequence '" + seq.info.name + "' has " +
-                               std::to_string(seq.frames.size()) + " frames");
+    throw DataError(fp, 0,
+                    std::to_string(rows) + " rows, sequence '" + seq.info.name + "' has " +
+                        std::to_string(seq.frames.size()) + " frames");
 }
 
 }  // namespace
@@ -127,8 +130,7 @@ Dataset apply_pose_set(Dataset ds, const std::string& name) {
 
 void add_pose_set(const fs::path& root, const std::string& name, const std::string& created_by,
                   const std::string& details_json, const std::vector<Sequence>& poses) {
-  if (!text::is_safe_name(name))
-    throw UsageError("pose set name '" + name + "' is not valid ([A-Za-z0-9_.+-]{1,128})");
+  if (!text::is_safe_name(name)) throw UsageError("pose set name '" + name + "' is not valid ([A-Za-z0-9_.+-]{1,128})");
   ReadOptions ro;
   ro.verify_checksums = false;
   ro.check_images = false;
@@ -137,8 +139,9 @@ void add_pose_set(const fs::path& root, const std::string& name, const std::stri
     throw UsageError("the dataset '" + root.string() + "' already has a pose set '" + name +
                      "' (pose sets are never overwritten: choose another name)");
   if (poses.size() != ds.sequences.size())
-    throw DataError(root.string(), 0, "pose set '" + name + "' has " + std::to_string(poses.size()) +
-                                          " sequences, the dataset " + std::to_string(ds.sequences.size()));
+    throw DataError(root.string(), 0,
+                    "pose set '" + name + "' has " + std::to_string(poses.size()) + " sequences, the dataset " +
+                        std::to_string(ds.sequences.size()));
   Manifest m = ds.manifest;
   PoseSetInfo ps;
   ps.name = name;
@@ -148,14 +151,15 @@ void add_pose_set(const fs::path& root, const std::string& name, const std::stri
     const Sequence& a = ds.sequences[k];
     const Sequence& b = poses[k];
     if (b.info.name != a.info.name || b.frames.size() != a.frames.size())
-      throw DataError(root.string(), 0, "pose set '" + name + "': sequence " + std::to_string(k) + " is '" +
-                                            b.info.name + "' with " + std::to_string(b.frames.size()) +
-                                            " frames, expected '" + a.info.name + "' with " +
-                                            std::to_string(a.frames.size()));
+      throw DataError(root.string(), 0,
+                      "pose set '" + name + "': sequence " + std::to_string(k) + " is '" + b.info.name + "' with " +
+                          std::to_string(b.frames.size()) + " frames, expected '" + a.info.name + "' with " +
+                          std::to_string(a.frames.size()));
     for (std::size_t i = 0; i < a.frames.size(); ++i)
       if (a.frames[i].index != b.frames[i].index || a.frames[i].t_ns != b.frames[i].t_ns)
-        throw DataError(root.string(), 0, "pose set '" + name + "': frame " + std::to_string(i) + " of '" +
-                                              a.info.name + "' has another index or time than frames.csv");
+        throw DataError(root.string(), 0,
+                        "pose set '" + name + "': frame " + std::to_string(i) + " of '" + a.info.name +
+                            "' has another index or time than frames.csv");
     const std::string csv = pose_set_csv(b);
     const auto bytes = std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(csv.data()), csv.size());
     const std::string rel = pose_set_file(name, b.info.name);

@@ -49,17 +49,17 @@ std::string summary_text(const DatasetSummary& s) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "source %s, frame %s\n%zu sequence(s), %lld frames, %.1f s, %.1f m, speed %.2f..%.2f m/s\n",
-                s.source_kind.c_str(), s.frame.c_str(), s.sequences.size(),
-                static_cast<long long>(s.frames), s.duration_s, s.distance_m, s.speed_min,
-                s.speed_max);
+                s.source_kind.c_str(), s.frame.c_str(), s.sequences.size(), static_cast<long long>(s.frames),
+                s.duration_s, s.distance_m, s.speed_min, s.speed_max);
   out += buf;
   out += "environments:";
   for (const auto& [env, n] : s.frames_by_env) out += " " + env + " (" + std::to_string(n) + " frames)";
-  out += "\n\nsequence                                  env              frames  duration_s  distance_m  speed_min  speed_max\n";
+  out +=
+      "\n\nsequence                                  env              frames  duration_s  distance_m  speed_min  "
+      "speed_max\n";
   for (const auto& q : s.sequences) {
-    std::snprintf(buf, sizeof buf, "%-41s %-16s %6lld %11.2f %11.2f %10.2f %10.2f\n",
-                  q.name.c_str(), q.env.c_str(), static_cast<long long>(q.frames), q.duration_s,
-                  q.distance_m, q.speed_min, q.speed_max);
+    std::snprintf(buf, sizeof buf, "%-41s %-16s %6lld %11.2f %11.2f %10.2f %10.2f\n", q.name.c_str(), q.env.c_str(),
+                  static_cast<long long>(q.frames), q.duration_s, q.distance_m, q.speed_min, q.speed_max);
     out += buf;
   }
   out += "\nQA findings:";
@@ -72,9 +72,13 @@ std::string summary_text(const DatasetSummary& s) {
 std::string summary_json(const DatasetSummary& s) {
   nlohmann::json seqs = nlohmann::json::array();
   for (const auto& q : s.sequences)
-    seqs.push_back({{"name", q.name}, {"env", q.env}, {"frames", q.frames},
-                    {"duration_s", q.duration_s}, {"distance_m", q.distance_m},
-                    {"speed_min", q.speed_min}, {"speed_max", q.speed_max},
+    seqs.push_back({{"name", q.name},
+                    {"env", q.env},
+                    {"frames", q.frames},
+                    {"duration_s", q.duration_s},
+                    {"distance_m", q.distance_m},
+                    {"speed_min", q.speed_min},
+                    {"speed_max", q.speed_max},
                     {"speed_mean", q.speed_mean}});
   const nlohmann::json j{{"source_kind", s.source_kind}, {"frame", s.frame},
                          {"frames", s.frames},           {"duration_s", s.duration_s},

@@ -78,10 +78,9 @@ bool digits(std::string_view s, std::size_t pos, std::size_t n, int& out) {
 bool parse_datetime_ns(std::string_view s, std::int64_t& ns) {
   // YYYY-MM-DD HH:MM:SS[.f{1,9}]
   int Y, M, D, h, m, sec;
-  if (!digits(s, 0, 4, Y) || s.size() < 19 || s[4] != '-' || !digits(s, 5, 2, M) ||
-      s[7] != '-' || !digits(s, 8, 2, D) || (s[10] != ' ' && s[10] != 'T') ||
-      !digits(s, 11, 2, h) || s[13] != ':' || !digits(s, 14, 2, m) || s[16] != ':' ||
-      !digits(s, 17, 2, sec))
+  if (!digits(s, 0, 4, Y) || s.size() < 19 || s[4] != '-' || !digits(s, 5, 2, M) || s[7] != '-' ||
+      !digits(s, 8, 2, D) || (s[10] != ' ' && s[10] != 'T') || !digits(s, 11, 2, h) || s[13] != ':' ||
+      !digits(s, 14, 2, m) || s[16] != ':' || !digits(s, 17, 2, sec))
     return false;
   std::int64_t frac = 0;
   if (s.size() > 19) {
@@ -95,15 +94,13 @@ bool parse_datetime_ns(std::string_view s, std::int64_t& ns) {
     for (std::size_t i = n; i < 9; ++i) frac *= 10;
   }
   using namespace std::chrono;
-  const year_month_day ymd{year{Y}, month{static_cast<unsigned>(M)},
-                           day{static_cast<unsigned>(D)}};
+  const year_month_day ymd{year{Y}, month{static_cast<unsigned>(M)}, day{static_cast<unsigned>(D)}};
   if (!ymd.ok() || h > 23 || m > 59 || sec > 60) return false;
   const std::int64_t days = sys_days{ymd}.time_since_epoch().count();
   const std::int64_t secs = ((days * 24 + h) * 60 + m) * 60 + sec;
   // Nanoseconds since 1970 fit an int64 only between the years 1677 and 2262.
   constexpr std::int64_t kMaxSecs = INT64_MAX / 1'000'000'000, kMinSecs = INT64_MIN / 1'000'000'000;
-  if (secs > kMaxSecs || secs < kMinSecs || (secs == kMaxSecs && frac > INT64_MAX % 1'000'000'000))
-    return false;
+  if (secs > kMaxSecs || secs < kMinSecs || (secs == kMaxSecs && frac > INT64_MAX % 1'000'000'000)) return false;
   ns = secs * 1'000'000'000 + frac;
   return true;
 }
@@ -111,8 +108,8 @@ bool parse_datetime_ns(std::string_view s, std::int64_t& ns) {
 bool is_safe_name(std::string_view s) {
   if (s.empty() || s.size() > 128 || s == "." || s == "..") return false;
   for (char c : s) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == '-' || c == '.' || c == '+';
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '-' || c == '.' || c == '+';
     if (!ok) return false;
   }
   return true;
@@ -127,7 +124,8 @@ std::size_t utf8_length(std::string_view s, std::size_t i) {
   const unsigned char c = b(i);
   std::size_t n = 0;
   unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  if (c >= 0xC2 && c <= 0xDF)
+    n = 2;
   else if (c >= 0xE0 && c <= 0xEF) {
     n = 3;
     if (c == 0xE0) lo = 0xA0;
@@ -156,8 +154,10 @@ std::string printable(std::string_view s) {
   for (std::size_t i = 0; i < s.size();) {
     const auto c = static_cast<unsigned char>(s[i]);
     if (c < 0x80) {
-      if ((c >= 0x20 && c != 0x7F) || c == '\n' || c == '\t') out += static_cast<char>(c);
-      else out += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
+      if ((c >= 0x20 && c != 0x7F) || c == '\n' || c == '\t')
+        out += static_cast<char>(c);
+      else
+        out += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
       ++i;
       continue;
     }

@@ -118,9 +118,8 @@ void keep_scored(std::vector<SampleResult>& results, const std::vector<FrameStat
   std::size_t scored = 0;
   for (std::size_t f = 0; f < results.size(); ++f) {
     if (status[f] != FrameStatus::kScored) {
-      const std::string why(kSkipReasons.name(status[f] == FrameStatus::kFutureIncomplete
-                                                  ? SkipReason::kFutureIncomplete
-                                                  : SkipReason::kNoValidFuture));
+      const std::string why(kSkipReasons.name(
+          status[f] == FrameStatus::kFutureIncomplete ? SkipReason::kFutureIncomplete : SkipReason::kNoValidFuture));
       ++m.all.skipped[why];
       ++m.groups[results[f].group].skipped[why];
       continue;

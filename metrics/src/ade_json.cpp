@@ -33,8 +33,8 @@ nlohmann::ordered_json metrics_json(const Metrics& m, bool with_ci) {
   j["by_horizon"] = std::move(h);
   if (with_ci) {
     const auto ci = [](const Interval& c) { return nlohmann::ordered_json{num(c.lo), num(c.hi)}; };
-    j["ci95"] = {{"ade", ci(m.ade_ci)}, {"fde", ci(m.fde_ci)}, {"minade", ci(m.minade_ci)},
-                 {"minfde", ci(m.minfde_ci)}};
+    j["ci95"] = {
+        {"ade", ci(m.ade_ci)}, {"fde", ci(m.fde_ci)}, {"minade", ci(m.minade_ci)}, {"minfde", ci(m.minfde_ci)}};
   }
   return j;
 }

@@ -30,8 +30,8 @@ std::string table_header(bool multi, bool ci) {
 std::string table_notes(const EvalReport& r, const EvalOptions& eo) {
   std::string out;
   if (r.all.k > 1)
-    out += "k = " + std::to_string(r.all.k) + " modes; minADE: " + to_string(eo.minade) + "; miss: " +
-           to_string(eo.miss) + " > " + text::format_double(eo.miss_threshold_m) + " m\n";
+    out += "k = " + std::to_string(r.all.k) + " modes; minADE: " + to_string(eo.minade) +
+           "; miss: " + to_string(eo.miss) + " > " + text::format_double(eo.miss_threshold_m) + " m\n";
   const std::string incomplete(kSkipReasons.name(SkipReason::kFutureIncomplete));
   for (const auto& [why, n] : r.all.skipped_by_reason)
     out += "skipped: " + std::to_string(n) + " " + why +
@@ -80,8 +80,8 @@ std::string ade_table_row(const std::string& group, const Metrics& m, bool multi
                 static_cast<long long>(m.skipped));
   std::string out(buf, std::strlen(buf) - 1);
   if (multi) {
-    std::snprintf(buf, sizeof buf, " %8s %8s %8s %8s", n(m.minade).c_str(), n(m.minfde).c_str(),
-                  n(m.miss_rate).c_str(), n(m.brier_minfde).c_str());
+    std::snprintf(buf, sizeof buf, " %8s %8s %8s %8s", n(m.minade).c_str(), n(m.minfde).c_str(), n(m.miss_rate).c_str(),
+                  n(m.brier_minfde).c_str());
     out += buf;
   }
   if (ci) {

@@ -219,9 +219,9 @@ std::vector<Chunk> make_chunks(std::size_t frames, std::size_t size) {
 }
 
 std::string no_query_time_message(double t, const EvalOptions& o) {
-  return "t " + text::format_double(t) + " s matches no ground-truth query time (" +
-         std::to_string(o.future.points) + " points over " + text::format_double(o.future.horizon_s) +
-         " s, tolerance " + text::format_double(o.t_tolerance_s) + " s)";
+  return "t " + text::format_double(t) + " s matches no ground-truth query time (" + std::to_string(o.future.points) +
+         " points over " + text::format_double(o.future.horizon_s) + " s, tolerance " +
+         text::format_double(o.t_tolerance_s) + " s)";
 }
 
 void score_chunk(const Scoring& s, Chunk& ch, std::vector<SampleResult>& results, std::vector<FrameStatus>& status) {
@@ -235,8 +235,8 @@ void score_chunk(const Scoring& s, Chunk& ch, std::vector<SampleResult>& results
     s.samplers[first->seq]->sample(static_cast<std::size_t>(first->frame), s.qt, gt);
     SampleResult& r = results[f];
     r.sequence = first->seq;
-    r.group = s.opts.by == GroupBy::kTurn ? turn_group(gt, s.opts.turn_threshold_rad)
-                                          : s.groups.of_sequence[first->seq];
+    r.group =
+        s.opts.by == GroupBy::kTurn ? turn_group(gt, s.opts.turn_threshold_rad) : s.groups.of_sequence[first->seq];
     r.index = first->frame;
     const FrameScore fs = score_frame(first, last, gt, s.qt, s.opts, r);
     status[f] = fs.status;

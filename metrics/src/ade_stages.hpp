@@ -17,8 +17,8 @@ namespace dgkit::metrics::detail {
 
 // One predicted mode, placed in the dataset.
 struct Entry {
-  std::uint32_t seq;     // index into Dataset::sequences
-  std::int64_t frame;    // frame index in it
+  std::uint32_t seq;   // index into Dataset::sequences
+  std::int64_t frame;  // frame index in it
   const PredictionSample* s;
 };
 
@@ -75,7 +75,7 @@ struct Chunk {
   std::size_t begin = 0, end = 0;  // [begin, end) of the predicted frames
   std::vector<double> h_sum;       // groups x query times: error against horizon sums
   std::vector<std::int64_t> h_n;
-  std::int64_t error_line = -1;    // the first point of the chunk matching no query time
+  std::int64_t error_line = -1;  // the first point of the chunk matching no query time
   std::string error;
 };
 

@@ -109,7 +109,8 @@ ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts_
   ScoredRuns out;
   for (const auto& r : runs) {
     auto it = out.datasets.find(r.dataset);
-    if (it == out.datasets.end()) it = out.datasets.emplace(r.dataset, read_dataset(r.dataset, metrics_read_options())).first;
+    if (it == out.datasets.end())
+      it = out.datasets.emplace(r.dataset, read_dataset(r.dataset, metrics_read_options())).first;
     out.reports.push_back(evaluate(it->second, read_predictions(r.predictions), opts));
     out.runs.push_back(r);
   }
@@ -125,8 +126,9 @@ CompareTable make_table(const ScoredRuns& scored, TableMetric metric, const std:
     const RunSpec& r = scored.runs[i];
     if (std::find(t.methods.begin(), t.methods.end(), r.method) == t.methods.end()) t.methods.push_back(r.method);
     for (const auto& [env, m] : scored.reports[i].groups) {
-      if (!t.cells.emplace(std::make_pair(r.method, env),
-                           CompareCell{metric_value(m, metric), metric_ci(m, metric), m.scored})
+      if (!t.cells
+               .emplace(std::make_pair(r.method, env),
+                        CompareCell{metric_value(m, metric), metric_ci(m, metric), m.scored})
                .second)
         throw UsageError("compare: method '" + r.method + "' has two runs on domain '" + env + "'");
       domains.insert(env);

@@ -36,7 +36,8 @@ std::string html_cell(const CompareCell* c, bool best) {
 
 std::string latex_cell(const CompareCell* c, bool best) {
   std::string s = c ? table_number(c->value) : "--";
-  if (c && std::isfinite(c->ci.lo)) s += " {\\scriptsize [" + table_number(c->ci.lo) + ", " + table_number(c->ci.hi) + "]}";
+  if (c && std::isfinite(c->ci.lo))
+    s += " {\\scriptsize [" + table_number(c->ci.lo) + ", " + table_number(c->ci.hi) + "]}";
   return best ? "\\textbf{" + s + "}" : s;
 }
 

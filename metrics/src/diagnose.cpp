@@ -25,10 +25,12 @@ std::string DiagnoseOptions::check() const {
   if (!(turn_threshold_rad > 0.0) || !std::isfinite(turn_threshold_rad))
     return bad("turn_threshold_rad", turn_threshold_rad, "expected a positive angle");
   if (image_every < 1) return "image_every = " + std::to_string(image_every) + ": expected a positive frame stride";
-  if (!(speed_bin > 0.0) || !std::isfinite(speed_bin)) return bad("speed_bin", speed_bin, "expected a positive width (m/s)");
+  if (!(speed_bin > 0.0) || !std::isfinite(speed_bin))
+    return bad("speed_bin", speed_bin, "expected a positive width (m/s)");
   if (!(curvature_bin > 0.0) || !std::isfinite(curvature_bin))
     return bad("curvature_bin", curvature_bin, "expected a positive width (1/m)");
-  if (!(min_path_m >= 0.0) || !std::isfinite(min_path_m)) return bad("min_path_m", min_path_m, "expected a distance >= 0 (m)");
+  if (!(min_path_m >= 0.0) || !std::isfinite(min_path_m))
+    return bad("min_path_m", min_path_m, "expected a distance >= 0 (m)");
   if (!routemaps.empty() && !text::is_safe_name(routemaps)) return "routemaps = " + routemaps + ": expected a set name";
   return {};
 }
@@ -131,7 +133,8 @@ CropIndex read_crop_index(const Dataset& ds, const std::string& name) {
     if (!text::parse_int64(f[1], idx))
       throw DataError(file.string(), line, "index: expected an integer, got '" + std::string(f[1]) + "'");
     if (!is_contained_relative_path(f[2]))
-      throw DataError(file.string(), line, "image: expected a path inside the dataset, got '" + std::string(f[2]) + "'");
+      throw DataError(file.string(), line,
+                      "image: expected a path inside the dataset, got '" + std::string(f[2]) + "'");
     out[std::string(f[0])][idx] = std::string(f[2]);
   });
   return out;
@@ -168,8 +171,10 @@ void sample_sequence(const Dataset& ds, const Sequence& seq, const CropIndex& cr
     a.speed.push_back(f.speed);
     sampler.sample(i, qt, gt);
     const double k = future_curvature(gt, opts.min_path_m);
-    if (std::isfinite(k)) a.curvature.push_back(k);
-    else ++a.curvature_skipped;
+    if (std::isfinite(k))
+      a.curvature.push_back(k);
+    else
+      ++a.curvature_skipped;
     ++a.turns[turn_class(gt, opts.turn_threshold_rad)];
     if (i % static_cast<std::size_t>(opts.image_every) != 0) continue;
     if (!f.image.empty()) {

@@ -19,8 +19,8 @@ nlohmann::ordered_json num(double v) {
 }
 
 nlohmann::ordered_json dist_json(const Distribution& d) {
-  return {{"n", d.n}, {"mean", num(d.mean)}, {"p5", num(d.p5)}, {"p50", num(d.p50)}, {"p95", num(d.p95)},
-          {"bin", d.bin}, {"hist", d.hist}};
+  return {{"n", d.n},          {"mean", num(d.mean)}, {"p5", num(d.p5)}, {"p50", num(d.p50)},
+          {"p95", num(d.p95)}, {"bin", d.bin},        {"hist", d.hist}};
 }
 
 nlohmann::ordered_json domain_json(const DomainDiagnostics& d) {
@@ -41,7 +41,8 @@ nlohmann::ordered_json domain_json(const DomainDiagnostics& d) {
 // "l / r / s / u" turn shares in percent with `digits` decimals, separated by sep and suffix.
 std::string turn_shares(const DomainDiagnostics& d, int digits, const std::string& unit, const std::string& sep) {
   std::string s;
-  for (const auto& c : kTurnClasses.names()) s += (s.empty() ? "" : sep) + diag_number(100 * turn_share(d, c), digits) + unit;
+  for (const auto& c : kTurnClasses.names())
+    s += (s.empty() ? "" : sep) + diag_number(100 * turn_share(d, c), digits) + unit;
   return s;
 }
 
@@ -50,9 +51,9 @@ std::string html_row(const DomainDiagnostics& d) {
   return "<tr id=\"diag-" + html_escape(d.env) + "\"><th>" + html_escape(d.env) + "</th><td>" +
          std::to_string(d.sequences) + "</td><td>" + std::to_string(d.frames) + "</td><td>" + f3(d.speed.mean, 2) +
          "</td><td>" + f3(d.speed.p5, 2) + " / " + f3(d.speed.p50, 2) + " / " + f3(d.speed.p95, 2) + "</td><td>" +
-         f3(d.curvature.mean, 4) + "</td><td>" + f3(d.curvature.p50, 4) + " / " + f3(d.curvature.p95, 4) +
-         "</td><td>" + turn_shares(d, 1, "%", " / ") + "</td><td>" + std::to_string(d.images) + "</td><td>" +
-         f3(d.brightness_mean) + " (" + f3(d.brightness_std) + ")</td><td>" + f3(d.contrast_mean) + "</td><td>" +
+         f3(d.curvature.mean, 4) + "</td><td>" + f3(d.curvature.p50, 4) + " / " + f3(d.curvature.p95, 4) + "</td><td>" +
+         turn_shares(d, 1, "%", " / ") + "</td><td>" + std::to_string(d.images) + "</td><td>" + f3(d.brightness_mean) +
+         " (" + f3(d.brightness_std) + ")</td><td>" + f3(d.contrast_mean) + "</td><td>" +
          (d.crops > 0 ? f3(d.occupancy_mean) : std::string("no crops")) + "</td></tr>\n";
 }
 
@@ -83,12 +84,16 @@ std::string diagnostics_json(const Diagnostics& dg) {
   nlohmann::ordered_json doms = nlohmann::ordered_json::object();
   for (const auto& d : dg.domains) doms[d.env] = domain_json(d);
   const auto& o = dg.options;
-  const nlohmann::ordered_json j{
-      {"datasets", dg.datasets},
-      {"options", {{"points", o.future.points}, {"horizon_s", o.future.horizon_s}, {"max_gap_s", o.future.max_gap_s},
-                   {"turn_threshold_rad", o.turn_threshold_rad}, {"image_every", o.image_every},
-                   {"min_path_m", o.min_path_m}, {"routemaps", o.routemaps}}},
-      {"domains", doms}};
+  const nlohmann::ordered_json j{{"datasets", dg.datasets},
+                                 {"options",
+                                  {{"points", o.future.points},
+                                   {"horizon_s", o.future.horizon_s},
+                                   {"max_gap_s", o.future.max_gap_s},
+                                   {"turn_threshold_rad", o.turn_threshold_rad},
+                                   {"image_every", o.image_every},
+                                   {"min_path_m", o.min_path_m},
+                                   {"routemaps", o.routemaps}}},
+                                 {"domains", doms}};
   return j.dump(2) + "\n";
 }
 

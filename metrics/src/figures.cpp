@@ -148,8 +148,8 @@ Figure domain_figure(const CompareTable& t) {
       s.y.push_back(ct->second.value);
       s.lo.push_back(ct->second.ci.lo);
       s.hi.push_back(ct->second.ci.hi);
-      fig.csv += m + "," + t.domains[i] + "," + t.metric + "," + f(ct->second.value) + "," + f(ct->second.ci.lo) +
-                 "," + f(ct->second.ci.hi) + "," + std::to_string(ct->second.scored) + "\n";
+      fig.csv += m + "," + t.domains[i] + "," + t.metric + "," + f(ct->second.value) + "," + f(ct->second.ci.lo) + "," +
+                 f(ct->second.ci.hi) + "," + std::to_string(ct->second.scored) + "\n";
     }
     c.series.push_back(std::move(s));
   }
@@ -158,7 +158,8 @@ Figure domain_figure(const CompareTable& t) {
 }
 
 Figure diagnostics_figure(const Diagnostics& d, DiagnosticsFigure which) {
-  return which == DiagnosticsFigure::kTurns ? turns_figure(d) : distribution_figure(d, which == DiagnosticsFigure::kSpeed);
+  return which == DiagnosticsFigure::kTurns ? turns_figure(d)
+                                            : distribution_figure(d, which == DiagnosticsFigure::kSpeed);
 }
 
 Figure diagnostics_figure(const Diagnostics& d, const std::string& which) {

@@ -25,8 +25,10 @@ plot::Image to_image(const cv::Mat& m) {
   plot::Image img;
   if (m.empty()) return img;
   cv::Mat bgr = m;
-  if (m.channels() == 1) cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
-  else if (m.channels() == 4) cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
+  if (m.channels() == 1)
+    cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
+  else if (m.channels() == 4)
+    cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
   if (bgr.depth() != CV_8U) bgr.convertTo(bgr, CV_8U);
   img.width = bgr.cols;
   img.height = bgr.rows;
@@ -130,8 +132,8 @@ std::vector<plot::Trajectory> method_trajectories(const std::string& label, cons
     for (const auto& p : m->points) {
       t.x.push_back(p.x);
       t.y.push_back(p.y);
-      csv += label + "," + std::to_string(m->mode) + "," + f(m->prob) + "," + f(p.t) + "," + f(p.x) + "," + f(p.y) +
-             "\n";
+      csv +=
+          label + "," + std::to_string(m->mode) + "," + f(m->prob) + "," + f(p.t) + "," + f(p.x) + "," + f(p.y) + "\n";
     }
     out.push_back(std::move(t));
   }

@@ -107,8 +107,10 @@ void draw_line(cairo_t* cr, const Chart& c, const Layout& L, std::size_t si, con
         pen = false;
         continue;
       }
-      if (pen) cairo_line_to(cr, series_px(c, L, si, s.x[i]), L.py(s.y[i]));
-      else cairo_move_to(cr, series_px(c, L, si, s.x[i]), L.py(s.y[i]));
+      if (pen)
+        cairo_line_to(cr, series_px(c, L, si, s.x[i]), L.py(s.y[i]));
+      else
+        cairo_move_to(cr, series_px(c, L, si, s.x[i]), L.py(s.y[i]));
       pen = true;
     }
     cairo_stroke(cr);
@@ -126,8 +128,10 @@ void draw_line(cairo_t* cr, const Chart& c, const Layout& L, std::size_t si, con
 void draw_error_bars(cairo_t* cr, const Chart& c, const Layout& L, std::size_t si, const Rgb& col) {
   const Series& s = c.series[si];
   cairo_set_line_width(cr, 1.5);
-  if (c.bars) cairo_set_source_rgb(cr, 0, 0, 0);
-  else set(cr, col);
+  if (c.bars)
+    cairo_set_source_rgb(cr, 0, 0, 0);
+  else
+    set(cr, col);
   const std::size_t n = std::min(s.x.size(), s.y.size());
   for (std::size_t i = 0; i < n && i < s.lo.size() && i < s.hi.size(); ++i) {
     if (!std::isfinite(s.lo[i]) || !std::isfinite(s.hi[i])) continue;
@@ -149,8 +153,10 @@ void draw_data(cairo_t* cr, const Chart& c, const Layout& L) {
   cairo_clip(cr);
   for (std::size_t si = 0; si < c.series.size(); ++si) {
     const Rgb col = series_colour(c.series[si], si);
-    if (c.bars) draw_bars(cr, c, L, si, col);
-    else draw_line(cr, c, L, si, col);
+    if (c.bars)
+      draw_bars(cr, c, L, si, col);
+    else
+      draw_line(cr, c, L, si, col);
     draw_error_bars(cr, c, L, si, col);
   }
   cairo_restore(cr);

@@ -59,8 +59,10 @@ void draw_crop_trajectory(cairo_t* cr, const Overlay& o, const Placement& p, con
   for (std::size_t i = 0; i <= t.x.size(); ++i) {
     double u, v;
     crop_pixel(o.geometry, o.crop.width, o.crop.height, i == 0 ? 0 : t.x[i - 1], i == 0 ? 0 : t.y[i - 1], u, v);
-    if (i == 0) cairo_move_to(cr, p.dx + u * p.scale, p.dy + v * p.scale);
-    else cairo_line_to(cr, p.dx + u * p.scale, p.dy + v * p.scale);
+    if (i == 0)
+      cairo_move_to(cr, p.dx + u * p.scale, p.dy + v * p.scale);
+    else
+      cairo_line_to(cr, p.dx + u * p.scale, p.dy + v * p.scale);
   }
   cairo_stroke(cr);
   cairo_set_dash(cr, nullptr, 0, 0);
@@ -68,8 +70,8 @@ void draw_crop_trajectory(cairo_t* cr, const Overlay& o, const Placement& p, con
 
 // The crop panel at x: the crop, every trajectory on it and the ego position (white dot).
 void draw_crop_panel(cairo_t* cr, const Overlay& o, const detail::OverlaySize& size, double x) {
-  const Placement p =
-      draw_image_panel(cr, o.crop, "route map (ego frame)", x, size.title_h, size.crop_w, o.panel_height + kCaptionRoom);
+  const Placement p = draw_image_panel(cr, o.crop, "route map (ego frame)", x, size.title_h, size.crop_w,
+                                       o.panel_height + kCaptionRoom);
   cairo_save(cr);
   cairo_rectangle(cr, p.dx, p.dy, o.crop.width * p.scale, o.crop.height * p.scale);
   cairo_clip(cr);

@@ -23,19 +23,23 @@ PredictionColumns parse_prediction_header(std::string_view line, const std::stri
   c.count = cols.size();
   for (std::size_t i = 0; i < cols.size(); ++i) {
     const auto name = text::trim(cols[i]);
-    int* slot = name == "sequence" ? &c.sequence : name == "index" ? &c.index : name == "t" ? &c.t
-              : name == "x" ? &c.x : name == "y" ? &c.y : name == "mode" ? &c.mode
-              : name == "prob" ? &c.prob : nullptr;
+    int* slot = name == "sequence" ? &c.sequence
+                : name == "index"  ? &c.index
+                : name == "t"      ? &c.t
+                : name == "x"      ? &c.x
+                : name == "y"      ? &c.y
+                : name == "mode"   ? &c.mode
+                : name == "prob"   ? &c.prob
+                                   : nullptr;
     if (slot) {
       if (*slot >= 0) throw DataError(f, 1, "column '" + std::string(name) + "' appears twice");
       *slot = static_cast<int>(i);
     }
   }
-  for (auto [slot, name] : {std::pair{c.sequence, "sequence"}, {c.index, "index"}, {c.t, "t"}, {c.x, "x"},
-                            {c.y, "y"}})
+  for (auto [slot, name] : {std::pair{c.sequence, "sequence"}, {c.index, "index"}, {c.t, "t"}, {c.x, "x"}, {c.y, "y"}})
     if (slot < 0)
-      throw DataError(f, 1, std::string("missing column '") + name +
-                                "' (expected header sequence,index,t,x,y[,mode,prob])");
+      throw DataError(f, 1,
+                      std::string("missing column '") + name + "' (expected header sequence,index,t,x,y[,mode,prob])");
   if ((c.mode < 0) != (c.prob < 0)) throw DataError(f, 1, "columns 'mode' and 'prob' go together");
   return c;
 }
@@ -49,15 +53,15 @@ void parse_prediction_row(std::string_view line, const PredictionColumns& c, con
   const auto num = [&](int i, const char* name) {
     double v;
     if (!text::parse_double(field(i), v) || !std::isfinite(v))
-      throw DataError(f, n, std::string("column '") + name + "': expected a finite number, got '" +
-                                std::string(field(i)) + "'");
+      throw DataError(
+          f, n, std::string("column '") + name + "': expected a finite number, got '" + std::string(field(i)) + "'");
     return v;
   };
   const auto integer = [&](int i, const char* name) {
     std::int64_t v;
     if (!text::parse_int64(field(i), v))
-      throw DataError(f, n, std::string("column '") + name + "': expected an integer, got '" +
-                                std::string(field(i)) + "'");
+      throw DataError(f, n,
+                      std::string("column '") + name + "': expected an integer, got '" + std::string(field(i)) + "'");
     return v;
   };
   const std::string seq(field(c.sequence));
@@ -128,14 +132,12 @@ Predictions PredictionsBuilder::finish() {
   Predictions preds = std::move(preds_);
   const std::string& f = preds.file;
   for (auto& s : preds.samples) {
-    std::stable_sort(s.points.begin(), s.points.end(),
-                     [](const auto& a, const auto& b) { return a.t < b.t; });
+    std::stable_sort(s.points.begin(), s.points.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
     for (std::size_t i = 1; i < s.points.size(); ++i)
       if (s.points[i].t == s.points[i - 1].t)
-        throw DataError(f, s.points[i].line, "duplicate point: t " +
-                                                 text::format_double(s.points[i].t) +
-                                                 " already given on line " +
-                                                 std::to_string(s.points[i - 1].line));
+        throw DataError(f, s.points[i].line,
+                        "duplicate point: t " + text::format_double(s.points[i].t) + " already given on line " +
+                            std::to_string(s.points[i - 1].line));
   }
   return preds;
 }
@@ -146,8 +148,7 @@ void write_predictions(const fs::path& file, const Predictions& preds) {
     for (const auto& p : s.points) {
       out += s.sequence + "," + std::to_string(s.index) + "," + text::format_double(p.t) + "," +
              text::format_double(p.x) + "," + text::format_double(p.y);
-      if (preds.has_modes)
-        out += "," + std::to_string(s.mode) + "," + text::format_double(s.prob);
+      if (preds.has_modes) out += "," + std::to_string(s.mode) + "," + text::format_double(s.prob);
       out += "\n";
     }
   }

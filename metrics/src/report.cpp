@@ -20,7 +20,8 @@ namespace dgkit::metrics {
 
 std::string base64(std::span<const std::uint8_t> bytes) {
   std::string out(4 * ((bytes.size() + 2) / 3) + 1, '\0');
-  const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()), bytes.data(), static_cast<int>(bytes.size()));
+  const int n =
+      EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()), bytes.data(), static_cast<int>(bytes.size()));
   out.resize(static_cast<std::size_t>(n));
   return out;
 }
@@ -81,16 +82,20 @@ std::string json_scalar(const nlohmann::json& v) {
 void flatten(const nlohmann::json& j, const std::string& prefix, int depth, html& out) {
   for (const auto& [k, v] : j.items()) {
     const std::string key = prefix.empty() ? k : prefix + "." + k;
-    if (v.is_object() && depth < 2) flatten(v, key, depth + 1, out);
-    else out += "<tr><th>" + esc(key) + "</th><td>" + esc(json_scalar(v)) + "</td></tr>\n";
+    if (v.is_object() && depth < 2)
+      flatten(v, key, depth + 1, out);
+    else
+      out += "<tr><th>" + esc(key) + "</th><td>" + esc(json_scalar(v)) + "</td></tr>\n";
   }
 }
 
 html run_domain_table(std::size_t i, const RunSpec& r, const EvalReport& rep) {
-  html out = "<table class=\"domains\" id=\"run-" + std::to_string(i) + "\">\n<caption>" + esc(r.method) + " on " +
-             esc(r.dataset) + " (" + esc(r.predictions) + ")</caption>\n<thead><tr><th>domain</th><th>ADE [m]</th>"
-             "<th>FDE [m]</th><th>long [m]</th><th>lat [m]</th><th>minADE_k [m]</th><th>minFDE_k [m]</th>"
-             "<th>miss rate</th><th>brier-minFDE [m]</th><th>k</th><th>scored</th><th>skipped</th></tr></thead>\n<tbody>\n";
+  html out =
+      "<table class=\"domains\" id=\"run-" + std::to_string(i) + "\">\n<caption>" + esc(r.method) + " on " +
+      esc(r.dataset) + " (" + esc(r.predictions) +
+      ")</caption>\n<thead><tr><th>domain</th><th>ADE [m]</th>"
+      "<th>FDE [m]</th><th>long [m]</th><th>lat [m]</th><th>minADE_k [m]</th><th>minFDE_k [m]</th>"
+      "<th>miss rate</th><th>brier-minFDE [m]</th><th>k</th><th>scored</th><th>skipped</th></tr></thead>\n<tbody>\n";
   const auto row = [&](const std::string& name, const Metrics& m) {
     out += "<tr><th>" + esc(name) + "</th><td class=\"ade\">" + with_ci(m.ade, m.ade_ci) + "</td><td>" +
            with_ci(m.fde, m.fde_ci) + "</td><td>" + num(m.long_err) + "</td><td>" + num(m.lat_err) + "</td><td>" +
@@ -111,26 +116,41 @@ html dataset_summary(std::size_t i, const std::string& name, const Dataset& ds) 
   for (const auto& s : ds.sequences) frames += static_cast<std::int64_t>(s.frames.size()), envs.insert(s.info.env);
   std::string env_list;
   for (const auto& e : envs) env_list += (env_list.empty() ? "" : ", ") + e;
-  html out = "<section class=\"dataset\" id=\"dataset-" + std::to_string(i) + "\"><h3>" + esc(name) + "</h3>\n"
-             "<table class=\"kv\"><tbody>\n<tr><th>source</th><td>" + esc(m.source_kind) + "</td></tr>\n"
-             "<tr><th>frame</th><td>" + esc(std::string(to_string(m.frame))) + "</td></tr>\n"
-             "<tr><th>images</th><td>" + esc(m.image_mode) +
-             (m.image_width > 0 ? ", " + std::to_string(m.image_width) + "&times;" + std::to_string(m.image_height) : std::string()) +
-             "</td></tr>\n<tr><th>sequences</th><td>" + std::to_string(ds.sequences.size()) + "</td></tr>\n"
-             "<tr><th>frames</th><td>" + std::to_string(frames) + "</td></tr>\n"
-             "<tr><th>environments</th><td>" + esc(env_list) + "</td></tr>\n"
-             "<tr><th>QA findings</th><td>" + std::to_string(m.qa.size()) + "</td></tr>\n";
+  html out = "<section class=\"dataset\" id=\"dataset-" + std::to_string(i) + "\"><h3>" + esc(name) +
+             "</h3>\n"
+             "<table class=\"kv\"><tbody>\n<tr><th>source</th><td>" +
+             esc(m.source_kind) +
+             "</td></tr>\n"
+             "<tr><th>frame</th><td>" +
+             esc(std::string(to_string(m.frame))) +
+             "</td></tr>\n"
+             "<tr><th>images</th><td>" +
+             esc(m.image_mode) +
+             (m.image_width > 0 ? ", " + std::to_string(m.image_width) + "&times;" + std::to_string(m.image_height)
+                                : std::string()) +
+             "</td></tr>\n<tr><th>sequences</th><td>" + std::to_string(ds.sequences.size()) +
+             "</td></tr>\n"
+             "<tr><th>frames</th><td>" +
+             std::to_string(frames) +
+             "</td></tr>\n"
+             "<tr><th>environments</th><td>" +
+             esc(env_list) +
+             "</td></tr>\n"
+             "<tr><th>QA findings</th><td>" +
+             std::to_string(m.qa.size()) + "</td></tr>\n";
   const auto prov = nlohmann::json::parse(m.provenance_json, nullptr, false);
   if (prov.is_object()) {
-    if (prov.contains("dgkit_version")) out += "<tr><th>provenance: dgkit</th><td>" + esc(json_scalar(prov["dgkit_version"])) + "</td></tr>\n";
+    if (prov.contains("dgkit_version"))
+      out += "<tr><th>provenance: dgkit</th><td>" + esc(json_scalar(prov["dgkit_version"])) + "</td></tr>\n";
     if (prov.contains("command_line") && prov["command_line"].is_array()) {
       std::string cl;
       for (const auto& a : prov["command_line"]) cl += (cl.empty() ? "" : " ") + json_scalar(a);
       out += "<tr><th>provenance: command</th><td><code>" + esc(cl) + "</code></td></tr>\n";
     }
   }
-  out += "</tbody></table>\n<table class=\"sequences\"><thead><tr><th>sequence</th><th>env</th><th>frames</th>"
-         "<th>source</th></tr></thead><tbody>\n";
+  out +=
+      "</tbody></table>\n<table class=\"sequences\"><thead><tr><th>sequence</th><th>env</th><th>frames</th>"
+      "<th>source</th></tr></thead><tbody>\n";
   for (const auto& s : ds.sequences)
     out += "<tr><td>" + esc(s.info.name) + "</td><td>" + esc(s.info.env) + "</td><td>" +
            std::to_string(s.frames.size()) + "</td><td>" + esc(s.info.source) + "</td></tr>\n";

@@ -46,7 +46,7 @@ class TrajectoryDataset(_Dataset):
 
     def __getitem__(self, i):
         s = self._samples[int(i)]
-        return {
+        out = {
             "image": _torch.from_numpy(s["image"]),
             "speed": _torch.from_numpy(s["speed"]),
             "accel": _torch.from_numpy(s["accel"]),
@@ -57,6 +57,9 @@ class TrajectoryDataset(_Dataset):
             "dataset": _torch.tensor(s["dataset"], dtype=_torch.int64),
             "sample": _torch.tensor(s["sample"], dtype=_torch.int64),
         }
+        if "history" in s:
+            out["history"] = _torch.from_numpy(s["history"])
+        return out
 
     def preload(self, threads=0):
         """Decodes every sample into the cache now, on C++ threads (0 = all cores): workers that

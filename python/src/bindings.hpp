@@ -19,7 +19,7 @@ namespace py = pybind11;
 // A dataset opened from Python: the dataset and the flat list of its frames.
 struct PyDataset {
   std::shared_ptr<const Dataset> ds;
-  std::string path;                                      // as given
+  std::string path;                                       // as given
   std::vector<std::pair<std::size_t, std::size_t>> flat;  // (sequence, frame) in dataset order
   FutureOptions future;
   std::vector<double> times;

@@ -24,7 +24,8 @@ FutureOptions future_options(int points, double horizon_s, double max_gap_s) {
 std::size_t position(std::int64_t i, std::size_t n) {
   const std::int64_t sn = std::int64_t(n);
   if (i < 0) i += sn;
-  if (i < 0 || i >= sn) throw py::index_error("index " + std::to_string(i) + " out of range for " + std::to_string(n) + " items");
+  if (i < 0 || i >= sn)
+    throw py::index_error("index " + std::to_string(i) + " out of range for " + std::to_string(n) + " items");
   return std::size_t(i);
 }
 
@@ -34,8 +35,7 @@ namespace {
 void register_errors(py::module_& m) {
   static py::exception<DataError> data_error(m, "DataError", PyExc_ValueError);
   static py::exception<UsageError> usage_error(m, "UsageError", PyExc_ValueError);
-  data_error.doc() =
-      "Bad input data. .file names the file and .line the 1-based line or record (0 when unknown).";
+  data_error.doc() = "Bad input data. .file names the file and .line the 1-based line or record (0 when unknown).";
   usage_error.doc() = "Bad arguments or options (the command-line tools exit with code 2 for these).";
   py::register_exception_translator([](std::exception_ptr p) {
     try {

@@ -45,8 +45,7 @@ py::array_t<std::uint8_t> read_rgb(const std::filesystem::path& file) {
     cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   }
   py::array_t<std::uint8_t> out({rgb.rows, rgb.cols, 3});
-  for (int y = 0; y < rgb.rows; ++y)
-    std::memcpy(out.mutable_data(y, 0, 0), rgb.ptr(y), std::size_t(rgb.cols) * 3);
+  for (int y = 0; y < rgb.rows; ++y) std::memcpy(out.mutable_data(y, 0, 0), rgb.ptr(y), std::size_t(rgb.cols) * 3);
   return out;
 }
 
@@ -152,21 +151,26 @@ void bind_dataset(py::module_& m) {
            "Frame i: sequence, index, t_ns, env, speed (m/s), image (H x W x 3 uint8 RGB, as stored), "
            "future (K x 2 float64, ego frame: x forward, y left, metres; 0 where invalid), future_valid "
            "(K bool), future_heading (K float64, rad relative to the current heading), future_t (K, s).")
-      .def_property_readonly("frames",
-                             [](PyDataset& d) {
-                               if (!d.frames_cache) d.frames_cache = frames_table(d);
-                               return d.frames_cache;
-                             },
-                             "frames.csv as a dict of NumPy arrays, one per column (strings as str arrays).")
+      .def_property_readonly(
+          "frames",
+          [](PyDataset& d) {
+            if (!d.frames_cache) d.frames_cache = frames_table(d);
+            return d.frames_cache;
+          },
+          "frames.csv as a dict of NumPy arrays, one per column (strings as str arrays).")
       .def_property_readonly("root", [](const PyDataset& d) { return d.ds->root.string(); })
       .def_property_readonly("path", [](const PyDataset& d) { return d.path; })
       .def_property_readonly("envs", &envs, "Environment labels, sorted.")
       .def_property_readonly("sequences", &sequences, "One dict per sequence: name, env, frames, source.")
-      .def_property_readonly("origin", [](const PyDataset& d) {
-        const auto& o = d.ds->manifest.origin;
-        return py::make_tuple(o.lat, o.lon, o.alt);
-      }, "The dataset frame's origin (lat, lon, alt).")
-      .def_property_readonly("future_times", [](const PyDataset& d) { return d.times; }, "Query times (s).")
+      .def_property_readonly(
+          "origin",
+          [](const PyDataset& d) {
+            const auto& o = d.ds->manifest.origin;
+            return py::make_tuple(o.lat, o.lon, o.alt);
+          },
+          "The dataset frame's origin (lat, lon, alt).")
+      .def_property_readonly(
+          "future_times", [](const PyDataset& d) { return d.times; }, "Query times (s).")
       .def("__repr__", [](const PyDataset& d) {
         return "<dgkit.Dataset '" + d.path + "': " + std::to_string(d.flat.size()) + " frames, " +
                std::to_string(d.ds->sequences.size()) + " sequences>";

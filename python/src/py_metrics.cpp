@@ -26,13 +26,14 @@ std::string dataset_name(const py::object& ds) {
 
 // A column of a predictions dict as a list of Python objects (arrays and lists alike).
 py::list column(const py::dict& d, const char* key, std::size_t& n) {
-  if (!d.contains(key)) throw UsageError(std::string("predictions: missing key '") + key +
-                                         "' (expected sequence, index, t, x, y[, mode, prob])");
+  if (!d.contains(key))
+    throw UsageError(std::string("predictions: missing key '") + key +
+                     "' (expected sequence, index, t, x, y[, mode, prob])");
   py::list l = py::module_::import("builtins").attr("list")(d[key]);
   if (n == SIZE_MAX) n = l.size();
   if (l.size() != n)
-    throw UsageError(std::string("predictions: '") + key + "' has " + std::to_string(l.size()) +
-                     " values, expected " + std::to_string(n));
+    throw UsageError(std::string("predictions: '") + key + "' has " + std::to_string(l.size()) + " values, expected " +
+                     std::to_string(n));
   return l;
 }
 
@@ -41,7 +42,8 @@ metrics::Predictions from_dict(const py::dict& d) {
   const py::list seq = column(d, "sequence", n), idx = column(d, "index", n), t = column(d, "t", n),
                  x = column(d, "x", n), y = column(d, "y", n);
   const bool modes = d.contains("mode") || d.contains("prob");
-  if (modes && !(d.contains("mode") && d.contains("prob"))) throw UsageError("predictions: 'mode' and 'prob' go together");
+  if (modes && !(d.contains("mode") && d.contains("prob")))
+    throw UsageError("predictions: 'mode' and 'prob' go together");
   const py::list mode = modes ? column(d, "mode", n) : py::list(), prob = modes ? column(d, "prob", n) : py::list();
   metrics::PredictionsBuilder b("<predictions dict>", modes);
   for (std::size_t i = 0; i < n; ++i)
@@ -100,7 +102,8 @@ metrics::EvalOptions eval_options(const EvalArgs& a) {
   metrics::EvalOptions eo;
   eo.future = future_options(a.points, a.horizon_s, a.max_gap_s);
   eo.t_tolerance_s = a.t_tolerance;
-  if (!metrics::parse_group_by(a.by, eo.by)) throw UsageError("by: expected env, sequence, turn or none, got '" + a.by + "'");
+  if (!metrics::parse_group_by(a.by, eo.by))
+    throw UsageError("by: expected env, sequence, turn or none, got '" + a.by + "'");
   if (!metrics::parse_mask(a.mask, eo.mask)) throw UsageError("mask: expected valid or l5kit, got '" + a.mask + "'");
   if (a.minade != "argoverse" && a.minade != "nuscenes")
     throw UsageError("minade: expected argoverse or nuscenes, got '" + a.minade + "'");
@@ -131,18 +134,20 @@ py::object evaluate(const py::object& ds_arg, const py::object& preds_arg, const
 }  // namespace
 
 void bind_metrics(py::module_& m) {
-  m.def("evaluate",
-        [](const py::object& ds, const py::object& predictions, const std::string& by, const std::string& mask,
-           const std::string& minade, const std::string& miss, double miss_threshold, double turn_deg, int bootstrap,
-           std::uint64_t seed, int future_points, double horizon_s, double max_gap_s, double t_tolerance) {
-          return evaluate(ds, predictions, {by, mask, minade, miss, miss_threshold, turn_deg, bootstrap, seed,
-                                            future_points, horizon_s, max_gap_s, t_tolerance});
-        },
-        py::arg("dataset"), py::arg("predictions"), py::kw_only(), py::arg("by") = "none", py::arg("mask") = "valid",
-        py::arg("minade") = "argoverse", py::arg("miss") = "fde", py::arg("miss_threshold") = 2.0,
-        py::arg("turn_deg") = 15.0, py::arg("bootstrap") = 0, py::arg("seed") = 1, py::arg("future_points") = 16,
-        py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("t_tolerance") = 1e-3,
-        R"(Scores predictions as `dgeval --ade --format json` does and returns that document as a dict.
+  m.def(
+      "evaluate",
+      [](const py::object& ds, const py::object& predictions, const std::string& by, const std::string& mask,
+         const std::string& minade, const std::string& miss, double miss_threshold, double turn_deg, int bootstrap,
+         std::uint64_t seed, int future_points, double horizon_s, double max_gap_s, double t_tolerance) {
+        return evaluate(ds, predictions,
+                        {by, mask, minade, miss, miss_threshold, turn_deg, bootstrap, seed, future_points, horizon_s,
+                         max_gap_s, t_tolerance});
+      },
+      py::arg("dataset"), py::arg("predictions"), py::kw_only(), py::arg("by") = "none", py::arg("mask") = "valid",
+      py::arg("minade") = "argoverse", py::arg("miss") = "fde", py::arg("miss_threshold") = 2.0,
+      py::arg("turn_deg") = 15.0, py::arg("bootstrap") = 0, py::arg("seed") = 1, py::arg("future_points") = 16,
+      py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("t_tolerance") = 1e-3,
+      R"(Scores predictions as `dgeval --ade --format json` does and returns that document as a dict.
 
 dataset: a dgkit.Dataset or a dataset folder. predictions: a predictions CSV path
 (sequence,index,t,x,y[,mode,prob]), a dict of equal-length columns with those keys, or "cv"
@@ -150,20 +155,26 @@ dataset: a dgkit.Dataset or a dataset folder. predictions: a predictions CSV pat
 (valid|l5kit), minade (argoverse|nuscenes), miss (fde|max), miss_threshold (m), turn_deg,
 bootstrap (resamples for 95 % intervals; 0 none), seed, future_points, horizon_s, max_gap_s,
 t_tolerance (s). Raises dgkit.DataError naming the file (or the dict row) and line.)");
-  m.def("predict_constant_velocity",
-        [](const py::object& ds, int future_points, double horizon_s) {
-          return to_dict(metrics::predict_constant_velocity(*dataset_of(ds), future_options(future_points, horizon_s, 0.3)));
-        },
-        py::arg("dataset"), py::arg("future_points") = 16, py::arg("horizon_s") = 3.0,
-        "The constant-velocity baseline (x = v t in the ego frame) for every frame, as a predictions dict.");
-  m.def("read_predictions", [](const std::filesystem::path& p) {
-          require_exists(p, "predictions file");
-          return to_dict(metrics::read_predictions(p));
-        }, py::arg("path"), "Reads and validates a predictions CSV into a dict of columns.");
-  m.def("write_predictions", [](const std::filesystem::path& p, const py::dict& d) {
-          metrics::write_predictions(p, from_dict(d));
-        }, py::arg("path"), py::arg("predictions"),
-        "Validates a predictions dict and writes it as CSV (atomically: a temporary file, then a rename).");
+  m.def(
+      "predict_constant_velocity",
+      [](const py::object& ds, int future_points, double horizon_s) {
+        return to_dict(
+            metrics::predict_constant_velocity(*dataset_of(ds), future_options(future_points, horizon_s, 0.3)));
+      },
+      py::arg("dataset"), py::arg("future_points") = 16, py::arg("horizon_s") = 3.0,
+      "The constant-velocity baseline (x = v t in the ego frame) for every frame, as a predictions dict.");
+  m.def(
+      "read_predictions",
+      [](const std::filesystem::path& p) {
+        require_exists(p, "predictions file");
+        return to_dict(metrics::read_predictions(p));
+      },
+      py::arg("path"), "Reads and validates a predictions CSV into a dict of columns.");
+  m.def(
+      "write_predictions",
+      [](const std::filesystem::path& p, const py::dict& d) { metrics::write_predictions(p, from_dict(d)); },
+      py::arg("path"), py::arg("predictions"),
+      "Validates a predictions dict and writes it as CSV (atomically: a temporary file, then a rename).");
 }
 
 }  // namespace dgkit::python

@@ -91,9 +91,9 @@ rasterize::Pose2 pose_at(const PyMap& m, double lat, double lon, double yaw) {
   return {p.x(), p.y(), yaw};
 }
 
-#define DGKIT_CROP_ARGS                                                                          \
+#define DGKIT_CROP_ARGS                                                                                  \
   py::arg("width") = 400, py::arg("height") = 200, py::arg("resolution") = 0.5, py::arg("ego_u") = 0.25, \
-      py::arg("ego_v") = 0.5, py::arg("route_width") = 3.0, py::arg("edge_width") = 1.5, py::arg("subsamples") = 4
+  py::arg("ego_v") = 0.5, py::arg("route_width") = 3.0, py::arg("edge_width") = 1.5, py::arg("subsamples") = 4
 
 }  // namespace
 
@@ -101,31 +101,40 @@ void bind_raster(py::module_& top) {
   py::module_ m = top.def_submodule("raster", "Road maps and route-map crops (dgraster's renderer).");
   py::class_<PyMap, std::shared_ptr<PyMap>>(m, "Map", "A road map read into a local ENU frame; crops reuse it.")
       .def_property_readonly("file", [](const PyMap& p) { return p.file; })
-      .def_property_readonly("origin", [](const PyMap& p) {
-        const auto& o = p.frame.origin();
-        return py::make_tuple(o.lat, o.lon, o.alt);
-      })
+      .def_property_readonly("origin",
+                             [](const PyMap& p) {
+                               const auto& o = p.frame.origin();
+                               return py::make_tuple(o.lat, o.lon, o.alt);
+                             })
       .def_property_readonly("nodes", [](const PyMap& p) { return p.graph.nodes.size(); })
       .def_property_readonly("ways", [](const PyMap& p) { return p.graph.ways.size(); })
       .def_property_readonly("triangles", [](const PyMap& p) { return p.scene->stats().triangles; })
-      .def_property_readonly("stats", [](const PyMap& p) {
-        const auto& s = p.graph.stats;
-        py::dict d;
-        d["nodes"] = s.nodes, d["ways"] = s.ways, d["highway_ways"] = s.highway_ways;
-        d["drivable_ways"] = s.drivable_ways, d["missing_node_refs"] = s.missing_node_refs;
-        d["ways_with_missing_nodes"] = s.ways_with_missing_nodes, d["ways_dropped"] = s.ways_dropped;
-        return d;
-      }, "What reading the map found (counts of what a cut extract lacks).")
-      .def("crop", [](const PyMap& p, double lat, double lon, double yaw, int w, int h, double res, double eu,
-                      double ev, double rw, double ew, int ss) {
-             return render(p, pose_at(p, lat, lon, yaw), crop_options(w, h, res, eu, ev, rw, ew, ss));
-           }, py::arg("lat"), py::arg("lon"), py::arg("yaw"), DGKIT_CROP_ARGS,
-           "Crop at (lat, lon) heading yaw (rad, ENU: 0 = east, counter-clockwise): H x W x 3 uint8.")
-      .def("crop_xy", [](const PyMap& p, double x, double y, double yaw, int w, int h, double res, double eu,
-                         double ev, double rw, double ew, int ss) {
-             return render(p, {x, y, yaw}, crop_options(w, h, res, eu, ev, rw, ew, ss));
-           }, py::arg("x"), py::arg("y"), py::arg("yaw"), DGKIT_CROP_ARGS,
-           "Crop at frame coordinates (x east, y north, metres from the origin).")
+      .def_property_readonly(
+          "stats",
+          [](const PyMap& p) {
+            const auto& s = p.graph.stats;
+            py::dict d;
+            d["nodes"] = s.nodes, d["ways"] = s.ways, d["highway_ways"] = s.highway_ways;
+            d["drivable_ways"] = s.drivable_ways, d["missing_node_refs"] = s.missing_node_refs;
+            d["ways_with_missing_nodes"] = s.ways_with_missing_nodes, d["ways_dropped"] = s.ways_dropped;
+            return d;
+          },
+          "What reading the map found (counts of what a cut extract lacks).")
+      .def(
+          "crop",
+          [](const PyMap& p, double lat, double lon, double yaw, int w, int h, double res, double eu, double ev,
+             double rw, double ew,
+             int ss) { return render(p, pose_at(p, lat, lon, yaw), crop_options(w, h, res, eu, ev, rw, ew, ss)); },
+          py::arg("lat"), py::arg("lon"), py::arg("yaw"), DGKIT_CROP_ARGS,
+          "Crop at (lat, lon) heading yaw (rad, ENU: 0 = east, counter-clockwise): H x W x 3 uint8.")
+      .def(
+          "crop_xy",
+          [](const PyMap& p, double x, double y, double yaw, int w, int h, double res, double eu, double ev, double rw,
+             double ew, int ss) {
+            return render(p, {x, y, yaw}, crop_options(w, h, res, eu, ev, rw, ew, ss));
+          },
+          py::arg("x"), py::arg("y"), py::arg("yaw"), DGKIT_CROP_ARGS,
+          "Crop at frame coordinates (x east, y north, metres from the origin).")
       .def("__repr__", [](const PyMap& p) {
         return "<dgkit.raster.Map '" + p.file + "': " + std::to_string(p.graph.ways.size()) + " drivable ways>";
       });
@@ -134,15 +143,18 @@ void bind_raster(py::module_& top) {
         R"(Reads an OSM map (.osm, .osm.bz2, .osm.gz, .pbf) into the ENU frame at origin=(lat, lon[, alt]),
 or into a dataset's frame (dataset= a dgkit.Dataset or its folder), and builds its road surface.
 strict=True: a drivable way that references a node missing from the file is a DataError.)");
-  m.def("crop", [](py::object map, double lat, double lon, double yaw, int w, int h, double res, double eu,
-                   double ev, double rw, double ew, int ss) {
-          const auto c = crop_options(w, h, res, eu, ev, rw, ew, ss);
-          const auto pm = py::isinstance<PyMap>(map)
-                              ? map.cast<std::shared_ptr<PyMap>>()
-                              : load(map.cast<std::filesystem::path>(), FrameKind::kEnuWgs84, {lat, lon, 0.0}, false);
-          return render(*pm, pose_at(*pm, lat, lon, yaw), c);
-        }, py::arg("map"), py::arg("lat"), py::arg("lon"), py::arg("yaw"), DGKIT_CROP_ARGS,
-        R"(Route-map crop at (lat, lon) with heading yaw (rad, ENU): H x W x 3 uint8, channels road,
+  m.def(
+      "crop",
+      [](py::object map, double lat, double lon, double yaw, int w, int h, double res, double eu, double ev, double rw,
+         double ew, int ss) {
+        const auto c = crop_options(w, h, res, eu, ev, rw, ew, ss);
+        const auto pm = py::isinstance<PyMap>(map)
+                            ? map.cast<std::shared_ptr<PyMap>>()
+                            : load(map.cast<std::filesystem::path>(), FrameKind::kEnuWgs84, {lat, lon, 0.0}, false);
+        return render(*pm, pose_at(*pm, lat, lon, yaw), c);
+      },
+      py::arg("map"), py::arg("lat"), py::arg("lon"), py::arg("yaw"), DGKIT_CROP_ARGS,
+      R"(Route-map crop at (lat, lon) with heading yaw (rad, ENU): H x W x 3 uint8, channels road,
 road edges, route (empty here). map: a dgkit.raster.Map or an OSM path; with a path the map is
 read with its frame at (lat, lon, 0), as `dgraster crop --map M --lat LAT --lon LON --yaw YAW
 --route none` does, so the array equals that PNG.)");

@@ -28,7 +28,7 @@ struct SampleArgs {
   std::vector<std::filesystem::path> paths;  // one or several datasets
   int width = 100, height = 50;
   std::string routemaps;
-  std::vector<std::filesystem::path> maps;   // live: one for all datasets or one each
+  std::vector<std::filesystem::path> maps;  // live: one for all datasets or one each
   std::string route = "graph";
   int crop_width = 400, crop_height = 200;
   double resolution = 0.5, jitter_heading_deg = 0.0, jitter_offset_m = 0.0;
@@ -41,6 +41,8 @@ struct SampleArgs {
   double horizon_s = 3.0, max_gap_s = 0.3;
   bool cache = true;
   std::string image_dtype = "float32";
+  int history_points = 0;
+  double history_s = 1.0;
 };
 
 sample::SourceOptions source_options(const SampleArgs& a) {
@@ -56,6 +58,8 @@ sample::SourceOptions source_options(const SampleArgs& a) {
   so.cache_images = a.cache;
   so.camera = a.camera;
   so.val_fraction = a.val_fraction;
+  so.history_points = a.history_points;
+  so.history_s = a.history_s;
   if (so.live_routemaps()) {
     for (const auto& m : a.maps) require_exists(m, "map");
     so.live = sample::live_options(a.maps.empty() ? std::string() : a.maps[0].string(), a.route, a.crop_width,
@@ -77,8 +81,8 @@ PySamples make(const SampleArgs& a) {
   std::vector<std::shared_ptr<const Dataset>> ds;
   for (const auto& p : a.paths) ds.push_back(read_for_python(p, a.poses, false, true));
   py::gil_scoped_release unlocked;
-  return {std::make_shared<const sample::DataSource>(std::move(ds), so, a.all_frames,
-                                                     a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation),
+  return {std::make_shared<const sample::DataSource>(
+              std::move(ds), so, a.all_frames, a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation),
           0, a.image_dtype == "uint8"};
 }
 
@@ -111,6 +115,8 @@ py::dict item(const PySamples& s, std::int64_t index) {
   d["image"] = image;
   d["speed"] = py::array_t<float>(std::vector<py::ssize_t>{}, std::vector<float>{src.speed(i)}.data());
   d["accel"] = py::array_t<float>(std::vector<py::ssize_t>{}, std::vector<float>{src.accel(i)}.data());
+  if (const int p = src.options().history_points; p > 0)
+    d["history"] = py::array_t<float>(std::vector<py::ssize_t>{2 * p}, src.history(i));
   d["future"] = future;
   d["heading"] = heading;
   d["mask"] = mask;
@@ -154,6 +160,7 @@ py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
     d["image"] = as_array(b.images, {n, b.channels, b.height, b.width});
   d["speed"] = as_array(b.speed, {n});
   d["accel"] = as_array(b.accel, {n});
+  if (b.history_points > 0) d["history"] = as_array(b.history, {n, 2 * py::ssize_t(b.history_points)});
   d["future"] = as_array(b.future, {n, k, 2});
   d["heading"] = as_array(b.heading, {n, k});
   d["mask"] = as_array(b.mask, {n, k});
@@ -183,7 +190,8 @@ py::array_t<std::int64_t> env_of(const PySamples& s) {
 
 py::list by_env(const PySamples& s) {
   py::list l;
-  for (const auto& e : s.src->by_env()) l.append(as_array(std::vector<std::int64_t>(e.begin(), e.end()), {py::ssize_t(e.size())}));
+  for (const auto& e : s.src->by_env())
+    l.append(as_array(std::vector<std::int64_t>(e.begin(), e.end()), {py::ssize_t(e.size())}));
   return l;
 }
 
@@ -196,17 +204,40 @@ void bind_samples(py::module_& m) {
 s[i] is a dict of NumPy arrays: image float32 (6, H, W) in [0, 1] (camera RGB, then route map
 road/edges/route), speed float32 (), accel float32 () (m/s², the recent acceleration from past
 frames: (v(t) - v(t - 0.5 s)) / 0.5 s, as dgtrain computes it), future float32 (K, 2), heading float32 (K), mask float32
-(K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i).)")
+(K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i); history float32
+(2 P,) with history_points P > 0.)")
       .def(py::init([](const PathOrPaths& path, int width, int height, std::optional<std::string> routemaps,
-                       std::optional<PathOrPaths> map, const std::string& route, int crop_width,
-                       int crop_height, double resolution, double jitter_heading_deg, double jitter_offset_m,
-                       std::uint64_t seed, std::optional<std::string> poses, bool camera, bool all_frames,
-                       bool full_future_only, const std::string& split, double val_fraction, int future_points,
-                       double horizon_s, double max_gap_s, bool cache, const std::string& image_dtype) {
-             SampleArgs a{as_list(path), width, height, routemaps.value_or(""), map ? as_list(*map) : Paths{}, route,
-                          crop_width, crop_height, resolution, jitter_heading_deg, jitter_offset_m, seed,
-                          poses.value_or(""), camera, all_frames, full_future_only, split, val_fraction,
-                          future_points, horizon_s, max_gap_s, cache, image_dtype};
+                       std::optional<PathOrPaths> map, const std::string& route, int crop_width, int crop_height,
+                       double resolution, double jitter_heading_deg, double jitter_offset_m, std::uint64_t seed,
+                       std::optional<std::string> poses, bool camera, bool all_frames, bool full_future_only,
+                       const std::string& split, double val_fraction, int future_points, double horizon_s,
+                       double max_gap_s, bool cache, const std::string& image_dtype, int history_points,
+                       double history_s) {
+             SampleArgs a{as_list(path),
+                          width,
+                          height,
+                          routemaps.value_or(""),
+                          map ? as_list(*map) : Paths{},
+                          route,
+                          crop_width,
+                          crop_height,
+                          resolution,
+                          jitter_heading_deg,
+                          jitter_offset_m,
+                          seed,
+                          poses.value_or(""),
+                          camera,
+                          all_frames,
+                          full_future_only,
+                          split,
+                          val_fraction,
+                          future_points,
+                          horizon_s,
+                          max_gap_s,
+                          cache,
+                          image_dtype,
+                          history_points,
+                          history_s};
              return make(a);
            }),
            py::arg("path"), py::arg("width") = 100, py::arg("height") = 50, py::arg("routemaps") = py::none(),
@@ -216,7 +247,7 @@ frames: (v(t) - v(t - 0.5 s)) / 0.5 s, as dgtrain computes it), future float32 (
            py::arg("camera") = true, py::arg("all_frames") = false, py::arg("full_future_only") = true,
            py::arg("split") = "train", py::arg("val_fraction") = 0.0, py::arg("future_points") = 16,
            py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("cache") = true,
-           py::arg("image_dtype") = "float32",
+           py::arg("image_dtype") = "float32", py::arg("history_points") = 0, py::arg("history_s") = 1.0,
            R"(path: dataset folder, or a list of them (trained on together: environments stay distinct,
 a label found in several is qualified '<folder>/<env>'; s[i]['dataset'] says which). width, height: input size (px). routemaps: None = the dataset's only
 route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM or OpenDRIVE
@@ -228,19 +259,26 @@ all_frames: every frame (else those with a complete future, or any valid point w
 full_future_only=False). split / val_fraction: dgtrain's hold-out split. cache: keep decoded
 inputs in memory (8-bit, up to 2 GiB). image_dtype: 'float32' (dgtrain's input, in [0, 1]) or
 'uint8' (the same values * 255: a quarter of the bytes to move between processes;
-image.float() / 255 gives the float32 input bit for bit).)")
+image.float() / 255 gives the float32 input bit for bit). history_points > 0: each sample also
+has history float32 (2 P,): the speeds (m/s) then the heading changes yaw(t) - yaw(then) (rad,
+left positive) at t - history_s * k / P, k = 1..P, from past frames (what dgtrain's kinematics
+"history" gives the encoder).)")
       .def("__len__", [](const PySamples& s) { return s.src->samples().size(); })
       .def("__getitem__", &item, py::arg("i"))
       .def("batch", &batch, py::arg("indices"), "The samples stacked along a first axis (decoded on C++ threads).")
-      .def("preload", [](const PySamples& s, int threads) {
-             py::gil_scoped_release unlocked;
-             s.src->preload(threads);
-           }, py::arg("threads") = 0,
-           "Decodes every sample into the cache on C++ threads (0 = all cores). DataLoader workers "
-           "forked afterwards share it, so every epoch is served from memory.")
+      .def(
+          "preload",
+          [](const PySamples& s, int threads) {
+            py::gil_scoped_release unlocked;
+            s.src->preload(threads);
+          },
+          py::arg("threads") = 0,
+          "Decodes every sample into the cache on C++ threads (0 = all cores). DataLoader workers "
+          "forked afterwards share it, so every epoch is served from memory.")
       .def_property_readonly("image_dtype", [](const PySamples& s) { return s.uint8 ? "uint8" : "float32"; })
-      .def("set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),
-           "Selects the jitter draw of the live crops (default 0).")
+      .def(
+          "set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),
+          "Selects the jitter draw of the live crops (default 0).")
       .def_property_readonly("epoch", [](const PySamples& s) { return s.epoch; })
       .def_property_readonly("envs", [](const PySamples& s) { return s.src->envs(); })
       .def_property_readonly("env_of", &env_of, "Environment index of every sample.")
@@ -248,9 +286,11 @@ image.float() / 255 gives the float32 input bit for bit).)")
       .def_property_readonly("warnings", [](const PySamples& s) { return s.src->warnings(); })
       .def_property_readonly("routemap_set", [](const PySamples& s) { return s.src->routemap_set(); })
       .def_property_readonly("future_times", [](const PySamples& s) { return s.src->times(); })
-      .def_property_readonly("shape", [](const PySamples& s) {
-        return py::make_tuple(sample::DataSource::kChannels, s.src->options().height, s.src->options().width);
-      })
+      .def_property_readonly("shape",
+                             [](const PySamples& s) {
+                               return py::make_tuple(sample::DataSource::kChannels, s.src->options().height,
+                                                     s.src->options().width);
+                             })
       .def("__repr__", [](const PySamples& s) {
         std::string roots;
         for (std::size_t p = 0; p < s.src->parts(); ++p) roots += (p ? "', '" : "") + s.src->dataset(p).root.string();

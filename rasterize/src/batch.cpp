@@ -27,9 +27,7 @@ namespace {
 
 using detail::Item;
 
-std::string shard_suffix(int k, int n) {
-  return "shard-" + std::to_string(k) + "-of-" + std::to_string(n);
-}
+std::string shard_suffix(int k, int n) { return "shard-" + std::to_string(k) + "-of-" + std::to_string(n); }
 
 std::string index_csv(const Dataset& ds, const std::vector<Item>& items, const std::vector<std::string>& images) {
   std::string out = "sequence,index,image\n";
@@ -101,8 +99,8 @@ std::string crop_path(const std::string& name, const std::string& sequence, std:
   return std::string(kRoutemapsDir) + "/" + name + "/" + sequence + "/" + buf;
 }
 
-BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
-                      const BatchOptions& opts, const nlohmann::json& options_record) {
+BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene, const BatchOptions& opts,
+                      const nlohmann::json& options_record) {
   throw_if_invalid(opts.check());
   nlohmann::json record = options_record;
   if (opts.store == CropStore::kPacked) record["store"] = "packed";  // only then: PNG sets resume unchanged
@@ -121,7 +119,7 @@ BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
           if (!record.contains(k)) diff += (diff.empty() ? "" : ", ") + k;
       throw UsageError("routemaps set '" + opts.name + "' in " + ds.root.string() +
                        " was made with different options (" + (diff.empty() ? "format" : diff) +
-                       "); choose another --name or remove " + set_dir.string());
+                       "); choose another name or remove " + set_dir.string());
     }
   } else {
     write_file_atomic(options_file, record.dump(2) + "\n");
@@ -194,21 +192,22 @@ std::map<int, fs::path> finished_shards(const fs::path& set_dir, int& count) {
     const std::string fn = e.path().filename().string();
     if (!std::regex_match(fn, m, re)) continue;
     std::int64_t k64 = 0, n64 = 0;
-    if (!text::parse_int64(m[1].str(), k64) || !text::parse_int64(m[2].str(), n64) || k64 > 1000000 ||
-        n64 > 1000000)
+    if (!text::parse_int64(m[1].str(), k64) || !text::parse_int64(m[2].str(), n64) || k64 > 1000000 || n64 > 1000000)
       throw DataError(e.path().string(), 0, "shard number out of range");
     const int n = static_cast<int>(n64);
     if (count != 0 && n != count)
-      throw DataError(e.path().string(), 0, "shard files of different counts (" + std::to_string(count) +
-                                                " and " + std::to_string(n) + ") in one set; remove the stale ones");
+      throw DataError(e.path().string(), 0,
+                      "shard files of different counts (" + std::to_string(count) + " and " + std::to_string(n) +
+                          ") in one set; remove the stale ones");
     count = n;
     shards[static_cast<int>(k64)] = e.path();
   }
   if (count == 0) throw DataError(set_dir.string(), 0, "no index.shard-K-of-N.csv files to merge");
   for (int k = 0; k < count; ++k)
     if (!shards.count(k))
-      throw DataError(set_dir.string(), 0, "shard " + std::to_string(k) + " of " + std::to_string(count) +
-                                               " has not finished (no index." + shard_suffix(k, count) + ".csv)");
+      throw DataError(set_dir.string(), 0,
+                      "shard " + std::to_string(k) + " of " + std::to_string(count) + " has not finished (no index." +
+                          shard_suffix(k, count) + ".csv)");
   return shards;
 }
 
@@ -220,11 +219,11 @@ std::map<FrameKey, std::string> shard_rows(const std::map<int, fs::path>& shards
     for (auto& r : read_crop_index(path)) {
       const FrameKey key{r.sequence, r.index};
       if (!rows.emplace(key, std::move(r.image)).second)
-        throw DataError(path.string(), r.line, "frame " + key.first + "/" + std::to_string(key.second) +
-                                                   " is also in another shard");
+        throw DataError(path.string(), r.line,
+                        "frame " + key.first + "/" + std::to_string(key.second) + " is also in another shard");
     }
-    const auto j = nlohmann::json::parse(
-        read_file(set_dir / ("routemaps." + shard_suffix(k, count) + ".json")), nullptr, false);
+    const auto j =
+        nlohmann::json::parse(read_file(set_dir / ("routemaps." + shard_suffix(k, count) + ".json")), nullptr, false);
     if (j.is_object() && j.contains("counts") && j["counts"].is_object() && j["counts"].contains("no_route") &&
         j["counts"]["no_route"].is_number_integer())
       rep.no_route += j["counts"]["no_route"].get<std::int64_t>();
@@ -244,13 +243,15 @@ void merged_items(const Dataset& ds, const std::string& name, const fs::path& se
       const FrameKey key{seq.info.name, seq.frames[f].index};
       const auto it = rows.find(key);
       if (it == rows.end())
-        throw DataError(set_dir.string(), 0, "frame " + key.first + "/" + std::to_string(key.second) +
-                                                 " is in no shard index (was the dataset changed?)");
+        throw DataError(set_dir.string(), 0,
+                        "frame " + key.first + "/" + std::to_string(key.second) +
+                            " is in no shard index (was the dataset changed?)");
       if (!fs::exists(ds.root / it->second))
         throw DataError(set_dir.string(), 0, "crop " + it->second + " is listed but missing");
       if (packed && (!in_packs.count(key) || in_packs[key].pack != it->second))
-        throw DataError((ds.root / it->second).string(), 0,
-                        "frame " + key.first + "/" + std::to_string(key.second) + " is listed in this pack but not in it");
+        throw DataError(
+            (ds.root / it->second).string(), 0,
+            "frame " + key.first + "/" + std::to_string(key.second) + " is listed in this pack but not in it");
       items.push_back({s, f});
       images.push_back(it->second);
     }

@@ -52,13 +52,15 @@ std::map<std::pair<std::string, std::int64_t>, PackedFrame> packed_frames(const 
     for (const auto& file : packs) {
       const PackIndex p = read_pack_index(file);
       if (width > 0 && (p.width != width || p.height != height))
-        throw DataError(file.string(), 0, "crops of " + std::to_string(p.width) + "x" + std::to_string(p.height) +
-                                              " px, the set's are " + std::to_string(width) + "x" + std::to_string(height));
+        throw DataError(file.string(), 0,
+                        "crops of " + std::to_string(p.width) + "x" + std::to_string(p.height) + " px, the set's are " +
+                            std::to_string(width) + "x" + std::to_string(height));
       const std::string rel = fs::relative(file, ds.root).generic_string();
       for (std::size_t i = 0; i < p.records.size(); ++i)
         if (!out.emplace(std::make_pair(s.info.name, p.records[i].frame), PackedFrame{rel, i}).second)
-          throw DataError(file.string(), 0, "frame " + std::to_string(p.records[i].frame) + " of sequence " +
-                                                s.info.name + " is also in another pack");
+          throw DataError(file.string(), 0,
+                          "frame " + std::to_string(p.records[i].frame) + " of sequence " + s.info.name +
+                              " is also in another pack");
     }
   }
   return out;
@@ -118,8 +120,7 @@ std::vector<std::string> run_packed(const Dataset& ds, const Scene& scene, const
 nlohmann::json pack_checksums(const Dataset& ds, const std::vector<std::string>& paths) {
   const std::set<std::string> packs(paths.begin(), paths.end());
   nlohmann::json out = nlohmann::json::object();
-  for (const auto& p : packs)
-    out[p] = {{"bytes", fs::file_size(ds.root / p)}, {"sha256", sha256_file(ds.root / p)}};
+  for (const auto& p : packs) out[p] = {{"bytes", fs::file_size(ds.root / p)}, {"sha256", sha256_file(ds.root / p)}};
   return out;
 }
 

@@ -9,7 +9,7 @@ namespace dgkit::rasterize {
 
 namespace {
 
-constexpr int kMaxSubsamples = 16;  // CropOptions::check's limit
+constexpr int kMaxSubsamples = 16;    // CropOptions::check's limit
 constexpr std::size_t kMaxLive = 64;  // edges crossing one sub-scanline (2 for a convex polygon)
 
 // Sub-scanline k samples y = (k + 0.5) / s: the first with y >= the given one.

@@ -26,7 +26,8 @@ std::uint32_t crc_of(const std::uint8_t* p, std::size_t n) {
 
 template <class T>
 void put(std::vector<std::uint8_t>& out, std::size_t at, T v) {
-  for (std::size_t i = 0; i < sizeof(T); ++i) out[at + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i));
+  for (std::size_t i = 0; i < sizeof(T); ++i)
+    out[at + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i));
 }
 
 template <class T>
@@ -48,7 +49,8 @@ std::vector<std::uint8_t> compress_crop(const CropImage& img) {
   thread_local std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> ctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
   thread_local std::vector<std::uint8_t> buf;
   buf.resize(ZSTD_compressBound(img.pixels.size()));
-  const std::size_t n = ZSTD_compressCCtx(ctx.get(), buf.data(), buf.size(), img.pixels.data(), img.pixels.size(), kZstdLevel);
+  const std::size_t n =
+      ZSTD_compressCCtx(ctx.get(), buf.data(), buf.size(), img.pixels.data(), img.pixels.size(), kZstdLevel);
   if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
   return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
 }
@@ -100,22 +102,27 @@ PackIndex read_pack_index(const std::filesystem::path& file) {
   const std::uint32_t count = get<std::uint32_t>(h + 24);
   const std::uint64_t payload = get<std::uint64_t>(h + 32);
   if (p.width < 1 || p.width > 8192 || p.height < 1 || p.height > 8192)
-    throw DataError(f, 0, "crop pack size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " out of range");
+    throw DataError(f, 0,
+                    "crop pack size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " out of range");
   const std::uint64_t index_bytes = std::uint64_t(count) * kRecordBytes, expect = kHeaderBytes + index_bytes + payload;
   const std::uint64_t size = std::filesystem::file_size(file);
   if (size != expect)
-    throw DataError(f, 0, "crop pack of " + std::to_string(size) + " bytes, the header says " + std::to_string(expect) +
-                              " (truncated or appended to)");
+    throw DataError(f, 0,
+                    "crop pack of " + std::to_string(size) + " bytes, the header says " + std::to_string(expect) +
+                        " (truncated or appended to)");
   std::vector<std::uint8_t> idx(index_bytes);
   in.read(reinterpret_cast<char*>(idx.data()), static_cast<std::streamsize>(index_bytes));
-  if (crc_of(idx.data(), idx.size()) != get<std::uint32_t>(h + 28)) throw DataError(f, 0, "crop pack index: CRC-32 mismatch (corrupt)");
+  if (crc_of(idx.data(), idx.size()) != get<std::uint32_t>(h + 28))
+    throw DataError(f, 0, "crop pack index: CRC-32 mismatch (corrupt)");
   std::uint64_t next = kHeaderBytes + index_bytes;
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint8_t* r = idx.data() + std::size_t(i) * kRecordBytes;
-    PackRecord rec{get<std::int64_t>(r), get<std::uint64_t>(r + 8), get<std::uint32_t>(r + 16), get<std::uint32_t>(r + 20)};
+    PackRecord rec{get<std::int64_t>(r), get<std::uint64_t>(r + 8), get<std::uint32_t>(r + 16),
+                   get<std::uint32_t>(r + 20)};
     if (rec.offset != next || rec.offset + rec.length > size)
-      throw DataError(f, 0, record_name(i, rec.frame) + ": offset " + std::to_string(rec.offset) + " length " +
-                                std::to_string(rec.length) + ", expected to start at " + std::to_string(next));
+      throw DataError(f, 0,
+                      record_name(i, rec.frame) + ": offset " + std::to_string(rec.offset) + " length " +
+                          std::to_string(rec.length) + ", expected to start at " + std::to_string(next));
     next += rec.length;
     p.records.push_back(rec);
   }
@@ -144,8 +151,9 @@ CropImage read_pack_crop(const PackIndex& pack, std::size_t i) {
   img.pixels.resize(std::size_t(pack.width) * pack.height * 3);
   const std::size_t n = ZSTD_decompress(img.pixels.data(), img.pixels.size(), bytes.data(), bytes.size());
   if (ZSTD_isError(n) || n != img.pixels.size())
-    throw DataError(f, 0, record_name(i, rec.frame) + ": does not decompress to " + std::to_string(img.pixels.size()) +
-                              " bytes (" + (ZSTD_isError(n) ? ZSTD_getErrorName(n) : std::to_string(n) + " bytes") + ")");
+    throw DataError(f, 0,
+                    record_name(i, rec.frame) + ": does not decompress to " + std::to_string(img.pixels.size()) +
+                        " bytes (" + (ZSTD_isError(n) ? ZSTD_getErrorName(n) : std::to_string(n) + " bytes") + ")");
   return img;
 }
 

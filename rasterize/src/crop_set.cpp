@@ -26,11 +26,13 @@ void check_pack(const Dataset& ds, const std::string& rel, const PackIndex& p, c
     throw DataError(file.string(), 0, "not listed under \"files\" in routemaps.json");
   const auto& e = files[rel];
   if (e.value("bytes", std::uint64_t{0}) != fs::file_size(file))
-    throw DataError(file.string(), 0, "size " + std::to_string(fs::file_size(file)) + " bytes, routemaps.json says " +
-                                          e.value("bytes", nlohmann::json()).dump());
+    throw DataError(file.string(), 0,
+                    "size " + std::to_string(fs::file_size(file)) + " bytes, routemaps.json says " +
+                        e.value("bytes", nlohmann::json()).dump());
   const std::string sha = sha256_file(file);
   if (e.value("sha256", std::string()) != sha)
-    throw DataError(file.string(), 0, "SHA-256 " + sha + " differs from routemaps.json's " + e.value("sha256", std::string()));
+    throw DataError(file.string(), 0,
+                    "SHA-256 " + sha + " differs from routemaps.json's " + e.value("sha256", std::string()));
 }
 
 CropSetReport validate_set(const Dataset& ds, const fs::path& dir, bool checksums) {
@@ -51,12 +53,14 @@ CropSetReport validate_set(const Dataset& ds, const fs::path& dir, bool checksum
     auto it = packs.find(r.image);
     if (it == packs.end()) it = packs.emplace(r.image, read_pack_index(file)).first;
     if (!find_record(it->second, r.index))
-      throw DataError(file.string(), 0, "frame " + std::to_string(r.index) + " of sequence " + r.sequence +
-                                            " (index.csv line " + std::to_string(r.line) + ") is not in this pack");
+      throw DataError(file.string(), 0,
+                      "frame " + std::to_string(r.index) + " of sequence " + r.sequence + " (index.csv line " +
+                          std::to_string(r.line) + ") is not in this pack");
   }
   rep.packs = static_cast<std::int64_t>(packs.size());
   if (checksums)
-    for (const auto& [rel, p] : packs) check_pack(ds, rel, p, j.is_object() ? j.value("files", nlohmann::json()) : nlohmann::json());
+    for (const auto& [rel, p] : packs)
+      check_pack(ds, rel, p, j.is_object() ? j.value("files", nlohmann::json()) : nlohmann::json());
   return rep;
 }
 

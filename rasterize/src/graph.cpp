@@ -16,11 +16,16 @@ struct ClassInfo {
   double width;  // m, carriageway default
 };
 constexpr ClassInfo kClasses[] = {
-    {"motorway", RoadClass::kMotorway, 11.0},       {"trunk", RoadClass::kTrunk, 10.0},
-    {"primary", RoadClass::kPrimary, 9.0},          {"secondary", RoadClass::kSecondary, 8.0},
-    {"tertiary", RoadClass::kTertiary, 7.0},        {"unclassified", RoadClass::kUnclassified, 6.0},
-    {"residential", RoadClass::kResidential, 6.0},  {"living_street", RoadClass::kLivingStreet, 5.0},
-    {"service", RoadClass::kService, 4.0},          {"track", RoadClass::kTrack, 3.0},
+    {"motorway", RoadClass::kMotorway, 11.0},
+    {"trunk", RoadClass::kTrunk, 10.0},
+    {"primary", RoadClass::kPrimary, 9.0},
+    {"secondary", RoadClass::kSecondary, 8.0},
+    {"tertiary", RoadClass::kTertiary, 7.0},
+    {"unclassified", RoadClass::kUnclassified, 6.0},
+    {"residential", RoadClass::kResidential, 6.0},
+    {"living_street", RoadClass::kLivingStreet, 5.0},
+    {"service", RoadClass::kService, 4.0},
+    {"track", RoadClass::kTrack, 3.0},
     {"road", RoadClass::kRoad, 6.0},
 };
 
@@ -190,15 +195,14 @@ std::string describe(const MapStats& s) {
            " links naming roads not in the file); " + std::to_string(s.nodes) + " graph nodes; " +
            (s.file_frame ? "in the file's own inertial frame" : "placed through its <geoReference>");
   std::string out = std::to_string(s.nodes) + " nodes, " + std::to_string(s.ways) + " ways (" +
-                    std::to_string(s.highway_ways) + " highway, " + std::to_string(s.drivable_ways) +
-                    " drivable), " + std::to_string(s.relations) + " relations";
+                    std::to_string(s.highway_ways) + " highway, " + std::to_string(s.drivable_ways) + " drivable), " +
+                    std::to_string(s.relations) + " relations";
   if (s.has_bounds) out += "; " + std::to_string(s.nodes_outside_bounds) + " nodes outside <bounds>";
   out += "; " + std::to_string(s.missing_node_refs) + " missing node references in " +
-         std::to_string(s.ways_with_missing_nodes) + " drivable ways (" +
-         std::to_string(s.ways_dropped) + " dropped, " + std::to_string(s.ways_split) +
-         " extra pieces from splits)";
-  out += "; " + std::to_string(s.relation_members_missing) + " of " +
-         std::to_string(s.relation_members) + " relation members not in the file";
+         std::to_string(s.ways_with_missing_nodes) + " drivable ways (" + std::to_string(s.ways_dropped) +
+         " dropped, " + std::to_string(s.ways_split) + " extra pieces from splits)";
+  out += "; " + std::to_string(s.relation_members_missing) + " of " + std::to_string(s.relation_members) +
+         " relation members not in the file";
   return out;
 }
 

@@ -44,8 +44,10 @@ class Reader {
   template <class T>
   T get() {
     T v{};
-    if (in_.size() - pos_ < sizeof(T)) bad = true;
-    else std::memcpy(&v, in_.data() + pos_, sizeof(T)), pos_ += sizeof(T);
+    if (in_.size() - pos_ < sizeof(T))
+      bad = true;
+    else
+      std::memcpy(&v, in_.data() + pos_, sizeof(T)), pos_ += sizeof(T);
     return v;
   }
   template <class T>

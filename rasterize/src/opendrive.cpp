@@ -20,16 +20,16 @@
 namespace dgkit::rasterize {
 
 using opendrive::Cubic;
-using opendrive::PlanGeometry;
-using opendrive::RefPoint;
 using opendrive::Junction;
 using opendrive::Lane;
+using opendrive::PlanGeometry;
+using opendrive::RefPoint;
 using opendrive::Road;
 using opendrive::Section;
 
 bool is_driving_lane_type(std::string_view type) {
-  for (const char* t : {"driving", "bidirectional", "entry", "exit", "onRamp", "offRamp", "connectingRamp",
-                        "mwyEntry", "mwyExit"})
+  for (const char* t :
+       {"driving", "bidirectional", "entry", "exit", "onRamp", "offRamp", "connectingRamp", "mwyEntry", "mwyExit"})
     if (type == t) return true;
   return false;
 }
@@ -48,7 +48,8 @@ const Cubic* active(const std::vector<Cubic>& v, double s) {
 }
 
 RefPoint reference_at(const Road& r, double s) {
-  auto it = std::upper_bound(r.geoms.begin(), r.geoms.end(), s, [](double x, const PlanGeometry& g) { return x < g.s; });
+  auto it =
+      std::upper_bound(r.geoms.begin(), r.geoms.end(), s, [](double x, const PlanGeometry& g) { return x < g.s; });
   const PlanGeometry& g = it == r.geoms.begin() ? r.geoms.front() : *(it - 1);
   return opendrive::evaluate(g, s - g.s);
 }
@@ -66,8 +67,10 @@ SideSample side_at(const Section& sec, double s, double offset, bool left) {
   const double ds = s - sec.s;
   for (const Lane& lane : left ? sec.left : sec.right) {
     double w = 0.0;
-    if (const Cubic* c = active(lane.widths, ds)) w = (*c)(ds);
-    else if (const Cubic* b = active(lane.borders, ds)) w = std::abs((*b)(ds)) - std::abs(t - offset);
+    if (const Cubic* c = active(lane.widths, ds))
+      w = (*c)(ds);
+    else if (const Cubic* b = active(lane.borders, ds))
+      w = std::abs((*b)(ds)) - std::abs(t - offset);
     w = std::max(w, 0.0);
     const double t_out = left ? t + w : t - w;
     if (lane.drive && w > 0.0) {
@@ -143,7 +146,7 @@ class Builder {
       if (geom.kind == PlanGeometry::Kind::kArc) k = std::abs(geom.curvature);
       if (geom.kind == PlanGeometry::Kind::kSpiral) k = std::max(std::abs(geom.curv_start), std::abs(geom.curv_end));
       double gstep = geom.kind == PlanGeometry::Kind::kLine ? geom.length
-                     : k > 0.0 ? std::clamp(std::sqrt(8.0 * 0.02 / k), step, 5.0)
+                     : k > 0.0                              ? std::clamp(std::sqrt(8.0 * 0.02 / k), step, 5.0)
                                : (geom.kind == PlanGeometry::Kind::kSpiral ? geom.length : step);
       if (geom.kind == PlanGeometry::Kind::kPoly3 || geom.kind == PlanGeometry::Kind::kParamPoly3) gstep = step;
       if (varying) gstep = std::min(gstep, step);
@@ -182,7 +185,8 @@ class Builder {
         }
         const RefPoint ref = reference_at(r, s);
         Piece& p = pieces_.back();
-        p.pts.push_back(to_frame_(ref.x - std::sin(ref.hdg) * side_s.center, ref.y + std::cos(ref.hdg) * side_s.center));
+        p.pts.push_back(
+            to_frame_(ref.x - std::sin(ref.hdg) * side_s.center, ref.y + std::cos(ref.hdg) * side_s.center));
         p.widths.push_back(side_s.width);
         p.lanes.push_back(side_s.lanes);
         p.at_end = k + 1 == ss.size();
@@ -215,7 +219,8 @@ class Builder {
   // The end of road a nearer to the given end of road b (for links without contactPoint).
   int nearer_end(std::size_t a, std::size_t b, int b_end) const {
     const RefPoint pb = reference_at(roads_[b], b_end == 0 ? roads_[b].geoms.front().s : roads_[b].end_s);
-    const RefPoint a0 = reference_at(roads_[a], roads_[a].geoms.front().s), a1 = reference_at(roads_[a], roads_[a].end_s);
+    const RefPoint a0 = reference_at(roads_[a], roads_[a].geoms.front().s),
+                   a1 = reference_at(roads_[a], roads_[a].end_s);
     return std::hypot(a0.x - pb.x, a0.y - pb.y) <= std::hypot(a1.x - pb.x, a1.y - pb.y) ? 0 : 1;
   }
 
@@ -277,7 +282,8 @@ class Builder {
         const Direction dy = pieces_[*best / 2].dir;
         const bool fwd = flows_out(dx, a.second) && flows_in(dy, b.second);
         const bool bwd = flows_in(dx, a.second) && flows_out(dy, b.second);
-        connectors_.push_back({x, *best, fwd && bwd ? Direction::kBoth : (fwd ? Direction::kForward : Direction::kBackward)});
+        connectors_.push_back(
+            {x, *best, fwd && bwd ? Direction::kBoth : (fwd ? Direction::kForward : Direction::kBackward)});
       }
     }
   }

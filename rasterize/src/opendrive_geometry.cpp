@@ -10,10 +10,10 @@ namespace dgkit::rasterize::opendrive {
 namespace {
 
 // 10-point Gauss-Legendre nodes and weights on [-1, 1] (exact for polynomials of degree 19).
-constexpr double kNodes[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
-                              0.8650633666889845, 0.9739065285171717};
-constexpr double kWeights[5] = {0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
-                                0.1494513491505806, 0.0666713443086881};
+constexpr double kNodes[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095682990244, 0.8650633666889845,
+                              0.9739065285171717};
+constexpr double kWeights[5] = {0.2955242247147529, 0.2692667193099963, 0.2190863625159820, 0.1494513491505806,
+                                0.0666713443086881};
 
 template <class F>
 double gauss(F&& f, double a, double b) {

@@ -114,7 +114,8 @@ PlanGeometry read_geometry(const Reader& rd, pugi::xml_node g, const std::string
       rd.fail(t, where + ": paramPoly3 pRange=\"" + pr.value() + "\": expected arcLength or normalized");
     out.normalized = v == "normalized";
   } else {
-    rd.fail(t, where + ": unknown geometry <" + std::string(kind) + "> (expected line, arc, spiral, poly3 or paramPoly3)");
+    rd.fail(t,
+            where + ": unknown geometry <" + std::string(kind) + "> (expected line, arc, spiral, poly3 or paramPoly3)");
   }
   return out;
 }
@@ -162,7 +163,8 @@ Road read_road(const Reader& rd, pugi::xml_node r, std::size_t index) {
     }
   }
   const pugi::xml_node lanes = r.child("lanes");
-  for (const pugi::xml_node o : lanes.children("laneOffset")) road.offsets.push_back(rd.cubic(o, "s", where + ": laneOffset"));
+  for (const pugi::xml_node o : lanes.children("laneOffset"))
+    road.offsets.push_back(rd.cubic(o, "s", where + ": laneOffset"));
   sort_by(road.offsets, [](const Cubic& c) { return c.s0; });
   int si = 0;
   for (const pugi::xml_node sec : lanes.children("laneSection")) {
@@ -176,15 +178,19 @@ Road read_road(const Reader& rd, pugi::xml_node r, std::size_t index) {
         lane.id = static_cast<int>(id);
         const std::string lw = sw + ": lane " + std::to_string(lane.id);
         if (lane.id != id || lane.id == 0 || (side[0] == 'l') != (lane.id > 0))
-          rd.fail(l, lw + ": expected a " + (side[0] == 'l' ? "positive" : "negative") + " integer id in <" + side + ">");
+          rd.fail(l,
+                  lw + ": expected a " + (side[0] == 'l' ? "positive" : "negative") + " integer id in <" + side + ">");
         const std::string type = rd.string(l, "type", lw);
         lane.drive = is_driving_lane_type(type);
         lane.bidirectional = type == "bidirectional";
-        for (const pugi::xml_node w : l.children("width")) lane.widths.push_back(rd.cubic(w, "sOffset", lw + ": width"));
-        for (const pugi::xml_node b : l.children("border")) lane.borders.push_back(rd.cubic(b, "sOffset", lw + ": border"));
+        for (const pugi::xml_node w : l.children("width"))
+          lane.widths.push_back(rd.cubic(w, "sOffset", lw + ": width"));
+        for (const pugi::xml_node b : l.children("border"))
+          lane.borders.push_back(rd.cubic(b, "sOffset", lw + ": border"));
         sort_by(lane.widths, [](const Cubic& c) { return c.s0; });
         sort_by(lane.borders, [](const Cubic& c) { return c.s0; });
-        if (lane.drive && lane.widths.empty() && lane.borders.empty()) rd.fail(l, lw + ": driving lane without <width>");
+        if (lane.drive && lane.widths.empty() && lane.borders.empty())
+          rd.fail(l, lw + ": driving lane without <width>");
         (side[0] == 'l' ? section.left : section.right).push_back(std::move(lane));
       }
     }
@@ -204,7 +210,8 @@ Document parse(const std::filesystem::path& path) {
   const Reader rd(file, read_file(path));
   pugi::xml_document doc;
   const pugi::xml_parse_result res = doc.load_buffer(rd.body().data(), rd.body().size());
-  if (!res) throw DataError(file, line_of_offset(rd.body(), res.offset), std::string("OpenDRIVE XML: ") + res.description());
+  if (!res)
+    throw DataError(file, line_of_offset(rd.body(), res.offset), std::string("OpenDRIVE XML: ") + res.description());
   const pugi::xml_node root = doc.child("OpenDRIVE");
   if (!root) throw DataError(file, 0, "not an OpenDRIVE file (no <OpenDRIVE> root element)");
 
@@ -218,8 +225,8 @@ Document parse(const std::filesystem::path& path) {
     const std::string jw = "junction " + junction.id;
     for (const pugi::xml_node c : j.children("connection")) {
       const std::string cw = jw + ": connection " + std::string(c.attribute("id").value());
-      junction.connections.push_back(
-          {rd.string(c, "incomingRoad", cw), rd.string(c, "connectingRoad", cw), rd.contact(c, "contactPoint", cw, true)});
+      junction.connections.push_back({rd.string(c, "incomingRoad", cw), rd.string(c, "connectingRoad", cw),
+                                      rd.contact(c, "contactPoint", cw, true)});
     }
     junctions.push_back(std::move(junction));
   }

@@ -48,8 +48,9 @@ class RoadHandler : public osmium::handler::Handler {
 
   void node(const osmium::Node& n) {
     if (!n.location().valid())  // e.g. lat="1e300", or no lat/lon: not a cut extract, a broken file
-      throw DataError(file_, 0, "node " + std::to_string(n.id()) +
-                                    ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
+      throw DataError(
+          file_, 0,
+          "node " + std::to_string(n.id()) + ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
     ++g_.stats.nodes;
     if (g_.stats.has_bounds && !bounds_.contains(n.location())) ++g_.stats.nodes_outside_bounds;
     node_ids_.push_back(n.id());
@@ -69,8 +70,7 @@ class RoadHandler : public osmium::handler::Handler {
     proto.cls = cls;
     proto.lanes = parse_lanes(w.tags()["lanes"]);
     proto.width_m = parse_width(w.tags()["width"]);
-    if (proto.width_m == 0.0)
-      proto.width_m = proto.lanes > 0 ? proto.lanes * kLaneWidth : default_width(cls);
+    if (proto.width_m == 0.0) proto.width_m = proto.lanes > 0 ? proto.lanes * kLaneWidth : default_width(cls);
     proto.direction = parse_direction(w.tags()["oneway"], w.tags()["junction"], cls);
 
     // Split at missing nodes: each run of known nodes with >= 2 nodes becomes a way.
@@ -85,9 +85,8 @@ class RoadHandler : public osmium::handler::Handler {
         }
         if (opts_.strict)
           throw DataError(file_, 0,
-                          "way " + std::to_string(w.id()) + " references node " +
-                              std::to_string(nr.ref()) +
-                              ", which is not in the file (a cut extract; drop --strict to keep "
+                          "way " + std::to_string(w.id()) + " references node " + std::to_string(nr.ref()) +
+                              ", which is not in the file (a cut extract; drop strict to keep "
                               "the known parts)");
         missing = true;
         if (!runs.back().empty()) runs.emplace_back();

@@ -48,18 +48,17 @@ bool area_kind(const osmium::TagList& t, AreaKind& out) {
   const char* leisure = t["leisure"];
   const char* natural = t["natural"];
   const char* amenity = t["amenity"];
-  if (one_of(natural, {"water"}) || one_of(t["waterway"], {"riverbank"}) ||
-      one_of(landuse, {"reservoir", "basin"})) {
+  if (one_of(natural, {"water"}) || one_of(t["waterway"], {"riverbank"}) || one_of(landuse, {"reservoir", "basin"})) {
     out = AreaKind::kWater;
   } else if (one_of(landuse, {"forest"}) || one_of(natural, {"wood"})) {
     out = AreaKind::kForest;
-  } else if (one_of(landuse, {"grass", "meadow", "recreation_ground", "village_green", "cemetery",
-                              "allotments", "farmland", "orchard", "greenfield"}) ||
+  } else if (one_of(landuse, {"grass", "meadow", "recreation_ground", "village_green", "cemetery", "allotments",
+                              "farmland", "orchard", "greenfield"}) ||
              one_of(leisure, {"park", "garden", "pitch", "common", "golf_course", "playground"}) ||
              one_of(natural, {"grassland", "scrub", "heath"})) {
     out = AreaKind::kGrass;
-  } else if (one_of(landuse, {"residential", "commercial", "retail", "industrial", "railway",
-                              "construction", "education", "garages", "religious"}) ||
+  } else if (one_of(landuse, {"residential", "commercial", "retail", "industrial", "railway", "construction",
+                              "education", "garages", "religious"}) ||
              one_of(amenity, {"parking", "university", "school", "college"})) {
     out = AreaKind::kPaved;
   } else {
@@ -120,8 +119,7 @@ class AreaHandler : public osmium::handler::Handler {
     std::vector<Vec2> pts;
     for (const auto& nr : r) {
       if (!nr.location().valid()) return {};
-      const Eigen::Vector3d p =
-          frame_.forward({nr.location().lat(), nr.location().lon(), frame_.origin().alt});
+      const Eigen::Vector3d p = frame_.forward({nr.location().lat(), nr.location().lon(), frame_.origin().alt});
       if (pts.empty() || pts.back().x != p.x() || pts.back().y != p.y()) pts.push_back({p.x(), p.y()});
     }
     if (pts.size() > 1 && pts.front().x == pts.back().x && pts.front().y == pts.back().y) pts.pop_back();
@@ -169,18 +167,15 @@ Areas read_osm_areas(const std::filesystem::path& path, const LocalFrame& frame)
     locations.ignore_errors();  // a cut extract: rings with missing nodes are dropped
     AreaHandler handler{frame, out};
     osmium::io::Reader reader{input, osmium::io::read_meta::no};
-    osmium::apply(reader, locations, manager.handler([&handler](osmium::memory::Buffer&& buffer) {
-      osmium::apply(buffer, handler);
-    }));
+    osmium::apply(reader, locations,
+                  manager.handler([&handler](osmium::memory::Buffer&& buffer) { osmium::apply(buffer, handler); }));
     reader.close();
-    manager.for_each_incomplete_relation([&](const osmium::relations::RelationHandle&) {
-      ++out.stats.relations_incomplete;
-    });
+    manager.for_each_incomplete_relation(
+        [&](const osmium::relations::RelationHandle&) { ++out.stats.relations_incomplete; });
     const auto& st = manager.stats();
     out.stats.assembler_problems = static_cast<std::int64_t>(
-        st.open_rings + st.duplicate_nodes + st.duplicate_segments + st.intersections +
-        st.inner_with_same_tags + st.wrong_role + st.ways_in_multiple_rings + st.invalid_locations +
-        st.overlapping_segments);
+        st.open_rings + st.duplicate_nodes + st.duplicate_segments + st.intersections + st.inner_with_same_tags +
+        st.wrong_role + st.ways_in_multiple_rings + st.invalid_locations + st.overlapping_segments);
   });
   return out;
 }

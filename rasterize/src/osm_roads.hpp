@@ -11,9 +11,9 @@
 namespace dgkit::rasterize {
 
 struct OsmRoads {
-  std::vector<double> lat, lon;         // deg, WGS84, per graph node (the graph's numbering)
-  std::vector<std::int64_t> node_ids;   // OSM ids
-  std::vector<Way> ways;                // Way::nodes index the vectors above
+  std::vector<double> lat, lon;        // deg, WGS84, per graph node (the graph's numbering)
+  std::vector<std::int64_t> node_ids;  // OSM ids
+  std::vector<Way> ways;               // Way::nodes index the vectors above
   MapStats stats;
   std::uint32_t add_node(double node_lat, double node_lon, std::int64_t id);
 };

@@ -20,7 +20,8 @@ std::string CropOptions::check() const {
   if (!(resolution > 0.0) || resolution > 100.0) return bad("resolution", resolution, "must be in (0, 100] m/px");
   if (!(ego_u >= 0.0 && ego_u <= 1.0)) return bad("ego_u", ego_u, "must be in [0, 1]");
   if (!(ego_v >= 0.0 && ego_v <= 1.0)) return bad("ego_v", ego_v, "must be in [0, 1]");
-  if (!(route_width_m > 0.0) || route_width_m > 100.0) return bad("route_width", route_width_m, "must be in (0, 100] m");
+  if (!(route_width_m > 0.0) || route_width_m > 100.0)
+    return bad("route_width", route_width_m, "must be in (0, 100] m");
   if (!(edge_width_px >= 0.0) || edge_width_px > 50.0) return bad("edge_width", edge_width_px, "must be in [0, 50] px");
   if (subsamples < 1 || subsamples > 16) return bad("subsamples", subsamples, "must be 1..16");
   return {};
@@ -38,14 +39,14 @@ Vec2 Rasterizer::to_pixel(const Pose2& ego, Vec2 p) const {
 }
 
 Rasterizer::ToPixel Rasterizer::to_pixel_of(const Pose2& ego) const {
-  return {std::cos(ego.yaw), std::sin(ego.yaw), ego.x, ego.y, opts_.ego_u * opts_.width, opts_.ego_v * opts_.height,
-          1.0 / opts_.resolution};
+  return {std::cos(ego.yaw),          std::sin(ego.yaw),     ego.x, ego.y, opts_.ego_u * opts_.width,
+          opts_.ego_v * opts_.height, 1.0 / opts_.resolution};
 }
 
 std::pair<Vec2, double> Rasterizer::window_disc(const Pose2& ego) const {
   const double r = opts_.resolution;
-  const double x = (0.5 - opts_.ego_u) * opts_.width * r;   // ego frame, forward
-  const double y = -(0.5 - opts_.ego_v) * opts_.height * r; // ego frame, left
+  const double x = (0.5 - opts_.ego_u) * opts_.width * r;    // ego frame, forward
+  const double y = -(0.5 - opts_.ego_v) * opts_.height * r;  // ego frame, left
   const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
   const Vec2 centre{ego.x + c * x - s * y, ego.y + s * x + c * y};
   const double radius = 0.5 * std::hypot(opts_.width, opts_.height) * r + opts_.edge_width_px * r + r;

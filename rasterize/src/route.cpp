@@ -26,8 +26,7 @@ double edge_heading(const RoadGraph& g, std::uint32_t e) {
 // Follows the straightest continuation from edge e (no U-turns) until max_length is used up.
 void extend_straight(const RoadGraph& g, std::uint32_t e, std::vector<Vec2>& line, double max_length) {
   double len = 0.0;
-  for (std::size_t i = 1; i < line.size(); ++i)
-    len += std::hypot(line[i].x - line[i - 1].x, line[i].y - line[i - 1].y);
+  for (std::size_t i = 1; i < line.size(); ++i) len += std::hypot(line[i].x - line[i - 1].x, line[i].y - line[i - 1].y);
   while (len < max_length) {
     const Edge& cur = g.edges[e];
     const Vec2 to = g.nodes[cur.to];
@@ -53,10 +52,22 @@ void extend_straight(const RoadGraph& g, std::uint32_t e, std::vector<Vec2>& lin
 
 std::string RouteOptions::check() const {
   char buf[128];
-  if (!(horizon_s > 0.0)) { std::snprintf(buf, sizeof buf, "horizon_s = %g: must be > 0 s", horizon_s); return buf; }
-  if (!(step_s > 0.0) || step_s > horizon_s) { std::snprintf(buf, sizeof buf, "step_s = %g: must be in (0, horizon_s]", step_s); return buf; }
-  if (!(match_m > 0.0)) { std::snprintf(buf, sizeof buf, "match_m = %g: must be > 0 m", match_m); return buf; }
-  if (!(max_length_m >= 0.0)) { std::snprintf(buf, sizeof buf, "max_length_m = %g: must be >= 0 m", max_length_m); return buf; }
+  if (!(horizon_s > 0.0)) {
+    std::snprintf(buf, sizeof buf, "horizon_s = %g: must be > 0 s", horizon_s);
+    return buf;
+  }
+  if (!(step_s > 0.0) || step_s > horizon_s) {
+    std::snprintf(buf, sizeof buf, "step_s = %g: must be in (0, horizon_s]", step_s);
+    return buf;
+  }
+  if (!(match_m > 0.0)) {
+    std::snprintf(buf, sizeof buf, "match_m = %g: must be > 0 m", match_m);
+    return buf;
+  }
+  if (!(max_length_m >= 0.0)) {
+    std::snprintf(buf, sizeof buf, "max_length_m = %g: must be >= 0 m", max_length_m);
+    return buf;
+  }
   return {};
 }
 
@@ -75,8 +86,7 @@ std::vector<Vec2> cut_polyline(std::vector<Vec2> line, double max_length) {
   return line;
 }
 
-std::vector<Vec2> gt_future_route(const Sequence& seq, std::size_t i, const RouteOptions& opts,
-                                  double max_length) {
+std::vector<Vec2> gt_future_route(const Sequence& seq, std::size_t i, const RouteOptions& opts, double max_length) {
   std::vector<double> times;
   for (double t = opts.step_s; t <= opts.horizon_s + 1e-9; t += opts.step_s) times.push_back(t);
   const auto fut = future_of(seq, i, times, opts.max_gap_s);
@@ -147,8 +157,8 @@ std::vector<Vec2> Router::route_from(const Pose2& p, double match_m, double max_
   return cut_polyline(std::move(line), max_length);
 }
 
-std::vector<Vec2> snapped_route(const RoadGraph& g, const Sequence& seq, std::size_t i,
-                                double match_m, double max_length) {
+std::vector<Vec2> snapped_route(const RoadGraph& g, const Sequence& seq, std::size_t i, double match_m,
+                                double max_length) {
   std::vector<Vec2> line;
   std::uint32_t last_edge = kNone;
   const Frame& f0 = seq.frames[i];
@@ -181,8 +191,8 @@ std::vector<Vec2> shortest_path(const RoadGraph& g, Vec2 from, Vec2 to, double m
   return line;
 }
 
-Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rate_hz,
-                         const LocalFrame& frame, const std::string& name) {
+Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rate_hz, const LocalFrame& frame,
+                         const std::string& name) {
   Sequence seq;
   seq.info.name = name;
   seq.info.env = "synthetic";
@@ -202,7 +212,8 @@ Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rat
     const double yaw = std::atan2(b.y - a.y, b.x - a.x);
     Frame f;
     f.index = k;
-    f.t_ns = 1'600'000'000'000'000'000LL + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / rate_hz));
+    f.t_ns =
+        1'600'000'000'000'000'000LL + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / rate_hz));
     f.p = {a.x + along / l * (b.x - a.x), a.y + along / l * (b.y - a.y), 0.0};
     f.yaw = yaw;
     f.v = {speed * std::cos(yaw), speed * std::sin(yaw), 0.0};

@@ -38,8 +38,10 @@ struct Collect {
 
 bool collect(RTCPointQueryFunctionArguments* args) {
   const auto* c = static_cast<const Collect*>(args->userPtr);
-  if (args->geomID == kTriangleGeom) c->out->triangles.push_back(&c->surface->triangles[args->primID]);
-  else c->out->edges.push_back(&c->surface->boundary[args->primID]);
+  if (args->geomID == kTriangleGeom)
+    c->out->triangles.push_back(&c->surface->triangles[args->primID]);
+  else
+    c->out->edges.push_back(&c->surface->boundary[args->primID]);
   return false;  // the query domain is unchanged
 }
 
@@ -70,33 +72,33 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
 
   const auto& tris = surf.triangles;
   if (!tris.empty()) {
-  RTCGeometry tg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), 3 * tris.size()));
-  auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(unsigned), tris.size()));
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    const Vec2 p[3] = {tris[i].a, tris[i].b, tris[i].c};
-    for (int k = 0; k < 3; ++k) {
-      v[9 * i + 3 * k + 0] = static_cast<float>(p[k].x);
-      v[9 * i + 3 * k + 1] = static_cast<float>(p[k].y);
-      v[9 * i + 3 * k + 2] = 0.0f;
-      ix[3 * i + k] = static_cast<unsigned>(3 * i + k);
+    RTCGeometry tg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * tris.size()));
+    auto* ix = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(tg, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const Vec2 p[3] = {tris[i].a, tris[i].b, tris[i].c};
+      for (int k = 0; k < 3; ++k) {
+        v[9 * i + 3 * k + 0] = static_cast<float>(p[k].x);
+        v[9 * i + 3 * k + 1] = static_cast<float>(p[k].y);
+        v[9 * i + 3 * k + 2] = 0.0f;
+        ix[3 * i + k] = static_cast<unsigned>(3 * i + k);
+      }
     }
-  }
-  rtcCommitGeometry(tg);
-  rtcAttachGeometryByID(impl_->scene, tg, kTriangleGeom);
-  rtcReleaseGeometry(tg);
+    rtcCommitGeometry(tg);
+    rtcAttachGeometryByID(impl_->scene, tg, kTriangleGeom);
+    rtcReleaseGeometry(tg);
   }
 
   if (!surf.boundary.empty()) {
-  RTCGeometry eg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(eg, static_cast<unsigned>(surf.boundary.size()));
-  rtcSetGeometryUserData(eg, surf.boundary.data());
-  rtcSetGeometryBoundsFunction(eg, edge_bounds, surf.boundary.data());
-  rtcCommitGeometry(eg);
-  rtcAttachGeometryByID(impl_->scene, eg, kEdgeGeom);
-  rtcReleaseGeometry(eg);
+    RTCGeometry eg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(eg, static_cast<unsigned>(surf.boundary.size()));
+    rtcSetGeometryUserData(eg, surf.boundary.data());
+    rtcSetGeometryBoundsFunction(eg, edge_bounds, surf.boundary.data());
+    rtcCommitGeometry(eg);
+    rtcAttachGeometryByID(impl_->scene, eg, kEdgeGeom);
+    rtcReleaseGeometry(eg);
   }
 
   rtcCommitScene(impl_->scene);

@@ -40,8 +40,10 @@ bool segment_meets(Vec2 a, Vec2 b, const Box& box) {
   const auto clip = [&](double p, double q) {
     if (p == 0.0) return q >= 0.0;
     const double r = q / p;
-    if (p < 0.0) t0 = std::max(t0, r);
-    else t1 = std::min(t1, r);
+    if (p < 0.0)
+      t0 = std::max(t0, r);
+    else
+      t1 = std::min(t1, r);
     return t0 <= t1;
   };
   return clip(-dx, a.x - box.min_x) && clip(dx, box.max_x - a.x) && clip(-dy, a.y - box.min_y) &&
@@ -106,8 +108,10 @@ void Scene::Tiles::bucket(std::uint32_t way) {
       throw DataError("road graph: way " + std::to_string(w.osm_id) + " has a node at a non-finite position");
     const Vec2 ab[2] = {a, b};
     const Box bb = expanded(bounds_of(ab, 2), reach);
-    const auto iy0 = static_cast<std::int64_t>(std::floor(bb.min_y / s)), iy1 = static_cast<std::int64_t>(std::floor(bb.max_y / s));
-    const auto ix0 = static_cast<std::int64_t>(std::floor(bb.min_x / s)), ix1 = static_cast<std::int64_t>(std::floor(bb.max_x / s));
+    const auto iy0 = static_cast<std::int64_t>(std::floor(bb.min_y / s)),
+               iy1 = static_cast<std::int64_t>(std::floor(bb.max_y / s));
+    const auto ix0 = static_cast<std::int64_t>(std::floor(bb.min_x / s)),
+               ix1 = static_cast<std::int64_t>(std::floor(bb.max_x / s));
     for (auto iy = iy0; iy <= iy1; ++iy)
       for (auto ix = ix0; ix <= ix1; ++ix) {
         const Box tb = tile_box(ix, iy, s);

@@ -48,8 +48,10 @@ void mark_domains(CDT& cdt) {
         CDT::Edge e(fh, i);
         CDT::Face_handle n = fh->neighbor(i);
         if (n->info().nesting == -1) {
-          if (cdt.is_constrained(e)) border.push_back(e);
-          else queue.push_back(n);
+          if (cdt.is_constrained(e))
+            border.push_back(e);
+          else
+            queue.push_back(n);
         }
       }
     }
@@ -74,8 +76,7 @@ Vec2 to_vec(const EK::Point_2& p) { return {CGAL::to_double(p.x()), CGAL::to_dou
 
 }  // namespace
 
-std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, double hw,
-                                               const SurfaceOptions& opts) {
+std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, double hw, const SurfaceOptions& opts) {
   std::vector<std::vector<Vec2>> out;
   const auto disc = [&](Vec2 c, double phase) {
     std::vector<Vec2> d;
@@ -216,8 +217,8 @@ RoadSurface build_surface_in(const std::vector<std::vector<Vec2>>& polygons, con
     for (std::size_t i = 0; i < ring.size(); ++i) clip_segment(ring[i], ring[(i + 1) % ring.size()], box, s.boundary);
   });
   PolygonSet inside = all;
-  inside.intersection(to_polygon({{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y},
-                                  {box.min_x, box.max_y}}));
+  inside.intersection(
+      to_polygon({{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}}));
   triangulate(polygons_of(inside), false, s);
   return s;
 }

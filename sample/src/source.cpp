@@ -21,7 +21,6 @@ namespace {
 
 constexpr std::size_t kCacheLimitBytes = std::size_t(2) << 30;
 
-
 // Reads DATASET/routemaps/<set>/index.csv: sequence,index,image (relative to the dataset).
 std::map<std::pair<std::string, std::int64_t>, std::filesystem::path> read_routemap_index(
     const std::filesystem::path& root, const std::filesystem::path& index) {
@@ -73,6 +72,10 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
     throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
   if (std::string e = accel_window_rule(opts_.accel_window_s); !e.empty())
     throw UsageError("accel_window_s = " + std::to_string(opts_.accel_window_s) + ": " + e);
+  if (!(opts_.history_points >= 0 && opts_.history_points <= 64))
+    throw OptionError("history_points", std::to_string(opts_.history_points), "must be in [0, 64]");
+  if (opts_.history_points > 0 && !(opts_.history_s > 0 && opts_.history_s <= 10))
+    throw OptionError("history_s", text::format_double(opts_.history_s), "must be in (0, 10] s");
   if (opts_.live_routemaps() && opts_.maps.size() > 1 && opts_.maps.size() != datasets.size())
     throw UsageError("maps: " + std::to_string(opts_.maps.size()) + " maps for " + std::to_string(datasets.size()) +
                      " datasets: give one map for all or one per dataset, in the same order");
@@ -86,20 +89,19 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
   std::vector<std::string> turns;
   collect_samples(all_frames, split, turns);
   for (std::size_t e = 0; e < envs_.size(); ++e)
-    if (by_env_[e].empty())
-      warnings_.push_back("environment '" + envs_[e] + "' has no frame with a complete future");
+    if (by_env_[e].empty()) warnings_.push_back("environment '" + envs_[e] + "' has no frame with a complete future");
   build_pools(turns);
   std::vector<std::string> sets;
   for (std::size_t p = 0; p < parts_.size(); ++p) {
     choose_routemaps(parts_[p], p);
-    if (std::find(sets.begin(), sets.end(), parts_[p].routemap_set) == sets.end()) sets.push_back(parts_[p].routemap_set);
+    if (std::find(sets.begin(), sets.end(), parts_[p].routemap_set) == sets.end())
+      sets.push_back(parts_[p].routemap_set);
   }
   for (const auto& n : sets)
     if (!n.empty()) routemap_set_ += (routemap_set_.empty() ? "" : ", ") + n;
   const bool jittered = opts_.live_routemaps() && opts_.live.jitter();
   cached_bytes_ = jittered ? image_bytes() / 2 : image_bytes();
-  if (opts_.cache_images && samples_.size() * cached_bytes_ <= kCacheLimitBytes)
-    cache_.resize(samples_.size());
+  if (opts_.cache_images && samples_.size() * cached_bytes_ <= kCacheLimitBytes) cache_.resize(samples_.size());
 }
 
 // Environment labels: each sequence's own; one found in several datasets becomes
@@ -138,8 +140,8 @@ void DataSource::collect_samples(bool all_frames, Split split, std::vector<std::
       const int env = parts_[p].seq_env[si];
       const std::size_t n = seq.frames.size();
       const auto val_first = std::size_t(std::ceil(double(n) * (1.0 - opts_.val_fraction)));
-      const double val_t = val_first < n ? double(seq.frames[val_first].t_ns) * 1e-9
-                                         : std::numeric_limits<double>::infinity();
+      const double val_t =
+          val_first < n ? double(seq.frames[val_first].t_ns) * 1e-9 : std::numeric_limits<double>::infinity();
       for (std::size_t fi = 0; fi < n; ++fi) {
         if (opts_.val_fraction > 0) {
           const bool in_val = fi >= val_first;
@@ -158,6 +160,7 @@ void DataSource::collect_samples(bool all_frames, Split split, std::vector<std::
         samples_.push_back({p, si, fi, env, samples_.size()});
         store_future(fut);
         accel_.push_back(float(past_acceleration(seq, fi, opts_.accel_window_s, opts_.future.max_gap_s)));
+        store_history(seq, fi);
         turns.push_back(turn_class(fut, kTurnThresholdRad));
         max_speed_ = std::max(max_speed_, seq.frames[fi].speed);
       }
@@ -166,6 +169,24 @@ void DataSource::collect_samples(bool all_frames, Split split, std::vector<std::
 }
 
 DataSource::~DataSource() = default;
+
+void DataSource::store_history(const Sequence& seq, std::size_t frame) {
+  const int p = opts_.history_points;
+  if (p <= 0) return;
+  const std::size_t base = history_.size();
+  history_.resize(base + 2 * std::size_t(p));
+  past_motion(seq, frame, opts_.history_s, p, opts_.future.max_gap_s, history_.data() + base,
+              history_.data() + base + p);
+}
+
+const float* DataSource::history(std::size_t i) const {
+  const std::size_t row = 2 * std::size_t(std::max(opts_.history_points, 0));
+  if (row == 0 || (i + 1) * row > history_.size())
+    throw std::out_of_range("DataSource::history: sample " + std::to_string(i) + " of " +
+                            std::to_string(samples_.size()) + " (history_points " +
+                            std::to_string(opts_.history_points) + ")");
+  return history_.data() + i * row;
+}
 
 // Row layout per sample: x, y interleaved [2K], heading [K], mask [K]; 0 where invalid.
 void DataSource::store_future(const std::vector<FuturePoint>& fut) {
@@ -221,7 +242,8 @@ void DataSource::choose_routemaps(Part& part, std::size_t index) {
     return s.empty() ? std::string("none") : s;
   };
   if (!chosen.empty() && std::find(sets.begin(), sets.end(), chosen) == sets.end())
-    throw OptionError("routemaps", "'" + chosen + "'", "no such set in " + rm_root.string() + " (found: " + list() + ")");
+    throw OptionError("routemaps", "'" + chosen + "'",
+                      "no such set in " + rm_root.string() + " (found: " + list() + ")");
   if (chosen.empty() && sets.size() > 1)
     throw OptionError("routemaps", "''", ds.root.string() + " has several route-map sets (" + list() + "); choose one");
   if (chosen.empty() && sets.size() == 1) chosen = sets[0];
@@ -249,11 +271,13 @@ void DataSource::index_packs(Part& part) {
     if (file.extension() != rasterize::kPackExtension) continue;
     auto it = part.packs.find(file);
     if (it == part.packs.end())
-      it = part.packs.emplace(file, std::make_shared<const rasterize::PackIndex>(rasterize::read_pack_index(file))).first;
+      it = part.packs.emplace(file, std::make_shared<const rasterize::PackIndex>(rasterize::read_pack_index(file)))
+               .first;
     const auto r = rasterize::find_record(*it->second, key.second);
     if (!r)
-      throw DataError(file.string(), 0, "frame " + std::to_string(key.second) + " of sequence " + key.first +
-                                            " is listed in index.csv but not in this pack");
+      throw DataError(file.string(), 0,
+                      "frame " + std::to_string(key.second) + " of sequence " + key.first +
+                          " is listed in index.csv but not in this pack");
     part.packed[key] = {it->second.get(), *r};
   }
 }
@@ -323,15 +347,15 @@ void DataSource::load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw
   if (part.live) {
     rasterize::CropImage crop;
     part.live->render(ref.seq, ref.frame, draw, crop);
-    planes_into(cv::Mat(crop.height, crop.width, CV_8UC3, crop.pixels.data()), opts_.width, opts_.height,
-                kFromRgb, out);
+    planes_into(cv::Mat(crop.height, crop.width, CV_8UC3, crop.pixels.data()), opts_.width, opts_.height, kFromRgb,
+                out);
     return;
   }
   const auto key = std::make_pair(seq.info.name, seq.frames[ref.frame].index);
   if (const auto p = part.packed.find(key); p != part.packed.end()) {
     rasterize::CropImage crop = rasterize::read_pack_crop(*p->second.first, p->second.second);
-    planes_into(cv::Mat(crop.height, crop.width, CV_8UC3, crop.pixels.data()), opts_.width, opts_.height,
-                kFromRgb, out);
+    planes_into(cv::Mat(crop.height, crop.width, CV_8UC3, crop.pixels.data()), opts_.width, opts_.height, kFromRgb,
+                out);
     return;
   }
   const auto it = part.routemap.find(key);
@@ -365,6 +389,9 @@ Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples,
   if (images) b.images.resize(img * b.n);
   b.speed.resize(b.n);
   b.accel.resize(b.n);
+  b.history_points = std::max(src.options().history_points, 0);
+  const std::size_t hrow = 2 * std::size_t(b.history_points);
+  b.history.resize(hrow * b.n);
   b.future.resize(std::size_t(b.n) * b.k * 2);
   b.heading.resize(std::size_t(b.n) * b.k);
   b.mask.resize(std::size_t(b.n) * b.k);
@@ -377,6 +404,7 @@ Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples,
                     b.mask.data() + std::size_t(j) * b.k);
     b.speed[j] = src.speed(s);
     b.accel[j] = src.accel(s);
+    if (hrow > 0) std::copy_n(src.history(s), hrow, b.history.data() + hrow * j);
     b.env[j] = src.samples()[s].env;
     b.sample[j] = std::int64_t(s);
   }
@@ -389,6 +417,8 @@ void mirror_sample(Batch& b, int j) {
     b.future[(std::size_t(j) * k + i) * 2 + 1] *= -1.0f;
     b.heading[std::size_t(j) * k + i] *= -1.0f;
   }
+  const std::size_t hp = std::size_t(b.history_points);
+  for (std::size_t i = 0; i < hp; ++i) b.history[(std::size_t(j) * 2 + 1) * hp + i] *= -1.0f;  // heading changes
   if (b.images.empty()) return;
   const std::size_t w = std::size_t(b.width), h = std::size_t(b.height), plane = w * h;
   float* img = b.images.data() + std::size_t(j) * std::size_t(b.channels) * plane;
@@ -396,7 +426,7 @@ void mirror_sample(Batch& b, int j) {
     float* p = img + std::size_t(c) * plane;
     if (c < 3) {  // camera: columns reversed
       for (std::size_t y = 0; y < h; ++y) std::reverse(p + y * w, p + (y + 1) * w);
-    } else {      // route map: rows reversed
+    } else {  // route map: rows reversed
       for (std::size_t y = 0; y < h / 2; ++y) std::swap_ranges(p + y * w, p + (y + 1) * w, p + (h - 1 - y) * w);
     }
   }

@@ -22,8 +22,8 @@ using rasterize::Direction;
 using rasterize::RoadGraph;
 using rasterize::Vec2;
 
-constexpr double kSampleM = 0.5;        // reference path spacing (m)
-constexpr double kSmoothSigmaM = 2.5;   // corner rounding of the graph polyline (m)
+constexpr double kSampleM = 0.5;       // reference path spacing (m)
+constexpr double kSmoothSigmaM = 2.5;  // corner rounding of the graph polyline (m)
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
 using detail::Rng;
@@ -112,7 +112,7 @@ RoutePlan plan_route(const RoadGraph& g, const DriveOptions& o, Rng& rng, double
       if (!std::isfinite(p.dist[goal])) {
         p = dijkstra(g, at, kNone);
         if (!std::isfinite(p.dist[goal]))
-          throw DataError("no drivable route from the node nearest to --route-from to the one nearest to --route-to");
+          throw DataError("no drivable route from the node nearest to route_from to the one nearest to route_to");
       }
     } else {
       std::vector<std::uint32_t> far;
@@ -149,10 +149,10 @@ RoutePlan plan_route(const RoadGraph& g, const DriveOptions& o, Rng& rng, double
 }
 
 struct RefPath {
-  std::vector<Vec2> p;         // lane-offset path
-  std::vector<double> s;       // arc length along p
-  std::vector<double> kappa;   // curvature (1/m)
-  std::vector<double> vmax;    // speed profile
+  std::vector<Vec2> p;             // lane-offset path
+  std::vector<double> s;           // arc length along p
+  std::vector<double> kappa;       // curvature (1/m)
+  std::vector<double> vmax;        // speed profile
   std::vector<std::size_t> stops;  // sample indices where the vehicle stops
 };
 
@@ -170,8 +170,7 @@ RefPath build_path(const RoadGraph& g, const RoutePlan& r, const DriveOptions& o
     const Vec2 a = g.nodes[E.from], b = g.nodes[E.to];
     const double len = std::hypot(b.x - a.x, b.y - a.y);
     if (len < 1e-6) continue;
-    if (i > 0 && degree(g, E.from) >= 3 && rng.uniform() < o.stop_probability)
-      junction_samples.push_back(c.size());
+    if (i > 0 && degree(g, E.from) >= 3 && rng.uniform() < o.stop_probability) junction_samples.push_back(c.size());
     const int n = std::max(1, static_cast<int>(std::ceil(len / kSampleM)));
     for (int k = 0; k < n; ++k) {
       const double t = static_cast<double>(k) / n;
@@ -239,9 +238,11 @@ RefPath build_path(const RoadGraph& g, const RoutePlan& r, const DriveOptions& o
   for (std::size_t i : rp.stops) rp.vmax[i] = 0.0;
   rp.vmax[0] = 0.0;  // start at rest
   for (std::size_t i = n - 1; i-- > 0;)
-    rp.vmax[i] = std::min(rp.vmax[i], std::sqrt(rp.vmax[i + 1] * rp.vmax[i + 1] + 2.0 * v.max_decel * (rp.s[i + 1] - rp.s[i])));
+    rp.vmax[i] =
+        std::min(rp.vmax[i], std::sqrt(rp.vmax[i + 1] * rp.vmax[i + 1] + 2.0 * v.max_decel * (rp.s[i + 1] - rp.s[i])));
   for (std::size_t i = 1; i < n; ++i)
-    rp.vmax[i] = std::min(rp.vmax[i], std::sqrt(rp.vmax[i - 1] * rp.vmax[i - 1] + 2.0 * v.max_accel * (rp.s[i] - rp.s[i - 1])));
+    rp.vmax[i] =
+        std::min(rp.vmax[i], std::sqrt(rp.vmax[i - 1] * rp.vmax[i - 1] + 2.0 * v.max_accel * (rp.s[i] - rp.s[i - 1])));
   return rp;
 }
 
@@ -271,20 +272,25 @@ Vec2 point_at(const RefPath& rp, double s, double lat) {
 
 std::string VehicleParams::check() const {
   if (!(wheelbase_m > 0.5 && wheelbase_m < 10)) return field_rule("wheelbase_m", wheelbase_m, "must be in (0.5, 10) m");
-  if (!(max_steer_rad > 0 && max_steer_rad < 1.2)) return field_rule("max_steer_rad", max_steer_rad, "must be in (0, 1.2) rad");
+  if (!(max_steer_rad > 0 && max_steer_rad < 1.2))
+    return field_rule("max_steer_rad", max_steer_rad, "must be in (0, 1.2) rad");
   if (!(max_steer_rate > 0)) return field_rule("max_steer_rate", max_steer_rate, "must be > 0");
-  if (!(max_accel > 0 && max_decel > 0)) return field_rule("max_accel/max_decel", std::min(max_accel, max_decel), "must be > 0");
+  if (!(max_accel > 0 && max_decel > 0))
+    return field_rule("max_accel/max_decel", std::min(max_accel, max_decel), "must be > 0");
   if (!(max_lateral_accel > 0)) return field_rule("max_lateral_accel", max_lateral_accel, "must be > 0");
-  if (!(cruise_speed > 0 && cruise_speed <= 40)) return field_rule("cruise_speed", cruise_speed, "must be in (0, 40] m/s");
+  if (!(cruise_speed > 0 && cruise_speed <= 40))
+    return field_rule("cruise_speed", cruise_speed, "must be in (0, 40] m/s");
   return {};
 }
 
 std::string DriveOptions::check() const {
   if (!(duration_s > 0 && duration_s <= 36000)) return field_rule("duration_s", duration_s, "must be in (0, 36000] s");
   if (!(step_hz >= 10 && step_hz <= 10000)) return field_rule("step_hz", step_hz, "must be in [10, 10000]");
-  if (!(lateral_noise_m >= 0 && lateral_noise_m < 2)) return field_rule("lateral_noise_m", lateral_noise_m, "must be in [0, 2) m");
+  if (!(lateral_noise_m >= 0 && lateral_noise_m < 2))
+    return field_rule("lateral_noise_m", lateral_noise_m, "must be in [0, 2) m");
   if (!(lateral_noise_tau_s > 0)) return field_rule("lateral_noise_tau_s", lateral_noise_tau_s, "must be > 0");
-  if (!(stop_probability >= 0 && stop_probability <= 1)) return field_rule("stop_probability", stop_probability, "must be in [0, 1]");
+  if (!(stop_probability >= 0 && stop_probability <= 1))
+    return field_rule("stop_probability", stop_probability, "must be in [0, 1]");
   if (!(stop_duration_s >= 0)) return field_rule("stop_duration_s", stop_duration_s, "must be >= 0");
   if (std::string e = vehicle.check(); !e.empty()) return "vehicle." + e;
   return {};
@@ -348,15 +354,16 @@ Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {
         resume_s = rp.s[rp.stops[next_stop]];
         ++next_stop;
       }
-      const bool final_stop = next_stop + 1 >= rp.stops.size() && next_stop < rp.stops.size() &&
-                              rp.s.back() - arc < 4.0;
+      const bool final_stop =
+          next_stop + 1 >= rp.stops.size() && next_stop < rp.stops.size() && rp.s.back() - arc < 4.0;
       // The profile's minimum over the look-ahead, the current steering's curvature limit,
       // and braking to rest 1 m before the next stop (the look-ahead never passes it).
       double vref = final_stop ? 0.0 : v_cruise;
       const double look = 0.5 * v + 1.0;
       const double from = std::max(arc, resume_s);  // past a stop just held: its zero is behind
       for (double ds = 0.5; ds <= look + 0.5 + 1e-9; ds += 0.5) vref = std::min(vref, profile_at(rp, from + ds));
-      vref = std::min(vref, std::sqrt(vp.max_lateral_accel * vp.wheelbase_m / std::max(std::abs(std::tan(steer)), 1e-9)));
+      vref =
+          std::min(vref, std::sqrt(vp.max_lateral_accel * vp.wheelbase_m / std::max(std::abs(std::tan(steer)), 1e-9)));
       if (next_stop < rp.stops.size()) {
         const double to_stop = rp.s[rp.stops[next_stop]] - arc - 1.0;
         vref = std::min(vref, std::sqrt(2.0 * 0.8 * vp.max_decel * std::max(to_stop, 0.0)));
@@ -370,7 +377,8 @@ Drive simulate_drive(const RoadGraph& g, const DriveOptions& o) {
     const double ld = std::clamp(2.0 + 0.6 * v, 3.0, 15.0);
     const Vec2 target = point_at(rp, arc + ld, lat_noise);
     const double alpha = wrap_angle(std::atan2(target.y - s.y, target.x - s.x) - yaw);
-    const double want = std::clamp(std::atan(2.0 * vp.wheelbase_m * std::sin(alpha) / ld), -vp.max_steer_rad, vp.max_steer_rad);
+    const double want =
+        std::clamp(std::atan(2.0 * vp.wheelbase_m * std::sin(alpha) / ld), -vp.max_steer_rad, vp.max_steer_rad);
     steer += std::clamp(want - steer, -vp.max_steer_rate * dt, vp.max_steer_rate * dt);
     const double omega = v * std::tan(steer) / vp.wheelbase_m;
     // Body attitude from the accelerations (small angles, low-passed).

@@ -54,7 +54,8 @@ GenerateSummary generate(const Drive& d, const LogOptions& o, const fs::path& ou
       throw DataError(done.string(), 0, std::string("not valid JSON: ") + e.what());
     }
     if (j.value("recipe", nlohmann::json()) != recipe)
-      throw UsageError("-o " + out.string() + ": holds a dgsynth output made with other options "
+      throw UsageError("-o " + out.string() +
+                       ": holds a dgsynth output made with other options "
                        "(remove it or choose another folder)");
     sum.up_to_date = true;
     return sum;
@@ -68,8 +69,7 @@ GenerateSummary generate(const Drive& d, const LogOptions& o, const fs::path& ou
     if (fs::exists(recipe_file, ec)) {
       try {
         same = nlohmann::json::parse(read_file(recipe_file)) == recipe;
-      } catch (const nlohmann::json::exception&) {
-      }
+      } catch (const nlohmann::json::exception&) {}
       if (!same) fs::remove_all(partial);  // an interrupted run of other options: ours to remove
     } else {
       throw UsageError(partial.string() + ": exists and is not a dgsynth partial output (remove it)");

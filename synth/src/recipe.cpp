@@ -16,9 +16,7 @@ namespace dgkit::synth {
 
 namespace {
 
-std::string geo_text(const GeoPoint& g) {
-  return text::format_double(g.lat) + "," + text::format_double(g.lon);
-}
+std::string geo_text(const GeoPoint& g) { return text::format_double(g.lat) + "," + text::format_double(g.lon); }
 
 std::string check_geo(const char* field, const std::optional<GeoPoint>& g) {
   if (g && (!(std::abs(g->lat) <= 90) || !(std::abs(g->lon) <= 180)))
@@ -77,26 +75,27 @@ LogOptions log_options(const GenerateRequest& r, const Recipe& rc, double rate, 
 nlohmann::ordered_json recipe_json(const GenerateRequest& r, const Recipe& rc) {
   const CameraModel& c = rc.log.camera;
   const auto opt_geo = [](const std::optional<GeoPoint>& g) { return g ? geo_text(*g) : std::string(); };
-  return {{"dgkit_version", kVersion},
-          {"map_sha256", sha256_file(r.map)},
-          {"style", r.style},
-          {"format", to_string(rc.format)},
-          {"frames", r.frames},
-          {"seed", r.seed},
-          {"rate_hz", rc.log.rate_hz},
-          {"camera", {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}}},
-          {"origin", {{"lat", rc.origin.lat}, {"lon", rc.origin.lon}, {"alt", rc.origin.alt}}},
-          {"route_from", opt_geo(r.route_from)},
-          {"route_to", opt_geo(r.route_to)},
-          {"env", rc.env},
-          {"name", r.name},
-          {"start", r.start},
-          {"noise", rc.log.noise.enabled},
-          {"drive_left", rc.drive.drive_left},
-          {"speed", r.speed},
-          {"lateral_noise_m", r.lateral_noise_m},
-          {"stop_probability", r.stop_probability},
-          {"integration_hz", rc.drive.step_hz}};
+  return {
+      {"dgkit_version", kVersion},
+      {"map_sha256", sha256_file(r.map)},
+      {"style", r.style},
+      {"format", to_string(rc.format)},
+      {"frames", r.frames},
+      {"seed", r.seed},
+      {"rate_hz", rc.log.rate_hz},
+      {"camera", {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}}},
+      {"origin", {{"lat", rc.origin.lat}, {"lon", rc.origin.lon}, {"alt", rc.origin.alt}}},
+      {"route_from", opt_geo(r.route_from)},
+      {"route_to", opt_geo(r.route_to)},
+      {"env", rc.env},
+      {"name", r.name},
+      {"start", r.start},
+      {"noise", rc.log.noise.enabled},
+      {"drive_left", rc.drive.drive_left},
+      {"speed", r.speed},
+      {"lateral_noise_m", r.lateral_noise_m},
+      {"stop_probability", r.stop_probability},
+      {"integration_hz", rc.drive.step_hz}};
 }
 
 }  // namespace
@@ -141,9 +140,12 @@ CameraModel render_camera(const CameraModel& c, int width, int height, double sc
     w = static_cast<int>(std::lround(c.width * scale));
     h = static_cast<int>(std::lround(c.height * scale));
   }
-  if (width > 0 && height > 0) w = width, h = height;
-  else if (width > 0) w = width, h = static_cast<int>(std::lround(static_cast<double>(c.height) * width / c.width));
-  else if (height > 0) h = height, w = static_cast<int>(std::lround(static_cast<double>(c.width) * height / c.height));
+  if (width > 0 && height > 0)
+    w = width, h = height;
+  else if (width > 0)
+    w = width, h = static_cast<int>(std::lround(static_cast<double>(c.height) * width / c.width));
+  else if (height > 0)
+    h = height, w = static_cast<int>(std::lround(static_cast<double>(c.width) * height / c.height));
   if (w < 2 || h < 2 || w > 8192 || h > 8192)
     throw OptionError("width", std::to_string(w) + "x" + std::to_string(h), "the render size must be 2..8192 pixels");
   return c.resized(w, h);

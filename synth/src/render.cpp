@@ -24,19 +24,17 @@ constexpr int kPacketW = 4, kPacketH = 2;  // one packet of 8 rays covers 4 x 2 
 
 }  // namespace
 
-cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera,
-               const Style& style, std::uint64_t seed, RenderStats* stats) {
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
+               std::uint64_t seed, RenderStats* stats) {
   return render(world, pose, camera, style, seed, RenderOptions{}, stats);
 }
 
-cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera,
-               const Style& style, std::uint64_t seed, const RenderOptions& opts,
-               RenderStats* stats) {
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
+               std::uint64_t seed, const RenderOptions& opts, RenderStats* stats) {
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) || !(camera.fy > 0))
-    throw UsageError("camera model: width, height, fx and fy must be positive (got " +
-                     std::to_string(camera.width) + "x" + std::to_string(camera.height) +
-                     ", fx " + std::to_string(camera.fx) + ", fy " + std::to_string(camera.fy) +
-                     ")");
+    throw UsageError("camera model: width, height, fx and fy must be positive (got " + std::to_string(camera.width) +
+                     "x" + std::to_string(camera.height) + ", fx " + std::to_string(camera.fx) + ", fy " +
+                     std::to_string(camera.fy) + ")");
   const auto* impl = dynamic_cast<const detail::WorldImpl*>(&world);
   if (impl == nullptr) throw std::logic_error("render: the world was not made by World::from_*");
   const auto start = std::chrono::steady_clock::now();
@@ -72,8 +70,7 @@ cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& ca
             }
             local += opts.trace == TraceMode::kPacket8 ? shader.trace(p) : shader.trace_single(p);
             for (int i = 0; i < 8; ++i)
-              if (p.valid[i])
-                radiance(p.v[i], p.u[i]) = {p.color[i].x(), p.color[i].y(), p.color[i].z()};
+              if (p.valid[i]) radiance(p.v[i], p.u[i]) = {p.color[i].x(), p.color[i].y(), p.color[i].z()};
           }
       }
     rays.local() += local;
@@ -83,8 +80,7 @@ cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& ca
   cv::Mat out = detail::develop(radiance, style, seed);
   if (stats) {
     stats->rays = rays.combine(std::plus<>());
-    stats->seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return out;
 }

@@ -31,9 +31,8 @@ void add_rain(cv::Mat3f& radiance, const Style& style, std::uint64_t seed) {
     const double ang = 0.15 + 0.08 * (next() - 0.5);  // from vertical
     const float value = static_cast<float>(0.04 + 0.10 * next());
     const cv::Point2d a(x, y), b(x + len * std::sin(ang), y + len * std::cos(ang));
-    cv::line(streaks, cv::Point(cvRound(a.x * 16), cvRound(a.y * 16)),
-             cv::Point(cvRound(b.x * 16), cvRound(b.y * 16)), cv::Scalar(value), thickness,
-             cv::LINE_AA, 4);
+    cv::line(streaks, cv::Point(cvRound(a.x * 16), cvRound(a.y * 16)), cv::Point(cvRound(b.x * 16), cvRound(b.y * 16)),
+             cv::Scalar(value), thickness, cv::LINE_AA, 4);
   }
   // Water on the lens and in the air: a slight blur and a loss of contrast towards the fog.
   const double sigma = 0.4 + 0.8 * rain * W / 1280.0;
@@ -60,9 +59,7 @@ float tone(float x) {
   return std::min(1.0f, x * (1.0f + x / 4.0f) / (1.0f + x));
 }
 
-float srgb(float y) {
-  return y <= 0.0031308f ? 12.92f * y : 1.055f * std::pow(y, 1.0f / 2.4f) - 0.055f;
-}
+float srgb(float y) { return y <= 0.0031308f ? 12.92f * y : 1.055f * std::pow(y, 1.0f / 2.4f) - 0.055f; }
 
 // Two standard normals from a counter (Box-Muller on two uniforms of one hash chain).
 void gaussian2(std::uint64_t key, float& a, float& b) {

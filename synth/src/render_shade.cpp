@@ -165,8 +165,7 @@ struct Surface {
   Eigen::Vector3f pos, n;  // n faces the ray
 };
 
-Surface resolve(const WorldImpl& w, const HitRec& h, const Eigen::Vector3f& org,
-                const Eigen::Vector3f& dir) {
+Surface resolve(const WorldImpl& w, const HitRec& h, const Eigen::Vector3f& org, const Eigen::Vector3f& dir) {
   Surface s;
   if (h.geom != RTC_INVALID_GEOMETRY_ID) {
     const Primitive& p = w.primitive(h.geom, h.prim);
@@ -204,9 +203,8 @@ Eigen::Vector3f albedo(const Surface& s, float& window) {
     case Material::kMarking: return {0.75f, 0.75f, 0.72f};
     case Material::kKerb: return Eigen::Vector3f(0.36f, 0.35f, 0.33f) * mottle(0.05f);
     case Material::kWall: {
-      static const Eigen::Vector3f palette[] = {
-          {0.36f, 0.19f, 0.12f}, {0.46f, 0.40f, 0.30f}, {0.56f, 0.53f, 0.47f},
-          {0.30f, 0.28f, 0.26f}, {0.50f, 0.34f, 0.22f}, {0.62f, 0.60f, 0.55f}};
+      static const Eigen::Vector3f palette[] = {{0.36f, 0.19f, 0.12f}, {0.46f, 0.40f, 0.30f}, {0.56f, 0.53f, 0.47f},
+                                                {0.30f, 0.28f, 0.26f}, {0.50f, 0.34f, 0.22f}, {0.62f, 0.60f, 0.55f}};
       const Eigen::Vector3f base = palette[s.object % 6];
       // Windows: a storey every 3 m, a bay every 2.6 m along the wall.
       const float along = std::abs(s.n.y()) > std::abs(s.n.x()) ? s.pos.x() : s.pos.y();
@@ -219,8 +217,7 @@ Eigen::Vector3f albedo(const Surface& s, float& window) {
       return base;
     }
     case Material::kRoof: {
-      static const Eigen::Vector3f palette[] = {{0.20f, 0.10f, 0.08f}, {0.12f, 0.13f, 0.15f},
-                                                {0.25f, 0.24f, 0.22f}};
+      static const Eigen::Vector3f palette[] = {{0.20f, 0.10f, 0.08f}, {0.12f, 0.13f, 0.15f}, {0.25f, 0.24f, 0.22f}};
       return palette[s.object % 3];
     }
     case Material::kGrass: return Eigen::Vector3f(0.09f, 0.20f, 0.05f) * mottle(0.15f);
@@ -249,8 +246,7 @@ float wet_response(Material m) {
 
 }  // namespace
 
-Shader::Shader(const WorldImpl& world, const Style& style, const CameraPose& /*pose*/)
-    : w_(world), s_(style) {
+Shader::Shader(const WorldImpl& world, const Style& style, const CameraPose& /*pose*/) : w_(world), s_(style) {
   sun_ = rgb(style.sun_dir_enu.normalized());
   sun_rgb_ = rgb(style.sun_color) * static_cast<float>(style.sun_intensity);
   zenith_ = rgb(style.sky_zenith);

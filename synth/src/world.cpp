@@ -22,14 +22,14 @@ using rasterize::Vec2;
 // Lane marking geometry (UK / German practice, rounded): metres.
 constexpr double kLineWidth = 0.12;
 constexpr double kEdgeLineWidth = 0.15;
-constexpr double kEdgeInset = 0.3;      // edge line centre from the carriageway edge
+constexpr double kEdgeInset = 0.3;  // edge line centre from the carriageway edge
 constexpr double kDash = 3.0, kDashPeriod = 9.0;
-constexpr double kMarkedWidth = 5.0;    // narrower carriageways get no markings
+constexpr double kMarkedWidth = 5.0;        // narrower carriageways get no markings
 constexpr double kJunctionClearance = 1.0;  // markings stop this far before a junction's roads
 
 struct Mesh {
-  std::vector<float> vertices;     // x, y, z
-  std::vector<unsigned> indices;   // 3 or 4 per primitive
+  std::vector<float> vertices;    // x, y, z
+  std::vector<unsigned> indices;  // 3 or 4 per primitive
   std::size_t indices_count() const { return indices.size(); }
 };
 
@@ -73,14 +73,11 @@ Mesh lane_markings(const rasterize::RoadGraph& g) {
         link(w.nodes[i + 1], w.nodes[i]);
       }
     }
-  auto trim = [&](std::uint32_t n) {
-    return neighbours[n].size() > 2 ? half_width[n] + kJunctionClearance : 0.0;
-  };
+  auto trim = [&](std::uint32_t n) { return neighbours[n].size() > 2 ? half_width[n] + kJunctionClearance : 0.0; };
 
   Mesh m;
   for (const auto& w : g.ways) {
-    if (w.width_m < kMarkedWidth || w.cls == rasterize::RoadClass::kService ||
-        w.cls == rasterize::RoadClass::kTrack)
+    if (w.width_m < kMarkedWidth || w.cls == rasterize::RoadClass::kService || w.cls == rasterize::RoadClass::kTrack)
       continue;
     const int lanes = w.lanes > 0 ? w.lanes : (w.direction == rasterize::Direction::kBoth ? 2 : 1);
     double s = 0.0;  // distance along the way at the segment start (dash phase)
@@ -129,13 +126,12 @@ void attach(RTCDevice dev, RTCScene scene, const Mesh& m, bool quads, unsigned i
   if (m.indices.empty()) return;
   const unsigned per = quads ? 4 : 3;
   RTCGeometry geom = rtcNewGeometry(dev, quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                        m.vertices.size() / 3));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), m.vertices.size() / 3));
   std::copy(m.vertices.begin(), m.vertices.end(), v);
-  auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geom, RTC_BUFFER_TYPE_INDEX, 0, quads ? RTC_FORMAT_UINT4 : RTC_FORMAT_UINT3,
-      per * sizeof(unsigned), m.indices.size() / per));
+  auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                            quads ? RTC_FORMAT_UINT4 : RTC_FORMAT_UINT3,
+                                                            per * sizeof(unsigned), m.indices.size() / per));
   std::copy(m.indices.begin(), m.indices.end(), ix);
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(scene, geom, id);
@@ -220,16 +216,13 @@ WorldImpl::~WorldImpl() {
 
 }  // namespace detail
 
-std::shared_ptr<const World> World::from_parts(rasterize::RoadGraph graph,
-                                               std::vector<rasterize::Area> buildings,
-                                               std::vector<rasterize::Area> land,
-                                               const WorldOptions& opts) {
-  return std::make_shared<detail::WorldImpl>(std::move(graph), std::move(buildings),
-                                             std::move(land), opts);
+std::shared_ptr<const World> World::from_parts(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
+                                               std::vector<rasterize::Area> land, const WorldOptions& opts) {
+  return std::make_shared<detail::WorldImpl>(std::move(graph), std::move(buildings), std::move(land), opts);
 }
 
-std::shared_ptr<const World> World::from_osm(const std::filesystem::path& osm,
-                                             const LocalFrame& frame, const WorldOptions& opts) {
+std::shared_ptr<const World> World::from_osm(const std::filesystem::path& osm, const LocalFrame& frame,
+                                             const WorldOptions& opts) {
   rasterize::RoadGraph g = rasterize::read_osm(osm, frame);
   rasterize::Areas areas = rasterize::read_osm_areas(osm, frame);
   return from_parts(std::move(g), std::move(areas.buildings), std::move(areas.land), opts);
@@ -245,8 +238,7 @@ CameraPose camera_pose(const Eigen::Vector3d& vehicle_xyz, double yaw, double pi
       Eigen::AngleAxisd(mount.pitch_down_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
   // Vehicle attitude: yaw about z, pitch about y (positive = nose down), roll about x.
   const Eigen::Matrix3d world_vehicle =
-      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-       Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
        Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
           .toRotationMatrix();
   CameraPose p;

@@ -32,7 +32,17 @@ inline constexpr double kLandZ = -0.01;
 inline constexpr double kGroundZ = -0.015;
 
 enum class Material : std::uint8_t {
-  kRoad, kMarking, kKerb, kWall, kRoof, kGrass, kForest, kPaved, kWater, kGround, kSky,
+  kRoad,
+  kMarking,
+  kKerb,
+  kWall,
+  kRoof,
+  kGrass,
+  kForest,
+  kPaved,
+  kWater,
+  kGround,
+  kSky,
 };
 
 // What one Embree primitive is: its material and the object it belongs to (a stable hash of
@@ -53,13 +63,13 @@ inline std::uint64_t splitmix64(std::uint64_t x) {
 inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
 // Triangles of a polygon with holes (CGAL constrained Delaunay, faces inside only).
-std::vector<std::array<rasterize::Vec2, 3>> triangulate(
-    const std::vector<rasterize::Vec2>& outer, const std::vector<std::vector<rasterize::Vec2>>& holes);
+std::vector<std::array<rasterize::Vec2, 3>> triangulate(const std::vector<rasterize::Vec2>& outer,
+                                                        const std::vector<std::vector<rasterize::Vec2>>& holes);
 
 class WorldImpl final : public World {
  public:
-  WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
-            std::vector<rasterize::Area> land, const WorldOptions& opts);
+  WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings, std::vector<rasterize::Area> land,
+            const WorldOptions& opts);
   ~WorldImpl() override;
   WorldImpl(const WorldImpl&) = delete;
   WorldImpl& operator=(const WorldImpl&) = delete;

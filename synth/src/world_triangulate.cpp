@@ -35,8 +35,10 @@ void mark(CDT& cdt, CDT::Face_handle start, int level, std::list<CDT::Edge>& bor
       CDT::Edge e(f, i);
       CDT::Face_handle n = f->neighbor(i);
       if (n->info().nesting == -1) {
-        if (cdt.is_constrained(e)) border.push_back(e);
-        else queue.push_back(n);
+        if (cdt.is_constrained(e))
+          border.push_back(e);
+        else
+          queue.push_back(n);
       }
     }
   }
@@ -56,8 +58,8 @@ void insert_ring(CDT& cdt, const std::vector<rasterize::Vec2>& ring) {
 
 }  // namespace
 
-std::vector<std::array<rasterize::Vec2, 3>> triangulate(
-    const std::vector<rasterize::Vec2>& outer, const std::vector<std::vector<rasterize::Vec2>>& holes) {
+std::vector<std::array<rasterize::Vec2, 3>> triangulate(const std::vector<rasterize::Vec2>& outer,
+                                                        const std::vector<std::vector<rasterize::Vec2>>& holes) {
   CDT cdt;
   insert_ring(cdt, outer);
   for (const auto& h : holes) insert_ring(cdt, h);

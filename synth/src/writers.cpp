@@ -31,13 +31,13 @@ using Eigen::Vector3d;
 
 constexpr double kGravity = 9.80665;
 constexpr double kRad2Deg = 180.0 / std::numbers::pi;
-const Matrix3d kFlip = Vector3d(1, -1, -1).asDiagonal();  // SDK FRD axes <-> dgkit FLU axes
+const Matrix3d kFlip = Vector3d(1, -1, -1).asDiagonal();   // SDK FRD axes <-> dgkit FLU axes
 const Matrix3d kCarlaS = Vector3d(1, -1, 1).asDiagonal();  // CARLA (left-handed) <-> ENU
 
 // Default log clocks (UTC ns since the epoch).
-constexpr std::int64_t kKittiStart = 1317034800LL * 1000000000LL;      // 2011-09-26 11:00:00
-constexpr std::int64_t kRobotCarStart = 1418131262LL * 1000000000LL;   // 2014-12-09 13:21:02
-constexpr std::int64_t kCarlaFrame0 = 1000;                             // first recorder frame id
+constexpr std::int64_t kKittiStart = 1317034800LL * 1000000000LL;     // 2011-09-26 11:00:00
+constexpr std::int64_t kRobotCarStart = 1418131262LL * 1000000000LL;  // 2014-12-09 13:21:02
+constexpr std::int64_t kCarlaFrame0 = 1000;                           // first recorder frame id
 
 std::string g(double v) { return text::format_double(v == 0.0 ? 0.0 : v); }  // no "-0"
 
@@ -53,17 +53,20 @@ Civil civil(std::int64_t ns) {
   const auto day = floor<days>(tp);
   const year_month_day ymd{day};
   const hh_mm_ss hms{tp - day};
-  return {static_cast<int>(ymd.year()), static_cast<int>(static_cast<unsigned>(ymd.month())),
-          static_cast<int>(static_cast<unsigned>(ymd.day())), static_cast<int>(hms.hours().count()),
-          static_cast<int>(hms.minutes().count()), static_cast<int>(hms.seconds().count()),
+  return {static_cast<int>(ymd.year()),
+          static_cast<int>(static_cast<unsigned>(ymd.month())),
+          static_cast<int>(static_cast<unsigned>(ymd.day())),
+          static_cast<int>(hms.hours().count()),
+          static_cast<int>(hms.minutes().count()),
+          static_cast<int>(hms.seconds().count()),
           ns - s * 1000000000};
 }
 
 std::string kitti_stamp(std::int64_t ns) {
   const Civil c = civil(ns);
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02d %02d:%02d:%02d.%09lld", c.year, c.month, c.day, c.hour,
-                c.minute, c.second, static_cast<long long>(c.nanos));
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02d %02d:%02d:%02d.%09lld", c.year, c.month, c.day, c.hour, c.minute,
+                c.second, static_cast<long long>(c.nanos));
   return buf;
 }
 
@@ -106,7 +109,8 @@ class InsNoise {
     Vector3d white(rng_.normal(), rng_.normal(), 2.0 * rng_.normal());
     x.p += bias_ + o_.pos_white_m * white;
     const Vector3d dw(rng_.normal(), rng_.normal(), rng_.normal());
-    x.R = Eigen::AngleAxisd(yaw_bias_, Vector3d::UnitZ()).toRotationMatrix() * x.R * small_rotation(o_.att_white_rad * dw);
+    x.R = Eigen::AngleAxisd(yaw_bias_, Vector3d::UnitZ()).toRotationMatrix() * x.R *
+          small_rotation(o_.att_white_rad * dw);
     x.v += o_.vel_white_mps * Vector3d(rng_.normal(), rng_.normal(), rng_.normal());
   }
   double imu_noise(double sigma_v) { return o_.enabled ? sigma_v * rng_.normal() : 0.0; }
@@ -138,10 +142,10 @@ Geo to_geo(const LocalFrame& f, const Pose& x) {
 }
 
 struct Schedule {
-  std::size_t per_image = 0;           // integration steps per camera frame
-  std::vector<std::size_t> images;     // state index of each camera frame
-  std::vector<std::size_t> poses;      // state index of each pose-stream sample
-  std::set<std::size_t> all;           // ground-truth rows
+  std::size_t per_image = 0;        // integration steps per camera frame
+  std::vector<std::size_t> images;  // state index of each camera frame
+  std::vector<std::size_t> poses;   // state index of each pose-stream sample
+  std::set<std::size_t> all;        // ground-truth rows
 };
 
 std::size_t ratio(double a, double b) {
@@ -183,9 +187,9 @@ std::string ground_truth_csv(const Drive& d, const Schedule& s, const LogOptions
   for (std::size_t k : s.all) {
     const VehicleState& st = d.states[k];
     const GeoPoint geo = o.frame.reverse({st.x, st.y, st.z});
-    out += std::to_string(t_ns_of(d, k, start)) + "," + g(st.x) + "," + g(st.y) + "," + g(st.z) + "," +
-           g(st.yaw) + "," + g(st.pitch) + "," + g(st.roll) + "," + g(geo.lat) + "," + g(geo.lon) + "," +
-           g(geo.alt) + "," + g(st.speed) + "," + g(st.yaw_rate) + "," + g(st.steer) + "\n";
+    out += std::to_string(t_ns_of(d, k, start)) + "," + g(st.x) + "," + g(st.y) + "," + g(st.z) + "," + g(st.yaw) +
+           "," + g(st.pitch) + "," + g(st.roll) + "," + g(geo.lat) + "," + g(geo.lon) + "," + g(geo.alt) + "," +
+           g(st.speed) + "," + g(st.yaw_rate) + "," + g(st.steer) + "\n";
   }
   return out;
 }
@@ -195,8 +199,8 @@ std::string ground_truth_tum(const Drive& d, const Schedule& s, std::int64_t sta
   for (std::size_t k : s.all) {
     const VehicleState& st = d.states[k];
     const Eigen::Quaterniond q = quat_from_rpy(st.roll, st.pitch, st.yaw);
-    out += seconds_string(t_ns_of(d, k, start)) + " " + g(st.x) + " " + g(st.y) + " " + g(st.z) + " " +
-           g(q.x()) + " " + g(q.y()) + " " + g(q.z()) + " " + g(q.w()) + "\n";
+    out += seconds_string(t_ns_of(d, k, start)) + " " + g(st.x) + " " + g(st.y) + " " + g(st.z) + " " + g(q.x()) + " " +
+           g(q.y()) + " " + g(q.z()) + " " + g(q.w()) + "\n";
   }
   return out;
 }
@@ -229,9 +233,9 @@ void kitti(const Drive& d, const LogOptions& o, const Schedule& s, std::int64_t 
                   "S_%02d: %d %d\nK_%02d: %s 0 %s 0 %s %s 0 0 1\nD_%02d: 0 0 0 0 0\n"
                   "R_%02d: 1 0 0 0 1 0 0 0 1\nT_%02d: %s 0 0\nS_rect_%02d: %d %d\n"
                   "R_rect_%02d: 1 0 0 0 1 0 0 0 1\nP_rect_%02d: %s 0 %s %s 0 %s %s 0 0 0 1 0\n",
-                  cam, k.width, k.height, cam, g(k.fx).c_str(), g(k.cx).c_str(), g(k.fy).c_str(),
-                  g(k.cy).c_str(), cam, cam, cam, g(tx[cam] / k.fx).c_str(), cam, k.width, k.height, cam, cam,
-                  g(k.fx).c_str(), g(k.cx).c_str(), g(tx[cam]).c_str(), g(k.fy).c_str(), g(k.cy).c_str());
+                  cam, k.width, k.height, cam, g(k.fx).c_str(), g(k.cx).c_str(), g(k.fy).c_str(), g(k.cy).c_str(), cam,
+                  cam, cam, g(tx[cam] / k.fx).c_str(), cam, k.width, k.height, cam, cam, g(k.fx).c_str(),
+                  g(k.cx).c_str(), g(tx[cam]).c_str(), g(k.fy).c_str(), g(k.cy).c_str());
     calib += buf;
   }
   log.files.emplace_back(std::string(date) + "/calib_cam_to_cam.txt", calib);
@@ -253,12 +257,31 @@ void kitti(const Drive& d, const LogOptions& o, const Schedule& s, std::int64_t 
     const Vector3d f_level = Rlevel.transpose() * f;
     const double acc = o.noise.enabled ? o.noise.pos_white_m + o.noise.pos_bias_m : 0.001;
     const double vacc = o.noise.enabled ? o.noise.vel_white_mps : 0.001;
-    const double vals[25] = {geo.geo.lat, geo.geo.lon, geo.geo.alt, geo.rpy.x(), geo.rpy.y(), geo.rpy.z(),
-                             geo.v_local.y(), geo.v_local.x(), v_body.x(), v_body.y(), geo.v_local.z(),
-                             f_body.x() + noise.imu_noise(0.02), f_body.y() + noise.imu_noise(0.02),
-                             f_body.z() + noise.imu_noise(0.02), f_level.x(), f_level.y(), f_level.z(),
-                             w_body.x() + noise.imu_noise(0.0005), w_body.y() + noise.imu_noise(0.0005),
-                             w_body.z() + noise.imu_noise(0.0005), w.x(), w.y(), w.z(), acc, vacc};
+    const double vals[25] = {geo.geo.lat,
+                             geo.geo.lon,
+                             geo.geo.alt,
+                             geo.rpy.x(),
+                             geo.rpy.y(),
+                             geo.rpy.z(),
+                             geo.v_local.y(),
+                             geo.v_local.x(),
+                             v_body.x(),
+                             v_body.y(),
+                             geo.v_local.z(),
+                             f_body.x() + noise.imu_noise(0.02),
+                             f_body.y() + noise.imu_noise(0.02),
+                             f_body.z() + noise.imu_noise(0.02),
+                             f_level.x(),
+                             f_level.y(),
+                             f_level.z(),
+                             w_body.x() + noise.imu_noise(0.0005),
+                             w_body.y() + noise.imu_noise(0.0005),
+                             w_body.z() + noise.imu_noise(0.0005),
+                             w.x(),
+                             w.y(),
+                             w.z(),
+                             acc,
+                             vacc};
     std::string line;
     for (double v : vals) line += g(v) + " ";
     line += "4 10 4 4 6\n";  // navstat, numsats, posmode, velmode, orimode (RTK, as KITTI)
@@ -287,7 +310,8 @@ char utm_band(double lat) {
 void robotcar(const Drive& d, const LogOptions& o, const Schedule& s, std::int64_t start, RawLog& log) {
   const Civil c = civil(start);
   char folder[32];
-  std::snprintf(folder, sizeof folder, "%04d-%02d-%02d-%02d-%02d-%02d", c.year, c.month, c.day, c.hour, c.minute, c.second);
+  std::snprintf(folder, sizeof folder, "%04d-%02d-%02d-%02d-%02d-%02d", c.year, c.month, c.day, c.hour, c.minute,
+                c.second);
   const std::string run = o.name.empty() ? folder : o.name;
   log.inputs.push_back(run);
   const std::int64_t start_us = start / 1000;
@@ -297,8 +321,9 @@ void robotcar(const Drive& d, const LogOptions& o, const Schedule& s, std::int64
   const Matrix3d G_R = kFlip * o.robotcar_G_vehicle_ins.topLeftCorner<3, 3>() * kFlip;
   const Vector3d G_p = kFlip * o.robotcar_G_vehicle_ins.topRightCorner<3, 1>();
   InsNoise noise(o.noise, o.seed, 2);
-  std::string ins = "timestamp,ins_status,latitude,longitude,altitude,northing,easting,down,utm_zone,"
-                    "velocity_north,velocity_east,velocity_down,roll,pitch,yaw\n";
+  std::string ins =
+      "timestamp,ins_status,latitude,longitude,altitude,northing,easting,down,utm_zone,"
+      "velocity_north,velocity_east,velocity_down,roll,pitch,yaw\n";
   const double dt = 1.0 / o.ins_rate_hz;
   for (std::size_t k : s.poses) {
     const VehicleState& st = d.states[k];
@@ -315,9 +340,9 @@ void robotcar(const Drive& d, const LogOptions& o, const Schedule& s, std::int64
     GeographicLib::UTMUPS::Forward(geo.geo.lat, geo.geo.lon, zone, northp, easting, northing);
     const double ned_yaw = wrap_angle(std::numbers::pi / 2 - geo.rpy.z());
     ins += std::to_string(us(k)) + ",INS_SOLUTION_GOOD," + g(geo.geo.lat) + "," + g(geo.geo.lon) + "," +
-           g(geo.geo.alt) + "," + g(northing) + "," + g(easting) + "," + g(-geo.geo.alt) + "," +
-           std::to_string(zone) + utm_band(geo.geo.lat) + "," + g(geo.v_local.y()) + "," + g(geo.v_local.x()) +
-           "," + g(-geo.v_local.z()) + "," + g(geo.rpy.x()) + "," + g(-geo.rpy.y()) + "," + g(ned_yaw) + "\n";
+           g(geo.geo.alt) + "," + g(northing) + "," + g(easting) + "," + g(-geo.geo.alt) + "," + std::to_string(zone) +
+           utm_band(geo.geo.lat) + "," + g(geo.v_local.y()) + "," + g(geo.v_local.x()) + "," + g(-geo.v_local.z()) +
+           "," + g(geo.rpy.x()) + "," + g(-geo.rpy.y()) + "," + g(ned_yaw) + "\n";
   }
   log.files.emplace_back(run + "/gps/ins.csv", ins);
 
@@ -372,18 +397,19 @@ void packet(std::string& log, std::uint8_t id, const std::string& payload) {
 }
 
 void carla(const Drive& d, const LogOptions& o, const Schedule& s, RawLog& log) {
-  const std::string route = o.name.empty() ? (o.weather.empty() ? "carla" : o.weather) + "_route" +
-                                                 std::to_string(o.seed)
-                                           : o.name;
+  const std::string route =
+      o.name.empty() ? (o.weather.empty() ? "carla" : o.weather) + "_route" + std::to_string(o.seed) : o.name;
   log.inputs.push_back(route);
   log.inputs.push_back("recorder/" + route + ".log");
   // OpenDRIVE header with the georeference (the map frame is the ground-truth frame).
   const GeoPoint& g0 = o.frame.origin();
-  log.files.emplace_back(o.map_name + ".xodr",
-                         "<?xml version=\"1.0\" standalone=\"yes\"?>\n<OpenDRIVE>\n  <header revMajor=\"1\" "
-                         "revMinor=\"4\" name=\"" + o.map_name + "\" version=\"1\">\n    <geoReference><![CDATA[+proj=tmerc +lat_0=" +
-                             g(g0.lat) + " +lon_0=" + g(g0.lon) +
-                             " +k=1 +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs]]></geoReference>\n  </header>\n</OpenDRIVE>\n");
+  log.files.emplace_back(
+      o.map_name + ".xodr",
+      "<?xml version=\"1.0\" standalone=\"yes\"?>\n<OpenDRIVE>\n  <header revMajor=\"1\" "
+      "revMinor=\"4\" name=\"" +
+          o.map_name + "\" version=\"1\">\n    <geoReference><![CDATA[+proj=tmerc +lat_0=" + g(g0.lat) +
+          " +lon_0=" + g(g0.lon) +
+          " +k=1 +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs]]></geoReference>\n  </header>\n</OpenDRIVE>\n");
 
   std::string rec;
   put(rec, static_cast<std::uint16_t>(1));
@@ -414,8 +440,7 @@ void carla(const Drive& d, const LogOptions& o, const Schedule& s, RawLog& log) 
     nlohmann::ordered_json em = nlohmann::ordered_json::array();
     for (int r = 0; r < 4; ++r) {
       nlohmann::ordered_json row = nlohmann::ordered_json::array();
-      for (int cc = 0; cc < 4; ++cc)
-        row.push_back(r < 3 ? (cc < 3 ? Rc(r, cc) : pc(r)) : (cc < 3 ? 0.0 : 1.0));
+      for (int cc = 0; cc < 4; ++cc) row.push_back(r < 3 ? (cc < 3 ? Rc(r, cc) : pc(r)) : (cc < 3 ? 0.0 : 1.0));
       em.push_back(row);
     }
     m["ego_matrix"] = em;
@@ -424,7 +449,8 @@ void carla(const Drive& d, const LogOptions& o, const Schedule& s, RawLog& log) 
     log.files.emplace_back(route + "/measurements/" + num + ".json", m.dump(1) + "\n");
     char rnum[32];
     std::snprintf(rnum, sizeof rnum, "%06lld", static_cast<long long>(kCarlaFrame0 + static_cast<std::int64_t>(i)));
-    log.images.push_back({s.images[i], std::llround(t * 1e9),
+    log.images.push_back({s.images[i],
+                          std::llround(t * 1e9),
                           {route + "/rgb/" + num + ".png", "recorder/images/" + std::string(rnum) + ".png"}});
 
     // Recorder frame: FrameStart, (EventAdd of the hero once), FrameCounter, Position, FrameEnd.
@@ -453,8 +479,8 @@ void carla(const Drive& d, const LogOptions& o, const Schedule& s, RawLog& log) 
     put(pos, static_cast<std::uint16_t>(1));
     put(pos, kHero);
     const Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(x.R));  // dgkit -> CARLA: (r, -p, -y)
-    for (double v : {pc.x() * 100, pc.y() * 100, pc.z() * 100, rpy.x() * kRad2Deg, -rpy.y() * kRad2Deg,
-                     -rpy.z() * kRad2Deg})
+    for (double v :
+         {pc.x() * 100, pc.y() * 100, pc.z() * 100, rpy.x() * kRad2Deg, -rpy.y() * kRad2Deg, -rpy.z() * kRad2Deg})
       put(pos, static_cast<float>(v));
     packet(rec, 6, pos);
     packet(rec, 1, {});

@@ -38,7 +38,7 @@ dgkit_cli_test(NAME align.traj.dataset_onto_itself
 
 dgkit_cli_test(NAME align.broken.no_pairs
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.tum --t-offset 100
-  EXIT 1 STDERR_MATCH "^dgalign: error: no estimate pose of '.*est_sim3.tum' lies within 0\\.01 s of a reference pose .*see --t-offset and --t-max-diff\\)\n$")
+  EXIT 1 STDERR_MATCH "^dgalign: error: no estimate pose of '.*est_sim3.tum' lies within 0\\.01 s of a reference pose .*see t_offset_s and t_max_diff_s\\)\n$")
 
 dgkit_cli_test(NAME align.broken.dataset_sequence
   SETUP "${MAKE_DS}"
@@ -93,15 +93,15 @@ dgkit_cli_test(NAME align.map.json_dry_run_windows
 dgkit_cli_test(NAME align.map.already_aligned_writes_nothing
   SETUP "${MAKE_OXDS}${KEEP}"
   COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} && cmp before.json ds/dataset.json && test ! -e ds/poses"
-  STDOUT_MATCH "synthetic_0 +[0-9]+ +0\\.0[0-9]+ .*\nstatus: already aligned: the mean distance to the nearest road improves by less than --min-gain 0\\.01 m on every sequence: nothing to correct, no pose set written\n$")
+  STDOUT_MATCH "synthetic_0 +[0-9]+ +0\\.0[0-9]+ .*\nstatus: already aligned: the mean distance to the nearest road improves by less than min_gain_m = 0\\.01 m on every sequence: nothing to correct, no pose set written\n$")
 
 # Refusals exit 1 and leave the dataset byte for byte; the chain then exits 7 only if so.
 dgkit_cli_test(NAME align.map.refused_beyond_limits
   SETUP "${MAKE_OXDS}${PERTURB}${KEEP}"
   COMMAND sh -c "${DGA} map --dataset ds --map ${OXF} --max-shift 2 || cmp before.json ds/dataset.json && test ! -e ds/poses && exit 7"
   EXIT 7
-  STDOUT_MATCH "  refused: beyond limits: the correction moves a pose by [0-9.]+ m \\(--max-shift 2\\.0+ m\\)\nstatus: refused: "
-  STDERR_MATCH "^dgalign: error: refused, dataset unchanged: sequence 'synthetic_0': beyond limits: the correction moves a pose by [0-9.]+ m \\(--max-shift 2\\.0+ m\\)\n$")
+  STDOUT_MATCH "  refused: beyond limits: the correction moves a pose by [0-9.]+ m \\(max_shift_m = 2\\.0+ m\\)\nstatus: refused: "
+  STDERR_MATCH "^dgalign: error: refused, dataset unchanged: sequence 'synthetic_0': beyond limits: the correction moves a pose by [0-9.]+ m \\(max_shift_m = 2\\.0+ m\\)\n$")
 
 dgkit_cli_test(NAME align.map.refused_not_converged
   SETUP "${MAKE_OXDS}execute_process(COMMAND /usr/bin/python3 @SRC@/tests/cli/perturb_dataset.py @WORK@/ds 0 0 25)\n${KEEP}"

@@ -34,7 +34,7 @@ dgkit_cli_test(NAME kitti.missing_image_is_qa
 dgkit_cli_test(NAME kitti.strict_turns_qa_into_error
   SETUP "${KCOPY}file(REMOVE ${KDRIVE}/image_02/data/0000000007.png)"
   COMMAND ${DGC} kitti ${KDRIVE} -o ds --strict
-  EXIT 1 STDERR_MATCH "^dgconvert: error: 2 QA finding\\(s\\) with --strict; first: 2011_09_26_drive_0000_sync: missing_image")
+  EXIT 1 STDERR_MATCH "^dgconvert: error: 2 QA finding\\(s\\) with strict = true; first: 2011_09_26_drive_0000_sync: missing_image")
 
 dgkit_cli_test(NAME kitti.count_mismatch
   SETUP "${KCOPY}file(STRINGS ${KDRIVE}/oxts/timestamps.txt ts)\nlist(SUBLIST ts 0 150 ts)\nlist(JOIN ts \"\\n\" ts)\nfile(WRITE ${KDRIVE}/oxts/timestamps.txt \"\${ts}\\n\")"

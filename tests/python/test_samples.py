@@ -290,3 +290,30 @@ def test_packed_crop_set_gives_the_png_sets_arrays(data, copy_dataset):
     with pytest.raises(dgkit.DataError, match=r"\.dgcrops'.*record 0 \(frame 0\): CRC-32 mismatch"):
         for i in range(len(broken)):
             broken[i]
+
+
+def test_history_is_the_past_speed_and_heading_change(data):
+    """history_points=P: the speeds and heading changes at t - history_s * k / P, against np.interp
+    of frames.csv (the dataset has no gaps; times before a sequence's first frame take its state)."""
+    s = dgkit.Samples(data.ds, history_points=4, history_s=1.0)
+    plain = dgkit.Samples(data.ds)
+    assert "history" not in plain[0] and "history" not in plain.batch([0])
+    by_seq = {}
+    for r in data.rows:
+        by_seq.setdefault(r["sequence"], []).append(r)
+    for i in (0, 7, 40, 95):
+        got = s[i]["history"]
+        assert got.shape == (8,) and got.dtype == np.float32
+        rows = by_seq[s[i]["sequence"]]
+        t = np.array([int(r["t_ns"]) for r in rows], dtype=np.int64)
+        v = np.array([float(r["speed"]) for r in rows])
+        yaw = np.unwrap(np.array([float(r["yaw"]) for r in rows]))
+        j = [int(r["index"]) for r in rows].index(s[i]["index"])
+        lag_ns = np.array([250_000_000 * k for k in range(1, 5)])
+        then = ((t[j] - lag_ns) - t[0]) * 1e-9
+        tt = (t - t[0]) * 1e-9
+        np.testing.assert_allclose(got[:4], np.interp(then, tt, v), rtol=0, atol=1e-5)
+        np.testing.assert_allclose(got[4:], yaw[j] - np.interp(then, tt, yaw), rtol=0, atol=1e-5)
+        assert np.array_equal(s.batch([i])["history"][0], got)
+    with pytest.raises(dgkit.UsageError):
+        dgkit.Samples(data.ds, history_points=-1)

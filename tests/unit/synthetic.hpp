@@ -60,8 +60,7 @@ inline std::function<State(double)> circle(double v, double r) {
 
 inline std::filesystem::path temp_dir(const std::string& tag) {
   std::random_device rd;
-  const auto p = std::filesystem::temp_directory_path() /
-                 ("dgkit-test-" + tag + "-" + std::to_string(rd()));
+  const auto p = std::filesystem::temp_directory_path() / ("dgkit-test-" + tag + "-" + std::to_string(rd()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

@@ -297,7 +297,7 @@ TEST(AlignEvaluate, EndToEndSim3) {
   EXPECT_LT(r.ape.trans_stats.max, 1e-9);
   EXPECT_LT(r.rpe.trans_stats.max, 1e-9);
   o.assoc.t_offset_s = 100.0;
-  EXPECT_NE(error_of([&] { evaluate(ref, est, o); }).find("see --t-offset"), std::string::npos);
+  EXPECT_NE(error_of([&] { evaluate(ref, est, o); }).find("see t_offset_s"), std::string::npos);
   o.n_align = -1;
   EXPECT_THROW(evaluate(ref, est, o), UsageError);
 }
@@ -321,8 +321,7 @@ TEST(AlignRead, TumErrorsNameFileAndLine) {
   EXPECT_EQ(err("# c\n0 0 0 0 0 0 0 1\n1 0 0 0 0 0 1\n"),
             "file 'e.tum' line 3: expected 8 values 't x y z qx qy qz qw' (TUM), got 7");
   EXPECT_EQ(err("0 0 0 abc 0 0 0 1\n"), "file 'e.tum' line 1: z: expected a number, got 'abc'");
-  EXPECT_EQ(err("0 0 0 0 0 0 0 1\n1 nan 0 0 0 0 0 1\n"),
-            "file 'e.tum' line 2: x: expected a finite number, got 'nan'");
+  EXPECT_EQ(err("0 0 0 0 0 0 0 1\n1 nan 0 0 0 0 0 1\n"), "file 'e.tum' line 2: x: expected a finite number, got 'nan'");
   EXPECT_EQ(err("0 0 0 0 0 0 0 2\n"),
             "file 'e.tum' line 1: quaternion (qx qy qz qw) has norm 2, expected 1 (within 0.01)");
   EXPECT_EQ(err("0 0 0 0 0 0 0 0\n"),
@@ -376,7 +375,8 @@ TEST(AlignRead, SecondsParsing) {
   EXPECT_EQ(ns, 1'000'000);
   ASSERT_TRUE(parse_seconds_ns("1.0000000004", ns));  // >9 digits: via double, rounded
   EXPECT_EQ(ns, 1'000'000'000);
-  for (const char* bad : {"", "nan", "inf", "1.2.3", "-", "1e30", "abc"}) EXPECT_FALSE(parse_seconds_ns(bad, ns)) << bad;
+  for (const char* bad : {"", "nan", "inf", "1.2.3", "-", "1e30", "abc"})
+    EXPECT_FALSE(parse_seconds_ns(bad, ns)) << bad;
 }
 
 TEST(AlignOptions, ChecksNameTheField) {

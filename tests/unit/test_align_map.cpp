@@ -86,7 +86,8 @@ Sequence drive(const std::vector<Eigen::Vector2d>& corners, const std::string& n
   return s;
 }
 
-const std::vector<Eigen::Vector2d> kRoute = {{0, 0}, {300, 0}, {300, 200}, {100, 200}, {100, 500}, {500, 500}, {500, 300}};
+const std::vector<Eigen::Vector2d> kRoute = {{0, 0},     {300, 0},   {300, 200}, {100, 200},
+                                             {100, 500}, {500, 500}, {500, 300}};
 
 // Moves every pose: rotation by deg about pivot, then offset(s) with s the path length.
 void perturb(Sequence& s, double deg, Eigen::Vector2d pivot, const std::function<Eigen::Vector2d(double)>& offset) {
@@ -132,7 +133,7 @@ TEST(AlignMap, DistanceIsExactOnTheGrid) {
   MapAlignOptions o;
   const MapTarget t(g, o, {-300, -300}, {900, 900});
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(3, 40, 0), Eigen::Vector3d(150, 131.25, 0),
-                                  Eigen::Vector3d(-7, -9, 0), Eigen::Vector3d(601.5, 333, 0)})
+                                   Eigen::Vector3d(-7, -9, 0), Eigen::Vector3d(601.5, 333, 0)})
     EXPECT_NEAR(t.distance(p.head<2>()), grid_distance(p), 1e-4) << p.transpose();
   const std::vector<Eigen::Vector3d> ps = {{0, 10, 0}, {1, 20, 0}, {2, 30, 0}, {4, 40, 0}};
   const DistanceStats s = t.stats(ps);
@@ -160,7 +161,7 @@ TEST(AlignMap, OffsetAndRotatedTrackPulledBack2d) {
   EXPECT_LT(err / static_cast<double>(truth.frames.size()), 0.2);
   const double yaw = std::atan2(f.sequence.transform.rotation(1, 0), f.sequence.transform.rotation(0, 0));
   EXPECT_NEAR(yaw * 180 / kPi, -2.0, 0.05);
-  EXPECT_DOUBLE_EQ(f.positions[10].z(), 0.5);  // 2d leaves z alone
+  EXPECT_DOUBLE_EQ(f.positions[10].z(), 0.5);                                // 2d leaves z alone
   EXPECT_NEAR(f.max_shift_m, 3.0 + 2 * std::sin(1 * kPi / 180) * 354, 1.0);  // farthest pose ~354 m from the pivot
 }
 
@@ -326,7 +327,7 @@ TEST(AlignMapDataset, PoseSetRoundTripsAndValidates) {
 
   add_pose_set(root, "icp", "dgalign map", map_details_json(r, o, "grid", "0"), r.corrected);
   EXPECT_EQ(read_file(root / kFramesName), frames_before);  // the original poses stay
-  const Dataset again = read_dataset(root);                  // validates, pose set included
+  const Dataset again = read_dataset(root);                 // validates, pose set included
   ASSERT_EQ(again.manifest.pose_sets.size(), 1u);
   const PoseSetInfo& ps = again.manifest.pose_sets[0];
   EXPECT_EQ(ps.created_by, "dgalign map");
@@ -411,14 +412,15 @@ TEST(AlignMapDataset, BadPoseFilesNameFileAndLine) {
   const auto line3 = good.find('\n', line2) + 1;
   std::string row = good.substr(line2, line3 - line2);
   const auto replace_row = [&](const std::string& r2) { return good.substr(0, line2) + r2 + good.substr(line3); };
-  expect_error("index,t_ns,x\n", "file '" + file + "' line 1: unexpected header; expected '" +
-                                     good.substr(0, good.find('\n')) + "'");
+  expect_error("index,t_ns,x\n",
+               "file '" + file + "' line 1: unexpected header; expected '" + good.substr(0, good.find('\n')) + "'");
   expect_error(replace_row("0,1000000000,1,2\n"), "file '" + file + "' line 2: expected 15 fields, found 4");
   {
     std::string r2 = row;
     r2.replace(0, r2.find(',', 2), "0,1000000001");  // index 0, wrong time
-    expect_error(replace_row(r2), "file '" + file +
-                                      "' line 2: column 't_ns': 1000000001 differs from frame 0's time 1000000000 in frames.csv");
+    expect_error(
+        replace_row(r2),
+        "file '" + file + "' line 2: column 't_ns': 1000000001 differs from frame 0's time 1000000000 in frames.csv");
   }
   {
     std::string r2 = row;

@@ -31,9 +31,9 @@ TEST(Camera, ResizedTakesTheExactSize) {
   const CameraIntrinsics r = camera().resized(400, 200);
   EXPECT_EQ(r.width, 400);
   EXPECT_EQ(r.height, 200);
-  EXPECT_DOUBLE_EQ(r.fx, 312.5);                 // 1000 * 400 / 1280
-  EXPECT_DOUBLE_EQ(r.fy, 187.5);                 // 900 * 200 / 960
-  EXPECT_DOUBLE_EQ(r.cx, 199.5);                 // 640 * 0.3125 - 0.5
+  EXPECT_DOUBLE_EQ(r.fx, 312.5);                    // 1000 * 400 / 1280
+  EXPECT_DOUBLE_EQ(r.fy, 187.5);                    // 900 * 200 / 960
+  EXPECT_DOUBLE_EQ(r.cx, 199.5);                    // 640 * 0.3125 - 0.5
   EXPECT_DOUBLE_EQ(r.cy, 480.0 * 200 / 960 - 0.5);  // 99.5
 }
 

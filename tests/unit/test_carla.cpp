@@ -56,7 +56,9 @@ Eigen::Quaterniond expected_q(const CarlaPose& c) {
 struct Writer {
   std::string b;
   template <typename T>
-  void put(T v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+  void put(T v) {
+    b.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
   void fstring(const std::string& s) {
     put<std::uint16_t>(static_cast<std::uint16_t>(s.size()));
     b += s;
@@ -285,8 +287,10 @@ TEST(Carla, MeasurementFolderRoundTripJsonAndGzip) {
   for (int i = 0; i < 40; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "%04d.json", i);
-    if (i % 2) write_gz(route / "measurements" / (std::string(name) + ".gz"), measurement(i, 20.0, true));
-    else write_file_atomic(route / "measurements" / name, measurement(i, 20.0, true));
+    if (i % 2)
+      write_gz(route / "measurements" / (std::string(name) + ".gz"), measurement(i, 20.0, true));
+    else
+      write_file_atomic(route / "measurements" / name, measurement(i, 20.0, true));
   }
   CarlaOptions o;
   o.georef = kGeoref;
@@ -337,7 +341,8 @@ TEST(Carla, MeasurementKeysMissingAndNan) {
 }
 
 TEST(Carla, XodrGeoreference) {
-  const GeoPoint g = read_xodr_georeference(fs::path(DGKIT_SOURCE_DIR) / "tests" / "fixtures" / "carla" / "Town01.xodr");
+  const GeoPoint g =
+      read_xodr_georeference(fs::path(DGKIT_SOURCE_DIR) / "tests" / "fixtures" / "carla" / "Town01.xodr");
   EXPECT_DOUBLE_EQ(g.lat, 49.0);
   EXPECT_DOUBLE_EQ(g.lon, 8.0);
 }

@@ -97,9 +97,9 @@ TEST(ConvertStages, PoseAtInterpolatesExtrapolatesAndReportsGaps) {
   const PoseTrack tr = track({0, 100'000'000, 200'000'000, 2'000'000'000});
   const PoseReach reach{20'000'000, 500'000'000};  // 20 ms, 0.5 s
   std::vector<QaFinding> qa;
-  EXPECT_DOUBLE_EQ(pose_at(tr, 100'000'000, reach, "s", 1, qa)->p.x(), 1.0);    // a pose's own time
-  EXPECT_NEAR(pose_at(tr, 150'000'000, reach, "s", 2, qa)->p.x(), 1.5, 1e-12);  // between two
-  EXPECT_NEAR(pose_at(tr, -10'000'000, reach, "s", 3, qa)->p.x(), -0.1, 1e-12);  // 10 ms before
+  EXPECT_DOUBLE_EQ(pose_at(tr, 100'000'000, reach, "s", 1, qa)->p.x(), 1.0);       // a pose's own time
+  EXPECT_NEAR(pose_at(tr, 150'000'000, reach, "s", 2, qa)->p.x(), 1.5, 1e-12);     // between two
+  EXPECT_NEAR(pose_at(tr, -10'000'000, reach, "s", 3, qa)->p.x(), -0.1, 1e-12);    // 10 ms before
   EXPECT_NEAR(pose_at(tr, 2'015'000'000, reach, "s", 4, qa)->p.x(), 20.15, 1e-9);  // 15 ms after
   EXPECT_TRUE(qa.empty());
   EXPECT_FALSE(pose_at(tr, 2'030'000'000, reach, "s", 5, qa));  // 30 ms after
@@ -146,9 +146,9 @@ TEST(ConvertStages, ProjectPosesRotatesIntoTheDatasetFrame) {
   s.poses[1].v_local = {0, 1, 0};  // north at the second pose
   const PoseTrack t = project_poses(s, {0, 1}, frame);
   ASSERT_EQ(t.t_ns, (std::vector<std::int64_t>{0, 10}));
-  EXPECT_LT(t.poses[0].p.norm(), 1e-9);           // the origin
-  EXPECT_NEAR(t.poses[1].p.y(), 111.2, 0.1);      // 0.001 deg north
-  EXPECT_NEAR(t.poses[1].v.y(), 1.0, 1e-9);       // the same north at 111 m
+  EXPECT_LT(t.poses[0].p.norm(), 1e-9);       // the origin
+  EXPECT_NEAR(t.poses[1].p.y(), 111.2, 0.1);  // 0.001 deg north
+  EXPECT_NEAR(t.poses[1].v.y(), 1.0, 1e-9);   // the same north at 111 m
   EXPECT_NEAR(t.poses[1].v.norm(), 1.0, 1e-12);
 }
 
@@ -176,7 +176,7 @@ TEST(ConvertStages, StrictTurnsAnyFindingIntoOneDataError) {
     check_strict(o, qa);
     ADD_FAILURE() << "expected a DataError";
   } catch (const DataError& e) {
-    EXPECT_STREQ(e.what(), "2 QA finding(s) with --strict; first: s: gap: 0.5 s before record 3");
+    EXPECT_STREQ(e.what(), "2 QA finding(s) with strict = true; first: s: gap: 0.5 s before record 3");
   }
 }
 
@@ -235,7 +235,7 @@ TEST(ConvertStages, DecodingChecksBayerCropAndLut) {
             "sequence 'a': image crop 0,0,10,0: expected X,Y,W,H with X, Y >= 0 and W, H > 0");
   s.decode.crop_w = 0;
   s.decode.lut = "/no/such/lut.bin";
-  EXPECT_NO_THROW((void)prepare_decoding({s}, false));  // references: no LUT applied
+  EXPECT_NO_THROW((void)prepare_decoding({s}, false));         // references: no LUT applied
   EXPECT_THROW((void)prepare_decoding({s}, true), DataError);  // no camera model: no native size
   EXPECT_EQ(bayer_code("GBRG"), cv::COLOR_BayerGR2BGR);
   EXPECT_EQ(bayer_code("gbrg"), -1);

@@ -91,8 +91,8 @@ TEST(Dataset, PandasReadsFramesCsvWithoutDgkit) {
       "assert len(d) == 12 and (d['env'] == 'sunny').all()\n"
       "print(repr(float(d['x'][11])))\n";
   std::ofstream(root / "check.py") << script;
-  const std::string cmd = "/usr/bin/python3 " + (root / "check.py").string() + " " +
-                          (root / kFramesName).string() + " > " + (root / "out.txt").string();
+  const std::string cmd = "/usr/bin/python3 " + (root / "check.py").string() + " " + (root / kFramesName).string() +
+                          " > " + (root / "out.txt").string();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "python3-pandas must be installed (scripts/install-deps.sh)";
   const std::string out = read_file(root / "out.txt");
   EXPECT_EQ(std::stod(out), seqs[0].frames[11].p.x());
@@ -107,16 +107,20 @@ TEST(Dataset, ValidationNamesFileAndLine) {
     EXPECT_NE(error_of(root).find(expected), std::string::npos) << error_of(root);
     fs::remove_all(root);
   };
-  check("time", [](auto& s) { s[0].frames[4].t_ns = s[0].frames[3].t_ns; },
-        "frames.csv' line 6: column 't_ns': time does not increase within sequence 'a'");
-  check("index", [](auto& s) { s[0].frames[2].index = 7; },
-        "line 4: column 'index': expected 2 (contiguous from 0), got 7");
-  check("nan", [](auto& s) { s[0].frames[1].p.y() = std::nan(""); },
-        "line 3: column 'y': expected a finite number, got 'nan'");
-  check("degrees", [](auto& s) { s[0].frames[1].yaw = 90.0; },
-        "line 3: column 'yaw': angle outside [-pi, pi] (radians expected)");
-  check("latlon", [](auto& s) { s[0].frames[5].geo.lat = 123.0; },
-        "line 7: columns 'lat'/'lon': outside WGS84 range");
+  check(
+      "time", [](auto& s) { s[0].frames[4].t_ns = s[0].frames[3].t_ns; },
+      "frames.csv' line 6: column 't_ns': time does not increase within sequence 'a'");
+  check(
+      "index", [](auto& s) { s[0].frames[2].index = 7; },
+      "line 4: column 'index': expected 2 (contiguous from 0), got 7");
+  check(
+      "nan", [](auto& s) { s[0].frames[1].p.y() = std::nan(""); },
+      "line 3: column 'y': expected a finite number, got 'nan'");
+  check(
+      "degrees", [](auto& s) { s[0].frames[1].yaw = 90.0; },
+      "line 3: column 'yaw': angle outside [-pi, pi] (radians expected)");
+  check(
+      "latlon", [](auto& s) { s[0].frames[5].geo.lat = 123.0; }, "line 7: columns 'lat'/'lon': outside WGS84 range");
 }
 
 TEST(Dataset, RejectsPathsLeavingTheDataset) {

@@ -24,7 +24,7 @@ TEST(PlotStages, RangeCoversPointsAndErrorBars) {
   const plot::detail::Range r = plot::detail::range_of(c);
   EXPECT_DOUBLE_EQ(r.x0, 0.98);  // 2 % of the x span each side
   EXPECT_DOUBLE_EQ(r.x1, 2.02);
-  EXPECT_DOUBLE_EQ(r.y0, 0.0);   // y from zero
+  EXPECT_DOUBLE_EQ(r.y0, 0.0);               // y from zero
   EXPECT_DOUBLE_EQ(r.y1, 5.0 + 0.03 * 3.5);  // 3 % of the data's y span above
   c.y_from_zero = false;
   EXPECT_DOUBLE_EQ(plot::detail::range_of(c).y0, 1.5);
@@ -124,7 +124,8 @@ TEST(OverlayStages, TrajectoriesOfTheTruthAndOfEachMode) {
 
   Predictions p;
   p.file = "p.csv";
-  p.samples = {{"s", 1, 0, 0.25, {{1, 2, 0, 0}}}, {"s", 1, 1, 0.75, {{1, 3, 1, 0}, {2, 4, 1, 0}}},
+  p.samples = {{"s", 1, 0, 0.25, {{1, 2, 0, 0}}},
+               {"s", 1, 1, 0.75, {{1, 3, 1, 0}, {2, 4, 1, 0}}},
                {"s", 2, 0, 1, {{1, 9, 9, 0}}}};
   csv.clear();
   const auto t = detail::method_trajectories("M", p, 2, "s", 1, csv);

@@ -68,7 +68,7 @@ TEST(Future, InvalidInsideAGapOnly) {
   EXPECT_TRUE(fut[1].valid);   // frame 20 itself
   EXPECT_FALSE(fut[2].valid);  // inside the gap
   EXPECT_FALSE(fut[3].valid);
-  EXPECT_TRUE(fut[4].valid);   // frame 26 (t = 2.6 s), after the gap
+  EXPECT_TRUE(fut[4].valid);  // frame 26 (t = 2.6 s), after the gap
   EXPECT_NEAR(fut[4].x, 2.4, 1e-9);
   EXPECT_TRUE(fut[5].valid);
   // A larger tolerance interpolates across it.
@@ -113,8 +113,8 @@ std::function<test::State(double)> accelerating(double v0, double a) {
 
 TEST(Future, PastAccelerationIsTheSpeedChangeOverThePastWindow) {
   const Sequence s = test::make_sequence("a", "e", 40, 0.1, accelerating(2.0, 1.5));
-  EXPECT_EQ(past_acceleration(s, 0, 0.5, 0.3), 0.0);            // no past at the first frame
-  EXPECT_NEAR(past_acceleration(s, 2, 0.5, 0.3), 1.5, 1e-9);    // the window shrinks to frame 0
+  EXPECT_EQ(past_acceleration(s, 0, 0.5, 0.3), 0.0);          // no past at the first frame
+  EXPECT_NEAR(past_acceleration(s, 2, 0.5, 0.3), 1.5, 1e-9);  // the window shrinks to frame 0
   EXPECT_NEAR(past_acceleration(s, 20, 0.5, 0.3), 1.5, 1e-9);
   EXPECT_NEAR(past_acceleration(s, 20, 0.25, 0.3), 1.5, 1e-9);  // between frames: interpolated
   // Only the past counts: a speed that is constant up to frame 20 and then rises gives 0 there.
@@ -127,4 +127,47 @@ TEST(Future, PastAccelerationIsTheSpeedChangeOverThePastWindow) {
   for (std::size_t i = 10; i < gap.frames.size(); ++i) gap.frames[i].t_ns += 2'000'000'000;
   EXPECT_NEAR(past_acceleration(gap, 12, 0.5, 0.3), (gap.frames[12].speed - gap.frames[10].speed) / 0.2, 1e-9);
   EXPECT_EQ(past_acceleration(gap, 10, 0.5, 0.3), 0.0);
+}
+
+// past_motion: the speeds and heading changes at t - window * k / P, interpolated between
+// frames, clamped at the sequence start and at a gap; heading changes wrap across ±pi.
+TEST(Future, PastMotionGivesPastSpeedsAndHeadingChanges) {
+  // Speed 2 + 1.5 t along a counter-clockwise circle of radius 20 (yaw rate v / r): the heading
+  // change over a lag is the arc length driven in it over r.
+  const auto spiral = [](double t) {
+    const double v = 2.0 + 1.5 * t, s = 2.0 * t + 0.75 * t * t, a = s / 20.0;
+    return test::State{20.0 * std::sin(a), 20.0 * (1 - std::cos(a)), a, v * std::cos(a), v * std::sin(a)};
+  };
+  const Sequence s = test::make_sequence("a", "e", 60, 0.1, spiral);
+  float v[4], turn[4];
+  past_motion(s, 40, 1.0, 4, 0.3, v, turn);  // t = 4 s; lags 0.25, 0.5, 0.75, 1 s (0.25 s: between frames)
+  for (int k = 1; k <= 4; ++k) {
+    const double then = 4.0 - 0.25 * k;
+    EXPECT_NEAR(v[k - 1], 2.0 + 1.5 * then, 1e-5) << k;
+    const double arc = (2.0 * 4.0 + 0.75 * 16.0) - (2.0 * then + 0.75 * then * then);
+    EXPECT_NEAR(turn[k - 1], arc / 20.0, 2e-3) << k;  // the yaw is interpolated linearly
+  }
+  // Near the start the first frame stands in for earlier times.
+  past_motion(s, 3, 1.0, 4, 0.3, v, turn);
+  EXPECT_NEAR(v[0], 2.0 + 1.5 * 0.05, 1e-5);
+  EXPECT_FLOAT_EQ(v[2], 2.0f);
+  EXPECT_FLOAT_EQ(v[3], 2.0f);
+  EXPECT_NEAR(turn[3], (2.0 * 0.3 + 0.75 * 0.09) / 20.0, 1e-6);
+  // Across a gap longer than max_gap_s: the frame after the gap stands in.
+  Sequence gap = test::make_sequence("c", "e", 30, 0.1, test::straight(5.0, 0.0));
+  for (std::size_t i = 10; i < gap.frames.size(); ++i) {
+    gap.frames[i].t_ns += 2'000'000'000;
+    gap.frames[i].speed = 7.0;
+  }
+  gap.frames[10].speed = 3.0;
+  past_motion(gap, 12, 0.4, 4, 0.3, v, turn);  // lags 0.1 .. 0.4 s: frames 11, 10, then before the gap
+  EXPECT_FLOAT_EQ(v[0], 7.0f);
+  EXPECT_FLOAT_EQ(v[1], 3.0f);
+  EXPECT_FLOAT_EQ(v[2], 3.0f);
+  EXPECT_FLOAT_EQ(v[3], 3.0f);
+  // Driving through yaw = ±pi: the change is small, not 2 pi.
+  Sequence west = test::make_sequence("d", "e", 20, 0.1, test::circle(5.0, 10.0));
+  for (auto& f : west.frames) f.yaw = wrap_angle(f.yaw + std::numbers::pi - 0.3);
+  past_motion(west, 15, 1.0, 2, 0.3, v, turn);
+  EXPECT_NEAR(turn[1], 5.0 * 1.0 / 10.0, 1e-6);
 }

@@ -10,8 +10,7 @@ using namespace dgkit;
 using namespace dgkit::convert;
 
 namespace {
-const std::string kDrive =
-    std::string(DGKIT_SAMPLES_DIR) + "/kitti/2011_09_26/2011_09_26_drive_0000_sync";
+const std::string kDrive = std::string(DGKIT_SAMPLES_DIR) + "/kitti/2011_09_26/2011_09_26_drive_0000_sync";
 std::string line_with(std::size_t field, const std::string& value) {
   std::string s;
   for (std::size_t i = 0; i < 30; ++i) s += (i == field ? value : std::to_string(i + 1)) + " ";

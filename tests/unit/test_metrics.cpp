@@ -19,8 +19,7 @@ namespace {
 Dataset two_domains() {
   Dataset ds;
   ds.sequences.push_back(test::make_sequence("a", "sunny", 40, 0.1, test::straight(2.0, 0.0)));
-  ds.sequences.push_back(
-      test::make_sequence("b", "rain", 40, 0.1, test::straight(4.0, std::numbers::pi / 2, 5, 5)));
+  ds.sequences.push_back(test::make_sequence("b", "rain", 40, 0.1, test::straight(4.0, std::numbers::pi / 2, 5, 5)));
   for (const auto& s : ds.sequences) ds.manifest.sequences.push_back(s.info);
   return ds;
 }
@@ -39,10 +38,10 @@ TEST(Metrics, AdeFdeByHand) {
   const Dataset ds = two_domains();
   const Predictions p = from_csv(
       "sequence,index,t,x,y,mode,prob\n"
-      "a,0,1.5,3.3,0.4,0,1\n"   // truth (3, 0): error (0.3, 0.4) -> 0.5
-      "a,0,3.0,6.0,-1.0,0,1\n"  // truth (6, 0): error (0, -1) -> 1
-      "b,2,3.0,11,2,0,1\n"      // truth (12, 0): error (-1, 2) -> sqrt 5
-      "b,30,3.0,12,0,0,1\n"     // 3 s after frame 30 is past the end (3.9 s): skipped
+      "a,0,1.5,3.3,0.4,0,1\n"       // truth (3, 0): error (0.3, 0.4) -> 0.5
+      "a,0,3.0,6.0,-1.0,0,1\n"      // truth (6, 0): error (0, -1) -> 1
+      "b,2,3.0,11,2,0,1\n"          // truth (12, 0): error (-1, 2) -> sqrt 5
+      "b,30,3.0,12,0,0,1\n"         // 3 s after frame 30 is past the end (3.9 s): skipped
       "a,5,0.1875,0.375,0,1,0.7\n"  // most probable mode: exact
       "a,5,0.1875,9,9,0,0.3\n");
   EvalOptions o;
@@ -72,8 +71,7 @@ TEST(Metrics, LongitudinalLateralFollowTheTrueHeadingAtEachPoint) {
   Predictions p;
   p.file = "mem";
   PredictionSample smp{"c", 0, 0, 1.0, {}};
-  for (double t : {1.125, 2.25})
-    smp.points.push_back({t, rad * std::sin(w * t) + 1.0, rad * (1 - std::cos(w * t)), 0});
+  for (double t : {1.125, 2.25}) smp.points.push_back({t, rad * std::sin(w * t) + 1.0, rad * (1 - std::cos(w * t)), 0});
   p.samples.push_back(smp);
   EvalOptions o;
   o.future.points = 8;  // query times k * 3/8: 1.125 and 2.25 among them
@@ -98,8 +96,7 @@ TEST(Metrics, ConstantVelocityBaseline) {
   c.sequences.push_back(test::make_sequence("c", "e", 100, 0.05, test::circle(v, rad)));
   const EvalReport rc = evaluate(c, predict_constant_velocity(c, {}), {});
   double ade = 0;
-  for (double t : query_times({}))
-    ade += std::hypot(v * t - rad * std::sin(w * t), rad * (1 - std::cos(w * t))) / 16;
+  for (double t : query_times({})) ade += std::hypot(v * t - rad * std::sin(w * t), rad * (1 - std::cos(w * t))) / 16;
   EXPECT_NEAR(rc.all.ade, ade, 3e-3);
   EXPECT_NEAR(rc.all.fde, std::hypot(v * 3 - rad * std::sin(w * 3), rad * (1 - std::cos(w * 3))), 3e-3);
 }
@@ -112,7 +109,7 @@ TEST(Metrics, PredictionErrorsCarryLineNumbers) {
   } catch (const DataError& e) {
     EXPECT_EQ(e.line(), 3);
   }
-  EXPECT_THROW(from_csv("sequence,index,t,x,y,mode\n"), DataError);  // mode without prob
+  EXPECT_THROW(from_csv("sequence,index,t,x,y,mode\n"), DataError);        // mode without prob
   EXPECT_THROW(from_csv("sequence,index,t,x,y\na,0,0,1,1\n"), DataError);  // t must be > 0
   EXPECT_THROW(from_csv("sequence,index,t,x,y,mode,prob\na,0,3,1,1,0,0.5\na,0,1.5,1,1,0,0.6\n"),
                DataError);  // prob changes within a mode
@@ -134,7 +131,7 @@ TEST(Metrics, MultiModalByHand) {
   EvalReport r = evaluate(ds, p, o);
   ASSERT_EQ(r.all.scored, 1);
   EXPECT_EQ(r.all.k, 3);
-  EXPECT_DOUBLE_EQ(r.all.ade, 1.0);     // most probable mode (0)
+  EXPECT_DOUBLE_EQ(r.all.ade, 1.0);  // most probable mode (0)
   EXPECT_DOUBLE_EQ(r.all.fde, 1.0);
   EXPECT_DOUBLE_EQ(r.all.minfde, 0.5);  // mode 2
   EXPECT_DOUBLE_EQ(r.all.minade, 1.5);  // argoverse: ADE of the min-FDE mode (2)
@@ -300,7 +297,7 @@ TEST(MetricsAudit, MissThresholdAndBrierOfACertainMode) {
   EvalOptions o;
   o.miss_threshold_m = 0.4;
   EvalReport r = evaluate(ds, p, o);
-  EXPECT_DOUBLE_EQ(r.all.miss_rate, 1.0);          // 0.5 > 0.4
+  EXPECT_DOUBLE_EQ(r.all.miss_rate, 1.0);           // 0.5 > 0.4
   EXPECT_DOUBLE_EQ(r.all.brier_minfde, 0.5 + 0.0);  // (1 − 1)²
   EXPECT_DOUBLE_EQ(r.all.minade, 0.5);
   o.miss_threshold_m = 0.5;

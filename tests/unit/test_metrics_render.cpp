@@ -85,8 +85,9 @@ TEST(AdeReport, CsvWithAndWithoutIntervals) {
   r.groups.at("rain").ade = NAN;
   EvalOptions eo;
   const std::string csv = ade_csv(r, eo);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "group,ade,fde,long_err,lat_err,scored,skipped,minade,minfde,miss_rate,"
-                                          "brier_minfde,k");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "group,ade,fde,long_err,lat_err,scored,skipped,minade,minfde,miss_rate,"
+            "brier_minfde,k");
   EXPECT_NE(csv.find("\nall,1.5,3,0.5,0.25,3,2,1.5,3,0,3,1\n"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\nenv=rain,,4,"), std::string::npos) << csv;  // not finite: empty
   eo.bootstrap = 10;

@@ -60,10 +60,10 @@ TEST(EvaluateStages, PlacePredictionsSortsByDatasetOrderAndKeepsModesTogether) {
   const Placed placed = place_predictions(ds, p);
   ASSERT_EQ(placed.frames(), 3u);
   EXPECT_EQ(placed.starts, (std::vector<std::size_t>{0, 1, 3, 4}));
-  EXPECT_EQ(placed.entries[0].frame, 1);                // b/1 first: b is sequence 0
-  EXPECT_EQ(placed.entries[1].s, &p.samples[1]);        // b/5, file order kept within the frame
+  EXPECT_EQ(placed.entries[0].frame, 1);          // b/1 first: b is sequence 0
+  EXPECT_EQ(placed.entries[1].s, &p.samples[1]);  // b/5, file order kept within the frame
   EXPECT_EQ(placed.entries[2].s, &p.samples[2]);
-  EXPECT_EQ(placed.entries[3].seq, 2u);                 // c
+  EXPECT_EQ(placed.entries[3].seq, 2u);  // c
 }
 
 TEST(EvaluateStages, PlacePredictionsNamesTheBadLine) {

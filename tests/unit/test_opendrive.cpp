@@ -93,7 +93,8 @@ const char* kRoadTemplate = R"(<?xml version="1.0"?>
 </OpenDRIVE>
 )";
 
-std::string road_with(const std::string& geometry, const std::string& width = R"(<width sOffset="0" a="3" b="0" c="0" d="0"/>)") {
+std::string road_with(const std::string& geometry,
+                      const std::string& width = R"(<width sOffset="0" a="3" b="0" c="0" d="0"/>)") {
   std::string s = kRoadTemplate;
   s.replace(s.find("GEOMETRY"), 8, geometry);
   s.replace(s.find("WIDTH"), 5, width);
@@ -135,8 +136,11 @@ TEST(OpenDriveGeometry, ArcCentreEndAndHeading) {
 }
 
 TEST(OpenDriveGeometry, SpiralEndMatchesFresnelClosedForm) {
-  struct Case { double k0, k1, L; };
-  for (const Case c : {Case{0.0, 0.1, 20.0}, Case{0.02, -0.04, 30.0}, Case{-0.01, 0.08, 45.0}, Case{0.05, 0.05 + 1e-3, 10.0}}) {
+  struct Case {
+    double k0, k1, L;
+  };
+  for (const Case c :
+       {Case{0.0, 0.1, 20.0}, Case{0.02, -0.04, 30.0}, Case{-0.01, 0.08, 45.0}, Case{0.05, 0.05 + 1e-3, 10.0}}) {
     auto g = geometry(PlanGeometry::Kind::kSpiral, 0, 0, 0, c.L);
     g.curv_start = c.k0, g.curv_end = c.k1;
     const auto p = opendrive::evaluate(g, c.L);
@@ -328,7 +332,9 @@ TEST(OpenDrive, Town01ParsesAndCarriesTheLeaderboardRoute) {
   EXPECT_FALSE(g.stats.file_frame);
   // Leaderboard 1.0 devtest route 0 (Town01), CARLA x, y (left-handed: file y = -CARLA y) and
   // yaw (deg, clockwise), from ../shared/data/carla/leaderboard1.0_routes_devtest.xml.
-  struct Wp { double x, y, yaw; };
+  struct Wp {
+    double x, y, yaw;
+  };
   const Wp route[] = {{338.7027893066406, 226.75003051757812, 269.9790954589844},
                       {321.98931884765625, 194.67242431640625, 179.83230590820312},
                       {283.6903991699219, 194.78451538085938, 179.83230590820312},
@@ -378,9 +384,13 @@ TEST(OpenDrive, MalformedFilesNameTheElement) {
   EXPECT_NE(m.find("no line, arc, spiral, poly3 or paramPoly3"), std::string::npos) << m;
   m = msg("arc.xodr", road_with(R"(<geometry s="0" x="0" y="0" hdg="0" length="5"><arc/></geometry>)"));
   EXPECT_NE(m.find("<arc> without curvature"), std::string::npos) << m;
-  m = msg("prange.xodr", road_with(R"(<geometry s="0" x="0" y="0" hdg="0" length="5"><paramPoly3 aU="0" bU="1" cU="0" dU="0" aV="0" bV="0" cV="0" dV="0" pRange="metres"/></geometry>)"));
+  m = msg(
+      "prange.xodr",
+      road_with(
+          R"(<geometry s="0" x="0" y="0" hdg="0" length="5"><paramPoly3 aU="0" bU="1" cU="0" dU="0" aV="0" bV="0" cV="0" dV="0" pRange="metres"/></geometry>)"));
   EXPECT_NE(m.find("pRange=\"metres\": expected arcLength or normalized"), std::string::npos) << m;
-  m = msg("width.xodr", road_with(std::string(line).replace(line.find("HDG"), 3, "0"), R"(<width sOffset="0" a="3" b="0" c="0"/>)"));
+  m = msg("width.xodr",
+          road_with(std::string(line).replace(line.find("HDG"), 3, "0"), R"(<width sOffset="0" a="3" b="0" c="0"/>)"));
   EXPECT_NE(m.find("road 5: laneSection 1: lane -1: width: <width> without d"), std::string::npos) << m;
   m = msg("nowidth.xodr", road_with(std::string(line).replace(line.find("HDG"), 3, "0"), ""));
   EXPECT_NE(m.find("lane -1: driving lane without <width>"), std::string::npos) << m;
@@ -392,8 +402,11 @@ TEST(OpenDrive, MalformedFilesNameTheElement) {
   EXPECT_NE(m.find("not an OpenDRIVE file"), std::string::npos) << m;
   m = msg("georef.xodr", R"(<OpenDRIVE><header><geoReference>+proj=nonsense</geoReference></header></OpenDRIVE>)");
   EXPECT_NE(m.find("<geoReference>"), std::string::npos) << m;
-  m = msg("link.xodr", road_with(std::string(line).replace(line.find("HDG"), 3, "0")).replace(
-                           road_with("").find("<planView>"), 0, R"(<link><successor elementType="road" elementId="9" contactPoint="middle"/></link>)"));
-  EXPECT_NE(m.find("road 5: successor: <successor> contactPoint=\"middle\": expected start or end"), std::string::npos) << m;
+  m = msg("link.xodr",
+          road_with(std::string(line).replace(line.find("HDG"), 3, "0"))
+              .replace(road_with("").find("<planView>"), 0,
+                       R"(<link><successor elementType="road" elementId="9" contactPoint="middle"/></link>)"));
+  EXPECT_NE(m.find("road 5: successor: <successor> contactPoint=\"middle\": expected start or end"), std::string::npos)
+      << m;
   EXPECT_NE(message_of(kFixtures / "nonexistent.xodr").find("no such map file"), std::string::npos);
 }

@@ -26,9 +26,8 @@ constexpr std::int64_t kT0 = ((15243LL * 24 + 11) * 60 + 2) * 60 * 1'000'000'000
 std::string stamp(std::int64_t ns) {
   const std::int64_t s = ns / 1'000'000'000, frac = ns % 1'000'000'000;
   char buf[64];
-  std::snprintf(buf, sizeof buf, "2011-09-26 %02lld:%02lld:%02lld.%09lld",
-                static_cast<long long>((s / 3600) % 24), static_cast<long long>((s / 60) % 60),
-                static_cast<long long>(s % 60), static_cast<long long>(frac));
+  std::snprintf(buf, sizeof buf, "2011-09-26 %02lld:%02lld:%02lld.%09lld", static_cast<long long>((s / 3600) % 24),
+                static_cast<long long>((s / 60) % 60), static_cast<long long>(s % 60), static_cast<long long>(frac));
   return buf;
 }
 
@@ -69,8 +68,8 @@ fs::path write_drive(const fs::path& root, int n, std::int64_t image_offset_ns) 
     std::snprintf(name, sizeof name, "%010d", i);
     std::ofstream pk(drive / "oxts" / "data" / (std::string(name) + ".txt"));
     pk.precision(17);
-    pk << g.lat << " " << g.lon << " " << g.alt << " " << rpy.x() << " " << rpy.y() << " "
-       << rpy.z() << " " << v.y() << " " << v.x() << " 10 0 " << v.z();
+    pk << g.lat << " " << g.lon << " " << g.alt << " " << rpy.x() << " " << rpy.y() << " " << rpy.z() << " " << v.y()
+       << " " << v.x() << " 10 0 " << v.z();
     for (int k = 11; k < 30; ++k) pk << " 0";
     pk << " \n";
     ots << stamp(kT0 + i * 100'000'000LL) << "\n";
@@ -99,8 +98,8 @@ TEST(Pipeline, KnownTrajectoryComesBackThroughRawKittiFiles) {
   const fs::path root = test::temp_dir("roundtrip");
   // Images 50 ms after each packet: every frame pose is interpolated between two packets.
   const fs::path drive = write_drive(root, 40, 50'000'000);
-  const auto summary = convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", small(),
-                                        R"({"options":{}})");
+  const auto summary =
+      convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", small(), R"({"options":{}})");
   EXPECT_EQ(summary.frames, 39);  // the last image is 50 ms past the last packet: dropped
   ASSERT_EQ(summary.qa.size(), 1u);
   EXPECT_EQ(summary.qa[0].kind, "no_pose");
@@ -112,8 +111,8 @@ TEST(Pipeline, KnownTrajectoryComesBackThroughRawKittiFiles) {
     const double t = static_cast<double>(f.t_ns - kT0) * 1e-9;
     const Truth tr = truth(t);
     max_pos = std::max(max_pos, (f.p - Eigen::Vector3d(tr.state.x, tr.state.y, tr.z)).norm());
-    max_ang = std::max({max_ang, std::abs(wrap_angle(f.yaw - tr.state.yaw)),
-                        std::abs(f.roll - 0.01), std::abs(f.pitch + 0.02)});
+    max_ang = std::max(
+        {max_ang, std::abs(wrap_angle(f.yaw - tr.state.yaw)), std::abs(f.roll - 0.01), std::abs(f.pitch + 0.02)});
     EXPECT_NEAR(f.speed, std::hypot(10.0, 0.5), 1e-5);  // linear blend of a turning vector
   }
   EXPECT_LT(max_pos, 1e-3);  // chord of a 500 m circle over 0.1 s: 0.25 mm
@@ -162,8 +161,7 @@ TEST(Pipeline, FindingsQuotingBinaryBytesAreStoredEscaped) {
 TEST(Pipeline, ExtrapolatesOnlyWithinTolerance) {
   const fs::path root = test::temp_dir("extrap");
   const fs::path drive = write_drive(root, 10, 15'000'000);  // last image 15 ms past the last packet
-  const auto s = convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", small(),
-                                  R"({"options":{}})");
+  const auto s = convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", small(), R"({"options":{}})");
   EXPECT_EQ(s.frames, 10);
   EXPECT_TRUE(s.qa.empty());
   const Dataset ds = read_dataset(root / "ds");
@@ -184,13 +182,13 @@ TEST(Pipeline, RerunIsByteIdenticalAndOtherOptionsAreRefused) {
   EXPECT_EQ(again.images_reused, 8);
   EXPECT_EQ(read_file(root / "ds" / kManifestName), m1);
   EXPECT_EQ(read_file(root / "ds" / kFramesName), f1);
-  EXPECT_THROW(convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", small(),
-                                R"({"options":{"width":17}})"),
-               UsageError);
+  EXPECT_THROW(
+      convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", small(), R"({"options":{"width":17}})"),
+      UsageError);
   ConvertOptions ow = small();
   ow.overwrite = true;
-  const auto replaced = convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", ow,
-                                         R"({"options":{"width":17}})");
+  const auto replaced =
+      convert::convert({KittiReader({}).read(drive)}, "kitti", root / "ds", ow, R"({"options":{"width":17}})");
   EXPECT_EQ(replaced.images_written, 8);
   fs::remove_all(root);
 }
@@ -218,8 +216,9 @@ TEST(Pipeline, StreamQaDropsOnlyTheBadStampOfAJump) {
   EXPECT_EQ(kept, (std::vector<std::size_t>{0, 1, 3, 4, 5, 7}));
   ASSERT_EQ(qa.size(), 2u);
   EXPECT_EQ(qa[0].index, 3);
-  EXPECT_EQ(qa[0].detail, "poses record 3 at 10000 ns is out of order (after record 2 at 100 ns and "
-                          "before record 4 at 200 ns); dropped");
+  EXPECT_EQ(qa[0].detail,
+            "poses record 3 at 10000 ns is out of order (after record 2 at 100 ns and "
+            "before record 4 at 200 ns); dropped");
   EXPECT_EQ(qa[1].index, 7);
   EXPECT_EQ(qa[1].kind, "non_monotonic_time");
 }

@@ -51,10 +51,10 @@ TEST(Pose, ClosedFormMatchesAxisAngleProduct) {
   for (double r : {-2.0, 0.1, 1.3})
     for (double p : {-0.7, 0.0, 0.4})
       for (double y : {-3.0, 0.5, 2.9}) {
-        const Eigen::Matrix3d ref = (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) *
-                                     Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()) *
-                                     Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
-                                        .toRotationMatrix();
+        const Eigen::Matrix3d ref =
+            (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()) *
+             Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
+                .toRotationMatrix();
         EXPECT_TRUE(quat_from_rpy(r, p, y).toRotationMatrix().isApprox(ref, 1e-14));
       }
 }

@@ -50,9 +50,15 @@ TEST(RasterMap, SmallFileEdgesAndOneway) {
   EXPECT_EQ(count_edges(g, 9, 8), 1u);
   // widths: lanes=2 -> 6.5 m, width=5.5, service default 4
   for (const auto& w : g.ways) {
-    if (w.osm_id == 100) { EXPECT_DOUBLE_EQ(w.width_m, 2 * kLaneWidth); }
-    if (w.osm_id == 101) { EXPECT_DOUBLE_EQ(w.width_m, 5.5); }
-    if (w.osm_id == 102) { EXPECT_DOUBLE_EQ(w.width_m, default_width(RoadClass::kService)); }
+    if (w.osm_id == 100) {
+      EXPECT_DOUBLE_EQ(w.width_m, 2 * kLaneWidth);
+    }
+    if (w.osm_id == 101) {
+      EXPECT_DOUBLE_EQ(w.width_m, 5.5);
+    }
+    if (w.osm_id == 102) {
+      EXPECT_DOUBLE_EQ(w.width_m, default_width(RoadClass::kService));
+    }
   }
 }
 
@@ -93,8 +99,9 @@ TEST(RasterMap, OxfordCutExtract) {
 }
 
 TEST(RasterMap, JosmFileParses) {
-  const RoadGraph g = read_osm(std::string(DGKIT_SOURCE_DIR) + "/tests/fixtures/osm/lanelet2_mapping_example_karlsruhe.osm.bz2",
-                               LocalFrame(FrameKind::kEnuWgs84, {49.0, 8.42, 0.0}));
+  const RoadGraph g =
+      read_osm(std::string(DGKIT_SOURCE_DIR) + "/tests/fixtures/osm/lanelet2_mapping_example_karlsruhe.osm.bz2",
+               LocalFrame(FrameKind::kEnuWgs84, {49.0, 8.42, 0.0}));
   EXPECT_GT(g.stats.nodes, 1000);
   EXPECT_GT(g.stats.ways, 100);
   EXPECT_EQ(g.stats.highway_ways, 0);
@@ -116,7 +123,8 @@ TEST(RasterMap, MissingNodeIsCountedOrStrictError) {
     FAIL() << "no error";
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("missing_node.osm"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("way 20 references node 99, which is not in the file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("way 20 references node 99, which is not in the file"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -29,9 +29,12 @@ std::vector<double> reference(const std::vector<Vec2>& poly, int w, int h, int s
         const Vec2 p = poly[i], q = poly[(i + 1) % poly.size()];
         // inside: orient * cross(q - p, X - p) >= 0, linear in x on this line: a x + b >= 0
         const double a = -orient * (q.y - p.y), b = orient * ((q.x - p.x) * (y - p.y) + (q.y - p.y) * p.x);
-        if (a > 0) lo = std::max(lo, -b / a);
-        else if (a < 0) hi = std::min(hi, -b / a);
-        else if (b < 0) hi = lo - 1;  // parallel and outside
+        if (a > 0)
+          lo = std::max(lo, -b / a);
+        else if (a < 0)
+          hi = std::min(hi, -b / a);
+        else if (b < 0)
+          hi = lo - 1;  // parallel and outside
       }
       for (int u = 0; u < w; ++u) {
         const double o = std::min(hi, u + 1.0) - std::max(lo, static_cast<double>(u));
@@ -45,8 +48,10 @@ std::vector<std::uint8_t> draw(const std::vector<std::vector<Vec2>>& polys, int 
   Coverage c;
   c.reset(w, h, s);
   for (const auto& p : polys) {
-    if (p.size() == 3) c.fill_triangle(p[0], p[1], p[2]);
-    else c.fill_convex(p.data(), static_cast<int>(p.size()));
+    if (p.size() == 3)
+      c.fill_triangle(p[0], p[1], p[2]);
+    else
+      c.fill_convex(p.data(), static_cast<int>(p.size()));
   }
   std::vector<std::uint8_t> plane(static_cast<std::size_t>(w) * h, 7);
   c.to_8bit(plane.data());

@@ -74,8 +74,8 @@ TEST(RasterCrop, RouteAheadAndDeterministicPng) {
   EXPECT_EQ(a.at(150, 102, 2), 255);
   EXPECT_EQ(a.at(150, 95, 2), 0);
   EXPECT_EQ(a.at(150, 104, 2), 0);
-  EXPECT_EQ(a.at(50, 100, 2), 0);  // behind the ego
-  EXPECT_EQ(a.at(350, 100, 2), 0); // past the route's end
+  EXPECT_EQ(a.at(50, 100, 2), 0);   // behind the ego
+  EXPECT_EQ(a.at(350, 100, 2), 0);  // past the route's end
   Rasterizer r2(scene, CropOptions{});
   r2.render({0, 0, 0}, route, b);
   EXPECT_EQ(encode_png(a), encode_png(b));

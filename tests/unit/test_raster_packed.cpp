@@ -70,7 +70,8 @@ struct PackedFixture : ::testing::Test {
         if (!packs.count(image)) packs.emplace(image, read_pack_index(root / image));
         const auto& p = packs.at(image);
         for (std::size_t r = 0; r < p.records.size(); ++r)
-          if (p.records[r].frame == std::stoll(line.substr(c1 + 1, c2 - c1 - 1))) out[key] = read_pack_crop(p, r).pixels;
+          if (p.records[r].frame == std::stoll(line.substr(c1 + 1, c2 - c1 - 1)))
+            out[key] = read_pack_crop(p, r).pixels;
       } else {
         cv::Mat bgr = cv::imread((root / image).string(), cv::IMREAD_COLOR), rgb;
         cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);

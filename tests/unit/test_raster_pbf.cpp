@@ -60,7 +60,7 @@ TEST(RasterMapPbf, SmallFileAndOxfordGiveTheSameGraphAsXml) {
   const auto dir = test::temp_dir("raster-pbf");
   const LocalFrame frame(FrameKind::kEnuWgs84, {51.7600, -1.2620, 0.0});
   for (const std::string& src : {std::string(DGKIT_SOURCE_DIR) + "/tests/fixtures/osm/small.osm",
-                                std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2"}) {
+                                 std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2"}) {
     SCOPED_TRACE(src);
     const auto pbf = to_pbf(src, dir / (fs::path(src).stem().stem().string() + ".osm.pbf"));
     ASSERT_GT(fs::file_size(pbf), 0u);

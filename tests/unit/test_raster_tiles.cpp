@@ -37,8 +37,8 @@ void expect_same_crops(const Scene& whole, const Scene& tiled, const std::vector
     rt.render(p, {}, b);
     for (int ch = 0; ch < 2; ++ch) {
       int u = -1, v = -1;
-      EXPECT_LE(max_diff(a, b, ch, u, v), 1) << (ch ? "edges" : "road") << " at pose " << p.x << "," << p.y << ","
-                                             << p.yaw << " pixel " << u << "," << v;
+      EXPECT_LE(max_diff(a, b, ch, u, v), 1)
+          << (ch ? "edges" : "road") << " at pose " << p.x << "," << p.y << "," << p.yaw << " pixel " << u << "," << v;
     }
   }
 }

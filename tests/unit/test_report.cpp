@@ -43,7 +43,7 @@ void expect_colour(const std::array<int, 3>& got, const std::array<int, 3>& want
 
 TEST(Plot, NiceTicksAreOneTwoFiveSteps) {
   EXPECT_EQ(plot::nice_ticks(0, 3.2), (std::vector<double>{0, 1, 2, 3, 4}));  // raw step 0.53 -> 1
-  const auto t = plot::nice_ticks(0, 1);                                        // raw 0.167 -> 0.2
+  const auto t = plot::nice_ticks(0, 1);                                      // raw 0.167 -> 0.2
   ASSERT_EQ(t.size(), 6u);
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(t[i], 0.2 * static_cast<double>(i), 1e-12);
   EXPECT_EQ(plot::nice_ticks(-3, 7, 5), (std::vector<double>{-4, -2, 0, 2, 4, 6, 8}));
@@ -132,7 +132,7 @@ TEST(Diagnose, DescribeByHand) {
   EXPECT_EQ(d.n, 4);
   EXPECT_DOUBLE_EQ(d.mean, 2.5);
   EXPECT_DOUBLE_EQ(d.p50, 2.5);
-  EXPECT_NEAR(d.p5, 1.15, 1e-12);   // position 0.05·3 = 0.15 between 1 and 2
+  EXPECT_NEAR(d.p5, 1.15, 1e-12);  // position 0.05·3 = 0.15 between 1 and 2
   EXPECT_NEAR(d.p95, 3.85, 1e-12);
   EXPECT_EQ(d.hist, (std::vector<std::int64_t>{0, 1, 1, 1, 1}));
   EXPECT_EQ(describe({}, 1.0).n, 0);
@@ -152,8 +152,10 @@ TEST(Diagnose, StraightDriveCircleImagesAndCrops) {
     for (const auto& f : seq.frames) {
       if (f.index % 10 != 0) continue;
       cv::Mat m(8, 8, CV_8UC3, cv::Scalar::all(0));
-      if (seq.info.env == "road") m.setTo(cv::Scalar::all((f.index / 10) % 2 == 0 ? 100 : 200));
-      else m.colRange(0, 4).setTo(cv::Scalar::all(255));
+      if (seq.info.env == "road")
+        m.setTo(cv::Scalar::all((f.index / 10) % 2 == 0 ? 100 : 200));
+      else
+        m.colRange(0, 4).setTo(cv::Scalar::all(255));
       fs::create_directories((root / f.image).parent_path());
       cv::imwrite((root / f.image).string(), m);
     }
@@ -275,8 +277,10 @@ TEST(Report, Base64HtmlTableAndConfigDiscovery) {
   const std::string h = render_table(t, "html");
   EXPECT_NE(h.find("<table class=\"compare\" id=\"compare-ade\">"), std::string::npos) << h;
   EXPECT_NE(h.find("<th>robotcar&dagger;</th>"), std::string::npos) << h;
-  EXPECT_NE(h.find("<tr><th>ours</th><td class=\"best\" data-value=\"1.2\"><b>1.200 [1.000, 1.400]</b></td><td>&ndash;</td></tr>"),
-            std::string::npos) << h;
+  EXPECT_NE(h.find("<tr><th>ours</th><td class=\"best\" data-value=\"1.2\"><b>1.200 [1.000, "
+                   "1.400]</b></td><td>&ndash;</td></tr>"),
+            std::string::npos)
+      << h;
 
   const fs::path dir = test::temp_dir("cfg");
   fs::create_directories(dir / "run/pred");

@@ -51,10 +51,10 @@ Eigen::Matrix4d se3(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
 
 struct RunSpec {
   double seconds = 6.0;
-  std::int64_t ins_period_us = 20000;   // 50 Hz
-  std::int64_t vo_period_us = 62500;    // 16 Hz
-  std::int64_t cam_offset_us = 31250;   // images half-way between VO poses
-  int image_w = 0, image_h = 0;         // 0: no image files (reference-mode tests)
+  std::int64_t ins_period_us = 20000;  // 50 Hz
+  std::int64_t vo_period_us = 62500;   // 16 Hz
+  std::int64_t cam_offset_us = 31250;  // images half-way between VO poses
+  int image_w = 0, image_h = 0;        // 0: no image files (reference-mode tests)
 };
 
 // Writes a run folder <root>/2014-12-09-13-41-02 with the truth trajectory.
@@ -64,15 +64,16 @@ fs::path write_run(const fs::path& root, const RunSpec& spec) {
   fs::create_directories(run / "vo");
   fs::create_directories(run / "stereo" / "centre");
   const LocalFrame frame(FrameKind::kEnuWgs84, kOrigin);
-  const Eigen::Matrix4d G_veh_ins_sdk =
-      read_robotcar_extrinsics(robotcar_default_extrinsics() / "ins.txt");
-  const Eigen::Matrix4d G_veh_ins = se3(kFlip * G_veh_ins_sdk.topLeftCorner<3, 3>() * kFlip,
-                                        kFlip * G_veh_ins_sdk.topRightCorner<3, 1>());
+  const Eigen::Matrix4d G_veh_ins_sdk = read_robotcar_extrinsics(robotcar_default_extrinsics() / "ins.txt");
+  const Eigen::Matrix4d G_veh_ins =
+      se3(kFlip * G_veh_ins_sdk.topLeftCorner<3, 3>() * kFlip, kFlip * G_veh_ins_sdk.topRightCorner<3, 1>());
   const auto T_veh = [](double t) {
     const Truth tr = truth(t);
     return se3(tr.q.toRotationMatrix(), tr.p);
   };
-  const auto n_of = [&](std::int64_t period) { return static_cast<int>(spec.seconds * 1e6 / static_cast<double>(period)) + 1; };
+  const auto n_of = [&](std::int64_t period) {
+    return static_cast<int>(spec.seconds * 1e6 / static_cast<double>(period)) + 1;
+  };
 
   std::ofstream ins(run / "gps" / "ins.csv");
   ins << "timestamp,ins_status,latitude,longitude,altitude,northing,easting,down,utm_zone,"
@@ -85,10 +86,10 @@ fs::path write_run(const fs::path& root, const RunSpec& spec) {
     const Eigen::Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(Et * T_ins.topLeftCorner<3, 3>()));
     const Eigen::Vector3d v = Et * truth(t).v;
     // dgkit (roll, pitch, yaw) = NED (roll, -pitch, pi/2 - yaw)
-    ins << kT0us + i * spec.ins_period_us << ",INS_SOLUTION_GOOD," << num(g.lat) << "," << num(g.lon)
-        << "," << num(g.alt) << ",5735000.0,620000.0,-110.0,30U," << num(v.y()) << "," << num(v.x())
-        << "," << num(-v.z()) << "," << num(rpy.x()) << "," << num(-rpy.y()) << ","
-        << num(wrap_angle(std::numbers::pi / 2 - rpy.z())) << "\n";
+    ins << kT0us + i * spec.ins_period_us << ",INS_SOLUTION_GOOD," << num(g.lat) << "," << num(g.lon) << ","
+        << num(g.alt) << ",5735000.0,620000.0,-110.0,30U," << num(v.y()) << "," << num(v.x()) << "," << num(-v.z())
+        << "," << num(rpy.x()) << "," << num(-rpy.y()) << "," << num(wrap_angle(std::numbers::pi / 2 - rpy.z()))
+        << "\n";
   }
   std::ofstream vo(run / "vo" / "vo.csv");
   vo << "source_timestamp,destination_timestamp,x,y,z,roll,pitch,yaw\n";
@@ -99,9 +100,8 @@ fs::path write_run(const fs::path& root, const RunSpec& spec) {
     const Eigen::Matrix3d R = kFlip * rel.topLeftCorner<3, 3>() * kFlip;
     const Eigen::Vector3d p = kFlip * rel.topRightCorner<3, 1>();
     const Eigen::Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(R));
-    vo << kT0us + (i + 1) * spec.vo_period_us << "," << kT0us + i * spec.vo_period_us << "," << num(p.x())
-       << "," << num(p.y()) << "," << num(p.z()) << "," << num(rpy.x()) << "," << num(rpy.y()) << ","
-       << num(rpy.z()) << "\n";
+    vo << kT0us + (i + 1) * spec.vo_period_us << "," << kT0us + i * spec.vo_period_us << "," << num(p.x()) << ","
+       << num(p.y()) << "," << num(p.z()) << "," << num(rpy.x()) << "," << num(rpy.y()) << "," << num(rpy.z()) << "\n";
   }
   std::ofstream cam(run / "stereo.timestamps");
   for (int i = 0; i + 1 < n_of(spec.vo_period_us); ++i) {
@@ -116,9 +116,7 @@ fs::path write_run(const fs::path& root, const RunSpec& spec) {
   return run;
 }
 
-double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return a.angularDistance(b);
-}
+double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.angularDistance(b); }
 
 struct RoundTrip {
   double max_pos = 0, max_ang = 0, max_vel = 0;
@@ -156,14 +154,14 @@ TEST(RobotCar, NedAttitudeToEnuMatchesTheMatrixProduct) {
   // R_enu_ned (x east <- east component ...) and the body flip FRD <-> FLU.
   Eigen::Matrix3d enu_from_ned;
   enu_from_ned << 0, 1, 0, 1, 0, 0, 0, 0, -1;
-  for (const auto& rpy : {Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(-0.4, 0.3, 2.9),
-                          Eigen::Vector3d(0.0, 0.0, -1.7)}) {
+  for (const auto& rpy :
+       {Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(-0.4, 0.3, 2.9), Eigen::Vector3d(0.0, 0.0, -1.7)}) {
     const Eigen::Matrix3d R_ned = quat_from_rpy(rpy.x(), rpy.y(), rpy.z()).toRotationMatrix();
     const Eigen::Matrix3d expected = enu_from_ned * R_ned * kFlip;
     EXPECT_LT((enu_from_ned_rpy(rpy.x(), rpy.y(), rpy.z()).toRotationMatrix() - expected).norm(), 1e-12);
   }
   // NED yaw is clockwise from north; dgkit yaw is counter-clockwise from east.
-  EXPECT_NEAR(rpy_from_quat(enu_from_ned_rpy(0, 0, 0)).z(), std::numbers::pi / 2, 1e-12);  // north
+  EXPECT_NEAR(rpy_from_quat(enu_from_ned_rpy(0, 0, 0)).z(), std::numbers::pi / 2, 1e-12);    // north
   EXPECT_NEAR(rpy_from_quat(enu_from_ned_rpy(0, 0, std::numbers::pi / 2)).z(), 0.0, 1e-12);  // east
   EXPECT_NEAR(rpy_from_quat(enu_from_ned_rpy(0, 0, 0.25)).z(), std::numbers::pi / 2 - 0.25, 1e-12);
   // NED pitch up (nose up) is dgkit pitch negative (dgkit: positive = nose down).
@@ -240,8 +238,7 @@ TEST(RobotCar, InsStatusMissingChunkAndZeroPaddedStamps) {
   for (const auto& q : s.qa) kinds.push_back(q.kind + ": " + q.detail);
   ASSERT_EQ(s.qa.size(), 2u) << ::testing::PrintToString(kinds);
   EXPECT_EQ(s.qa[0].kind, "ins_status");
-  EXPECT_NE(s.qa[0].detail.find("lines 12-14 (3 rows): INS_ALIGNMENT_COMPLETE"), std::string::npos)
-      << s.qa[0].detail;
+  EXPECT_NE(s.qa[0].detail.find("lines 12-14 (3 rows): INS_ALIGNMENT_COMPLETE"), std::string::npos) << s.qa[0].detail;
   EXPECT_EQ(s.qa[1].kind, "missing_chunk");
   EXPECT_EQ(s.qa[1].index, 2);
   EXPECT_EQ(s.images.size(), 56u);  // 96 stamps, chunk 2 held 40 of them
@@ -278,8 +275,7 @@ TEST(RobotCar, OutOfOrderInsRowIsReportedInEveryPoseMode) {
     ConvertOptions co;
     co.origin = kOrigin;
     co.images = "reference";
-    const auto summary =
-        dgkit::convert::convert(std::move(seqs), "robotcar", root / "ds", co, R"({"options":{}})");
+    const auto summary = dgkit::convert::convert(std::move(seqs), "robotcar", root / "ds", co, R"({"options":{}})");
     std::int64_t order_findings = 0;
     for (const auto& q : summary.qa) order_findings += q.kind == "non_monotonic_time";
     EXPECT_EQ(order_findings, 1);
@@ -335,8 +331,9 @@ TEST(RobotCar, PoseModeNamesAndOptionsCheck) {
   RobotCarOptions o;
   EXPECT_EQ(o.check(), "");
   o.camera = "stereo_centre";
-  EXPECT_EQ(o.check(), "camera = 'stereo_centre': unknown RobotCar camera; expected stereo/centre, stereo/left, "
-                       "stereo/right, mono_left, mono_right or mono_rear");
+  EXPECT_EQ(o.check(),
+            "camera = 'stereo_centre': unknown RobotCar camera; expected stereo/centre, stereo/left, "
+            "stereo/right, mono_left, mono_right or mono_rear");
   o.camera = "mono_rear";
   o.crop = std::array<int, 4>{0, 200, 1024, 900};
   EXPECT_EQ(o.check(), "crop = 0,200,1024,900: does not fit the 1024x1024 mono_rear image");
@@ -456,9 +453,7 @@ TEST(ImageDecode, CropAndLutAdjustTheCamera) {
   const fs::path root = test::temp_dir("crop");
   const int w = 40, h = 32;
   CameraModel cam;
-  const cv::Mat out = convert_one(root, mosaic("GBRG", w, h),
-                                  dec("GBRG", {4, 6, 30, 20}), 30,
-                                  20, &cam);
+  const cv::Mat out = convert_one(root, mosaic("GBRG", w, h), dec("GBRG", {4, 6, 30, 20}), 30, 20, &cam);
   EXPECT_LE(max_colour_error(out, w, h, 4, 6), 1);
   EXPECT_DOUBLE_EQ(cam.cx, (w - 1) / 2.0 - 4);
   EXPECT_DOUBLE_EQ(cam.cy, (h - 1) / 2.0 - 6);
@@ -477,8 +472,6 @@ TEST(ImageDecode, CropAndLutAdjustTheCamera) {
   EXPECT_LE(max_colour_error(mirrored, w, h, 0, 0, true), 1);
   // A LUT of the wrong size is a data error naming the file.
   write_file_atomic(lf, std::string(16, '\0'));
-  EXPECT_THROW(convert_one(root, mosaic("GBRG", w, h), dec("GBRG", {0, 0, 0, 0}, lf),
-                           8, 8),
-               DataError);
+  EXPECT_THROW(convert_one(root, mosaic("GBRG", w, h), dec("GBRG", {0, 0, 0, 0}, lf), 8, 8), DataError);
   fs::remove_all(root);
 }

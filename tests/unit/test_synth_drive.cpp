@@ -52,7 +52,8 @@ rasterize::RoadGraph grid() {
       if (k + 1 < n)
         for (int s = 1; s < sub; ++s) {
           const double f = (k + static_cast<double>(s) / sub) * block;
-          w.nodes.push_back(g.add_node(horizontal ? rasterize::Vec2{f, line * block} : rasterize::Vec2{line * block, f}));
+          w.nodes.push_back(
+              g.add_node(horizontal ? rasterize::Vec2{f, line * block} : rasterize::Vec2{line * block, f}));
         }
     }
     g.add_way(std::move(w));
@@ -171,7 +172,8 @@ Dataset convert_with(std::vector<convert::SourceSequence> seqs, const std::strin
   return read_dataset(out);
 }
 
-fs::path generate_into(const fs::path& dir, const Drive& d, const LogOptions& o, const std::string& recipe = "{\"t\":1}") {
+fs::path generate_into(const fs::path& dir, const Drive& d, const LogOptions& o,
+                       const std::string& recipe = "{\"t\":1}") {
   const GenerateSummary s = generate(d, o, dir, flat_fn(), recipe, false);
   EXPECT_FALSE(s.up_to_date);
   return dir;
@@ -200,7 +202,8 @@ TEST(SynthDrive, BicycleModelKinematics) {
     // direction the mean heading.
     const double chord = std::hypot(b.x - a.x, b.y - a.y);
     const double w = a.yaw_rate;
-    ASSERT_NEAR(chord, std::abs(w) > 1e-9 ? 2.0 * a.speed * std::abs(std::sin(0.5 * w * dt) / w) : a.speed * dt, 1e-9) << k;
+    ASSERT_NEAR(chord, std::abs(w) > 1e-9 ? 2.0 * a.speed * std::abs(std::sin(0.5 * w * dt) / w) : a.speed * dt, 1e-9)
+        << k;
     if (chord > 1e-4) {
       ASSERT_NEAR(wrap_angle(std::atan2(b.y - a.y, b.x - a.x) - a.yaw - 0.5 * a.yaw_rate * dt), 0.0, 1e-7);
     }
@@ -220,8 +223,10 @@ TEST(SynthDrive, SlowerInTurnsAndStops) {
   std::size_t stopped_steps = 0;
   for (const auto& s : d.states) {
     if (s.t < 5) continue;
-    if (std::abs(s.yaw_rate) > 0.2) turn += s.speed, ++nt;
-    else if (std::abs(s.yaw_rate) < 0.01 && s.speed > 1.0) straight += s.speed, ++ns;
+    if (std::abs(s.yaw_rate) > 0.2)
+      turn += s.speed, ++nt;
+    else if (std::abs(s.yaw_rate) < 0.01 && s.speed > 1.0)
+      straight += s.speed, ++ns;
     max_lat = std::max(max_lat, std::abs(s.speed * s.yaw_rate));
     if (s.speed < 0.01) ++stopped_steps;
   }
@@ -273,7 +278,8 @@ TEST(SynthDrive, DeterministicFromTheSeed) {
     ASSERT_EQ(a.states[k].yaw, b.states[k].yaw);
   }
   double diff = 0;
-  for (std::size_t k = 0; k < a.states.size(); ++k) diff = std::max(diff, std::hypot(a.states[k].x - c.states[k].x, a.states[k].y - c.states[k].y));
+  for (std::size_t k = 0; k < a.states.size(); ++k)
+    diff = std::max(diff, std::hypot(a.states[k].x - c.states[k].x, a.states[k].y - c.states[k].y));
   EXPECT_GT(diff, 1.0);
 }
 
@@ -376,12 +382,14 @@ TEST(SynthWriters, RobotCarWithNoise) {
   const double sigma3 = std::sqrt(6.0) * std::hypot(n.pos_white_m, n.pos_bias_m);
   convert::RobotCarOptions ro;
   ro.poses = convert::RobotCarPoses::kIns;
-  const Errors ins = compare(convert_with({convert::RobotCarReader(ro).read(tmp / "raw/2014-12-09-13-21-02")}, "robotcar", tmp / "ins"), gt);
+  const Errors ins = compare(
+      convert_with({convert::RobotCarReader(ro).read(tmp / "raw/2014-12-09-13-21-02")}, "robotcar", tmp / "ins"), gt);
   // The INS noise, plus its attitude error moved through the 1-2 m INS lever arm.
   EXPECT_LT(ins.max_pos, 5 * sigma3 + 0.01);
   EXPECT_GT(ins.rms_pos, 0.2 * sigma3);
   ro.poses = convert::RobotCarPoses::kVo;
-  const Errors vo = compare(convert_with({convert::RobotCarReader(ro).read(tmp / "raw/2014-12-09-13-21-02")}, "robotcar", tmp / "vo"), gt);
+  const Errors vo = compare(
+      convert_with({convert::RobotCarReader(ro).read(tmp / "raw/2014-12-09-13-21-02")}, "robotcar", tmp / "vo"), gt);
   // VO drifts: larger than the INS error at the end, bounded by a few percent of the distance.
   double dist = 0;
   for (std::size_t k = 1; k < d.states.size(); ++k)
@@ -400,7 +408,8 @@ TEST(SynthWriters, CarlaMeasurementsAndRecorderRecovered) {
   convert::CarlaOptions co;
   co.georef = convert::read_xodr_georeference(tmp / "raw/dgsynth.xodr");
   EXPECT_NEAR(co.georef.lat, kOrigin.lat, 1e-12);
-  const Dataset m = convert_with({convert::CarlaReader(co).read(tmp / "raw/HardRainSunset_route7")}, "carla", tmp / "m");
+  const Dataset m =
+      convert_with({convert::CarlaReader(co).read(tmp / "raw/HardRainSunset_route7")}, "carla", tmp / "m");
   ASSERT_EQ(m.sequences.at(0).frames.size(), 400u);
   const auto within = [&](const Dataset& ds) {
     // The map frame is at the georeference (altitude 0); with the dataset origin at the
@@ -411,7 +420,8 @@ TEST(SynthWriters, CarlaMeasurementsAndRecorderRecovered) {
   };
   within(m);
   co.image_dir = tmp / "raw/recorder/images";
-  const Dataset r = convert_with({convert::CarlaReader(co).read(tmp / "raw/recorder/HardRainSunset_route7.log")}, "carla", tmp / "r");
+  const Dataset r =
+      convert_with({convert::CarlaReader(co).read(tmp / "raw/recorder/HardRainSunset_route7.log")}, "carla", tmp / "r");
   ASSERT_EQ(r.sequences.at(0).frames.size(), 400u);
   EXPECT_EQ(r.sequences[0].info.env, "dgsynth");  // the recorder's map name
   within(r);
@@ -483,7 +493,8 @@ TEST(SynthWriters, RejectsRatesOffTheIntegrationGrid) {
     make_raw_log(d, o);
     ADD_FAILURE() << "expected a UsageError";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("rate_hz = 15: 15 Hz does not divide the 400 Hz"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rate_hz = 15: 15 Hz does not divide the 400 Hz"), std::string::npos)
+        << e.what();
   }
   o.rate_hz = 10;
   o.frames = 100;  // 9.9 s of a 4 s drive

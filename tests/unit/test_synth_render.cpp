@@ -26,8 +26,8 @@ constexpr double kF = 200.0, kCx = 159.5, kCy = 119.5, kH = 1.5;
 CameraModel test_camera(double cy = kCy) { return {320, 240, kF, kF, kCx, cy}; }
 
 // A two-way road through the given points.
-RoadGraph road(std::vector<Vec2> pts, double width,
-               rasterize::Direction dir = rasterize::Direction::kBoth, int lanes = 0) {
+RoadGraph road(std::vector<Vec2> pts, double width, rasterize::Direction dir = rasterize::Direction::kBoth,
+               int lanes = 0) {
   RoadGraph g;
   rasterize::Way w;
   w.width_m = width;
@@ -51,13 +51,11 @@ WorldOptions no_kerbs() {
 // road far behind the camera.
 constexpr double kLeftEdge = 5.5, kRightEdge = -2.5;  // lateral offsets of the edges (m, left +)
 std::shared_ptr<const World> road_world(bool north = false) {
-  return World::from_parts(north ? road({{-1.5, -200}, {-1.5, 400}}, 8.0)
-                                 : road({{-200, 1.5}, {400, 1.5}}, 8.0),
-                           {}, {}, no_kerbs());
+  return World::from_parts(north ? road({{-1.5, -200}, {-1.5, 400}}, 8.0) : road({{-200, 1.5}, {400, 1.5}}, 8.0), {},
+                           {}, no_kerbs());
 }
 std::shared_ptr<const World> empty_world(std::vector<Area> buildings = {}) {
-  return World::from_parts(road({{-300, -1000}, {-200, -1000}}, 8.0), std::move(buildings), {},
-                           no_kerbs());
+  return World::from_parts(road({{-300, -1000}, {-200, -1000}}, 8.0), std::move(buildings), {}, no_kerbs());
 }
 
 CameraPose level_pose(double pitch_down = 0.0, double yaw = 0.0) {
@@ -200,8 +198,7 @@ TEST(SynthRender, BuildingTopEdgeAtTheProjectedRow) {
   // Without height tags the default height applies.
   WorldOptions o = no_kerbs();
   o.default_building_height_m = 7.5;
-  const auto w = World::from_parts(road({{-300, -1000}, {-200, -1000}}, 8.0),
-                                   {box_building(30, 40, -5, 5)}, {}, o);
+  const auto w = World::from_parts(road({{-300, -1000}, {-200, -1000}}, 8.0), {box_building(30, 40, -5, 5)}, {}, o);
   const cv::Mat img = render(*w, level_pose(), test_camera(), s, 1);
   int first = -1;
   for (int v = 0; v < img.rows && first < 0; ++v)
@@ -268,9 +265,7 @@ TEST(SynthRender, DeterministicForASeedWhateverTheThreads) {
   cv::Mat one;
   tbb::task_arena(1).execute([&] { one = render(*w, level_pose(), cam, s, 11); });
   cv::Mat single;
-  tbb::task_arena(1).execute([&] {
-    single = render(*w, level_pose(), cam, s, 11, RenderOptions{TraceMode::kSingle});
-  });
+  tbb::task_arena(1).execute([&] { single = render(*w, level_pose(), cam, s, 11, RenderOptions{TraceMode::kSingle}); });
   const cv::Mat other = render(*w, level_pose(), cam, s, 12);
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a, one, cv::NORM_INF), 0.0);
@@ -284,7 +279,7 @@ TEST(SynthRender, DeterministicForASeedWhateverTheThreads) {
     EXPECT_LE(changed, static_cast<int>(d.total() / 1000));
     EXPECT_LE(cv::norm(d, cv::NORM_INF), 16.0);
   }
-  EXPECT_GT(cv::norm(a, other, cv::NORM_L1), 0.0);     // the seed drives rain and noise
+  EXPECT_GT(cv::norm(a, other, cv::NORM_L1), 0.0);  // the seed drives rain and noise
 }
 
 TEST(SynthRender, CameraPoseOfTheMount) {
@@ -323,8 +318,7 @@ TEST(SynthRender, LaneMarkingsAlongTheWays) {
   // lines; side road 5..50: dashes at 9..45 (5) and 2 edge lines.
   {
     RoadGraph g;
-    const auto a = g.add_node({0, 0}), b = g.add_node({50, 0}), c = g.add_node({100, 0}),
-               d = g.add_node({50, 50});
+    const auto a = g.add_node({0, 0}), b = g.add_node({50, 0}), c = g.add_node({100, 0}), d = g.add_node({50, 50});
     rasterize::Way w;
     w.width_m = 8.0;
     w.cls = rasterize::RoadClass::kResidential;
@@ -338,8 +332,7 @@ TEST(SynthRender, LaneMarkingsAlongTheWays) {
   // Narrow: none.
   EXPECT_EQ(World::from_parts(road({{0, 0}, {99, 0}}, 4.0), {}, {})->stats().marking_quads, 0u);
   // One-way, three lanes: two dashed dividers.
-  EXPECT_EQ(World::from_parts(road({{0, 0}, {99, 0}}, 9.75, rasterize::Direction::kForward, 3),
-                              {}, {})
+  EXPECT_EQ(World::from_parts(road({{0, 0}, {99, 0}}, 9.75, rasterize::Direction::kForward, 3), {}, {})
                 ->stats()
                 .marking_quads,
             2u + 2u * 11u);
@@ -369,8 +362,7 @@ TEST(SynthRender, OsmAreasOfAHandMadeFile) {
     if (b.osm_id == 200) {
       EXPECT_DOUBLE_EQ(b.height_m, 15.0);
       EXPECT_NEAR(area_of(b.outer),
-                  cv::contourArea(project({{51.76, -1.262}, {51.76, -1.2618}, {51.7602, -1.2618},
-                                           {51.7602, -1.262}})),
+                  cv::contourArea(project({{51.76, -1.262}, {51.76, -1.2618}, {51.7602, -1.2618}, {51.7602, -1.262}})),
                   0.05);  // m^2, float precision
       ++seen;
     } else if (b.osm_id == 201) {
@@ -380,10 +372,10 @@ TEST(SynthRender, OsmAreasOfAHandMadeFile) {
     } else if (b.osm_id == 300) {
       EXPECT_TRUE(b.from_relation);
       ASSERT_EQ(b.holes.size(), 1u);
-      EXPECT_NEAR(area_of(b.holes[0]),
-                  cv::contourArea(project({{51.7612, -1.2627}, {51.7612, -1.2623},
-                                           {51.7614, -1.2623}, {51.7614, -1.2627}})),
-                  0.05);
+      EXPECT_NEAR(
+          area_of(b.holes[0]),
+          cv::contourArea(project({{51.7612, -1.2627}, {51.7612, -1.2623}, {51.7614, -1.2623}, {51.7614, -1.2627}})),
+          0.05);
       ++seen;
     }
   }
@@ -412,9 +404,8 @@ TEST(SynthRender, OxfordSampleAndBrokenFiles) {
   const CameraModel cam = scaled(s.camera, 0.25);
   EXPECT_EQ(cam.width, 320);
   EXPECT_EQ(cam.height, 240);
-  const cv::Mat img = render(*w, camera_pose({a.x, a.y, 0}, std::atan2(b.y - a.y, b.x - a.x), 0, 0,
-                                             s.mount),
-                             cam, s, 3);
+  const cv::Mat img =
+      render(*w, camera_pose({a.x, a.y, 0}, std::atan2(b.y - a.y, b.x - a.x), 0, 0, s.mount), cam, s, 3);
   cv::Scalar m, sd;
   cv::meanStdDev(img, m, sd);
   EXPECT_GT(sd[1], 5.0);
@@ -430,8 +421,7 @@ TEST(SynthRender, OxfordSampleAndBrokenFiles) {
 }
 
 TEST(SynthRender, StylesAndCameras) {
-  for (const char* n : {"robotcar", "kitti", "ClearNoon", "WetCloudySunset",
-                              "HardRainSunset", "HeavyFogMorning"})
+  for (const char* n : {"robotcar", "kitti", "ClearNoon", "WetCloudySunset", "HardRainSunset", "HeavyFogMorning"})
     EXPECT_EQ(style(n).name, n);
   EXPECT_THROW(style("Mars"), UsageError);
   const CameraModel k = style("kitti").camera;

@@ -22,8 +22,7 @@ TEST(Text, DatetimeIsExactToTheNanosecond) {
 TEST(Text, DatetimeRejectsMalformed) {
   std::int64_t ns;
   for (const char* bad : {"2011-09-26 13:02:2x.964", "2011-02-30 00:00:00", "2011-09-26",
-                          "2011-09-26 13:02:25.1234567890", "2011-09-26 13:02:25.", "",
-                          "2011-09-26 24:00:00"})
+                          "2011-09-26 13:02:25.1234567890", "2011-09-26 13:02:25.", "", "2011-09-26 24:00:00"})
     EXPECT_FALSE(text::parse_datetime_ns(bad, ns)) << bad;
 }
 
@@ -77,12 +76,14 @@ TEST(Text, PrintableEscapesBinaryAndKeepsUtf8) {
   EXPECT_EQ(printable("caf\xc3\xa9 \xe2\x89\xa5 1 \xf0\x9f\x9a\x97"), "caf\xc3\xa9 \xe2\x89\xa5 1 \xf0\x9f\x9a\x97");
   EXPECT_EQ(printable(std::string("a\0b", 3)), "a\\x00b");
   EXPECT_EQ(printable("\x1b[31mred\r\x7f"), "\\x1b[31mred\\x0d\\x7f");
-  EXPECT_EQ(printable("5\xfe" "1.75"), "5\\xfe1.75");                  // stray byte
-  EXPECT_EQ(printable("\xc3"), "\\xc3");                              // truncated sequence
-  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");                     // overlong '/'
-  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");            // UTF-16 surrogate
-  EXPECT_EQ(printable("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");   // above U+10FFFF
-  EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");                     // C1 control NEL
+  EXPECT_EQ(printable("5\xfe"
+                      "1.75"),
+            "5\\xfe1.75");                                           // stray byte
+  EXPECT_EQ(printable("\xc3"), "\\xc3");                             // truncated sequence
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");                    // overlong '/'
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");           // UTF-16 surrogate
+  EXPECT_EQ(printable("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");  // above U+10FFFF
+  EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");                    // C1 control NEL
   const std::string messy = "\xff\x01 ok \xe2\x82";
   EXPECT_EQ(printable(printable(messy)), printable(messy));
   EXPECT_TRUE(text::is_printable(printable(messy)));

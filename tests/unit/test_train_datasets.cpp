@@ -25,10 +25,11 @@ const fs::path& dataset_a() {
   return p;
 }
 const fs::path& dataset_b() {
-  static const fs::path p = test::train_dataset_of(
-      "multi-b", {test::make_sequence("a", "sunny", 45, 0.1, test::straight(8.0, -0.2)),
-                  test::make_sequence("c", "fog", 45, 0.1, test::circle(4.0, 15.0))},
-      true);
+  static const fs::path p =
+      test::train_dataset_of("multi-b",
+                             {test::make_sequence("a", "sunny", 45, 0.1, test::straight(8.0, -0.2)),
+                              test::make_sequence("c", "fog", 45, 0.1, test::circle(4.0, 15.0))},
+                             true);
   return p;
 }
 
@@ -91,9 +92,10 @@ TEST(TrainDatasets, SameFolderNamesAreNumberedAndBadListsAreUsageErrors) {
     fs::create_directories(root / sub);
     fs::copy(dataset_a(), root / sub / "ds", fs::copy_options::recursive);
   }
-  const DataSource both(
-      std::vector<std::shared_ptr<const Dataset>>{read(root / "x" / "ds"), read(root / "y" / "ds")}, small());
-  EXPECT_EQ(both.envs(), (std::vector<std::string>{"dataset1/rain", "dataset1/sunny", "dataset2/rain", "dataset2/sunny"}));
+  const DataSource both(std::vector<std::shared_ptr<const Dataset>>{read(root / "x" / "ds"), read(root / "y" / "ds")},
+                        small());
+  EXPECT_EQ(both.envs(),
+            (std::vector<std::string>{"dataset1/rain", "dataset1/sunny", "dataset2/rain", "dataset2/sunny"}));
   EXPECT_THROW(open_datasets({dataset_a(), dataset_a()}, ""), UsageError);  // given twice
   EXPECT_THROW(open_datasets({}, ""), UsageError);
   SourceOptions live = small();

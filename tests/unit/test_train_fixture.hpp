@@ -49,9 +49,10 @@ inline std::filesystem::path train_dataset_of(const std::string& tag, std::vecto
 
 // Two sequences (envs "sunny" and "rain") of n frames at 10 Hz.
 inline std::filesystem::path tiny_train_dataset(const std::string& tag, int n = 50, bool with_routemaps = false) {
-  return train_dataset_of(tag, {make_sequence("a", "sunny", n, 0.1, straight(5.0, 0.3)),
-                                make_sequence("b", "rain", n, 0.1, circle(3.0, 20.0))},
-                          with_routemaps);
+  return train_dataset_of(
+      tag,
+      {make_sequence("a", "sunny", n, 0.1, straight(5.0, 0.3)), make_sequence("b", "rain", n, 0.1, circle(3.0, 20.0))},
+      with_routemaps);
 }
 
 // Small, fast options for tests.

@@ -32,9 +32,8 @@ TEST(FuzzRegressions, TrainConfig) {
 TEST(FuzzRegressions, TrainConfigNumbersMustFit) {
   using dgkit::train::apply_json;
   dgkit::train::TrainOptions o;
-  for (const char* bad : {R"({"batch": 1e300})", R"({"batch": 2.5})", R"({"seed": -1})",
-                          R"({"steps": 1e19})", R"({"encoder_channels": [8, 1e10]})",
-                          R"({"cache_images": 1})"}) {
+  for (const char* bad : {R"({"batch": 1e300})", R"({"batch": 2.5})", R"({"seed": -1})", R"({"steps": 1e19})",
+                          R"({"encoder_channels": [8, 1e10]})", R"({"cache_images": 1})"}) {
     SCOPED_TRACE(bad);
     EXPECT_THROW(apply_json(o, nlohmann::json::parse(bad), "cfg.json"), dgkit::UsageError);
   }

@@ -26,8 +26,9 @@ test::State accel_then_brake(double t) {
 }
 
 const fs::path& kin_dataset() {
-  static const fs::path p = test::train_dataset_of(
-      "kin", {test::make_sequence("a", "sunny", 100, 0.1, accel_then_brake), test::make_sequence("b", "rain", 100, 0.1, accel_then_brake)});
+  static const fs::path p =
+      test::train_dataset_of("kin", {test::make_sequence("a", "sunny", 100, 0.1, accel_then_brake),
+                                     test::make_sequence("b", "rain", 100, 0.1, accel_then_brake)});
   return p;
 }
 
@@ -45,8 +46,8 @@ TEST(TrainKinematics, SamplesCarryCoresPastAcceleration) {
     const auto& ref = src.samples()[std::size_t(b.sample[j])];
     EXPECT_FLOAT_EQ(b.accel[j], float(past_acceleration(ds->sequences[ref.seq], ref.frame, 0.5, 0.3)));
   }
-  EXPECT_NEAR(b.accel[1], 1.5, 1e-4);  // frame 20 (t = 2 s): accelerating
-  EXPECT_NEAR(b.accel[2], -2.0, 1e-4); // frame 45 (t = 4.5 s): braking
+  EXPECT_NEAR(b.accel[1], 1.5, 1e-4);   // frame 20 (t = 2 s): accelerating
+  EXPECT_NEAR(b.accel[2], -2.0, 1e-4);  // frame 45 (t = 4.5 s): braking
 }
 
 // With decoder_base "ca" the untrained model (its output layer starts at zero) predicts
@@ -99,8 +100,10 @@ TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
     const auto p = train::detail::predict_batch(net, o, t);
     const double diff = (p[0] - p[1]).abs().max().item<double>();
     // (identical rows of a batch may differ by float rounding, about 1e-5 m)
-    if (kin == "speed") EXPECT_LT(diff, 1e-4);
-    else EXPECT_GT(diff, 1e-2) << "the acceleration does not reach the encoder";
+    if (kin == "speed")
+      EXPECT_LT(diff, 1e-4);
+    else
+      EXPECT_GT(diff, 1e-2) << "the acceleration does not reach the encoder";
   }
   TrainOptions bad = test::tiny_options("e2e-nt");
   bad.kinematics = "jerk";
@@ -108,4 +111,44 @@ TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
   bad.kinematics = "speed";
   bad.decoder_base = "cx";
   EXPECT_NE(bad.check().find("decoder_base"), std::string::npos);
+}
+
+// kinematics "history": each sample carries core's past_motion (speeds, then heading changes),
+// mirroring flips the heading changes with the image, and the history reaches the encoder.
+TEST(TrainKinematics, HistoryIsCoresPastMotionAndReachesTheEncoder) {
+  TrainOptions o = test::tiny_options("e2e-nt");
+  o.kinematics = "history";
+  o.history_points = 4;
+  o.history_s = 1.0;
+  ASSERT_EQ(o.check(), "");
+  const auto ds = std::make_shared<Dataset>(read_dataset(kin_dataset()));
+  const sample::DataSource src(ds, train::detail::source_options_of(o));
+  sample::Batch b = sample::make_batch(src, {20, 20, 45});
+  ASSERT_EQ(b.history_points, 4);
+  ASSERT_EQ(b.history.size(), 3u * 8u);
+  for (int j = 0; j < b.n; ++j) {
+    const auto& ref = src.samples()[std::size_t(b.sample[j])];
+    float v[4], turn[4];
+    past_motion(ds->sequences[ref.seq], ref.frame, 1.0, 4, o.max_gap_s, v, turn);
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(b.history[std::size_t(j) * 8 + k], v[k]);
+      EXPECT_EQ(b.history[std::size_t(j) * 8 + 4 + k], turn[k]);
+    }
+  }
+  // Frame 45 (t = 4.5 s, braking at 2 m/s² since t = 4 s, when it reached 8 m/s):
+  EXPECT_NEAR(b.history[2 * 8 + 0], 7.5f, 1e-4);   // 7.5 m/s at t = 4.25 s
+  EXPECT_NEAR(b.history[2 * 8 + 3], 7.25f, 1e-4);  // 2 + 1.5 * 3.5 m/s at t = 3.5 s
+  b.history[1 * 8 + 4 + 3] = 0.2f;                 // as if it had turned left 0.2 rad in the last second
+  sample::Batch m = b;
+  sample::mirror_sample(m, 1);
+  EXPECT_EQ(m.history[1 * 8 + 4 + 3], -0.2f);
+  EXPECT_EQ(m.history[1 * 8 + 0], b.history[1 * 8 + 0]);  // speeds unchanged
+  train::detail::Net net(o, 2);
+  net->eval();
+  const auto t = train::detail::to_tensors(b, src.times(), torch::Device(torch::kCPU), o);
+  ASSERT_EQ(t.kin.size(1), 9);
+  const auto p = train::detail::predict_batch(net, o, t);
+  EXPECT_GT((p[0] - p[1]).abs().max().item<double>(), 1e-2) << "the history does not reach the encoder";
+  o.history_points = 0;
+  EXPECT_NE(o.check().find("history_points"), std::string::npos);
 }

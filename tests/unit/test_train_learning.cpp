@@ -127,8 +127,10 @@ TEST(TrainLearning, OursStagesPassTheirGates) {
   std::vector<Sequence> seqs;
   int i = 0;
   for (double v : {3.0, 5.0, 7.0}) {
-    seqs.push_back(test::make_sequence("s" + std::to_string(i), i % 2 ? "rain" : "sunny", 40, 0.1, test::straight(v, 0.0)));
-    seqs.push_back(test::make_sequence("c" + std::to_string(i), i % 2 ? "sunny" : "rain", 40, 0.1, test::circle(v, 25.0)));
+    seqs.push_back(
+        test::make_sequence("s" + std::to_string(i), i % 2 ? "rain" : "sunny", 40, 0.1, test::straight(v, 0.0)));
+    seqs.push_back(
+        test::make_sequence("c" + std::to_string(i), i % 2 ? "sunny" : "rain", 40, 0.1, test::circle(v, 25.0)));
     ++i;
   }
   const auto ds = test::train_dataset_of("learn-ours", seqs);

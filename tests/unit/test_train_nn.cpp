@@ -41,9 +41,7 @@ struct Toy {
     mask = torch::ones({3, 4}, kD);
     mask[2][3] = 0;
   }
-  Tensor risk() {
-    return nn::risk(dec->forward(t, enc->forward(img, v), v), y, head, mask, 5.0, 25.0);
-  }
+  Tensor risk() { return nn::risk(dec->forward(t, enc->forward(img, v), v), y, head, mask, 5.0, 25.0); }
 };
 
 // Checks d f / d p (autograd) against central differences for a few elements of each tensor.
@@ -147,8 +145,8 @@ TEST(TrainNn, Irmv1PenaltyIsNonZeroAndReachesTheEncoder) {
   Toy toy;
   const auto pen = [&] {
     const auto out = toy.dec->forward(toy.t, toy.enc->forward(toy.img, toy.v), toy.v);
-    return nn::irmv1_penalty(
-        [&](const Tensor& w) { return nn::risk(w * out, toy.y, toy.head, toy.mask, 5.0, 25.0); }, kD);
+    return nn::irmv1_penalty([&](const Tensor& w) { return nn::risk(w * out, toy.y, toy.head, toy.mask, 5.0, 25.0); },
+                             kD);
   };
   EXPECT_GT(pen().item<double>(), 1e-8);
   expect_grad_matches_fd(pen, toy.enc->parameters());

@@ -175,7 +175,8 @@ TEST(TrainRun, OursFreezesTheGanDecoderAndCachesLatents) {
   EXPECT_NE(parameters_digest(pre, "enc0."), parameters_digest(res.model, "enc0."));
   // Latents were inferred once and cached under the decoder's hash.
   std::size_t cached = 0;
-  for (const auto& e : fs::directory_iterator(run / "cache")) cached += e.path().filename().string().rfind("latents-", 0) == 0;
+  for (const auto& e : fs::directory_iterator(run / "cache"))
+    cached += e.path().filename().string().rfind("latents-", 0) == 0;
   EXPECT_EQ(cached, 1u);
   // The NIRM penalty is active in finetune with its warm-up.
   std::ifstream in(run / "metrics.jsonl");
@@ -244,7 +245,7 @@ TEST(TrainRun, DivaTrainsEveryTermOfItsObjective) {
     const auto j = nlohmann::json::parse(line);
     if (!j.contains("loss")) continue;  // the final evaluation line
     betas.push_back(j["lambda"]);
-    EXPECT_GT(j["penalty"].get<double>(), 0.0);    // KL
+    EXPECT_GT(j["penalty"].get<double>(), 0.0);  // KL
     EXPECT_GT(j["domain_ce"].get<double>(), 0.0);
     EXPECT_GT(j["recon_nll"].get<double>(), 0.0);
     EXPECT_GT(j["risk"].get<double>(), 0.0);
@@ -331,7 +332,8 @@ TEST(TrainLoader, MirrorFlipsImagesAndTheLateralAxis) {
   mirror_sample(b, 0);
   EXPECT_EQ(b.future, (std::vector<float>{1.0f, -2.0f, 3.0f, 4.0f}));
   EXPECT_EQ(b.heading, (std::vector<float>{-0.1f, 0.2f}));
-  EXPECT_EQ(std::vector<float>(b.images.begin(), b.images.begin() + 6), (std::vector<float>{2, 1, 0, 5, 4, 3}));  // camera R
+  EXPECT_EQ(std::vector<float>(b.images.begin(), b.images.begin() + 6),
+            (std::vector<float>{2, 1, 0, 5, 4, 3}));  // camera R
   EXPECT_EQ(std::vector<float>(b.images.begin() + 18, b.images.begin() + 24),
             (std::vector<float>{21, 22, 23, 18, 19, 20}));  // route R: rows swapped
   mirror_sample(b, 0);

@@ -65,7 +65,8 @@ void add_format(CLI::App* app, Format& target, const std::vector<Format>& choice
       ->type_name("{" + names + "}")
       ->default_str(std::string(kFormatNames.name(target)));
   if (std::find(choices.begin(), choices.end(), Format::kJson) != choices.end())
-    app->add_flag_callback("--json", [&target] { target = Format::kJson; }, "same as --format json");
+    app->add_flag_callback(
+        "--json", [&target] { target = Format::kJson; }, "same as --format json");
 }
 
 GeoPoint parse_lat_lon_flag(const std::string& flag, const std::string& value, LatLonAlt alt) {
@@ -75,8 +76,7 @@ GeoPoint parse_lat_lon_flag(const std::string& flag, const std::string& value, L
   return g;
 }
 
-std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n,
-                                  std::size_t n_alt) {
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value, std::size_t n, std::size_t n_alt) {
   std::vector<double> out;
   for (const auto& p : text::split(value, ',')) {
     double v;
@@ -109,8 +109,7 @@ int run_app(CLI::App& app, int argc, char** argv) {
     // --help; the build generates and installs it, tools/CMakeLists.txt).
     if (argc >= 2 && std::string_view(argv[1]) == "--completion") {
       if (argc != 3 || std::string_view(argv[2]) != "bash")
-        throw UsageError("--completion: give the shell, and only bash is supported ('" + name +
-                         " --completion bash')");
+        throw UsageError("--completion: give the shell, and only bash is supported ('" + name + " --completion bash')");
       std::cout << bash_completion(app);
       return 0;
     }
@@ -127,7 +126,8 @@ int run_app(CLI::App& app, int argc, char** argv) {
     return static_cast<int>(ExitCode::kUsage);
   } catch (const OptionError& e) {
     const std::string flag = flag_for(e.field());
-    std::cerr << name << ": error: " << (flag.empty() ? std::string(e.what()) : std::string(flag).append(e.rest())) << "\n";
+    std::cerr << name << ": error: " << (flag.empty() ? std::string(e.what()) : std::string(flag).append(e.rest()))
+              << "\n";
     return static_cast<int>(ExitCode::kUsage);
   } catch (const UsageError& e) {
     std::cerr << name << ": error: " << e.what() << "\n";

@@ -79,9 +79,12 @@ CLI::Option* add_enum(CLI::App* app, const std::string& flag, std::vector<E>& ta
 // The one output-format vocabulary of every tool: text (what a person reads; "table" is an
 // alias), json, csv, md (Markdown), latex.
 enum class Format { kText, kJson, kCsv, kMarkdown, kLatex };
-inline constexpr auto kFormatNames =
-    make_enum_table<Format>({{Format::kText, "text"}, {Format::kJson, "json"}, {Format::kCsv, "csv"},
-                             {Format::kMarkdown, "md"}, {Format::kLatex, "latex"}, {Format::kText, "table"}});
+inline constexpr auto kFormatNames = make_enum_table<Format>({{Format::kText, "text"},
+                                                              {Format::kJson, "json"},
+                                                              {Format::kCsv, "csv"},
+                                                              {Format::kMarkdown, "md"},
+                                                              {Format::kLatex, "latex"},
+                                                              {Format::kText, "table"}});
 
 // --format, restricted to choices (target's value is the default), and --json as the
 // shorthand of --format json when json is a choice. Any other value is a usage error listing

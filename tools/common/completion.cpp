@@ -14,7 +14,7 @@ namespace {
 // "plot/horizon" a nested subcommand).
 struct Level {
   std::string path;
-  std::vector<std::string> subcommands, options, valued;  // valued: options that take a value
+  std::vector<std::string> subcommands, options, valued;     // valued: options that take a value
   std::vector<std::pair<std::string, std::string>> choices;  // option -> space-separated values
 };
 
@@ -95,22 +95,29 @@ std::string bash_completion(const CLI::App& app) {
   for (const auto& l : levels)
     for (const auto& [opt, values] : l.choices) s += "    '" + l.path + " " + opt + "') echo '" + values + "' ;;\n";
   s += "  esac\n}\n\n";
-  s += fn + "() {\n"
+  s += fn +
+       "() {\n"
        "  local cur=${COMP_WORDS[COMP_CWORD]} prev='' path='' subs opts valued skip=0 i w choices\n"
        "  COMPREPLY=()\n"
-       "  " + fn + "_level ''\n"
+       "  " +
+       fn +
+       "_level ''\n"
        "  for ((i = 1; i < COMP_CWORD; i++)); do\n"
        "    w=${COMP_WORDS[i]}\n"
        "    if ((skip)); then skip=0; continue; fi\n"
        "    if [[ $valued == *\" $w \"* ]]; then skip=1; continue; fi\n"
        "    if [[ \" $subs \" == *\" $w \"* ]]; then\n"
        "      path=${path:+$path/}$w\n"
-       "      " + fn + "_level \"$path\"\n"
+       "      " +
+       fn +
+       "_level \"$path\"\n"
        "    fi\n"
        "  done\n"
        "  ((COMP_CWORD > 0)) && prev=${COMP_WORDS[COMP_CWORD-1]}\n"
        "  if ((skip)); then\n"
-       "    choices=$(" + fn + "_choices \"$path\" \"$prev\")\n"
+       "    choices=$(" +
+       fn +
+       "_choices \"$path\" \"$prev\")\n"
        "    if [[ -n $choices ]]; then\n"
        "      COMPREPLY=($(compgen -W \"$choices\" -- \"$cur\"))\n"
        "    else\n"
@@ -130,7 +137,8 @@ std::string bash_completion(const CLI::App& app) {
        "  fi\n"
        "  return 0\n"
        "}\n"
-       "complete -F " + fn + " " + name + "\n";
+       "complete -F " +
+       fn + " " + name + "\n";
   return s;
 }
 

@@ -75,10 +75,11 @@ std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool wr
     j["provenance"] = provenance(args_json(a));
     return j.dump(2) + "\n";
   }
-  std::string out = "dgalign map: " + a.dataset + " onto " + a.map + " (" + std::string(align::kMapModeNames.name(o.mode)) + ", lanes " +
-                    std::string(align::kLaneModeNames.name(o.lanes)) + ", max-corr " + text::format_double(o.max_corr_m) + " m, " +
-                    (o.window_m > 0 ? "windows of " + text::format_double(o.window_m) + " m" : "per sequence") +
-                    ")\n";
+  std::string out = "dgalign map: " + a.dataset + " onto " + a.map + " (" +
+                    std::string(align::kMapModeNames.name(o.mode)) + ", lanes " +
+                    std::string(align::kLaneModeNames.name(o.lanes)) + ", max-corr " +
+                    text::format_double(o.max_corr_m) + " m, " +
+                    (o.window_m > 0 ? "windows of " + text::format_double(o.window_m) + " m" : "per sequence") + ")\n";
   out += "map: " + std::to_string(r.map_points) + " points sampled every " + text::format_double(o.sample_m) +
          " m along " + std::to_string(r.map_segments) + " segments\n";
   char buf[512];
@@ -91,8 +92,8 @@ std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool wr
     for (const auto& w : f.windows) fallback += w.fallback ? 1 : 0;
     const std::string windows =
         f.windows.empty() ? "-" : std::to_string(f.windows.size() - fallback) + "/" + std::to_string(f.windows.size());
-    std::snprintf(buf, sizeof buf, "%-24s %7zu %11s %10s %10s %9s %9s %8s %6d %8s\n", r.names[k].c_str(),
-                  f.before.n, f3(f.before.mean).c_str(), f3(f.before.p95).c_str(), f3(f.after.mean).c_str(),
+    std::snprintf(buf, sizeof buf, "%-24s %7zu %11s %10s %10s %9s %9s %8s %6d %8s\n", r.names[k].c_str(), f.before.n,
+                  f3(f.before.mean).c_str(), f3(f.before.p95).c_str(), f3(f.after.mean).c_str(),
                   f3(f.after.p95).c_str(), f3(f.max_shift_m).c_str(), f3(f.rot_deg).c_str(), f.sequence.iterations,
                   windows.c_str());
     out += buf;
@@ -113,24 +114,34 @@ void add_map(CLI::App& app) {
   auto& o = a->opts;
   CLI::App* c = app.add_subcommand("map", "ICP of a dataset's trajectories onto OSM roads; a new pose set");
   c->add_option("--dataset", a->dataset, "dgkit dataset folder (the pose set is added to it)")->required();
-  c->add_option("--map", a->map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")->required();
+  c->add_option("--map", a->map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")
+      ->required();
   add_enum(c, "--mode", o.mode, align::kMapModeNames, "2d (x, y, yaw) or 3d (6 DoF onto the map plane z = 0)");
   add_enum(c, "--lanes", o.lanes, align::kLaneModeNames,
            "pull onto way centre lines, or lane centres for right- or left-hand traffic");
-  add_field(c, "--max-corr", o.max_corr_m, "max_corr_m", "largest correspondence distance (m); a second pass uses a quarter")
+  add_field(c, "--max-corr", o.max_corr_m, "max_corr_m",
+            "largest correspondence distance (m); a second pass uses a quarter")
       ->capture_default_str();
-  add_field(c, "--window-m", o.window_m, "window_m", "one transform per window of this much path, blended (0: per sequence)")
+  add_field(c, "--window-m", o.window_m, "window_m",
+            "one transform per window of this much path, blended (0: per sequence)")
       ->capture_default_str();
   add_field(c, "--sample-m", o.sample_m, "sample_m", "spacing of the map points (m)")->capture_default_str();
-  add_field(c, "--track-step-m", o.track_step_m, "track_step_m", "ICP uses one pose per this much path (m)")->capture_default_str();
-  add_field(c, "--heading-weight", o.heading_weight, "heading_weight", "lanes right/left: metres one radian of heading costs")
+  add_field(c, "--track-step-m", o.track_step_m, "track_step_m", "ICP uses one pose per this much path (m)")
       ->capture_default_str();
-  add_field(c, "--max-iterations", o.max_iterations, "max_iterations", "ICP iterations per pass")->capture_default_str();
-  add_field(c, "--min-inliers", o.min_inliers, "min_inliers", "refuse unless this fraction of poses ends within --max-corr")
+  add_field(c, "--heading-weight", o.heading_weight, "heading_weight",
+            "lanes right/left: metres one radian of heading costs")
       ->capture_default_str();
-  add_field(c, "--max-shift", o.max_shift_m, "max_shift_m", "refuse a correction moving any pose farther (m)")->capture_default_str();
-  add_field(c, "--max-rot", o.max_rot_deg, "max_rot_deg", "refuse a correction rotating more (deg)")->capture_default_str();
-  add_field(c, "--min-gain", o.min_gain_m, "min_gain_m", "below this gain of the mean distance on every sequence: nothing written (m)")
+  add_field(c, "--max-iterations", o.max_iterations, "max_iterations", "ICP iterations per pass")
+      ->capture_default_str();
+  add_field(c, "--min-inliers", o.min_inliers, "min_inliers",
+            "refuse unless this fraction of poses ends within --max-corr")
+      ->capture_default_str();
+  add_field(c, "--max-shift", o.max_shift_m, "max_shift_m", "refuse a correction moving any pose farther (m)")
+      ->capture_default_str();
+  add_field(c, "--max-rot", o.max_rot_deg, "max_rot_deg", "refuse a correction rotating more (deg)")
+      ->capture_default_str();
+  add_field(c, "--min-gain", o.min_gain_m, "min_gain_m",
+            "below this gain of the mean distance on every sequence: nothing written (m)")
       ->capture_default_str();
   c->add_option("--name", a->name, "pose set name: DATASET/poses/NAME/")->capture_default_str();
   c->add_flag("--dry-run", a->dry_run, "report only, write nothing");

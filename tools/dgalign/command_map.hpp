@@ -16,7 +16,7 @@ void add_map(CLI::App& app);
 struct MapArgs {
   std::string dataset, map;
   align::MapAlignOptions opts;
-  std::string name = "icp";     // the pose set: DATASET/poses/<name>/
+  std::string name = "icp";       // the pose set: DATASET/poses/<name>/
   Format format = Format::kText;  // text or json
   bool dry_run = false;
   bool strict_map = false;

@@ -14,8 +14,8 @@ namespace dgkit::tools::dgalign {
 namespace {
 
 nlohmann::ordered_json stats_json(const align::Stats& s) {
-  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std},
-          {"min", s.min},   {"max", s.max},   {"n", s.n}};
+  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std}, {"min", s.min},
+          {"max", s.max},   {"n", s.n}};
 }
 
 std::string fmt(double v) {
@@ -28,15 +28,14 @@ std::string fmt(double v) {
 std::string stats_line(const char* what, const align::Stats& s) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "%-22s %11s %11s %11s %11s %11s %11s\n", what, fmt(s.rmse).c_str(),
-                fmt(s.mean).c_str(), fmt(s.median).c_str(), fmt(s.std).c_str(), fmt(s.min).c_str(),
-                fmt(s.max).c_str());
+                fmt(s.mean).c_str(), fmt(s.median).c_str(), fmt(s.std).c_str(), fmt(s.min).c_str(), fmt(s.max).c_str());
   return buf;
 }
 
 std::string delta_str(const align::RpeOptions& o) {
   return text::format_double(o.delta) + (o.unit == align::DeltaUnit::kFrames ? " frames" : " m") +
          (o.unit == align::DeltaUnit::kMetres ? (o.pairs_from_reference ? " of reference path" : " of estimate path")
-                                               : "") +
+                                              : "") +
          (o.all_pairs ? ", all pairs" : "");
 }
 
@@ -62,7 +61,8 @@ void write_plot(const TrajArgs& a, const align::Trajectory& ref, const align::Tr
   namespace plot = metrics::plot;
   const align::Association& as = r.association;
   plot::Series sr{"reference", {}, {}, {}, {}, true, false, 0};
-  plot::Series se{"estimate, aligned (" + std::string(align::kDofNames.name(a.opts.dof)) + ")", {}, {}, {}, {}, true, false, 1};
+  plot::Series se{
+      "estimate, aligned (" + std::string(align::kDofNames.name(a.opts.dof)) + ")", {}, {}, {}, {}, true, false, 1};
   plot::Series err{"APE translation", {}, {}, {}, {}, true, false, 1};
   double along = 0;
   for (std::size_t i = 0; i < as.size(); ++i) {
@@ -113,8 +113,7 @@ void run_traj(const TrajArgs& a) {
 }
 
 void add_source(CLI::App* c, const std::string& which, align::SourceSpec* s, const std::string& what) {
-  c->add_option("--" + which, s->path,
-                what + ": TUM or KITTI pose file, or dgkit dataset DIR[:SEQUENCE]")->required();
+  c->add_option("--" + which, s->path, what + ": TUM or KITTI pose file, or dgkit dataset DIR[:SEQUENCE]")->required();
   c->add_option("--" + which + "-times", s->times, "timestamps of a KITTI " + which + " pose file");
   add_enum(c, "--" + which + "-format", s->format, align::kPoseFormatNames,
            "pose file format: auto (8 columns TUM, 12 KITTI), tum or kitti");
@@ -152,9 +151,8 @@ std::string render_traj(const TrajArgs& a, const align::TrajReport& r) {
   }
   std::string out = "dgalign traj: " + a.est.path + " onto " + a.ref.path + "\n";
   out += "pairs: " + std::to_string(r.pairs) + " (reference " + std::to_string(r.ref_poses) + " poses, estimate " +
-         std::to_string(r.est_poses) + "; |dt| <= " + text::format_double(o.assoc.t_max_diff_s) +
-         " s, offset " + text::format_double(o.assoc.t_offset_s) + " s, max |dt| " +
-         text::format_double(r.max_abs_dt_s) + " s)\n";
+         std::to_string(r.est_poses) + "; |dt| <= " + text::format_double(o.assoc.t_max_diff_s) + " s, offset " +
+         text::format_double(o.assoc.t_offset_s) + " s, max |dt| " + text::format_double(r.max_abs_dt_s) + " s)\n";
   out += "alignment: " + std::string(align::kDofNames.name(o.dof)) + " on " + std::to_string(r.aligned_on) + " pairs\n";
   out += "scale: " + fmt(r.transform.scale) + "\n";
   out += "transform (estimate -> reference):\n";
@@ -165,8 +163,8 @@ std::string render_traj(const TrajArgs& a, const align::TrajReport& r) {
     out += buf;
   }
   char head[256];
-  std::snprintf(head, sizeof head, "%-22s %11s %11s %11s %11s %11s %11s\n", "", "rmse", "mean", "median", "std",
-                "min", "max");
+  std::snprintf(head, sizeof head, "%-22s %11s %11s %11s %11s %11s %11s\n", "", "rmse", "mean", "median", "std", "min",
+                "max");
   out += head;
   out += stats_line("APE trans (m)", r.ape.trans_stats);
   out += stats_line("APE rot (deg)", r.ape.rot_stats);
@@ -181,9 +179,11 @@ void add_traj(CLI::App& app) {
   CLI::App* c = app.add_subcommand("traj", "align an estimated trajectory onto a reference; APE and RPE");
   add_source(c, "ref", &a->ref, "reference");
   add_source(c, "est", &a->est, "estimate");
-  add_field(c, "--t-max-diff", a->opts.assoc.t_max_diff_s, "assoc.t_max_diff_s", "largest time difference of an associated pair (s)")
+  add_field(c, "--t-max-diff", a->opts.assoc.t_max_diff_s, "assoc.t_max_diff_s",
+            "largest time difference of an associated pair (s)")
       ->capture_default_str();
-  add_field(c, "--t-offset", a->opts.assoc.t_offset_s, "assoc.t_offset_s", "added to the estimate's times before association (s)")
+  add_field(c, "--t-offset", a->opts.assoc.t_offset_s, "assoc.t_offset_s",
+            "added to the estimate's times before association (s)")
       ->capture_default_str();
   add_enum(c, "--dof", a->opts.dof, align::kDofNames,
            "alignment: se3, sim3 (with scale), yaw (4-DoF: about z + translation) or origin (first poses)");
@@ -196,7 +196,7 @@ void add_traj(CLI::App& app) {
   c->add_flag("--pairs-from-reference", a->opts.rpe.pairs_from_reference,
               "--delta-unit m: measure the path on the reference, not on the estimate (evo's --pairs_from_reference)");
   add_field(c, "--delta-tol", a->opts.rpe.rel_delta_tol, "rpe.rel_delta_tol",
-                "--delta-unit m --all-pairs: keep a pair when its path is within this share of --delta (evo's --delta_tol)")
+            "--delta-unit m --all-pairs: keep a pair when its path is within this share of --delta (evo's --delta_tol)")
       ->capture_default_str();
   add_format(c, a->format, {Format::kText, Format::kJson});
   c->add_option("-o,--output", a->output, "write the report here instead of stdout");

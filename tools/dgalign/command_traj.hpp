@@ -16,8 +16,8 @@ struct TrajArgs {
   align::SourceSpec ref, est;
   align::TrajOptions opts;
   Format format = Format::kText;  // text or json
-  std::string output;           // report file; empty: stdout
-  std::string plot;             // PNG of both trajectories and the APE along the path; empty: none
+  std::string output;             // report file; empty: stdout
+  std::string plot;               // PNG of both trajectories and the APE along the path; empty: none
 };
 // Text or JSON report of a finished evaluation (exposed for tests).
 std::string render_traj(const TrajArgs& a, const align::TrajReport& r);

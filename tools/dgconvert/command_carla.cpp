@@ -46,9 +46,9 @@ void run(CarlaArgs a) {
     co.env = label;
     return convert::CarlaReader(co).read(log);
   });
-  nlohmann::json options{{"env", a.env}, {"images_dir", a.images}, {"xodr", a.xodr}, {"georef", a.georef},
-                         {"fps", a.fps},
-                         {"georef_effective", {co.georef.lat, co.georef.lon, co.georef.alt}}};
+  nlohmann::json options{{"env", a.env},   {"images_dir", a.images},
+                         {"xodr", a.xodr}, {"georef", a.georef},
+                         {"fps", a.fps},   {"georef_effective", {co.georef.lat, co.georef.lon, co.georef.alt}}};
   convert_and_report(std::move(seqs), "carla", a.output, a.pipe, std::move(options));
 }
 
@@ -57,15 +57,13 @@ void run(CarlaArgs a) {
 void add_carla(CLI::App& app) {
   const auto info = convert::CarlaReader({}).info();
   auto a = std::make_shared<CarlaArgs>();
-  CLI::App* cmd = app.add_subcommand(std::string(info.name),
-                                     std::string(info.description) + " (" + std::string(info.doc) + ")");
-  cmd->add_option("logs", a->logs, "measurement folders (holding measurements/) or recorder .log files")
-      ->required();
+  CLI::App* cmd =
+      app.add_subcommand(std::string(info.name), std::string(info.description) + " (" + std::string(info.doc) + ")");
+  cmd->add_option("logs", a->logs, "measurement folders (holding measurements/) or recorder .log files")->required();
   cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
   cmd->add_option("--image-dir", a->images, "recorder input: folder of frame-numbered images (NNNN.png|jpg)");
   name_flag("image_dir", "--image-dir");
-  cmd->add_option("--fps", a->fps, "measurement folders: frame rate of the NNNN numbering (Hz)")
-      ->capture_default_str();
+  cmd->add_option("--fps", a->fps, "measurement folders: frame rate of the NNNN numbering (Hz)")->capture_default_str();
   name_flag("fps", "--fps");
   cmd->add_option("--xodr", a->xodr, "OpenDRIVE map whose <geoReference> places the map on the globe");
   cmd->add_option("--georef", a->georef, "map georeference LAT,LON[,ALT] (default 0,0,0 as CARLA)");

@@ -18,8 +18,8 @@ struct InfoArgs {
 
 void add_info(CLI::App& app) {
   auto a = std::make_shared<InfoArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "info", "summarise a dataset: sequences, frames, duration, distance, speeds, envs, QA");
+  CLI::App* cmd =
+      app.add_subcommand("info", "summarise a dataset: sequences, frames, duration, distance, speeds, envs, QA");
   cmd->add_option("dataset", a->dir, "dataset folder")->required();
   cmd->add_flag("--json", a->json, "print the summary as JSON");
   cmd->callback([a] {

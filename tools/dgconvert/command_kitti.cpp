@@ -25,8 +25,7 @@ void run(const KittiArgs& a) {
                             ko.env = env;
                             return convert::KittiReader(ko).read(drive);
                           });
-  convert_and_report(std::move(seqs), "kitti", a.output, a.pipe,
-                     nlohmann::json{{"camera", a.camera}, {"env", a.env}});
+  convert_and_report(std::move(seqs), "kitti", a.output, a.pipe, nlohmann::json{{"camera", a.camera}, {"env", a.env}});
 }
 
 }  // namespace
@@ -35,10 +34,9 @@ void add_kitti(CLI::App& app) {
   const convert::KittiReader probe({});
   const auto info = probe.info();
   auto a = std::make_shared<KittiArgs>();
-  CLI::App* cmd = app.add_subcommand(std::string(info.name),
-                                     std::string(info.description) + " (" + std::string(info.doc) + ")");
-  cmd->add_option("drives", a->drives, "KITTI raw drive folders (<date>_drive_NNNN_sync)")
-      ->required();
+  CLI::App* cmd =
+      app.add_subcommand(std::string(info.name), std::string(info.description) + " (" + std::string(info.doc) + ")");
+  cmd->add_option("drives", a->drives, "KITTI raw drive folders (<date>_drive_NNNN_sync)")->required();
   cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
   cmd->add_option("--camera", a->camera, "camera folder")
       ->check(CLI::IsMember({"image_00", "image_01", "image_02", "image_03"}))

@@ -30,8 +30,7 @@ std::array<int, 4> parse_crop(const std::string& s) {
     ok = text::parse_int64(text::trim(parts[i]), v) && v >= 0 && v <= 1 << 16;
     c[i] = static_cast<int>(v);
   }
-  if (!ok || c[2] == 0 || c[3] == 0)
-    throw UsageError("--crop: expected X,Y,W,H in pixels (W, H > 0), got '" + s + "'");
+  if (!ok || c[2] == 0 || c[3] == 0) throw UsageError("--crop: expected X,Y,W,H in pixels (W, H > 0), got '" + s + "'");
   return c;
 }
 
@@ -52,12 +51,14 @@ void run(const RobotCarArgs& a) {
     ro.env = label;
     return convert::RobotCarReader(ro).read(run);
   });
-  nlohmann::json options{{"poses", std::string(convert::kRobotCarPosesNames.name(a.poses))}, {"camera", a.camera},
-                         {"env", a.env},
-                         {"models", ro.models.empty() ? convert::robotcar_default_models().string() : a.models},
-                         {"extrinsics", ro.extrinsics.empty() ? convert::robotcar_default_extrinsics().string()
-                                                              : a.extrinsics},
-                         {"crop", a.crop}, {"lut", a.lut}};
+  nlohmann::json options{
+      {"poses", std::string(convert::kRobotCarPosesNames.name(a.poses))},
+      {"camera", a.camera},
+      {"env", a.env},
+      {"models", ro.models.empty() ? convert::robotcar_default_models().string() : a.models},
+      {"extrinsics", ro.extrinsics.empty() ? convert::robotcar_default_extrinsics().string() : a.extrinsics},
+      {"crop", a.crop},
+      {"lut", a.lut}};
   convert_and_report(std::move(seqs), "robotcar", a.output, a.pipe, std::move(options));
 }
 
@@ -66,16 +67,15 @@ void run(const RobotCarArgs& a) {
 void add_robotcar(CLI::App& app) {
   const auto info = convert::RobotCarReader({}).info();
   auto a = std::make_shared<RobotCarArgs>();
-  CLI::App* cmd = app.add_subcommand(std::string(info.name),
-                                     std::string(info.description) + " (" + std::string(info.doc) + ")");
+  CLI::App* cmd =
+      app.add_subcommand(std::string(info.name), std::string(info.description) + " (" + std::string(info.doc) + ")");
   cmd->add_option("runs", a->runs, "RobotCar run folders (YYYY-MM-DD-HH-MM-SS)")->required();
   cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
   add_enum(cmd, "--poses", a->poses, convert::kRobotCarPosesNames,
            "pose source: ins, vo, or vo+ins (VO shape fitted to the INS, INS velocity)");
   name_flag("poses", "--poses");
   cmd->add_option("--camera", a->camera, "camera: stereo/centre|left|right, mono_left|right|rear")
-      ->check(CLI::IsMember({"stereo/centre", "stereo/left", "stereo/right", "mono_left", "mono_right",
-                             "mono_rear"}))
+      ->check(CLI::IsMember({"stereo/centre", "stereo/left", "stereo/right", "mono_left", "mono_right", "mono_rear"}))
       ->capture_default_str();
   name_flag("camera", "--camera");
   add_env_option(cmd, a->env,
@@ -84,8 +84,9 @@ void add_robotcar(CLI::App& app) {
   name_flag("models", "--models");
   cmd->add_option("--extrinsics", a->extrinsics, "RobotCar SDK extrinsics folder (default: bundled copy)");
   name_flag("extrinsics", "--extrinsics");
-  cmd->add_option("--crop", a->crop, "crop X,Y,W,H of the native image before resizing "
-                                     "(the paper: 0,200,1280,760)");
+  cmd->add_option("--crop", a->crop,
+                  "crop X,Y,W,H of the native image before resizing "
+                  "(the paper: 0,200,1280,760)");
   name_flag("crop", "--crop");
   cmd->add_option("--lut", a->lut, "undistortion LUT (float64 u plane then v plane, SDK layout)");
   name_flag("lut", "--lut");

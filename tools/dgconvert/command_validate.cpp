@@ -33,8 +33,9 @@ void check_crop_sets(const Dataset& ds, bool checksums, nlohmann::json& sets_jso
 #else
   sets_json = nullptr;
   if (std::filesystem::exists(ds.root / "routemaps"))
-    sets_text = "\nroute maps not checked: this dgconvert was built without dgkit::rasterize "
-                "(DGKIT_WITH_CGAL/DGKIT_WITH_EMBREE OFF)";
+    sets_text =
+        "\nroute maps not checked: this dgconvert was built without dgkit::rasterize "
+        "(DGKIT_WITH_CGAL/DGKIT_WITH_EMBREE OFF)";
 #endif
 }
 }  // namespace
@@ -57,21 +58,26 @@ void add_validate(CLI::App& app) {
       std::int64_t frames = 0;
       for (const auto& s : ds.sequences) frames += static_cast<std::int64_t>(s.frames.size());
       if (a->json)
-        std::cout << nlohmann::json{{"valid", true}, {"dataset", a->dir},
-                                    {"sequences", ds.sequences.size()}, {"frames", frames},
+        std::cout << nlohmann::json{{"valid", true},
+                                    {"dataset", a->dir},
+                                    {"sequences", ds.sequences.size()},
+                                    {"frames", frames},
                                     {"files_checked", ds.manifest.files.size()},
-                                    {"checksums", !a->no_checksums}, {"routemaps", sets_json}}
+                                    {"checksums", !a->no_checksums},
+                                    {"routemaps", sets_json}}
                          .dump(2)
                   << "\n";
       else
-        std::cout << a->dir << ": valid dgkit dataset v" << ds.manifest.format_version << ", "
-                  << ds.sequences.size() << " sequence(s), " << frames << " frames, "
-                  << ds.manifest.files.size() << " files"
+        std::cout << a->dir << ": valid dgkit dataset v" << ds.manifest.format_version << ", " << ds.sequences.size()
+                  << " sequence(s), " << frames << " frames, " << ds.manifest.files.size() << " files"
                   << (a->no_checksums ? " (images not hashed)" : " checksummed") << sets_text << "\n";
     } catch (const DataError& e) {
       if (a->json)
-        std::cout << nlohmann::json{{"valid", false}, {"dataset", a->dir}, {"error", e.what()},
-                                    {"file", e.file()}, {"line", e.line()}}
+        std::cout << nlohmann::json{{"valid", false},
+                                    {"dataset", a->dir},
+                                    {"error", e.what()},
+                                    {"file", e.file()},
+                                    {"line", e.line()}}
                          .dump(2)
                   << "\n";
       throw;

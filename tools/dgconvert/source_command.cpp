@@ -90,8 +90,10 @@ EnvLabels parse_env_labels(const std::vector<std::string>& env, std::string defa
     const auto eq = e.find('=');
     const std::string label = eq == std::string::npos ? e : e.substr(eq + 1);
     if (!text::is_safe_name(label)) throw OptionError("env", "'" + label + "'", "not a valid label ([A-Za-z0-9_.+-])");
-    if (eq == std::string::npos) labels.all = label;
-    else labels.by_name[e.substr(0, eq)] = label;
+    if (eq == std::string::npos)
+      labels.all = label;
+    else
+      labels.by_name[e.substr(0, eq)] = label;
   }
   return labels;
 }
@@ -113,8 +115,8 @@ std::vector<convert::SourceSequence> read_inputs(
   return seqs;
 }
 
-void convert_and_report(std::vector<convert::SourceSequence> seqs, const std::string& kind,
-                        const std::string& output, const PipelineArgs& a, nlohmann::json options) {
+void convert_and_report(std::vector<convert::SourceSequence> seqs, const std::string& kind, const std::string& output,
+                        const PipelineArgs& a, nlohmann::json options) {
   const convert::ConvertOptions conv = resolve_pipeline_options(a);
   options.update(pipeline_options_json(a));
   const auto summary = convert::convert(std::move(seqs), kind, output, conv, provenance(options).dump());
@@ -128,16 +130,19 @@ void convert_and_report(std::vector<convert::SourceSequence> seqs, const std::st
     nlohmann::json q = nlohmann::json::array();
     for (const auto& f : qa)
       q.push_back({{"sequence", f.sequence}, {"kind", f.kind}, {"index", f.index}, {"detail", f.detail}});
-    std::cout << nlohmann::json{{"output", output}, {"sequences", summary.sequences},
-                                {"frames", summary.frames}, {"images_written", summary.images_written},
-                                {"images_reused", summary.images_reused}, {"seconds", summary.seconds},
+    std::cout << nlohmann::json{{"output", output},
+                                {"sequences", summary.sequences},
+                                {"frames", summary.frames},
+                                {"images_written", summary.images_written},
+                                {"images_reused", summary.images_reused},
+                                {"seconds", summary.seconds},
                                 {"qa", q}}
                      .dump(2)
               << "\n";
   } else {
     std::cout << "converted " << summary.sequences << " sequence(s), " << summary.frames << " frames ("
-              << summary.images_written << " images written, " << summary.images_reused
-              << " reused) -> " << output << "\n"
+              << summary.images_written << " images written, " << summary.images_reused << " reused) -> " << output
+              << "\n"
               << "QA findings: " << qa.size() << "\n";
   }
 }

@@ -24,8 +24,7 @@ struct PipelineArgs {
 // kitti_mercator: also offer --frame kitti-mercator (the KITTI devkit's projection).
 // images_may_be_dir: --images also takes a folder (CARLA recorder images, issue #3's flag);
 // the command then moves it out of conv.images.
-void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator = false,
-                          bool images_may_be_dir = false);
+void add_pipeline_options(CLI::App* cmd, PipelineArgs& a, bool kitti_mercator = false, bool images_may_be_dir = false);
 
 // Binds --env (LABEL or NAME=LABEL, repeatable) to env; help names the default.
 void add_env_option(CLI::App* cmd, std::vector<std::string>& env, const std::string& help);
@@ -37,8 +36,8 @@ nlohmann::json pipeline_options_json(const PipelineArgs& a);
 
 // --env values: LABEL (for all inputs) or NAME=LABEL; an invalid label is an OptionError ("env").
 struct EnvLabels {
-  std::string all;                              // the bare LABEL, else the default given
-  std::map<std::string, std::string> by_name;   // NAME=LABEL
+  std::string all;                             // the bare LABEL, else the default given
+  std::map<std::string, std::string> by_name;  // NAME=LABEL
 };
 EnvLabels parse_env_labels(const std::vector<std::string>& env, std::string default_label);
 
@@ -49,7 +48,7 @@ std::vector<convert::SourceSequence> read_inputs(
     const std::function<convert::SourceSequence(const std::string& input, const std::string& env)>& read);
 
 // Runs the pipeline and prints the QA findings (stderr) and the summary (stdout).
-void convert_and_report(std::vector<convert::SourceSequence> seqs, const std::string& kind,
-                        const std::string& output, const PipelineArgs& a, nlohmann::json options);
+void convert_and_report(std::vector<convert::SourceSequence> seqs, const std::string& kind, const std::string& output,
+                        const PipelineArgs& a, nlohmann::json options);
 
 }  // namespace dgkit::tools::dgconvert

@@ -35,7 +35,8 @@ void add_eval_options(CLI::App* c, MetricArgs* a) {
            "invalid ground-truth points: valid (skip them) or l5kit (count as 0)");
   add_enum(c, "--minade", a->eval.minade, metrics::kMinAdes,
            "minADE_k convention: argoverse (mode of min FDE) or nuscenes (min ADE)");
-  add_enum(c, "--miss", a->eval.miss, metrics::kMisses, "miss rule: fde (best final error) or max (best max point error)");
+  add_enum(c, "--miss", a->eval.miss, metrics::kMisses,
+           "miss rule: fde (best final error) or max (best max point error)");
   c->add_option("--miss-threshold", a->eval.miss_threshold_m, "miss threshold (m)")->capture_default_str();
   name_flag("miss_threshold_m", "--miss-threshold");
   c->add_option("--turn-deg", a->turn_deg,
@@ -58,9 +59,9 @@ void add_eval_options(CLI::App* c, MetricArgs* a) {
 void add_ade_options(CLI::App* c, AdeArgs* a) {
   c->add_option("--dataset", a->dataset, "dgkit dataset folder");
   c->add_option("--pred", a->pred, "predictions CSV (docs/dgeval.md)");
-  a->baseline_flag = add_enum(c, "--baseline", a->baseline, metrics::kBaselines,
-                              "score a built-in predictor instead: cv or ca")
-                         ->default_str("");
+  a->baseline_flag =
+      add_enum(c, "--baseline", a->baseline, metrics::kBaselines, "score a built-in predictor instead: cv or ca")
+          ->default_str("");
   c->add_option("--accel-window", a->accel_window_s, "ca: the past window of the acceleration (s)")
       ->capture_default_str();
   name_flag("accel_window_s", "--accel-window");

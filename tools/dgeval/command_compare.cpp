@@ -22,8 +22,8 @@ struct CompareArgs {
 
 void add_compare(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
-  CLI::App* c = app.add_subcommand(
-      "compare", "cross-domain table: methods x test domains (environments), best per column marked");
+  CLI::App* c = app.add_subcommand("compare",
+                                   "cross-domain table: methods x test domains (environments), best per column marked");
   c->add_option("runs", a->runs, "runs as METHOD,DATASET,PREDICTIONS.csv")->required();
   add_enum(c, "--metric", a->metric, metrics::kTableMetrics,
            "ade, fde, long_err, lat_err, minade, minfde, miss_rate or brier_minfde");

@@ -39,8 +39,7 @@ void add_predict(CLI::App& app) {
     metrics::write_predictions(a->output, preds);
     std::size_t rows = 0;
     for (const auto& s : preds.samples) rows += s.points.size();
-    std::cout << "wrote " << preds.samples.size() << " predicted frames (" << rows << " rows) to " << a->output
-              << "\n";
+    std::cout << "wrote " << preds.samples.size() << " predicted frames (" << rows << " rows) to " << a->output << "\n";
   });
 }
 

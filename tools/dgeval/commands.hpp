@@ -30,7 +30,7 @@ struct AdeArgs {
   std::string dataset;
   std::string pred;
   metrics::Baseline baseline = metrics::Baseline::kCv;
-  CLI::Option* baseline_flag = nullptr;  // --baseline (given: count() > 0)
+  CLI::Option* baseline_flag = nullptr;   // --baseline (given: count() > 0)
   double accel_window_s = kAccelWindowS;  // --accel-window: the ca baseline's past window
   metrics::AdeFormat format = metrics::AdeFormat::kTable;
   std::string output;

@@ -56,15 +56,18 @@ void run(const Args& a) {
   const auto scene = build_scene(g);
   nlohmann::json record = {
       {"dgkit_version", kVersion},
-      {"map", {{"file", std::filesystem::path(a.map.map).filename().string()}, {"sha256", sha256_file(a.map.map)},
-               {"strict", a.map.strict}}},
-      {"frame", {{"kind", to_string(ds.manifest.frame)},
-                 {"origin", {ds.manifest.origin.lat, ds.manifest.origin.lon, ds.manifest.origin.alt}}}},
+      {"map",
+       {{"file", std::filesystem::path(a.map.map).filename().string()},
+        {"sha256", sha256_file(a.map.map)},
+        {"strict", a.map.strict}}},
+      {"frame",
+       {{"kind", to_string(ds.manifest.frame)},
+        {"origin", {ds.manifest.origin.lat, ds.manifest.origin.lon, ds.manifest.origin.alt}}}},
       {"crop", crop_json(bo.crop)},
       {"route", route_json(bo.route)},
-      {"layout", {{"index", "index.csv: sequence,index,image (relative to the dataset)"},
-                  {rasterize::kCropStoreNames.name(bo.store),
-                   "R road, G road edges, B route; 8-bit coverage"}}}};
+      {"layout",
+       {{"index", "index.csv: sequence,index,image (relative to the dataset)"},
+        {rasterize::kCropStoreNames.name(bo.store), "R road, G road edges, B route; 8-bit coverage"}}}};
   if (!a.poses.empty()) record["poses"] = a.poses;  // only then: older sets resume unchanged
   const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
@@ -73,8 +76,8 @@ void run(const Args& a) {
             << "surface: " << scene->stats().tiles_built << " of " << scene->stats().tiles << " tiles built, "
             << scene->stats().triangles << " triangles, " << scene->stats().edges << " edge segments\n"
             << "crops: " << rep.selected << " of " << rep.frames << " frames"
-            << (bo.shard_count > 1 ? " (shard " + a.shard + ")" : "") << ", " << rep.written << " written, "
-            << rep.kept << " kept, " << rep.no_route << " without a route -> " << rep.index.string() << "\n";
+            << (bo.shard_count > 1 ? " (shard " + a.shard + ")" : "") << ", " << rep.written << " written, " << rep.kept
+            << " kept, " << rep.no_route << " without a route -> " << rep.index.string() << "\n";
 }
 
 }  // namespace

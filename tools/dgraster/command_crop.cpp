@@ -108,7 +108,8 @@ std::vector<rasterize::Vec2> route_of(const rasterize::RoadGraph& g, const raste
       rasterize::Router router(g);
       const auto& last = at.seq ? at.seq->frames.back() : Frame{};
       const rasterize::Vec2 goal = o.goal ? *o.goal : rasterize::Vec2{last.p.x(), last.p.y()};
-      if (router.set_goal(goal, o.goal ? -100.0 : last.yaw, o.match_m)) return router.route_from(at.pose, o.match_m, max_len);
+      if (router.set_goal(goal, o.goal ? -100.0 : last.yaw, o.match_m))
+        return router.route_from(at.pose, o.match_m, max_len);
       return {};
     }
   }
@@ -125,8 +126,10 @@ void run(const Args& a) {
   const auto g = load_map(map_args, at.frame);
   const auto scene = build_scene(g);
   rasterize::Rasterizer r(*scene, crop);
-  const double reach = 2.0 * std::hypot(std::max(crop.ego_u, 1 - crop.ego_u) * crop.width,
-                                        std::max(crop.ego_v, 1 - crop.ego_v) * crop.height) * crop.resolution;
+  const double reach = 2.0 *
+                       std::hypot(std::max(crop.ego_u, 1 - crop.ego_u) * crop.width,
+                                  std::max(crop.ego_v, 1 - crop.ego_v) * crop.height) *
+                       crop.resolution;
   const auto route = route_of(g, route_opts, at, route_opts.max_length_m > 0 ? route_opts.max_length_m : reach);
   rasterize::CropImage img;
   rasterize::set_denormal_flags_for_this_thread();

@@ -43,18 +43,18 @@ void run(const Args& a) {
   m.image_width = 4;
   m.image_height = 2;
   m.sequences.push_back(seq.info);
-  m.provenance_json = provenance({{"map", a.map.map}, {"from", a.from}, {"to", a.to}, {"speed", a.speed},
-                                  {"rate", a.rate}}).dump();
+  m.provenance_json =
+      provenance({{"map", a.map.map}, {"from", a.from}, {"to", a.to}, {"speed", a.speed}, {"rate", a.rate}}).dump();
   w.commit(m, {seq});
-  std::cout << "synthetic drive: " << seq.frames.size() << " frames over " << path.size()
-            << " path points -> " << a.output << "\n";
+  std::cout << "synthetic drive: " << seq.frames.size() << " frames over " << path.size() << " path points -> "
+            << a.output << "\n";
 }
 
 }  // namespace
 
 void add_synth_drive(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("synth-drive",
-                                     "a synthetic dataset driving the shortest path between two map points (tests, demos)");
+  CLI::App* cmd = app.add_subcommand(
+      "synth-drive", "a synthetic dataset driving the shortest path between two map points (tests, demos)");
   auto a = std::make_shared<Args>();
   add_map_options(cmd, a->map);
   cmd->add_option("--from", a->from, "start LAT,LON (also the dataset origin)")->required();

@@ -27,7 +27,8 @@ void add_crop_options(CLI::App* cmd, CropArgs& a) {
   cmd->add_option("--ego", a.ego, "ego position in the crop as fractions U,V of width and height (default 0.25,0.5)");
   name_flag("ego_u", "--ego");
   name_flag("ego_v", "--ego");
-  add_field(cmd, "--route-width", c.route_width_m, "route_width", "width of the drawn route (m)")->capture_default_str();
+  add_field(cmd, "--route-width", c.route_width_m, "route_width", "width of the drawn route (m)")
+      ->capture_default_str();
   add_field(cmd, "--edge-width", c.edge_width_px, "edge_width", "width of the road-edge lines (px; 0: none)")
       ->capture_default_str();
   add_field(cmd, "--subsamples", c.subsamples, "subsamples", "sub-scanlines per row (anti-aliasing)")
@@ -44,7 +45,8 @@ void add_route_options(CLI::App* cmd, RouteArgs& a, rasterize::RouteSource defau
   add_field(cmd, "--max-gap", a.route.max_gap_s, "max_gap_s",
             "gt-future: no future across a longer gap between frames (s)")
       ->capture_default_str();
-  add_field(cmd, "--match-radius", a.route.match_m, "match_m", "map matching: farthest edge (m)")->capture_default_str();
+  add_field(cmd, "--match-radius", a.route.match_m, "match_m", "map matching: farthest edge (m)")
+      ->capture_default_str();
   add_field(cmd, "--route-length", a.route.max_length_m, "max_length_m",
             "cut the route at this length (m; 0: twice the crop's reach)")
       ->capture_default_str();
@@ -119,15 +121,24 @@ std::unique_ptr<rasterize::Scene> build_scene(const rasterize::RoadGraph& g) {
 }
 
 nlohmann::json crop_json(const rasterize::CropOptions& c) {
-  return {{"width", c.width}, {"height", c.height}, {"resolution_m_per_px", c.resolution},
-          {"ego_u", c.ego_u}, {"ego_v", c.ego_v}, {"route_width_m", c.route_width_m},
-          {"edge_width_px", c.edge_width_px}, {"subsamples", c.subsamples},
-          {"channels", {"road", "edges", "route"}}, {"heading", "+u (right)"}};
+  return {{"width", c.width},
+          {"height", c.height},
+          {"resolution_m_per_px", c.resolution},
+          {"ego_u", c.ego_u},
+          {"ego_v", c.ego_v},
+          {"route_width_m", c.route_width_m},
+          {"edge_width_px", c.edge_width_px},
+          {"subsamples", c.subsamples},
+          {"channels", {"road", "edges", "route"}},
+          {"heading", "+u (right)"}};
 }
 
 nlohmann::json route_json(const rasterize::RouteOptions& r) {
-  nlohmann::json j = {{"source", rasterize::kRouteSourceNames.name(r.source)}, {"horizon_s", r.horizon_s},
-                      {"step_s", r.step_s}, {"max_gap_s", r.max_gap_s}, {"match_m", r.match_m},
+  nlohmann::json j = {{"source", rasterize::kRouteSourceNames.name(r.source)},
+                      {"horizon_s", r.horizon_s},
+                      {"step_s", r.step_s},
+                      {"max_gap_s", r.max_gap_s},
+                      {"match_m", r.match_m},
                       {"max_length_m", r.max_length_m}};
   j["goal"] = r.goal ? nlohmann::json{r.goal->x, r.goal->y} : nlohmann::json("last frame of the sequence");
   return j;

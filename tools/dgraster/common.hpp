@@ -12,7 +12,7 @@ namespace dgkit::tools::dgraster {
 struct MapArgs {
   std::string map;
   bool strict = false;
-  bool file_frame = false;  // OpenDRIVE: the file's own x/y (crop --x/--y without a frame)
+  bool file_frame = false;     // OpenDRIVE: the file's own x/y (crop --x/--y without a frame)
   std::string cache = "none";  // road graph cache file: none, auto (next to the map) or a path
 };
 struct CropArgs {
@@ -20,7 +20,7 @@ struct CropArgs {
   std::string ego;  // "U,V" fractions
 };
 struct RouteArgs {
-  std::string goal;  // "X,Y" in the frame
+  std::string goal;               // "X,Y" in the frame
   rasterize::RouteOptions route;  // route.source set by --route
 };
 

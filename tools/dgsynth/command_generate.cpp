@@ -66,16 +66,22 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
 void add_generate(CLI::App& app, Args& a) {
   auto& r = a.req;
   // Fields checked after parsing (synth::make_recipe) that no single flag below is bound to.
-  for (const auto& [field, flag] : {std::pair{"route_from", "--route-from"}, {"route_to", "--route-to"},
-                                    {"origin", "--origin"}, {"width", "--width/--height/--scale"},
-                                    {"camera", "--width/--height/--scale"}, {"vehicle.cruise_speed", "--speed"}})
+  for (const auto& [field, flag] : {std::pair{"route_from", "--route-from"},
+                                    {"route_to", "--route-to"},
+                                    {"origin", "--origin"},
+                                    {"width", "--width/--height/--scale"},
+                                    {"camera", "--width/--height/--scale"},
+                                    {"vehicle.cruise_speed", "--speed"}})
     name_flag(field, flag);
   app.add_option("--map", r.map, "OpenStreetMap file (.osm, .osm.bz2, .pbf): roads, buildings, land use")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   std::string styles;
   for (const auto& s : synth::style_names()) styles += (styles.empty() ? "" : ", ") + s;
-  app.add_option("--style", r.style, "domain style, which also picks the format: robotcar -> RobotCar run, "
-                                     "kitti -> KITTI raw drive, any CARLA weather -> CARLA log (" + styles + ")")
+  app.add_option("--style", r.style,
+                 "domain style, which also picks the format: robotcar -> RobotCar run, "
+                 "kitti -> KITTI raw drive, any CARLA weather -> CARLA log (" +
+                     styles + ")")
       ->required();
   add_field(&app, "--frames", r.frames, "frames", "camera frames to generate (>= 2)")->required();
   app.add_option("--seed", r.seed, "seed of the route, the driving, the sensor noise and the render noise")
@@ -88,14 +94,18 @@ void add_generate(CLI::App& app, Args& a) {
             "camera rate in Hz, a divisor of 400 (default: kitti 10, robotcar 16, CARLA 20)");
   app.add_option("--route-from", a.route_from, "LAT,LON where the route starts (nearest road node; default: random)");
   app.add_option("--route-to", a.route_to, "LAT,LON of the first goal (default: random)");
-  app.add_option("--origin", a.origin, "LAT,LON[,ALT] of the ENU frame of the world and the ground truth "
-                                       "(default: the centre of the map's roads, altitude 0)");
-  app.add_option("--env", r.env, "environment label recorded in synth.json (CARLA: also the recorder's map name, "
-                                 "which dgconvert uses as the env); default: the style");
-  add_field(&app, "--name", r.name, "name", "sequence folder: KITTI drive number (0001), RobotCar run folder "
-                                            "(default: the start time), CARLA route folder (default: STYLE_routeSEED)");
-  add_field(&app, "--start", r.start, "start", "log clock at the first frame, 'YYYY-MM-DD HH:MM:SS[.f]' UTC "
-                                               "(default: kitti 2011-09-26 11:00:00, robotcar 2014-12-09 13:21:02, CARLA 0)");
+  app.add_option("--origin", a.origin,
+                 "LAT,LON[,ALT] of the ENU frame of the world and the ground truth "
+                 "(default: the centre of the map's roads, altitude 0)");
+  app.add_option("--env", r.env,
+                 "environment label recorded in synth.json (CARLA: also the recorder's map name, "
+                 "which dgconvert uses as the env); default: the style");
+  add_field(&app, "--name", r.name, "name",
+            "sequence folder: KITTI drive number (0001), RobotCar run folder "
+            "(default: the start time), CARLA route folder (default: STYLE_routeSEED)");
+  add_field(&app, "--start", r.start, "start",
+            "log clock at the first frame, 'YYYY-MM-DD HH:MM:SS[.f]' UTC "
+            "(default: kitti 2011-09-26 11:00:00, robotcar 2014-12-09 13:21:02, CARLA 0)");
   app.add_option("--noise", a.noise, "sensor noise of the logs: on (GNSS/INS noise and bias, VO drift) or off")
       ->capture_default_str();
   app.add_option("--drive-side", a.side, "keep left or right (default: left for robotcar, right otherwise)");

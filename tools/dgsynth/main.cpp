@@ -5,9 +5,10 @@
 #include "dgkit/core/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"dgsynth: generate a raw driving log (KITTI raw drive, RobotCar run or CARLA log) from an OSM map, "
-               "with its ground-truth trajectory",
-               "dgsynth"};
+  CLI::App app{
+      "dgsynth: generate a raw driving log (KITTI raw drive, RobotCar run or CARLA log) from an OSM map, "
+      "with its ground-truth trajectory",
+      "dgsynth"};
   app.set_version_flag("--version", dgkit::kVersion);
   dgkit::tools::dgsynth::Args args;
   dgkit::tools::dgsynth::add_generate(app, args);

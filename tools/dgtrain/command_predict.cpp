@@ -15,10 +15,12 @@ void add_predict(CLI::App& app) {
   c->add_option("--model", p->model, "model.pt of a finished run")->required();
   c->add_option("--dataset", p->dataset, "dgkit dataset folder")->required();
   c->add_option("-o,--output", *out, "predictions CSV to write")->required();
-  c->add_option("--map", p->map, "models trained with --routemaps live: the map of this dataset (OSM or OpenDRIVE; "
-                                  "default: the model's own, when it was trained with one)");
-  c->add_option("--poses", p->poses, "pose set of the dataset to predict from (default: frames.csv); "
-                                      "score with dgeval against the same poses");
+  c->add_option("--map", p->map,
+                "models trained with --routemaps live: the map of this dataset (OSM or OpenDRIVE; "
+                "default: the model's own, when it was trained with one)");
+  c->add_option("--poses", p->poses,
+                "pose set of the dataset to predict from (default: frames.csv); "
+                "score with dgeval against the same poses");
   c->add_option("--batch", p->batch, "frames per forward pass")->capture_default_str();
   c->add_option("--threads", p->threads, "torch threads (0 = all cores)")->capture_default_str();
   c->add_option("--device", p->device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();

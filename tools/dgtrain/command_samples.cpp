@@ -45,9 +45,16 @@ nlohmann::json sample_json(const sample::DataSource& src, std::size_t i) {
   const sample::Batch b = sample::make_batch(src, {i});
   const auto& ref = src.samples()[i];
   const auto& seq = src.sequence(ref);
-  return {{"sample", i},        {"dataset", ref.part},          {"sequence", seq.info.name},
-          {"index", seq.frames[ref.frame].index}, {"env", ref.env}, {"speed", b.speed[0]}, {"accel", b.accel[0]},
-          {"image", b.images},  {"future", b.future},          {"heading", b.heading},
+  return {{"sample", i},
+          {"dataset", ref.part},
+          {"sequence", seq.info.name},
+          {"index", seq.frames[ref.frame].index},
+          {"env", ref.env},
+          {"speed", b.speed[0]},
+          {"accel", b.accel[0]},
+          {"image", b.images},
+          {"future", b.future},
+          {"heading", b.heading},
           {"mask", b.mask}};
 }
 
@@ -74,14 +81,17 @@ void run(const SamplesArgs& a) {
 }  // namespace
 
 void add_samples(CLI::App& app) {
-  CLI::App* c = app.add_subcommand("samples", "write training samples (input tensors, future, mask) as JSON, "
-                                              "exactly as a run with these options sees them");
+  CLI::App* c = app.add_subcommand("samples",
+                                   "write training samples (input tensors, future, mask) as JSON, "
+                                   "exactly as a run with these options sees them");
   auto a = std::make_shared<SamplesArgs>();
   c->add_option("--dataset", a->datasets, "dgkit dataset folder; repeat for several, as in training")
-      ->required()->allow_extra_args(false);
+      ->required()
+      ->allow_extra_args(false);
   c->add_option("-o,--output", a->output, "JSON file to write")->required();
   c->add_option("--index", a->indices, "sample numbers (0-based, in training order), comma-separated")
-      ->required()->delimiter(',');
+      ->required()
+      ->delimiter(',');
   c->add_option("--preset", a->preset, "preset of the data options (image size, future)")->capture_default_str();
   c->add_option("--config", a->config, "JSON file of options, applied over the preset");
   a->o_routemaps = c->add_option("--routemaps", a->routemaps, "route-map set, or live (with --map)");

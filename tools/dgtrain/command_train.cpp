@@ -35,8 +35,7 @@ template <class T>
 CLI::Option* add_override(CLI::App* c, TrainArgs& a, const std::string& flag, T train::TrainOptions::*field,
                           const std::string& help) {
   return c->add_option_function<T>(
-      flag, [&a, field](const T& v) { a.given.push_back([field, v](train::TrainOptions& o) { o.*field = v; }); },
-      help);
+      flag, [&a, field](const T& v) { a.given.push_back([field, v](train::TrainOptions& o) { o.*field = v; }); }, help);
 }
 
 train::TrainOptions effective(const TrainArgs& a) {
@@ -82,7 +81,8 @@ void add_overrides(CLI::App* c, TrainArgs& a) {
        "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn from; one for all "
        "datasets or one per --dataset, in order")
       ->allow_extra_args(false);
-  add_override(c, a, "--route", &O::route, "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
+  add_override(c, a, "--route", &O::route,
+               "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
   add_override(c, a, "--jitter-heading", &O::jitter_heading_deg,
                "--routemaps live: turn each training crop by U(-D, D) degrees");
   add_override(c, a, "--jitter-offset", &O::jitter_offset_m,
@@ -129,7 +129,8 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
       ->required()
       ->allow_extra_args(false);
   c->add_option("-o,--output", a->output, "run folder: config.json, metrics.jsonl, checkpoints, model.pt")->required();
-  c->add_option("--preset", a->preset, "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
+  c->add_option("--preset", a->preset,
+                "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
       ->capture_default_str();
   c->add_option("--config", a->config, "JSON file of options (docs/dgtrain.md), applied over the preset");
   add_overrides(c, *a);

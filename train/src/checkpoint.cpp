@@ -17,9 +17,16 @@ namespace fs = std::filesystem;
 namespace detail {
 
 nlohmann::json Meta::to_json() const {
-  return {{"method", method}, {"stage_index", stage_index}, {"stage", stage}, {"step", step},
-          {"total_steps", total}, {"n_envs", n_envs}, {"envs", envs}, {"options", options},
-          {"dgkit_version", kVersion}, {"dataset_manifest_sha256", manifest_sha256},
+  return {{"method", method},
+          {"stage_index", stage_index},
+          {"stage", stage},
+          {"step", step},
+          {"total_steps", total},
+          {"n_envs", n_envs},
+          {"envs", envs},
+          {"options", options},
+          {"dgkit_version", kVersion},
+          {"dataset_manifest_sha256", manifest_sha256},
           {"provenance", provenance}};
 }
 
@@ -89,8 +96,9 @@ TrainOptions options_of(const Meta& m, const fs::path& file) {
 torch::Device device_of(const std::string& d) {
   if (d == "cuda") {
     if (!torch::cuda::is_available())
-      throw UsageError("--device cuda: CUDA is not available (this LibTorch has no CUDA support or no GPU "
-                       "is visible); use --device cpu");
+      throw UsageError(
+          "--device cuda: CUDA is not available (this LibTorch has no CUDA support or no GPU "
+          "is visible); use --device cpu");
     return torch::Device(torch::kCUDA);
   }
   return torch::Device(torch::kCPU);

@@ -20,8 +20,8 @@ EvalFigures evaluate_model(Net& net, const TrainOptions& o, const DataSource& sr
     for (std::size_t i = lo; i < std::min(n, lo + 64); ++i) ids.push_back(i);
     Batch b = make_batch(src, ids, !reference);
     Tensors t = to_tensors(b, src.times(), dev, o);
-    Tensor pred = reference ? torch::stack({t.v.unsqueeze(1) * t.t, torch::zeros_like(t.t)}, 2)
-                            : predict_batch(net, o, t);
+    Tensor pred =
+        reference ? torch::stack({t.v.unsqueeze(1) * t.t, torch::zeros_like(t.t)}, 2) : predict_batch(net, o, t);
     if (what == Scored::kConstantAcceleration) pred = pred + ca_offset(t.t, t.v, t.a);
     // With decoder_base "ca" the targets are relative to t.base; so must a reference be.
     if (reference && t.base.defined()) pred = pred - t.base;
@@ -45,8 +45,12 @@ void Trainer::validate(const Stage& st, std::int64_t step) {
   if (!val_ || val_->samples().empty() || st.info.kind == StepKind::kGan || comm_->rank() != 0) return;
 
   const EvalFigures f = evaluate_model(net_, o_, *val_, dev_);
-  append_metrics({{"stage", st.name}, {"step", step}, {"total_step", total_}, {"val_risk", f.risk},
-                  {"val_ade_m", f.ade_m}, {"val_samples", f.samples}});
+  append_metrics({{"stage", st.name},
+                  {"step", step},
+                  {"total_step", total_},
+                  {"val_risk", f.risk},
+                  {"val_ade_m", f.ade_m},
+                  {"val_samples", f.samples}});
   char line[128];
   std::snprintf(line, sizeof line, "%s: step %lld validation ADE %.3f m (%zu frames)", st.name.c_str(),
                 static_cast<long long>(step), f.ade_m, f.samples);
@@ -59,10 +63,20 @@ void Trainer::log_validation_reference() {
   if (!val_ || val_->samples().empty() || comm_->rank() != 0) return;
   const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantVelocity);
   const EvalFigures ca = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantAcceleration);
-  append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "x = v t"},
-                  {"val_risk", cv.risk}, {"val_ade_m", cv.ade_m}, {"val_samples", cv.samples}});
-  append_metrics({{"stage", "validation"}, {"step", 0}, {"total_step", total_}, {"baseline", "ca"},
-                  {"val_risk", ca.risk}, {"val_ade_m", ca.ade_m}, {"val_samples", ca.samples}});
+  append_metrics({{"stage", "validation"},
+                  {"step", 0},
+                  {"total_step", total_},
+                  {"baseline", "x = v t"},
+                  {"val_risk", cv.risk},
+                  {"val_ade_m", cv.ade_m},
+                  {"val_samples", cv.samples}});
+  append_metrics({{"stage", "validation"},
+                  {"step", 0},
+                  {"total_step", total_},
+                  {"baseline", "ca"},
+                  {"val_risk", ca.risk},
+                  {"val_ade_m", ca.ade_m},
+                  {"val_samples", ca.samples}});
   char line[160];
   std::snprintf(line, sizeof line, "validation: %zu frames, x = v t scores ADE %.3f m, constant acceleration %.3f m",
                 cv.samples, cv.ade_m, ca.ade_m);
@@ -81,8 +95,8 @@ void Trainer::final_evaluation(RunResult& res) {
   const EvalFigures f = evaluate_model(net_, o_, *src, dev_);
   res.eval_risk = f.risk;
   res.eval_ade_m = f.ade_m;
-  nlohmann::ordered_json j{{"stage", "eval"}, {"step", 0}, {"total_step", total_}, {"split", "train"},
-                           {"risk", f.risk}, {"ade_m", f.ade_m}, {"samples", f.samples}};
+  nlohmann::ordered_json j{{"stage", "eval"}, {"step", 0},        {"total_step", total_}, {"split", "train"},
+                           {"risk", f.risk},  {"ade_m", f.ade_m}, {"samples", f.samples}};
   if (val_ && !val_->samples().empty()) {
     const EvalFigures v = evaluate_model(net_, o_, *val_, dev_);
     res.val_ade_m = v.ade_m;

@@ -89,12 +89,21 @@ void Trainer::load_or_compute_latents(bool log_gate) {
   // The decoder's weights, not the file's bytes: libtorch writes the optimiser state in no fixed
   // order, so the bytes of equal checkpoints differ (and a resumed run would miss the cache).
   const std::string dec_hash = parameters_digest(dec_file, "dec0.");
-  const nlohmann::json key_j{{"decoder_weights_sha256", dec_hash}, {"dataset", meta_.manifest_sha256},
-                             {"latent_steps", o_.latent_steps}, {"latent_tol", o_.latent_tol}, {"latent_lr", o_.latent_lr},
-                             {"latent_lambda", o_.latent_lambda}, {"latent_lambda2", o_.latent_lambda2},
-                             {"latent_batch", o_.latent_batch}, {"penalty_norm", o_.penalty_norm},
-                             {"alpha", o_.alpha}, {"points", o_.future_points}, {"horizon_s", o_.horizon_s},
-                             {"seed", o_.seed}, {"val_fraction", o_.val_fraction}, {"poses", o_.poses},
+  const nlohmann::json key_j{{"decoder_weights_sha256", dec_hash},
+                             {"dataset", meta_.manifest_sha256},
+                             {"latent_steps", o_.latent_steps},
+                             {"latent_tol", o_.latent_tol},
+                             {"latent_lr", o_.latent_lr},
+                             {"latent_lambda", o_.latent_lambda},
+                             {"latent_lambda2", o_.latent_lambda2},
+                             {"latent_batch", o_.latent_batch},
+                             {"penalty_norm", o_.penalty_norm},
+                             {"alpha", o_.alpha},
+                             {"points", o_.future_points},
+                             {"horizon_s", o_.horizon_s},
+                             {"seed", o_.seed},
+                             {"val_fraction", o_.val_fraction},
+                             {"poses", o_.poses},
                              {"samples", src_->samples().size()}};
   const std::string kd = key_j.dump();
   const std::string key = sha256_hex({reinterpret_cast<const std::uint8_t*>(kd.data()), kd.size()}).substr(0, 16);
@@ -132,8 +141,11 @@ void Trainer::load_or_compute_latents(bool log_gate) {
   latents_ = z_all.to(dev_);
   const double ade = latent_ade(net_, o_, *src_, latents_, dev_);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const nlohmann::ordered_json gate{{"stage", "latents"}, {"step", 0}, {"total_step", total_ + 1},
-                                    {"risk", chunks ? risk_sum / double(chunks) : 0.0}, {"latent_ade_m", ade},
+  const nlohmann::ordered_json gate{{"stage", "latents"},
+                                    {"step", 0},
+                                    {"total_step", total_ + 1},
+                                    {"risk", chunks ? risk_sum / double(chunks) : 0.0},
+                                    {"latent_ade_m", ade},
                                     {"iterations", chunks ? double(iterations) / double(chunks) : 0.0},
                                     {"seconds", s}};
   if (comm_->rank() == 0) {
@@ -149,8 +161,10 @@ void Trainer::load_or_compute_latents(bool log_gate) {
   if (log_gate) append_metrics(gate);
   char line[200];
   std::snprintf(line, sizeof line,
-                "latents: inferred %zu in %.1f s (%.0f iterations per chunk), decoder on them: ADE %.3f m (risk %.4g); cached as ",
-                n, s, chunks ? double(iterations) / double(chunks) : 0.0, ade, chunks ? risk_sum / double(chunks) : 0.0);
+                "latents: inferred %zu in %.1f s (%.0f iterations per chunk), decoder on them: ADE %.3f m (risk %.4g); "
+                "cached as ",
+                n, s, chunks ? double(iterations) / double(chunks) : 0.0, ade,
+                chunks ? risk_sum / double(chunks) : 0.0);
   log(line + cache.filename().string());
 }
 

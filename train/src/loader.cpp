@@ -12,7 +12,8 @@ std::vector<std::size_t> batch_samples(const DataSource& src, const LoaderOption
   std::vector<std::size_t> envs;
   for (std::size_t e = 0; e < src.by_env().size(); ++e)
     if (!src.by_env()[e].empty()) envs.push_back(e);
-  if (envs.empty()) throw DataError(src.dataset(0).root.string(), 0, "no training samples (no frame has a complete future)");
+  if (envs.empty())
+    throw DataError(src.dataset(0).root.string(), 0, "no training samples (no frame has a complete future)");
   const int per = std::max(1, o.batch / int(envs.size()));
   std::vector<std::size_t> out;
   for (std::size_t e : envs) {
@@ -54,7 +55,8 @@ void Loader::work() {
     try {
       b = make_batch(*src_, batch_samples(*src_, opts_, k), opts_.images, std::uint64_t(k));
       if (opts_.mirror > 0) {
-        std::mt19937_64 rng(sample::mix64(sample::mix64(opts_.seed ^ 0x6d6972726f72ULL) ^ sample::mix64(std::uint64_t(k))));
+        std::mt19937_64 rng(
+            sample::mix64(sample::mix64(opts_.seed ^ 0x6d6972726f72ULL) ^ sample::mix64(std::uint64_t(k))));
         for (int j = 0; j < b.n; ++j)
           if (std::uniform_real_distribution<double>(0.0, 1.0)(rng) < opts_.mirror) mirror_sample(b, j);
       }

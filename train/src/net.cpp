@@ -22,7 +22,8 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   ec.out = m.points_head ? 2 * o.future_points : m.diva ? 2 * o.latent_dim : o.latent_dim;
   ec.norm = o.norm;
   ec.speed_scale_mps = o.speed_scale_mps;
-  ec.kinematic_inputs = o.kinematics == "speed+accel" ? 2 : 1;
+  ec.kinematic_inputs = o.kinematics == "speed+accel" ? 2 : o.kinematics == "history" ? 1 + 2 * o.history_points : 1;
+  ec.history_points = o.kinematics == "history" ? o.history_points : 0;
   ec.accel_scale_mps2 = o.accel_scale_mps2;
   ec.mixstyle = m.mixstyle;
   ec.mixstyle_p = o.mixstyle_p;
@@ -41,6 +42,10 @@ SourceOptions source_options_of(const TrainOptions& o) {
   so.turn_balance = o.turn_balance;
   so.val_fraction = o.val_fraction;
   so.accel_window_s = o.accel_window_s;
+  if (o.kinematics == "history") {
+    so.history_points = o.history_points;
+    so.history_s = o.history_s;
+  }
   if (so.live_routemaps()) {
     so.live = sample::live_options(o.map.empty() ? std::string() : o.map[0], o.route, o.crop_width, o.crop_height,
                                    o.crop_resolution, o.jitter_heading_deg, o.jitter_offset_m, o.seed);
@@ -58,7 +63,7 @@ std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const st
 }
 
 std::vector<std::shared_ptr<const Dataset>> open_datasets(const std::vector<std::filesystem::path>& dirs,
-                                                         const std::string& poses) {
+                                                          const std::string& poses) {
   if (dirs.empty()) throw UsageError("no dataset given (--dataset DIR)");
   std::vector<std::shared_ptr<const Dataset>> out;
   for (std::size_t i = 0; i < dirs.size(); ++i) {
@@ -98,14 +103,13 @@ NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method
     qd = register_module("qd", nn::Encoder(ed));
     qx = register_module("qx", nn::Encoder(ex));
     pd = register_module("pd", torch::nn::Linear(classes, 2 * o.diva_zd_dim));
-    py = register_module("py", torch::nn::Sequential(torch::nn::Linear(3 * o.future_points + 1, o.encoder_fc),
-                                                     torch::nn::ReLU(),
-                                                     torch::nn::Linear(o.encoder_fc, 2 * o.latent_dim)));
+    py = register_module(
+        "py", torch::nn::Sequential(torch::nn::Linear(3 * o.future_points + 1, o.encoder_fc), torch::nn::ReLU(),
+                                    torch::nn::Linear(o.encoder_fc, 2 * o.latent_dim)));
     cd = register_module("cd", torch::nn::Linear(o.diva_zd_dim, classes));
     px = register_module("px", nn::ImageDecoder(o.latent_dim + o.diva_zd_dim + o.diva_zx_dim, ec.in_channels,
                                                 o.image_height / o.diva_recon_downsample,
-                                                o.image_width / o.diva_recon_downsample,
-                                                o.encoder_channels.back()));
+                                                o.image_width / o.diva_recon_downsample, o.encoder_channels.back()));
     nn::init_weights(*pd);
     nn::init_weights(*py);
     nn::init_weights(*cd);
@@ -131,10 +135,16 @@ Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Devi
   t.n = b.n;
   const auto f = torch::TensorOptions().dtype(torch::kFloat32);
   const auto l = torch::TensorOptions().dtype(torch::kInt64);
-  if (!b.images.empty()) t.img = torch::from_blob(b.images.data(), {b.n, b.channels, b.height, b.width}, f).to(dev, false, true);
+  if (!b.images.empty())
+    t.img = torch::from_blob(b.images.data(), {b.n, b.channels, b.height, b.width}, f).to(dev, false, true);
   t.v = torch::from_blob(b.speed.data(), {b.n}, f).to(dev, false, true);
   t.a = torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true);
-  t.kin = o.kinematics == "speed+accel" ? torch::stack({t.v, t.a}, 1) : t.v;
+  if (o.kinematics == "history") {
+    const auto hist = torch::from_blob(b.history.data(), {b.n, 2 * std::int64_t(b.history_points)}, f);
+    t.kin = torch::cat({t.v.unsqueeze(1), hist.to(dev, false, true)}, 1);
+  } else {
+    t.kin = o.kinematics == "speed+accel" ? torch::stack({t.v, t.a}, 1) : t.v;
+  }
   t.y = torch::from_blob(b.future.data(), {b.n, b.k, 2}, f).to(dev, false, true);
   t.head = torch::from_blob(b.heading.data(), {b.n, b.k}, f).to(dev, false, true);
   t.mask = torch::from_blob(b.mask.data(), {b.n, b.k}, f).to(dev, false, true);

@@ -8,9 +8,7 @@ namespace dgkit::train::nn {
 
 namespace {
 constexpr double kLeakySlope = 0.01;
-torch::Tensor leaky(const torch::Tensor& x) {
-  return torch::leaky_relu(x, kLeakySlope);
-}
+torch::Tensor leaky(const torch::Tensor& x) { return torch::leaky_relu(x, kLeakySlope); }
 }  // namespace
 
 void init_weights(torch::nn::Module& m) {
@@ -40,13 +38,12 @@ DecoderImpl::DecoderImpl(int latent, int width, Scales s) : scales(s), latent_di
   }
 }
 
-torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& z,
-                                   const torch::Tensor& v) {
+torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& z, const torch::Tensor& v) {
   TORCH_CHECK(t.dim() == 2 && z.dim() == 2 && v.dim() == 1, "decoder: expected t [B,K], z [B,L], v [B]");
   TORCH_CHECK(z.size(1) == latent_dim, "decoder: z has ", z.size(1), " dims, expected ", latent_dim);
   const auto b = t.size(0), k = t.size(1);
-  const auto tn = (t / scales.time_s).unsqueeze(2);                       // [B,K,1]
-  const auto zn = z.unsqueeze(1).expand({b, k, z.size(1)});               // [B,K,L]
+  const auto tn = (t / scales.time_s).unsqueeze(2);          // [B,K,1]
+  const auto zn = z.unsqueeze(1).expand({b, k, z.size(1)});  // [B,K,L]
   const auto vn = (v / scales.speed_mps).view({b, 1, 1}).expand({b, k, 1});
   auto h = torch::cat({tn, zn, vn}, 2);
   h = leaky(l1(h));
@@ -58,8 +55,8 @@ torch::Tensor DecoderImpl::forward(const torch::Tensor& t, const torch::Tensor& 
   return xy;
 }
 
-Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z,
-                      const torch::Tensor& v, bool create_graph) {
+Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z, const torch::Tensor& v,
+                      bool create_graph) {
   auto tt = t.detach().requires_grad_(true);
   Kinematics k;
   k.pos = g->forward(tt, z, v);
@@ -111,22 +108,23 @@ EncoderImpl::EncoderImpl(EncoderConfig c) : cfg(std::move(c)) {
   cfg.kernels.resize(n, 3);
   cfg.strides.resize(n, 1);
   const auto map = encoder_map_size(cfg.in_height, cfg.in_width, cfg.kernels, cfg.strides);
-  TORCH_CHECK(map.first > 0 && map.second > 0, "encoder: the blocks shrink a ", cfg.in_height, "x",
-              cfg.in_width, " input to nothing");
+  TORCH_CHECK(map.first > 0 && map.second > 0, "encoder: the blocks shrink a ", cfg.in_height, "x", cfg.in_width,
+              " input to nothing");
   int in = cfg.in_channels;
   for (std::size_t i = 0; i < n; ++i) {
     const int ch = cfg.channels[i], k = cfg.kernels[i];
-    convs.push_back(register_module("conv" + std::to_string(i),
-        torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, k).stride(cfg.strides[i]).padding(k / 2))));
+    convs.push_back(
+        register_module("conv" + std::to_string(i),
+                        torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, k).stride(cfg.strides[i]).padding(k / 2))));
     if (i + 1 < n && cfg.norm == "batch") {
       norms.emplace_back(register_module("norm" + std::to_string(i), torch::nn::BatchNorm2d(ch)));
     } else if (i + 1 < n && cfg.norm == "group") {
       const int groups = ch % 8 == 0 ? 8 : 1;
-      norms.emplace_back(register_module("norm" + std::to_string(i),
-                                         torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, ch))));
+      norms.emplace_back(
+          register_module("norm" + std::to_string(i), torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, ch))));
     } else {
-      TORCH_CHECK(cfg.norm == "batch" || cfg.norm == "group" || cfg.norm == "none",
-                  "encoder: unknown norm '", cfg.norm, "'");
+      TORCH_CHECK(cfg.norm == "batch" || cfg.norm == "group" || cfg.norm == "none", "encoder: unknown norm '", cfg.norm,
+                  "'");
     }
     in = ch;
   }
@@ -159,9 +157,12 @@ torch::Tensor EncoderImpl::head(const torch::Tensor& f, const torch::Tensor& v) 
   const auto k = v.dim() == 1 ? v.unsqueeze(1) : v;
   TORCH_CHECK(k.size(1) == cfg.kinematic_inputs, "encoder: ", k.size(1), " kinematic inputs, configured for ",
               cfg.kinematic_inputs);
-  const auto scaled = cfg.kinematic_inputs == 1
-                          ? k / cfg.speed_scale_mps
-                          : torch::cat({k.slice(1, 0, 1) / cfg.speed_scale_mps, k.slice(1, 1, 2) / cfg.accel_scale_mps2}, 1);
+  const std::int64_t p = cfg.history_points;
+  const auto scaled =
+      p > 0 ? torch::cat({k.slice(1, 0, 1 + p) / cfg.speed_scale_mps, k.slice(1, 1 + p) / cfg.turn_scale_rad}, 1)
+      : cfg.kinematic_inputs == 1
+          ? k / cfg.speed_scale_mps
+          : torch::cat({k.slice(1, 0, 1) / cfg.speed_scale_mps, k.slice(1, 1, 2) / cfg.accel_scale_mps2}, 1);
   auto h = torch::cat({f, scaled}, 1);
   return fc2(leaky(fc1(h)));
 }
@@ -169,17 +170,17 @@ torch::Tensor EncoderImpl::head(const torch::Tensor& f, const torch::Tensor& v) 
 CriticImpl::CriticImpl(int points, int width) {
   const auto lrelu = [] { return torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(kLeakySlope)); };
   const int half = std::max(1, width / 2);
-  mlp = register_module("mlp", torch::nn::Sequential(
-      torch::nn::Linear(2 * points + 1, width), lrelu(), torch::nn::Linear(width, width), lrelu(),
-      torch::nn::Linear(width, half), lrelu(), torch::nn::Linear(half, 1)));
+  mlp = register_module(
+      "mlp", torch::nn::Sequential(torch::nn::Linear(2 * points + 1, width), lrelu(), torch::nn::Linear(width, width),
+                                   lrelu(), torch::nn::Linear(width, half), lrelu(), torch::nn::Linear(half, 1)));
   init_weights(*this);
 }
 
 torch::Tensor CriticImpl::forward(const torch::Tensor& x) { return mlp->forward(x); }
 
 DomainHeadImpl::DomainHeadImpl(int in, int width, int domains) {
-  mlp = register_module("mlp", torch::nn::Sequential(torch::nn::Linear(in, width), torch::nn::ReLU(),
-                                                     torch::nn::Linear(width, domains)));
+  mlp = register_module(
+      "mlp", torch::nn::Sequential(torch::nn::Linear(in, width), torch::nn::ReLU(), torch::nn::Linear(width, domains)));
   init_weights(*this);
 }
 
@@ -208,28 +209,23 @@ torch::Tensor ImageDecoderImpl::forward(const torch::Tensor& z) {
 }
 
 DiagGaussian DiagGaussian::split(const torch::Tensor& params) {
-  TORCH_CHECK(params.dim() == 2 && params.size(1) % 2 == 0, "DiagGaussian: expected [B, 2D], got ",
-              params.sizes());
+  TORCH_CHECK(params.dim() == 2 && params.size(1) % 2 == 0, "DiagGaussian: expected [B, 2D], got ", params.sizes());
   const auto d = params.size(1) / 2;
   return {params.slice(1, 0, d), params.slice(1, d, 2 * d)};
 }
 
-torch::Tensor DiagGaussian::sample() const {
-  return mean + torch::exp(0.5 * logvar) * torch::randn_like(mean);
-}
+torch::Tensor DiagGaussian::sample() const { return mean + torch::exp(0.5 * logvar) * torch::randn_like(mean); }
 
 torch::Tensor gaussian_kl(const DiagGaussian& q, const DiagGaussian& p) {
-  if (!p.mean.defined())
-    return 0.5 * (torch::exp(q.logvar) + q.mean.pow(2) - 1.0 - q.logvar).sum(1);
+  if (!p.mean.defined()) return 0.5 * (torch::exp(q.logvar) + q.mean.pow(2) - 1.0 - q.logvar).sum(1);
   TORCH_CHECK(q.mean.sizes() == p.mean.sizes(), "gaussian_kl: q and p differ in shape");
-  return 0.5 * (p.logvar - q.logvar + (torch::exp(q.logvar) + (q.mean - p.mean).pow(2)) / torch::exp(p.logvar) - 1.0)
-      .sum(1);
+  return 0.5 *
+         (p.logvar - q.logvar + (torch::exp(q.logvar) + (q.mean - p.mean).pow(2)) / torch::exp(p.logvar) - 1.0).sum(1);
 }
 
 namespace {
 struct GradReverse : torch::autograd::Function<GradReverse> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
-                               double scale) {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double scale) {
     ctx->saved_data["scale"] = scale;
     return x.view_as(x).clone();
   }
@@ -241,16 +237,14 @@ struct GradReverse : torch::autograd::Function<GradReverse> {
 };
 }  // namespace
 
-torch::Tensor gradient_reversal(const torch::Tensor& x, double scale) {
-  return GradReverse::apply(x, scale);
-}
+torch::Tensor gradient_reversal(const torch::Tensor& x, double scale) { return GradReverse::apply(x, scale); }
 
 torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth, const torch::Tensor& heading,
                    const torch::Tensor& mask, double alpha, double dist_m) {
   TORCH_CHECK(pred.sizes() == truth.sizes() && pred.dim() == 3 && pred.size(2) == 2,
               "risk: pred and truth must be [B,K,2], got ", pred.sizes(), " and ", truth.sizes());
-  TORCH_CHECK(heading.sizes() == mask.sizes() && heading.size(0) == pred.size(0) &&
-                  heading.size(1) == pred.size(1), "risk: heading and mask must be [B,K]");
+  TORCH_CHECK(heading.sizes() == mask.sizes() && heading.size(0) == pred.size(0) && heading.size(1) == pred.size(1),
+              "risk: heading and mask must be [B,K]");
   const auto e = (pred - truth) / dist_m;
   const auto c = torch::cos(heading), s = torch::sin(heading);
   const auto ex = e.select(2, 0), ey = e.select(2, 1);

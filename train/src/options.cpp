@@ -13,21 +13,23 @@ namespace dgkit::train {
 namespace {
 
 // Every field once: JSON serialisation and parsing are generated from this list.
-#define DGKIT_TRAIN_FIELDS(X)                                                                  \
-  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(crop_width) X(crop_height) X(crop_resolution) \
-  X(jitter_heading_deg) X(jitter_offset_m) X(poses) X(future_points) X(horizon_s) \
-  X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) X(kinematics) X(accel_window_s) X(accel_scale_mps2) X(turn_balance) X(mirror) X(val_fraction) X(val_every)    \
-  X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_pool) X(encoder_fc)                       \
-  X(latent_dim) X(decoder_width) X(decoder_base) X(critic_width) X(norm) X(time_scale_s) X(dist_scale_m)        \
-  X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(lr_schedule) X(steps) X(gan_steps)        \
-  X(pretrain_steps) X(n_critic) X(gan_lr) X(gan_optimizer) X(gan_clip) X(gp_weight)             \
-  X(gan_start_weight) X(gan_speed_weight) X(gan_mirror) X(max_speed_mps) X(latent_steps) X(latent_tol)\
-  X(latent_lr) X(latent_lambda) X(latent_lambda2) X(latent_batch) X(alpha) X(lambda)            \
-  X(lambda_start) X(lambda_warmup) X(penalty_norm) X(mixstyle_p) X(mixstyle_alpha)              \
-  X(dal_weight) X(diva_zd_dim) X(diva_zx_dim) X(diva_beta) X(diva_beta_warmup) X(diva_alpha_d)   \
-  X(diva_alpha_y) X(diva_recon_sigma) X(diva_recon_downsample) X(rip_k) X(rip_steps) X(rip_lr)  \
-  X(seed) X(threads) X(device)                                                                 \
-  X(checkpoint_every)
+// clang-format off
+#define DGKIT_TRAIN_FIELDS(X) \
+  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(crop_width) \
+  X(crop_height) X(crop_resolution) X(jitter_heading_deg) X(jitter_offset_m) X(poses) \
+  X(future_points) X(horizon_s) X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) \
+  X(kinematics) X(accel_window_s) X(accel_scale_mps2) X(history_s) X(history_points) X(turn_balance) X(mirror) X(val_fraction) \
+  X(val_every) X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_pool) \
+  X(encoder_fc) X(latent_dim) X(decoder_width) X(decoder_base) X(critic_width) X(norm) \
+  X(time_scale_s) X(dist_scale_m) X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(lr_schedule) \
+  X(steps) X(gan_steps) X(pretrain_steps) X(n_critic) X(gan_lr) X(gan_optimizer) X(gan_clip) \
+  X(gp_weight) X(gan_start_weight) X(gan_speed_weight) X(gan_mirror) X(max_speed_mps) \
+  X(latent_steps) X(latent_tol) X(latent_lr) X(latent_lambda) X(latent_lambda2) X(latent_batch) \
+  X(alpha) X(lambda) X(lambda_start) X(lambda_warmup) X(penalty_norm) X(mixstyle_p) \
+  X(mixstyle_alpha) X(dal_weight) X(diva_zd_dim) X(diva_zx_dim) X(diva_beta) X(diva_beta_warmup) \
+  X(diva_alpha_d) X(diva_alpha_y) X(diva_recon_sigma) X(diva_recon_downsample) X(rip_k) \
+  X(rip_steps) X(rip_lr) X(seed) X(threads) X(device) X(checkpoint_every)
+// clang-format on
 
 const StageInfo kGan{"gan", StepKind::kGan};
 const StageInfo kLat{"latents", StepKind::kLatents};
@@ -39,26 +41,42 @@ const std::vector<MethodInfo> kMethods = {
                 "fine-tuning with the decoder frozen",
      .stages = {kGan, kLat, {"pretrain", StepKind::kPretrain}, {"finetune", StepKind::kRegress, true, false}},
      .critic = true},
-    {.name = "e2e-nt", .summary = "encoder and neural-trajectory decoder end to end, risk only (ERM)",
+    {.name = "e2e-nt",
+     .summary = "encoder and neural-trajectory decoder end to end, risk only (ERM)",
      .stages = {kTrain}},
-    {.name = "e2e-nt-nirm", .summary = "end to end with the NIRM penalty",
+    {.name = "e2e-nt-nirm",
+     .summary = "end to end with the NIRM penalty",
      .stages = {{"train", StepKind::kRegress, true, true}}},
-    {.name = "random-nt-nirm", .summary = "frozen randomly initialised decoder, encoder trained with NIRM",
+    {.name = "random-nt-nirm",
+     .summary = "frozen randomly initialised decoder, encoder trained with NIRM",
      .stages = {{"train", StepKind::kRegress, true, false}}},
-    {.name = "traj-irm", .summary = "IRMv1 on the 16 discrete points with a fixed scalar dummy classifier",
-     .stages = {{"train", StepKind::kTrajIrm}}, .points_head = true},
-    {.name = "latent-irmv1", .summary = "stages 1-2 of ours, then IRMv1 regression of the inferred latents",
-     .stages = {kGan, kLat, {"train", StepKind::kLatentIrm}}, .critic = true},
-    {.name = "mixstyle", .summary = "e2e-nt with MixStyle in the CNN trunk (p, alpha)",
-     .stages = {kTrain}, .mixstyle = true},
-    {.name = "dal", .summary = "e2e-nt with a domain classifier on the features through gradient reversal",
-     .stages = {kTrain}, .domain_head = true, .needs_envs = true},
+    {.name = "traj-irm",
+     .summary = "IRMv1 on the 16 discrete points with a fixed scalar dummy classifier",
+     .stages = {{"train", StepKind::kTrajIrm}},
+     .points_head = true},
+    {.name = "latent-irmv1",
+     .summary = "stages 1-2 of ours, then IRMv1 regression of the inferred latents",
+     .stages = {kGan, kLat, {"train", StepKind::kLatentIrm}},
+     .critic = true},
+    {.name = "mixstyle",
+     .summary = "e2e-nt with MixStyle in the CNN trunk (p, alpha)",
+     .stages = {kTrain},
+     .mixstyle = true},
+    {.name = "dal",
+     .summary = "e2e-nt with a domain classifier on the features through gradient reversal",
+     .stages = {kTrain},
+     .domain_head = true,
+     .needs_envs = true},
     {.name = "diva",
      .summary = "three latent subspaces (domain, residual, trajectory) in a VAE with learned "
                 "conditional priors and auxiliary domain/trajectory heads",
-     .stages = {{"train", StepKind::kDiva}}, .diva = true, .needs_envs = true},
-    {.name = "rip", .summary = "ensemble of K e2e-nt models, worst-case plan optimised online at prediction",
-     .stages = {{"member", StepKind::kRegress}}, .ensemble = true},
+     .stages = {{"train", StepKind::kDiva}},
+     .diva = true,
+     .needs_envs = true},
+    {.name = "rip",
+     .summary = "ensemble of K e2e-nt models, worst-case plan optimised online at prediction",
+     .stages = {{"member", StepKind::kRegress}},
+     .ensemble = true},
 };
 
 }  // namespace
@@ -66,8 +84,7 @@ const std::vector<MethodInfo> kMethods = {
 const std::vector<MethodInfo>& methods() { return kMethods; }
 
 bool is_method(const std::string& name) {
-  return std::any_of(kMethods.begin(), kMethods.end(),
-                     [&](const MethodInfo& m) { return name == m.name; });
+  return std::any_of(kMethods.begin(), kMethods.end(), [&](const MethodInfo& m) { return name == m.name; });
 }
 
 const MethodInfo& method_info(const std::string& name) {
@@ -94,20 +111,20 @@ TrainOptions paper_preset() {
   o.decoder_width = 512;
   o.critic_width = 512;
   o.batch = 32;
-  o.lr = 3e-4;               // the paper's text (the scripts use 1e-5 in stages 2 and 3)
-  o.weight_decay = 5e-4;     // the scripts' Adam/RMSprop weight decay
+  o.lr = 3e-4;            // the paper's text (the scripts use 1e-5 in stages 2 and 3)
+  o.weight_decay = 5e-4;  // the scripts' Adam/RMSprop weight decay
   o.steps = 50000;
   o.gan_steps = 20000;
   o.pretrain_steps = 20000;
-  o.n_critic = 1;            // stage1_train_GAN.py: one critic and one generator update per batch
+  o.n_critic = 1;  // stage1_train_GAN.py: one critic and one generator update per batch
   o.gan_lr = 1e-4;
   o.gan_optimizer = "rmsprop";
-  o.gan_clip = 1.0;          // clip_grad_value_(…, 1) on both networks
-  o.latent_steps = 3000;     // get_latent: 3000 Adam steps from N(0, I), best kept
+  o.gan_clip = 1.0;       // clip_grad_value_(…, 1) on both networks
+  o.latent_steps = 3000;  // get_latent: 3000 Adam steps from N(0, I), best kept
   o.latent_batch = 256;
-  o.latent_lambda = 0.1 * 625.0;  // 0.1 on metres² = 0.1·25² on the risk in units of 25 m
+  o.latent_lambda = 0.1 * 625.0;    // 0.1 on metres² = 0.1·25² on the risk in units of 25 m
   o.latent_lambda2 = 0.01 / 625.0;  // 0.01‖z‖ on metres², rescaled likewise
-  o.lambda_start = 0.1 * 625.0;   // min(10, 0.1 + step/1000), rescaled likewise
+  o.lambda_start = 0.1 * 625.0;     // min(10, 0.1 + step/1000), rescaled likewise
   o.lambda = 10.0 * 625.0;
   o.lambda_warmup = 9900;
   o.penalty_norm = "mean";
@@ -132,9 +149,9 @@ TrainOptions cpu_preset() {
   o.batch = 48;
   o.lr = 1e-3;
   o.lr_schedule = "cosine";
-  o.weight_decay = 1e-3;      // the camera image is memorised without it
-  o.decoder_base = "cv";      // G learns the deviation from x = v·t
-  o.turn_balance = false;     // balancing scored worse on the validation runs
+  o.weight_decay = 1e-3;   // the camera image is memorised without it
+  o.decoder_base = "cv";   // G learns the deviation from x = v·t
+  o.turn_balance = false;  // balancing scored worse on the validation runs
   o.mirror = 0.5;
   o.steps = 3000;
   o.gan_steps = 2000;
@@ -179,8 +196,8 @@ std::string TrainOptions::check() const {
   };
   if (!is_method(method)) return bad("method", method, "not a dgtrain method");
   if (image_width < 8 || image_height < 8)
-    return bad("image_width x image_height", std::to_string(image_width) + "x" +
-               std::to_string(image_height), "must be at least 8x8");
+    return bad("image_width x image_height", std::to_string(image_width) + "x" + std::to_string(image_height),
+               "must be at least 8x8");
   if (routemaps == "live" && map.empty()) return bad("routemaps", "live", "needs a map file (--map FILE)");
   if (routemaps != "live" && !map.empty()) return bad("map", map[0], "only with routemaps = live (--routemaps live)");
   for (const auto& m : map)
@@ -195,8 +212,9 @@ std::string TrainOptions::check() const {
   for (int c : encoder_channels)
     if (c < 1) return bad("encoder_channels", std::to_string(c), "each must be >= 1");
   if (encoder_kernels.size() > encoder_channels.size() || encoder_strides.size() > encoder_channels.size())
-    return bad("encoder_kernels / encoder_strides", std::to_string(encoder_kernels.size()) + " / " +
-               std::to_string(encoder_strides.size()), "at most one per block of encoder_channels");
+    return bad("encoder_kernels / encoder_strides",
+               std::to_string(encoder_kernels.size()) + " / " + std::to_string(encoder_strides.size()),
+               "at most one per block of encoder_channels");
   for (int k : encoder_kernels)
     if (k < 1 || k > 15) return bad("encoder_kernels", std::to_string(k), "each must be in 1..15");
   for (int st : encoder_strides)
@@ -208,13 +226,16 @@ std::string TrainOptions::check() const {
     if (encoder_map_size(image_height, image_width, k, st).first < 1)
       return bad("encoder_channels", std::to_string(encoder_channels.size()) + " blocks",
                  "the strides and 2x poolings shrink a " + std::to_string(image_width) + "x" +
-                 std::to_string(image_height) + " image to nothing");
+                     std::to_string(image_height) + " image to nothing");
   }
   if (!(mirror >= 0 && mirror <= 1)) return bad("mirror", std::to_string(mirror), "must be in [0, 1]");
-  if (inputs != "camera+route" && inputs != "route")
-    return bad("inputs", inputs, "expected camera+route or route");
-  if (kinematics != "speed" && kinematics != "speed+accel")
-    return bad("kinematics", kinematics, "expected speed or speed+accel");
+  if (inputs != "camera+route" && inputs != "route") return bad("inputs", inputs, "expected camera+route or route");
+  if (kinematics != "speed" && kinematics != "speed+accel" && kinematics != "history")
+    return bad("kinematics", kinematics, "expected speed, speed+accel or history");
+  if (kinematics == "history" && !(history_points >= 1 && history_points <= 64))
+    return bad("history_points", std::to_string(history_points), "must be in 1..64");
+  if (kinematics == "history" && !(history_s > 0 && history_s <= 10))
+    return bad("history_s", std::to_string(history_s), "must be in (0, 10] s");
   if (std::string e = accel_window_rule(accel_window_s); !e.empty())
     return bad("accel_window_s", std::to_string(accel_window_s), e);
   if (!(accel_scale_mps2 > 0)) return bad("accel_scale_mps2", std::to_string(accel_scale_mps2), "must be > 0");
@@ -231,12 +252,11 @@ std::string TrainOptions::check() const {
     return "gan_clip, gan_start_weight and gan_speed_weight must be >= 0";
   if (!(gan_mirror >= 0 && gan_mirror <= 1)) return bad("gan_mirror", std::to_string(gan_mirror), "must be in [0, 1]");
   if (!(latent_lambda >= 0) || !(lambda_start >= 0)) return "latent_lambda and lambda_start must be >= 0";
-  if (penalty_norm != "mean" && penalty_norm != "sum")
-    return bad("penalty_norm", penalty_norm, "expected mean or sum");
-  if (!(val_fraction >= 0 && val_fraction < 1)) return bad("val_fraction", std::to_string(val_fraction), "must be in [0, 1)");
+  if (penalty_norm != "mean" && penalty_norm != "sum") return bad("penalty_norm", penalty_norm, "expected mean or sum");
+  if (!(val_fraction >= 0 && val_fraction < 1))
+    return bad("val_fraction", std::to_string(val_fraction), "must be in [0, 1)");
   if (val_every < 0) return bad("val_every", std::to_string(val_every), "must be >= 0");
-  if (norm != "batch" && norm != "group" && norm != "none")
-    return bad("norm", norm, "expected batch, group or none");
+  if (norm != "batch" && norm != "group" && norm != "none") return bad("norm", norm, "expected batch, group or none");
   if (future_points < 1) return bad("future_points", std::to_string(future_points), "must be >= 1");
   if (!(horizon_s > 0)) return bad("horizon_s", std::to_string(horizon_s), "must be > 0");
   if (latent_dim < 1 || decoder_width < 2 || critic_width < 1 || encoder_fc < 1)
@@ -244,8 +264,7 @@ std::string TrainOptions::check() const {
   if (batch < 1) return bad("batch", std::to_string(batch), "must be >= 1");
   if (steps < 0) return bad("steps", std::to_string(steps), "must be >= 0");
   if (n_critic < 1) return bad("n_critic", std::to_string(n_critic), "must be >= 1");
-  if (!(lr > 0) || !(gan_lr > 0) || !(latent_lr > 0))
-    return "lr, gan_lr and latent_lr must be > 0";
+  if (!(lr > 0) || !(gan_lr > 0) || !(latent_lr > 0)) return "lr, gan_lr and latent_lr must be > 0";
   if (lambda < 0 || alpha < 0 || gp_weight < 0 || latent_lambda2 < 0 || dal_weight < 0)
     return "lambda, alpha, gp_weight, latent_lambda2 and dal_weight must be >= 0";
   if (lambda_warmup < 0) return bad("lambda_warmup", std::to_string(lambda_warmup), "must be >= 0");
@@ -258,7 +277,8 @@ std::string TrainOptions::check() const {
     return "diva_beta, diva_alpha_d, diva_alpha_y and diva_beta_warmup must be >= 0";
   if (!(diva_recon_sigma > 0)) return bad("diva_recon_sigma", std::to_string(diva_recon_sigma), "must be > 0");
   if (diva_recon_downsample < 1 || image_height / diva_recon_downsample < 1 || image_width / diva_recon_downsample < 1)
-    return bad("diva_recon_downsample", std::to_string(diva_recon_downsample), "must be >= 1 and leave at least 1x1 pixels");
+    return bad("diva_recon_downsample", std::to_string(diva_recon_downsample),
+               "must be >= 1 and leave at least 1x1 pixels");
   if (rip_k < 1 || rip_steps < 0) return "rip_k must be >= 1 and rip_steps >= 0";
   if (threads < 0) return bad("threads", std::to_string(threads), "must be >= 0 (0 = all cores)");
   if (loader_threads < 1) return bad("loader_threads", std::to_string(loader_threads), "must be >= 1");
@@ -344,16 +364,15 @@ void apply_json(TrainOptions& o, const nlohmann::json& j, const std::string& sou
     const std::string& key = it.key();
     bool known = false;
     bool ok = true;
-#define X(f)                                                \
-  if (key == #f) {                                          \
-    known = true;                                           \
-    ok = get_checked(it.value(), o.f);                      \
+#define X(f)                           \
+  if (key == #f) {                     \
+    known = true;                      \
+    ok = get_checked(it.value(), o.f); \
   }
     DGKIT_TRAIN_FIELDS(X)
 #undef X
     if (!ok)
-      throw UsageError(source + ": option '" + key + "': wrong type or out of range (" +
-                       it.value().dump() + ")");
+      throw UsageError(source + ": option '" + key + "': wrong type or out of range (" + it.value().dump() + ")");
     if (!known) throw UsageError(source + ": unknown option '" + key + "'");
   }
 }

@@ -6,7 +6,8 @@
 
 namespace dgkit::train {
 
-std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::function<void(const std::string&)>& warn) {
+std::vector<PredictedTrajectory> predict(const PredictOptions& po,
+                                         const std::function<void(const std::string&)>& warn) {
   auto a = detail::open_archive(po.model);
   const detail::Meta meta = detail::read_meta(a, po.model);
   if (meta.stage != "done")
@@ -37,8 +38,8 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po, const std::fu
                        " datasets with a map each; give the map of " + po.dataset.string());
     }
   } else if (!po.map.empty()) {
-    throw UsageError("--map " + po.map.string() + ": the model reads route-map crops from files (set '" +
-                     o.routemaps + "'), not from a map");
+    throw UsageError("--map " + po.map.string() + ": the model reads route-map crops from files (set '" + o.routemaps +
+                     "'), not from a map");
   }
   DataSource src(ds, so, /*all_frames=*/true);
   if (warn)

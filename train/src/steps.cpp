@@ -148,8 +148,8 @@ StepLog Trainer::step_pretrain(const Stage&, Tensors& t, const Optimizers& opts,
 // IRMv1 over the environments of the batch: Σ_e R^e(1·f) + λ (∂R^e(w·f)/∂w at w = 1)², where
 // risk_e(r, w) is environment e's risk (rows r) of the prediction scaled by the dummy w.
 template <typename RiskOf>
-StepLog Trainer::irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step,
-                            const torch::TensorOptions& to, RiskOf&& risk_e) {
+StepLog Trainer::irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step, const torch::TensorOptions& to,
+                            RiskOf&& risk_e) {
   auto& enc = net_->enc[0];
   Tensor loss = torch::zeros({}, to);
   StepLog l;
@@ -207,7 +207,8 @@ StepLog Trainer::step_diva(const Stage&, Tensors& t, const Optimizers& opts, std
   const auto onehot = F::one_hot(t.env, n.cd->options.out_features()).to(zd.scalar_type());
   const auto pd = DiagGaussian::split(n.pd->forward(onehot));
   const auto yin = torch::cat({(t.y / o_.dist_scale_m * t.mask.unsqueeze(2)).reshape({t.n, -1}), t.mask,
-                               (t.v / o_.speed_scale_mps).unsqueeze(1)}, 1);
+                               (t.v / o_.speed_scale_mps).unsqueeze(1)},
+                              1);
   const auto py = DiagGaussian::split(n.py->forward(yin));
 
   const auto recon = n.px->forward(torch::cat({zy, zd, zx}, 1));

@@ -55,8 +55,8 @@ std::vector<Stage> stages_of(const TrainOptions& o) {
   const int members = m.ensemble ? o.rip_k : 1;
   for (int k = 0; k < members; ++k)
     for (const StageInfo& s : m.stages)
-      out.push_back({s, m.ensemble ? std::string(s.name) + std::to_string(k) : std::string(s.name),
-                     steps_of(s.kind), k});
+      out.push_back(
+          {s, m.ensemble ? std::string(s.name) + std::to_string(k) : std::string(s.name), steps_of(s.kind), k});
   return out;
 }
 
@@ -199,8 +199,8 @@ void Trainer::append_metrics(const nlohmann::ordered_json& j) const {
 }
 
 void Trainer::append_step(const Stage& st, std::int64_t step, const StepLog& l, double step_s, double wait_s) {
-  nlohmann::ordered_json j{{"stage", st.name}, {"step", step}, {"total_step", total_}, {"loss", l.loss},
-                           {"risk", l.risk}, {"penalty", l.penalty}, {"lambda", l.lambda}};
+  nlohmann::ordered_json j{{"stage", st.name}, {"step", step},         {"total_step", total_}, {"loss", l.loss},
+                           {"risk", l.risk},   {"penalty", l.penalty}, {"lambda", l.lambda}};
   if (l.extra_name) j[l.extra_name] = l.extra;
   if (l.extra2_name) j[l.extra2_name] = l.extra2;
   j["step_ms"] = step_s * 1e3;
@@ -212,11 +212,13 @@ std::vector<std::unique_ptr<torch::optim::Optimizer>> Trainer::make_optimizers(c
   std::vector<std::unique_ptr<torch::optim::Optimizer>> opts;
   const int m = st.member;
   const auto adam = [&](std::vector<Tensor> p, double lr) {
-    return std::make_unique<torch::optim::Adam>(std::move(p), torch::optim::AdamOptions(lr).weight_decay(o_.weight_decay));
+    return std::make_unique<torch::optim::Adam>(std::move(p),
+                                                torch::optim::AdamOptions(lr).weight_decay(o_.weight_decay));
   };
   switch (st.info.kind) {
     case StepKind::kGan:
-      for (auto* mod : {static_cast<torch::nn::Module*>(net_->dec[0].get()), static_cast<torch::nn::Module*>(net_->critic.get())}) {
+      for (auto* mod :
+           {static_cast<torch::nn::Module*>(net_->dec[0].get()), static_cast<torch::nn::Module*>(net_->critic.get())}) {
         if (o_.gan_optimizer == "rmsprop")
           opts.push_back(std::make_unique<torch::optim::RMSprop>(
               mod->parameters(), torch::optim::RMSpropOptions(o_.gan_lr).weight_decay(o_.weight_decay)));
@@ -291,8 +293,9 @@ bool Trainer::run_stage(int si, std::int64_t first, std::optional<torch::seriali
     Tensors t = to_tensors(b, src_->times(), dev_, o_);
     const StepLog l = this->step(st, t, optp, step);
     if (!std::isfinite(l.loss))
-      throw DataError(r_.run_dir.string(), 0, st.name + " step " + std::to_string(step) + ": loss is not finite (" +
-                      std::to_string(l.loss) + "); lower lr or lambda");
+      throw DataError(r_.run_dir.string(), 0,
+                      st.name + " step " + std::to_string(step) + ": loss is not finite (" + std::to_string(l.loss) +
+                          "); lower lr or lambda");
     ++total_;
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (step > first) {  // the first step includes warm-up
@@ -331,7 +334,8 @@ RunResult Trainer::run() {
   throw_if_invalid(o_.check());
   comm_ = make_comm(r_.dist);
   if (o_.batch % comm_->world() != 0 && comm_->world() > 1)
-    throw UsageError("batch " + std::to_string(o_.batch) + " is not divisible by WORLD_SIZE " + std::to_string(comm_->world()));
+    throw UsageError("batch " + std::to_string(o_.batch) + " is not divisible by WORLD_SIZE " +
+                     std::to_string(comm_->world()));
   set_threads(o_.threads);
   open_data();
   fs::create_directories(r_.run_dir);

@@ -79,8 +79,8 @@ class Trainer {
   StepLog step_latent_irm(const Stage& st, Tensors& t, const Optimizers& opts, std::int64_t step);
   StepLog step_diva(const Stage& st, Tensors& t, const Optimizers& opts, std::int64_t step);
   template <typename RiskOf>
-  StepLog irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step,
-                     const torch::TensorOptions& to, RiskOf&& risk_e);
+  StepLog irmv1_step(Tensors& t, torch::optim::Optimizer& opt, std::int64_t step, const torch::TensorOptions& to,
+                     RiskOf&& risk_e);
 
   // latents.cpp
   // Infers (or loads from the cache) the latents; log_gate appends the stage's metrics line.

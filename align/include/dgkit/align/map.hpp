@@ -42,8 +42,10 @@ enum class LaneMode {
             // matching then also compares headings (heading_weight)
   kLeft,    // the same for left-hand traffic (UK: Oxford)
 };
-inline constexpr auto kLaneModeNames = make_enum_table<LaneMode>(
-    {{LaneMode::kCentre, "centre"}, {LaneMode::kRight, "right"}, {LaneMode::kLeft, "left"}, {LaneMode::kCentre, "center"}});
+inline constexpr auto kLaneModeNames = make_enum_table<LaneMode>({{LaneMode::kCentre, "centre"},
+                                                                  {LaneMode::kRight, "right"},
+                                                                  {LaneMode::kLeft, "left"},
+                                                                  {LaneMode::kCentre, "center"}});
 
 struct MapAlignOptions {
   MapMode mode = MapMode::k2d;
@@ -57,9 +59,9 @@ struct MapAlignOptions {
   double heading_weight = 5.0;  // lanes right/left: metres of distance one radian of heading costs
   int max_iterations = 60;      // per ICP pass
   // Refusal rules (the whole run is refused, nothing is written):
-  double min_inliers = 0.5;    // fraction of poses within max_corr_m of a map line after the fit
-  double max_shift_m = 30.0;   // largest displacement of any pose by the correction
-  double max_rot_deg = 10.0;   // largest rotation angle of a transform
+  double min_inliers = 0.5;   // fraction of poses within max_corr_m of a map line after the fit
+  double max_shift_m = 30.0;  // largest displacement of any pose by the correction
+  double max_rot_deg = 10.0;  // largest rotation angle of a transform
   // A sequence whose mean distance changes by less than this keeps its poses (already
   // aligned); if that holds for every sequence nothing is written (exit 0). Growth by more than
   // this is a refusal (worse).
@@ -121,9 +123,9 @@ struct TrackFit {
   WindowFit sequence;              // the fit over the whole track
   std::vector<WindowFit> windows;  // window_m > 0 only
   DistanceStats before, after;
-  double max_shift_m = 0;  // largest displacement of a pose
-  double rot_deg = 0;      // largest rotation angle among the transforms used
-  std::string refusal;     // "not converged: ...", "worse: ...", "beyond limits: ..."
+  double max_shift_m = 0;       // largest displacement of a pose
+  double rot_deg = 0;           // largest rotation angle among the transforms used
+  std::string refusal;          // "not converged: ...", "worse: ...", "beyond limits: ..."
   bool gain_below_min = false;  // improvement of the mean < min_gain_m: the poses stay as they were
   // Per pose: corrected position and the rotation applied to its orientation.
   std::vector<Eigen::Vector3d> positions;
@@ -142,7 +144,7 @@ struct MapAlignReport {
   std::vector<TrackFit> fits;      // same order
   // "aligned" (write the pose set), "already aligned" (nothing to write) or "refused".
   std::string status;
-  std::string message;  // for refused: which sequence and why
+  std::string message;              // for refused: which sequence and why
   std::vector<Sequence> corrected;  // the dataset's sequences with the corrected poses
 };
 MapAlignReport align_to_map(const Dataset& ds, const rasterize::RoadGraph& g, const MapAlignOptions& opts);

@@ -17,8 +17,8 @@
 namespace dgkit::align {
 
 struct Pose {
-  std::int64_t t_ns = 0;                          // time, nanoseconds (any common clock)
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();    // position, m
+  std::int64_t t_ns = 0;                                  // time, nanoseconds (any common clock)
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();            // position, m
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // body-to-world orientation, unit
 };
 
@@ -29,8 +29,8 @@ struct Trajectory {
 
 // --- readers: every problem throws DataError naming the file and 1-based line ---------------
 enum class PoseFormat { kAuto, kTum, kKitti };
-inline constexpr auto kPoseFormatNames =
-    make_enum_table<PoseFormat>({{PoseFormat::kAuto, "auto"}, {PoseFormat::kTum, "tum"}, {PoseFormat::kKitti, "kitti"}});
+inline constexpr auto kPoseFormatNames = make_enum_table<PoseFormat>(
+    {{PoseFormat::kAuto, "auto"}, {PoseFormat::kTum, "tum"}, {PoseFormat::kKitti, "kitti"}});
 
 // TUM: "t x y z qx qy qz qw" per line (t in seconds), blank lines and '#' comments skipped.
 // Quaternions with a norm outside 1 +- kQuatNormTolerance are rejected, others normalised.
@@ -40,16 +40,16 @@ Trajectory parse_tum(std::string_view body, const std::string& file);
 // kRotationTolerance, det +1). Timestamps: one line per pose, either seconds ("0.103", "1e-1")
 // or a KITTI datetime ("2011-09-26 13:02:25.964389445", UTC).
 inline constexpr double kRotationTolerance = 1e-3;
-Trajectory parse_kitti(std::string_view poses, const std::string& poses_file,
-                       std::string_view times, const std::string& times_file);
+Trajectory parse_kitti(std::string_view poses, const std::string& poses_file, std::string_view times,
+                       const std::string& times_file);
 // A dgkit dataset "DIR" (exactly one sequence) or "DIR:SEQUENCE"; orientation from roll,
 // pitch, yaw (core/pose.hpp).
 Trajectory read_dataset_trajectory(const std::string& spec);
 
 struct SourceSpec {
-  std::string path;        // pose file, or dataset DIR[:SEQUENCE]
+  std::string path;                       // pose file, or dataset DIR[:SEQUENCE]
   PoseFormat format = PoseFormat::kAuto;  // of a file: auto = 8 columns TUM, 12 KITTI
-  std::string times;       // KITTI timestamps file (required for KITTI)
+  std::string times;                      // KITTI timestamps file (required for KITTI)
 };
 // Dataset when path (or its part before the last ':') is a folder, else a pose file.
 Trajectory read_trajectory(const SourceSpec& spec);
@@ -89,7 +89,7 @@ struct Transform {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // proper rotation, no scale
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   double scale = 1.0;
-  Eigen::Matrix4d matrix() const;  // [scale*rotation | translation; 0 0 0 1]
+  Eigen::Matrix4d matrix() const;   // [scale*rotation | translation; 0 0 0 1]
   Pose apply(const Pose& p) const;  // position mapped, orientation rotated
 };
 // Least-squares fit on ref[i] ~ T(est[i]) for the first n pairs (n = 0 or > size: all).
@@ -112,17 +112,19 @@ struct Errors {
 Errors ape(std::span<const Pose> ref, std::span<const Pose> est);
 
 enum class DeltaUnit { kFrames, kMetres };
-inline constexpr auto kDeltaUnitNames = make_enum_table<DeltaUnit>(
-    {{DeltaUnit::kFrames, "f"}, {DeltaUnit::kMetres, "m"}, {DeltaUnit::kFrames, "frames"},
-     {DeltaUnit::kMetres, "metres"}, {DeltaUnit::kMetres, "meters"}});
+inline constexpr auto kDeltaUnitNames = make_enum_table<DeltaUnit>({{DeltaUnit::kFrames, "f"},
+                                                                    {DeltaUnit::kMetres, "m"},
+                                                                    {DeltaUnit::kFrames, "frames"},
+                                                                    {DeltaUnit::kMetres, "metres"},
+                                                                    {DeltaUnit::kMetres, "meters"}});
 struct RpeOptions {
-  double delta = 1.0;                    // frames (integer >= 1) or metres (> 0) of path
+  double delta = 1.0;  // frames (integer >= 1) or metres (> 0) of path
   DeltaUnit unit = DeltaUnit::kFrames;
-  bool all_pairs = false;                // every start pose, not consecutive segments (evo default)
+  bool all_pairs = false;  // every start pose, not consecutive segments (evo default)
   // Metres: the path measured on the estimate (false, evo's default) or on the reference
   // (evo's --pairs_from_reference).
   bool pairs_from_reference = false;
-  double rel_delta_tol = 0.1;            // metres with all_pairs: |path - delta| <= tol * delta (evo's --delta_tol)
+  double rel_delta_tol = 0.1;  // metres with all_pairs: |path - delta| <= tol * delta (evo's --delta_tol)
   std::string check() const;
 };
 // The pose pairs (i, j) of evo_rpe (evo/core/filters.py), on the associated sequences:

@@ -23,16 +23,16 @@ Eigen::Quaterniond enu_from_carla_matrix(const Eigen::Matrix3d& R);
 struct RecorderFrame {
   std::uint64_t frame = 0;
   double elapsed_s = 0.0;
-  Eigen::Vector3d location_m = Eigen::Vector3d::Zero();  // CARLA world, metres
+  Eigen::Vector3d location_m = Eigen::Vector3d::Zero();    // CARLA world, metres
   Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();  // roll, pitch, yaw
-  std::int64_t offset = 0;  // byte offset of the Position packet
+  std::int64_t offset = 0;                                 // byte offset of the Position packet
 };
 struct RecorderLog {
   std::uint16_t version = 0;
   std::string map;
   std::int64_t date = 0;
   std::uint32_t hero = 0;
-  std::vector<RecorderFrame> frames;  // frames with a hero Position
+  std::vector<RecorderFrame> frames;            // frames with a hero Position
   std::map<int, std::int64_t> unknown_packets;  // id -> count, skipped by size
 };
 // Throws DataError(file, 0, "... at byte offset N ...") on a malformed file.
@@ -44,10 +44,10 @@ RecorderLog read_carla_recorder(const std::filesystem::path& file);
 GeoPoint read_xodr_georeference(const std::filesystem::path& xodr);
 
 struct CarlaOptions {
-  std::string env;                 // empty: the recorder's map name, or "carla"
-  std::filesystem::path image_dir; // recorder: frame-numbered images (NNNN.png|jpg)
-  double fps = 20.0;               // measurement folders: frames per second of NNNN
-  GeoPoint georef;                 // map georeference; the dataset origin unless one is given
+  std::string env;                  // empty: the recorder's map name, or "carla"
+  std::filesystem::path image_dir;  // recorder: frame-numbered images (NNNN.png|jpg)
+  double fps = 20.0;                // measurement folders: frames per second of NNNN
+  GeoPoint georef;                  // map georeference; the dataset origin unless one is given
 
   // Empty when valid, else "field = value: rule" (fps > 0, georef in range).
   std::string check() const;

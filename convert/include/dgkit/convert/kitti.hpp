@@ -11,10 +11,9 @@ namespace dgkit::convert {
 // The 30 OXTS fields in file order, as the KITTI devkit defines them (readme of the raw data).
 // (The dataformat.txt shipped with the data labels field 14 "ay" again; it is az.)
 inline constexpr std::array<const char*, 30> kOxtsFields = {
-    "lat", "lon", "alt", "roll", "pitch", "yaw", "vn", "ve", "vf", "vl",
-    "vu",  "ax",  "ay",  "az",   "af",    "al",  "au", "wx", "wy", "wz",
-    "wf",  "wl",  "wu",  "pos_accuracy", "vel_accuracy", "navstat", "numsats", "posmode",
-    "velmode", "orimode"};
+    "lat", "lon", "alt", "roll",         "pitch",        "yaw",     "vn",      "ve",      "vf",      "vl",
+    "vu",  "ax",  "ay",  "az",           "af",           "al",      "au",      "wx",      "wy",      "wz",
+    "wf",  "wl",  "wu",  "pos_accuracy", "vel_accuracy", "navstat", "numsats", "posmode", "velmode", "orimode"};
 
 struct OxtsPacket {
   std::array<double, 30> v{};

@@ -13,18 +13,18 @@
 namespace dgkit::convert {
 
 struct ConvertOptions {
-  FrameKind frame = FrameKind::kEnuWgs84;       // kFrameKindNames: enu | kitti-mercator
-  std::optional<GeoPoint> origin;               // default: first pose of the first sequence
-  std::string images = "copy";                  // copy (resized into images/) | reference
-  int width = 400;                              // stored image size (copy mode)
+  FrameKind frame = FrameKind::kEnuWgs84;  // kFrameKindNames: enu | kitti-mercator
+  std::optional<GeoPoint> origin;          // default: first pose of the first sequence
+  std::string images = "copy";             // copy (resized into images/) | reference
+  int width = 400;                         // stored image size (copy mode)
   int height = 200;
-  bool strict = false;                          // QA findings become errors
-  double gap_factor = 1.5;                      // a step over gap_factor x median is a gap
-  double pose_tolerance_s = 0.02;               // extrapolate poses at most this far
-  double max_pose_gap_s = 0.5;                  // never interpolate across a longer pose gap
-  int threads = 0;                              // 0: all cores
-  bool overwrite = false;                       // replace a different existing dataset
-  bool progress = false;                        // progress bar on stderr
+  bool strict = false;             // QA findings become errors
+  double gap_factor = 1.5;         // a step over gap_factor x median is a gap
+  double pose_tolerance_s = 0.02;  // extrapolate poses at most this far
+  double max_pose_gap_s = 0.5;     // never interpolate across a longer pose gap
+  int threads = 0;                 // 0: all cores
+  bool overwrite = false;          // replace a different existing dataset
+  bool progress = false;           // progress bar on stderr
 
   // Empty when valid, else "field = value: rule" (OptionError's form; e.g. "width = 4: expected
   // 8..8192 pixels").
@@ -65,8 +65,7 @@ std::vector<std::size_t> increasing_subset(const std::vector<std::int64_t>& t);
 // The ordering half of check_stream: increasing_subset, each dropped record a finding
 // ("duplicate_time" or "non_monotonic_time") naming its kept neighbours. Returns the kept
 // positions.
-std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t_ns,
-                                     const std::vector<std::int64_t>& records,
+std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t_ns, const std::vector<std::int64_t>& records,
                                      const std::string& sequence, const std::string& stream,
                                      std::vector<QaFinding>& qa);
 
@@ -74,10 +73,9 @@ std::vector<std::size_t> check_order(const std::vector<std::int64_t>& t_ns,
 // (increasing_subset; each dropped record is a finding) and records gaps.
 // records[i] is the source record number of t_ns[i] (used in findings). Returns the kept
 // positions.
-std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t_ns,
-                                      const std::vector<std::int64_t>& records,
-                                      const std::string& sequence, const std::string& stream,
-                                      double gap_factor, std::vector<QaFinding>& qa);
+std::vector<std::size_t> check_stream(const std::vector<std::int64_t>& t_ns, const std::vector<std::int64_t>& records,
+                                      const std::string& sequence, const std::string& stream, double gap_factor,
+                                      std::vector<QaFinding>& qa);
 
 // Converts the sequences into a dataset at out. provenance_json is stored in the manifest
 // (the tool's command line and effective options); its "options" and the inputs define the

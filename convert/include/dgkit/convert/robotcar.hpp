@@ -13,10 +13,10 @@ namespace dgkit::convert {
 
 // One row of gps/ins.csv (NovAtel SPAN solution; NED axes, radians).
 struct InsRow {
-  std::int64_t t_us = 0;  // UNIX microseconds
-  std::string status;     // e.g. INS_SOLUTION_GOOD
-  double lat = 0, lon = 0, alt = 0;  // degrees, metres
-  double vn = 0, ve = 0, vd = 0;     // m/s
+  std::int64_t t_us = 0;                // UNIX microseconds
+  std::string status;                   // e.g. INS_SOLUTION_GOOD
+  double lat = 0, lon = 0, alt = 0;     // degrees, metres
+  double vn = 0, ve = 0, vd = 0;        // m/s
   double roll = 0, pitch = 0, yaw = 0;  // rad, NED: yaw clockwise from north
   std::int64_t line = 0;
 };
@@ -62,12 +62,12 @@ inline constexpr auto kRobotCarPosesNames = make_enum_table<RobotCarPoses>(
 
 struct RobotCarOptions {
   RobotCarPoses poses = RobotCarPoses::kVoIns;
-  std::string camera = "stereo/centre";  // stereo/centre|left|right, mono_left|right|rear
-  std::string env;                       // empty: the run's date-time (folder name)
-  std::filesystem::path models;          // SDK models folder (fx fy cx cy + G_camera_image)
-  std::filesystem::path extrinsics;      // SDK extrinsics folder (ins.txt)
+  std::string camera = "stereo/centre";    // stereo/centre|left|right, mono_left|right|rear
+  std::string env;                         // empty: the run's date-time (folder name)
+  std::filesystem::path models;            // SDK models folder (fx fy cx cy + G_camera_image)
+  std::filesystem::path extrinsics;        // SDK extrinsics folder (ins.txt)
   std::optional<std::array<int, 4>> crop;  // x, y, w, h of the native image
-  std::filesystem::path lut;             // undistortion LUT (float64 u then v planes)
+  std::filesystem::path lut;               // undistortion LUT (float64 u then v planes)
 
   // Empty when valid, else "field = value: rule": an unknown camera, a crop outside its image.
   std::string check() const;

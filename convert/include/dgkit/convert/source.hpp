@@ -24,7 +24,7 @@ struct PoseRecord {
   GeoPoint geo;
   Eigen::Quaterniond q_local = Eigen::Quaterniond::Identity();  // body -> local ENU
   Eigen::Vector3d v_local = Eigen::Vector3d::Zero();            // m/s, local ENU
-  std::int64_t record = 0;  // source record number, for messages
+  std::int64_t record = 0;                                      // source record number, for messages
 };
 
 struct ImageRecord {
@@ -40,14 +40,14 @@ struct ImageDecode {
   std::string bayer;  // "" (already colour), or the sensor's 2x2 pattern from the top-left
                       // pixel: "GBRG", "RGGB", "BGGR", "GRBG"
   int crop_x = 0, crop_y = 0, crop_w = 0, crop_h = 0;  // pixels of the native image; w = 0: none
-  std::filesystem::path lut;  // undistortion LUT: float64 u plane then v plane, native size
-                              // (RobotCar SDK layout); empty: none
+  std::filesystem::path lut;                           // undistortion LUT: float64 u plane then v plane, native size
+                                                       // (RobotCar SDK layout); empty: none
 };
 
 struct SourceSequence {
-  std::string name;    // sequence name in the dataset
-  std::string env;     // environment label
-  std::string source;  // input path as given
+  std::string name;                  // sequence name in the dataset
+  std::string env;                   // environment label
+  std::string source;                // input path as given
   std::filesystem::path image_root;  // folder the image files live in (reference mode)
   std::vector<PoseRecord> poses;
   std::vector<ImageRecord> images;

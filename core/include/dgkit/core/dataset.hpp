@@ -24,26 +24,26 @@ inline constexpr const char* kFramesName = "frames.csv";
 inline constexpr const char* kImagesDir = "images";
 
 // Column names of frames.csv, in order. See docs/format.md for units.
-inline constexpr const char* kFrameColumns[] = {
-    "sequence", "index", "t_ns", "x",   "y",   "z",   "roll",  "pitch", "yaw",
-    "vx",       "vy",    "vz",   "speed", "lat", "lon", "alt", "image", "env"};
+inline constexpr const char* kFrameColumns[] = {"sequence", "index", "t_ns", "x",   "y",     "z",
+                                                "roll",     "pitch", "yaw",  "vx",  "vy",    "vz",
+                                                "speed",    "lat",   "lon",  "alt", "image", "env"};
 
 struct Frame {
-  std::int64_t index = 0;          // 0-based, contiguous within its sequence
-  std::int64_t t_ns = 0;           // nanoseconds (source clock; Unix epoch where known)
+  std::int64_t index = 0;                       // 0-based, contiguous within its sequence
+  std::int64_t t_ns = 0;                        // nanoseconds (source clock; Unix epoch where known)
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // m, dataset frame (ENU)
   double roll = 0.0, pitch = 0.0, yaw = 0.0;    // rad, see core/pose.hpp
   Eigen::Vector3d v = Eigen::Vector3d::Zero();  // m/s, dataset frame
   double speed = 0.0;                           // m/s, |v|
   GeoPoint geo;                                 // WGS84
-  std::string image;  // relative to the dataset (copy mode) or the sequence's image_root
+  std::string image;                            // relative to the dataset (copy mode) or the sequence's image_root
 };
 
 // The camera of a sequence's images: pinhole intrinsics (fx, fy, cx, cy in pixels of the stored
 // images, width and height their size; camera.hpp) and what they are.
 struct CameraModel : CameraIntrinsics {
   std::string model = "pinhole";  // rectified pinhole, no distortion
-  std::string source;  // e.g. "kitti:image_02 P_rect_02"
+  std::string source;             // e.g. "kitti:image_02 P_rect_02"
 
   // This model with other intrinsics (e.g. resized ones: CameraIntrinsics::resized); model and
   // source stay.
@@ -56,8 +56,8 @@ struct CameraModel : CameraIntrinsics {
 
 struct QaFinding {
   std::string sequence;
-  std::string kind;        // e.g. "gap", "duplicate_time", "missing_image" (docs/format.md)
-  std::int64_t index = -1; // source record (frame/packet) index if applicable
+  std::string kind;         // e.g. "gap", "duplicate_time", "missing_image" (docs/format.md)
+  std::int64_t index = -1;  // source record (frame/packet) index if applicable
   std::string detail;
 };
 
@@ -83,8 +83,8 @@ struct FileEntry {
 // reads the dataset with its original poses.
 inline constexpr const char* kPosesDir = "poses";
 // Column names of a pose set file, in order: the pose columns of frames.csv.
-inline constexpr const char* kPoseColumns[] = {"index", "t_ns", "x",     "y",   "z",   "roll",  "pitch", "yaw",
-                                               "vx",    "vy",   "vz",    "speed", "lat", "lon", "alt"};
+inline constexpr const char* kPoseColumns[] = {"index", "t_ns", "x",  "y",     "z",   "roll", "pitch", "yaw",
+                                               "vx",    "vy",   "vz", "speed", "lat", "lon",  "alt"};
 
 struct PoseSetSequence {
   std::string name;         // the dataset sequence
@@ -107,7 +107,7 @@ struct Manifest {
   std::string source_kind;  // "kitti", ...
   FrameKind frame = FrameKind::kEnuWgs84;
   GeoPoint origin;
-  std::string image_mode = "copy";  // "copy" (images/ inside) or "reference"
+  std::string image_mode = "copy";        // "copy" (images/ inside) or "reference"
   int image_width = 0, image_height = 0;  // 0 when images vary (reference mode)
   std::vector<SequenceInfo> sequences;
   std::vector<QaFinding> qa;

@@ -10,9 +10,9 @@
 namespace dgkit {
 
 struct FutureOptions {
-  int points = 16;          // number of query times
-  double horizon_s = 3.0;   // last query time; t_k = horizon * k / points, k = 1..points
-  double max_gap_s = 0.3;   // a step between frames longer than this cannot be interpolated
+  int points = 16;         // number of query times
+  double horizon_s = 3.0;  // last query time; t_k = horizon * k / points, k = 1..points
+  double max_gap_s = 0.3;  // a step between frames longer than this cannot be interpolated
   // Returns an empty string when valid, else a message naming the field and rule.
   std::string check() const;
 };
@@ -26,14 +26,14 @@ struct FuturePoint {
   double yaw = 0.0;      // rad, heading at that time relative to the current heading
   double cos_yaw = 1.0;  // cos(yaw), sin(yaw): the unit heading, precomputed
   double sin_yaw = 0.0;
-  bool valid = false;    // false past the sequence end or inside a gap > max_gap_s
+  bool valid = false;  // false past the sequence end or inside a gap > max_gap_s
 };
 
 // Future of frame i of seq at the given query times (seconds after the frame): positions by
 // linear interpolation in time, heading by slerp of the full orientation; ego frame is the
 // ground-plane frame of the current pose (x along the heading, y to the left, z ignored).
-std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i,
-                                   const std::vector<double>& times, double max_gap_s);
+std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i, const std::vector<double>& times,
+                                   double max_gap_s);
 
 // The same futures for many frames of one sequence: orientations are converted once, and the
 // output buffer is reused. sample() gives exactly what future_of gives.
@@ -56,6 +56,15 @@ double past_acceleration(const Sequence& seq, std::size_t i, double window_s, do
 inline constexpr double kAccelWindowS = 0.5;  // dgtrain's accel_window_s and dgeval's ca default
 // "" when window_s is a valid window, else the rule it breaks ("must be in (0, 10] s").
 std::string accel_window_rule(double window_s);
+
+// The vehicle's recent motion before frame i, at the `points` times t_i - window_s * k / points
+// (k = 1..points): its speed then (m/s, speeds[k-1]) and its heading change since then,
+// yaw(t_i) - yaw(then) wrapped to (-pi, pi] (rad, left positive; turns[k-1]). Past frames only,
+// interpolated linearly in time, as a vehicle's odometry gives them at prediction time. Where
+// the sequence starts, or a gap longer than max_gap_s, comes first, the earliest frame reached
+// stands in for the times before it.
+void past_motion(const Sequence& seq, std::size_t i, double window_s, int points, double max_gap_s, float* speeds,
+                 float* turns);
 
 // Split of an error vector (pred - truth, ego frame) into the component along and across the
 // ground-truth heading at that point (point.yaw): {longitudinal, lateral}.

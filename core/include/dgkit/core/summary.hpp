@@ -13,7 +13,7 @@ struct SequenceSummary {
   std::string name, env;
   std::int64_t frames = 0;
   double duration_s = 0.0;
-  double distance_m = 0.0;  // sum of 3-D steps between consecutive frames
+  double distance_m = 0.0;                                    // sum of 3-D steps between consecutive frames
   double speed_min = 0.0, speed_max = 0.0, speed_mean = 0.0;  // m/s
 };
 

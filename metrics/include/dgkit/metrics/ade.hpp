@@ -54,16 +54,16 @@ inline constexpr auto kSkipReasons = make_enum_table<SkipReason>(
     {{SkipReason::kFutureIncomplete, "future_incomplete"}, {SkipReason::kNoValidFuture, "no_valid_future"}});
 
 struct EvalOptions {
-  FutureOptions future;             // ground-truth query times and gap tolerance
-  double t_tolerance_s = 1e-3;      // a predicted t must match a query time this closely
+  FutureOptions future;         // ground-truth query times and gap tolerance
+  double t_tolerance_s = 1e-3;  // a predicted t must match a query time this closely
   GroupBy by = GroupBy::kNone;
   Mask mask = Mask::kValid;
   MinAde minade = MinAde::kArgoverse;
   Miss miss = Miss::kFde;
   double miss_threshold_m = 2.0;
   double turn_threshold_rad = kTurnThresholdRad;  // |heading change over the horizon| above: left/right
-  int bootstrap = 0;                   // resamples for 95 % intervals (0: none)
-  std::uint64_t seed = 1;              // bootstrap seed
+  int bootstrap = 0;                              // resamples for 95 % intervals (0: none)
+  std::uint64_t seed = 1;                         // bootstrap seed
   // "" when valid, else "field = value: rule" (the future's own check as core words it).
   std::string check() const;
 };

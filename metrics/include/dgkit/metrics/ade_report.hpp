@@ -11,7 +11,9 @@ namespace dgkit::metrics {
 
 enum class AdeFormat { kTable, kJson, kCsv };
 inline constexpr auto kAdeFormats =
-    make_enum_table<AdeFormat>({{AdeFormat::kTable, "text"}, {AdeFormat::kJson, "json"}, {AdeFormat::kCsv, "csv"},
+    make_enum_table<AdeFormat>({{AdeFormat::kTable, "text"},
+                                {AdeFormat::kJson, "json"},
+                                {AdeFormat::kCsv, "csv"},
                                 {AdeFormat::kTable, "table"}});  // "table": the older name of text
 
 // The report of r (scored with eo) in format; dataset and predictions are the names to print.

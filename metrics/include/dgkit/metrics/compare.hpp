@@ -24,10 +24,14 @@ RunSpec parse_run_spec(const std::string& spec);
 
 // The metrics a table can show (lower is better for all).
 enum class TableMetric { kAde, kFde, kLongErr, kLatErr, kMinade, kMinfde, kMissRate, kBrierMinfde };
-inline constexpr auto kTableMetrics = make_enum_table<TableMetric>(
-    {{TableMetric::kAde, "ade"}, {TableMetric::kFde, "fde"}, {TableMetric::kLongErr, "long_err"},
-     {TableMetric::kLatErr, "lat_err"}, {TableMetric::kMinade, "minade"}, {TableMetric::kMinfde, "minfde"},
-     {TableMetric::kMissRate, "miss_rate"}, {TableMetric::kBrierMinfde, "brier_minfde"}});
+inline constexpr auto kTableMetrics = make_enum_table<TableMetric>({{TableMetric::kAde, "ade"},
+                                                                    {TableMetric::kFde, "fde"},
+                                                                    {TableMetric::kLongErr, "long_err"},
+                                                                    {TableMetric::kLatErr, "lat_err"},
+                                                                    {TableMetric::kMinade, "minade"},
+                                                                    {TableMetric::kMinfde, "minfde"},
+                                                                    {TableMetric::kMissRate, "miss_rate"},
+                                                                    {TableMetric::kBrierMinfde, "brier_minfde"}});
 // Its caption and axis title ("ADE [m]", "miss rate").
 std::string metric_title(TableMetric metric);
 double metric_value(const Metrics& m, TableMetric metric);
@@ -46,10 +50,10 @@ struct CompareCell {
 };
 
 struct CompareTable {
-  std::string metric;                   // a kTableMetrics name, e.g. "ade"
-  std::vector<std::string> methods;     // in order of first appearance
-  std::vector<std::string> domains;     // sorted environment labels
-  std::set<std::string> train_domains;  // marked columns
+  std::string metric;                                                // a kTableMetrics name, e.g. "ade"
+  std::vector<std::string> methods;                                  // in order of first appearance
+  std::vector<std::string> domains;                                  // sorted environment labels
+  std::set<std::string> train_domains;                               // marked columns
   std::map<std::pair<std::string, std::string>, CompareCell> cells;  // (method, domain)
   // The best (lowest) method per domain; empty when no method has a value there.
   std::string best(const std::string& domain) const;
@@ -72,8 +76,8 @@ CompareTable make_table(const ScoredRuns& scored, const std::string& metric,
 // Scores every run per environment and tabulates `metric` (score_runs + make_table).
 CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts, TableMetric metric,
                           const std::set<std::string>& train_domains);
-CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts,
-                          const std::string& metric, const std::set<std::string>& train_domains);
+CompareTable compare_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts, const std::string& metric,
+                          const std::set<std::string>& train_domains);
 
 // Escapes & < > " ' for HTML text and attribute values.
 std::string html_escape(const std::string& s);
@@ -81,10 +85,10 @@ std::string html_escape(const std::string& s);
 // The formats of dgeval compare.
 enum class TableFormat { kText, kMd, kCsv, kJson, kLatex };
 inline constexpr auto kTableFormats = make_enum_table<TableFormat>({{TableFormat::kText, "text"},
-                                                                   {TableFormat::kMd, "md"},
-                                                                   {TableFormat::kCsv, "csv"},
-                                                                   {TableFormat::kJson, "json"},
-                                                                   {TableFormat::kLatex, "latex"}});
+                                                                    {TableFormat::kMd, "md"},
+                                                                    {TableFormat::kCsv, "csv"},
+                                                                    {TableFormat::kJson, "json"},
+                                                                    {TableFormat::kLatex, "latex"}});
 std::string render_table(const CompareTable& t, TableFormat format);
 // The report's <table class="compare" id="compare-METRIC"> element.
 std::string render_table_html(const CompareTable& t);

@@ -15,13 +15,13 @@
 namespace dgkit::metrics {
 
 struct DiagnoseOptions {
-  FutureOptions future;                // the ground-truth future (curvature, turn class)
+  FutureOptions future;                           // the ground-truth future (curvature, turn class)
   double turn_threshold_rad = kTurnThresholdRad;  // as dgeval --by turn (--turn-deg 15)
-  int image_every = 10;                // images and crops of every N-th frame of a sequence
-  double speed_bin = 1.0;              // histogram bin width (m/s)
-  double curvature_bin = 0.01;         // histogram bin width (1/m)
-  double min_path_m = 1.0;             // shorter futures have no curvature (standing still)
-  std::string routemaps = "default";   // route-map set (DATASET/routemaps/<name>/index.csv)
+  int image_every = 10;                           // images and crops of every N-th frame of a sequence
+  double speed_bin = 1.0;                         // histogram bin width (m/s)
+  double curvature_bin = 0.01;                    // histogram bin width (1/m)
+  double min_path_m = 1.0;                        // shorter futures have no curvature (standing still)
+  std::string routemaps = "default";              // route-map set (DATASET/routemaps/<name>/index.csv)
   // "" when valid, else "field = value: rule" (the future's own check as core words it).
   std::string check() const;
 };
@@ -41,8 +41,8 @@ struct DomainDiagnostics {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   std::string env;
   std::int64_t sequences = 0, frames = 0;
-  Distribution speed;      // frames' speed (m/s)
-  Distribution curvature;  // |heading change| / path length of the GT future (1/m)
+  Distribution speed;                         // frames' speed (m/s)
+  Distribution curvature;                     // |heading change| / path length of the GT future (1/m)
   std::int64_t curvature_skipped = 0;         // frames with no valid future or a short path
   std::map<std::string, std::int64_t> turns;  // left, right, straight, unknown
   // Images of sampled frames, grey levels g in [0, 1] (OpenCV BGR -> grey):
@@ -51,8 +51,8 @@ struct DomainDiagnostics {
   double brightness_std = kNaN;   // standard deviation over images of mean(g)
   double contrast_mean = kNaN;    // mean over images of the RMS contrast std(g)
   // Route-map crops of sampled frames (R channel = drivable road coverage):
-  std::int64_t crops = 0;         // 0 when the dataset has no such set
-  double occupancy_mean = kNaN;   // mean over crops of the fraction of road (mean R / 255)
+  std::int64_t crops = 0;        // 0 when the dataset has no such set
+  double occupancy_mean = kNaN;  // mean over crops of the fraction of road (mean R / 255)
 };
 
 struct Diagnostics {

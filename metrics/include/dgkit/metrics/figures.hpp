@@ -29,9 +29,10 @@ Figure domain_figure(const CompareTable& table);
 // Diagnostics: speed or curvature (share of frames per histogram bin, a line per domain), turns
 // (share of each turn class, bars per domain). CSV: env,bin_lo,bin_hi,share or env,class,share.
 enum class DiagnosticsFigure { kSpeed, kCurvature, kTurns };
-inline constexpr auto kDiagnosticsFigures = make_enum_table<DiagnosticsFigure>(
-    {{DiagnosticsFigure::kSpeed, "speed"}, {DiagnosticsFigure::kCurvature, "curvature"},
-     {DiagnosticsFigure::kTurns, "turns"}});
+inline constexpr auto kDiagnosticsFigures =
+    make_enum_table<DiagnosticsFigure>({{DiagnosticsFigure::kSpeed, "speed"},
+                                        {DiagnosticsFigure::kCurvature, "curvature"},
+                                        {DiagnosticsFigure::kTurns, "turns"}});
 Figure diagnostics_figure(const Diagnostics& d, DiagnosticsFigure which);
 // which: a kDiagnosticsFigures name; OptionError "which = NAME: ..." otherwise.
 Figure diagnostics_figure(const Diagnostics& d, const std::string& which);
@@ -41,7 +42,7 @@ struct OverlayRequest {
   std::string sequence;
   std::int64_t index = 0;
   std::vector<std::pair<std::string, const Predictions*>> methods;  // label, predictions
-  std::string routemaps = "default";  // crop set; no crop panel when the dataset has none
+  std::string routemaps = "default";                                // crop set; no crop panel when the dataset has none
   FutureOptions future;
 };
 // Camera image | route-map crop with the ground-truth future (black) and every method's modes

@@ -37,8 +37,8 @@ struct Chart {
   // Bar chart: x of every series is the category index 0..n-1; bars are grouped per category.
   std::vector<std::string> categories;
   bool bars = false;
-  bool equal_aspect = false;    // one metre is as long on both axes (top-down views)
-  bool y_from_zero = true;      // include 0 in the y range (errors, shares)
+  bool equal_aspect = false;      // one metre is as long on both axes (top-down views)
+  bool y_from_zero = true;        // include 0 in the y range (errors, shares)
   int width = 900, height = 540;  // pixels
 };
 
@@ -81,16 +81,15 @@ struct CropGeometry {
 
 struct Overlay {
   std::string title;
-  Image camera;           // left panel ("no camera image" when empty)
-  Image crop;             // middle panel, trajectories drawn on it (omitted when empty)
+  Image camera;  // left panel ("no camera image" when empty)
+  Image crop;    // middle panel, trajectories drawn on it (omitted when empty)
   CropGeometry geometry;
   std::vector<Trajectory> trajectories;
   int panel_height = 360;  // pixels of each panel
 };
 
 // Pixel of the crop image an ego-frame point falls on (see CropGeometry).
-inline void crop_pixel(const CropGeometry& g, int width, int height, double x, double y,
-                       double& u, double& v) {
+inline void crop_pixel(const CropGeometry& g, int width, int height, double x, double y, double& u, double& v) {
   u = g.ego_u * width + x / g.resolution_m_per_px;
   v = g.ego_v * height - y / g.resolution_m_per_px;
 }

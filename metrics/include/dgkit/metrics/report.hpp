@@ -24,11 +24,11 @@ ReportRun parse_report_run(const std::string& spec);
 
 struct ReportOptions {
   std::string title = "dgeval report";
-  EvalOptions eval;                         // by is forced to env
-  std::set<std::string> train_domains;      // marked columns
+  EvalOptions eval;                     // by is forced to env
+  std::set<std::string> train_domains;  // marked columns
   std::vector<TableMetric> metrics{TableMetric::kAde, TableMetric::kFde, TableMetric::kMinade, TableMetric::kMinfde,
                                    TableMetric::kMissRate};
-  bool diagnostics = true;                  // the diagnostics section (reads images and crops)
+  bool diagnostics = true;  // the diagnostics section (reads images and crops)
   DiagnoseOptions diagnose;
 };
 

@@ -37,9 +37,9 @@ struct Area {
 };
 
 struct AreaStats {
-  std::int64_t buildings = 0, land = 0;  // polygons (one per outer ring)
-  std::int64_t relations_incomplete = 0; // multipolygons missing member ways (a cut extract)
-  std::int64_t assembler_problems = 0;   // rings libosmium could not close or nest
+  std::int64_t buildings = 0, land = 0;   // polygons (one per outer ring)
+  std::int64_t relations_incomplete = 0;  // multipolygons missing member ways (a cut extract)
+  std::int64_t assembler_problems = 0;    // rings libosmium could not close or nest
 };
 
 struct Areas {

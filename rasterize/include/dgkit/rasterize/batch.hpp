@@ -31,7 +31,7 @@ inline constexpr auto kCropStoreNames =
     make_enum_table<CropStore>({{CropStore::kPng, "png"}, {CropStore::kPacked, "packed"}});
 
 struct BatchOptions {
-  std::string name = "default";  // the set: DATASET/routemaps/<name>/
+  std::string name = "default";       // the set: DATASET/routemaps/<name>/
   CropStore store = CropStore::kPng;  // one PNG file per crop, or packs (docs/format.md)
   CropOptions crop;
   RouteOptions route;
@@ -42,12 +42,12 @@ struct BatchOptions {
 };
 
 struct BatchReport {
-  std::int64_t frames = 0;     // in the dataset
-  std::int64_t selected = 0;   // in this shard
-  std::int64_t written = 0;    // crops rendered now
-  std::int64_t kept = 0;       // crops already there (resumed)
-  std::int64_t no_route = 0;   // rendered crops whose route source gave no route
-  std::filesystem::path index; // the index file written
+  std::int64_t frames = 0;      // in the dataset
+  std::int64_t selected = 0;    // in this shard
+  std::int64_t written = 0;     // crops rendered now
+  std::int64_t kept = 0;        // crops already there (resumed)
+  std::int64_t no_route = 0;    // rendered crops whose route source gave no route
+  std::filesystem::path index;  // the index file written
 };
 
 // Relative path of a frame's crop inside the dataset.
@@ -56,8 +56,8 @@ std::string crop_path(const std::string& name, const std::string& sequence, std:
 // record: the effective options to store (map file and digest, crop and route options, dgkit
 // version; "store": "packed" is added for packed sets); compared with options.json of an
 // existing set (UsageError when different).
-BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene,
-                      const BatchOptions& opts, const nlohmann::json& record);
+BatchReport run_batch(const Dataset& ds, const RoadGraph& g, const Scene& scene, const BatchOptions& opts,
+                      const nlohmann::json& record);
 
 // Assembles index.csv and routemaps.json from the shard files of a set; DataError naming what
 // is missing (a shard, a frame's crop, a frame in its pack) or overlapping.

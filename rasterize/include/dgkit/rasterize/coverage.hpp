@@ -51,10 +51,10 @@ class Coverage {
   int shift_ = 0;                // 8-bit level = (value + half) >> shift_, or -1: inv_divisor_
   int unit_int_ = 0, full_ = 0;  // one sub-scanline across one pixel; one pixel
   double unit_ = 0;
-  float inv_divisor_ = 0;        // 8-bit level = value × 255 / full = value × inv_divisor_
+  float inv_divisor_ = 0;            // 8-bit level = value × 255 / full = value × inv_divisor_
   std::vector<std::uint32_t> data_;  // per row: differences of the running coverage
-  std::vector<int> lo_, hi_;  // per row: the columns [lo, hi) written since the last to_8bit
-  std::vector<ScanEdge> edges_;  // fill_convex's
+  std::vector<int> lo_, hi_;         // per row: the columns [lo, hi) written since the last to_8bit
+  std::vector<ScanEdge> edges_;      // fill_convex's
 };
 
 }  // namespace dgkit::rasterize

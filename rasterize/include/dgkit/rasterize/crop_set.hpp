@@ -14,9 +14,9 @@ namespace dgkit::rasterize {
 
 struct CropSetReport {
   std::string name;
-  std::string store;         // "png" or "packed"
-  std::int64_t crops = 0;    // rows of index.csv
-  std::int64_t packs = 0;    // pack files (packed sets)
+  std::string store;       // "png" or "packed"
+  std::int64_t crops = 0;  // rows of index.csv
+  std::int64_t packs = 0;  // pack files (packed sets)
 };
 
 // DataError naming the file (and record) and what was expected at the first problem.

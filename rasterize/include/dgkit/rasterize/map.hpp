@@ -27,8 +27,17 @@ struct Pose2 {
 // Drivable highway classes (highway=*). Everything else (footway, cycleway, path, steps,
 // pedestrian, construction, ...) is counted and left out of the graph.
 enum class RoadClass : std::uint8_t {
-  kMotorway, kTrunk, kPrimary, kSecondary, kTertiary, kUnclassified, kResidential,
-  kLivingStreet, kService, kTrack, kRoad,
+  kMotorway,
+  kTrunk,
+  kPrimary,
+  kSecondary,
+  kTertiary,
+  kUnclassified,
+  kResidential,
+  kLivingStreet,
+  kService,
+  kTrack,
+  kRoad,
 };
 std::string_view to_string(RoadClass c);
 // Maps an OSM highway value ("primary", "primary_link", ...) to a class; false if not drivable.
@@ -64,14 +73,14 @@ struct Edge {
 // What reading a real, cut extract found. Nothing here is an error unless MapOptions::strict.
 struct MapStats {
   std::int64_t nodes = 0, ways = 0, relations = 0;
-  std::int64_t highway_ways = 0;         // ways with any highway=* tag
-  std::int64_t drivable_ways = 0;        // of those, in a drivable class
-  std::int64_t nodes_outside_bounds = 0; // nodes outside the file's <bounds> (0 without bounds)
+  std::int64_t highway_ways = 0;          // ways with any highway=* tag
+  std::int64_t drivable_ways = 0;         // of those, in a drivable class
+  std::int64_t nodes_outside_bounds = 0;  // nodes outside the file's <bounds> (0 without bounds)
   bool has_bounds = false;
-  std::int64_t missing_node_refs = 0;    // node references of drivable ways not in the file
+  std::int64_t missing_node_refs = 0;  // node references of drivable ways not in the file
   std::int64_t ways_with_missing_nodes = 0;
-  std::int64_t ways_dropped = 0;         // fewer than 2 known nodes left
-  std::int64_t ways_split = 0;           // extra pieces from splitting at missing nodes
+  std::int64_t ways_dropped = 0;  // fewer than 2 known nodes left
+  std::int64_t ways_split = 0;    // extra pieces from splitting at missing nodes
   std::int64_t relation_members = 0;
   std::int64_t relation_members_missing = 0;
   std::int64_t first_missing_way = 0, first_missing_node = 0;  // for the warning
@@ -99,15 +108,15 @@ struct MapOptions {
 
 struct Match {
   std::uint32_t edge = 0;
-  double t = 0.0;     // position along the edge, 0 at from, 1 at to
-  Vec2 point;         // the projection of the query onto the edge
+  double t = 0.0;         // position along the edge, 0 at from, 1 at to
+  Vec2 point;             // the projection of the query onto the edge
   double distance = 0.0;  // m
 };
 
 class RoadGraph {
  public:
-  std::vector<Vec2> nodes;              // frame coordinates
-  std::vector<std::int64_t> node_ids;   // OSM ids (0 for built nodes)
+  std::vector<Vec2> nodes;             // frame coordinates
+  std::vector<std::int64_t> node_ids;  // OSM ids (0 for built nodes)
   std::vector<Way> ways;
   std::vector<Edge> edges;
   std::vector<std::vector<std::uint32_t>> out_edges;  // per node, edge indices
@@ -135,12 +144,10 @@ class RoadGraph {
 
 // Reads an OSM file (.osm, .osm.bz2, .osm.gz, .pbf) and builds the graph of its drivable ways
 // in frame. Throws DataError naming the file (and line for XML syntax errors).
-RoadGraph read_osm(const std::filesystem::path& file, const LocalFrame& frame,
-                   const MapOptions& opts = {});
+RoadGraph read_osm(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts = {});
 
 // The map reader for a file name: OpenDRIVE for .xodr (any case), OpenStreetMap otherwise.
-RoadGraph read_map(const std::filesystem::path& file, const LocalFrame& frame,
-                   const MapOptions& opts = {});
+RoadGraph read_map(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts = {});
 // True when read_map reads file as OpenDRIVE.
 bool is_opendrive_file(const std::filesystem::path& file);
 

@@ -18,8 +18,7 @@ namespace dgkit::rasterize {
 // GeoReference) -> frame; without one the file's own inertial frame (x east, y north, m) is
 // the frame, `frame` is not used and stats.file_frame is set. Throws DataError naming the file,
 // the line and the element ("road 12: geometry 3: paramPoly3 without pRange").
-RoadGraph read_opendrive(const std::filesystem::path& file, const LocalFrame& frame,
-                         const MapOptions& opts = {});
+RoadGraph read_opendrive(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts = {});
 
 // Lane types that are road surface (driving and the ramps and lanes that behave like it):
 // driving, bidirectional, entry, exit, onRamp, offRamp, connectingRamp, mwyEntry, mwyExit.
@@ -48,11 +47,11 @@ struct PlanGeometry {
   enum class Kind : std::uint8_t { kLine, kArc, kSpiral, kPoly3, kParamPoly3 };
   Kind kind = Kind::kLine;
   double s = 0.0, x = 0.0, y = 0.0, hdg = 0.0, length = 0.0;
-  double curvature = 0.0;                // arc (1/m, positive = left)
+  double curvature = 0.0;                   // arc (1/m, positive = left)
   double curv_start = 0.0, curv_end = 0.0;  // spiral: curvature linear in s
-  double u[4] = {0, 0, 0, 0};            // paramPoly3: aU..dU (poly3: u = p)
-  double v[4] = {0, 0, 0, 0};            // paramPoly3: aV..dV; poly3: a..d
-  bool normalized = true;                // paramPoly3: pRange normalized (p in [0,1]) or arcLength
+  double u[4] = {0, 0, 0, 0};               // paramPoly3: aU..dU (poly3: u = p)
+  double v[4] = {0, 0, 0, 0};               // paramPoly3: aV..dV; poly3: a..d
+  bool normalized = true;                   // paramPoly3: pRange normalized (p in [0,1]) or arcLength
   // Filled by prepare(): the parameter at the end (poly3: the u whose arc length is `length`;
   // paramPoly3: 1 or length) and the arc length at n equally spaced parameters.
   double p_end = 0.0;

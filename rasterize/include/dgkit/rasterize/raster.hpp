@@ -17,14 +17,14 @@
 namespace dgkit::rasterize {
 
 struct CropOptions {
-  int width = 400;            // px
-  int height = 200;           // px
-  double resolution = 0.5;    // m per pixel
-  double ego_u = 0.25;        // ego position, fraction of the width from the left
-  double ego_v = 0.5;         // ego position, fraction of the height from the top
-  double route_width_m = 3.0; // the route is buffered to this width
-  double edge_width_px = 1.5; // width of the road-edge lines
-  int subsamples = 4;         // sub-scanlines per row (vertical anti-aliasing levels)
+  int width = 400;             // px
+  int height = 200;            // px
+  double resolution = 0.5;     // m per pixel
+  double ego_u = 0.25;         // ego position, fraction of the width from the left
+  double ego_v = 0.5;          // ego position, fraction of the height from the top
+  double route_width_m = 3.0;  // the route is buffered to this width
+  double edge_width_px = 1.5;  // width of the road-edge lines
+  int subsamples = 4;          // sub-scanlines per row (vertical anti-aliasing levels)
   // Empty when valid, else a message naming the field, its value and the rule.
   std::string check() const;
 };

@@ -19,18 +19,19 @@
 namespace dgkit::rasterize {
 
 enum class RouteSource { kNone, kGtFuture, kGraph, kSnapped };
-inline constexpr auto kRouteSourceNames =
-    make_enum_table<RouteSource>({{RouteSource::kNone, "none"}, {RouteSource::kGtFuture, "gt-future"},
-                                  {RouteSource::kGraph, "graph"}, {RouteSource::kSnapped, "snapped"}});
+inline constexpr auto kRouteSourceNames = make_enum_table<RouteSource>({{RouteSource::kNone, "none"},
+                                                                        {RouteSource::kGtFuture, "gt-future"},
+                                                                        {RouteSource::kGraph, "graph"},
+                                                                        {RouteSource::kSnapped, "snapped"}});
 
 struct RouteOptions {
   RouteSource source = RouteSource::kGraph;
-  double horizon_s = 30.0;  // gt-future: future sampled up to this time ...
-  double step_s = 0.1;      // ... at this step (s)
-  double max_gap_s = 0.3;   // gt-future: core's gap rule
-  double match_m = 20.0;    // map matching: farthest edge considered (m)
-  double max_length_m = 0;  // route cut at this length along it; 0 = twice the crop's reach
-  std::optional<Vec2> goal; // graph: goal in the frame; default the sequence's last frame
+  double horizon_s = 30.0;    // gt-future: future sampled up to this time ...
+  double step_s = 0.1;        // ... at this step (s)
+  double max_gap_s = 0.3;     // gt-future: core's gap rule
+  double match_m = 20.0;      // map matching: farthest edge considered (m)
+  double max_length_m = 0;    // route cut at this length along it; 0 = twice the crop's reach
+  std::optional<Vec2> goal;   // graph: goal in the frame; default the sequence's last frame
   std::string check() const;  // "" when valid, else "field = value: rule"
 };
 
@@ -38,8 +39,7 @@ struct RouteOptions {
 std::vector<Vec2> cut_polyline(std::vector<Vec2> line, double max_length);
 
 // gt-future: frame positions from frame i on, in frame coordinates.
-std::vector<Vec2> gt_future_route(const Sequence& seq, std::size_t i, const RouteOptions& opts,
-                                  double max_length);
+std::vector<Vec2> gt_future_route(const Sequence& seq, std::size_t i, const RouteOptions& opts, double max_length);
 
 // Shortest-path routing towards one goal (Dijkstra on the reversed graph, once per goal).
 class Router {
@@ -54,13 +54,13 @@ class Router {
   const RoadGraph& g_;
   Match goal_{};
   bool has_goal_ = false;
-  std::vector<double> dist_;           // m to the goal from each node
-  std::vector<std::uint32_t> next_;    // edge to take from each node (or UINT32_MAX)
+  std::vector<double> dist_;         // m to the goal from each node
+  std::vector<std::uint32_t> next_;  // edge to take from each node (or UINT32_MAX)
 };
 
 // snapped: ground-truth frames i.. snapped to edges, then extended along the graph.
-std::vector<Vec2> snapped_route(const RoadGraph& g, const Sequence& seq, std::size_t i,
-                                double match_m, double max_length);
+std::vector<Vec2> snapped_route(const RoadGraph& g, const Sequence& seq, std::size_t i, double match_m,
+                                double max_length);
 
 // Polyline of the shortest drivable path between two points (for synthetic drives); empty
 // when there is none.
@@ -68,7 +68,7 @@ std::vector<Vec2> shortest_path(const RoadGraph& g, Vec2 from, Vec2 to, double m
 
 // A synthetic sequence driving a polyline at constant speed, sampled at rate_hz, with poses
 // in frame (and lat/lon through frame). Images are named images/<name>/<index:06d>.png.
-Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rate_hz,
-                         const LocalFrame& frame, const std::string& name);
+Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rate_hz, const LocalFrame& frame,
+                         const std::string& name);
 
 }  // namespace dgkit::rasterize

@@ -20,9 +20,9 @@ struct Segment {
 };
 
 struct SurfaceOptions {
-  int disc_sides = 12;        // polygon sides of the disc at way ends and bends
-  double bend_rad = 0.0;      // a disc at an interior node only where the way turns more (rad;
-                              // 0: at every node, so slight bends leave no notch in the edge)
+  int disc_sides = 12;    // polygon sides of the disc at way ends and bends
+  double bend_rad = 0.0;  // a disc at an interior node only where the way turns more (rad;
+                          // 0: at every node, so slight bends leave no notch in the edge)
 };
 
 struct RoadSurface {

@@ -31,9 +31,9 @@ struct LiveOptions {
   double jitter_heading_rad = 0.0;
   double jitter_offset_m = 0.0;
   std::uint64_t seed = 0;
-  bool strict = false;            // a way referencing a missing node is a DataError
+  bool strict = false;  // a way referencing a missing node is a DataError
   bool jitter() const { return jitter_heading_rad > 0 || jitter_offset_m > 0; }
-  std::string check() const;      // "" when valid, else the field, value and rule
+  std::string check() const;  // "" when valid, else the field, value and rule
 };
 
 // Live options from the values a user gives (dgtrain's options, the Python arguments): the

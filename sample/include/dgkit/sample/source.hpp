@@ -30,11 +30,15 @@ struct SourceOptions {
   // ignored); empty: live.map for every dataset.
   std::vector<std::filesystem::path> maps;
   FutureOptions future;
-  bool full_future_only = true;  // training samples: frames whose every future point is valid
+  bool full_future_only = true;           // training samples: frames whose every future point is valid
   double accel_window_s = kAccelWindowS;  // accel(): core's past_acceleration over this window
-  bool cache_images = true;      // keep decoded inputs in memory (up to 2 GiB)
-  bool turn_balance = false;     // batches draw left/right turns as often as straight (per env)
-  bool camera = true;            // false: the camera channels are zero (route maps alone)
+  // history(): the speed and heading change at history_points times over the last history_s
+  // (core's past_motion); 0 = none kept.
+  int history_points = 0;
+  double history_s = 1.0;
+  bool cache_images = true;   // keep decoded inputs in memory (up to 2 GiB)
+  bool turn_balance = false;  // batches draw left/right turns as often as straight (per env)
+  bool camera = true;         // false: the camera channels are zero (route maps alone)
   // Hold-out split: the last val_fraction of each sequence's frames is validation; training
   // frames are those whose whole future ends before the first validation frame.
   double val_fraction = 0.0;
@@ -44,9 +48,9 @@ struct SourceOptions {
 enum class Split { kTrain, kValidation };
 
 struct SampleRef {
-  std::size_t part = 0;   // which dataset (index into the constructor's list)
+  std::size_t part = 0;  // which dataset (index into the constructor's list)
   std::size_t seq = 0, frame = 0;
-  int env = 0;            // index into DataSource::envs()
+  int env = 0;              // index into DataSource::envs()
   std::size_t ordinal = 0;  // position in DataSource::samples()
 };
 
@@ -105,6 +109,9 @@ class DataSource {
   float speed(std::size_t i) const;
   // Recent longitudinal acceleration of sample i (m/s², core/future.hpp past_acceleration).
   float accel(std::size_t i) const { return accel_.at(i); }
+  // Recent motion of sample i (options().history_points > 0): the speeds [P] (m/s) then the
+  // heading changes [P] (rad, left positive) at t - history_s * k / P, k = 1..P (past_motion).
+  const float* history(std::size_t i) const;
 
  private:
   struct Part {
@@ -133,8 +140,10 @@ class DataSource {
   void index_packs(Part& part);
   void load_route(std::size_t i, std::uint8_t* out, std::uint64_t draw) const;
   void store_future(const std::vector<FuturePoint>& fut);
+  void store_history(const Sequence& seq, std::size_t frame);
   std::vector<float> futures_;  // per sample: xy [2K], heading [K], mask [K]
   std::vector<float> accel_;    // per sample
+  std::vector<float> history_;  // per sample: 2 * history_points
   std::string routemap_set_;
   std::vector<std::string> warnings_;
   double max_speed_ = 0.0;
@@ -147,12 +156,14 @@ class DataSource {
 struct Batch {
   std::int64_t index = 0;
   int n = 0, k = 0, channels = 0, height = 0, width = 0;
-  std::vector<float> images;   // [n, C, H, W]
-  std::vector<float> speed;    // [n]
-  std::vector<float> accel;    // [n] m/s², the recent acceleration (DataSource::accel)
-  std::vector<float> future;   // [n, K, 2]
-  std::vector<float> heading;  // [n, K]
-  std::vector<float> mask;     // [n, K]
+  std::vector<float> images;         // [n, C, H, W]
+  std::vector<float> speed;          // [n]
+  std::vector<float> accel;          // [n] m/s², the recent acceleration (DataSource::accel)
+  int history_points = 0;            // P of DataSource::history; 0: history is empty
+  std::vector<float> history;        // [n, 2P] past speeds then heading changes (DataSource::history)
+  std::vector<float> future;         // [n, K, 2]
+  std::vector<float> heading;        // [n, K]
+  std::vector<float> mask;           // [n, K]
   std::vector<std::int64_t> env;     // [n]
   std::vector<std::int64_t> sample;  // [n] index into DataSource::samples()
 };

@@ -23,22 +23,22 @@ namespace dgkit::synth {
 
 struct VehicleParams {
   double wheelbase_m = 2.7;
-  double max_steer_rad = 0.6;        // |δ| limit
-  double max_steer_rate = 0.8;       // rad/s
-  double max_accel = 1.5;            // m/s², speeding up
-  double max_decel = 2.5;            // m/s², braking (profile and controller)
-  double max_lateral_accel = 2.0;    // m/s²: the profile keeps v²·|κ| at or below this
-  double cruise_speed = 10.0;        // m/s on straight roads
-  double pitch_per_accel = 0.004;    // rad per m/s² (braking pitches the nose down)
+  double max_steer_rad = 0.6;             // |δ| limit
+  double max_steer_rate = 0.8;            // rad/s
+  double max_accel = 1.5;                 // m/s², speeding up
+  double max_decel = 2.5;                 // m/s², braking (profile and controller)
+  double max_lateral_accel = 2.0;         // m/s²: the profile keeps v²·|κ| at or below this
+  double cruise_speed = 10.0;             // m/s on straight roads
+  double pitch_per_accel = 0.004;         // rad per m/s² (braking pitches the nose down)
   double roll_per_lateral_accel = 0.006;  // rad per m/s² (the body rolls out of the turn)
-  std::string check() const;         // empty when valid, else names the field and the rule
+  std::string check() const;              // empty when valid, else names the field and the rule
 };
 
 struct DriveOptions {
   std::uint64_t seed = 1;
-  double duration_s = 10.0;          // simulated time from the start (at rest)
-  double step_hz = 400.0;            // integration rate; every log's sample times are on it
-  bool drive_left = false;           // keep left (UK, RobotCar) instead of right
+  double duration_s = 10.0;  // simulated time from the start (at rest)
+  double step_hz = 400.0;    // integration rate; every log's sample times are on it
+  bool drive_left = false;   // keep left (UK, RobotCar) instead of right
   // Lane: centre of the travel half of two-way roads (offset width/4 from the centre line),
   // the centre of one-way roads.
   double lateral_noise_m = 0.15;     // lane keeping: std of an Ornstein-Uhlenbeck lateral offset
@@ -52,22 +52,22 @@ struct DriveOptions {
 
 // True state at one integration step.
 struct VehicleState {
-  double t = 0.0;                    // s since the start
-  double x = 0.0, y = 0.0, z = 0.0;  // m, frame (ENU of the world's origin)
+  double t = 0.0;                             // s since the start
+  double x = 0.0, y = 0.0, z = 0.0;           // m, frame (ENU of the world's origin)
   double yaw = 0.0, pitch = 0.0, roll = 0.0;  // rad
-  double speed = 0.0;                // m/s along the body x axis
-  double accel = 0.0;                // m/s², commanded during [t, t + dt)
-  double steer = 0.0;                // rad, δ held during [t, t + dt)
-  double yaw_rate = 0.0;             // rad/s during [t, t + dt): speed·tan(steer)/wheelbase
+  double speed = 0.0;                         // m/s along the body x axis
+  double accel = 0.0;                         // m/s², commanded during [t, t + dt)
+  double steer = 0.0;                         // rad, δ held during [t, t + dt)
+  double yaw_rate = 0.0;                      // rad/s during [t, t + dt): speed·tan(steer)/wheelbase
 };
 
 struct Drive {
-  double step_s = 0.0;                     // 1 / step_hz
-  std::vector<VehicleState> states;        // states[k].t = k · step_s
-  std::vector<rasterize::Vec2> route;      // the lane-offset reference path followed (frame m)
-  std::vector<double> route_speed;         // speed profile at each route point (m/s)
-  std::int64_t route_legs = 0;             // shortest paths chained to cover the duration
-  std::int64_t stops = 0;                  // planned stops (junctions and the end)
+  double step_s = 0.0;                 // 1 / step_hz
+  std::vector<VehicleState> states;    // states[k].t = k · step_s
+  std::vector<rasterize::Vec2> route;  // the lane-offset reference path followed (frame m)
+  std::vector<double> route_speed;     // speed profile at each route point (m/s)
+  std::int64_t route_legs = 0;         // shortest paths chained to cover the duration
+  std::int64_t stops = 0;              // planned stops (junctions and the end)
 };
 
 // Drives graph routes for opts.duration_s: shortest paths between seeded random nodes (or

@@ -17,24 +17,24 @@ namespace dgkit::synth {
 
 // What a user asks for. Zero or empty fields take the style's or the format's default.
 struct GenerateRequest {
-  std::filesystem::path map;         // OpenStreetMap file
-  std::string style;                 // also picks the format (format_for_style)
-  std::int64_t frames = 0;           // camera frames, 2..1000000
+  std::filesystem::path map;  // OpenStreetMap file
+  std::string style;          // also picks the format (format_for_style)
+  std::int64_t frames = 0;    // camera frames, 2..1000000
   std::uint64_t seed = 1;
-  int width = 0, height = 0;         // render size; 0: from scale / the style's camera
-  double scale = 0.0;                // fraction of the style's camera size; 0: native
-  double rate_hz = 0.0;              // camera rate; 0: default_rate(format)
+  int width = 0, height = 0;                     // render size; 0: from scale / the style's camera
+  double scale = 0.0;                            // fraction of the style's camera size; 0: native
+  double rate_hz = 0.0;                          // camera rate; 0: default_rate(format)
   std::optional<GeoPoint> route_from, route_to;  // nearest road nodes; default random
-  std::optional<GeoPoint> origin;    // ENU origin; default map_centre(map)
-  std::string env;                   // environment label; default the style (made safe)
-  std::string name;                  // sequence folder (LogOptions::name)
-  std::string start;                 // 'YYYY-MM-DD HH:MM:SS[.f]' UTC; empty: the format's default
-  bool noise = true;                 // sensor noise of the logs
-  std::optional<bool> drive_left;    // default: left for RobotCar, right otherwise
-  double speed = 10.0;               // cruise speed, m/s
+  std::optional<GeoPoint> origin;                // ENU origin; default map_centre(map)
+  std::string env;                               // environment label; default the style (made safe)
+  std::string name;                              // sequence folder (LogOptions::name)
+  std::string start;                             // 'YYYY-MM-DD HH:MM:SS[.f]' UTC; empty: the format's default
+  bool noise = true;                             // sensor noise of the logs
+  std::optional<bool> drive_left;                // default: left for RobotCar, right otherwise
+  double speed = 10.0;                           // cruise speed, m/s
   double lateral_noise_m = 0.15;
   double stop_probability = 0.3;
-  std::string check() const;         // "" when valid, else "field = value: rule"
+  std::string check() const;  // "" when valid, else "field = value: rule"
 };
 
 // Everything generate_log needs, resolved from a request.
@@ -46,7 +46,7 @@ struct Recipe {
   std::string env;
   DriveOptions drive;
   LogOptions log;
-  nlohmann::ordered_json json;       // what determines the output (synth.json's recipe)
+  nlohmann::ordered_json json;  // what determines the output (synth.json's recipe)
 };
 
 // Camera rate of each format when none is asked for: KITTI 10 Hz, RobotCar 16 Hz, CARLA 20 Hz.

@@ -41,20 +41,20 @@ struct CameraMount {
 
 // A domain style. Everything that differs between domains for a vision model lives here.
 struct Style {
-  std::string name;            // "robotcar", "kitti", "ClearNoon", ...
-  CameraModel camera;          // the domain's native camera
+  std::string name;    // "robotcar", "kitti", "ClearNoon", ...
+  CameraModel camera;  // the domain's native camera
   CameraMount mount;
   // Appearance (the renderer documents each in docs/dgsynth-render.md).
   Eigen::Vector3d sun_dir_enu{0.3, 0.2, 0.9};  // towards the sun, unit
   double sun_intensity = 1.0, ambient = 0.3;
-  Eigen::Vector3d sun_color{1.0, 1.0, 1.0};    // linear RGB tint of the sun (and its glow)
+  Eigen::Vector3d sun_color{1.0, 1.0, 1.0};  // linear RGB tint of the sun (and its glow)
   Eigen::Vector3d sky_zenith{0.35, 0.55, 0.9}, sky_horizon{0.75, 0.8, 0.9};  // linear RGB
-  double fog_density = 0.0;    // 1/m, exponential
+  double fog_density = 0.0;                                                  // 1/m, exponential
   Eigen::Vector3d fog_color{0.8, 0.8, 0.8};
-  double rain = 0.0;           // 0..1, streaks and contrast loss
-  double wet = 0.0;            // 0..1, road reflectance / specular
-  double exposure = 1.0;       // linear gain before the tone curve
-  double noise_sigma = 0.0;    // sensor noise, in 8-bit units
+  double rain = 0.0;         // 0..1, streaks and contrast loss
+  double wet = 0.0;          // 0..1, road reflectance / specular
+  double exposure = 1.0;     // linear gain before the tone curve
+  double noise_sigma = 0.0;  // sensor noise, in 8-bit units
 };
 
 // The same camera at another resolution (factor 0.25: a quarter of the width and height), for
@@ -86,16 +86,13 @@ class World {
  public:
   // Reads the OSM file once (roads through rasterize::read_osm, buildings/land use through the
   // same libosmium reader module) and builds the Embree scene. Throws DataError naming the file.
-  static std::shared_ptr<const World> from_osm(const std::filesystem::path& osm,
-                                               const LocalFrame& frame,
+  static std::shared_ptr<const World> from_osm(const std::filesystem::path& osm, const LocalFrame& frame,
                                                const WorldOptions& opts = {});
   // The same from parts already in the frame (tests, synthetic worlds): the graph must be
   // finalized; its road surface is built here.
   // buildings: AreaKind::kBuilding areas, land: the others (as read_osm_areas returns them).
-  static std::shared_ptr<const World> from_parts(rasterize::RoadGraph graph,
-                                                 std::vector<rasterize::Area> buildings,
-                                                 std::vector<rasterize::Area> land,
-                                                 const WorldOptions& opts = {});
+  static std::shared_ptr<const World> from_parts(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
+                                                 std::vector<rasterize::Area> land, const WorldOptions& opts = {});
   virtual ~World() = default;
   virtual const rasterize::RoadGraph& graph() const = 0;
   virtual const WorldStats& stats() const = 0;
@@ -121,8 +118,8 @@ struct RenderStats {
 // Renders one BGR 8-bit image (camera.height x camera.width). Deterministic for a given seed
 // (noise, rain streaks), independent of the thread count. Parallel over tiles (TBB), ray
 // packets. `camera` may differ from style.camera (lower resolution for the demo).
-cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera,
-               const Style& style, std::uint64_t seed, RenderStats* stats = nullptr);
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
+               std::uint64_t seed, RenderStats* stats = nullptr);
 
 // How rays are traced (the result is the same; the bench compares the speed).
 enum class TraceMode {
@@ -132,9 +129,7 @@ enum class TraceMode {
 struct RenderOptions {
   TraceMode trace = TraceMode::kPacket8;
 };
-cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera,
-               const Style& style, std::uint64_t seed, const RenderOptions& opts,
-               RenderStats* stats = nullptr);
-
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
+               std::uint64_t seed, const RenderOptions& opts, RenderStats* stats = nullptr);
 
 }  // namespace dgkit::synth

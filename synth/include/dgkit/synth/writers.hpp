@@ -31,14 +31,14 @@ RawFormat format_for_style(std::string_view style);
 // noise per packet plus a first-order Gauss-Markov bias (stationary std pos_bias_m, time
 // constant pos_bias_tau_s; vertical twice the horizontal), as a GNSS/INS solution drifts.
 struct NoiseOptions {
-  bool enabled = true;               // --noise on|off
+  bool enabled = true;  // --noise on|off
   // GNSS/INS: KITTI OXTS packets, RobotCar gps/ins.csv.
   double pos_white_m = 0.01;
   double pos_bias_m = 0.03;
   double pos_bias_tau_s = 30.0;
-  double att_white_rad = 0.0003;     // roll, pitch, yaw, each packet
-  double yaw_bias_rad = 0.001;       // constant heading bias of the run (std)
-  double vel_white_mps = 0.02;       // each axis
+  double att_white_rad = 0.0003;  // roll, pitch, yaw, each packet
+  double yaw_bias_rad = 0.001;    // constant heading bias of the run (std)
+  double vel_white_mps = 0.02;    // each axis
   // Visual odometry: RobotCar vo/vo.csv, each frame-to-frame motion.
   double vo_scale_sigma = 0.01;      // relative error of the step length
   double vo_trans_sigma_m = 0.002;   // each axis
@@ -49,16 +49,16 @@ struct NoiseOptions {
 
 struct LogOptions {
   RawFormat format = RawFormat::kKitti;
-  std::int64_t frames = 0;           // camera frames
-  double rate_hz = 10.0;             // camera (and CARLA tick) rate; step_hz / rate_hz integral
-  double ins_rate_hz = 50.0;         // RobotCar INS rate; KITTI OXTS runs at the camera rate
-  std::int64_t start_ns = -1;        // log clock at drive time 0 (UTC ns); -1: the format's default
-  std::string name;                  // KITTI drive number "0001", RobotCar run folder (default:
-                                     // the start time), CARLA route folder; empty: default
-  std::string weather;               // CARLA: the weather (style) name recorded in the log
-  std::string map_name = "dgsynth";  // CARLA recorder map name (/Game/Carla/Maps/<map_name>)
+  std::int64_t frames = 0;                     // camera frames
+  double rate_hz = 10.0;                       // camera (and CARLA tick) rate; step_hz / rate_hz integral
+  double ins_rate_hz = 50.0;                   // RobotCar INS rate; KITTI OXTS runs at the camera rate
+  std::int64_t start_ns = -1;                  // log clock at drive time 0 (UTC ns); -1: the format's default
+  std::string name;                            // KITTI drive number "0001", RobotCar run folder (default:
+                                               // the start time), CARLA route folder; empty: default
+  std::string weather;                         // CARLA: the weather (style) name recorded in the log
+  std::string map_name = "dgsynth";            // CARLA recorder map name (/Game/Carla/Maps/<map_name>)
   LocalFrame frame{FrameKind::kEnuWgs84, {}};  // the world's ENU frame (ground truth frame)
-  CameraModel camera;                // the rendered images' intrinsics and size
+  CameraModel camera;                          // the rendered images' intrinsics and size
   // RobotCar: the INS pose in the vehicle frame (SDK ins.txt, SDK axes x fwd, y right, z down).
   Eigen::Matrix4d robotcar_G_vehicle_ins = Eigen::Matrix4d::Identity();
   NoiseOptions noise;
@@ -68,15 +68,15 @@ struct LogOptions {
 
 // One image to render: the drive state it shows and the files it is written to.
 struct ImageSlot {
-  std::size_t state = 0;             // index into Drive::states
-  std::int64_t t_ns = 0;             // log clock
-  std::vector<std::string> paths;    // relative to the output folder
+  std::size_t state = 0;           // index into Drive::states
+  std::int64_t t_ns = 0;           // log clock
+  std::vector<std::string> paths;  // relative to the output folder
 };
 
 struct RawLog {
   std::vector<std::pair<std::string, std::string>> files;  // relative path -> bytes
   std::vector<ImageSlot> images;
-  std::vector<std::string> inputs;   // what to pass to dgconvert (relative paths)
+  std::vector<std::string> inputs;  // what to pass to dgconvert (relative paths)
   std::int64_t gt_rows = 0;
 };
 
@@ -91,7 +91,7 @@ std::vector<std::uint8_t> encode_image(RawFormat f, const cv::Mat& bgr);
 using ImageFn = std::function<cv::Mat(const VehicleState& state, std::size_t slot, std::uint64_t* rays)>;
 
 struct GenerateSummary {
-  bool up_to_date = false;           // out already held this recipe: nothing written
+  bool up_to_date = false;  // out already held this recipe: nothing written
   std::int64_t images_rendered = 0, images_reused = 0;
   std::uint64_t rays = 0;
   double seconds = 0.0;

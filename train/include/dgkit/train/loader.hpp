@@ -27,7 +27,7 @@ using sample::SourceOptions;
 using sample::Split;
 
 struct LoaderOptions {
-  int batch = 8;       // per step over all ranks, split evenly over the environments
+  int batch = 8;  // per step over all ranks, split evenly over the environments
   int threads = 2;
   std::uint64_t seed = 0;
   int rank = 0, world = 1;  // this process takes its share of every environment's block

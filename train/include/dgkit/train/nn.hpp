@@ -12,8 +12,8 @@ namespace dgkit::train::nn {
 
 // Normalisation of the decoder's inputs and outputs.
 struct Scales {
-  double time_s = 3.0;    // t / time_s
-  double dist_m = 25.0;   // output * dist_m (metres)
+  double time_s = 3.0;      // t / time_s
+  double dist_m = 25.0;     // output * dist_m (metres)
   double speed_mps = 10.0;  // v / speed_mps
   // Add the constant-velocity path (v·t, 0) to the output, so that the network learns the
   // deviation from x = v·t (decoder_base "cv"); off in the paper's decoder.
@@ -41,8 +41,8 @@ TORCH_MODULE(Decoder);
 struct Kinematics {
   torch::Tensor pos, vel, acc;  // [B, K, 2]: m, m/s, m/s²
 };
-Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z,
-                      const torch::Tensor& v, bool create_graph = false);
+Kinematics kinematics(Decoder& g, const torch::Tensor& t, const torch::Tensor& z, const torch::Tensor& v,
+                      bool create_graph = false);
 
 // G and dG/dt at t = 0, both differentiable w.r.t. G's parameters: [B, 2] m and m/s. Stage 1's
 // start terms use them (the trajectory starts at the ego, at the conditioning speed).
@@ -64,14 +64,18 @@ struct EncoderConfig {
   std::vector<int> strides{2, 2, 1, 1};  // one per block (missing entries: 1)
   int fc = 64;
   int out = 64;
-  std::string norm = "batch";  // batch, group, none
+  std::string norm = "batch";    // batch, group, none
   std::string pool = "flatten";  // the last map: flatten (the authors') or mean (global average)
   double speed_scale_mps = 10.0;
   // The head's kinematic inputs: 1 = the speed (the paper's), 2 = the speed and the recent
   // acceleration / accel_scale_mps2 (option kinematics "speed+accel").
+  // 1 + 2 P with history_points P > 0: the speed, P past speeds, P heading changes (option
+  // kinematics "history"), scaled by speed_scale_mps and turn_scale_rad.
   int kinematic_inputs = 1;
   double accel_scale_mps2 = 2.0;
-  bool mixstyle = false;       // MixStyle after the first two blocks (training mode only)
+  int history_points = 0;
+  double turn_scale_rad = 0.1;
+  bool mixstyle = false;  // MixStyle after the first two blocks (training mode only)
   double mixstyle_p = 0.5, mixstyle_alpha = 0.1;
 };
 
@@ -80,9 +84,7 @@ struct EncoderImpl : torch::nn::Module {
   explicit EncoderImpl(EncoderConfig cfg);
   torch::Tensor features(const torch::Tensor& image);  // [B, feature_dim()] (flattened map)
   torch::Tensor head(const torch::Tensor& features, const torch::Tensor& v);
-  torch::Tensor forward(const torch::Tensor& image, const torch::Tensor& v) {
-    return head(features(image), v);
-  }
+  torch::Tensor forward(const torch::Tensor& image, const torch::Tensor& v) { return head(features(image), v); }
   std::int64_t feature_dim() const { return feature_dim_; }
   EncoderConfig cfg;
   std::vector<torch::nn::Conv2d> convs;
@@ -137,7 +139,7 @@ TORCH_MODULE(ImageDecoder);
 
 // A diagonal Gaussian as [B, 2D] = (mean, log variance), e.g. the output of an encoder.
 struct DiagGaussian {
-  torch::Tensor mean, logvar;  // [B, D]
+  torch::Tensor mean, logvar;                              // [B, D]
   static DiagGaussian split(const torch::Tensor& params);  // halves of the last dimension
   torch::Tensor sample() const;  // reparameterised: mean + exp(logvar / 2) * eps, eps ~ N(0, I)
 };
@@ -152,13 +154,11 @@ torch::Tensor gradient_reversal(const torch::Tensor& x, double scale);
 // R = mean over valid points of e_lon² + alpha e_lat², e = pred - truth split along the
 // ground-truth heading (ego frame; heading [B, K] rad). pred/truth [B, K, 2], mask [B, K] (1 =
 // valid). Positions are divided by dist_m first (so R is in units of dist_m²).
-torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth,
-                   const torch::Tensor& heading, const torch::Tensor& mask, double alpha,
-                   double dist_m);
+torch::Tensor risk(const torch::Tensor& pred, const torch::Tensor& truth, const torch::Tensor& heading,
+                   const torch::Tensor& mask, double alpha, double dist_m);
 // The same per sample: [B], each the mean over that sample's valid points (0 when none).
-torch::Tensor risk_per_sample(const torch::Tensor& pred, const torch::Tensor& truth,
-                              const torch::Tensor& heading, const torch::Tensor& mask,
-                              double alpha, double dist_m);
+torch::Tensor risk_per_sample(const torch::Tensor& pred, const torch::Tensor& truth, const torch::Tensor& heading,
+                              const torch::Tensor& mask, double alpha, double dist_m);
 
 // ‖∇_w R‖² over params (the NIRM penalty), kept in the graph (create_graph) so that it
 // back-propagates into whatever R depends on. Parameters R does not reach contribute 0.
@@ -175,8 +175,7 @@ torch::Tensor irmv1_penalty(const std::function<torch::Tensor(const torch::Tenso
 // WGAN-GP (Gulrajani et al. 2017): mean over the batch of (‖∇_x D(x̂)‖₂ − 1)², x̂ = ε real +
 // (1 − ε) fake, ε [B] (drawn U(0, 1) when undefined). Differentiable w.r.t. D's parameters.
 torch::Tensor gradient_penalty(const std::function<torch::Tensor(const torch::Tensor&)>& critic,
-                               const torch::Tensor& real, const torch::Tensor& fake,
-                               torch::Tensor eps = {});
+                               const torch::Tensor& real, const torch::Tensor& fake, torch::Tensor eps = {});
 
 // Every parameter of a module, in registration order.
 std::vector<torch::Tensor> params_of(const torch::nn::Module& m);

@@ -32,13 +32,13 @@ struct MethodInfo {
   const char* name;
   const char* summary;
   std::vector<StageInfo> stages;  // ensemble: the one stage repeated rip_k times (member k)
-  bool critic = false;       // WGAN critic for stage gan
-  bool domain_head = false;  // DAL's domain classifier behind gradient reversal
-  bool diva = false;         // DIVA's encoders, priors and image decoder
-  bool points_head = false;  // the encoder outputs the 2K points directly (no decoder)
-  bool ensemble = false;     // rip_k members; prediction is RIP's worst-case plan
-  bool mixstyle = false;     // MixStyle in the encoder trunk
-  bool needs_envs = false;   // separates environments: warn when there is only one
+  bool critic = false;            // WGAN critic for stage gan
+  bool domain_head = false;       // DAL's domain classifier behind gradient reversal
+  bool diva = false;              // DIVA's encoders, priors and image decoder
+  bool points_head = false;       // the encoder outputs the 2K points directly (no decoder)
+  bool ensemble = false;          // rip_k members; prediction is RIP's worst-case plan
+  bool mixstyle = false;          // MixStyle in the encoder trunk
+  bool needs_envs = false;        // separates environments: warn when there is only one
 };
 const std::vector<MethodInfo>& methods();
 bool is_method(const std::string& name);
@@ -53,38 +53,43 @@ struct TrainOptions {
   std::string preset = "cpu-small";  // informational: the preset the values started from
 
   // --- data ---
-  int image_width = 100;   // encoder input size (images are resized, area interpolation)
+  int image_width = 100;  // encoder input size (images are resized, area interpolation)
   int image_height = 50;
-  std::string routemaps;   // route-map set under DATASET/routemaps/; "" = the only one, if any;
-                           // "live" = crops rendered at load time from `map` (no crop files)
+  std::string routemaps;  // route-map set under DATASET/routemaps/; "" = the only one, if any;
+                          // "live" = crops rendered at load time from `map` (no crop files)
   // live: the map file (OSM or OpenDRIVE, stored absolute); with several datasets one for all
   // of them or one per dataset, in the order of the datasets. A plain string in JSON is a
   // list of one ("" = none).
   std::vector<std::string> map;
-  std::string route = "graph";   // live: route source (none, gt-future, graph, snapped)
+  std::string route = "graph";              // live: route source (none, gt-future, graph, snapped)
   int crop_width = 400, crop_height = 200;  // live: crop size (px) before the resize ...
   double crop_resolution = 0.5;             // ... and scale (m/px), dgraster's defaults
-  double jitter_heading_deg = 0.0;  // live: crop pose turned by U(-j, j) degrees per sample ...
-  double jitter_offset_m = 0.0;     // ... and moved by U(-j, j) m along and across (training only)
-  std::string poses;       // pose set under DATASET/poses/ (e.g. dgalign map's "icp"): inputs and
-                           // targets from those poses; "" = frames.csv's
-  int future_points = 16;  // query times t_k = horizon * k / points (core/future.hpp)
+  double jitter_heading_deg = 0.0;          // live: crop pose turned by U(-j, j) degrees per sample ...
+  double jitter_offset_m = 0.0;             // ... and moved by U(-j, j) m along and across (training only)
+  std::string poses;                        // pose set under DATASET/poses/ (e.g. dgalign map's "icp"): inputs and
+                                            // targets from those poses; "" = frames.csv's
+  int future_points = 16;                   // query times t_k = horizon * k / points (core/future.hpp)
   double horizon_s = 3.0;
   double max_gap_s = 0.3;
-  int loader_threads = 2;  // decode/normalise threads
+  int loader_threads = 2;    // decode/normalise threads
   bool cache_images = true;  // keep decoded, resized inputs in memory when they fit in 2 GiB
 
   std::string inputs = "camera+route";  // or "route": camera channels zero (an ablation)
   // What the encoder's head is given beside the image: "speed" (the paper's v) or
   // "speed+accel": v and the recent acceleration, (v(t) - v(t - accel_window_s)) /
   // accel_window_s from past frames only (core/future.hpp past_acceleration), divided by
-  // accel_scale_mps2. Not in the paper (docs/dgtrain.md#what-differs-from-the-papers-published-code).
+  // accel_scale_mps2; or "history": v, then the speeds and the heading changes at history_points
+  // times over the last history_s (core/future.hpp past_motion; speeds / speed_scale_mps,
+  // heading changes / 0.1 rad). Not in the paper
+  // (docs/dgtrain.md#what-differs-from-the-papers-published-code).
   std::string kinematics = "speed";
   double accel_window_s = 0.5;
   double accel_scale_mps2 = 2.0;
-  bool turn_balance = true;
-  double mirror = 0.0;  // probability of mirroring a training sample left <-> right (not in gan)  // left and right turns drawn as often as straight driving (per env)
-  double val_fraction = 0.0;  // the last share of each sequence's frames is held out (0 = none)
+  double history_s = 1.0;
+  int history_points = 8;
+  bool turn_balance = true;    // left and right turns drawn as often as straight driving (per env)
+  double mirror = 0.0;         // probability of mirroring a training sample left <-> right (not in gan)
+  double val_fraction = 0.0;   // the last share of each sequence's frames is held out (0 = none)
   std::int64_t val_every = 0;  // steps between validation passes (0 = at each stage's end only)
 
   // --- model --- (nn::EncoderConfig: conv k×k stride s -> norm -> LeakyReLU -> max-pool 2)
@@ -92,74 +97,72 @@ struct TrainOptions {
   std::vector<int> encoder_kernels{5, 5, 3, 3};
   std::vector<int> encoder_strides{2, 2, 1, 1};
   std::string encoder_pool = "flatten";  // the last map: flatten (keeps position) or mean
-  int encoder_fc = 64;     // hidden width of the head after the speed is concatenated
-  int latent_dim = 64;     // z
-  int decoder_width = 128; // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
-  int critic_width = 128;  // WGAN critic MLP width
-  std::string norm = "batch";  // encoder normalisation: batch, group or none
-  std::string decoder_base = "none";  // none (the paper's G) or cv: G adds (v·t, 0) to its output;
-                                      // ca: also the targets are taken relative to constant
-                                      // acceleration (accel_window_s), added back at prediction
-  double time_scale_s = 3.0;   // decoder input t / time_scale
-  double dist_scale_m = 25.0;  // decoder output * dist_scale (and risk on positions / dist_scale)
-  double speed_scale_mps = 10.0;  // speed inputs / speed_scale
+  int encoder_fc = 64;                   // hidden width of the head after the speed is concatenated
+  int latent_dim = 64;                   // z
+  int decoder_width = 128;               // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
+  int critic_width = 128;                // WGAN critic MLP width
+  std::string norm = "batch";            // encoder normalisation: batch, group or none
+  std::string decoder_base = "none";     // none (the paper's G) or cv: G adds (v·t, 0) to its output;
+                                         // ca: also the targets are taken relative to constant
+                                         // acceleration (accel_window_s), added back at prediction
+  double time_scale_s = 3.0;             // decoder input t / time_scale
+  double dist_scale_m = 25.0;            // decoder output * dist_scale (and risk on positions / dist_scale)
+  double speed_scale_mps = 10.0;         // speed inputs / speed_scale
 
   // --- optimisation ---
-  int batch = 8;           // samples per step, split evenly over the environments
-  double lr = 3e-4;        // Adam, encoder/decoder stages
-  double weight_decay = 0.0;   // Adam L2 weight decay, every stage (the authors' code: 5e-4)
+  int batch = 8;                         // samples per step, split evenly over the environments
+  double lr = 3e-4;                      // Adam, encoder/decoder stages
+  double weight_decay = 0.0;             // Adam L2 weight decay, every stage (the authors' code: 5e-4)
   std::string lr_schedule = "constant";  // constant or cosine (to 5 % of lr at each stage's end)
-  std::int64_t steps = 100;          // main stage (finetune / end-to-end / regression)
-  std::int64_t gan_steps = -1;       // stage 1; -1 = steps
-  std::int64_t pretrain_steps = -1;  // stage 2 encoder regression; -1 = steps
-  int n_critic = 5;        // critic updates per generator update
+  std::int64_t steps = 100;              // main stage (finetune / end-to-end / regression)
+  std::int64_t gan_steps = -1;           // stage 1; -1 = steps
+  std::int64_t pretrain_steps = -1;      // stage 2 encoder regression; -1 = steps
+  int n_critic = 5;                      // critic updates per generator update
   double gan_lr = 1e-4;
   std::string gan_optimizer = "adam";  // adam (beta 0.5, 0.9) or rmsprop (the authors' code)
-  double gan_clip = 0.0;   // clip every gradient element to +-gan_clip in stage 1 (0 = off)
+  double gan_clip = 0.0;               // clip every gradient element to +-gan_clip in stage 1 (0 = off)
   double gp_weight = 10.0;
   double gan_start_weight = 10.0;  // 10 MSE(G(0)/dist_scale, 0): the trajectory starts at the ego
   double gan_speed_weight = 10.0;  // 10 MSE((|dG/dt(0)| - v)/speed_scale): ... at the speed v
-  double gan_mirror = 0.5;  // probability of mirroring a real trajectory (y -> -y) in stage 1
-  double max_speed_mps = 0.0;  // ṽ ~ U(0, max); 0 = the largest speed in the training data
-  int latent_steps = 50;   // Adam iterations per latent batch (stage 2); the best iterate is kept
-  double latent_tol = 0.0;  // a chunk stops early once its mean best score gained less than this
-                            // fraction over the last kLatentWindow iterations (0 = all latent_steps)
+  double gan_mirror = 0.5;         // probability of mirroring a real trajectory (y -> -y) in stage 1
+  double max_speed_mps = 0.0;      // ṽ ~ U(0, max); 0 = the largest speed in the training data
+  int latent_steps = 50;           // Adam iterations per latent batch (stage 2); the best iterate is kept
+  double latent_tol = 0.0;         // a chunk stops early once its mean best score gained less than this
+                                   // fraction over the last kLatentWindow iterations (0 = all latent_steps)
   double latent_lr = 0.1;
   double latent_lambda = 0.1;    // NIRM penalty weight while inferring latents
   double latent_lambda2 = 1e-5;  // ‖z‖² weight (risk in units of 25 m: 1e-2 outweighed a 2 m error)
   int latent_batch = 64;
-  double alpha = 5.0;      // lateral weight of the risk
-  double lambda = 1.0;     // NIRM / IRMv1 penalty weight
-  double lambda_start = 0.0;       // lambda at step 0, linear to lambda over lambda_warmup steps
-  std::int64_t lambda_warmup = 0;  // (0 = lambda from the start)
+  double alpha = 5.0;                 // lateral weight of the risk
+  double lambda = 1.0;                // NIRM / IRMv1 penalty weight
+  double lambda_start = 0.0;          // lambda at step 0, linear to lambda over lambda_warmup steps
+  std::int64_t lambda_warmup = 0;     // (0 = lambda from the start)
   std::string penalty_norm = "mean";  // NIRM ‖∇_w R‖²: mean (Σ_tensors mean g², the authors') or sum
 
   // --- baselines ---
   double mixstyle_p = 0.5;
   double mixstyle_alpha = 0.1;
-  double dal_weight = 0.1;   // domain-classification loss weight (gradient reversal)
-  int diva_zd_dim = 16;      // DIVA domain latent z_d (z_y is latent_dim, fed to the decoder)
-  int diva_zx_dim = 16;      // DIVA residual latent z_x
-  double diva_beta = 1.0;    // weight of the three KL terms
+  double dal_weight = 0.1;              // domain-classification loss weight (gradient reversal)
+  int diva_zd_dim = 16;                 // DIVA domain latent z_d (z_y is latent_dim, fed to the decoder)
+  int diva_zx_dim = 16;                 // DIVA residual latent z_x
+  double diva_beta = 1.0;               // weight of the three KL terms
   std::int64_t diva_beta_warmup = 100;  // steps of linear warm-up of beta (DIVA warms it up)
-  double diva_alpha_d = 2000.0;  // auxiliary domain classifier q(d | z_d), CE weight (DIVA paper)
-  double diva_alpha_y = 3500.0;  // auxiliary regressor: the trajectory risk of G(t, z_y, v)
-  double diva_recon_sigma = 0.1;  // std of the Gaussian pixel likelihood (inputs in [0, 1])
-  int diva_recon_downsample = 4;  // the image is reconstructed at 1/this of the encoder input
-  int rip_k = 5;             // ensemble size
-  int rip_steps = 50;        // online plan optimisation
+  double diva_alpha_d = 2000.0;         // auxiliary domain classifier q(d | z_d), CE weight (DIVA paper)
+  double diva_alpha_y = 3500.0;         // auxiliary regressor: the trajectory risk of G(t, z_y, v)
+  double diva_recon_sigma = 0.1;        // std of the Gaussian pixel likelihood (inputs in [0, 1])
+  int diva_recon_downsample = 4;        // the image is reconstructed at 1/this of the encoder input
+  int rip_k = 5;                        // ensemble size
+  int rip_steps = 50;                   // online plan optimisation
   double rip_lr = 0.1;
 
   // --- run ---
   std::uint64_t seed = 0;
-  int threads = 0;         // torch intra-op threads; 0 = hardware concurrency
+  int threads = 0;             // torch intra-op threads; 0 = hardware concurrency
   std::string device = "cpu";  // cpu or cuda
   std::int64_t checkpoint_every = 50;
 
   std::int64_t gan_steps_effective() const { return gan_steps < 0 ? steps : gan_steps; }
-  std::int64_t pretrain_steps_effective() const {
-    return pretrain_steps < 0 ? steps : pretrain_steps;
-  }
+  std::int64_t pretrain_steps_effective() const { return pretrain_steps < 0 ? steps : pretrain_steps; }
   // Empty when valid, else a message naming the field, its value and the rule.
   std::string check() const;
 };

@@ -32,9 +32,9 @@ struct RunOptions {
   // The datasets trained on, at least one (several: docs/dgtrain.md#several-datasets).
   std::vector<std::filesystem::path> datasets;
   std::filesystem::path run_dir;
-  bool resume = false;           // continue from run_dir/last.pt
-  std::int64_t stop_after = -1;  // testing: stop (as if killed) after this many steps in total
-  bool progress = false;         // progress bar on stderr
+  bool resume = false;                 // continue from run_dir/last.pt
+  std::int64_t stop_after = -1;        // testing: stop (as if killed) after this many steps in total
+  bool progress = false;               // progress bar on stderr
   std::string provenance_json = "{}";  // the tool's provenance (command line, version)
   DistOptions dist;
   std::function<void(const std::string&)> warn;  // warnings (default: none)
@@ -45,8 +45,8 @@ struct RunResult {
   std::filesystem::path model;  // run_dir/model.pt (final) or empty when stopped early
   std::int64_t steps = 0;       // steps done in total (all stages)
   double last_loss = 0.0;
-  double step_seconds = 0.0;    // mean step time
-  double wait_share = 0.0;      // loader wait / step time
+  double step_seconds = 0.0;  // mean step time
+  double wait_share = 0.0;    // loader wait / step time
   bool stopped_early = false;
   // The finished model in eval mode on its training samples (what predict() writes for them):
   // the training risk and the ADE in metres; also the last line of metrics.jsonl.
@@ -89,7 +89,7 @@ sample::SourceOptions source_options_of(const TrainOptions& o);
 std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses);
 // Several, in order; UsageError when none is given or one is given twice.
 std::vector<std::shared_ptr<const Dataset>> open_datasets(const std::vector<std::filesystem::path>& dirs,
-                                                         const std::string& poses);
+                                                          const std::string& poses);
 
 // Reads a checkpoint's metadata (JSON text: method, stage, step, options, dgkit version,
 // dataset manifest hash).
