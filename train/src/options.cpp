@@ -149,8 +149,12 @@ TrainOptions cpu_preset() {
   o.batch = 48;
   o.lr = 1e-3;
   o.lr_schedule = "cosine";
-  o.weight_decay = 1e-3;   // the camera image is memorised without it
-  o.decoder_base = "cv";   // G learns the deviation from x = v·t
+  o.weight_decay = 1e-3;  // the camera image is memorised without it
+  // G learns the deviation from constant acceleration, and the encoder sees the last second of
+  // speeds and heading changes: together 0.84-1.00 m on the validation runs against 1.12-1.15
+  // with the speed alone or the acceleration (docs/experiment.md).
+  o.decoder_base = "ca";
+  o.kinematics = "history";
   o.turn_balance = false;  // balancing scored worse on the validation runs
   o.mirror = 0.5;
   o.steps = 3000;
