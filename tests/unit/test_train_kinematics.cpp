@@ -152,3 +152,25 @@ TEST(TrainKinematics, HistoryIsCoresPastMotionAndReachesTheEncoder) {
   o.history_points = 0;
   EXPECT_NE(o.check().find("history_points"), std::string::npos);
 }
+
+// decoder_base "ca" starts G's output layer at zero, except for random-nt-nirm, whose decoder is
+// never trained: zero there, it would output constant acceleration whatever the encoder says.
+TEST(TrainKinematics, FrozenRandomDecoderIsNotZeroStarted) {
+  for (const std::string method : {"e2e-nt", "random-nt-nirm"}) {
+    TrainOptions o = test::tiny_options(method);
+    o.decoder_base = "ca";
+    train::detail::Net net(o, 2);
+    net->eval();
+    const auto t = torch::linspace(0.1875, 3.0, 16).unsqueeze(0).expand({2, 16});
+    const auto z = torch::randn({2, o.latent_dim});
+    const auto v = torch::full({2}, 5.0);
+    const double diff = (net->dec[0]->forward(t, z.slice(0, 0, 1).expand({2, -1}), v) - net->dec[0]->forward(t, z, v))
+                            .abs()
+                            .max()
+                            .item<double>();
+    if (method == "e2e-nt")
+      EXPECT_EQ(diff, 0.0) << "e2e-nt starts at its base";
+    else
+      EXPECT_GT(diff, 1e-3) << "random-nt-nirm's frozen decoder ignores z";
+  }
+}

@@ -79,9 +79,21 @@ namespace detail {
 
 using torch::Tensor;
 
+namespace {
+
+// False for a method whose decoder is never trained (random-nt-nirm's frozen random G): its
+// output layer must stay random, since started at zero it would give the base whatever z is.
+bool trains_decoder(const MethodInfo& m) {
+  for (const auto& s : m.stages)
+    if (s.kind != StepKind::kRegress || s.train_decoder) return true;
+  return false;
+}
+
+}  // namespace
+
 NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method)) {
   const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base != "none",
-                      o.decoder_base == "ca"};
+                      o.decoder_base == "ca" && trains_decoder(*info)};
   const nn::EncoderConfig ec = nn::encoder_config(o);
   const int members = info->ensemble ? o.rip_k : 1;
   for (int k = 0; k < members; ++k) {
