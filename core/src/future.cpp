@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dgkit/core/pose.hpp"
+#include "dgkit/core/text.hpp"
 
 namespace dgkit {
 
@@ -108,21 +109,40 @@ std::string accel_window_rule(double window_s) {
   return window_s > 0 && window_s <= 10 ? std::string() : "must be in (0, 10] s";
 }
 
+namespace {
+
+struct PastState {
+  double speed, yaw;
+  std::int64_t t_ns;  // `at`, or the time of the frame that stands in for it
+};
+
+// The state at time `at` (before frame i's), walking j back from the earliest frame reached so
+// far while frames are newer than `at` and no gap over max_gap_s intervenes: interpolated
+// linearly inside [j, j+1], else frame j's own (the sequence start or a gap came first).
+PastState state_at(const std::vector<Frame>& f, std::size_t i, std::int64_t at, double max_gap_s, std::size_t& j) {
+  while (j > 0 && f[j].t_ns > at && double(f[j].t_ns - f[j - 1].t_ns) * 1e-9 <= max_gap_s) --j;
+  if (!(f[j].t_ns < at && j < i)) return {f[j].speed, f[j].yaw, f[j].t_ns};
+  const double w = double(at - f[j].t_ns) / double(f[j + 1].t_ns - f[j].t_ns);
+  return {f[j].speed + w * (f[j + 1].speed - f[j].speed), f[j].yaw + w * wrap_angle(f[j + 1].yaw - f[j].yaw), at};
+}
+
+}  // namespace
+
 double past_acceleration(const Sequence& seq, std::size_t i, double window_s, double max_gap_s) {
   const auto& f = seq.frames;
   if (i >= f.size() || i == 0 || !(window_s > 0)) return 0.0;
-  const std::int64_t t0 = f[i].t_ns, from = t0 - std::int64_t(window_s * 1e9);
-  std::size_t j = i;  // walk back to the frame at or before t0 - window, stopping at a gap
-  while (j > 0 && f[j].t_ns > from && double(f[j].t_ns - f[j - 1].t_ns) * 1e-9 <= max_gap_s) --j;
-  double v_then = f[j].speed;
-  std::int64_t t_then = f[j].t_ns;
-  if (f[j].t_ns < from && j + 1 <= i) {  // interpolate inside [j, j+1]
-    const double w = double(from - f[j].t_ns) / double(f[j + 1].t_ns - f[j].t_ns);
-    v_then = f[j].speed + w * (f[j + 1].speed - f[j].speed);
-    t_then = from;
-  }
-  if (t_then >= t0) return 0.0;
-  return (f[i].speed - v_then) / (double(t0 - t_then) * 1e-9);
+  const std::int64_t t0 = f[i].t_ns;
+  std::size_t j = i;
+  const PastState then = state_at(f, i, t0 - std::int64_t(window_s * 1e9), max_gap_s, j);
+  if (then.t_ns >= t0) return 0.0;
+  return (f[i].speed - then.speed) / (double(t0 - then.t_ns) * 1e-9);
+}
+
+std::string history_rule(double window_s, int points) {
+  if (!(points >= 1 && points <= 64)) return "history_points = " + std::to_string(points) + ": must be in 1..64";
+  if (!(window_s > 0 && window_s <= 10))
+    return "history_s = " + text::format_double(window_s) + ": must be in (0, 10] s";
+  return {};
 }
 
 void past_motion(const Sequence& seq, std::size_t i, double window_s, int points, double max_gap_s, float* speeds,
@@ -130,19 +150,12 @@ void past_motion(const Sequence& seq, std::size_t i, double window_s, int points
   const auto& f = seq.frames;
   if (i >= f.size())
     throw std::out_of_range("past_motion: frame " + std::to_string(i) + " of " + std::to_string(f.size()));
-  const std::int64_t t0 = f[i].t_ns;
-  std::size_t j = i;  // the earliest frame reached: times before it take its state
+  std::size_t j = i;  // the earliest frame reached: the lags only grow
   for (int k = 1; k <= points; ++k) {
-    const std::int64_t tk = t0 - std::int64_t(std::llround(window_s * 1e9 * k / points));
-    while (j > 0 && f[j].t_ns > tk && double(f[j].t_ns - f[j - 1].t_ns) * 1e-9 <= max_gap_s) --j;
-    double v = f[j].speed, yaw = f[j].yaw;
-    if (f[j].t_ns < tk && j < i) {  // tk lies inside [j, j+1]
-      const double w = double(tk - f[j].t_ns) / double(f[j + 1].t_ns - f[j].t_ns);
-      v += w * (f[j + 1].speed - v);
-      yaw += w * wrap_angle(f[j + 1].yaw - yaw);
-    }
-    speeds[k - 1] = float(v);
-    turns[k - 1] = float(wrap_angle(f[i].yaw - yaw));
+    const std::int64_t at = f[i].t_ns - std::int64_t(std::llround(window_s * 1e9 * k / points));
+    const PastState then = state_at(f, i, at, max_gap_s, j);
+    speeds[k - 1] = float(then.speed);
+    turns[k - 1] = float(wrap_angle(f[i].yaw - then.yaw));
   }
 }
 

@@ -72,10 +72,7 @@ DataSource::DataSource(std::vector<std::shared_ptr<const Dataset>> datasets, Sou
     throw UsageError("val_fraction = " + std::to_string(opts_.val_fraction) + ": must be in [0, 1)");
   if (std::string e = accel_window_rule(opts_.accel_window_s); !e.empty())
     throw UsageError("accel_window_s = " + std::to_string(opts_.accel_window_s) + ": " + e);
-  if (!(opts_.history_points >= 0 && opts_.history_points <= 64))
-    throw OptionError("history_points", std::to_string(opts_.history_points), "must be in [0, 64]");
-  if (opts_.history_points > 0 && !(opts_.history_s > 0 && opts_.history_s <= 10))
-    throw OptionError("history_s", text::format_double(opts_.history_s), "must be in (0, 10] s");
+  if (opts_.history_points != 0) throw_if_invalid(history_rule(opts_.history_s, opts_.history_points));
   if (opts_.live_routemaps() && opts_.maps.size() > 1 && opts_.maps.size() != datasets.size())
     throw UsageError("maps: " + std::to_string(opts_.maps.size()) + " maps for " + std::to_string(datasets.size()) +
                      " datasets: give one map for all or one per dataset, in the same order");

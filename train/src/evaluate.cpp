@@ -63,20 +63,14 @@ void Trainer::log_validation_reference() {
   if (!val_ || val_->samples().empty() || comm_->rank() != 0) return;
   const EvalFigures cv = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantVelocity);
   const EvalFigures ca = evaluate_model(net_, o_, *val_, dev_, Scored::kConstantAcceleration);
-  append_metrics({{"stage", "validation"},
-                  {"step", 0},
-                  {"total_step", total_},
-                  {"baseline", "x = v t"},
-                  {"val_risk", cv.risk},
-                  {"val_ade_m", cv.ade_m},
-                  {"val_samples", cv.samples}});
-  append_metrics({{"stage", "validation"},
-                  {"step", 0},
-                  {"total_step", total_},
-                  {"baseline", "ca"},
-                  {"val_risk", ca.risk},
-                  {"val_ade_m", ca.ade_m},
-                  {"val_samples", ca.samples}});
+  for (const auto& [name, fig] : {std::pair{"x = v t", &cv}, std::pair{"ca", &ca}})
+    append_metrics({{"stage", "validation"},
+                    {"step", 0},
+                    {"total_step", total_},
+                    {"baseline", name},
+                    {"val_risk", fig->risk},
+                    {"val_ade_m", fig->ade_m},
+                    {"val_samples", fig->samples}});
   char line[160];
   std::snprintf(line, sizeof line, "validation: %zu frames, x = v t scores ADE %.3f m, constant acceleration %.3f m",
                 cv.samples, cv.ade_m, ca.ade_m);

@@ -236,10 +236,8 @@ std::string TrainOptions::check() const {
   if (inputs != "camera+route" && inputs != "route") return bad("inputs", inputs, "expected camera+route or route");
   if (kinematics != "speed" && kinematics != "speed+accel" && kinematics != "history")
     return bad("kinematics", kinematics, "expected speed, speed+accel or history");
-  if (kinematics == "history" && !(history_points >= 1 && history_points <= 64))
-    return bad("history_points", std::to_string(history_points), "must be in 1..64");
-  if (kinematics == "history" && !(history_s > 0 && history_s <= 10))
-    return bad("history_s", std::to_string(history_s), "must be in (0, 10] s");
+  if (kinematics == "history")
+    if (std::string e = history_rule(history_s, history_points); !e.empty()) return e;
   if (std::string e = accel_window_rule(accel_window_s); !e.empty())
     return bad("accel_window_s", std::to_string(accel_window_s), e);
   if (!(accel_scale_mps2 > 0)) return bad("accel_scale_mps2", std::to_string(accel_scale_mps2), "must be > 0");

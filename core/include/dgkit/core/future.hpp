@@ -65,6 +65,9 @@ std::string accel_window_rule(double window_s);
 // stands in for the times before it.
 void past_motion(const Sequence& seq, std::size_t i, double window_s, int points, double max_gap_s, float* speeds,
                  float* turns);
+// "" when (window_s, points) are a valid history for past_motion, else "field = value: rule"
+// for history_points (1..64) or history_s ((0, 10] s).
+std::string history_rule(double window_s, int points);
 
 // Split of an error vector (pred - truth, ego frame) into the component along and across the
 // ground-truth heading at that point (point.yaw): {longitudinal, lateral}.
