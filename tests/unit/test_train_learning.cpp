@@ -165,3 +165,33 @@ TEST(TrainLearning, OursStagesPassTheirGates) {
   EXPECT_GT(risk, 0.0);
   EXPECT_LT(lambda * penalty, risk);
 }
+
+// latent_init "zero": every sample's inference starts at the origin, so a latent depends on its
+// future and speed alone and is a function the encoder can regress (latent-irmv1). On a straight
+// drive at constant speed every future is the same, so every latent is; started from N(0, I)
+// (the authors') they differ by the random start. One sample per chunk, no penalty coupling.
+TEST(TrainLearning, ZeroStartedLatentsDependOnTheFutureAlone) {
+  const auto ds = test::train_dataset_of("learn-latent-init",
+                                         {test::make_sequence("s", "sunny", 45, 0.1, test::straight(5.0, 0.0)),
+                                          test::make_sequence("r", "rain", 45, 0.1, test::straight(5.0, 0.0))});
+  const auto spread = [&](const std::string& init) {
+    auto o = test::tiny_options("ours");
+    o.gan_steps = 20;
+    o.latent_steps = 30;
+    o.latent_batch = 1;
+    o.latent_init = init;
+    o.pretrain_steps = o.steps = 1;
+    const auto run = test::temp_dir("learn-latent-init-" + init);
+    train_run(o, ds, run);
+    torch::Tensor z;
+    for (const auto& e : fs::directory_iterator(run / "cache")) {
+      torch::serialize::InputArchive a;
+      a.load_from(e.path().string());
+      a.read("z", z);
+    }
+    EXPECT_GT(z.size(0), 10);
+    return (z - z.slice(0, 0, 1)).abs().max().item<double>();
+  };
+  EXPECT_LT(spread("zero"), 1e-4);
+  EXPECT_GT(spread("normal"), 0.1);
+}

@@ -66,6 +66,9 @@ TEST(TrainOptions, PresetsJsonAndChecks) {
   o = TrainOptions{};
   o.norm = "layer";
   EXPECT_NE(o.check().find("norm = layer"), std::string::npos);
+  o = TrainOptions{};
+  o.latent_init = "uniform";
+  EXPECT_NE(o.check().find("latent_init = uniform: expected normal or zero"), std::string::npos);
   EXPECT_THROW(preset("huge"), UsageError);
   for (const auto& m : methods()) EXPECT_TRUE(is_method(m.name));
 }

@@ -12,17 +12,19 @@ namespace fs = std::filesystem;
 using torch::Tensor;
 
 // ẑ = argmin_z R(z, G_w0) + latent_lambda ‖∇_w R‖² + λ2 ‖z‖² for one chunk of samples: Adam
-// (latent_lr) from z ~ N(0, I) for up to latent_steps iterations, keeping each sample's best
-// iterate by its own R + λ2 ‖z‖² (the penalty is a property of the chunk, not of one sample).
-// With latent_tol > 0 the chunk stops once the mean of those best scores gained less than
-// latent_tol of itself over the last kLatentWindow iterations.
+// (latent_lr) from z ~ N(0, I) (latent_init normal) or z = 0 (zero) for up to latent_steps iterations, keeping each
+// sample's best iterate by its own R + λ2 ‖z‖² (the penalty is a property of the chunk, not of one sample). With
+// latent_tol > 0 the chunk stops once the mean of those best scores gained less than latent_tol of itself over the last
+// kLatentWindow iterations.
 Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, LatentChunk& out) {
   auto& g = net_->dec[0];
   const auto gparams = g->parameters();
   Batch b = make_batch(*src_, ids, false);
   Tensors t = to_tensors(b, src_->times(), dev_, o_);
   torch::manual_seed(seed);
-  auto z = torch::randn({t.n, o_.latent_dim}, t.v.options()).requires_grad_(true);
+  auto z = (o_.latent_init == "zero" ? torch::zeros({t.n, o_.latent_dim}, t.v.options())
+                                     : torch::randn({t.n, o_.latent_dim}, t.v.options()))
+               .requires_grad_(true);
   torch::optim::Adam opt({z}, torch::optim::AdamOptions(o_.latent_lr));
   auto best = z.detach().clone();
   auto best_loss = torch::full({t.n}, std::numeric_limits<float>::infinity(), t.v.options());
@@ -94,6 +96,7 @@ void Trainer::load_or_compute_latents(bool log_gate) {
                              {"latent_steps", o_.latent_steps},
                              {"latent_tol", o_.latent_tol},
                              {"latent_lr", o_.latent_lr},
+                             {"latent_init", o_.latent_init},
                              {"latent_lambda", o_.latent_lambda},
                              {"latent_lambda2", o_.latent_lambda2},
                              {"latent_batch", o_.latent_batch},

@@ -24,7 +24,7 @@ namespace {
   X(time_scale_s) X(dist_scale_m) X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(lr_schedule) \
   X(steps) X(gan_steps) X(pretrain_steps) X(n_critic) X(gan_lr) X(gan_optimizer) X(gan_clip) \
   X(gp_weight) X(gan_start_weight) X(gan_speed_weight) X(gan_mirror) X(max_speed_mps) \
-  X(latent_steps) X(latent_tol) X(latent_lr) X(latent_lambda) X(latent_lambda2) X(latent_batch) \
+  X(latent_steps) X(latent_tol) X(latent_lr) X(latent_init) X(latent_lambda) X(latent_lambda2) X(latent_batch) \
   X(alpha) X(lambda) X(lambda_start) X(lambda_warmup) X(penalty_norm) X(mixstyle_p) \
   X(mixstyle_alpha) X(dal_weight) X(diva_zd_dim) X(diva_zx_dim) X(diva_beta) X(diva_beta_warmup) \
   X(diva_alpha_d) X(diva_alpha_y) X(diva_recon_sigma) X(diva_recon_downsample) X(rip_k) \
@@ -272,6 +272,8 @@ std::string TrainOptions::check() const {
   if (lambda_warmup < 0) return bad("lambda_warmup", std::to_string(lambda_warmup), "must be >= 0");
   if (latent_steps < 1 || latent_batch < 1) return "latent_steps and latent_batch must be >= 1";
   if (!(latent_tol >= 0 && latent_tol < 1)) return bad("latent_tol", std::to_string(latent_tol), "must be in [0, 1)");
+  if (latent_init != "normal" && latent_init != "zero")
+    return bad("latent_init", latent_init, "expected normal or zero");
   if (mixstyle_p < 0 || mixstyle_p > 1) return bad("mixstyle_p", std::to_string(mixstyle_p), "must be in [0, 1]");
   if (!(mixstyle_alpha > 0)) return bad("mixstyle_alpha", std::to_string(mixstyle_alpha), "must be > 0");
   if (diva_zd_dim < 1 || diva_zx_dim < 1) return "diva_zd_dim and diva_zx_dim must be >= 1";

@@ -130,8 +130,10 @@ struct TrainOptions {
   double latent_tol = 0.0;         // a chunk stops early once its mean best score gained less than this
                                    // fraction over the last kLatentWindow iterations (0 = all latent_steps)
   double latent_lr = 0.1;
-  double latent_lambda = 0.1;    // NIRM penalty weight while inferring latents
-  double latent_lambda2 = 1e-5;  // ‖z‖² weight (risk in units of 25 m: 1e-2 outweighed a 2 m error)
+  std::string latent_init = "normal";  // where inference starts: normal, z ~ N(0, I) (the authors'), or
+                                       // zero (each latent then depends on its future alone)
+  double latent_lambda = 0.1;          // NIRM penalty weight while inferring latents
+  double latent_lambda2 = 1e-5;        // ‖z‖² weight (risk in units of 25 m: 1e-2 outweighed a 2 m error)
   int latent_batch = 64;
   double alpha = 5.0;                 // lateral weight of the risk
   double lambda = 1.0;                // NIRM / IRMv1 penalty weight
