@@ -20,6 +20,7 @@
 #include <random>
 #include <string>
 
+#include "dgkit/rasterize/frames.hpp"
 #include "dgkit/rasterize/map_cache.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/route.hpp"
@@ -89,7 +90,7 @@ struct Row {
   std::string map;
   int copies = 0;
   double mb = 0;
-  nlohmann::json old_case, new_case, cached_case;
+  nlohmann::json old_case, new_case, cached_case, region_case, region_cached_case;
 };
 
 nlohmann::json run_case(const char* self, const fs::path& map, const char* mode, int crops, int repeat,
@@ -110,17 +111,24 @@ nlohmann::json run_case(const char* self, const fs::path& map, const char* mode,
 double num(const nlohmann::json& j, const char* k) { return j.is_object() ? j.value(k, 0.0) : 0.0; }
 
 void print_row(const Row& r, const Row& base) {
-  for (const std::string mode : {"old", "new", "new+cache"}) {
-    const auto& c = mode == "old" ? r.old_case : mode == "new" ? r.new_case : r.cached_case;
-    const auto& b = mode == "old" ? base.old_case : mode == "new" ? base.new_case : base.cached_case;
+  const auto pick = [](const Row& x, const std::string& mode) -> const nlohmann::json& {
+    return mode == "old"         ? x.old_case
+           : mode == "new"       ? x.new_case
+           : mode == "new+cache" ? x.cached_case
+           : mode == "region"    ? x.region_case
+                                 : x.region_cached_case;
+  };
+  for (const std::string mode : {"old", "new", "new+cache", "region", "region+cache"}) {
+    const auto& c = pick(r, mode);
+    const auto& b = pick(base, mode);
     if (!c.is_object()) {
-      std::printf("   %-7s %4dx %5.1f MB  %-9s (not run)\n", r.map.c_str(), r.copies, r.mb, mode.c_str());
+      std::printf("   %-7s %4dx %5.1f MB  %-12s (not run)\n", r.map.c_str(), r.copies, r.mb, mode.c_str());
       continue;
     }
     const double setup = num(c, "read_s") + num(c, "scene_s") + num(c, "first_crop_s");
     const double bsetup = num(b, "read_s") + num(b, "scene_s") + num(b, "first_crop_s");
     std::printf(
-        "   %-7s %4dx %5.1f MB  %-9s read %6.3f s  surface %6.2f s  1st crop %6.3f s  = %6.2f s (%5.2fx)"
+        "   %-7s %4dx %5.1f MB  %-12s read %6.3f s  surface %6.2f s  1st crop %6.3f s  = %6.2f s (%5.2fx)"
         "  mem %7.1f MB (%5.2fx; graph %6.1f)  %.3f ms/crop (%4.2fx)  tiles %g/%g\n",
         r.map.c_str(), r.copies, r.mb, mode.c_str(), num(c, "read_s"), num(c, "scene_s"), num(c, "first_crop_s"), setup,
         setup / bsetup, num(c, "mem_mb"), num(c, "mem_mb") / num(b, "mem_mb"), num(c, "graph_mb"),
@@ -155,17 +163,30 @@ int map_size_case(int argc, char** argv) {
   auto t0 = Clock::now();
   const LocalFrame frame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});
   MapCacheReport cache;
+  // region, region-cached: only the ways the crops can reach (MapOptions::region, as dgraster
+  // crop and batch read maps): the box of the poses (within 400 m of the origin) grown as
+  // map_region grows it for routes of the default length.
+  MapOptions mo;
+  if (mode == "region" || mode == "region-cached") {
+    const double m = 3.0 * crop_reach(CropOptions{}) + RouteOptions{}.match_m + 100.0;
+    mo.region = MapRegion{-400.0 - m, -400.0 - m, 400.0 + m, 400.0 + m};
+  }
+  const bool cached = mode == "cached" || mode == "region-cached";
   const RoadGraph g =
-      mode == "cached" ? read_map_cached(map, frame, {}, default_map_cache(map), cache) : read_map(map, frame);
+      cached ? read_map_cached(map, frame, mo, default_map_cache(map), cache) : read_map(map, frame, mo);
   const double read_s = seconds_since(t0), graph_mb = rss_mb() - rss0;
-  // Poses on edges of the first copy near its centre, the same in every map.
+  // Poses on edges of the first copy near its centre, the same in every map and mode (the
+  // edges near the centre come in the same order in a whole graph and a region's).
+  std::vector<std::uint32_t> near_edges;
+  const auto near = [](Vec2 p) { return std::hypot(p.x, p.y) < 400.0; };
+  for (std::size_t i = 0; i < g.edges.size() && i < first_edges; ++i)
+    if (near(g.nodes[g.edges[i].from]) && near(g.nodes[g.edges[i].to])) near_edges.push_back(std::uint32_t(i));
+  if (near_edges.empty()) return 1;
   std::mt19937 rng(42);
   std::vector<Pose2> poses;
-  const auto near = [](Vec2 p) { return std::hypot(p.x, p.y) < 400.0; };
   while (static_cast<int>(poses.size()) < crops) {
-    const Edge& e = g.edges[std::uniform_int_distribution<std::size_t>(0, first_edges - 1)(rng)];
+    const Edge& e = g.edges[near_edges[std::uniform_int_distribution<std::size_t>(0, near_edges.size() - 1)(rng)]];
     const Vec2 a = g.nodes[e.from], b = g.nodes[e.to];
-    if (!near(a) || !near(b)) continue;
     const double t = std::uniform_real_distribution<double>(0, 1)(rng);
     poses.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), std::atan2(b.y - a.y, b.x - a.x)});
   }
@@ -236,6 +257,8 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
     rows[k].new_case = run_case(self, f, "new", crops, repeat, first_edges);
     (void)run_case(self, f, "cached", 1, 1, first_edges);  // writes the cache file
     rows[k].cached_case = run_case(self, f, "cached", crops, repeat, first_edges);
+    rows[k].region_case = run_case(self, f, "region", crops, repeat, first_edges);
+    rows[k].region_cached_case = run_case(self, f, "region-cached", crops, repeat, first_edges);
     print_row(rows[k], rows[0]);
     std::fflush(stdout);
   }
@@ -253,6 +276,9 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
   }
   print_ratios(rows[0].new_case, rows.back().new_case, "lazy tiles (first run)");
   print_ratios(rows[0].cached_case, rows.back().cached_case, "lazy tiles + graph cache (second run)");
+  print_ratios(rows[0].region_case, rows.back().region_case, "lazy tiles + map region (first run)");
+  print_ratios(rows[0].region_cached_case, rows.back().region_cached_case,
+               "lazy tiles + map region + graph cache (second run; dgraster crop and batch)");
   if (!keep_dir) fs::remove_all(dir);
   for (const auto& r : rows)
     if (!r.new_case.is_object()) return 1;

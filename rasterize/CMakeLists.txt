@@ -16,6 +16,7 @@ add_library(dgkit_rasterize
   src/opendrive_parse.cpp
   src/opendrive_geometry.cpp
   src/osm.cpp
+  src/osm_project.cpp
   src/osm_areas.cpp
   src/raster.cpp
   src/read_map.cpp

@@ -33,6 +33,7 @@ if(DGKIT_BUILD_RASTERIZE)
     unit/test_raster_packed.cpp
     unit/test_raster_pbf.cpp
     unit/test_raster_tiles.cpp
+    unit/test_raster_region.cpp
     unit/test_map_cache.cpp
     unit/test_opendrive.cpp
     unit/test_fuzz_regressions.cpp  # the OSM parser's entry point is in it

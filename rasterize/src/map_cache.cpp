@@ -155,7 +155,7 @@ RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& f
     try {
       if (deserialize(read_file(cache_file), sha, options, roads, why)) {
         report.hit = true;
-        return project(roads, frame);
+        return project(roads, frame, opts.region);
       }
     } catch (const std::exception& e) {
       why = e.what();
@@ -169,7 +169,7 @@ RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& f
   } catch (const std::exception& e) {
     report.note += (report.note.empty() ? "" : "; ") + std::string("cache file not written: ") + e.what();
   }
-  return project(roads, frame);
+  return project(roads, frame, opts.region);
 }
 
 }  // namespace dgkit::rasterize

@@ -173,22 +173,8 @@ OsmRoads read_osm_roads(const std::filesystem::path& path, const MapOptions& opt
   return g;
 }
 
-RoadGraph project(const OsmRoads& roads, const LocalFrame& frame) {
-  RoadGraph g;
-  g.stats = roads.stats;
-  g.nodes.reserve(roads.node_ids.size());
-  g.node_ids.reserve(roads.node_ids.size());
-  for (std::size_t i = 0; i < roads.node_ids.size(); ++i) {
-    const Eigen::Vector3d p = frame.forward({roads.lat[i], roads.lon[i], frame.origin().alt});
-    g.add_node({p.x(), p.y()}, roads.node_ids[i]);
-  }
-  for (const auto& w : roads.ways) g.add_way(w);
-  g.finalize();
-  return g;
-}
-
 RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame, const MapOptions& opts) {
-  return project(read_osm_roads(path, opts), frame);
+  return project(read_osm_roads(path, opts), frame, opts.region);
 }
 
 }  // namespace dgkit::rasterize

@@ -15,7 +15,7 @@ dgkit_cli_test(NAME train.ours_predict_eval
 
 dgkit_cli_test(NAME train.config_file_and_info
   SETUP "${MAKE_TDS}file(WRITE @WORK@/c.json \"{\\\"steps\\\": 2, \\\"lambda\\\": 0.5, \\\"seed\\\": 9}\")\n"
-  COMMAND sh -c "${DGT} e2e-nt-nirm --dataset ds -o run --config c.json --threads 2 && ${DGT} info run/model.pt"
+  COMMAND sh -c "${DGT} e2e-nt-nirm --dataset ds -o run --config c.json --threads 2 --no-progress && ${DGT} info run/model.pt"
   STDERR_MATCH "no route maps"
   STDOUT_MATCH "dgtrain e2e-nt-nirm: 2 steps.*\"dataset_manifest_sha256\": \"[0-9a-f]+\".*\"lambda\": 0.5,.*\"seed\": 9,.*\"stage\": \"done\"")
 

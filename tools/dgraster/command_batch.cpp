@@ -11,6 +11,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/progress.hpp"
 #include "dgkit/core/version.hpp"
+#include "dgkit/rasterize/frames.hpp"
 
 namespace dgkit::tools::dgraster {
 
@@ -52,7 +53,9 @@ void run(const Args& a) {
   Dataset ds = read_dataset_poses(a.dataset);
   if (!a.poses.empty()) ds = apply_pose_set(std::move(ds), a.poses);
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
-  const auto g = load_map(a.map, frame);
+  std::vector<const Sequence*> seqs;
+  for (const auto& sq : ds.sequences) seqs.push_back(&sq);
+  const auto g = load_map(a.map, frame, rasterize::map_region(seqs, bo.crop, bo.route));
   const auto scene = build_scene(g);
   nlohmann::json record = {
       {"dgkit_version", kVersion},

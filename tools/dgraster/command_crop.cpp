@@ -9,6 +9,7 @@
 #include "common.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
+#include "dgkit/rasterize/frames.hpp"
 
 namespace dgkit::tools::dgraster {
 
@@ -116,6 +117,18 @@ std::vector<rasterize::Vec2> route_of(const rasterize::RoadGraph& g, const raste
   return {};
 }
 
+// The part of the map this crop can reach: its sequence's (the graph route's goal is the
+// sequence's last frame), or the crop's own pose's.
+std::optional<rasterize::MapRegion> region_of(const Placement& at, const rasterize::CropOptions& crop,
+                                              const rasterize::RouteOptions& route) {
+  if (at.seq) return rasterize::map_region({at.seq}, crop, route);
+  Sequence one;
+  Frame f;
+  f.p = {at.pose.x, at.pose.y, 0.0};
+  one.frames.push_back(f);
+  return rasterize::map_region({&one}, crop, route);
+}
+
 void run(const Args& a) {
   const auto crop = resolve(a.crop);
   const auto route_opts = resolve(a.route);
@@ -123,7 +136,7 @@ void run(const Args& a) {
   map_args.file_frame = check_pose_args(a);
   const Placement at = place(a);
   check_route_source(route_opts, at);
-  const auto g = load_map(map_args, at.frame);
+  const auto g = load_map(map_args, at.frame, region_of(at, crop, route_opts));
   const auto scene = build_scene(g);
   rasterize::Rasterizer r(*scene, crop);
   const double reach = 2.0 *

@@ -80,10 +80,11 @@ Dataset read_dataset_poses(const std::string& dir) {
   return read_dataset(dir, ro);
 }
 
-rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame) {
+rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame, std::optional<rasterize::MapRegion> region) {
   rasterize::MapOptions mo;
   mo.strict = a.strict;
   mo.file_frame = a.file_frame;
+  mo.region = region;
   rasterize::RoadGraph g;
   if (a.cache == "none") {
     g = rasterize::read_map(a.map, frame, mo);

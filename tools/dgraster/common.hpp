@@ -34,8 +34,10 @@ rasterize::RouteOptions resolve(const RouteArgs& a);
 // frames.csv is still verified).
 Dataset read_dataset_poses(const std::string& dir);
 
-// Reads the map into frame, prints warnings for what a cut extract lacks.
-rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame);
+// Reads the map into frame (only the ways that reach region, when given: MapOptions::region),
+// prints warnings for what a cut extract lacks.
+rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame,
+                              std::optional<rasterize::MapRegion> region = std::nullopt);
 std::unique_ptr<rasterize::Scene> build_scene(const rasterize::RoadGraph& g);
 
 nlohmann::json crop_json(const rasterize::CropOptions& c);

@@ -23,6 +23,7 @@ struct TrainArgs {
   std::vector<std::string> datasets;
   std::string output;
   bool resume = false;
+  bool no_progress = false;
   std::int64_t stop_after = -1;
   std::string preset = "cpu-small";
   std::string config;
@@ -100,7 +101,7 @@ void run(const TrainArgs& a) {
   r.run_dir = a.output;
   r.resume = a.resume;
   r.stop_after = a.stop_after;
-  r.progress = Progress::stderr_is_terminal();
+  r.progress = !a.no_progress && Progress::stderr_is_terminal();
   r.provenance_json = provenance(train::to_json(o)).dump();
   r.dist = train::DistOptions::from_env();
   r.warn = warn;
@@ -135,6 +136,7 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   c->add_option("--config", a->config, "JSON file of options (docs/dgtrain.md), applied over the preset");
   add_overrides(c, *a);
   c->add_flag("--resume", a->resume, "continue the run in --output from its last checkpoint");
+  c->add_flag("--no-progress", a->no_progress, "no progress bar even on a terminal");
   c->add_option("--stop-after", a->stop_after, "stop after N steps in total, as if killed (testing)")->group("");
   c->callback([a] { run(*a); });
 }

@@ -4,6 +4,7 @@
 // that dgkit::sample renders at load time, so both give the same pixels.
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
@@ -15,6 +16,15 @@ namespace dgkit::rasterize {
 
 // Distance (m) from the ego to the farthest corner of the crop window.
 double crop_reach(const CropOptions& c);
+
+// The box of the frame that the crops and routes of these sequences can reach, for
+// MapOptions::region: the bounding box of their poses grown by the crop's reach, the route's
+// length and half the longest sequence's driven length (a shortest path between two poses of a
+// drive is no longer than the drive between them, so none of its points is farther than half
+// of that from one of them), plus the match distance and 100 m. Unset (the whole map) when the
+// route has an explicit goal, which a shortest path may reach by any detour, or there are no poses.
+std::optional<MapRegion> map_region(const std::vector<const Sequence*>& seqs, const CropOptions& crop,
+                                    const RouteOptions& route);
 
 // Routes of the frames of one dataset. The dataset and the graph must outlive it. Thread-safe
 // after construction (route() only reads).

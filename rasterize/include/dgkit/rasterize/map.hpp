@@ -93,6 +93,11 @@ struct MapStats {
   bool file_frame = false;
 };
 
+// An axis-aligned box of the frame (m).
+struct MapRegion {
+  double min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+};
+
 struct MapOptions {
   // Turn a drivable way that references a node not in the file into a DataError (OSM).
   bool strict = false;
@@ -104,6 +109,11 @@ struct MapOptions {
   // and spirals for a chord error of 2 cm (steps from this to 5 m). Every geometry and
   // lane-section boundary is a sample too.
   double opendrive_step_m = 0.5;
+  // OSM: keep only the drivable ways with a segment whose bounding box meets this box of the
+  // frame (m), each way whole, and the nodes they use, so that the graph (and its memory and
+  // projection time) grows with the region and not with the map. MapStats still count the
+  // whole file; a cached map is cached whole. Unset: every way.
+  std::optional<MapRegion> region;
 };
 
 struct Match {
