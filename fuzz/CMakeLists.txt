@@ -12,6 +12,7 @@ endif()
 # CGAL, Embree and LibTorch need not be built with the sanitizers for the fuzzers.
 add_library(dgkit_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/rasterize/src/osm.cpp
+  ${PROJECT_SOURCE_DIR}/rasterize/src/osm_project.cpp
   ${PROJECT_SOURCE_DIR}/rasterize/src/graph.cpp
   ${PROJECT_SOURCE_DIR}/train/src/options.cpp)
 target_include_directories(dgkit_fuzz_parsers PUBLIC

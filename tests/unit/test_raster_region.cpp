@@ -17,7 +17,6 @@ namespace {
 const std::string kOxford = std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2";
 const LocalFrame kFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});
 
-// Every frame's graph route and crop (road, edges, route) on g.
 // Crops of 200 x 100 px at 0.5 m/px: a region small enough to leave part of the extract out.
 CropOptions small_crops() {
   CropOptions co;
@@ -26,6 +25,7 @@ CropOptions small_crops() {
   return co;
 }
 
+// Every fifth frame's graph route and crop (road, edges, route) on g.
 std::vector<std::vector<std::uint8_t>> crops_of(const RoadGraph& g, const Dataset& ds, const RouteOptions& ro,
                                                 std::vector<std::vector<Vec2>>& routes) {
   const Scene scene(g);

@@ -12,10 +12,11 @@ namespace fs = std::filesystem;
 using torch::Tensor;
 
 // ẑ = argmin_z R(z, G_w0) + latent_lambda ‖∇_w R‖² + λ2 ‖z‖² for one chunk of samples: Adam
-// (latent_lr) from z ~ N(0, I) (latent_init normal) or z = 0 (zero) for up to latent_steps iterations, keeping each
-// sample's best iterate by its own R + λ2 ‖z‖² (the penalty is a property of the chunk, not of one sample). With
-// latent_tol > 0 the chunk stops once the mean of those best scores gained less than latent_tol of itself over the last
-// kLatentWindow iterations.
+// (latent_lr) from z ~ N(0, I) (latent_init normal) or z = 0 (zero) for up to latent_steps
+// iterations, keeping each sample's best iterate by its own R + λ2 ‖z‖² (the penalty is a
+// property of the chunk, not of one sample). With latent_tol > 0 the chunk stops once the mean
+// of those best scores gained less than latent_tol of itself over the last kLatentWindow
+// iterations.
 Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t seed, LatentChunk& out) {
   auto& g = net_->dec[0];
   const auto gparams = g->parameters();
