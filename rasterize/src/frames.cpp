@@ -11,31 +11,33 @@ double crop_reach(const CropOptions& c) {
   return std::hypot(fx, fy) * c.resolution;
 }
 
-std::optional<MapRegion> map_region(const std::vector<const Sequence*>& seqs, const CropOptions& crop,
-                                    const RouteOptions& route) {
+double route_length(const RouteOptions& route, const CropOptions& crop) {
+  return route.max_length_m > 0 ? route.max_length_m : 2.0 * crop_reach(crop);
+}
+
+std::optional<MapRegion> map_region(std::span<const Sequence> seqs, const CropOptions& crop, const RouteOptions& route,
+                                    double extra_m) {
   if (route.goal) return std::nullopt;
   MapRegion r{1e300, 1e300, -1e300, -1e300};
   double longest = 0.0;
-  for (const Sequence* s : seqs) {
+  for (const Sequence& s : seqs) {
     double driven = 0.0;
-    for (std::size_t i = 0; i < s->frames.size(); ++i) {
-      const auto& p = s->frames[i].p;
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      const auto& p = s.frames[i].p;
       r.min_x = std::min(r.min_x, p.x()), r.max_x = std::max(r.max_x, p.x());
       r.min_y = std::min(r.min_y, p.y()), r.max_y = std::max(r.max_y, p.y());
-      if (i > 0) driven += std::hypot(p.x() - s->frames[i - 1].p.x(), p.y() - s->frames[i - 1].p.y());
+      if (i > 0) driven += std::hypot(p.x() - s.frames[i - 1].p.x(), p.y() - s.frames[i - 1].p.y());
     }
     longest = std::max(longest, driven);
   }
   if (!(r.min_x <= r.max_x)) return std::nullopt;
-  const double reach = crop_reach(crop);
-  const double route_len = route.max_length_m > 0 ? route.max_length_m : 2.0 * reach;
-  const double m = reach + route_len + 0.5 * longest + route.match_m + 100.0;
+  const double m = crop_reach(crop) + route_length(route, crop) + 0.5 * longest + route.match_m + 100.0 + extra_m;
   return MapRegion{r.min_x - m, r.min_y - m, r.max_x + m, r.max_y + m};
 }
 
 FrameRouter::FrameRouter(const Dataset& ds, const RoadGraph& g, RouteOptions route, const CropOptions& crop)
     : ds_(ds), g_(g), opts_(std::move(route)) {
-  max_len_ = opts_.max_length_m > 0 ? opts_.max_length_m : 2.0 * crop_reach(crop);
+  max_len_ = route_length(opts_, crop);
   routers_.resize(ds.sequences.size());
   if (opts_.source != RouteSource::kGraph) return;
   for (std::size_t s = 0; s < ds.sequences.size(); ++s) {

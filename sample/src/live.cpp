@@ -55,13 +55,7 @@ LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::m
   mo.strict = opts_.strict;
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   // Only what the crops reach, jittered poses included (dgraster batch reads the same).
-  std::vector<const Sequence*> seqs;
-  for (const auto& s : ds.sequences) seqs.push_back(&s);
-  mo.region = rasterize::map_region(seqs, opts_.crop, opts_.route);
-  if (mo.region) {
-    const double j = std::sqrt(2.0) * opts_.jitter_offset_m;
-    mo.region->min_x -= j, mo.region->min_y -= j, mo.region->max_x += j, mo.region->max_y += j;
-  }
+  mo.region = rasterize::map_region(ds.sequences, opts_.crop, opts_.route, std::sqrt(2.0) * opts_.jitter_offset_m);
   graph_ = std::make_unique<rasterize::RoadGraph>(rasterize::read_map(opts_.map, frame, mo));
   scene_ = std::make_unique<rasterize::Scene>(*graph_);
   router_ = std::make_unique<rasterize::FrameRouter>(ds, *graph_, opts_.route, opts_.crop);

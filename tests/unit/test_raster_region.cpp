@@ -69,7 +69,7 @@ TEST(RasterRegion, CropsAndRoutesInTheRegionAreTheWholeMapsBitForBit) {
   RouteOptions ro;
   ro.source = RouteSource::kGraph;
   MapOptions mo;
-  mo.region = map_region({&ds.sequences[0]}, small_crops(), ro);
+  mo.region = map_region(ds.sequences, small_crops(), ro);
   ASSERT_TRUE(mo.region);
   const RoadGraph part = read_map(kOxford, kFrame, mo);
   EXPECT_LT(part.ways.size(), whole.ways.size()) << "region " << mo.region->min_x << "," << mo.region->min_y << " .. "

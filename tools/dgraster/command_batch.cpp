@@ -53,9 +53,7 @@ void run(const Args& a) {
   Dataset ds = read_dataset_poses(a.dataset);
   if (!a.poses.empty()) ds = apply_pose_set(std::move(ds), a.poses);
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
-  std::vector<const Sequence*> seqs;
-  for (const auto& sq : ds.sequences) seqs.push_back(&sq);
-  const auto g = load_map(a.map, frame, rasterize::map_region(seqs, bo.crop, bo.route));
+  const auto g = load_map(a.map, frame, rasterize::map_region(ds.sequences, bo.crop, bo.route));
   const auto scene = build_scene(g);
   nlohmann::json record = {
       {"dgkit_version", kVersion},

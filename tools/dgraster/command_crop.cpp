@@ -121,12 +121,10 @@ std::vector<rasterize::Vec2> route_of(const rasterize::RoadGraph& g, const raste
 // sequence's last frame), or the crop's own pose's.
 std::optional<rasterize::MapRegion> region_of(const Placement& at, const rasterize::CropOptions& crop,
                                               const rasterize::RouteOptions& route) {
-  if (at.seq) return rasterize::map_region({at.seq}, crop, route);
+  if (at.seq) return rasterize::map_region({at.seq, 1}, crop, route);
   Sequence one;
-  Frame f;
-  f.p = {at.pose.x, at.pose.y, 0.0};
-  one.frames.push_back(f);
-  return rasterize::map_region({&one}, crop, route);
+  one.frames.emplace_back().p = {at.pose.x, at.pose.y, 0.0};
+  return rasterize::map_region({&one, 1}, crop, route);
 }
 
 void run(const Args& a) {
@@ -139,11 +137,7 @@ void run(const Args& a) {
   const auto g = load_map(map_args, at.frame, region_of(at, crop, route_opts));
   const auto scene = build_scene(g);
   rasterize::Rasterizer r(*scene, crop);
-  const double reach = 2.0 *
-                       std::hypot(std::max(crop.ego_u, 1 - crop.ego_u) * crop.width,
-                                  std::max(crop.ego_v, 1 - crop.ego_v) * crop.height) *
-                       crop.resolution;
-  const auto route = route_of(g, route_opts, at, route_opts.max_length_m > 0 ? route_opts.max_length_m : reach);
+  const auto route = route_of(g, route_opts, at, rasterize::route_length(route_opts, crop));
   rasterize::CropImage img;
   rasterize::set_denormal_flags_for_this_thread();
   r.render(at.pose, route, img);

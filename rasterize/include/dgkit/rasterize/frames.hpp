@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
@@ -17,14 +18,18 @@ namespace dgkit::rasterize {
 // Distance (m) from the ego to the farthest corner of the crop window.
 double crop_reach(const CropOptions& c);
 
+// The length a route is cut at: RouteOptions::max_length_m, or twice the crop's reach.
+double route_length(const RouteOptions& route, const CropOptions& crop);
+
 // The box of the frame that the crops and routes of these sequences can reach, for
 // MapOptions::region: the bounding box of their poses grown by the crop's reach, the route's
 // length and half the longest sequence's driven length (a shortest path between two poses of a
 // drive is no longer than the drive between them, so none of its points is farther than half
-// of that from one of them), plus the match distance and 100 m. Unset (the whole map) when the
-// route has an explicit goal, which a shortest path may reach by any detour, or there are no poses.
-std::optional<MapRegion> map_region(const std::vector<const Sequence*>& seqs, const CropOptions& crop,
-                                    const RouteOptions& route);
+// of that from one of them), plus the match distance, 100 m and extra_m (how far a crop may be
+// moved off its pose: live crops' jitter). Unset (the whole map) when the route has an explicit
+// goal, which a shortest path may reach by any detour, or there are no poses.
+std::optional<MapRegion> map_region(std::span<const Sequence> seqs, const CropOptions& crop, const RouteOptions& route,
+                                    double extra_m = 0.0);
 
 // Routes of the frames of one dataset. The dataset and the graph must outlive it. Thread-safe
 // after construction (route() only reads).
