@@ -4,6 +4,7 @@
 # Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
+  src/buffer.cpp
   src/coverage.cpp
   src/crop_pack.cpp
   src/crop_set.cpp
@@ -17,6 +18,7 @@ add_library(dgkit_rasterize
   src/opendrive_geometry.cpp
   src/osm.cpp
   src/osm_project.cpp
+  src/outline.cpp
   src/osm_areas.cpp
   src/raster.cpp
   src/read_map.cpp

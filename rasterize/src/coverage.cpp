@@ -5,11 +5,32 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace dgkit::rasterize {
+
+static_assert(std::endian::native == std::endian::little,
+              "for_each_touched reads eight flags as one little-endian word");
 
 namespace {
 
-constexpr int kMaxSubsamples = 16;    // CropOptions::check's limit
+constexpr int kMaxSubsamples = 16;         // CropOptions::check's limit
+constexpr std::uint32_t kUnit = 255 * 64;  // one sub-scanline across one pixel
+
+// A crossing at x in [0, width]: the column i it falls in and the part f of that pixel right
+// of it (kUnit = the whole pixel), from x in fixed point rounded once (below 2^32 for every
+// width CropOptions allows).
+struct Step {
+  int i;
+  std::uint32_t f;
+};
+Step step_at(double x) {
+  const auto fixed = static_cast<std::uint32_t>(x * kUnit + 0.5);
+  const std::uint32_t i = fixed / kUnit;
+  return {static_cast<int>(i), (i + 1) * kUnit - fixed};
+}
 constexpr std::size_t kMaxLive = 64;  // edges crossing one sub-scanline (2 for a convex polygon)
 
 // Sub-scanline k samples y = (k + 0.5) / s: the first with y >= the given one.
@@ -23,27 +44,13 @@ long ceil_long(double t) {
 
 long first_subscanline(double y, double s) { return ceil_long(y * s - 0.5); }
 
-// row[i] = row[lo] + ... + row[i] for i in [lo, hi): coverage from its differences. An OpenMP
-// scan, which GCC vectorises (-fopenmp-simd; no OpenMP runtime).
-void running_sum(std::uint32_t* row, int lo, int hi) {
-  std::uint32_t sum = 0;
-#pragma omp simd reduction(inscan, + : sum)
-  for (int u = lo; u < hi; ++u) {
-    sum += row[u];
-#pragma omp scan inclusive(sum)
-    row[u] = sum;
-  }
-}
-
 }  // namespace
 
 void Coverage::reset(int width, int height, int subsamples) {
   subsamples_ = std::clamp(subsamples, 1, kMaxSubsamples);
   // One sub-scanline across one pixel is 255 · 64 units; a pixel 255 · 64 · subsamples, so
   // the 8-bit level is a shift when subsamples is a power of two.
-  unit_int_ = 255 * 64;
-  unit_ = unit_int_;
-  full_ = unit_int_ * subsamples_;
+  full_ = static_cast<int>(kUnit) * subsamples_;
   shift_ = -1;
   for (int k = 0; k <= 4; ++k)
     if (subsamples_ == 1 << k) shift_ = 6 + k;
@@ -51,50 +58,41 @@ void Coverage::reset(int width, int height, int subsamples) {
   if (width != width_ || height != height_) {
     width_ = width;
     height_ = height;
-    stride_ = width + 2;
+    blocks_ = (width + 2 + kBlock - 1) / kBlock;  // room for the differences at width, width + 1
+    stride_ = blocks_ * kBlock;
+    flags_ = (blocks_ + 7) / 8 * 8;
     data_.assign(static_cast<std::size_t>(stride_) * height, 0);
-    lo_.assign(static_cast<std::size_t>(height), stride_);
-    hi_.assign(static_cast<std::size_t>(height), 0);
+    touched_.assign(static_cast<std::size_t>(flags_) * height, 0);
+    dirty_ = false;
     return;
   }
-  for (int v = 0; v < height_; ++v) {  // whatever was drawn and not converted
-    if (lo_[v] >= hi_[v]) continue;
-    std::uint32_t* row = data_.data() + static_cast<std::size_t>(v) * stride_;
-    std::fill(row + lo_[v], row + hi_[v], 0u);
-    lo_[v] = stride_;
-    hi_[v] = 0;
-  }
+  if (!dirty_) return;
+  dirty_ = false;
+  for (int v = 0; v < height_; ++v)  // whatever was drawn and not converted
+    for_each_touched(
+        v, [&](int b) { std::fill_n(data_.data() + static_cast<std::size_t>(v) * stride_ + b * kBlock, kBlock, 0u); });
 }
 
 void Coverage::add_row(int v, const double* xl, const double* xr, int n) {
   // Differences along the row (unsigned: wrapping is exact while a pixel's true sum fits):
-  // a span [a, b) adds its fraction p0 of pixel i0, one unit to each pixel up to i1 and the
-  // fraction p1 of pixel i1, as four changes of the running sum.
+  // a span [a, b) is step(a) - step(b), step(x) adding the fraction f of pixel i = floor(x)
+  // right of x and one unit to every pixel after it, as two changes of the running sum
+  // (add_step). The same rounding as add_outline_edge's crossings, so a span equals the two
+  // crossings that bound it.
   std::uint32_t* d = data_.data() + static_cast<std::size_t>(v) * stride_;
+  std::uint8_t* flags = flags_of(v);
   const double w = width_;
-  const auto unit = static_cast<std::uint32_t>(unit_int_);
-  int lo = lo_[v], hi = hi_[v];
   for (int j = 0; j < n; ++j) {
     const double a = std::max(xl[j], 0.0), b = std::min(xr[j], w);
     if (!(a < b)) continue;
-    const int i0 = static_cast<int>(a), i1 = static_cast<int>(b);
-    lo = std::min(lo, i0);
-    hi = std::max(hi, i1 + 2);
-    if (i0 == i1) {
-      const auto p = static_cast<std::uint32_t>((b - a) * unit_ + 0.5);
-      d[i0] += p;
-      d[i0 + 1] -= p;
-      continue;
-    }
-    const auto p0 = static_cast<std::uint32_t>((i0 + 1 - a) * unit_ + 0.5);
-    const auto p1 = static_cast<std::uint32_t>((b - i1) * unit_ + 0.5);
-    d[i0] += p0;
-    d[i0 + 1] += unit - p0;
-    d[i1] += p1 - unit;
-    d[i1 + 1] -= p1;
+    const Step s0 = step_at(a), s1 = step_at(b);
+    touch(flags, s0.i);
+    touch(flags, s1.i);
+    d[s0.i] += s0.f;
+    d[s0.i + 1] += kUnit - s0.f;
+    d[s1.i] -= s1.f;
+    d[s1.i + 1] -= kUnit - s1.f;
   }
-  lo_[v] = lo;
-  hi_[v] = hi;
 }
 
 void Coverage::fill_convex(const Vec2* pts, int n) {
@@ -111,16 +109,18 @@ void Coverage::fill_convex(const Vec2* pts, int n) {
   const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(ymax, s) - 1);
   if (k1 < k0) return;
   // Edges in canonical order (lower end first) so that an edge shared by two polygons gives
-  // bit-identical crossings in both, the slope divided once; sorted by their lower end, so a
-  // walk down the sub-scanlines keeps only the edges crossing the current one.
+  // bit-identical crossings in both, the slope divided once, each crossing the sub-scanlines
+  // [first_subscanline(y0), first_subscanline(y1)) (so that edges meeting at a vertex share
+  // none); sorted by their lower end, so a walk down the sub-scanlines keeps only the edges
+  // crossing the current one.
   edges_.clear();
   for (int i = 0; i < n; ++i) {
     Vec2 p = pts[i], q = pts[(i + 1) % n];
     if (p.y > q.y) std::swap(p, q);
     if (!(p.y < q.y)) continue;  // horizontal: never crossed by a sub-scanline
-    edges_.push_back({p.y, q.y, p.x, (q.x - p.x) / (q.y - p.y)});
+    edges_.push_back({p.y, p.x, (q.x - p.x) / (q.y - p.y), first_subscanline(p.y, s), first_subscanline(q.y, s)});
   }
-  std::sort(edges_.begin(), edges_.end(), [](const ScanEdge& e, const ScanEdge& f) { return e.y0 < f.y0; });
+  std::sort(edges_.begin(), edges_.end(), [](const ScanEdge& e, const ScanEdge& f) { return e.k0 < f.k0; });
   std::size_t next = 0, live_n = 0;
   const ScanEdge* live[kMaxLive];
   double xl[kMaxSubsamples], xr[kMaxSubsamples];
@@ -128,14 +128,14 @@ void Coverage::fill_convex(const Vec2* pts, int n) {
     const long v = k / subsamples_, end = std::min(k1 + 1, (v + 1) * subsamples_);
     for (long j = k; j < end; ++j) {
       const double y = (static_cast<double>(j) + 0.5) / s;
-      while (next < edges_.size() && edges_[next].y0 <= y) {
+      while (next < edges_.size() && edges_[next].k0 <= j) {
         if (live_n < kMaxLive) live[live_n++] = &edges_[next];
         ++next;
       }
       double lo = 1e300, hi = -1e300;
       std::size_t kept = 0;
       for (std::size_t e = 0; e < live_n; ++e) {
-        if (!(y < live[e]->y1)) continue;  // ended above this sub-scanline
+        if (j >= live[e]->k1) continue;  // ended above this sub-scanline
         live[kept++] = live[e];
         const double x = live[e]->x0 + (y - live[e]->y0) * live[e]->slope;
         lo = std::min(lo, x);
@@ -150,7 +150,8 @@ void Coverage::fill_convex(const Vec2* pts, int n) {
   }
 }
 
-void Coverage::fill_triangle(Vec2 a, Vec2 b, Vec2 c) {
+template <class F>
+void Coverage::scan_triangle(Vec2 a, Vec2 b, Vec2 c, F&& row) const {
   const int subsamples = subsamples_;
   if (a.y > b.y) std::swap(a, b);
   if (b.y > c.y) std::swap(b, c);
@@ -160,6 +161,7 @@ void Coverage::fill_triangle(Vec2 a, Vec2 b, Vec2 c) {
   const double s = subsamples;
   const long k0 = std::max(0L, first_subscanline(a.y, s));
   const long k1 = std::min(static_cast<long>(height_) * subsamples - 1, first_subscanline(c.y, s) - 1);
+  const long kb = first_subscanline(b.y, s);  // the first sub-scanline b-c crosses
   // Lower end first, slope divided once: the crossings fill_convex computes, to the bit.
   const double long_slope = (c.x - a.x) / (c.y - a.y);
   const double ab_slope = a.y < b.y ? (b.x - a.x) / (b.y - a.y) : 0.0;
@@ -170,12 +172,61 @@ void Coverage::fill_triangle(Vec2 a, Vec2 b, Vec2 c) {
     for (long j = k; j < end; ++j) {
       const double y = (static_cast<double>(j) + 0.5) / s;
       const double x_long = a.x + (y - a.y) * long_slope;
-      const double x_short = y < b.y ? a.x + (y - a.y) * ab_slope : b.x + (y - b.y) * bc_slope;
+      const double x_short = j < kb ? a.x + (y - a.y) * ab_slope : b.x + (y - b.y) * bc_slope;
       xl[j - k] = std::min(x_long, x_short);
       xr[j - k] = std::max(x_long, x_short);
     }
-    add_row(static_cast<int>(v), xl, xr, static_cast<int>(end - k));
+    row(static_cast<int>(v), xl, xr, static_cast<int>(end - k));
     k = end;
+  }
+}
+
+void Coverage::fill_triangle(Vec2 a, Vec2 b, Vec2 c) {
+  scan_triangle(a, b, c, [this](int v, const double* xl, const double* xr, int n) { add_row(v, xl, xr, n); });
+}
+
+void Coverage::add_left_border(Vec2 a, Vec2 b, Vec2 c) {
+  // step(0) for every sub-scanline on which the triangle covers the layer's left side: what the
+  // triangle's crossings at x <= 0 add to the row (fill_triangle clamps them to 0).
+  scan_triangle(a, b, c, [this](int v, const double* xl, const double* xr, int n) {
+    std::uint32_t* d = data_.data() + static_cast<std::size_t>(v) * stride_;
+    for (int j = 0; j < n; ++j)
+      if (xl[j] <= 0.0 && xr[j] > 0.0) {
+        d[0] += kUnit;
+        touch(flags_of(v), 0);
+      }
+  });
+}
+
+void Coverage::add_outline_edge(Vec2 p, Vec2 q) {
+  // Pointing down (+y) the surface is on its right: the edge starts coverage (+step), pointing
+  // up it ends it (-step).
+  const bool starts = q.y > p.y;
+  if (!starts) std::swap(p, q);
+  if (!(p.y < q.y) || q.y <= 0.0 || p.y >= height_ || std::max(p.x, q.x) <= 0.0 || std::min(p.x, q.x) >= width_) return;
+  const double s = subsamples_, w = width_;
+  const long k0 = std::max(0L, first_subscanline(p.y, s));
+  const long k1 = std::min(static_cast<long>(height_) * subsamples_, first_subscanline(q.y, s));
+  const double slope = (q.x - p.x) / (q.y - p.y);
+  const int subsamples = subsamples_, stride = stride_, flags_n = flags_;
+  std::uint32_t* data = data_.data();
+  std::uint8_t* touched = touched_.data();
+  dirty_ = true;
+  for (long k = k0; k < k1; ++k) {
+    const double y = (static_cast<double>(k) + 0.5) / s;
+    const double x = p.x + (y - p.y) * slope;
+    if (!(x > 0.0 && x < w)) continue;  // at or left of 0: add_left_border; at or right of w: unseen
+    const auto v = static_cast<std::size_t>(k / subsamples);
+    std::uint32_t* d = data + v * static_cast<std::size_t>(stride);
+    const Step st = step_at(x);
+    if (starts) {
+      d[st.i] += st.f;
+      d[st.i + 1] += kUnit - st.f;
+    } else {
+      d[st.i] -= st.f;
+      d[st.i + 1] -= kUnit - st.f;
+    }
+    touch(touched + v * static_cast<std::size_t>(flags_n), st.i);
   }
 }
 
@@ -183,47 +234,114 @@ void Coverage::line(Vec2 a, Vec2 b, double width_px) {
   const double dx = b.x - a.x, dy = b.y - a.y, l = std::sqrt(dx * dx + dy * dy);
   if (l < 1e-9) return;
   const double nx = -dy / l * 0.5 * width_px, ny = dx / l * 0.5 * width_px;
-  const Vec2 q[4] = {{a.x - nx, a.y - ny}, {b.x - nx, b.y - ny}, {b.x + nx, b.y + ny}, {a.x + nx, a.y + ny}};
-  fill_convex(q, 4);
+  // The rectangle is the intersection of two slabs, one between its long sides (direction d),
+  // one between its ends (direction n): on each sub-scanline the span is the intersection of
+  // the two slabs' intervals. A slab parallel to the sub-scanlines bounds y alone, which the
+  // rectangle's y extent already does.
+  const double ymin = std::min({a.y - ny, a.y + ny, b.y - ny, b.y + ny});
+  const double ymax = std::max({a.y - ny, a.y + ny, b.y - ny, b.y + ny});
+  const double xmin = std::min({a.x - nx, a.x + nx, b.x - nx, b.x + nx});
+  const double xmax = std::max({a.x - nx, a.x + nx, b.x - nx, b.x + nx});
+  if (ymax <= 0.0 || ymin >= height_ || xmax <= 0.0 || xmin >= width_) return;
+  const double s = subsamples_;
+  const long k0 = std::max(0L, first_subscanline(ymin, s));
+  const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(ymax, s) - 1);
+  const bool sides = dy != 0.0, ends = ny != 0.0;
+  const double side_slope = sides ? dx / dy : 0.0, end_slope = ends ? nx / ny : 0.0;
+  double xl[kMaxSubsamples], xr[kMaxSubsamples];
+  for (long k = k0; k <= k1;) {
+    const long v = k / subsamples_, end = std::min(k1 + 1, (v + 1) * subsamples_);
+    for (long j = k; j < end; ++j) {
+      const double y = (static_cast<double>(j) + 0.5) / s;
+      double lo = xmin, hi = xmax;
+      if (sides) {
+        const double p = a.x - nx + (y - (a.y - ny)) * side_slope, q = a.x + nx + (y - (a.y + ny)) * side_slope;
+        lo = std::max(lo, std::min(p, q));
+        hi = std::min(hi, std::max(p, q));
+      }
+      if (ends) {
+        const double p = a.x + (y - a.y) * end_slope, q = b.x + (y - b.y) * end_slope;
+        lo = std::max(lo, std::min(p, q));
+        hi = std::min(hi, std::max(p, q));
+      }
+      xl[j - k] = lo;
+      xr[j - k] = hi;
+    }
+    add_row(static_cast<int>(v), xl, xr, static_cast<int>(end - k));
+    k = end;
+  }
 }
 
 int Coverage::at(int u, int v) const {
   const std::uint32_t* row = data_.data() + static_cast<std::size_t>(v) * stride_;
   std::uint32_t sum = 0;
   for (int i = 0; i <= u; ++i) sum += row[i];
-  return std::min(static_cast<int>(sum), full_);
+  return std::clamp(static_cast<int>(sum), 0, full_);
+}
+
+std::uint8_t Coverage::level(std::int32_t value) const {
+  const int x = std::clamp(static_cast<int>(value), 0, full_);
+  if (shift_ >= 0) return static_cast<std::uint8_t>((x + ((1 << shift_) >> 1)) >> shift_);
+  return static_cast<std::uint8_t>(static_cast<float>(x) * inv_divisor_ + 0.5f);
+}
+
+std::int32_t Coverage::convert_block(std::uint32_t* d, std::int32_t carry, std::uint8_t* out) const {
+#if defined(__SSE2__)
+  if (shift_ >= 0) {
+    // Four running sums of four (two shifted adds each), then round, shift and saturate to
+    // 8 bits: packs (to int16) and packus (to uint8) clamp to [0, 255] as level does while a
+    // value stays below 2^31 - 2^shift_.
+    __m128i c = _mm_set1_epi32(carry);
+    const __m128i half = _mm_set1_epi32((1 << shift_) >> 1);
+    const __m128i sh = _mm_cvtsi32_si128(shift_);
+    __m128i y[4];
+    for (int q = 0; q < 4; ++q) {
+      auto* p = reinterpret_cast<__m128i*>(d + 4 * q);
+      __m128i x = _mm_loadu_si128(p);
+      x = _mm_add_epi32(x, _mm_slli_si128(x, 4));
+      x = _mm_add_epi32(x, _mm_slli_si128(x, 8));
+      x = _mm_add_epi32(x, c);
+      c = _mm_shuffle_epi32(x, 0xFF);
+      _mm_storeu_si128(p, _mm_setzero_si128());
+      y[q] = _mm_sra_epi32(_mm_add_epi32(x, half), sh);
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
+                     _mm_packus_epi16(_mm_packs_epi32(y[0], y[1]), _mm_packs_epi32(y[2], y[3])));
+    return _mm_cvtsi128_si32(c);
+  }
+#endif
+  auto sum = static_cast<std::uint32_t>(carry);
+  for (int u = 0; u < kBlock; ++u) {
+    sum += d[u];
+    d[u] = 0;
+    out[u] = level(static_cast<std::int32_t>(sum));
+  }
+  return static_cast<std::int32_t>(sum);
 }
 
 void Coverage::to_8bit(std::uint8_t* plane) {
+  dirty_ = false;
+  // Row by row: a block nothing was written in has the running sum it starts with throughout
+  // (one byte value, a memset), a touched one is summed, converted and cleared.
+  std::uint8_t block[kBlock];
   for (int v = 0; v < height_; ++v) {
     std::uint8_t* p = plane + static_cast<std::size_t>(v) * width_;
-    const int lo = lo_[v], hi = hi_[v];
-    if (lo >= hi) {
-      std::memset(p, 0, static_cast<std::size_t>(width_));
-      continue;
-    }
     std::uint32_t* row = data_.data() + static_cast<std::size_t>(v) * stride_;
-    running_sum(row, lo, hi);
-    const int end = std::min(hi, width_), full = full_;
-    std::memset(p, 0, static_cast<std::size_t>(lo));
-    if (shift_ >= 0) {
-      const int half = (1 << shift_) >> 1, sh = shift_;
-      for (int u = lo; u < end; ++u) {
-        const int x = std::min(static_cast<int>(row[u]), full);
-        row[u] = 0;
-        p[u] = static_cast<std::uint8_t>((x + half) >> sh);
+    std::int32_t carry = 0;
+    int col = 0;  // columns [0, col) are written
+    for_each_touched(v, [&](int b) {
+      const int start = b * kBlock;
+      if (start > col) std::memset(p + col, level(carry), static_cast<std::size_t>(std::min(start, width_) - col));
+      const int n = std::max(0, std::min(kBlock, width_ - start));
+      if (n == kBlock) {
+        carry = convert_block(row + start, carry, p + start);
+      } else {
+        carry = convert_block(row + start, carry, block);
+        std::memcpy(p + start, block, static_cast<std::size_t>(n));
       }
-    } else {
-      for (int u = lo; u < end; ++u) {
-        const int x = std::min(static_cast<int>(row[u]), full);
-        row[u] = 0;
-        p[u] = static_cast<std::uint8_t>(static_cast<float>(x) * inv_divisor_ + 0.5f);
-      }
-    }
-    for (int u = end; u < hi; ++u) row[u] = 0;
-    std::memset(p + end, 0, static_cast<std::size_t>(width_ - end));
-    lo_[v] = stride_;
-    hi_[v] = 0;
+      col = std::min(start + kBlock, width_);
+    });
+    if (col < width_) std::memset(p + col, level(carry), static_cast<std::size_t>(width_ - col));
   }
 }
 

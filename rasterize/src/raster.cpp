@@ -61,17 +61,23 @@ void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage
   edges_.reset(W, H, S);
   route_.reset(W, H, S);
   const ToPixel px = to_pixel_of(ego);
-  for (const Triangle* tr : cand_.triangles) road_.fill_triangle(px(tr->a), px(tr->b), px(tr->c));
+  // The road from its outline (coverage.hpp): each crossing once, plus what the triangles over
+  // the window's left side add there.
+  for (const Triangle* tr : cand_.triangles) {
+    const Vec2 a = px(tr->a), b = px(tr->b), c = px(tr->c);
+    if (std::min({a.x, b.x, c.x}) <= 0.0 && std::max({a.x, b.x, c.x}) > 0.0) road_.add_left_border(a, b, c);
+  }
+  for (const Segment* sg : cand_.outline) road_.add_outline_edge(px(sg->a), px(sg->b));
   if (opts_.edge_width_px > 0.0)
     for (const Segment* sg : cand_.edges) edges_.line(px(sg->a), px(sg->b), opts_.edge_width_px);
   if (route.size() >= 2) {
-    std::vector<Vec2> line;
-    line.reserve(route.size());
+    std::vector<Vec2>& line = route_px_;
+    line.clear();
     for (const Vec2& p : route) line.push_back(px(p));
     SurfaceOptions so;
     so.disc_sides = 8;
-    for (const auto& poly : buffer_polyline(line, 0.5 * opts_.route_width_m / opts_.resolution, so))
-      route_.fill_convex(poly.data(), static_cast<int>(poly.size()));
+    for_each_buffer_polygon(line, 0.5 * opts_.route_width_m / opts_.resolution, so,
+                            [this](const Vec2* p, int n) { route_.fill_convex(p, n); });
   }
   out.width = W;
   out.height = H;

@@ -18,6 +18,7 @@ namespace {
 
 constexpr unsigned kTriangleGeom = 0;
 constexpr unsigned kEdgeGeom = 1;
+constexpr unsigned kOutlineGeom = 2;
 
 void edge_bounds(const RTCBoundsFunctionArguments* args) {
   const auto* segs = static_cast<const Segment*>(args->geometryUserPtr);
@@ -40,9 +41,23 @@ bool collect(RTCPointQueryFunctionArguments* args) {
   const auto* c = static_cast<const Collect*>(args->userPtr);
   if (args->geomID == kTriangleGeom)
     c->out->triangles.push_back(&c->surface->triangles[args->primID]);
-  else
+  else if (args->geomID == kEdgeGeom)
     c->out->edges.push_back(&c->surface->boundary[args->primID]);
+  else
+    c->out->outline.push_back(&c->surface->outline[args->primID]);
   return false;  // the query domain is unchanged
+}
+
+// Segments as an Embree user geometry (bounds only: point queries, no rays).
+void attach_segments(RTCDevice device, RTCScene scene, std::vector<Segment>& segs, unsigned id) {
+  if (segs.empty()) return;
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(segs.size()));
+  rtcSetGeometryUserData(g, segs.data());
+  rtcSetGeometryBoundsFunction(g, edge_bounds, segs.data());
+  rtcCommitGeometry(g);
+  rtcAttachGeometryByID(scene, g, id);
+  rtcReleaseGeometry(g);
 }
 
 }  // namespace
@@ -65,6 +80,7 @@ void set_denormal_flags_for_this_thread() {
 Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
   impl_->surface = std::move(surface);
   RoadSurface& surf = impl_->surface;
+  if (surf.outline.empty()) surf.outline = triangle_outline(surf.triangles);  // a surface made by hand
   set_denormal_flags_for_this_thread();
   impl_->device = new_embree_device();
   impl_->scene = rtcNewScene(impl_->device);
@@ -91,15 +107,8 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
     rtcReleaseGeometry(tg);
   }
 
-  if (!surf.boundary.empty()) {
-    RTCGeometry eg = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(eg, static_cast<unsigned>(surf.boundary.size()));
-    rtcSetGeometryUserData(eg, surf.boundary.data());
-    rtcSetGeometryBoundsFunction(eg, edge_bounds, surf.boundary.data());
-    rtcCommitGeometry(eg);
-    rtcAttachGeometryByID(impl_->scene, eg, kEdgeGeom);
-    rtcReleaseGeometry(eg);
-  }
+  attach_segments(impl_->device, impl_->scene, surf.boundary, kEdgeGeom);
+  attach_segments(impl_->device, impl_->scene, surf.outline, kOutlineGeom);
 
   rtcCommitScene(impl_->scene);
   check_embree(impl_->device, "building the scene");
@@ -117,6 +126,7 @@ SceneStats Scene::stats() const {
 void Scene::query(Vec2 center, double radius, Candidates& out) const {
   out.triangles.clear();
   out.edges.clear();
+  out.outline.clear();
   if (tiles_) {
     tiles_->query(center, radius, out);
     return;
@@ -131,14 +141,11 @@ void Scene::query(Vec2 center, double radius, Candidates& out) const {
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   Collect c{&impl_->surface, &out};
+  // Each primitive once: a medium-quality BVH never splits a primitive between nodes (only
+  // RTC_BUILD_QUALITY_HIGH makes spatial splits, and never for user geometry), so nothing is
+  // reported twice (test RasterTilesOxford.QueriesReportEachPrimitiveOnce). The order is the
+  // traversal's; coverage adds integers, so no output byte depends on it.
   rtcPointQuery(impl_->scene, &q, &ctx, collect, &c);
-  // Sorted (by address: by index), so the accumulation order is deterministic.
-  const auto sort_unique = [](auto& v) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  };
-  sort_unique(out.triangles);
-  sort_unique(out.edges);
 }
 
 }  // namespace dgkit::rasterize

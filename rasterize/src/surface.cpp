@@ -76,36 +76,6 @@ Vec2 to_vec(const EK::Point_2& p) { return {CGAL::to_double(p.x()), CGAL::to_dou
 
 }  // namespace
 
-std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, double hw, const SurfaceOptions& opts) {
-  std::vector<std::vector<Vec2>> out;
-  const auto disc = [&](Vec2 c, double phase) {
-    std::vector<Vec2> d;
-    for (int k = 0; k < opts.disc_sides; ++k) {
-      const double a = phase + 2 * M_PI * (k + 0.5) / opts.disc_sides;
-      d.push_back({c.x + hw * std::cos(a), c.y + hw * std::sin(a)});
-    }
-    out.push_back(std::move(d));
-  };
-  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-    const Vec2 a = line[i], b = line[i + 1];
-    const double dx = b.x - a.x, dy = b.y - a.y, l = std::hypot(dx, dy);
-    if (l < 1e-6) continue;
-    const double nx = -dy / l * hw, ny = dx / l * hw;
-    out.push_back({{a.x - nx, a.y - ny}, {b.x - nx, b.y - ny}, {b.x + nx, b.y + ny}, {a.x + nx, a.y + ny}});
-  }
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    bool need = i == 0 || i + 1 == line.size();
-    if (!need) {
-      const double h0 = std::atan2(line[i].y - line[i - 1].y, line[i].x - line[i - 1].x);
-      const double h1 = std::atan2(line[i + 1].y - line[i].y, line[i + 1].x - line[i].x);
-      double d = std::remainder(h1 - h0, 2 * M_PI);
-      need = std::abs(d) > opts.bend_rad;
-    }
-    if (need) disc(line[i], 0.0);
-  }
-  return out;
-}
-
 namespace {
 
 PolygonSet union_of(const std::vector<std::vector<Vec2>>& polygons) {
@@ -161,6 +131,7 @@ void triangulate(const std::vector<PolygonWithHoles>& pwhs, bool with_boundary, 
     const auto& c = f->vertex(2)->point();
     s.triangles.push_back({{a.x(), a.y()}, {b.x(), b.y()}, {c.x(), c.y()}});
   }
+  s.outline = triangle_outline(s.triangles);
 }
 
 bool in_half_open(const Box& b, Vec2 p) { return p.x >= b.min_x && p.x < b.max_x && p.y >= b.min_y && p.y < b.max_y; }
@@ -231,6 +202,7 @@ RoadSurface tile_surface(const RoadSurface& s, int nx, int ny, double dx, double
       const auto sh = [&](Vec2 p) { return Vec2{p.x + ox, p.y + oy}; };
       for (const auto& t : s.triangles) out.triangles.push_back({sh(t.a), sh(t.b), sh(t.c)});
       for (const auto& e : s.boundary) out.boundary.push_back({sh(e.a), sh(e.b)});
+      for (const auto& e : s.outline) out.outline.push_back({sh(e.a), sh(e.b)});
       out.polygons += s.polygons;
       out.holes += s.holes;
       out.input_polygons += s.input_polygons;

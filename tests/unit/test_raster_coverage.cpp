@@ -7,6 +7,7 @@
 #include <random>
 
 #include "dgkit/rasterize/coverage.hpp"
+#include "dgkit/rasterize/surface.hpp"
 
 namespace dgkit::rasterize {
 namespace {
@@ -102,6 +103,79 @@ TEST(RasterCoverage, OverlapsSaturateAndOrderDoesNotMatter) {
   EXPECT_EQ(a[7 * 12 + 11], 0);
   std::reverse(many.begin(), many.end());
   EXPECT_EQ(draw(many, 12, 8, 4), a);
+}
+
+// A jittered grid of triangles (two per cell, some cells left out: holes and islands) in
+// "world" coordinates, y up; the layer sees them through a flip y -> 30 - y, as crops do.
+std::vector<Triangle> jittered_grid(std::mt19937& rng, double x0, double y0, int nx, int ny, double cell) {
+  std::uniform_real_distribution<double> jitter(-0.3 * cell, 0.3 * cell);
+  std::bernoulli_distribution keep(0.8);
+  std::vector<Vec2> pts;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) pts.push_back({x0 + i * cell + jitter(rng), y0 + j * cell + jitter(rng)});
+  const auto at = [&](int i, int j) { return pts[static_cast<std::size_t>(j * (nx + 1) + i)]; };
+  std::vector<Triangle> tris;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      if (!keep(rng)) continue;
+      tris.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      tris.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return tris;
+}
+
+Vec2 flip(Vec2 p) { return {p.x, 30.0 - p.y}; }
+
+// The layer drawn from the triangles (fill_triangle) and from their outline.
+std::pair<std::vector<std::uint8_t>, std::vector<std::uint8_t>> both_ways(const std::vector<Triangle>& tris, int w,
+                                                                          int h, int s) {
+  Coverage a, b;
+  a.reset(w, h, s);
+  b.reset(w, h, s);
+  for (const auto& t : tris) {
+    const Vec2 p = flip(t.a), q = flip(t.b), r = flip(t.c);
+    a.fill_triangle(p, q, r);
+    if (std::min({p.x, q.x, r.x}) <= 0.0 && std::max({p.x, q.x, r.x}) > 0.0) b.add_left_border(p, q, r);
+  }
+  for (const auto& e : triangle_outline(tris)) b.add_outline_edge(flip(e.a), flip(e.b));
+  std::vector<std::uint8_t> pa(static_cast<std::size_t>(w) * h, 7), pb(pa.size(), 9);
+  a.to_8bit(pa.data());
+  b.to_8bit(pb.data());
+  return {pa, pb};
+}
+
+TEST(RasterCoverage, OutlineOfDisjointTrianglesIsTheirCoverage) {
+  std::mt19937 rng(11);
+  for (const int s : {1, 3, 4, 16})
+    for (int trial = 0; trial < 8; ++trial) {
+      // Grids reaching past every side of a 40 x 30 layer, finer and coarser than a pixel.
+      const double cell = trial % 2 ? 0.7 : 3.9;
+      const int n = static_cast<int>(60.0 / cell);
+      const auto tris = jittered_grid(rng, -9.7 + trial, -11.3 + trial, n, n, cell);
+      const auto outline = triangle_outline(tris);
+      ASSERT_LT(outline.size(), 3 * tris.size());  // the shared edges cancel
+      const auto [want, got] = both_ways(tris, 40, 30, s);
+      int differ = 0, worst = 0;
+      for (std::size_t i = 0; i < want.size(); ++i) {
+        const int d = std::abs(want[i] - got[i]);
+        differ += d > 0;
+        worst = std::max(worst, d);
+      }
+      EXPECT_LE(worst, 1) << "S " << s << " trial " << trial;
+      EXPECT_LE(differ, 2) << "S " << s << " trial " << trial;  // of 1 200 pixels
+    }
+}
+
+TEST(RasterCoverage, OutlineAroundTheLayerCoversItAll) {
+  // A surface larger than the layer: no outline edge inside, its left side fully covered.
+  const std::vector<Triangle> tris{{{-5, -5}, {50, -5}, {50, 40}}, {{-5, -5}, {50, 40}, {-5, 40}}};
+  const auto [want, got] = both_ways(tris, 40, 30, 4);
+  EXPECT_EQ(got, std::vector<std::uint8_t>(got.size(), 255));
+  EXPECT_EQ(got, want);
+  // A sliver: never below zero (no wrapped sums turning into full pixels).
+  const std::vector<Triangle> sliver{{{3.1, 4.0}, {30.0, 4.0 + 1e-9}, {3.1, 4.0 + 2e-9}}};
+  const auto [w2, g2] = both_ways(sliver, 40, 30, 4);
+  EXPECT_EQ(*std::max_element(g2.begin(), g2.end()), 0);
 }
 
 }  // namespace

@@ -2,10 +2,12 @@
 // borders and corners, area, edges on a tile border, concurrent first queries.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
 #include "dgkit/core/error.hpp"
+#include "dgkit/rasterize/coverage.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/surface.hpp"
 
@@ -76,6 +78,60 @@ TEST_F(RasterTilesOxford, CropsOverTileCornersAndBordersMatchTheWholeSurface) {
     expect_same_crops(*whole_, tiled, poses);
     EXPECT_GT(tiled.stats().tiles_built, 4u);
     EXPECT_LT(tiled.stats().tiles_built, tiled.stats().tiles);
+  }
+}
+
+TEST_F(RasterTilesOxford, QueriesReportEachPrimitiveOnce) {
+  // The road layer adds each outline crossing once: a primitive reported twice would double it.
+  const Scene tiled(*graph_);
+  Candidates c;
+  std::size_t seen = 0;
+  for (int i = -6; i <= 6; ++i)
+    for (int j = -4; j <= 4; ++j)
+      for (const Scene* s : {static_cast<const Scene*>(whole_), &tiled}) {
+        s->query({97.0 * i, 83.0 * j}, 112.0, c);
+        const auto once = [](auto v) {
+          std::sort(v.begin(), v.end());
+          return std::adjacent_find(v.begin(), v.end()) == v.end();
+        };
+        EXPECT_TRUE(once(c.triangles) && once(c.edges) && once(c.outline)) << "query at " << 97 * i << "," << 83 * j;
+        seen += c.outline.size();
+      }
+  EXPECT_GT(seen, 1000u);
+}
+
+TEST_F(RasterTilesOxford, RoadLayerIsTheCandidateTrianglesCoverage) {
+  // Crops draw the road from the surface's outline; the triangles themselves, each filled, must
+  // give the same layer (whole and tiled scenes, windows over the map's edge and inside it).
+  const Scene tiled(*graph_);
+  const CropOptions o;
+  CropImage img;
+  Candidates c;
+  Coverage cov;
+  std::vector<std::uint8_t> plane(static_cast<std::size_t>(o.width) * o.height);
+  for (const Scene* s : {static_cast<const Scene*>(whole_), &tiled}) {
+    Rasterizer r(*s, o);
+    for (int i = 0; i < 24; ++i) {
+      const Pose2 p{-700.0 + 61.0 * i, -300.0 + 29.0 * i, 0.37 * i};
+      r.render(p, {}, img);
+      const auto [centre, radius] = r.window_disc(p);
+      s->query(centre, radius, c);
+      cov.reset(o.width, o.height, o.subsamples);
+      const auto px = r.to_pixel_of(p);
+      for (const Triangle* t : c.triangles) cov.fill_triangle(px(t->a), px(t->b), px(t->c));
+      cov.to_8bit(plane.data());
+      int worst = 0, differ = 0, road = 0;
+      for (int v = 0; v < o.height; ++v)
+        for (int u = 0; u < o.width; ++u) {
+          const int want = plane[static_cast<std::size_t>(v) * o.width + u], d = std::abs(img.at(u, v, 0) - want);
+          worst = std::max(worst, d);
+          differ += d > 0;
+          road += want > 0;
+        }
+      EXPECT_LE(worst, 1) << "pose " << i;
+      EXPECT_LE(differ, 8) << "pose " << i;  // of 80 000 pixels
+      if (i == 12) EXPECT_GT(road, 2000);
+    }
   }
 }
 

@@ -6,15 +6,26 @@
 // with exact horizontal coverage: pixel (u, v) gets (1/S) Σ_k |[xl_k, xr_k) ∩ [u, u+1)|. Each
 // sub-scanline's span is stored in O(1) as differences of the row's running coverage (its
 // fraction of the two end pixels rounded to 1/(255·64) of a sub-scanline pixel, one unit for
-// every pixel between); to_8bit sums each row once, over the columns something was drawn in
-// (every other byte is zero), clamps at one full pixel, rounds to 8 bits and clears what it
-// read. Integers add exactly and in any order: the output does not depend on the order the
-// polygons are drawn in, disjoint polygons sharing an edge (bit-identical crossings: edges in
-// canonical order) sum to full coverage without seams, and any overlap saturates at 255
-// (exact while one pixel's true sum stays below 2^32 units: 65 000 fully overlapping polygons
+// every pixel between); to_8bit sums each row once, in blocks of 16 columns, skipping the
+// blocks nothing was written in (the running sum is constant across them), clamps to [0, one
+// full pixel], rounds to 8 bits and clears what it read. Integers add exactly and in any order: the output does not
+// depend on the order the polygons are drawn in, disjoint polygons sharing an edge (bit-identical crossings: edges in
+// canonical order, each crossing the sub-scanlines from first_subscanline of its lower end to
+// that of its upper end) sum to full coverage without seams, and any overlap saturates at 255
+// (exact while one pixel's true sum stays below 2^31 units: 32 000 fully overlapping polygons
 // at 4 sub-scanlines). A rounded partial coverage is off by at most 1/256 of an 8-bit level
 // per sub-scanline.
+//
+// A span [a, b) is step(a) - step(b), so a set of disjoint triangles can be drawn from its
+// outline instead (triangle_outline, surface.hpp: the edges no two triangles share):
+// add_outline_edge adds each crossing inside the layer once, signed by the edge's direction,
+// and add_left_border the crossings at or left of column 0 as the triangles reaching it cover
+// that side. Shared edges would add equal and opposite steps, so the result is fill_triangle's
+// of every triangle, at about half the work (one crossing a sub-scanline instead of two per
+// triangle, none for the edges inside the surface).
+#include <bit>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "dgkit/rasterize/map.hpp"
@@ -30,6 +41,12 @@ class Coverage {
   // fill_convex of a triangle, bit for bit, without the edge walk: the two edges a
   // sub-scanline crosses are known from the vertices sorted by y.
   void fill_triangle(Vec2 a, Vec2 b, Vec2 c);
+  // One directed edge of an outline (pixel coordinates, the surface on its right as seen
+  // pointing down the image, i.e. a counter-clockwise world outline after the crop's flip).
+  void add_outline_edge(Vec2 p, Vec2 q);
+  // What triangle abc adds at column 0 where it covers the layer's left side (every triangle
+  // of the outline's surface that reaches x <= 0 and x > 0).
+  void add_left_border(Vec2 a, Vec2 b, Vec2 c);
   // A line of the given width (px) from a to b, as a quad.
   void line(Vec2 a, Vec2 b, double width_px);
   // One pixel completely covered: 255 · 64 · subsamples units.
@@ -44,17 +61,54 @@ class Coverage {
   // Adds n sub-scanlines of row v (xl[j], xr[j]: the polygon's left and right crossing;
   // xl >= xr where one misses it).
   void add_row(int v, const double* xl, const double* xr, int n);
+  // Calls row(v, xl, xr, n) for the sub-scanlines of each row the triangle crosses.
+  template <class F>
+  void scan_triangle(Vec2 a, Vec2 b, Vec2 c, F&& row) const;
   struct ScanEdge {
-    double y0, y1, x0, slope;
+    double y0, x0, slope;
+    long k0, k1;  // the sub-scanlines [k0, k1) it crosses
   };
+  static constexpr int kBlock = 16;  // columns a touched bit stands for
+  // The flags of row v's blocks; marks the layer as drawn in.
+  std::uint8_t* flags_of(int v) {
+    dirty_ = true;
+    return touched_.data() + static_cast<std::size_t>(v) * flags_;
+  }
+  // Marks the blocks of columns i and i + 1 as written (plain byte stores: no read-modify-write
+  // for consecutive crossings to wait on).
+  static void touch(std::uint8_t* flags, int i) {
+    const auto u = static_cast<unsigned>(i);
+    flags[u / kBlock] = 1;
+    flags[(u + 1) / kBlock] = 1;
+  }
+  // Calls f(block) for the touched blocks of row v, left to right, and unmarks them (eight
+  // flags at a time: most rows have a few).
+  template <class F>
+  void for_each_touched(int v, F&& f) {
+    std::uint8_t* m = touched_.data() + static_cast<std::size_t>(v) * flags_;
+    for (int w = 0; w < flags_; w += 8) {
+      std::uint64_t bits;
+      std::memcpy(&bits, m + w, 8);
+      if (!bits) continue;
+      std::memset(m + w, 0, 8);
+      for (; bits; bits &= bits - 1) f(w + std::countr_zero(bits) / 8);  // little-endian bytes
+    }
+  }
+  // The 8-bit level of a running sum (clamped to [0, full]).
+  std::uint8_t level(std::int32_t value) const;
+  // Sums one block of differences from `carry`, writes its 8-bit levels to out, clears it;
+  // the running sum at its end.
+  std::int32_t convert_block(std::uint32_t* d, std::int32_t carry, std::uint8_t* out) const;
+
   int width_ = 0, height_ = 0, stride_ = 0, subsamples_ = 1;
-  int shift_ = 0;                // 8-bit level = (value + half) >> shift_, or -1: inv_divisor_
-  int unit_int_ = 0, full_ = 0;  // one sub-scanline across one pixel; one pixel
-  double unit_ = 0;
-  float inv_divisor_ = 0;            // 8-bit level = value × 255 / full = value × inv_divisor_
-  std::vector<std::uint32_t> data_;  // per row: differences of the running coverage
-  std::vector<int> lo_, hi_;         // per row: the columns [lo, hi) written since the last to_8bit
-  std::vector<ScanEdge> edges_;      // fill_convex's
+  int blocks_ = 0, flags_ = 0;         // per row: blocks of kBlock columns, their flags (8-byte padded)
+  bool dirty_ = false;                 // touched since the last to_8bit
+  int shift_ = 0;                      // 8-bit level = (value + half) >> shift_, or -1: inv_divisor_
+  int full_ = 0;                       // one pixel: 255 · 64 · subsamples
+  float inv_divisor_ = 0;              // 8-bit level = value × 255 / full = value × inv_divisor_
+  std::vector<std::uint32_t> data_;    // per row: differences of the running coverage
+  std::vector<std::uint8_t> touched_;  // per row and block: written since the last to_8bit
+  std::vector<ScanEdge> edges_;        // fill_convex's
 };
 
 }  // namespace dgkit::rasterize

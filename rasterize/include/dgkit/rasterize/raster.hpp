@@ -70,6 +70,7 @@ class Rasterizer {
   Candidates cand_;
   Coverage road_, edges_, route_;
   std::vector<std::uint8_t> planes_;  // the layers at 8 bits, before interleaving
+  std::vector<Vec2> route_px_;        // the route in pixels
 };
 
 // Lossless PNG (R road, G edges, B route), byte-identical for identical images.

@@ -18,12 +18,12 @@
 
 namespace dgkit::rasterize {
 
-// A query's primitives, in a deterministic order (tile by tile, then as built), so the
-// accumulation order, and thus every output byte, depends only on the query. The pointers
-// stay valid as long as the scene.
+// A query's primitives, each once, in no particular order: coverage adds integers, so no output
+// byte depends on the order (coverage.hpp). The pointers stay valid as long as the scene.
 struct Candidates {
   std::vector<const Triangle*> triangles;
-  std::vector<const Segment*> edges;
+  std::vector<const Segment*> edges;    // the surface's boundary (the edge layer)
+  std::vector<const Segment*> outline;  // its triangles' outline (how the road layer is filled)
 };
 
 struct SceneOptions {

@@ -6,6 +6,7 @@
 // double counting, and its boundary is the road edge (kerb) layer. build_surface_in does the
 // same for the part of the union inside one box: the lazily built tiles of scene.hpp.
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "dgkit/rasterize/map.hpp"
@@ -28,6 +29,7 @@ struct SurfaceOptions {
 struct RoadSurface {
   std::vector<Triangle> triangles;  // disjoint, covering the union
   std::vector<Segment> boundary;    // edges of the union (outer boundaries and holes)
+  std::vector<Segment> outline;     // triangle_outline(triangles): how crops fill the surface
   std::size_t polygons = 0, holes = 0, input_polygons = 0;
 };
 
@@ -35,6 +37,18 @@ struct RoadSurface {
 // counter-clockwise, possibly overlapping.
 std::vector<std::vector<Vec2>> buffer_polyline(const std::vector<Vec2>& line, double half_width,
                                                const SurfaceOptions& opts = {});
+// The same polygons in the same order, each handed to f(points, count) as it is made (no
+// allocation per polygon: crops draw routes so).
+void for_each_buffer_polygon(const std::vector<Vec2>& line, double half_width, const SurfaceOptions& opts,
+                             const std::function<void(const Vec2*, int)>& f);
+
+// The triangles' edges that no other triangle shares, directed so that their triangle lies on
+// the left (counter-clockwise), in a deterministic order: the surface as signed crossings.
+// Every shared edge (the same two end points, bit for bit) appears once in each direction, so
+// along any line the crossings of the outline add up to exactly what the triangles cover.
+// A tile's outline includes its edges on the tile's sides: the neighbouring tile's outline
+// has them in the other direction, and a crop drawing both tiles cancels them.
+std::vector<Segment> triangle_outline(const std::vector<Triangle>& triangles);
 
 RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts = {});
 
