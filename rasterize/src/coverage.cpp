@@ -26,6 +26,14 @@ struct Step {
   int i;
   std::uint32_t f;
 };
+// Marks the blocks of columns i and i + 1 as written (plain byte stores: no read-modify-write
+// for consecutive crossings to wait on).
+void touch(std::uint8_t* flags, int i) {
+  const auto u = static_cast<unsigned>(i);
+  flags[u / Coverage::kBlock] = 1;
+  flags[(u + 1) / Coverage::kBlock] = 1;
+}
+
 Step step_at(double x) {
   const auto fixed = static_cast<std::uint32_t>(x * kUnit + 0.5);
   const std::uint32_t i = fixed / kUnit;
@@ -43,6 +51,10 @@ long ceil_long(double t) {
 }
 
 long first_subscanline(double y, double s) { return ceil_long(y * s - 0.5); }
+
+// The y of sub-scanline k, (k + 0.5) / s, as every crossing computes it (times 1 / s: exact
+// for the powers of two, within an ulp otherwise, and the same bits everywhere).
+double subscanline_y(long k, double inv_s) { return (static_cast<double>(k) + 0.5) * inv_s; }
 
 }  // namespace
 
@@ -76,9 +88,9 @@ void Coverage::reset(int width, int height, int subsamples) {
 void Coverage::add_row(int v, const double* xl, const double* xr, int n) {
   // Differences along the row (unsigned: wrapping is exact while a pixel's true sum fits):
   // a span [a, b) is step(a) - step(b), step(x) adding the fraction f of pixel i = floor(x)
-  // right of x and one unit to every pixel after it, as two changes of the running sum
-  // (add_step). The same rounding as add_outline_edge's crossings, so a span equals the two
-  // crossings that bound it.
+  // right of x and one unit to every pixel after it, as two changes of the running sum. The
+  // same rounding as add_outline_edge's crossings, so a span equals the two crossings that
+  // bound it.
   std::uint32_t* d = data_.data() + static_cast<std::size_t>(v) * stride_;
   std::uint8_t* flags = flags_of(v);
   const double w = width_;
@@ -104,7 +116,7 @@ void Coverage::fill_convex(const Vec2* pts, int n) {
     xmax = std::max(xmax, pts[i].x);
   }
   if (ymax <= 0.0 || ymin >= height_ || xmax <= 0.0 || xmin >= width_) return;
-  const double s = subsamples_;
+  const double s = subsamples_, inv_s = 1.0 / s;
   const long k0 = std::max(0L, first_subscanline(ymin, s));
   const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(ymax, s) - 1);
   if (k1 < k0) return;
@@ -127,7 +139,7 @@ void Coverage::fill_convex(const Vec2* pts, int n) {
   for (long k = k0; k <= k1;) {
     const long v = k / subsamples_, end = std::min(k1 + 1, (v + 1) * subsamples_);
     for (long j = k; j < end; ++j) {
-      const double y = (static_cast<double>(j) + 0.5) / s;
+      const double y = subscanline_y(j, inv_s);
       while (next < edges_.size() && edges_[next].k0 <= j) {
         if (live_n < kMaxLive) live[live_n++] = &edges_[next];
         ++next;
@@ -158,7 +170,7 @@ void Coverage::scan_triangle(Vec2 a, Vec2 b, Vec2 c, F&& row) const {
   if (a.y > b.y) std::swap(a, b);
   const double xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
   if (c.y <= 0.0 || a.y >= height_ || xmax <= 0.0 || xmin >= width_ || !(a.y < c.y)) return;
-  const double s = subsamples;
+  const double s = subsamples, inv_s = 1.0 / s;
   const long k0 = std::max(0L, first_subscanline(a.y, s));
   const long k1 = std::min(static_cast<long>(height_) * subsamples - 1, first_subscanline(c.y, s) - 1);
   const long kb = first_subscanline(b.y, s);  // the first sub-scanline b-c crosses
@@ -170,7 +182,7 @@ void Coverage::scan_triangle(Vec2 a, Vec2 b, Vec2 c, F&& row) const {
   for (long k = k0; k <= k1;) {
     const long v = k / subsamples, end = std::min(k1 + 1, (v + 1) * subsamples);
     for (long j = k; j < end; ++j) {
-      const double y = (static_cast<double>(j) + 0.5) / s;
+      const double y = subscanline_y(j, inv_s);
       const double x_long = a.x + (y - a.y) * long_slope;
       const double x_short = j < kb ? a.x + (y - a.y) * ab_slope : b.x + (y - b.y) * bc_slope;
       xl[j - k] = std::min(x_long, x_short);
@@ -204,29 +216,28 @@ void Coverage::add_outline_edge(Vec2 p, Vec2 q) {
   const bool starts = q.y > p.y;
   if (!starts) std::swap(p, q);
   if (!(p.y < q.y) || q.y <= 0.0 || p.y >= height_ || std::max(p.x, q.x) <= 0.0 || std::min(p.x, q.x) >= width_) return;
-  const double s = subsamples_, w = width_;
+  const double s = subsamples_, inv_s = 1.0 / s, w = width_;
   const long k0 = std::max(0L, first_subscanline(p.y, s));
   const long k1 = std::min(static_cast<long>(height_) * subsamples_, first_subscanline(q.y, s));
   const double slope = (q.x - p.x) / (q.y - p.y);
-  const int subsamples = subsamples_, stride = stride_, flags_n = flags_;
-  std::uint32_t* data = data_.data();
-  std::uint8_t* touched = touched_.data();
-  dirty_ = true;
-  for (long k = k0; k < k1; ++k) {
-    const double y = (static_cast<double>(k) + 0.5) / s;
-    const double x = p.x + (y - p.y) * slope;
-    if (!(x > 0.0 && x < w)) continue;  // at or left of 0: add_left_border; at or right of w: unseen
-    const auto v = static_cast<std::size_t>(k / subsamples);
-    std::uint32_t* d = data + v * static_cast<std::size_t>(stride);
-    const Step st = step_at(x);
-    if (starts) {
-      d[st.i] += st.f;
-      d[st.i + 1] += kUnit - st.f;
-    } else {
-      d[st.i] -= st.f;
-      d[st.i + 1] -= kUnit - st.f;
+  for (long k = k0; k < k1;) {  // row by row
+    const long v = k / subsamples_, end = std::min(k1, (v + 1) * subsamples_);
+    std::uint32_t* d = data_.data() + static_cast<std::size_t>(v) * stride_;
+    std::uint8_t* flags = flags_of(static_cast<int>(v));
+    for (; k < end; ++k) {
+      const double y = subscanline_y(k, inv_s);
+      const double x = p.x + (y - p.y) * slope;
+      if (!(x > 0.0 && x < w)) continue;  // at or left of 0: add_left_border; at or right of w: unseen
+      const Step st = step_at(x);
+      if (starts) {
+        d[st.i] += st.f;
+        d[st.i + 1] += kUnit - st.f;
+      } else {
+        d[st.i] -= st.f;
+        d[st.i + 1] -= kUnit - st.f;
+      }
+      touch(flags, st.i);
     }
-    touch(touched + v * static_cast<std::size_t>(flags_n), st.i);
   }
 }
 
@@ -243,7 +254,7 @@ void Coverage::line(Vec2 a, Vec2 b, double width_px) {
   const double xmin = std::min({a.x - nx, a.x + nx, b.x - nx, b.x + nx});
   const double xmax = std::max({a.x - nx, a.x + nx, b.x - nx, b.x + nx});
   if (ymax <= 0.0 || ymin >= height_ || xmax <= 0.0 || xmin >= width_) return;
-  const double s = subsamples_;
+  const double s = subsamples_, inv_s = 1.0 / s;
   const long k0 = std::max(0L, first_subscanline(ymin, s));
   const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(ymax, s) - 1);
   const bool sides = dy != 0.0, ends = ny != 0.0;
@@ -252,7 +263,7 @@ void Coverage::line(Vec2 a, Vec2 b, double width_px) {
   for (long k = k0; k <= k1;) {
     const long v = k / subsamples_, end = std::min(k1 + 1, (v + 1) * subsamples_);
     for (long j = k; j < end; ++j) {
-      const double y = (static_cast<double>(j) + 0.5) / s;
+      const double y = subscanline_y(j, inv_s);
       double lo = xmin, hi = xmax;
       if (sides) {
         const double p = a.x - nx + (y - (a.y - ny)) * side_slope, q = a.x + nx + (y - (a.y + ny)) * side_slope;

@@ -34,6 +34,7 @@ namespace dgkit::rasterize {
 
 class Coverage {
  public:
+  static constexpr int kBlock = 16;  // columns one "touched" flag of to_8bit stands for
   // Sizes the layer to width × height, sampled on `subsamples` (1..16) sub-scanlines per
   // row, and makes it empty.
   void reset(int width, int height, int subsamples);
@@ -68,18 +69,10 @@ class Coverage {
     double y0, x0, slope;
     long k0, k1;  // the sub-scanlines [k0, k1) it crosses
   };
-  static constexpr int kBlock = 16;  // columns a touched bit stands for
   // The flags of row v's blocks; marks the layer as drawn in.
   std::uint8_t* flags_of(int v) {
     dirty_ = true;
     return touched_.data() + static_cast<std::size_t>(v) * flags_;
-  }
-  // Marks the blocks of columns i and i + 1 as written (plain byte stores: no read-modify-write
-  // for consecutive crossings to wait on).
-  static void touch(std::uint8_t* flags, int i) {
-    const auto u = static_cast<unsigned>(i);
-    flags[u / kBlock] = 1;
-    flags[(u + 1) / kBlock] = 1;
   }
   // Calls f(block) for the touched blocks of row v, left to right, and unmarks them (eight
   // flags at a time: most rows have a few).
