@@ -39,7 +39,6 @@ Step step_at(double x) {
   const std::uint32_t i = fixed / kUnit;
   return {static_cast<int>(i), (i + 1) * kUnit - fixed};
 }
-constexpr std::size_t kMaxLive = 64;  // edges crossing one sub-scanline (2 for a convex polygon)
 
 // Sub-scanline k samples y = (k + 0.5) / s: the first with y >= the given one.
 long first_subscanline(double y, double s);
@@ -120,42 +119,48 @@ void Coverage::fill_convex(const Vec2* pts, int n) {
   const long k0 = std::max(0L, first_subscanline(ymin, s));
   const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(ymax, s) - 1);
   if (k1 < k0) return;
-  // Edges in canonical order (lower end first) so that an edge shared by two polygons gives
-  // bit-identical crossings in both, the slope divided once, each crossing the sub-scanlines
-  // [first_subscanline(y0), first_subscanline(y1)) (so that edges meeting at a vertex share
-  // none); sorted by their lower end, so a walk down the sub-scanlines keeps only the edges
-  // crossing the current one.
-  edges_.clear();
-  for (int i = 0; i < n; ++i) {
-    Vec2 p = pts[i], q = pts[(i + 1) % n];
-    if (p.y > q.y) std::swap(p, q);
-    if (!(p.y < q.y)) continue;  // horizontal: never crossed by a sub-scanline
-    edges_.push_back({p.y, p.x, (q.x - p.x) / (q.y - p.y), first_subscanline(p.y, s), first_subscanline(q.y, s)});
+  // Two chains from the top vertex down to the bottom one, one each way round; on every
+  // sub-scanline one edge of each crosses (the polygon is convex). Edges in canonical order
+  // (lower end first) so that an edge shared by two polygons gives bit-identical crossings in
+  // both, the slope divided once, each crossing the sub-scanlines [first_subscanline(y0),
+  // first_subscanline(y1)), so that edges meeting at a vertex share none.
+  int top = 0, bottom = 0;
+  for (int i = 1; i < n; ++i) {
+    if (pts[i].y < pts[top].y) top = i;
+    if (pts[i].y > pts[bottom].y) bottom = i;
   }
-  std::sort(edges_.begin(), edges_.end(), [](const ScanEdge& e, const ScanEdge& f) { return e.k0 < f.k0; });
-  std::size_t next = 0, live_n = 0;
-  const ScanEdge* live[kMaxLive];
+  struct Chain {
+    int at, step;
+    ScanEdge e;
+  };
+  const auto advance = [&](Chain& c) {  // to the chain's next edge that is not horizontal
+    while (c.at != bottom) {
+      const Vec2 p = pts[c.at];
+      c.at = (c.at + c.step + n) % n;
+      const Vec2 q = pts[c.at];
+      if (!(p.y < q.y)) continue;
+      c.e = {p.y, p.x, (q.x - p.x) / (q.y - p.y), first_subscanline(p.y, s), first_subscanline(q.y, s)};
+      return true;
+    }
+    return false;
+  };
+  Chain a{top, 1, {}}, b{top, -1, {}};
+  bool live_a = advance(a), live_b = advance(b);
   double xl[kMaxSubsamples], xr[kMaxSubsamples];
   for (long k = k0; k <= k1;) {
     const long v = k / subsamples_, end = std::min(k1 + 1, (v + 1) * subsamples_);
     for (long j = k; j < end; ++j) {
+      while (live_a && j >= a.e.k1) live_a = advance(a);
+      while (live_b && j >= b.e.k1) live_b = advance(b);
+      if (!live_a || !live_b) {  // below the last edge (rounding at the bottom vertex)
+        xl[j - k] = 1.0;
+        xr[j - k] = 0.0;
+        continue;
+      }
       const double y = subscanline_y(j, inv_s);
-      while (next < edges_.size() && edges_[next].k0 <= j) {
-        if (live_n < kMaxLive) live[live_n++] = &edges_[next];
-        ++next;
-      }
-      double lo = 1e300, hi = -1e300;
-      std::size_t kept = 0;
-      for (std::size_t e = 0; e < live_n; ++e) {
-        if (j >= live[e]->k1) continue;  // ended above this sub-scanline
-        live[kept++] = live[e];
-        const double x = live[e]->x0 + (y - live[e]->y0) * live[e]->slope;
-        lo = std::min(lo, x);
-        hi = std::max(hi, x);
-      }
-      live_n = kept;
-      xl[j - k] = lo;
-      xr[j - k] = hi;
+      const double xa = a.e.x0 + (y - a.e.y0) * a.e.slope, xb = b.e.x0 + (y - b.e.y0) * b.e.slope;
+      xl[j - k] = std::min(xa, xb);
+      xr[j - k] = std::max(xa, xb);
     }
     add_row(static_cast<int>(v), xl, xr, static_cast<int>(end - k));
     k = end;
@@ -241,37 +246,41 @@ void Coverage::add_outline_edge(Vec2 p, Vec2 q) {
   }
 }
 
-void Coverage::line(Vec2 a, Vec2 b, double width_px) {
-  const double dx = b.x - a.x, dy = b.y - a.y, l = std::sqrt(dx * dx + dy * dy);
-  if (l < 1e-9) return;
-  const double nx = -dy / l * 0.5 * width_px, ny = dx / l * 0.5 * width_px;
-  // The rectangle is the intersection of two slabs, one between its long sides (direction d),
-  // one between its ends (direction n): on each sub-scanline the span is the intersection of
-  // the two slabs' intervals. A slab parallel to the sub-scanlines bounds y alone, which the
-  // rectangle's y extent already does.
-  const double ymin = std::min({a.y - ny, a.y + ny, b.y - ny, b.y + ny});
-  const double ymax = std::max({a.y - ny, a.y + ny, b.y - ny, b.y + ny});
-  const double xmin = std::min({a.x - nx, a.x + nx, b.x - nx, b.x + nx});
-  const double xmax = std::max({a.x - nx, a.x + nx, b.x - nx, b.x + nx});
-  if (ymax <= 0.0 || ymin >= height_ || xmax <= 0.0 || xmin >= width_) return;
+// A rectangle as the intersection of two slabs: between the parallel lines through side0 and
+// side1 (x = side + (y - side.y) · side_slope, unless parallel to the sub-scanlines), and
+// between those through end0 and end1; its bounding box.
+struct Coverage::Slabs {
+  Vec2 side0, side1;
+  double side_slope;
+  bool sides;
+  Vec2 end0, end1;
+  double end_slope;
+  bool ends;
+  double xmin, xmax, ymin, ymax;
+};
+
+[[gnu::always_inline]] inline void Coverage::fill_slabs(const Slabs& slabs) {
+  const Slabs sl = slabs;  // a local copy: add_row's stores cannot change it
+  // On each sub-scanline the span is the intersection of the two slabs' intervals. A slab
+  // parallel to the sub-scanlines bounds y alone, which the rectangle's y extent already does.
+  if (sl.ymax <= 0.0 || sl.ymin >= height_ || sl.xmax <= 0.0 || sl.xmin >= width_) return;
   const double s = subsamples_, inv_s = 1.0 / s;
-  const long k0 = std::max(0L, first_subscanline(ymin, s));
-  const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(ymax, s) - 1);
-  const bool sides = dy != 0.0, ends = ny != 0.0;
-  const double side_slope = sides ? dx / dy : 0.0, end_slope = ends ? nx / ny : 0.0;
+  const long k0 = std::max(0L, first_subscanline(sl.ymin, s));
+  const long k1 = std::min(static_cast<long>(height_) * subsamples_ - 1, first_subscanline(sl.ymax, s) - 1);
   double xl[kMaxSubsamples], xr[kMaxSubsamples];
   for (long k = k0; k <= k1;) {
     const long v = k / subsamples_, end = std::min(k1 + 1, (v + 1) * subsamples_);
     for (long j = k; j < end; ++j) {
       const double y = subscanline_y(j, inv_s);
-      double lo = xmin, hi = xmax;
-      if (sides) {
-        const double p = a.x - nx + (y - (a.y - ny)) * side_slope, q = a.x + nx + (y - (a.y + ny)) * side_slope;
+      double lo = sl.xmin, hi = sl.xmax;
+      if (sl.sides) {
+        const double p = sl.side0.x + (y - sl.side0.y) * sl.side_slope;
+        const double q = sl.side1.x + (y - sl.side1.y) * sl.side_slope;
         lo = std::max(lo, std::min(p, q));
         hi = std::min(hi, std::max(p, q));
       }
-      if (ends) {
-        const double p = a.x + (y - a.y) * end_slope, q = b.x + (y - b.y) * end_slope;
+      if (sl.ends) {
+        const double p = sl.end0.x + (y - sl.end0.y) * sl.end_slope, q = sl.end1.x + (y - sl.end1.y) * sl.end_slope;
         lo = std::max(lo, std::min(p, q));
         hi = std::min(hi, std::max(p, q));
       }
@@ -281,6 +290,31 @@ void Coverage::line(Vec2 a, Vec2 b, double width_px) {
     add_row(static_cast<int>(v), xl, xr, static_cast<int>(end - k));
     k = end;
   }
+}
+
+void Coverage::line(Vec2 a, Vec2 b, double width_px) {
+  const double dx = b.x - a.x, dy = b.y - a.y, l = std::sqrt(dx * dx + dy * dy);
+  if (l < 1e-9) return;
+  const double nx = -dy / l * 0.5 * width_px, ny = dx / l * 0.5 * width_px;
+  fill_slabs({{a.x - nx, a.y - ny},
+              {a.x + nx, a.y + ny},
+              dy != 0.0 ? dx / dy : 0.0,
+              dy != 0.0,
+              a,
+              b,
+              ny != 0.0 ? nx / ny : 0.0,
+              ny != 0.0,
+              std::min({a.x - nx, a.x + nx, b.x - nx, b.x + nx}),
+              std::max({a.x - nx, a.x + nx, b.x - nx, b.x + nx}),
+              std::min({a.y - ny, a.y + ny, b.y - ny, b.y + ny}),
+              std::max({a.y - ny, a.y + ny, b.y - ny, b.y + ny})});
+}
+
+void Coverage::fill_rectangle(const Vec2* q) {
+  const double dx = q[1].x - q[0].x, dy = q[1].y - q[0].y, ex = q[3].x - q[0].x, ey = q[3].y - q[0].y;
+  fill_slabs({q[0], q[3], dy != 0.0 ? dx / dy : 0.0, dy != 0.0, q[0], q[1], ey != 0.0 ? ex / ey : 0.0, ey != 0.0,
+              std::min({q[0].x, q[1].x, q[2].x, q[3].x}), std::max({q[0].x, q[1].x, q[2].x, q[3].x}),
+              std::min({q[0].y, q[1].y, q[2].y, q[3].y}), std::max({q[0].y, q[1].y, q[2].y, q[3].y})});
 }
 
 int Coverage::at(int u, int v) const {

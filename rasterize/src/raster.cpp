@@ -53,16 +53,25 @@ std::pair<Vec2, double> Rasterizer::window_disc(const Pose2& ego) const {
   return {centre, radius};
 }
 
+std::pair<Vec2, double> Rasterizer::left_side_disc(const Pose2& ego) const {
+  const double r = opts_.resolution;
+  const double x = -opts_.ego_u * opts_.width * r;           // ego frame, forward
+  const double y = -(0.5 - opts_.ego_v) * opts_.height * r;  // ego frame, left
+  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
+  return {{ego.x + c * x - s * y, ego.y + s * x + c * y}, 0.5 * opts_.height * r + r};
+}
+
 void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage& out) {
   const int W = opts_.width, H = opts_.height, S = opts_.subsamples;
   const auto [centre, radius] = window_disc(ego);
-  scene_.query(centre, radius, cand_);
+  const auto [side_centre, side_radius] = left_side_disc(ego);
+  scene_.query(centre, radius, side_centre, side_radius, cand_);
   road_.reset(W, H, S);
   edges_.reset(W, H, S);
   route_.reset(W, H, S);
   const ToPixel px = to_pixel_of(ego);
   // The road from its outline (coverage.hpp): each crossing once, plus what the triangles over
-  // the window's left side add there.
+  // the window's left side (all within the side's disc) add there.
   for (const Triangle* tr : cand_.triangles) {
     const Vec2 a = px(tr->a), b = px(tr->b), c = px(tr->c);
     if (std::min({a.x, b.x, c.x}) <= 0.0 && std::max({a.x, b.x, c.x}) > 0.0) road_.add_left_border(a, b, c);
@@ -76,8 +85,12 @@ void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage
     for (const Vec2& p : route) line.push_back(px(p));
     SurfaceOptions so;
     so.disc_sides = 8;
-    for_each_buffer_polygon(line, 0.5 * opts_.route_width_m / opts_.resolution, so,
-                            [this](const Vec2* p, int n) { route_.fill_convex(p, n); });
+    for_each_buffer_polygon(line, 0.5 * opts_.route_width_m / opts_.resolution, so, [this](const Vec2* p, int n) {
+      if (n == 4)
+        route_.fill_rectangle(p);  // a segment's
+      else
+        route_.fill_convex(p, n);  // a joint's octagon
+    });
   }
   out.width = W;
   out.height = H;

@@ -65,9 +65,11 @@ void attach_segments(RTCDevice device, RTCScene scene, std::vector<Segment>& seg
 struct Scene::Impl {
   RoadSurface surface;
   RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+  RTCScene scene = nullptr;      // segments: the boundary and the outline
+  RTCScene triangles = nullptr;  // triangles, queried with their own disc
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
+    if (triangles) rtcReleaseScene(triangles);
     if (device) rtcReleaseDevice(device);
   }
 };
@@ -85,6 +87,8 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
   impl_->device = new_embree_device();
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  impl_->triangles = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->triangles, RTC_BUILD_QUALITY_MEDIUM);
 
   const auto& tris = surf.triangles;
   if (!tris.empty()) {
@@ -103,7 +107,7 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
       }
     }
     rtcCommitGeometry(tg);
-    rtcAttachGeometryByID(impl_->scene, tg, kTriangleGeom);
+    rtcAttachGeometryByID(impl_->triangles, tg, kTriangleGeom);
     rtcReleaseGeometry(tg);
   }
 
@@ -111,6 +115,7 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
   attach_segments(impl_->device, impl_->scene, surf.outline, kOutlineGeom);
 
   rtcCommitScene(impl_->scene);
+  rtcCommitScene(impl_->triangles);
   check_embree(impl_->device, "building the scene");
 }
 
@@ -123,29 +128,34 @@ SceneStats Scene::stats() const {
   return {1, 1, impl_->surface.triangles.size(), impl_->surface.boundary.size()};
 }
 
-void Scene::query(Vec2 center, double radius, Candidates& out) const {
+void Scene::query(Vec2 center, double radius, Candidates& out) const { query(center, radius, center, radius, out); }
+
+void Scene::query(Vec2 center, double radius, Vec2 triangles_center, double triangles_radius, Candidates& out) const {
   out.triangles.clear();
   out.edges.clear();
   out.outline.clear();
   if (tiles_) {
-    tiles_->query(center, radius, out);
+    tiles_->query(center, radius, triangles_center, triangles_radius, out);
     return;
   }
-  if (impl_->surface.triangles.empty() && impl_->surface.boundary.empty()) return;
-  alignas(16) RTCPointQuery q;
-  q.x = static_cast<float>(center.x);
-  q.y = static_cast<float>(center.y);
-  q.z = 0.0f;
-  q.time = 0.0f;
-  q.radius = static_cast<float>(radius);
-  RTCPointQueryContext ctx;
-  rtcInitPointQueryContext(&ctx);
-  Collect c{&impl_->surface, &out};
   // Each primitive once: a medium-quality BVH never splits a primitive between nodes (only
   // RTC_BUILD_QUALITY_HIGH makes spatial splits, and never for user geometry), so nothing is
   // reported twice (test RasterTilesOxford.QueriesReportEachPrimitiveOnce). The order is the
   // traversal's; coverage adds integers, so no output byte depends on it.
-  rtcPointQuery(impl_->scene, &q, &ctx, collect, &c);
+  const auto run = [&](RTCScene scene, Vec2 c, double r) {
+    alignas(16) RTCPointQuery q;
+    q.x = static_cast<float>(c.x);
+    q.y = static_cast<float>(c.y);
+    q.z = 0.0f;
+    q.time = 0.0f;
+    q.radius = static_cast<float>(r);
+    RTCPointQueryContext ctx;
+    rtcInitPointQueryContext(&ctx);
+    Collect collected{&impl_->surface, &out};
+    rtcPointQuery(scene, &q, &ctx, collect, &collected);
+  };
+  if (!impl_->surface.boundary.empty() || !impl_->surface.outline.empty()) run(impl_->scene, center, radius);
+  if (!impl_->surface.triangles.empty()) run(impl_->triangles, triangles_center, triangles_radius);
 }
 
 }  // namespace dgkit::rasterize

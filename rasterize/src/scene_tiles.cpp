@@ -158,9 +158,9 @@ void Scene::Tiles::build(Tile& t) const {
   edges_.fetch_add(t.surface.boundary.size());
 }
 
-void Scene::Tiles::query(Vec2 c, double radius, Candidates& out) const {
+void Scene::Tiles::query(Vec2 c, double radius, Vec2 tc, double tr, Candidates& out) const {
   if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(radius) || tiles_.empty()) return;
-  const double s = opts_.tile_m, r2 = radius * radius;
+  const double s = opts_.tile_m, r2 = radius * radius, tr2 = tr * tr;
   const auto cell = [&](double v, std::int64_t lo, std::int64_t hi) {
     return std::clamp(static_cast<std::int64_t>(std::floor(std::clamp(v / s, -1e15, 1e15))), lo - 1, hi + 1);
   };
@@ -174,7 +174,7 @@ void Scene::Tiles::query(Vec2 c, double radius, Candidates& out) const {
       if (!disc_reaches(t.box, c, r2)) continue;
       std::call_once(t.once, [&] { build(t); });
       for (std::size_t i = 0; i < t.triangle_bounds.size(); ++i)
-        if (disc_reaches(t.triangle_bounds[i], c, r2)) out.triangles.push_back(&t.surface.triangles[i]);
+        if (disc_reaches(t.triangle_bounds[i], tc, tr2)) out.triangles.push_back(&t.surface.triangles[i]);
       for (std::size_t i = 0; i < t.edge_bounds.size(); ++i)
         if (disc_reaches(t.edge_bounds[i], c, r2)) out.edges.push_back(&t.surface.boundary[i]);
       for (std::size_t i = 0; i < t.outline_bounds.size(); ++i)

@@ -14,7 +14,9 @@ namespace dgkit::rasterize {
 class Scene::Tiles {
  public:
   Tiles(const RoadGraph& g, const SceneOptions& opts);
-  void query(Vec2 center, double radius, Candidates& out) const;
+  // Tiles the first disc reaches; their segments reaching it, their triangles reaching the
+  // second (which must lie inside the first).
+  void query(Vec2 center, double radius, Vec2 triangles_center, double triangles_radius, Candidates& out) const;
   SceneStats stats() const;
 
  private:

@@ -38,8 +38,10 @@ class Coverage {
   // Sizes the layer to width × height, sampled on `subsamples` (1..16) sub-scanlines per
   // row, and makes it empty.
   void reset(int width, int height, int subsamples);
+  // A convex polygon (either orientation; n >= 1), walked down its two chains from the top
+  // vertex.
   void fill_convex(const Vec2* pts, int n);
-  // fill_convex of a triangle, bit for bit, without the edge walk: the two edges a
+  // fill_convex of a triangle, bit for bit, without the chain walk: the two edges a
   // sub-scanline crosses are known from the vertices sorted by y.
   void fill_triangle(Vec2 a, Vec2 b, Vec2 c);
   // One directed edge of an outline (pixel coordinates, the surface on its right as seen
@@ -48,7 +50,10 @@ class Coverage {
   // What triangle abc adds at column 0 where it covers the layer's left side (every triangle
   // of the outline's surface that reaches x <= 0 and x > 0).
   void add_left_border(Vec2 a, Vec2 b, Vec2 c);
-  // A line of the given width (px) from a to b, as a quad.
+  // A rectangle (q[0..3] in order around it, the same coverage as fill_convex's of it without
+  // the edge walk: each sub-scanline's span from the rectangle's two slabs).
+  void fill_rectangle(const Vec2* q);
+  // A line of the given width (px) from a to b, as a rectangle.
   void line(Vec2 a, Vec2 b, double width_px);
   // One pixel completely covered: 255 · 64 · subsamples units.
   int full() const { return full_; }
@@ -62,6 +67,8 @@ class Coverage {
   // Adds n sub-scanlines of row v (xl[j], xr[j]: the polygon's left and right crossing;
   // xl >= xr where one misses it).
   void add_row(int v, const double* xl, const double* xr, int n);
+  struct Slabs;  // a rectangle as two slabs (coverage.cpp)
+  void fill_slabs(const Slabs& slabs);
   // Calls row(v, xl, xr, n) for the sub-scanlines of each row the triangle crosses.
   template <class F>
   void scan_triangle(Vec2 a, Vec2 b, Vec2 c, F&& row) const;
@@ -101,7 +108,6 @@ class Coverage {
   float inv_divisor_ = 0;              // 8-bit level = value × 255 / full = value × inv_divisor_
   std::vector<std::uint32_t> data_;    // per row: differences of the running coverage
   std::vector<std::uint8_t> touched_;  // per row and block: written since the last to_8bit
-  std::vector<ScanEdge> edges_;        // fill_convex's
 };
 
 }  // namespace dgkit::rasterize

@@ -61,8 +61,12 @@ class Rasterizer {
   ToPixel to_pixel_of(const Pose2& ego) const;
   // Centre (frame coordinates) and radius (m) of the disc covering the crop window.
   std::pair<Vec2, double> window_disc(const Pose2& ego) const;
+  // Centre and radius of the disc covering the window's left side (u = 0), with a pixel to
+  // spare: the triangles the road layer needs (coverage.hpp, add_left_border).
+  std::pair<Vec2, double> left_side_disc(const Pose2& ego) const;
   std::size_t last_triangles() const { return cand_.triangles.size(); }
   std::size_t last_edges() const { return cand_.edges.size(); }
+  std::size_t last_outline() const { return cand_.outline.size(); }
 
  private:
   const Scene& scene_;
