@@ -272,11 +272,10 @@ int main(int argc, char** argv) {
 
   Rasterizer r1(scene1, opts), r10(scene10, opts);
   CropImage img;
-  std::size_t cand_outline = 0, cand_edges = 0, cand_triangles = 0;
+  std::size_t cand_outline = 0, cand_triangles = 0;
   const double ours1 = ms_per(crops, repeat, [&](int i) {
     r1.render(poses[i], routes[i], img);
     cand_outline += r1.last_outline();
-    cand_edges += r1.last_edges();
     cand_triangles += r1.last_triangles();
   });
   const double ours10 = ms_per(crops, repeat, [&](int i) { r10.render(poses[i], routes[i], img); });
@@ -322,10 +321,9 @@ int main(int argc, char** argv) {
       t_read, t_surface, surface.triangles.size(), surface.boundary.size(), t_scene);
   const double per_crop = 1.0 / (crops * repeat);
   std::printf(
-      "1. ms per crop: %.3f ms (target 1 ms: %.2fx of target; per crop %.0f outline edges, %.0f edge segments, %.0f "
-      "triangles over the left side)\n",
-      ours1, ours1 / 1.0, static_cast<double>(cand_outline) * per_crop, static_cast<double>(cand_edges) * per_crop,
-      static_cast<double>(cand_triangles) * per_crop);
+      "1. ms per crop: %.3f ms (target 1 ms: %.2fx of target; per crop %.0f outline edges and %.0f triangles over "
+      "the window's left side)\n",
+      ours1, ours1 / 1.0, static_cast<double>(cand_outline) * per_crop, static_cast<double>(cand_triangles) * per_crop);
   std::printf(
       "2. Python baseline (NumPy cull + cv2.polylines AA, l5kit/trajdata style, 2 layers; OpenCV %s, 1 thread): "
       "%.3f ms per crop; dgraster %.2fx faster (target >= 2.5x)\n",

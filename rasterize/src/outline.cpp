@@ -23,7 +23,7 @@ bool same_edge(const Directed& e, const Directed& f) {
 
 }  // namespace
 
-std::vector<Segment> triangle_outline(const std::vector<Triangle>& triangles) {
+std::vector<OutlineEdge> triangle_outline(const std::vector<Triangle>& triangles) {
   std::vector<Directed> edges;
   edges.reserve(3 * triangles.size());
   for (const Triangle& t : triangles) {
@@ -37,7 +37,7 @@ std::vector<Segment> triangle_outline(const std::vector<Triangle>& triangles) {
   std::sort(edges.begin(), edges.end(), [](const Directed& e, const Directed& f) {
     return std::tie(e.lo.x, e.lo.y, e.hi.x, e.hi.y) < std::tie(f.lo.x, f.lo.y, f.hi.x, f.hi.y);
   });
-  std::vector<Segment> out;
+  std::vector<OutlineEdge> out;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
     int net = 0;

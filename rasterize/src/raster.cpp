@@ -76,9 +76,13 @@ void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage
     const Vec2 a = px(tr->a), b = px(tr->b), c = px(tr->c);
     if (std::min({a.x, b.x, c.x}) <= 0.0 && std::max({a.x, b.x, c.x}) > 0.0) road_.add_left_border(a, b, c);
   }
-  for (const Segment* sg : cand_.outline) road_.add_outline_edge(px(sg->a), px(sg->b));
-  if (opts_.edge_width_px > 0.0)
-    for (const Segment* sg : cand_.edges) edges_.line(px(sg->a), px(sg->b), opts_.edge_width_px);
+  // Each outline edge once: its crossings for the road, its kerb line for the edge layer.
+  const bool kerbs = opts_.edge_width_px > 0.0;
+  for (const OutlineEdge* e : cand_.outline) {
+    const Vec2 a = px(e->a), b = px(e->b);
+    road_.add_outline_edge(a, b);
+    if (kerbs && e->kerb) edges_.line(a, b, opts_.edge_width_px);
+  }
   if (route.size() >= 2) {
     std::vector<Vec2>& line = route_px_;
     line.clear();

@@ -17,12 +17,11 @@ namespace dgkit::rasterize {
 namespace {
 
 constexpr unsigned kTriangleGeom = 0;
-constexpr unsigned kEdgeGeom = 1;
-constexpr unsigned kOutlineGeom = 2;
+constexpr unsigned kOutlineGeom = 1;
 
 void edge_bounds(const RTCBoundsFunctionArguments* args) {
-  const auto* segs = static_cast<const Segment*>(args->geometryUserPtr);
-  const Segment& s = segs[args->primID];
+  const auto* segs = static_cast<const OutlineEdge*>(args->geometryUserPtr);
+  const OutlineEdge& s = segs[args->primID];
   RTCBounds* b = args->bounds_o;
   b->lower_x = static_cast<float>(std::min(s.a.x, s.b.x));
   b->lower_y = static_cast<float>(std::min(s.a.y, s.b.y));
@@ -41,15 +40,13 @@ bool collect(RTCPointQueryFunctionArguments* args) {
   const auto* c = static_cast<const Collect*>(args->userPtr);
   if (args->geomID == kTriangleGeom)
     c->out->triangles.push_back(&c->surface->triangles[args->primID]);
-  else if (args->geomID == kEdgeGeom)
-    c->out->edges.push_back(&c->surface->boundary[args->primID]);
   else
     c->out->outline.push_back(&c->surface->outline[args->primID]);
   return false;  // the query domain is unchanged
 }
 
 // Segments as an Embree user geometry (bounds only: point queries, no rays).
-void attach_segments(RTCDevice device, RTCScene scene, std::vector<Segment>& segs, unsigned id) {
+void attach_segments(RTCDevice device, RTCScene scene, std::vector<OutlineEdge>& segs, unsigned id) {
   if (segs.empty()) return;
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(segs.size()));
@@ -65,7 +62,7 @@ void attach_segments(RTCDevice device, RTCScene scene, std::vector<Segment>& seg
 struct Scene::Impl {
   RoadSurface surface;
   RTCDevice device = nullptr;
-  RTCScene scene = nullptr;      // segments: the boundary and the outline
+  RTCScene scene = nullptr;      // the outline's edges
   RTCScene triangles = nullptr;  // triangles, queried with their own disc
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -111,7 +108,6 @@ Scene::Scene(RoadSurface surface) : impl_(std::make_unique<Impl>()) {
     rtcReleaseGeometry(tg);
   }
 
-  attach_segments(impl_->device, impl_->scene, surf.boundary, kEdgeGeom);
   attach_segments(impl_->device, impl_->scene, surf.outline, kOutlineGeom);
 
   rtcCommitScene(impl_->scene);
@@ -132,7 +128,6 @@ void Scene::query(Vec2 center, double radius, Candidates& out) const { query(cen
 
 void Scene::query(Vec2 center, double radius, Vec2 triangles_center, double triangles_radius, Candidates& out) const {
   out.triangles.clear();
-  out.edges.clear();
   out.outline.clear();
   if (tiles_) {
     tiles_->query(center, radius, triangles_center, triangles_radius, out);
@@ -154,7 +149,7 @@ void Scene::query(Vec2 center, double radius, Vec2 triangles_center, double tria
     Collect collected{&impl_->surface, &out};
     rtcPointQuery(scene, &q, &ctx, collect, &collected);
   };
-  if (!impl_->surface.boundary.empty() || !impl_->surface.outline.empty()) run(impl_->scene, center, radius);
+  if (!impl_->surface.outline.empty()) run(impl_->scene, center, radius);
   if (!impl_->surface.triangles.empty()) run(impl_->triangles, triangles_center, triangles_radius);
 }
 

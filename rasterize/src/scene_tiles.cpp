@@ -145,14 +145,10 @@ void Scene::Tiles::build(Tile& t) const {
     const Vec2 p[3] = {tr.a, tr.b, tr.c};
     t.triangle_bounds.push_back(to_bounds(bounds_of(p, 3)));
   }
-  const auto segment_bounds = [&](const std::vector<Segment>& segs, std::vector<Bounds>& out) {
-    for (const auto& e : segs) {
-      const Vec2 p[2] = {e.a, e.b};
-      out.push_back(to_bounds(bounds_of(p, 2)));
-    }
-  };
-  segment_bounds(t.surface.boundary, t.edge_bounds);
-  segment_bounds(t.surface.outline, t.outline_bounds);
+  for (const auto& e : t.surface.outline) {
+    const Vec2 p[2] = {e.a, e.b};
+    t.outline_bounds.push_back(to_bounds(bounds_of(p, 2)));
+  }
   built_.fetch_add(1);
   triangles_.fetch_add(t.surface.triangles.size());
   edges_.fetch_add(t.surface.boundary.size());
@@ -175,8 +171,6 @@ void Scene::Tiles::query(Vec2 c, double radius, Vec2 tc, double tr, Candidates& 
       std::call_once(t.once, [&] { build(t); });
       for (std::size_t i = 0; i < t.triangle_bounds.size(); ++i)
         if (disc_reaches(t.triangle_bounds[i], tc, tr2)) out.triangles.push_back(&t.surface.triangles[i]);
-      for (std::size_t i = 0; i < t.edge_bounds.size(); ++i)
-        if (disc_reaches(t.edge_bounds[i], c, r2)) out.edges.push_back(&t.surface.boundary[i]);
       for (std::size_t i = 0; i < t.outline_bounds.size(); ++i)
         if (disc_reaches(t.outline_bounds[i], c, r2)) out.outline.push_back(&t.surface.outline[i]);
     }

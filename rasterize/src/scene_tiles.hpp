@@ -28,7 +28,7 @@ class Scene::Tiles {
     std::vector<std::uint32_t> ways;  // ways with a buffered segment reaching the tile
     std::once_flag once;
     RoadSurface surface;  // set once, by build
-    std::vector<Bounds> triangle_bounds, edge_bounds, outline_bounds;
+    std::vector<Bounds> triangle_bounds, outline_bounds;
   };
   static std::uint64_t key(std::int64_t ix, std::int64_t iy);
   Tile& tile_at(std::int64_t ix, std::int64_t iy);

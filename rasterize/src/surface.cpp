@@ -162,6 +162,23 @@ void clip_segment(Vec2 a, Vec2 b, const Box& box, std::vector<Segment>& out) {
   if (in_half_open(box, {0.5 * (p.x + q.x), 0.5 * (p.y + q.y)})) out.push_back({p, q});
 }
 
+// An outline edge along one of the box's sides is the box's own, not a kerb, where the union
+// goes on across the side: there the neighbouring box has the same edge the other way round.
+// Where the road ends exactly on the side it is a kerb, and only this box has it (the other has
+// no triangle there). Tested just outside the box, 1 mm off the edge's midpoint.
+void mark_tile_sides(const PolygonSet& all, const Box& box, std::vector<OutlineEdge>& outline) {
+  for (auto& e : outline) {
+    double nx = 0, ny = 0;
+    if (e.a.x == box.min_x && e.b.x == box.min_x) nx = -1;
+    if (e.a.x == box.max_x && e.b.x == box.max_x) nx = 1;
+    if (e.a.y == box.min_y && e.b.y == box.min_y) ny = -1;
+    if (e.a.y == box.max_y && e.b.y == box.max_y) ny = 1;
+    if (nx == 0 && ny == 0) continue;
+    const EK::Point_2 out(0.5 * (e.a.x + e.b.x) + 1e-3 * nx, 0.5 * (e.a.y + e.b.y) + 1e-3 * ny);
+    e.kerb = all.oriented_side(out) != CGAL::ON_POSITIVE_SIDE;
+  }
+}
+
 }  // namespace
 
 RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts) {
@@ -191,6 +208,7 @@ RoadSurface build_surface_in(const std::vector<std::vector<Vec2>>& polygons, con
   inside.intersection(
       to_polygon({{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}}));
   triangulate(polygons_of(inside), false, s);
+  mark_tile_sides(all, box, s.outline);
   return s;
 }
 
@@ -202,7 +220,7 @@ RoadSurface tile_surface(const RoadSurface& s, int nx, int ny, double dx, double
       const auto sh = [&](Vec2 p) { return Vec2{p.x + ox, p.y + oy}; };
       for (const auto& t : s.triangles) out.triangles.push_back({sh(t.a), sh(t.b), sh(t.c)});
       for (const auto& e : s.boundary) out.boundary.push_back({sh(e.a), sh(e.b)});
-      for (const auto& e : s.outline) out.outline.push_back({sh(e.a), sh(e.b)});
+      for (const auto& e : s.outline) out.outline.push_back({sh(e.a), sh(e.b), e.kerb});
       out.polygons += s.polygons;
       out.holes += s.holes;
       out.input_polygons += s.input_polygons;

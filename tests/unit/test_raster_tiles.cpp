@@ -94,7 +94,7 @@ TEST_F(RasterTilesOxford, QueriesReportEachPrimitiveOnce) {
           std::sort(v.begin(), v.end());
           return std::adjacent_find(v.begin(), v.end()) == v.end();
         };
-        EXPECT_TRUE(once(c.triangles) && once(c.edges) && once(c.outline)) << "query at " << 97 * i << "," << 83 * j;
+        EXPECT_TRUE(once(c.triangles) && once(c.outline)) << "query at " << 97 * i << "," << 83 * j;
         seen += c.outline.size();
       }
   EXPECT_GT(seen, 1000u);
@@ -149,13 +149,16 @@ TEST_F(RasterTilesOxford, TilesCoverTheSameAreaAndBuildOnlyWhatIsQueried) {
   whole_->query({0, 0}, 1e5, w);
   for (const Triangle* t : w.triangles) a_whole += area(*t);
   EXPECT_NEAR(a_tiled, a_whole, 1e-6 * a_whole);
-  // Edges: the same total length (nothing added along tile sides, nothing counted twice).
-  const auto length = [](const std::vector<const Segment*>& v) {
+  // Kerbs: the same total length (the tiles' own sides are not kerbs, nothing counted twice).
+  const auto length = [](const std::vector<const OutlineEdge*>& v, bool kerbs) {
     double l = 0;
-    for (const Segment* s : v) l += std::hypot(s->b.x - s->a.x, s->b.y - s->a.y);
+    for (const OutlineEdge* e : v)
+      if (e->kerb == kerbs) l += std::hypot(e->b.x - e->a.x, e->b.y - e->a.y);
     return l;
   };
-  EXPECT_NEAR(length(c.edges), length(w.edges), 1e-6 * length(w.edges));
+  EXPECT_NEAR(length(c.outline, true), length(w.outline, true), 1e-6 * length(w.outline, true));
+  EXPECT_EQ(length(w.outline, false), 0.0);
+  EXPECT_GT(length(c.outline, false), 1000.0);  // tile sides the road crosses
 }
 
 TEST_F(RasterTilesOxford, ConcurrentFirstQueriesBuildEachTileOnce) {

@@ -65,7 +65,6 @@ class Rasterizer {
   // spare: the triangles the road layer needs (coverage.hpp, add_left_border).
   std::pair<Vec2, double> left_side_disc(const Pose2& ego) const;
   std::size_t last_triangles() const { return cand_.triangles.size(); }
-  std::size_t last_edges() const { return cand_.edges.size(); }
   std::size_t last_outline() const { return cand_.outline.size(); }
 
  private:

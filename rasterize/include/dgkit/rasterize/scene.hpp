@@ -22,8 +22,7 @@ namespace dgkit::rasterize {
 // byte depends on the order (coverage.hpp). The pointers stay valid as long as the scene.
 struct Candidates {
   std::vector<const Triangle*> triangles;
-  std::vector<const Segment*> edges;    // the surface's boundary (the edge layer)
-  std::vector<const Segment*> outline;  // its triangles' outline (how the road layer is filled)
+  std::vector<const OutlineEdge*> outline;  // the road layer's crossings, the edge layer's kerbs
 };
 
 struct SceneOptions {

@@ -19,6 +19,13 @@ struct Triangle {
 struct Segment {
   Vec2 a, b;
 };
+// An edge of a surface's outline, directed with the surface on its left; kerb: a road edge
+// (the edge layer draws it), false for the edges a tile adds along its sides where the road
+// goes on into the next tile.
+struct OutlineEdge {
+  Vec2 a, b;
+  bool kerb = true;
+};
 
 struct SurfaceOptions {
   int disc_sides = 12;    // polygon sides of the disc at way ends and bends
@@ -27,9 +34,9 @@ struct SurfaceOptions {
 };
 
 struct RoadSurface {
-  std::vector<Triangle> triangles;  // disjoint, covering the union
-  std::vector<Segment> boundary;    // edges of the union (outer boundaries and holes)
-  std::vector<Segment> outline;     // triangle_outline(triangles): how crops fill the surface
+  std::vector<Triangle> triangles;   // disjoint, covering the union
+  std::vector<Segment> boundary;     // edges of the union (outer boundaries and holes)
+  std::vector<OutlineEdge> outline;  // triangle_outline(triangles): how crops draw the surface
   std::size_t polygons = 0, holes = 0, input_polygons = 0;
 };
 
@@ -47,8 +54,9 @@ void for_each_buffer_polygon(const std::vector<Vec2>& line, double half_width, c
 // Every shared edge (the same two end points, bit for bit) appears once in each direction, so
 // along any line the crossings of the outline add up to exactly what the triangles cover.
 // A tile's outline includes its edges on the tile's sides: the neighbouring tile's outline
-// has them in the other direction, and a crop drawing both tiles cancels them.
-std::vector<Segment> triangle_outline(const std::vector<Triangle>& triangles);
+// has them in the other direction, and a crop drawing both tiles cancels them. Every edge
+// returned is a kerb; build_surface_in marks the tile's own.
+std::vector<OutlineEdge> triangle_outline(const std::vector<Triangle>& triangles);
 
 RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts = {});
 
