@@ -8,6 +8,7 @@
 #include "bindings.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/rasterize/map.hpp"
+#include "dgkit/rasterize/map_cache.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "dgkit/rasterize/surface.hpp"
@@ -24,32 +25,47 @@ struct PyMap {
   std::unique_ptr<rasterize::Scene> scene;
 };
 
-std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, const GeoPoint& origin, bool strict) {
+// map_cache: empty (parse the map), "auto" (the cache file next to it) or a cache file, as
+// dgraster's --map-cache; a cache that cannot be used is a Python warning, never an error.
+std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, const GeoPoint& origin, bool strict,
+                            const std::string& map_cache = {}) {
   require_exists(file, "map");
   auto m = std::shared_ptr<PyMap>(new PyMap{file.string(), LocalFrame(kind, origin), {}, nullptr});
-  py::gil_scoped_release unlocked;
   rasterize::MapOptions mo;
   mo.strict = strict;
-  m->graph = rasterize::read_map(file, m->frame, mo);
-  m->scene = std::make_unique<rasterize::Scene>(m->graph);
+  rasterize::MapCacheReport report;
+  {
+    py::gil_scoped_release unlocked;
+    if (map_cache.empty()) {
+      m->graph = rasterize::read_map(file, m->frame, mo);
+    } else {
+      const auto cache = map_cache == "auto" ? rasterize::default_map_cache(file) : std::filesystem::path(map_cache);
+      m->graph = rasterize::read_map_cached(file, m->frame, mo, cache, report);
+    }
+    m->scene = std::make_unique<rasterize::Scene>(m->graph);
+  }
+  if (!report.note.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, ("map_cache: " + report.note).c_str(), 1) < 0)
+    throw py::error_already_set();  // warnings turned into errors
   return m;
 }
 
 std::shared_ptr<PyMap> load_py(const std::filesystem::path& file, std::optional<std::vector<double>> origin,
-                               py::object dataset, bool strict) {
+                               py::object dataset, bool strict, std::optional<std::filesystem::path> map_cache) {
+  const std::string cache = map_cache ? map_cache->string() : "";
+  if (map_cache && cache.empty()) throw UsageError("map_cache: expected None, 'auto' or a file name, got ''");
   if (origin && !dataset.is_none()) throw UsageError("give origin or dataset, not both");
   if (dataset.is_none()) {
     if (!origin) throw UsageError("load_map needs origin=(lat, lon[, alt]) or dataset=DATASET");
     const auto& o = *origin;
     if (o.size() < 2 || o.size() > 3) throw UsageError("origin: expected (lat, lon) or (lat, lon, alt)");
-    return load(file, FrameKind::kEnuWgs84, {o[0], o[1], o.size() == 3 ? o[2] : 0.0}, strict);
+    return load(file, FrameKind::kEnuWgs84, {o[0], o[1], o.size() == 3 ? o[2] : 0.0}, strict, cache);
   }
   std::shared_ptr<const Dataset> ds;
   if (py::isinstance<PyDataset>(dataset))
     ds = dataset.cast<const PyDataset&>().ds;
   else
     ds = read_for_python(dataset.cast<std::filesystem::path>(), "", false, false);
-  return load(file, ds->manifest.frame, ds->manifest.origin, strict);
+  return load(file, ds->manifest.frame, ds->manifest.origin, strict, cache);
 }
 
 rasterize::CropOptions crop_options(int width, int height, double resolution, double ego_u, double ego_v,
@@ -139,10 +155,14 @@ void bind_raster(py::module_& top) {
         return "<dgkit.raster.Map '" + p.file + "': " + std::to_string(p.graph.ways.size()) + " drivable ways>";
       });
   m.def("load_map", &load_py, py::arg("path"), py::arg("origin") = py::none(), py::arg("dataset") = py::none(),
-        py::arg("strict") = false,
-        R"(Reads an OSM map (.osm, .osm.bz2, .osm.gz, .pbf) into the ENU frame at origin=(lat, lon[, alt]),
-or into a dataset's frame (dataset= a dgkit.Dataset or its folder), and builds its road surface.
-strict=True: a drivable way that references a node missing from the file is a DataError.)");
+        py::arg("strict") = false, py::arg("map_cache") = py::none(),
+        R"(Reads an OSM map (.osm, .osm.bz2, .osm.gz, .pbf) or an OpenDRIVE map (.xodr) into the ENU
+frame at origin=(lat, lon[, alt]), or into a dataset's frame (dataset= a dgkit.Dataset or its
+folder); the road surface is built lazily, tile by tile, as crops reach it.
+strict=True: a drivable way that references a node missing from the file is a DataError.
+map_cache='auto' (the file MAP.dgkit-graph next to the map) or a file name: the parsed road graph
+is cached there, as `dgraster --map-cache` does (the same file serves both); a cache that
+cannot be read or written is a RuntimeWarning, never an error.)");
   m.def(
       "crop",
       [](py::object map, double lat, double lon, double yaw, int w, int h, double res, double eu, double ev, double rw,

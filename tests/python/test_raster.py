@@ -1,4 +1,7 @@
 """dgkit.raster: route-map crops equal to what dgraster writes."""
+import shutil
+import warnings
+
 import cv2
 import numpy as np
 import pytest
@@ -105,3 +108,36 @@ def test_malformed_map_is_data_error_naming_the_file(tmp_path):
 def test_load_map_needs_a_frame(data):
     with pytest.raises(dgkit.UsageError):
         dgkit.raster.load_map(data.map)  # neither origin= nor dataset=: no silent default frame
+
+
+def test_map_cache_is_written_then_read_and_never_changes_a_crop(data, tmp_path):
+    lat, lon, yaw = POSES[0]
+    fresh = dgkit.raster.load_map(data.map, origin=(lat, lon, 0.0)).crop_xy(0.0, 0.0, yaw)
+    cache = tmp_path / "oxford.graph"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a usable cache warns about nothing
+        first = dgkit.raster.load_map(data.map, origin=(lat, lon, 0.0), map_cache=str(cache))
+        assert cache.stat().st_size > 0
+        mtime = cache.stat().st_mtime_ns
+        second = dgkit.raster.load_map(data.map, origin=(lat, lon, 0.0), map_cache=str(cache))
+    assert cache.stat().st_mtime_ns == mtime  # read, not rewritten
+    assert first.ways == second.ways
+    assert np.array_equal(first.crop_xy(0.0, 0.0, yaw), fresh)
+    assert np.array_equal(second.crop_xy(0.0, 0.0, yaw), fresh)
+    # 'auto': next to the map (a copy here), as dgraster --map-cache auto.
+    local = tmp_path / "copy.osm.bz2"
+    shutil.copy(data.map, local)
+    dgkit.raster.load_map(local, origin=(lat, lon, 0.0), map_cache="auto")
+    assert (tmp_path / "copy.osm.bz2.dgkit-graph").is_file()
+
+
+def test_corrupt_map_cache_warns_and_is_rewritten(data, tmp_path):
+    lat, lon, yaw = POSES[0]
+    cache = tmp_path / "bad.graph"
+    cache.write_bytes(b"not a cache")
+    with pytest.warns(RuntimeWarning, match="map_cache"):
+        m = dgkit.raster.load_map(data.map, origin=(lat, lon, 0.0), map_cache=cache)
+    assert np.array_equal(m.crop_xy(0.0, 0.0, yaw), dgkit.raster.crop(data.map, lat, lon, yaw))
+    assert cache.stat().st_size > len(b"not a cache")
+    with pytest.raises(dgkit.UsageError):
+        dgkit.raster.load_map(data.map, origin=(lat, lon, 0.0), map_cache="")
