@@ -14,8 +14,8 @@ namespace dgkit::rasterize {
 class Scene::Tiles {
  public:
   Tiles(const RoadGraph& g, const SceneOptions& opts);
-  // Tiles the first disc reaches; their segments reaching it, their triangles reaching the
-  // second (which must lie inside the first).
+  // Tiles the first disc reaches; their outline edges reaching it, their triangles reaching
+  // the second.
   void query(Vec2 center, double radius, Vec2 triangles_center, double triangles_radius, Candidates& out) const;
   SceneStats stats() const;
 

@@ -50,8 +50,8 @@ class Coverage {
   // What triangle abc adds at column 0 where it covers the layer's left side (every triangle
   // of the outline's surface that reaches x <= 0 and x > 0).
   void add_left_border(Vec2 a, Vec2 b, Vec2 c);
-  // A rectangle (q[0..3] in order around it, the same coverage as fill_convex's of it without
-  // the edge walk: each sub-scanline's span from the rectangle's two slabs).
+  // A rectangle (q[0..3] in order around it): fill_convex's coverage of it within rounding,
+  // each sub-scanline's span from the rectangle's two slabs instead of its chains.
   void fill_rectangle(const Vec2* q);
   // A line of the given width (px) from a to b, as a rectangle.
   void line(Vec2 a, Vec2 b, double width_px);

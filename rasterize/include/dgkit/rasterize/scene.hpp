@@ -56,8 +56,9 @@ class Scene {
   // built once, by the first query that reaches it; others reaching it meanwhile wait).
   void query(Vec2 center, double radius, Candidates& out) const;
   // The same, but triangles only where they reach the disc (triangles_center,
-  // triangles_radius), which must lie inside the first: crops need them only over the
-  // window's left side (coverage.hpp, add_left_border).
+  // triangles_radius): crops need them only over the window's left side (coverage.hpp,
+  // add_left_border). A lazily tiled scene looks for them in the tiles the first disc reaches
+  // (every triangle meeting a point of the first disc is found).
   void query(Vec2 center, double radius, Vec2 triangles_center, double triangles_radius, Candidates& out) const;
   SceneStats stats() const;
 
