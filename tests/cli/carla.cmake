@@ -40,3 +40,9 @@ dgkit_cli_test(NAME carla.bad_fps
 dgkit_cli_test(NAME carla.recorder_images_flag
   COMMAND sh -c "${DGC} carla ${CREC}/Town01_run.log --images ${CREC}/images -o a && ${DGC} carla ${CREC}/Town01_run.log --image-dir ${CREC}/images -o b && cmp a/frames.csv b/frames.csv && echo same"
   STDOUT_MATCH "converted 1 sequence\\(s\\), [0-9]+ frames.*converted 1 sequence\\(s\\).*\nsame\n$")
+
+# Issue 16's "done when": route maps for a converted CARLA drive from its town's OpenDRIVE map.
+# Town01_route0 follows Town01's lanes: every crop has road and the graph route at the ego.
+dgkit_cli_test(NAME carla.batch_town01_route_maps
+  COMMAND sh -c "${DGC} carla ${CROUTE} -o ds --xodr @SRC@/tests/fixtures/carla/Town01.xodr >/dev/null && @BIN@/dgraster batch --dataset ds --map @SRC@/tests/fixtures/carla/Town01.xodr --route graph --no-progress >/dev/null && ${DGC} validate ds >/dev/null && /usr/bin/python3 @SRC@/tests/cli/crops_on_road.py ds"
+  STDOUT_MATCH "^100 crops, ego on road 100, on route 100\n$")
