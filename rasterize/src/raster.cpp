@@ -43,22 +43,27 @@ Rasterizer::ToPixel Rasterizer::to_pixel_of(const Pose2& ego) const {
           opts_.ego_v * opts_.height, 1.0 / opts_.resolution};
 }
 
+namespace {
+
+// The frame point at crop pixel (u, v): to_pixel's inverse.
+Vec2 frame_point(const CropOptions& o, const Pose2& ego, double u, double v) {
+  const double x = (u - o.ego_u * o.width) * o.resolution;    // ego frame, forward
+  const double y = -(v - o.ego_v * o.height) * o.resolution;  // ego frame, left
+  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
+  return {ego.x + c * x - s * y, ego.y + s * x + c * y};
+}
+
+}  // namespace
+
 std::pair<Vec2, double> Rasterizer::window_disc(const Pose2& ego) const {
   const double r = opts_.resolution;
-  const double x = (0.5 - opts_.ego_u) * opts_.width * r;    // ego frame, forward
-  const double y = -(0.5 - opts_.ego_v) * opts_.height * r;  // ego frame, left
-  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
-  const Vec2 centre{ego.x + c * x - s * y, ego.y + s * x + c * y};
   const double radius = 0.5 * std::hypot(opts_.width, opts_.height) * r + opts_.edge_width_px * r + r;
-  return {centre, radius};
+  return {frame_point(opts_, ego, 0.5 * opts_.width, 0.5 * opts_.height), radius};
 }
 
 std::pair<Vec2, double> Rasterizer::left_side_disc(const Pose2& ego) const {
   const double r = opts_.resolution;
-  const double x = -opts_.ego_u * opts_.width * r;           // ego frame, forward
-  const double y = -(0.5 - opts_.ego_v) * opts_.height * r;  // ego frame, left
-  const double c = std::cos(ego.yaw), s = std::sin(ego.yaw);
-  return {{ego.x + c * x - s * y, ego.y + s * x + c * y}, 0.5 * opts_.height * r + r};
+  return {frame_point(opts_, ego, 0.0, 0.5 * opts_.height), 0.5 * opts_.height * r + r};
 }
 
 void Rasterizer::render(const Pose2& ego, std::span<const Vec2> route, CropImage& out) {

@@ -134,34 +134,6 @@ void triangulate(const std::vector<PolygonWithHoles>& pwhs, bool with_boundary, 
   s.outline = triangle_outline(s.triangles);
 }
 
-bool in_half_open(const Box& b, Vec2 p) { return p.x >= b.min_x && p.x < b.max_x && p.y >= b.min_y && p.y < b.max_y; }
-
-// The part of a-b inside the closed box (Liang-Barsky), kept when its midpoint is in the
-// half-open box. Neighbouring boxes compute a shared cut point with the same operations (their
-// shared side enters once as max, once as min, negated exactly), so pieces meet bit for bit.
-void clip_segment(Vec2 a, Vec2 b, const Box& box, std::vector<Segment>& out) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  double t0 = 0.0, t1 = 1.0;
-  const auto clip = [&](double p, double q) {  // keeps t with p * t <= q
-    if (p == 0.0) return q >= 0.0;
-    const double r = q / p;
-    if (p < 0.0) {
-      if (r > t1) return false;
-      t0 = std::max(t0, r);
-    } else {
-      if (r < t0) return false;
-      t1 = std::min(t1, r);
-    }
-    return true;
-  };
-  if (!clip(-dx, a.x - box.min_x) || !clip(dx, box.max_x - a.x) || !clip(-dy, a.y - box.min_y) ||
-      !clip(dy, box.max_y - a.y))
-    return;
-  const Vec2 p = t0 > 0.0 ? Vec2{a.x + t0 * dx, a.y + t0 * dy} : a;
-  const Vec2 q = t1 < 1.0 ? Vec2{a.x + t1 * dx, a.y + t1 * dy} : b;
-  if (in_half_open(box, {0.5 * (p.x + q.x), 0.5 * (p.y + q.y)})) out.push_back({p, q});
-}
-
 // An outline edge along one of the box's sides is the box's own, not a kerb, where the union
 // goes on across the side: there the neighbouring box has the same edge the other way round.
 // Where the road ends exactly on the side it is a kerb, and only this box has it (the other has
@@ -200,10 +172,6 @@ RoadSurface build_surface_in(const std::vector<std::vector<Vec2>>& polygons, con
   s.input_polygons = polygons.size();
   if (polygons.empty()) return s;
   const PolygonSet all = union_of(polygons);
-  RoadSurface rings;  // counts of the unclipped union, not reported
-  for_each_ring(polygons_of(all), rings, [&](const std::vector<Vec2>& ring) {
-    for (std::size_t i = 0; i < ring.size(); ++i) clip_segment(ring[i], ring[(i + 1) % ring.size()], box, s.boundary);
-  });
   PolygonSet inside = all;
   inside.intersection(
       to_polygon({{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}}));

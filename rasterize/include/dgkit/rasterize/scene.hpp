@@ -38,7 +38,7 @@ struct SceneStats {
   std::size_t tiles = 0;        // tiles some road reaches (1 for a whole surface)
   std::size_t tiles_built = 0;  // of those, built so far
   std::size_t triangles = 0;    // in the built tiles
-  std::size_t edges = 0;        // edge segments in the built tiles
+  std::size_t edges = 0;        // kerb edges (outline edges the edge layer draws) in the built tiles
 };
 
 class Scene {

@@ -3,7 +3,8 @@
 // width (a rectangle per segment, a disc at ends and bends), all unioned exactly
 // (Polygon_set_2, exact kernel), then triangulated (constrained Delaunay, inside faces only).
 // The union makes the triangles disjoint, so the rasteriser can add their coverage without
-// double counting, and its boundary is the road edge (kerb) layer. build_surface_in does the
+// double counting, and the triangles' outline is both how crops fill the road and, where it is
+// the union's boundary, the road edge (kerb) layer. build_surface_in does the
 // same for the part of the union inside one box: the lazily built tiles of scene.hpp.
 #include <cstddef>
 #include <functional>
@@ -35,7 +36,7 @@ struct SurfaceOptions {
 
 struct RoadSurface {
   std::vector<Triangle> triangles;   // disjoint, covering the union
-  std::vector<Segment> boundary;     // edges of the union (outer boundaries and holes)
+  std::vector<Segment> boundary;     // rings of the whole union (build_road_surface: dgsynth's kerb walls)
   std::vector<OutlineEdge> outline;  // triangle_outline(triangles): how crops draw the surface
   std::size_t polygons = 0, holes = 0, input_polygons = 0;
 };
@@ -67,10 +68,9 @@ struct Box {
 
 // The surface of the union of polygons (as buffer_polyline gives them) inside box: triangles
 // of the union clipped exactly to the box (so the triangles of neighbouring boxes are disjoint
-// and meet on shared vertices), and the union's boundary cut at the box, each piece kept by
-// the box its midpoint lies in (half-open), so no box adds edges along its own sides and a
-// piece on a side belongs to one box. Equal to build_road_surface's surface inside box when
-// polygons holds every polygon that reaches the box.
+// and meet on shared vertices) and their outline, its edges along the box's sides not kerbs
+// where the union goes on across (no boundary: crops draw kerbs from the outline). Equal to
+// build_road_surface's surface inside box when polygons holds every polygon that reaches it.
 RoadSurface build_surface_in(const std::vector<std::vector<Vec2>>& polygons, const Box& box);
 
 // The same surface shifted by (dx, dy) appended n times (bench: a map n times larger).
