@@ -195,3 +195,41 @@ TEST(TrainLearning, ZeroStartedLatentsDependOnTheFutureAlone) {
   EXPECT_LT(spread("zero"), 1e-4);
   EXPECT_GT(spread("normal"), 0.1);
 }
+
+namespace {
+
+// Every parameter and buffer of two checkpoints' networks is bit-identical.
+bool same_weights(const fs::path& a, const fs::path& b) {
+  auto na = load(a), nb = load(b);
+  const auto pa = na->named_parameters(), pb = nb->named_parameters();
+  if (pa.size() != pb.size()) return false;
+  for (const auto& p : pa)
+    if (!torch::equal(p.value(), pb[p.key()])) return false;
+  return true;
+}
+
+}  // namespace
+
+// The stages that regress the cached latents (ours' pretrain, latent-irmv1's train) see the
+// samples as they are: a latent is that of the sample's own future, and a mirrored sample would
+// be asked for its mirror image's latent. So `mirror` leaves them bit-identical, while the
+// fine-tuning stage, whose targets are the (mirrored) futures, does change with it.
+TEST(TrainLearning, LatentRegressionStagesAreNeverMirrored) {
+  const auto ds =
+      test::train_dataset_of("learn-mirror", {test::make_sequence("l", "sunny", 40, 0.1, test::circle(4.0, 15.0)),
+                                              test::make_sequence("r", "rain", 40, 0.1, test::circle(4.0, -15.0))});
+  const auto trained = [&](const std::string& method, double mirror) {
+    auto o = test::tiny_options(method);
+    o.kinematics = "history";
+    o.mirror = mirror;
+    o.pretrain_steps = 6;
+    o.steps = 6;
+    const auto run = test::temp_dir("learn-mirror-" + method + std::to_string(int(mirror)));
+    train_run(o, ds, run);
+    return run;
+  };
+  const auto o0 = trained("ours", 0.0), o1 = trained("ours", 1.0);
+  EXPECT_TRUE(same_weights(o0 / "stages" / "2-pretrain.pt", o1 / "stages" / "2-pretrain.pt"));
+  EXPECT_FALSE(same_weights(o0 / "model.pt", o1 / "model.pt"));  // fine-tuning mirrors
+  EXPECT_TRUE(same_weights(trained("latent-irmv1", 0.0) / "model.pt", trained("latent-irmv1", 1.0) / "model.pt"));
+}

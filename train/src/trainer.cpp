@@ -41,6 +41,12 @@ constexpr const char* kMetrics = "metrics.jsonl";
 
 std::uint64_t mix(std::uint64_t x) { return sample::mix64(x); }
 
+// The stages whose targets are the cached latents. Their batches are never mirrored: a latent
+// is that of the sample's own future, so a mirrored sample (image flipped, y and heading changes
+// negated) would be asked for its mirror image's latent. The gan stage mirrors its real
+// trajectories itself (gan_mirror); every other stage mirrors the whole sample (mirror).
+bool regresses_latents(StepKind k) { return k == StepKind::kPretrain || k == StepKind::kLatentIrm; }
+
 std::vector<Stage> stages_of(const TrainOptions& o) {
   const MethodInfo& m = method_info(o.method);
   std::vector<Stage> out;
@@ -276,7 +282,7 @@ bool Trainer::run_stage(int si, std::int64_t first, std::optional<torch::seriali
   lo.rank = comm_->rank();
   lo.world = comm_->world();
   lo.images = st.info.kind != StepKind::kGan;
-  lo.mirror = st.info.kind == StepKind::kGan ? 0.0 : o_.mirror;  // gan mirrors with gan_mirror
+  lo.mirror = regresses_latents(st.info.kind) || st.info.kind == StepKind::kGan ? 0.0 : o_.mirror;
   if (comm_->world() > 1 && (lo.batch / std::max<std::size_t>(1, src_->envs().size())) % comm_->world() != 0)
     throw UsageError("batch per environment must be divisible by WORLD_SIZE " + std::to_string(comm_->world()));
   Loader loader(src_, lo, first);
@@ -370,8 +376,7 @@ RunResult Trainer::run() {
       archive.reset();
       continue;
     }
-    const bool needs_latents = st.info.kind == StepKind::kPretrain || st.info.kind == StepKind::kLatentIrm;
-    if (needs_latents && !latents_.defined()) load_or_compute_latents(false);
+    if (regresses_latents(st.info.kind) && !latents_.defined()) load_or_compute_latents(false);
     if (first >= st.steps && !(archive && si == stage0)) continue;
     if (!run_stage(si, first, archive, res)) break;
   }

@@ -35,6 +35,7 @@ struct StepLog {
 using Optimizers = std::vector<torch::optim::Optimizer*>;
 
 std::uint64_t mix(std::uint64_t x);  // splitmix64 finaliser
+bool regresses_latents(StepKind k);  // pretrain and latent-irmv1: targets are the cached latents
 
 // Eval-mode figures of a model on a set of samples (the ones predict() would write).
 struct EvalFigures {
