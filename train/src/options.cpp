@@ -155,7 +155,9 @@ TrainOptions cpu_preset() {
   // with the speed alone or the acceleration (docs/experiment.md).
   o.decoder_base = "ca";
   o.kinematics = "history";
-  o.turn_balance = false;  // balancing scored worse on the validation runs
+  // The authors' turn balancing: E2E NT 0.852 m (sd 0.011) over 3 seeds on the validation runs,
+  // against 0.905 (sd 0.085) without it (docs/experiment.md, 2026-12-22).
+  o.turn_balance = true;
   o.mirror = 0.5;
   o.steps = 3000;
   o.gan_steps = 2000;
