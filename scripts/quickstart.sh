@@ -31,8 +31,8 @@ mkdir -p "$out"
 
 # The full pipeline on generated data (docs/dgsynth.md): raw logs of three sources rendered from
 # the bundled Oxford map -> dgconvert -> dgalign (converted poses vs the generated ground truth)
-# -> dgraster batch -> a short dgtrain (cpu-small) on RobotCar -> predict -> the cross-domain
-# table. Small frame counts and low resolution: a few minutes on 2 cores.
+# -> dgraster batch -> dgtrain e2e-nt and ours (cpu preset, demo budget) on RobotCar -> predict
+# -> the cross-domain table. Small frame counts and low resolution: a few minutes on 2 cores.
 osm=samples/osm/oxford.osm.bz2
 origin=51.7520,-1.2577,0
 render="--map $osm --origin $origin --width 160"  # height keeps each camera's aspect
