@@ -198,7 +198,7 @@ TEST(TrainLearning, ZeroStartedLatentsDependOnTheFutureAlone) {
 
 namespace {
 
-// Every parameter and buffer of two checkpoints' networks is bit-identical.
+// Every parameter of two checkpoints' networks is bit-identical.
 bool same_weights(const fs::path& a, const fs::path& b) {
   auto na = load(a), nb = load(b);
   const auto pa = na->named_parameters(), pb = nb->named_parameters();
