@@ -139,14 +139,10 @@ std::filesystem::path default_map_cache(const std::filesystem::path& map) {
   return map.parent_path() / (map.filename().string() + ".dgkit-graph");
 }
 
-RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts,
+namespace {
+
+RoadGraph read_osm_cached(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts,
                           const std::filesystem::path& cache_file, MapCacheReport& report) {
-  report = {};
-  if (is_opendrive_file(file)) {
-    report.note = "OpenDRIVE maps are not cached";
-    return read_map(file, frame, opts);
-  }
-  if (!std::filesystem::is_regular_file(file)) return read_map(file, frame, opts);  // its error
   const std::string sha = sha256_file(file);
   const std::uint32_t options = option_bits(opts);
   if (std::error_code ec; std::filesystem::is_regular_file(cache_file, ec)) {
@@ -170,6 +166,21 @@ RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& f
     report.note += (report.note.empty() ? "" : "; ") + std::string("cache file not written: ") + e.what();
   }
   return project(roads, frame, opts.region);
+}
+
+}  // namespace
+
+RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts,
+                          const std::filesystem::path& cache_file, MapCacheReport& report) {
+  report = {};
+  if (is_opendrive_file(file)) {
+    report.note = "OpenDRIVE maps are not cached";
+    return read_map(file, frame, opts);
+  }
+  if (!std::filesystem::is_regular_file(file)) return read_map(file, frame, opts);  // its error
+  RoadGraph g = read_osm_cached(file, frame, opts, cache_file, report);
+  release_freed_memory();  // the whole file's roads, read or loaded, are gone
+  return g;
 }
 
 }  // namespace dgkit::rasterize

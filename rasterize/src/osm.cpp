@@ -173,21 +173,18 @@ OsmRoads read_osm_roads(const std::filesystem::path& path, const MapOptions& opt
     reader.close();
     roads.finish();
   });
-#if defined(__GLIBC__)
-  malloc_trim(0);  // the location index and libosmium's buffers (see read_osm)
-#endif
   return g;
+}
+
+void release_freed_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
 }
 
 RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame, const MapOptions& opts) {
   RoadGraph g = project(read_osm_roads(path, opts), frame, opts.region);
-#if defined(__GLIBC__)
-  // The location index of every node in the file (16 bytes a node), libosmium's buffers and
-  // the ways outside the region are freed now, but glibc keeps the pages: give them back, so a
-  // process reading a country for a few crops holds what the crops need, not what the file
-  // held (bench_raster figure 5).
-  malloc_trim(0);
-#endif
+  release_freed_memory();
   return g;
 }
 

@@ -23,4 +23,10 @@ OsmRoads read_osm_roads(const std::filesystem::path& file, const MapOptions& opt
 // only the ways that reach it (MapOptions::region), their nodes in the same relative order.
 RoadGraph project(const OsmRoads& roads, const LocalFrame& frame, const std::optional<MapRegion>& region = {});
 
+// Gives the pages of freed memory back to the system (glibc keeps them otherwise). Called once a
+// reader's whole-file temporaries are gone: the location index of every node (16 bytes a node),
+// libosmium's buffers and the ways outside the region, so a process reading a country for a few
+// crops holds what the crops need, not what the file held (bench_raster figure 5).
+void release_freed_memory();
+
 }  // namespace dgkit::rasterize

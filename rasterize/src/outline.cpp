@@ -49,4 +49,9 @@ std::vector<OutlineEdge> triangle_outline(const std::vector<Triangle>& triangles
   return out;
 }
 
+std::size_t kerb_edges(const std::vector<OutlineEdge>& outline) {
+  return static_cast<std::size_t>(
+      std::count_if(outline.begin(), outline.end(), [](const OutlineEdge& e) { return e.kerb; }));
+}
+
 }  // namespace dgkit::rasterize

@@ -121,10 +121,7 @@ Scene::~Scene() = default;
 
 SceneStats Scene::stats() const {
   if (tiles_) return tiles_->stats();
-  const auto& outline = impl_->surface.outline;
-  return {1, 1, impl_->surface.triangles.size(),
-          static_cast<std::size_t>(
-              std::count_if(outline.begin(), outline.end(), [](const OutlineEdge& e) { return e.kerb; }))};
+  return {1, 1, impl_->surface.triangles.size(), kerb_edges(impl_->surface.outline)};
 }
 
 void Scene::query(Vec2 center, double radius, Candidates& out) const { query(center, radius, center, radius, out); }

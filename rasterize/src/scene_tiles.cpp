@@ -151,8 +151,7 @@ void Scene::Tiles::build(Tile& t) const {
   }
   built_.fetch_add(1);
   triangles_.fetch_add(t.surface.triangles.size());
-  edges_.fetch_add(static_cast<std::size_t>(
-      std::count_if(t.surface.outline.begin(), t.surface.outline.end(), [](const OutlineEdge& e) { return e.kerb; })));
+  edges_.fetch_add(kerb_edges(t.surface.outline));
 }
 
 void Scene::Tiles::query(Vec2 c, double radius, Vec2 tc, double tr, Candidates& out) const {

@@ -58,6 +58,8 @@ void for_each_buffer_polygon(const std::vector<Vec2>& line, double half_width, c
 // has them in the other direction, and a crop drawing both tiles cancels them. Every edge
 // returned is a kerb; build_surface_in marks the tile's own.
 std::vector<OutlineEdge> triangle_outline(const std::vector<Triangle>& triangles);
+// The kerb edges of an outline (those the edge layer draws): SceneStats::edges.
+std::size_t kerb_edges(const std::vector<OutlineEdge>& outline);
 
 RoadSurface build_road_surface(const RoadGraph& g, const SurfaceOptions& opts = {});
 
