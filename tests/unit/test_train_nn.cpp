@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "dgkit/train/nn.hpp"
+#include "dgkit/train/options.hpp"
 
 using namespace dgkit::train;
 using torch::Tensor;
@@ -245,6 +246,31 @@ TEST(TrainNn, PaperEncoderIsTheAuthorsNetwork) {
   a.index_put_({0, torch::indexing::Slice(), torch::indexing::Slice(80, 120), torch::indexing::Slice(40, 80)}, 1.0);
   b.index_put_({0, torch::indexing::Slice(), torch::indexing::Slice(80, 120), torch::indexing::Slice(320, 360)}, 1.0);
   EXPECT_GT((enc->features(a) - enc->features(b)).abs().max().item<double>(), 1e-3);
+}
+
+// The cpu preset's encoder normalises each sample by itself (group norm): a sample's output is the
+// same in training mode, inside a batch, as in eval mode alone. A frozen decoder turns any shift
+// of the encoder's output into a different trajectory (docs/experiment.md, 2026-12-22 evening);
+// with batch norm the two modes differ.
+TEST(TrainNn, CpuPresetEncoderIsTheSameInTrainingAndEvalMode) {
+  const auto gap = [](const std::string& norm) {
+    TrainOptions o = preset("cpu");
+    o.method = "ours";
+    o.norm = norm;
+    torch::manual_seed(3);
+    nn::Encoder enc(nn::encoder_config(o));
+    const auto c = enc->cfg;
+    const auto img = torch::rand({4, c.in_channels, c.in_height, c.in_width});
+    const auto kin = torch::rand({4, c.kinematic_inputs});
+    enc->train();
+    const auto in_batch = enc->forward(img, kin).narrow(0, 0, 1);
+    enc->eval();
+    const auto alone = enc->forward(img.narrow(0, 0, 1), kin.narrow(0, 0, 1));
+    return (in_batch - alone).abs().max().item<double>();
+  };
+  EXPECT_EQ(preset("cpu").norm, "group");
+  EXPECT_LT(gap("group"), 1e-5);
+  EXPECT_GT(gap("batch"), 1e-3);
 }
 
 // Every Linear and Conv2d: Kaiming uniform (a = 0, fan in: bound √(6 / fan_in)), bias 0.01.

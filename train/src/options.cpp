@@ -158,6 +158,10 @@ TrainOptions cpu_preset() {
   // The authors' turn balancing: E2E NT 0.852 m (sd 0.011) over 3 seeds on the validation runs,
   // against 0.905 (sd 0.085) without it (docs/experiment.md, 2026-12-22).
   o.turn_balance = true;
+  // Group norm, not the paper's batch norm: the same in training and in eval mode. Over seeds 1-3
+  // on the validation runs Ours 0.862 m against 0.892 and E2E NT 0.850 against 0.877, every
+  // seed of both lower (docs/experiment.md, 2026-12-22, evening).
+  o.norm = "group";
   o.mirror = 0.5;
   o.steps = 3000;
   o.gan_steps = 2000;
