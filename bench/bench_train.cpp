@@ -34,7 +34,10 @@ struct Cfg {
 
 std::string joined(const std::vector<int>& v) {
   std::string s;
-  for (int x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+  for (int x : v) {
+    if (!s.empty()) s += ',';
+    s += std::to_string(x);
+  }
   return s;
 }
 
@@ -65,9 +68,11 @@ struct Model {
     p.insert(p.end(), d.begin(), d.end());
     opt = std::make_unique<torch::optim::Adam>(p, torch::optim::AdamOptions(3e-4));
   }
-  void step(const Tensor& img, const Tensor& v, const Tensor& t, const Tensor& y, const Tensor& head, bool nirm) {
+  // kin: the encoder's kinematic inputs ([B] speeds, or [B, N] with the speed first).
+  void step(const Tensor& img, const Tensor& kin, const Tensor& t, const Tensor& y, const Tensor& head, bool nirm) {
     const auto mask = torch::ones_like(head);
-    const auto r = nn::risk(dec->forward(t, enc->forward(img, v), v), y, head, mask, 5.0, 25.0);
+    const auto v = kin.dim() == 1 ? kin : kin.select(1, 0);
+    const auto r = nn::risk(dec->forward(t, enc->forward(img, kin), v), y, head, mask, 5.0, 25.0);
     auto loss = r;
     if (nirm) loss = r + nn::grad_norm_penalty(r, dec->parameters(), /*per_tensor_mean=*/true);
     opt->zero_grad();
@@ -75,6 +80,34 @@ struct Model {
     opt->step();
   }
 };
+
+// Runs bench/train_baseline.py on the same network, batch and steps and prints its step times
+// and the ratio python/C++. channels_last: the twin's trunk in NHWC as well (as dgtrain's with
+// batch norm or none); otherwise the plain NCHW network a PyTorch user writes.
+void python_twin(const TrainOptions& o, int kin_inputs, const Cfg& c, bool channels_last, const double cpp[2]) {
+  const std::string cmd = "/usr/bin/python3 " DGKIT_BENCH_DIR "/train_baseline.py --batch " + std::to_string(o.batch) +
+                          " --height " + std::to_string(o.image_height) + " --width " + std::to_string(o.image_width) +
+                          " --channels " + joined(o.encoder_channels) + " --kernels " + joined(o.encoder_kernels) +
+                          " --strides " + joined(o.encoder_strides) + " --fc " + std::to_string(o.encoder_fc) +
+                          " --decoder-width " + std::to_string(o.decoder_width) + " --kinematic-inputs " +
+                          std::to_string(kin_inputs) + " --norm " + o.norm + (channels_last ? " --channels-last" : "") +
+                          " --steps " + std::to_string(c.steps) + " --threads " + std::to_string(c.threads);
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = p ? pclose(p) : -1;
+  if (rc != 0 || out.empty()) {
+    std::printf("python: baseline failed (rc %d); is python3-torch installed?\n", rc);
+    return;
+  }
+  const auto j = nlohmann::json::parse(out);
+  const double pr = j["risk_ms"], pn = j["nirm_ms"], prss = j["peak_rss_mb"];
+  const char* label = channels_last ? "Python step, channels-last trunk" : "Python step";
+  std::printf("%s: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", label, pr, pn, prss);
+  std::printf("ratio python/C++%s: risk %.2f, risk+NIRM %.2f (>= 1.0: C++ as fast or faster)\n",
+              channels_last ? " (both channels-last)" : "", pr / cpp[0], pn / cpp[1]);
+}
 
 }  // namespace
 
@@ -103,7 +136,9 @@ int main(int argc, char** argv) {
   const int batch = o.batch;
   Model m(o);
   const auto img = torch::rand({batch, 6, o.image_height, o.image_width});
-  const auto v = torch::rand({batch}) * 10;
+  const int kin_inputs = m.enc->cfg.kinematic_inputs;  // 1 + 2 P with the cpu preset's history
+  const auto kin = kin_inputs == 1 ? torch::rand({batch}) * 10 : torch::rand({batch, kin_inputs}) * 10;
+  const auto v = kin_inputs == 1 ? kin : kin.select(1, 0);
   const auto t = torch::linspace(3.0 / 16, 3.0, 16).unsqueeze(0).expand({batch, 16});
   const auto y = torch::randn({batch, 16, 2}) * 5;
   const auto head = torch::randn({batch, 16}) * 0.1;
@@ -112,7 +147,7 @@ int main(int argc, char** argv) {
     std::vector<double> times;
     for (int i = 0; i <= c.steps; ++i) {
       const double t0 = now();
-      m.step(img, v, t, y, head, mode == 1);
+      m.step(img, kin, t, y, head, mode == 1);
       if (i > 0) times.push_back(now() - t0);
     }
     cpp[mode] = 1e3 * median(times);
@@ -121,34 +156,16 @@ int main(int argc, char** argv) {
   std::size_t params = 0;
   for (const auto& p : m.enc->parameters()) params += p.numel();
   std::printf(
-      "model (preset %s): batch %d of 6x%dx%d, encoder %s k %s s %s -> %lld features, fc %d (%zu parameters), "
-      "decoder %d, Adam, %d threads\n",
+      "model (preset %s): batch %d of 6x%dx%d, encoder %s k %s s %s (%s norm) -> %lld features + %d kinematic "
+      "inputs, fc %d (%zu parameters), decoder %d, Adam, %d threads\n",
       o.preset.c_str(), batch, o.image_height, o.image_width, joined(o.encoder_channels).c_str(),
-      joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(),
-      static_cast<long long>(m.enc->feature_dim()), o.encoder_fc, params, o.decoder_width, c.threads);
+      joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(), o.norm.c_str(),
+      static_cast<long long>(m.enc->feature_dim()), kin_inputs, o.encoder_fc, params, o.decoder_width, c.threads);
   std::printf("C++    step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", cpp[0], cpp[1], cpp_rss);
   if (c.python) {
-    const std::string cmd = "/usr/bin/python3 " DGKIT_BENCH_DIR "/train_baseline.py --batch " + std::to_string(batch) +
-                            " --height " + std::to_string(o.image_height) + " --width " +
-                            std::to_string(o.image_width) + " --channels " + joined(o.encoder_channels) +
-                            " --kernels " + joined(o.encoder_kernels) + " --strides " + joined(o.encoder_strides) +
-                            " --fc " + std::to_string(o.encoder_fc) + " --decoder-width " +
-                            std::to_string(o.decoder_width) + " --steps " + std::to_string(c.steps) + " --threads " +
-                            std::to_string(c.threads);
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[512];
-    while (p && fgets(buf, sizeof buf, p)) out += buf;
-    const int rc = p ? pclose(p) : -1;
-    if (rc != 0 || out.empty()) {
-      std::printf("python: baseline failed (rc %d); is python3-torch installed?\n", rc);
-    } else {
-      const auto j = nlohmann::json::parse(out);
-      const double pr = j["risk_ms"], pn = j["nirm_ms"], prss = j["peak_rss_mb"];
-      std::printf("Python step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", pr, pn, prss);
-      std::printf("ratio python/C++: risk %.2f, risk+NIRM %.2f (>= 1.0: C++ as fast or faster)\n", pr / cpp[0],
-                  pn / cpp[1]);
-    }
+    python_twin(o, kin_inputs, c, false, cpp);
+    // The same layout as the C++ trunk: what the layout alone is worth, in either language.
+    if (m.enc->cfg.channels_last) python_twin(o, kin_inputs, c, true, cpp);
   }
   // Stage 2: inferring the latents of one batch (50 Adam steps with the NIRM term), which the
   // paper's code repeats every batch, against a cache look-up.

@@ -24,10 +24,12 @@ import torch  # noqa: E402
 
 
 class Encoder(torch.nn.Module):
-    """The authors' EncoderWithV: conv k/s (padding k//2) -> BN -> LeakyReLU -> max-pool per
-    block, the last block conv -> LeakyReLU; flatten; speed; Linear -> LeakyReLU -> Linear."""
+    """The authors' EncoderWithV: conv k/s (padding k//2) -> norm -> LeakyReLU -> max-pool per
+    block, the last block conv -> LeakyReLU; flatten; the kinematic inputs (the speed, or the
+    speed and the recent history); Linear -> LeakyReLU -> Linear. norm: batch (the authors'),
+    group (8 groups where the channels divide, else 1: dgtrain's rule) or none."""
 
-    def __init__(self, channels, kernels, strides, height, width, fc, out):
+    def __init__(self, channels, kernels, strides, height, width, fc, out, kin_inputs=1, norm="batch"):
         super().__init__()
         layers, c_in, h, w = [], 6, height, width
         for i, (c, k, s) in enumerate(zip(channels, kernels, strides)):
@@ -35,18 +37,22 @@ class Encoder(torch.nn.Module):
             layers.append(torch.nn.Conv2d(c_in, c, k, stride=s, padding=k // 2))
             h, w = (h + 2 * (k // 2) - k) // s + 1, (w + 2 * (k // 2) - k) // s + 1
             if not last:
-                layers += [torch.nn.BatchNorm2d(c), torch.nn.LeakyReLU(0.01), torch.nn.MaxPool2d(2)]
+                if norm == "batch":
+                    layers.append(torch.nn.BatchNorm2d(c))
+                elif norm == "group":
+                    layers.append(torch.nn.GroupNorm(8 if c % 8 == 0 else 1, c))
+                layers += [torch.nn.LeakyReLU(0.01), torch.nn.MaxPool2d(2)]
                 h, w = h // 2, w // 2
             else:
                 layers.append(torch.nn.LeakyReLU(0.01))
             c_in = c
         self.trunk = torch.nn.Sequential(*layers)
-        self.fc1 = torch.nn.Linear(c_in * h * w + 1, fc)
+        self.fc1 = torch.nn.Linear(c_in * h * w + kin_inputs, fc)
         self.fc2 = torch.nn.Linear(fc, out)
 
-    def forward(self, img, v):
+    def forward(self, img, kin):
         f = self.trunk(img).flatten(1)
-        h = torch.cat([f, (v / 10.0).unsqueeze(1)], 1)
+        h = torch.cat([f, (kin if kin.dim() == 2 else kin.unsqueeze(1)) / 10.0], 1)
         return self.fc2(torch.nn.functional.leaky_relu(self.fc1(h), 0.01))
 
 
@@ -88,17 +94,25 @@ def main():
     ap.add_argument("--strides", default="3,4,2,2")
     ap.add_argument("--fc", type=int, default=256)
     ap.add_argument("--decoder-width", type=int, default=512)
+    ap.add_argument("--kinematic-inputs", type=int, default=1)
+    ap.add_argument("--norm", choices=("batch", "group", "none"), default="batch")
+    ap.add_argument("--channels-last", action="store_true", help="the trunk in NHWC (as dgtrain's with batch norm)")
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--threads", type=int, default=2)
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     torch.manual_seed(0)
     ints = lambda text: [int(c) for c in text.split(",")]  # noqa: E731
-    enc = Encoder(ints(a.channels), ints(a.kernels), ints(a.strides), a.height, a.width, a.fc, 64)
+    enc = Encoder(ints(a.channels), ints(a.kernels), ints(a.strides), a.height, a.width, a.fc, 64,
+                  a.kinematic_inputs, a.norm)
     dec = Decoder(64, a.decoder_width)
     opt = torch.optim.Adam(list(enc.parameters()) + list(dec.parameters()), lr=3e-4)
     img = torch.rand(a.batch, 6, a.height, a.width)
-    v = torch.rand(a.batch) * 10
+    if a.channels_last:
+        enc = enc.to(memory_format=torch.channels_last)
+        img = img.contiguous(memory_format=torch.channels_last)
+    kin = torch.rand(a.batch) * 10 if a.kinematic_inputs == 1 else torch.rand(a.batch, a.kinematic_inputs) * 10
+    v = kin if kin.dim() == 1 else kin[:, 0]
     t = torch.linspace(3.0 / 16, 3.0, 16).unsqueeze(0).expand(a.batch, 16)
     y = torch.randn(a.batch, 16, 2) * 5
     head = torch.randn(a.batch, 16) * 0.1
@@ -108,7 +122,7 @@ def main():
         times = []
         for i in range(a.steps + 1):
             t0 = time.perf_counter()
-            r = risk(dec(t, enc(img, v), v), y, head)
+            r = risk(dec(t, enc(img, kin), v), y, head)
             loss = r
             if mode == "nirm":
                 g = torch.autograd.grad(r, dparams, create_graph=True)

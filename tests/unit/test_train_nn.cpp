@@ -45,6 +45,19 @@ struct Toy {
   Tensor risk() { return nn::risk(dec->forward(t, enc->forward(img, v), v), y, head, mask, 5.0, 25.0); }
 };
 
+// Element j of t in logical (row-major) order, as a view: works for any layout (the encoder's
+// convolution weights are channels-last).
+Tensor element(const Tensor& t, std::int64_t j) {
+  Tensor e = t;
+  std::vector<std::int64_t> idx(std::size_t(t.dim()));
+  for (std::int64_t d = t.dim() - 1; d >= 0; --d) {
+    idx[std::size_t(d)] = j % t.size(d);
+    j /= t.size(d);
+  }
+  for (std::int64_t d = 0; d < t.dim(); ++d) e = e.select(0, idx[std::size_t(d)]);
+  return e;
+}
+
 // Checks d f / d p (autograd) against central differences for a few elements of each tensor.
 void expect_grad_matches_fd(const std::function<Tensor()>& f, const std::vector<Tensor>& params) {
   for (const auto& p : params) p.mutable_grad() = Tensor();
@@ -52,27 +65,28 @@ void expect_grad_matches_fd(const std::function<Tensor()>& f, const std::vector<
   const auto grads = torch::autograd::grad({val}, params, {}, false, false, true);
   int checked = 0;
   for (std::size_t i = 0; i < params.size(); ++i) {
-    auto flat = params[i].detach().view(-1);
-    for (std::int64_t j = 0; j < flat.numel(); j += std::max<std::int64_t>(1, flat.numel() / 3)) {
+    const auto p = params[i].detach();
+    for (std::int64_t j = 0; j < p.numel(); j += std::max<std::int64_t>(1, p.numel() / 3)) {
       const double h = 1e-6;
-      const double orig = flat[j].item<double>();
+      auto x = element(p, j);
+      const double orig = x.item<double>();
       double fp, fm;
       {
         torch::NoGradGuard ng;
-        flat[j] = orig + h;
+        x.fill_(orig + h);
       }
       fp = f().item<double>();
       {
         torch::NoGradGuard ng;
-        flat[j] = orig - h;
+        x.fill_(orig - h);
       }
       fm = f().item<double>();
       {
         torch::NoGradGuard ng;
-        flat[j] = orig;
+        x.fill_(orig);
       }
       const double fd = (fp - fm) / (2 * h);
-      const double ad = grads[i].defined() ? grads[i].view(-1)[j].item<double>() : 0.0;
+      const double ad = grads[i].defined() ? element(grads[i], j).item<double>() : 0.0;
       EXPECT_NEAR(ad, fd, 1e-5 * std::max(1.0, std::abs(fd))) << "param " << i << " element " << j;
       ++checked;
     }
@@ -271,6 +285,30 @@ TEST(TrainNn, CpuPresetEncoderIsTheSameInTrainingAndEvalMode) {
   EXPECT_EQ(preset("cpu").norm, "group");
   EXPECT_LT(gap("group"), 1e-5);
   EXPECT_GT(gap("batch"), 1e-3);
+}
+
+// The channels-last trunk (batch norm or none) is a layout, not a different network: from one
+// seed the same weights, the same output and the same gradients as the contiguous one.
+TEST(TrainNn, ChannelsLastTrunkIsTheSameNetwork) {
+  const auto run = [](bool channels_last) {
+    auto c = tiny_encoder("batch");
+    c.channels_last = channels_last;
+    torch::manual_seed(5);
+    nn::Encoder enc(c);
+    torch::manual_seed(6);
+    const auto img = torch::rand({3, 6, c.in_height, c.in_width});
+    const auto out = enc->forward(img, torch::tensor({1.0f, 4.0f, 9.0f}));
+    out.pow(2).sum().backward();
+    return std::make_pair(out.detach(), enc->convs[0]->weight.grad().contiguous());
+  };
+  const auto [a, ga] = run(false);
+  const auto [b, gb] = run(true);
+  EXPECT_LT((a - b).abs().max().item<double>(), 1e-5);
+  EXPECT_LT((ga - gb).abs().max().item<double>(), 1e-4 * (1.0 + ga.abs().max().item<double>()));
+  TrainOptions o = preset("paper");
+  EXPECT_TRUE(nn::encoder_config(o).channels_last);
+  o.norm = "group";
+  EXPECT_FALSE(nn::encoder_config(o).channels_last);
 }
 
 // Every Linear and Conv2d: Kaiming uniform (a = 0, fan in: bound √(6 / fan_in)), bias 0.01.

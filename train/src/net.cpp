@@ -21,6 +21,7 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   // points head: the 2K points directly; diva: q(z_y | x) as (mean, log variance).
   ec.out = m.points_head ? 2 * o.future_points : m.diva ? 2 * o.latent_dim : o.latent_dim;
   ec.norm = o.norm;
+  ec.channels_last = o.norm != "group";  // measured: faster with batch norm or none, slower with group norm
   ec.speed_scale_mps = o.speed_scale_mps;
   ec.kinematic_inputs = o.kinematics == "speed+accel" ? 2 : o.kinematics == "history" ? 1 + 2 * o.history_points : 1;
   ec.history_points = o.kinematics == "history" ? o.history_points : 0;

@@ -133,6 +133,10 @@ EncoderImpl::EncoderImpl(EncoderConfig c) : cfg(std::move(c)) {
   fc1 = register_module("fc1", torch::nn::Linear(feature_dim_ + cfg.kinematic_inputs, cfg.fc));
   fc2 = register_module("fc2", torch::nn::Linear(cfg.fc, cfg.out));
   init_weights(*this);
+  if (cfg.channels_last) {  // after the initialisation: the same weights as the contiguous layout
+    torch::NoGradGuard ng;
+    for (auto& conv : convs) conv->weight.set_data(conv->weight.contiguous(torch::MemoryFormat::ChannelsLast));
+  }
 }
 
 torch::Tensor EncoderImpl::features(const torch::Tensor& image) {
@@ -140,7 +144,7 @@ torch::Tensor EncoderImpl::features(const torch::Tensor& image) {
                   image.size(3) == cfg.in_width,
               "encoder: expected [B,", cfg.in_channels, ",", cfg.in_height, ",", cfg.in_width, "], got ",
               image.sizes());
-  auto h = image;
+  auto h = cfg.channels_last ? image.contiguous(torch::MemoryFormat::ChannelsLast) : image;
   for (std::size_t i = 0; i < convs.size(); ++i) {
     h = convs[i]->forward(h);
     const bool last = i + 1 == convs.size();

@@ -64,7 +64,11 @@ struct EncoderConfig {
   std::vector<int> strides{2, 2, 1, 1};  // one per block (missing entries: 1)
   int fc = 64;
   int out = 64;
-  std::string norm = "batch";    // batch, group, none
+  std::string norm = "batch";  // batch, group, none
+  // The trunk in the channels-last (NHWC) layout: oneDNN's convolutions run about 1.7× faster
+  // in it here (the paper's network, 2 threads), but 1.13's GroupNorm has no fast NHWC path,
+  // so encoder_config turns it off with group norm. The values are the same either way.
+  bool channels_last = true;
   std::string pool = "flatten";  // the last map: flatten (the authors') or mean (global average)
   double speed_scale_mps = 10.0;
   // The head's kinematic inputs: 1 = the speed (the paper's), 2 = the speed and the recent
