@@ -13,6 +13,7 @@ if(DGKIT_BUILD_TRAIN)
   add_executable(bench_train bench_train.cpp)
   target_link_libraries(bench_train PRIVATE dgkit::train nlohmann_json::nlohmann_json dgkit_warnings)
   target_compile_definitions(bench_train PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_include_directories(bench_train PRIVATE ${PROJECT_SOURCE_DIR}/train/src)  # detail::to_tensors
 endif()
 
 if(DGKIT_BUILD_RASTERIZE)

@@ -18,6 +18,7 @@
 #include "dgkit/train/loader.hpp"
 #include "dgkit/train/nn.hpp"
 #include "dgkit/train/train.hpp"
+#include "net.hpp"  // detail::to_tensors: a batch as the trainer feeds it
 
 using namespace dgkit;
 using namespace dgkit::train;
@@ -68,10 +69,10 @@ struct Model {
     p.insert(p.end(), d.begin(), d.end());
     opt = std::make_unique<torch::optim::Adam>(p, torch::optim::AdamOptions(3e-4));
   }
-  // kin: the encoder's kinematic inputs ([B] speeds, or [B, N] with the speed first).
-  void step(const Tensor& img, const Tensor& kin, const Tensor& t, const Tensor& y, const Tensor& head, bool nirm) {
+  // kin: the encoder's kinematic inputs ([B] speeds, or [B, N] with the speed first); v the speeds.
+  void step(const Tensor& img, const Tensor& kin, const Tensor& v, const Tensor& t, const Tensor& y, const Tensor& head,
+            bool nirm) {
     const auto mask = torch::ones_like(head);
-    const auto v = kin.dim() == 1 ? kin : kin.select(1, 0);
     const auto r = nn::risk(dec->forward(t, enc->forward(img, kin), v), y, head, mask, 5.0, 25.0);
     auto loss = r;
     if (nirm) loss = r + nn::grad_norm_penalty(r, dec->parameters(), /*per_tensor_mean=*/true);
@@ -84,7 +85,9 @@ struct Model {
 // Runs bench/train_baseline.py on the same network, batch and steps and prints its step times
 // and the ratio python/C++. channels_last: the twin's trunk in NHWC as well (as dgtrain's with
 // batch norm or none); otherwise the plain NCHW network a PyTorch user writes.
-void python_twin(const TrainOptions& o, int kin_inputs, const Cfg& c, bool channels_last, const double cpp[2]) {
+void python_twin(const Cfg& c, bool channels_last, const double cpp[2]) {
+  const TrainOptions& o = c.o;
+  const int kin_inputs = nn::encoder_config(o).kinematic_inputs;
   const std::string cmd = "/usr/bin/python3 " DGKIT_BENCH_DIR "/train_baseline.py --batch " + std::to_string(o.batch) +
                           " --height " + std::to_string(o.image_height) + " --width " + std::to_string(o.image_width) +
                           " --channels " + joined(o.encoder_channels) + " --kernels " + joined(o.encoder_kernels) +
@@ -147,7 +150,7 @@ int main(int argc, char** argv) {
     std::vector<double> times;
     for (int i = 0; i <= c.steps; ++i) {
       const double t0 = now();
-      m.step(img, kin, t, y, head, mode == 1);
+      m.step(img, kin, v, t, y, head, mode == 1);
       if (i > 0) times.push_back(now() - t0);
     }
     cpp[mode] = 1e3 * median(times);
@@ -163,9 +166,9 @@ int main(int argc, char** argv) {
       static_cast<long long>(m.enc->feature_dim()), kin_inputs, o.encoder_fc, params, o.decoder_width, c.threads);
   std::printf("C++    step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", cpp[0], cpp[1], cpp_rss);
   if (c.python) {
-    python_twin(o, kin_inputs, c, false, cpp);
+    python_twin(c, false, cpp);
     // The same layout as the C++ trunk: what the layout alone is worth, in either language.
-    if (m.enc->cfg.channels_last) python_twin(o, kin_inputs, c, true, cpp);
+    if (m.enc->cfg.channels_last) python_twin(c, true, cpp);
   }
   // Stage 2: inferring the latents of one batch (50 Adam steps with the NIRM term), which the
   // paper's code repeats every batch, against a cache look-up.
@@ -194,10 +197,8 @@ int main(int argc, char** argv) {
     ReadOptions ro;
     ro.verify_checksums = false;
     auto ds = std::make_shared<Dataset>(read_dataset(c.dataset, ro));
-    SourceOptions so;
-    so.width = o.image_width;
-    so.height = o.image_height;
-    so.cache_images = false;  // worst case: decode every batch
+    SourceOptions so = source_options_of(o);  // what dgtrain loads: inputs, future, kinematic history
+    so.cache_images = false;                  // worst case: decode every batch
     auto src = std::make_shared<DataSource>(ds, so);
     LoaderOptions lo;
     lo.batch = batch;
@@ -210,12 +211,8 @@ int main(int argc, char** argv) {
     for (int i = 0; i < c.steps; ++i) {
       const double t0 = now();
       Batch b = loader.next();
-      const auto bi = torch::from_blob(b.images.data(), {b.n, 6, b.height, b.width});
-      const auto bv = torch::from_blob(b.speed.data(), {b.n});
-      const auto by = torch::from_blob(b.future.data(), {b.n, b.k, 2});
-      const auto bh = torch::from_blob(b.heading.data(), {b.n, b.k});
-      const auto bt = t.slice(0, 0, b.n);
-      m.step(bi, bv, bt, by, bh, false);
+      const auto bt = train::detail::to_tensors(b, src->times(), torch::kCPU, o);  // the trainer's tensors
+      m.step(bt.img, bt.kin, bt.v, bt.t, bt.y, bt.head, false);
       step_s += now() - t0;
     }
     const double wait = loader.wait_seconds() - w_start - w0;

@@ -113,9 +113,11 @@ dgkit_cli_test(NAME train.usage.unknown_routemaps_set
   EXIT 2 STDERR_MATCH "^dgtrain: error: --routemaps = 'nosuch': no such set in [^\n]*routemaps \\(found: none\\)\n$")
 
 # bench_train runs the network of each preset against its Python twin (the cpu preset's encoder
-# takes the speed history and group norm; the twin is given both).
+# takes the speed history and group norm; the twin is given both), and on a dataset's batches
+# as the trainer builds them.
 if(DGKIT_BUILD_BENCH)
   dgkit_cli_test(NAME train.bench_cpu_preset_against_its_twin
-    COMMAND sh -c "@BIN@/../bench/bench_train --preset cpu --steps 1 --threads 1"
-    STDOUT_MATCH "model \\(preset cpu\\): batch 48 of 6x32x64, .*\\(group norm\\) -> [0-9]+ features \\+ 17 kinematic inputs.*\nC\\+\\+    step: risk [0-9.]+ ms.*\nPython step: risk [0-9.]+ ms.*\nratio python/C\\+\\+: risk [0-9.]+")
+    SETUP "${MAKE_TDS}"
+    COMMAND sh -c "@BIN@/../bench/bench_train --preset cpu --steps 1 --threads 1 --dataset ds"
+    STDOUT_MATCH "model \\(preset cpu\\): batch 48 of 6x32x64, .*\\(group norm\\) -> [0-9]+ features \\+ 17 kinematic inputs.*\nC\\+\\+    step: risk [0-9.]+ ms.*\nPython step: risk [0-9.]+ ms.*\nratio python/C\\+\\+: risk [0-9.]+.*\nloader \\(decode every batch, 2 threads\\): wait [0-9.]+ ms of [0-9.]+ ms per step")
 endif()
