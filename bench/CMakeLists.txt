@@ -6,7 +6,7 @@ target_link_libraries(bench_convert PRIVATE dgkit::convert benchmark::benchmark
 target_compile_definitions(bench_convert PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 
 add_executable(bench_eval bench_eval.cpp)
-target_link_libraries(bench_eval PRIVATE dgkit::metrics nlohmann_json::nlohmann_json dgkit_warnings)
+target_link_libraries(bench_eval PRIVATE dgkit::metrics nlohmann_json::nlohmann_json TBB::tbb dgkit_warnings)
 target_compile_definitions(bench_eval PRIVATE DGKIT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 if(DGKIT_BUILD_TRAIN)

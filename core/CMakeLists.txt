@@ -9,6 +9,8 @@ add_library(dgkit_core
   src/error.cpp
   src/fs.cpp
   src/future.cpp
+  src/future_sampler.cpp
+  src/future_regular.cpp
   src/geodesy.cpp
   src/pose_set.cpp
   src/pose_columns.cpp

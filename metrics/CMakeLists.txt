@@ -4,6 +4,7 @@ add_library(dgkit_metrics
   src/ade.cpp
   src/ade_json.cpp
   src/ade_report.cpp
+  src/ade_frame.cpp
   src/ade_score.cpp
   src/baselines.cpp
   src/bootstrap.cpp

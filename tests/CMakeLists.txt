@@ -20,6 +20,7 @@ add_executable(dgkit_tests
   unit/test_metrics_render.cpp
   unit/test_bootstrap.cpp
   unit/test_metrics_intervals.cpp
+  unit/test_metrics_reference.cpp
   unit/test_figures_stages.cpp
   unit/test_report.cpp
   unit/test_robotcar.cpp

@@ -7,6 +7,7 @@
 
 #include "dgkit/core/pose.hpp"
 #include "dgkit/core/text.hpp"
+#include "future_impl.hpp"
 
 namespace dgkit {
 
@@ -24,85 +25,13 @@ std::vector<double> query_times(const FutureOptions& opts) {
   return t;
 }
 
-namespace {
-
-// The one implementation behind future_of and FutureSampler; quat(j) gives frame j's orientation.
-template <typename QuatOf>
-void sample_future(const Sequence& seq, std::size_t i, const std::vector<double>& times, double max_gap_s,
-                   QuatOf&& quat, std::vector<FuturePoint>& out) {
-  const auto& fr = seq.frames;
-  const Frame& cur = fr.at(i);
-  const double yaw0 = cur.yaw;
-  const double c = std::cos(yaw0), s = std::sin(yaw0);
-  const auto max_gap_ns = static_cast<std::int64_t>(std::llround(max_gap_s * 1e9));
-  out.clear();
-  out.reserve(times.size());
-  std::size_t j = i;  // bracket start, advanced monotonically for sorted query times
-  for (double t : times) {
-    FuturePoint fp;
-    fp.t = t;
-    const std::int64_t target =
-        cur.t_ns + static_cast<std::int64_t>(t >= 0 ? t * 1e9 + 0.5 : t * 1e9 - 0.5);  // rounded
-    if (target < cur.t_ns) {
-      out.push_back(fp);
-      continue;
-    }
-    if (target < fr[j].t_ns) j = i;
-    while (j + 1 < fr.size() && fr[j + 1].t_ns <= target) ++j;
-    Eigen::Vector3d p;
-    Eigen::Quaterniond q;
-    if (fr[j].t_ns == target) {
-      p = fr[j].p;
-      q = quat(j);
-    } else if (j + 1 < fr.size() && fr[j + 1].t_ns - fr[j].t_ns <= max_gap_ns) {
-      const Frame& a = fr[j];
-      const Frame& b = fr[j + 1];
-      const double w = static_cast<double>(target - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
-      p = a.p + w * (b.p - a.p);
-      q = quat(j).slerp(w, quat(j + 1));
-    } else {
-      out.push_back(fp);  // past the sequence end or inside a gap
-      continue;
-    }
-    const double dx = p.x() - cur.p.x();
-    const double dy = p.y() - cur.p.y();
-    fp.x = c * dx + s * dy;
-    fp.y = -s * dx + c * dy;
-    // Forward axis of q on the ground, rotated into the ego frame.
-    const Eigen::Vector3d fwd = q * Eigen::Vector3d::UnitX();
-    const double hx = c * fwd.x() + s * fwd.y(), hy = -s * fwd.x() + c * fwd.y();
-    const double hn = std::sqrt(hx * hx + hy * hy);
-    fp.yaw = std::atan2(hy, hx);
-    fp.cos_yaw = hn > 0 ? hx / hn : 1.0;
-    fp.sin_yaw = hn > 0 ? hy / hn : 0.0;
-    fp.valid = true;
-    out.push_back(fp);
-  }
-}
-
-}  // namespace
-
 std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i, const std::vector<double>& times,
                                    double max_gap_s) {
   std::vector<FuturePoint> out;
-  sample_future(
+  detail::sample_future(
       seq, i, times, max_gap_s,
-      [&](std::size_t j) {
-        const Frame& f = seq.frames[j];
-        return quat_from_rpy(f.roll, f.pitch, f.yaw);
-      },
-      out);
+      [&](std::size_t j, std::int64_t target) { return detail::ground_pose_of(seq.frames, j, target); }, true, out);
   return out;
-}
-
-FutureSampler::FutureSampler(const Sequence& seq, double max_gap_s) : seq_(seq), max_gap_s_(max_gap_s) {
-  q_.reserve(seq.frames.size());
-  for (const Frame& f : seq.frames) q_.push_back(quat_from_rpy(f.roll, f.pitch, f.yaw));
-}
-
-void FutureSampler::sample(std::size_t i, const std::vector<double>& times, std::vector<FuturePoint>& out) const {
-  sample_future(
-      seq_, i, times, max_gap_s_, [&](std::size_t j) { return q_[j]; }, out);
 }
 
 std::string accel_window_rule(double window_s) {

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
+#include <cstdint>
 #include <random>
 
 #include <tbb/parallel_for.h>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "ade_stages.hpp"
 #include "dgkit/core/error.hpp"
@@ -65,17 +69,23 @@ std::string EvalOptions::check() const {
 
 namespace detail {
 
+void advise_huge_pages(const void* p, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
 namespace {
 
 void zero_horizon(Accum& a, std::size_t query_times) {
   a.h_sum.assign(query_times, 0.0);
   a.h_n.assign(query_times, 0);
-}
-
-double mean_of(const std::vector<const SampleResult*>& v, double SampleResult::*field) {
-  double s = 0;
-  for (const auto* r : v) s += r->*field;
-  return s / static_cast<double>(v.size());
 }
 
 // Counts, k and the horizon curve of a group (defined with or without samples).
@@ -92,19 +102,33 @@ void set_counts(Metrics& m, const Accum& a, const std::vector<double>& qt) {
     if (a.h_n[i] > 0) m.horizon_err[i] = a.h_sum[i] / static_cast<double>(a.h_n[i]);
 }
 
+// The means over the samples, summed in sample order in one pass over them.
 void set_means(Metrics& m, const Accum& a) {
-  m.ade = mean_of(a.samples, &SampleResult::ade);
-  m.fde = mean_of(a.samples, &SampleResult::fde);
-  m.long_err = mean_of(a.samples, &SampleResult::lon);
-  m.lat_err = mean_of(a.samples, &SampleResult::lat);
-  m.dx_err = mean_of(a.samples, &SampleResult::dx);
-  m.dy_err = mean_of(a.samples, &SampleResult::dy);
-  m.minade = mean_of(a.samples, &SampleResult::minade);
-  m.minfde = mean_of(a.samples, &SampleResult::minfde);
-  m.brier_minfde = mean_of(a.samples, &SampleResult::brier);
+  double ade = 0, fde = 0, lon = 0, lat = 0, dx = 0, dy = 0, minade = 0, minfde = 0, brier = 0;
   std::int64_t misses = 0;
-  for (const auto* r : a.samples) misses += r->miss ? 1 : 0;
-  m.miss_rate = static_cast<double>(misses) / static_cast<double>(a.samples.size());
+  for (const SampleResult* r : a.samples) {
+    ade += r->ade;
+    fde += r->fde;
+    lon += r->lon;
+    lat += r->lat;
+    dx += r->dx;
+    dy += r->dy;
+    minade += r->minade;
+    minfde += r->minfde;
+    brier += r->brier;
+    misses += r->miss ? 1 : 0;
+  }
+  const auto n = static_cast<double>(a.samples.size());
+  m.ade = ade / n;
+  m.fde = fde / n;
+  m.long_err = lon / n;
+  m.lat_err = lat / n;
+  m.dx_err = dx / n;
+  m.dy_err = dy / n;
+  m.minade = minade / n;
+  m.minfde = minfde / n;
+  m.brier_minfde = brier / n;
+  m.miss_rate = static_cast<double>(misses) / n;
 }
 
 }  // namespace
@@ -137,16 +161,24 @@ void keep_scored(std::vector<SampleResult>& results, const std::vector<FrameStat
       ++m.groups[results[f].group].skipped[why];
       continue;
     }
-    results[scored++] = results[f];
+    if (scored != f) results[scored] = results[f];
+    ++scored;
   }
   results.resize(scored);
 }
 
-void add_samples(const std::vector<SampleResult>& samples, Merged& m) {
+void add_samples(const std::vector<SampleResult>& samples, Merged& m, bool groups) {
+  reserve_large(m.all.samples, m.all.samples.size() + samples.size());
   for (const auto& r : samples) {
-    Accum& g = m.groups[r.group];
     m.all.samples.push_back(&r);
     m.all.k = std::max(m.all.k, r.modes);
+  }
+  if (!groups) return;
+  std::vector<std::size_t> n(m.groups.size(), 0);
+  for (const auto& r : samples) ++n[r.group];
+  for (std::size_t g = 0; g < n.size(); ++g) reserve_large(m.groups[g].samples, m.groups[g].samples.size() + n[g]);
+  for (const auto& r : samples) {
+    Accum& g = m.groups[r.group];
     g.samples.push_back(&r);
     g.k = std::max(g.k, r.modes);
   }
@@ -210,13 +242,12 @@ using namespace detail;
 std::vector<Chunk> score_frames(const Dataset& ds, const Predictions& preds, const Placed& placed, const Groups& groups,
                                 const std::vector<double>& qt, const EvalOptions& opts,
                                 std::vector<SampleResult>& results, std::vector<FrameStatus>& status) {
+  reserve_large(results, placed.frames());
   results.assign(placed.frames(), {});
   status.assign(placed.frames(), FrameStatus::kScored);
   std::vector<Chunk> chunks = make_chunks(placed.frames(), 2048);
-  std::vector<std::unique_ptr<FutureSampler>> samplers(ds.sequences.size());
-  for (std::size_t i = 0; i < ds.sequences.size(); ++i)
-    samplers[i] = std::make_unique<FutureSampler>(ds.sequences[i], opts.future.max_gap_s);
-  const Scoring scoring{placed, groups, samplers, qt, opts};
+  const QueryMatcher match(qt, opts);
+  const Scoring scoring{ds, placed, groups, qt, match, opts};
   tbb::parallel_for(std::size_t{0}, chunks.size(),
                     [&](std::size_t ci) { score_chunk(scoring, chunks[ci], results, status); });
   for (const auto& ch : chunks)
@@ -267,7 +298,7 @@ EvalReport evaluate(const Dataset& ds, const Predictions& preds_in, const EvalOp
   Merged merged = merge_horizons(chunks, rep.group_keys.size(), qt.size());
   keep_scored(results, status, merged);
   rep.samples = std::move(results);
-  add_samples(rep.samples, merged);
+  add_samples(rep.samples, merged, opts.by != GroupBy::kNone);  // without grouping only all is reported
   finish_report(rep, merged, qt, opts);
   rep.frames_without_prediction = frames_of(ds) - static_cast<std::int64_t>(placed.frames());
   return rep;

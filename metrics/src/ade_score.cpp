@@ -1,8 +1,10 @@
-// Per-frame scoring of evaluate() (ade_stages.hpp): placing the modes, matching their points to
-// query times, the errors of each mode and of each frame.
+// The stages of evaluate() around the scoring (ade_stages.hpp): placing the modes, the groups,
+// the paper grid, the frame rates, the chunks and the message of a point off the grid.
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+
+#include <tbb/parallel_for.h>
 
 #include "ade_stages.hpp"
 #include "dgkit/core/error.hpp"
@@ -22,96 +24,61 @@ std::unordered_map<std::string, std::uint32_t> sequence_index(const Dataset& ds)
 
 bool before(const Entry& a, const Entry& b) { return a.seq != b.seq ? a.seq < b.seq : a.frame < b.frame; }
 
-// Multi-modal figures over the usable modes of a frame.
-struct ModeTotals {
-  bool best_usable = false;
-  double min_ade = INFINITY, minfde = INFINITY, minmax = INFINITY, prob_at_minfde = 0, ade_at_minfde = 0;
-  void add(const ModeErrors& e, double prob) {
-    min_ade = std::min(min_ade, e.ade);
-    if (e.fde < minfde) {
-      minfde = e.fde;
-      prob_at_minfde = prob;
-      ade_at_minfde = e.ade;
-    }
-    minmax = std::min(minmax, e.maxerr);
-  }
+// The sequence of the sample before, whose name a grouped file repeats.
+struct SequenceCache {
+  const std::string* name = nullptr;
+  std::uint32_t seq = 0;
 };
 
-// The query-time index of every point of s into qi; false with bad at the first that has none.
-bool match_points(const PredictionSample& s, const std::vector<double>& qt, const EvalOptions& o, std::vector<int>& qi,
-                  const PredictionPoint*& bad) {
-  qi.clear();
-  for (const auto& p : s.points) {
-    const int match = match_query_time(p.t, qt, o.future.horizon_s, o.t_tolerance_s, o.grid == Grid::kPaper ? 0 : 1);
-    if (match < 0) {
-      bad = &p;
-      return false;
-    }
-    qi.push_back(match);
+// Sample s placed in the dataset; DataError(preds.file, line) for a sequence not in the dataset,
+// a frame out of range or no points.
+Entry place_sample(const Dataset& ds, const std::unordered_map<std::string, std::uint32_t>& seq_of,
+                   const Predictions& preds, const PredictionSample& s, SequenceCache& cache) {
+  const auto line = [&] { return s.points.empty() ? std::int64_t{0} : s.points.front().line; };  // for errors only
+  if (!cache.name || *cache.name != s.sequence) {
+    const auto it = seq_of.find(s.sequence);
+    if (it == seq_of.end()) throw DataError(preds.file, line(), "sequence '" + s.sequence + "' is not in the dataset");
+    cache = {&s.sequence, it->second};
   }
-  return true;
-}
-
-void set_single_mode(SampleResult& r, const ModeErrors& e) {
-  r.ade = e.ade;
-  r.fde = e.fde;
-  r.lon = e.lon;
-  r.lat = e.lat;
-  r.dx = e.dx;
-  r.dy = e.dy;
-}
-
-void set_multi_mode(SampleResult& r, const ModeTotals& t, const EvalOptions& o) {
-  r.minfde = t.minfde;
-  r.minade = o.minade == MinAde::kArgoverse ? t.ade_at_minfde : t.min_ade;
-  r.brier = t.minfde + (1.0 - t.prob_at_minfde) * (1.0 - t.prob_at_minfde);
-  r.miss = (o.miss == Miss::kFde ? t.minfde : t.minmax) > o.miss_threshold_m;
-}
-
-// The most probable mode's point errors into the chunk's horizon sums of its group.
-void add_horizon(Chunk& ch, std::size_t group, std::size_t nq, const FrameScore& fs,
-                 const std::vector<FuturePoint>& gt) {
-  for (std::size_t k = 0; k < fs.best_qi.size(); ++k) {
-    const auto q = static_cast<std::size_t>(fs.best_qi[k]);
-    if (!gt[q].valid) continue;
-    const double ex = fs.best->points[k].x - gt[q].x, ey = fs.best->points[k].y - gt[q].y;
-    ch.h_sum[group * nq + q] += std::sqrt(ex * ex + ey * ey);
-    ++ch.h_n[group * nq + q];
-  }
-}
-
-std::uint32_t turn_group(const std::vector<FuturePoint>& gt, double threshold_rad) {
-  TurnClass tc = TurnClass::kUnknown;
-  kTurnClasses.parse(turn_class(gt, threshold_rad), tc);
-  return static_cast<std::uint32_t>(tc);
+  const Sequence& seq = ds.sequences[cache.seq];
+  if (s.index < 0 || s.index >= static_cast<std::int64_t>(seq.frames.size()))
+    throw DataError(preds.file, line(),
+                    "frame " + std::to_string(s.index) + " is not in sequence '" + s.sequence + "' (" +
+                        std::to_string(seq.frames.size()) + " frames)");
+  if (s.points.empty()) throw DataError(preds.file, line(), "a prediction without points");
+  return {cache.seq, s.index, &s};
 }
 
 }  // namespace
 
 Placed place_predictions(const Dataset& ds, const Predictions& preds) {
-  const auto seq_of = sequence_index(ds);  // lookups cached below: files are grouped
+  const auto seq_of = sequence_index(ds);
+  const std::size_t n = preds.samples.size();
   Placed out;
-  out.entries.reserve(preds.samples.size());
-  const std::string* last_name = nullptr;
-  std::uint32_t last_seq = 0;
-  for (const auto& s : preds.samples) {
-    const std::int64_t line = s.points.empty() ? 0 : s.points.front().line;
-    if (!last_name || *last_name != s.sequence) {
-      const auto it = seq_of.find(s.sequence);
-      if (it == seq_of.end()) throw DataError(preds.file, line, "sequence '" + s.sequence + "' is not in the dataset");
-      last_name = &s.sequence;
-      last_seq = it->second;
+  reserve_large(out.entries, n);
+  out.entries.resize(n);
+  // Blocks of samples in parallel, each with its own cache of the last sequence (files are
+  // grouped); the first bad sample in file order is then thrown.
+  constexpr std::size_t kBlock = 16384;
+  std::vector<std::size_t> first_bad((n + kBlock - 1) / kBlock, n);
+  tbb::parallel_for(std::size_t{0}, first_bad.size(), [&](std::size_t b) {
+    SequenceCache cache;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      try {
+        out.entries[i] = place_sample(ds, seq_of, preds, preds.samples[i], cache);
+      } catch (const DataError&) {
+        first_bad[b] = i;
+        return;
+      }
     }
-    const Sequence& seq = ds.sequences[last_seq];
-    if (s.index < 0 || s.index >= static_cast<std::int64_t>(seq.frames.size()))
-      throw DataError(preds.file, line,
-                      "frame " + std::to_string(s.index) + " is not in sequence '" + s.sequence + "' (" +
-                          std::to_string(seq.frames.size()) + " frames)");
-    if (s.points.empty()) throw DataError(preds.file, line, "a prediction without points");
-    out.entries.push_back({last_seq, s.index, &s});
+  });
+  if (const std::size_t bad = *std::min_element(first_bad.begin(), first_bad.end()); bad < n) {
+    SequenceCache cache;
+    place_sample(ds, seq_of, preds, preds.samples[bad], cache);  // throws its DataError
   }
   if (!std::is_sorted(out.entries.begin(), out.entries.end(), before))
     std::stable_sort(out.entries.begin(), out.entries.end(), before);
+  reserve_large(out.starts, out.entries.size() + 1);
   for (std::size_t i = 0; i < out.entries.size(); ++i)
     if (i == 0 || before(out.entries[i - 1], out.entries[i])) out.starts.push_back(i);
   out.starts.push_back(out.entries.size());
@@ -183,68 +150,6 @@ std::vector<double> sequence_rates(const Dataset& ds) {
   return rates;
 }
 
-ModeErrors mode_errors(const PredictionSample& s, const std::vector<int>& qi, const std::vector<FuturePoint>& gt,
-                       Mask mask) {
-  ModeErrors m;
-  int valid = 0;
-  for (std::size_t k = 0; k < qi.size(); ++k) {
-    const FuturePoint& g = gt[static_cast<std::size_t>(qi[k])];
-    if (!g.valid) continue;
-    const double ex = s.points[k].x - g.x, ey = s.points[k].y - g.y;
-    const double e = std::sqrt(ex * ex + ey * ey);
-    m.ade += e;
-    m.lon += std::abs(g.cos_yaw * ex + g.sin_yaw * ey);  // split_along_heading(ex, ey, g.yaw)
-    m.lat += std::abs(-g.sin_yaw * ex + g.cos_yaw * ey);
-    m.dx += std::abs(ex);
-    m.dy += std::abs(ey);
-    m.maxerr = std::max(m.maxerr, e);
-    ++valid;
-  }
-  const FuturePoint& last = gt[static_cast<std::size_t>(qi.back())];
-  m.usable = mask == Mask::kValid ? last.valid : valid > 0;
-  if (!m.usable) return m;
-  const double n = mask == Mask::kValid ? valid : static_cast<double>(qi.size());
-  m.ade /= n;
-  m.lon /= n;
-  m.lat /= n;
-  m.dx /= n;
-  m.dy /= n;
-  const double fx = s.points.back().x - last.x, fy = s.points.back().y - last.y;
-  m.fde = last.valid ? std::sqrt(fx * fx + fy * fy) : 0.0;
-  return m;
-}
-
-FrameScore score_frame(const Entry* first, const Entry* last, const std::vector<FuturePoint>& gt,
-                       const std::vector<double>& qt, const EvalOptions& o, SampleResult& r) {
-  FrameScore fs;
-  fs.best = first->s;
-  for (const Entry* m = first; m != last; ++m)
-    if (more_probable(*m->s, *fs.best)) fs.best = m->s;
-  r.modes = last - first;
-  ModeTotals t;
-  std::vector<int> qi;
-  for (const Entry* m = first; m != last; ++m) {
-    if (!match_points(*m->s, qt, o, qi, fs.bad)) {
-      fs.status = FrameStatus::kNoQueryTime;
-      return fs;
-    }
-    const ModeErrors e = mode_errors(*m->s, qi, gt, o.mask);
-    if (!e.usable) continue;
-    if (m->s == fs.best) {
-      t.best_usable = true;
-      set_single_mode(r, e);
-      fs.best_qi = qi;
-    }
-    t.add(e, m->s->prob);
-  }
-  if (!t.best_usable) {
-    fs.status = o.mask == Mask::kValid ? FrameStatus::kFutureIncomplete : FrameStatus::kNoValidFuture;
-    return fs;
-  }
-  set_multi_mode(r, t, o);
-  return fs;
-}
-
 std::vector<Chunk> make_chunks(std::size_t frames, std::size_t size) {
   std::vector<Chunk> chunks;
   for (std::size_t b = 0; b < frames;) {
@@ -262,31 +167,6 @@ std::string no_query_time_message(double t, const EvalOptions& o) {
           : " points over " + text::format_double(o.future.horizon_s) + " s";
   return "t " + text::format_double(t) + " s matches no ground-truth query time (" + std::to_string(o.future.points) +
          grid + ", tolerance " + text::format_double(o.t_tolerance_s) + " s)";
-}
-
-void score_chunk(const Scoring& s, Chunk& ch, std::vector<SampleResult>& results, std::vector<FrameStatus>& status) {
-  const std::size_t nq = s.qt.size();
-  ch.h_sum.assign(s.groups.keys.size() * nq, 0.0);
-  ch.h_n.assign(s.groups.keys.size() * nq, 0);
-  std::vector<FuturePoint> gt;
-  for (std::size_t f = ch.begin; f < ch.end; ++f) {
-    const Entry* first = &s.placed.entries[s.placed.starts[f]];
-    const Entry* last = &s.placed.entries[s.placed.starts[f + 1]];
-    s.samplers[first->seq]->sample(static_cast<std::size_t>(first->frame), s.qt, gt);
-    SampleResult& r = results[f];
-    r.sequence = first->seq;
-    r.group =
-        s.opts.by == GroupBy::kTurn ? turn_group(gt, s.opts.turn_threshold_rad) : s.groups.of_sequence[first->seq];
-    r.index = first->frame;
-    const FrameScore fs = score_frame(first, last, gt, s.qt, s.opts, r);
-    status[f] = fs.status;
-    if (fs.status == FrameStatus::kNoQueryTime) {
-      ch.error_line = fs.bad->line;
-      ch.error = no_query_time_message(fs.bad->t, s.opts);
-      return;
-    }
-    if (fs.status == FrameStatus::kScored) add_horizon(ch, r.group, nq, fs, gt);
-  }
 }
 
 }  // namespace dgkit::metrics::detail

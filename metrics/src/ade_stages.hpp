@@ -4,7 +4,6 @@
 // per-chunk sums and aggregate per group (ade.cpp).
 #include <cstdint>
 #include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,19 @@
 #include "dgkit/metrics/predictions.hpp"
 
 namespace dgkit::metrics::detail {
+
+// Marks the memory of [p, p + bytes) for transparent huge pages (Linux; elsewhere nothing): a
+// buffer of many megabytes then costs a page fault per 2 MiB instead of per 4 KiB, which on
+// the VMs dgkit is measured on (docs/dgeval.md, "Speed") is most of evaluate()'s time otherwise.
+void advise_huge_pages(const void* p, std::size_t bytes);
+
+// v.reserve(n), the new memory advised for huge pages before it is first written.
+template <typename T>
+void reserve_large(std::vector<T>& v, std::size_t n) {
+  if (n <= v.capacity()) return;
+  v.reserve(n);
+  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
+}
 
 // One predicted mode, placed in the dataset.
 struct Entry {
@@ -46,6 +58,27 @@ Groups make_groups(const Dataset& ds, GroupBy by);
 // ...): the index into qt of the nearest k when within tolerance_s, else -1.
 int match_query_time(double t, const std::vector<double>& qt, double horizon_s, double tolerance_s, int first_k = 1);
 
+// match_query_time under the options, remembered at the query times themselves: the n-th point
+// of a mode at exactly qt[n], the usual case, costs one comparison.
+class QueryMatcher {
+ public:
+  QueryMatcher(const std::vector<double>& qt, const EvalOptions& o);
+  // The match of a mode's point at time t, its position-th.
+  int operator()(double t, std::size_t position) const {
+    return position < qt_.size() && t == qt_[position] ? at_qt_[position] : match(t);
+  }
+  int match(double t) const { return match_query_time(t, qt_, horizon_s_, tolerance_s_, first_k_); }
+  // When s's points are exactly at the first query times, their matches into qi.
+  bool on_grid(const PredictionSample& s, std::vector<int>& qi) const;
+
+ private:
+  std::vector<double> qt_;
+  std::vector<int> at_qt_;
+  bool matches_itself_ = false;  // every query time matches one
+  double horizon_s_, tolerance_s_;
+  int first_k_;
+};
+
 // The predictions as the paper grid scores them: points at t = horizon (± tolerance) removed
 // (counted in off_grid), a point (0, 0) at t = 0 added to every mode without one, points in
 // time order.
@@ -59,8 +92,9 @@ struct ModeErrors {
   bool usable = false;  // has a valid final point (mask valid) or any valid point (l5kit)
   double ade = 0, fde = 0, maxerr = 0, lon = 0, lat = 0, dx = 0, dy = 0;
 };
+// With point_err, each valid point's L2 error into point_err[k] (k: the point's index in s).
 ModeErrors mode_errors(const PredictionSample& s, const std::vector<int>& qi, const std::vector<FuturePoint>& gt,
-                       Mask mask);
+                       Mask mask, double* point_err = nullptr);
 
 // What became of a predicted frame.
 enum class FrameStatus : std::uint8_t { kScored, kFutureIncomplete, kNoValidFuture, kNoQueryTime };
@@ -69,6 +103,7 @@ struct FrameScore {
   FrameStatus status = FrameStatus::kScored;
   const PredictionSample* best = nullptr;  // the most probable mode (more_probable)
   std::vector<int> best_qi;                // its points' query-time indices (when scored)
+  std::vector<double> best_err;            // its valid points' L2 errors (when scored)
   const PredictionPoint* bad = nullptr;    // kNoQueryTime: the first point matching no query time
 };
 
@@ -77,6 +112,10 @@ struct FrameScore {
 // are the caller's).
 FrameScore score_frame(const Entry* first, const Entry* last, const std::vector<FuturePoint>& gt,
                        const std::vector<double>& qt, const EvalOptions& o, SampleResult& r);
+// The same into the caller's fs, with qi as scratch: no allocation per frame once their buffers
+// have grown.
+void score_frame(const Entry* first, const Entry* last, const std::vector<FuturePoint>& gt, const QueryMatcher& match,
+                 const EvalOptions& o, SampleResult& r, FrameScore& fs, std::vector<int>& qi);
 
 // A run of consecutive predicted frames, scored independently of the others.
 struct Chunk {
@@ -90,17 +129,19 @@ struct Chunk {
 // Chunks of at most `size` frames covering [0, frames).
 std::vector<Chunk> make_chunks(std::size_t frames, std::size_t size);
 
-// What scoring reads: the placed modes, their groups, a future sampler per sequence.
+// What scoring reads: the dataset, the placed modes, their groups, the query times.
 struct Scoring {
+  const Dataset& ds;
   const Placed& placed;
   const Groups& groups;
-  const std::vector<std::unique_ptr<FutureSampler>>& samplers;
   const std::vector<double>& qt;
+  const QueryMatcher& match;
   const EvalOptions& opts;
 };
 
 // Scores the frames of ch into results/status (slots by frame), the horizon sums into ch; stops
-// at the first point matching no query time (ch.error_line, ch.error).
+// at the first point matching no query time (ch.error_line, ch.error). The futures come from a
+// FutureSampler per run of frames of one sequence in the chunk, prepared for that run only.
 void score_chunk(const Scoring& s, Chunk& ch, std::vector<SampleResult>& results, std::vector<FrameStatus>& status);
 
 // The message of a point at time t that matches no query time.
@@ -126,8 +167,9 @@ Merged merge_horizons(const std::vector<Chunk>& chunks, std::size_t groups, std:
 // only, in order.
 void keep_scored(std::vector<SampleResult>& results, const std::vector<FrameStatus>& status, Merged& m);
 
-// Adds the samples (which must outlive m) to their group and to all, with the largest k.
-void add_samples(const std::vector<SampleResult>& samples, Merged& m);
+// Adds the samples (which must outlive m) to all and, with groups, to their group, with the
+// largest k.
+void add_samples(const std::vector<SampleResult>& samples, Merged& m, bool groups = true);
 
 // The samples (in dataset order) as time series of their sequences, at rate_hz[sequence].
 SeriesLayout layout_of(const std::vector<const SampleResult*>& samples, const std::vector<double>& rate_hz);

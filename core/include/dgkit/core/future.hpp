@@ -2,6 +2,7 @@
 // The one definition of a frame's ground-truth future, shared by training and evaluation.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,17 +36,77 @@ struct FuturePoint {
 std::vector<FuturePoint> future_of(const Sequence& seq, std::size_t i, const std::vector<double>& times,
                                    double max_gap_s);
 
-// The same futures for many frames of one sequence: orientations are converted once, and the
-// output buffer is reused. sample() gives exactly what future_of gives.
+// The same futures for many frames of one sequence: positions, orientations and the slerp angle
+// of each pair of consecutive frames are prepared once, and the output buffer is reused.
+// sample() gives exactly what future_of gives.
 class FutureSampler {
  public:
   FutureSampler(const Sequence& seq, double max_gap_s);
+  // Prepares only the frames from `first` to those that the futures of the frames before `last`
+  // reach within horizon_s (the largest query time): a sampler per stretch of frames, as parallel
+  // scoring wants. Frames outside are still sampled exactly, at future_of's cost.
+  FutureSampler(const Sequence& seq, double max_gap_s, std::size_t first, std::size_t last, double horizon_s);
   void sample(std::size_t i, const std::vector<double>& times, std::vector<FuturePoint>& out) const;
+  // sample() without the heading angle (yaw left 0), for scoring, which needs only the unit
+  // heading: x, y, valid, cos_yaw and sin_yaw are sample()'s (equal as numbers: a zero may differ
+  // in sign), without an atan2 per point, and the sines of the slerps are remembered (at a
+  // regular frame rate a pair's weights come back as w and 1 - w). Not const: one per thread.
+  void sample_without_yaw(std::size_t i, const std::vector<double>& times, std::vector<FuturePoint>& out);
+  // The same for the frames i, i + 1, ..., i + n - 1 into out[0], ..., out[n - 1]. Where the
+  // prepared frames come at one constant step (simulators, fixed-rate logs), every frame meets
+  // its query times at the same offsets: the brackets and weights are worked out once per query
+  // time, the slerp scales once per frame pair, and two frames go through SSE2 lanes at a time.
+  void sample_without_yaw(std::size_t i, std::size_t n, const std::vector<double>& times,
+                          std::vector<FuturePoint>* out);
 
  private:
+  // The prepared frames first_ + k, column by column; the pair columns (frames first_ + k and
+  // first_ + k + 1) are one shorter. d, theta and sin_theta are Eigen's slerp up to its weight:
+  // the dot product, and when |d| < 1 - epsilon (else linear) the angle and its sine.
+  struct Columns {
+    std::vector<std::int64_t> t;
+    std::vector<double> x, y, qx, qy, qz, qw;     // position, orientation (quat_from_rpy)
+    std::vector<double> cos_h, sin_h;             // the heading's cosine and sine (the ego frame)
+    std::vector<double> dt, d, theta, sin_theta;  // pair: t[k + 1] - t[k] as a double, slerp
+    std::vector<unsigned char> linear;            // pair
+    std::size_t frames() const { return t.size(); }
+  };
+  // The query times at one constant frame step dt_ns: per query, its bracket `ahead` rows after
+  // the frame (-1: before the frame), whether it falls on a frame, its weight and the indices of
+  // its slerp factors 1 - w and w in factors. scales holds pair r's slerp scale for factor u
+  // (sin(factor theta) / sin theta, or the factor itself where linear) at u * 2 window + r mod
+  // window and again `window` further on, for the pairs from first_scaled, at most `window` of
+  // them, up to scaled_rows.
+  struct Regular {
+    bool rate = false;  // the prepared frames are dt_ns > 0 apart, dt_ns <= the largest gap
+    std::int64_t dt_ns = 0;
+    std::vector<double> times;
+    std::vector<std::int64_t> ahead;
+    std::vector<std::uint32_t> exact, f0, f1;
+    std::vector<double> w, factors, scales;
+    std::size_t first_scaled = 0, scaled_rows = 0, window = 0;  // window: a power of two
+  };
+  // A remembered sine (x = NaN: empty), in a table of 2^kSineBits by a hash of x.
+  static constexpr unsigned kSineBits = 11;
+  struct Sine {
+    double x = std::numeric_limits<double>::quiet_NaN();
+    double sin_x = 0;
+  };
+  void prepare(std::size_t first, std::size_t end);
+  // Frames j and j + 1 are prepared.
+  bool prepared(std::size_t j) const { return j >= first_ && j + 1 < first_ + c_.frames(); }
+  double sine(double x);
+  // The regular path for times, when the frames i .. i + n - 1 and their futures are prepared.
+  bool regular_for(std::size_t i, std::size_t n, const std::vector<double>& times);
+  void scale_rows(std::size_t from, std::size_t to);
+  void sample_regular(std::size_t i, std::size_t n, const std::vector<double>& times, std::vector<FuturePoint>* out);
+
   const Sequence& seq_;
   double max_gap_s_;
-  std::vector<Eigen::Quaterniond> q_;
+  std::size_t first_ = 0;  // c_'s row k is frame first_ + k
+  Columns c_;
+  Regular regular_;
+  std::vector<Sine> sines_;  // sample_without_yaw's, by a hash of x
 };
 
 // The vehicle's recent longitudinal acceleration (m/s²): (speed(t_i) - speed(t_i - window_s)) /
