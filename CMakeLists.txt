@@ -40,8 +40,8 @@ target_compile_options(dgkit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 
 # --- heavy dependencies at the edge -------------------------------------------
 # Each option is ON by default (the full build); OFF leaves out the parts that need the package
-# and never looks for it. core, convert, align (trajectories) and metrics, with dgconvert,
-# `dgalign traj` and dgeval, need none of them.
+# and never looks for it. core, convert, align, map (the road graph) and metrics, with dgconvert,
+# `dgalign traj` and dgeval, need none of them; `dgalign map` needs PCL only.
 option(DGKIT_WITH_TORCH "LibTorch (libtorch-dev): dgkit::train, dgtrain" ON)
 option(DGKIT_WITH_PCL "PCL (libpcl-dev): dgkit::align_map, dgalign map" ON)
 option(DGKIT_WITH_CGAL "CGAL (libcgal-dev): road surfaces of dgkit::rasterize and what builds on it" ON)
@@ -65,10 +65,8 @@ endif()
 set(_dgkit_no_align_map "")
 if(NOT DGKIT_WITH_PCL)
   set(_dgkit_no_align_map "DGKIT_WITH_PCL is OFF")
-elseif(NOT DGKIT_BUILD_RASTERIZE)
-  set(_dgkit_no_align_map "it reads the roads with dgkit::rasterize (${_dgkit_no_rasterize} OFF)")
 else()
-  set(DGKIT_BUILD_ALIGN_MAP ON)
+  set(DGKIT_BUILD_ALIGN_MAP ON)  # on dgkit::map, which every build has
 endif()
 set(_dgkit_no_train "")
 if(NOT DGKIT_WITH_TORCH)
@@ -132,9 +130,9 @@ find_package(pugixml REQUIRED)
 find_package(PROJ REQUIRED CONFIG)  # libproj-dev: target PROJ::proj
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # libcairo2-dev: dgeval's PNG figures
+find_package(Osmium REQUIRED)  # cmake/FindOsmium.cmake: dgkit::map's OpenStreetMap reader
 # Only for the parts their options enable (each find_package inside its option).
 if(DGKIT_BUILD_RASTERIZE)
-  find_package(Osmium REQUIRED)   # cmake/FindOsmium.cmake
   pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # libzstd-dev: packed crop sets
   dgkit_require(CGAL DGKIT_WITH_CGAL "libcgal-dev")
   dgkit_require(embree DGKIT_WITH_EMBREE "libembree-dev" 3)
@@ -168,7 +166,8 @@ include(dgkitInstall)  # dgkit_install_library(): headers, static library, CMake
 
 add_subdirectory(core)
 add_subdirectory(convert)
-add_subdirectory(align)  # dgkit::align_map (PCL) inside, when DGKIT_BUILD_ALIGN_MAP
+add_subdirectory(map)    # the road graph: OSM and OpenDRIVE readers, routes, the graph cache
+add_subdirectory(align)  # dgkit::align_map (PCL, on map) inside, when DGKIT_BUILD_ALIGN_MAP
 if(DGKIT_BUILD_RASTERIZE)
   add_subdirectory(rasterize)
   add_subdirectory(sample)

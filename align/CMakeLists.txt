@@ -10,22 +10,21 @@ target_link_libraries(dgkit_align
   PRIVATE $<BUILD_INTERFACE:dgkit_warnings>)
 dgkit_install_library(dgkit_align align HEADERS dgkit/align/traj.hpp)
 
-if(NOT DGKIT_BUILD_ALIGN_MAP)  # PCL, and rasterize (CGAL, Embree): see the top-level CMakeLists.txt
+if(NOT DGKIT_BUILD_ALIGN_MAP)  # PCL: see the top-level CMakeLists.txt
   return()
 endif()
-# dgkit::align_map — ICP of dataset trajectories onto OSM roads (`dgalign map`), pose sets.
-# Layering: it sits above dgkit::align and dgkit::rasterize, because the road graph has one
-# reader in the product (rasterize::read_osm) and alignment is align's job; putting it in
-# rasterize would give every crop user PCL, and putting rasterize under dgkit::align would give
-# `dgalign traj` libosmium/CGAL/Embree. PCL is private to the library (src/map_target.cpp,
-# src/map_icp.cpp, through src/map_pcl.hpp): the header (dgkit/align/map.hpp) has no PCL type.
+# dgkit::align_map — ICP of dataset trajectories onto OSM or OpenDRIVE roads (`dgalign map`), pose
+# sets. It sits above dgkit::align and dgkit::map (the one reader of road maps), not in either:
+# dgkit::align would otherwise give `dgalign traj` libosmium, and dgkit::map would give every
+# crop user PCL. PCL is private to the library (src/map_target.cpp, src/map_icp.cpp, through
+# src/map_pcl.hpp): the header (dgkit/align/map.hpp) has no PCL type.
 add_library(dgkit_align_map
   src/map.cpp
   src/map_icp.cpp
   src/map_target.cpp)
 add_library(dgkit::align_map ALIAS dgkit_align_map)
 target_link_libraries(dgkit_align_map
-  PUBLIC dgkit::align dgkit::rasterize nlohmann_json::nlohmann_json
+  PUBLIC dgkit::align dgkit::map nlohmann_json::nlohmann_json
   PRIVATE PCL::PCL $<BUILD_INTERFACE:dgkit_warnings>)
 dgkit_install_library(dgkit_align_map align_map HEADERS dgkit/align/map.hpp)
 # GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as inlined from PCL's ICP.

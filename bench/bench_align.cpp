@@ -29,8 +29,8 @@
 #include "dgkit/align/map.hpp"
 #include "dgkit/align/traj.hpp"
 #include "dgkit/core/fs.hpp"
-#include "dgkit/rasterize/map.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/graph.hpp"
+#include "dgkit/map/route.hpp"
 
 namespace fs = std::filesystem;
 using namespace dgkit;
@@ -117,17 +117,17 @@ int icp_bench(double km) {
   const std::string map = std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2";
   const LocalFrame frame(FrameKind::kEnuWgs84, {51.7560, -1.2580, 0.0});
   auto t0 = Clock::now();
-  const rasterize::RoadGraph g = rasterize::read_osm(map, frame);
+  const map::RoadGraph g = map::read_osm(map, frame);
   std::printf("map: %s read in %.0f ms (not counted below)\n", map.c_str(), ms_since(t0));
   // A drive of km kilometres: shortest paths between random nodes, chained.
   std::mt19937 rng(3);
   std::uniform_int_distribution<std::size_t> pick(0, g.nodes.size() - 1);
-  std::vector<rasterize::Vec2> path;
-  rasterize::Vec2 at = g.nodes[pick(rng)];
+  std::vector<map::Vec2> path;
+  map::Vec2 at = g.nodes[pick(rng)];
   double length = 0;
   for (int tries = 0; length < km * 1000 && tries < 1000; ++tries) {
-    const rasterize::Vec2 to = g.nodes[pick(rng)];
-    const auto leg = rasterize::shortest_path(g, at, to, 5.0);
+    const map::Vec2 to = g.nodes[pick(rng)];
+    const auto leg = map::shortest_path(g, at, to, 5.0);
     if (leg.size() < 2) continue;
     for (std::size_t i = path.empty() ? 0 : 1; i < leg.size(); ++i) {
       if (!path.empty()) length += std::hypot(leg[i].x - path.back().x, leg[i].y - path.back().y);
@@ -136,7 +136,7 @@ int icp_bench(double km) {
     }
     at = path.back();
   }
-  const Sequence drive = rasterize::synthetic_drive(path, 10.0, 10.0, frame, "drive");
+  const Sequence drive = map::synthetic_drive(path, 10.0, 10.0, frame, "drive");
   std::vector<Eigen::Vector3d> p;
   std::vector<double> yaw;
   Eigen::Vector2d c = Eigen::Vector2d::Zero();

@@ -35,11 +35,12 @@
 
 #include "dgkit/rasterize/batch.hpp"
 #include "dgkit/rasterize/raster.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/route.hpp"
 #include "dgkit/rasterize/surface.hpp"
 #include "bench_raster_mapsize.hpp"
 
 using namespace dgkit;
+using namespace dgkit::map;
 using namespace dgkit::rasterize;
 
 namespace {

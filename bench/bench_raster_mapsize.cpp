@@ -21,15 +21,16 @@
 #include <string>
 
 #include "dgkit/rasterize/frames.hpp"
-#include "dgkit/rasterize/map_cache.hpp"
+#include "dgkit/map/cache.hpp"
 #include "dgkit/rasterize/raster.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/route.hpp"
 #include "dgkit/rasterize/surface.hpp"
 
 namespace dgkit::bench {
 
 namespace {
 
+using namespace dgkit::map;
 using namespace dgkit::rasterize;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;

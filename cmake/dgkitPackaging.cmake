@@ -3,8 +3,10 @@
 #                Depends from dpkg-shlibdeps on the executables (LibTorch, OpenCV, ...).
 #   libdgkit-dev the static libraries, headers and the CMake package (find_package(dgkit));
 #                Depends on dgkit and on the -dev packages of what the built libraries link.
-# The Python module (install component `python`) is not packaged: `cmake --install BUILD
-# --component python` installs it for the system's python3.
+#   python3-dgkit  the Python module `dgkit` for Debian's python3 (/usr/lib/python3/dist-packages;
+#                install component `pydeb`), when the build has it; Depends from dpkg-shlibdeps
+#                on _dgkit's libraries, python3 of the version it was built for, python3-numpy.
+# (`cmake --install BUILD --component python` installs the module for a prefix's python3.)
 set(CPACK_PACKAGE_NAME dgkit)
 set(CPACK_PACKAGE_VENDOR "dgkit")
 set(CPACK_PACKAGE_CONTACT "dgkit maintainers <dgkit@localhost>")
@@ -14,6 +16,9 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_GENERATOR DEB)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL tools dev)
+if(DGKIT_BUILD_PYTHON_MODULE)
+  list(APPEND CPACK_COMPONENTS_ALL pydeb)
+endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # <name>_<version>-<release>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_RELEASE 1)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
@@ -47,4 +52,17 @@ set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_COMPONENT_DEV_DESCRIPTION "The static libraries, their headers and the CMake package:
 find_package(dgkit) gives dgkit::core, dgkit::convert, dgkit::align, dgkit::metrics and the other
 libraries this build made.")
+if(DGKIT_BUILD_PYTHON_MODULE)
+  set(CPACK_DEBIAN_PYDEB_PACKAGE_NAME python3-dgkit)
+  set(CPACK_DEBIAN_PYDEB_PACKAGE_SECTION python)
+  set(CPACK_DEBIAN_PYDEB_PACKAGE_SHLIBDEPS ON)
+  # _dgkit is built for one CPython ABI (cpython-3XY): the matching python3, and NumPy (its arrays).
+  math(EXPR _py_next "${Python_VERSION_MINOR} + 1")
+  set(CPACK_DEBIAN_PYDEB_PACKAGE_DEPENDS
+    "python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}), python3 (<< ${Python_VERSION_MAJOR}.${_py_next}), python3-numpy")
+  set(CPACK_DEBIAN_PYDEB_PACKAGE_RECOMMENDS "python3-torch")  # dgkit.torch: TrajectoryDataset, samplers
+  set(CPACK_COMPONENT_PYDEB_DESCRIPTION "The Python module dgkit: the dataset reader, futures, training samples, route-map crops
+and metrics of the C++ libraries (dgkit, dgkit.raster), a PyTorch Dataset and samplers (dgkit.torch,
+with python3-torch) and the viewer (dgkit.view).")
+endif()
 include(CPack)

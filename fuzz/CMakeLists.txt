@@ -5,21 +5,13 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DGKIT_FUZZ needs clang (CC=clang-14 CXX=clang++-14)")
 endif()
 
-if(NOT TARGET Osmium::Osmium)  # found for rasterize; the fuzzers need it even without it
-  find_package(Osmium REQUIRED)
-endif()
-# The parsers of rasterize (OSM) and train (config files) without the rest of their libraries:
-# CGAL, Embree and LibTorch need not be built with the sanitizers for the fuzzers.
+# The parser of train's config files without the rest of its library: LibTorch need not be built
+# with the sanitizers for the fuzzers. The OSM reader is dgkit::map's own, built in every build.
 add_library(dgkit_fuzz_parsers STATIC
-  ${PROJECT_SOURCE_DIR}/rasterize/src/osm.cpp
-  ${PROJECT_SOURCE_DIR}/rasterize/src/osm_project.cpp
-  ${PROJECT_SOURCE_DIR}/rasterize/src/graph.cpp
   ${PROJECT_SOURCE_DIR}/train/src/options.cpp
   ${PROJECT_SOURCE_DIR}/train/src/options_check.cpp)
-target_include_directories(dgkit_fuzz_parsers PUBLIC
-  ${PROJECT_SOURCE_DIR}/rasterize/include ${PROJECT_SOURCE_DIR}/train/include)
-target_link_libraries(dgkit_fuzz_parsers PUBLIC dgkit::core nlohmann_json::nlohmann_json
-  PRIVATE Osmium::Osmium)
+target_include_directories(dgkit_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/train/include)
+target_link_libraries(dgkit_fuzz_parsers PUBLIC dgkit::core dgkit::map nlohmann_json::nlohmann_json)
 
 set(DGKIT_FUZZ_TARGETS oxts_line kitti_timestamps kitti_calib robotcar carla_json carla_recorder
   manifest dataset predictions osm traj_tum traj_kitti train_config)

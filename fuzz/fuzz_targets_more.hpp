@@ -10,7 +10,7 @@
 
 #include "dgkit/align/traj.hpp"
 #include "dgkit/core/geodesy.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "fuzz_targets.hpp"
 
 namespace dgkit::fuzz {
@@ -21,13 +21,13 @@ inline void osm(const std::uint8_t* d, std::size_t n) {
   const fs::path f = scratch() / "map.osm";
   put(f, d, n);
   expect_only_data_errors([&] {
-    const rasterize::RoadGraph g = rasterize::read_osm(f, frame);
-    (void)rasterize::describe(g.stats);
+    const map::RoadGraph g = map::read_osm(f, frame);
+    (void)map::describe(g.stats);
     (void)g.match({0, 0}, -20, 1e4);
   });
-  rasterize::MapOptions strict;
+  map::MapOptions strict;
   strict.strict = true;
-  expect_only_data_errors([&] { (void)rasterize::read_osm(f, frame, strict); });
+  expect_only_data_errors([&] { (void)map::read_osm(f, frame, strict); });
 }
 
 // (9a) A TUM pose file.

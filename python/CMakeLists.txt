@@ -34,3 +34,11 @@ install(TARGETS dgkit_python LIBRARY DESTINATION ${DGKIT_PYTHON_INSTALL_DIR}/dgk
 foreach(f ${DGKIT_PY_FILES})
   install(FILES ${f} DESTINATION ${DGKIT_PYTHON_INSTALL_DIR}/dgkit COMPONENT python)
 endforeach()
+
+# The same package for the Debian package python3-dgkit (cmake/dgkitPackaging.cmake): always in
+# /usr/lib/python3/dist-packages, where Debian's python3 looks, whatever CMAKE_INSTALL_PREFIX is.
+# EXCLUDE_FROM_ALL: only cpack (which installs its components one by one) puts it anywhere.
+install(TARGETS dgkit_python LIBRARY DESTINATION lib/python3/dist-packages/dgkit COMPONENT pydeb EXCLUDE_FROM_ALL)
+foreach(f ${DGKIT_PY_FILES})
+  install(FILES ${f} DESTINATION lib/python3/dist-packages/dgkit COMPONENT pydeb EXCLUDE_FROM_ALL)
+endforeach()

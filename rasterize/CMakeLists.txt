@@ -1,7 +1,6 @@
-# dgkit::rasterize — OSM and OpenDRIVE road graphs and route-map crops. Heavy dependencies stay
-# inside one translation unit each, behind narrow headers: libosmium (src/osm.cpp roads,
-# src/osm_areas.cpp buildings and land use), pugixml (src/opendrive.cpp), CGAL (src/surface.cpp),
-# Embree (src/scene.cpp).
+# dgkit::rasterize — route-map crops of dgkit::map's road graph: the road surface, the spatial
+# index, coverage rasterisation, crop sets and batch runs. Heavy dependencies stay inside one
+# translation unit each, behind narrow headers: CGAL (src/surface.cpp), Embree (src/scene.cpp).
 add_library(dgkit_rasterize
   src/batch.cpp
   src/buffer.cpp
@@ -11,26 +10,16 @@ add_library(dgkit_rasterize
   src/embree_device.cpp
   src/batch_packed.cpp
   src/frames.cpp
-  src/graph.cpp
-  src/map_cache.cpp
-  src/opendrive.cpp
-  src/opendrive_parse.cpp
-  src/opendrive_geometry.cpp
-  src/osm.cpp
-  src/osm_project.cpp
   src/outline.cpp
-  src/osm_areas.cpp
   src/raster.cpp
-  src/read_map.cpp
-  src/route.cpp
   src/scene.cpp
   src/scene_tiles.cpp
   src/surface.cpp)
 add_library(dgkit::rasterize ALIAS dgkit_rasterize)
 target_include_directories(dgkit_rasterize PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_rasterize
-  PUBLIC dgkit::core nlohmann_json::nlohmann_json
-  PRIVATE Osmium::Osmium pugixml::pugixml PkgConfig::ZSTD ZLIB::ZLIB CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
+  PUBLIC dgkit::core dgkit::map nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::ZSTD ZLIB::ZLIB CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs
     $<BUILD_INTERFACE:dgkit_warnings>)
 dgkit_install_library(dgkit_rasterize rasterize)
 # CGAL wants -frounding-math only where it is used.
@@ -42,7 +31,3 @@ set_source_files_properties(src/surface.cpp PROPERTIES COMPILE_OPTIONS
   "-Wno-conversion;-Wno-shadow;-fno-sanitize=vptr")
 # The running sum of coverage differences is an OpenMP simd scan (no OpenMP runtime).
 set_source_files_properties(src/coverage.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
-set_source_files_properties(src/osm.cpp PROPERTIES COMPILE_OPTIONS "-Wno-conversion;-Wno-shadow")
-# libosmium's area builder trips a GCC 12 false positive (strlen of an empty user name).
-set_source_files_properties(src/osm_areas.cpp PROPERTIES COMPILE_OPTIONS
-  "-Wno-conversion;-Wno-shadow;-Wno-stringop-overread")

@@ -10,7 +10,7 @@ command -v "$CF" >/dev/null 2>&1 || { echo "format: $CF not found (apt-get insta
 mode=${1:-apply}
 case $mode in apply|--check) ;; *) echo "usage: scripts/format.sh [--check]" >&2; exit 2 ;; esac
 cd "$ROOT"
-list=$(find core convert align rasterize sample synth train metrics view tools python bench fuzz tests \
+list=$(find core convert align map rasterize sample synth train metrics view tools python bench fuzz tests \
   -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) | LC_ALL=C sort)
 bad=0
 for f in $list; do

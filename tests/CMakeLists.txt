@@ -27,20 +27,20 @@ add_executable(dgkit_tests
   unit/test_carla.cpp
   unit/test_align.cpp
   unit/test_view.cpp
-  unit/test_mcap.cpp)
+  unit/test_mcap.cpp
+  unit/test_map.cpp
+  unit/test_map_pbf.cpp
+  unit/test_map_cache.cpp
+  unit/test_opendrive.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::align dgkit::view
-  GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+  dgkit::map Osmium::Osmium GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
 if(DGKIT_BUILD_RASTERIZE)
   target_sources(dgkit_tests PRIVATE
-    unit/test_raster.cpp
     unit/test_raster_coverage.cpp
     unit/test_raster_crop.cpp
     unit/test_raster_packed.cpp
-    unit/test_raster_pbf.cpp
     unit/test_raster_tiles.cpp
     unit/test_raster_region.cpp
-    unit/test_map_cache.cpp
-    unit/test_opendrive.cpp
     unit/test_fuzz_regressions.cpp  # the OSM parser's entry point is in it
     unit/test_synth_drive.cpp
     unit/test_synth_recipe.cpp

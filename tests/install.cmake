@@ -24,3 +24,6 @@ endif()
 add_test(NAME package.deb
   COMMAND ${_check} deb ${_prefix} ${CMAKE_CURRENT_BINARY_DIR}/work/package-deb ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(package.deb PROPERTIES TIMEOUT 900 RUN_SERIAL ON)
+if(DGKIT_BUILD_PYTHON_MODULE)  # and python3-dgkit, imported from the unpacked package
+  set_tests_properties(package.deb PROPERTIES ENVIRONMENT "PYDEB=1")
+endif()

@@ -4,6 +4,10 @@ add_library(dgkit_cli STATIC common/cli.cpp common/completion.cpp)
 target_link_libraries(dgkit_cli PUBLIC dgkit::core CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE dgkit_warnings)
 
+# The map options of the tools that read a road map (--map, --strict-map, --map-cache).
+add_library(dgkit_cli_map STATIC common/map_cli.cpp)
+target_link_libraries(dgkit_cli_map PUBLIC dgkit_cli dgkit::map PRIVATE dgkit_warnings)
+
 set(DGKIT_TOOLS "")  # what is installed, with a bash completion and a man page each
 
 add_executable(dgconvert
@@ -26,13 +30,13 @@ add_executable(dgeval dgeval/main.cpp dgeval/command_ade.cpp dgeval/command_comp
 target_link_libraries(dgeval PRIVATE dgkit_cli dgkit::metrics dgkit::view dgkit_warnings)
 list(APPEND DGKIT_TOOLS dgeval)
 
-# dgalign traj needs dgkit::align only; dgalign map dgkit::align_map (PCL, rasterize).
+# dgalign traj needs dgkit::align only; dgalign map dgkit::align_map (PCL, map).
 add_executable(dgalign dgalign/main.cpp dgalign/command_traj.cpp)
 target_link_libraries(dgalign PRIVATE dgkit_cli dgkit::align dgkit::metrics dgkit_warnings)
 if(DGKIT_BUILD_ALIGN_MAP)
   target_sources(dgalign PRIVATE dgalign/command_map.cpp)
   target_compile_definitions(dgalign PRIVATE DGKIT_HAVE_ALIGN_MAP)
-  target_link_libraries(dgalign PRIVATE dgkit::align_map)
+  target_link_libraries(dgalign PRIVATE dgkit::align_map dgkit_cli_map)
 endif()
 list(APPEND DGKIT_TOOLS dgalign)
 
@@ -51,7 +55,7 @@ if(DGKIT_BUILD_RASTERIZE)
     dgraster/command_batch.cpp
     dgraster/command_merge.cpp
     dgraster/command_synth_drive.cpp)
-  target_link_libraries(dgraster PRIVATE dgkit_cli dgkit::rasterize TBB::tbb opencv_core opencv_imgcodecs
+  target_link_libraries(dgraster PRIVATE dgkit_cli dgkit_cli_map dgkit::rasterize TBB::tbb opencv_core opencv_imgcodecs
     dgkit_warnings)
   list(APPEND DGKIT_TOOLS dgraster)
 

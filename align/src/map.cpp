@@ -8,7 +8,7 @@
 #include "dgkit/core/geodesy.hpp"
 #include "dgkit/core/pose.hpp"
 #include "dgkit/core/text.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
 namespace dgkit::align {
 
@@ -32,7 +32,7 @@ std::string MapAlignOptions::check() const {
   return {};
 }
 
-MapAlignReport align_to_map(const Dataset& ds, const rasterize::RoadGraph& g, const MapAlignOptions& o) {
+MapAlignReport align_to_map(const Dataset& ds, const map::RoadGraph& g, const MapAlignOptions& o) {
   MapAlignReport rep;
   std::vector<Eigen::Vector3d> everything;
   for (const auto& seq : ds.sequences)

@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "map_pcl.hpp"
 
 namespace dgkit::align {
@@ -50,7 +50,7 @@ bool box_touches(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen
 
 }  // namespace
 
-MapTarget::MapTarget(const rasterize::RoadGraph& g, const MapAlignOptions& o, Eigen::Vector2d lo, Eigen::Vector2d hi)
+MapTarget::MapTarget(const map::RoadGraph& g, const MapAlignOptions& o, Eigen::Vector2d lo, Eigen::Vector2d hi)
     : impl_(std::make_unique<Impl>()), opts_(o) {
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // refusals are ours to report
   Impl& m = *impl_;
@@ -85,9 +85,9 @@ MapTarget::MapTarget(const rasterize::RoadGraph& g, const MapAlignOptions& o, Ei
       const Eigen::Vector2d left(-d.y(), d.x());
       if (o.lanes == LaneMode::kCentre) {
         add_line(a, b, d);
-      } else if (w.direction == rasterize::Direction::kForward) {
+      } else if (w.direction == map::Direction::kForward) {
         add_line(a, b, d);
-      } else if (w.direction == rasterize::Direction::kBackward) {
+      } else if (w.direction == map::Direction::kBackward) {
         add_line(b, a, -d);
       } else {
         // Forward traffic keeps to the driving side of the way, backward traffic to the other.

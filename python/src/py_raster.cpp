@@ -9,8 +9,8 @@
 #include "bindings.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
-#include "dgkit/rasterize/map.hpp"
-#include "dgkit/rasterize/map_cache.hpp"
+#include "dgkit/map/graph.hpp"
+#include "dgkit/map/load.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "dgkit/rasterize/surface.hpp"
@@ -23,31 +23,35 @@ namespace {
 struct PyMap {
   std::string file;
   LocalFrame frame;
-  rasterize::RoadGraph graph;
+  map::RoadGraph graph;
   std::unique_ptr<rasterize::Scene> scene;
 };
 
-// map_cache: empty (parse the map), "auto" (the cache file next to it) or a cache file, as
-// dgraster's --map-cache; a cache that cannot be used is a Python warning, never an error.
+// A RuntimeWarning (an exception when warnings are errors).
+void warn(const std::string& message) {
+  if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) < 0) throw py::error_already_set();
+}
+
+// map_cache: empty (parse the map), "auto" (the cache file next to it) or a cache file, as the
+// tools' --map-cache; a cache that cannot be used, and what a cut extract lacks, are Python
+// warnings (the tools' warnings, word for word), never errors.
 std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, const GeoPoint& origin, bool strict,
                             const std::string& map_cache = {}) {
   require_exists(file, "map");
   auto m = std::shared_ptr<PyMap>(new PyMap{file.string(), LocalFrame(kind, origin), {}, nullptr});
-  rasterize::MapOptions mo;
-  mo.strict = strict;
-  rasterize::MapCacheReport report;
+  map::MapLoad how;
+  how.map = file;
+  how.options.strict = strict;
+  how.cache = map_cache.empty() ? "none" : map_cache;
+  map::LoadedMap loaded;
   {
     py::gil_scoped_release unlocked;
-    if (map_cache.empty()) {
-      m->graph = rasterize::read_map(file, m->frame, mo);
-    } else {
-      const auto cache = map_cache == "auto" ? rasterize::default_map_cache(file) : std::filesystem::path(map_cache);
-      m->graph = rasterize::read_map_cached(file, m->frame, mo, cache, report);
-    }
+    loaded = map::load_map(how, m->frame);
+    m->graph = std::move(loaded.graph);
     m->scene = std::make_unique<rasterize::Scene>(m->graph);
   }
-  if (!report.note.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, ("map_cache: " + report.note).c_str(), 1) < 0)
-    throw py::error_already_set();  // warnings turned into errors
+  if (!loaded.cache_note.empty()) warn("map_cache: " + loaded.cache_note);
+  for (const std::string& w : loaded.warnings) warn(w);
   return m;
 }
 
@@ -85,7 +89,7 @@ rasterize::CropOptions crop_options(int width, int height, double resolution, do
   return c;
 }
 
-py::array_t<std::uint8_t> render(const PyMap& m, const rasterize::Pose2& pose, const rasterize::CropOptions& c) {
+py::array_t<std::uint8_t> render(const PyMap& m, const map::Pose2& pose, const rasterize::CropOptions& c) {
   rasterize::CropImage img;
   {
     py::gil_scoped_release unlocked;
@@ -109,14 +113,14 @@ void require_finite(const char* name, double v) {
   if (!std::isfinite(v)) throw OptionError(name, text::format_double(v), "expected a finite number");
 }
 
-rasterize::Pose2 pose_xy(double x, double y, double yaw) {
+map::Pose2 pose_xy(double x, double y, double yaw) {
   require_finite("x", x);
   require_finite("y", y);
   require_finite("yaw", yaw);
   return {x, y, yaw};
 }
 
-rasterize::Pose2 pose_at(const PyMap& m, double lat, double lon, double yaw) {
+map::Pose2 pose_at(const PyMap& m, double lat, double lon, double yaw) {
   require_finite("lat", lat);
   require_finite("lon", lon);
   require_finite("yaw", yaw);

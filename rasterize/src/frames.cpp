@@ -61,7 +61,7 @@ std::vector<Vec2> FrameRouter::route(std::size_t seq, std::size_t frame, const P
   const Sequence& s = ds_.sequences.at(seq);
   switch (opts_.source) {
     case RouteSource::kNone: return {};
-    case RouteSource::kGtFuture: return gt_future_route(s, frame, opts_, max_len_);
+    case RouteSource::kGtFuture: return map::gt_future_route(s, frame, opts_, max_len_);
     case RouteSource::kGraph:
       return routers_[seq] ? routers_[seq]->route_from(pose, opts_.match_m, max_len_) : std::vector<Vec2>{};
     case RouteSource::kSnapped: return snapped_route(g_, s, frame, opts_.match_m, max_len_);

@@ -10,7 +10,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
 #include "dgkit/rasterize/frames.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "dgkit/rasterize/surface.hpp"
 
@@ -41,8 +41,8 @@ LiveOptions live_options(const std::string& map, const std::string& route, int c
   o.crop.width = crop_width;
   o.crop.height = crop_height;
   o.crop.resolution = resolution;
-  if (!rasterize::kRouteSourceNames.parse(route, o.route.source))
-    throw OptionError("route", "'" + route + "'", "expected " + rasterize::kRouteSourceNames.choices());
+  if (!map::kRouteSourceNames.parse(route, o.route.source))
+    throw OptionError("route", "'" + route + "'", "expected " + map::kRouteSourceNames.choices());
   o.jitter_heading_rad = jitter_heading_deg * std::numbers::pi / 180.0;
   o.jitter_offset_m = jitter_offset_m;
   o.seed = seed;
@@ -51,24 +51,24 @@ LiveOptions live_options(const std::string& map, const std::string& route, int c
 
 LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::move(opts)) {
   throw_if_invalid(opts_.check());
-  rasterize::MapOptions mo;
+  map::MapOptions mo;
   mo.strict = opts_.strict;
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   // Only what the crops reach, jittered poses included (dgraster batch reads the same).
   mo.region = rasterize::map_region(ds.sequences, opts_.crop, opts_.route, std::sqrt(2.0) * opts_.jitter_offset_m);
-  graph_ = std::make_unique<rasterize::RoadGraph>(rasterize::read_map(opts_.map, frame, mo));
+  graph_ = std::make_unique<map::RoadGraph>(map::read_map(opts_.map, frame, mo));
   scene_ = std::make_unique<rasterize::Scene>(*graph_);
   router_ = std::make_unique<rasterize::FrameRouter>(ds, *graph_, opts_.route, opts_.crop);
 }
 
 LiveRoutemaps::~LiveRoutemaps() = default;
 
-const rasterize::MapStats& LiveRoutemaps::map_stats() const { return graph_->stats; }
+const map::MapStats& LiveRoutemaps::map_stats() const { return graph_->stats; }
 
 void LiveRoutemaps::render(std::size_t seq, std::size_t frame, std::uint64_t draw, rasterize::CropImage& out) const {
-  const rasterize::Pose2 truth = router_->pose(seq, frame);
-  const std::vector<rasterize::Vec2> route = router_->route(seq, frame, truth);
-  rasterize::Pose2 pose = truth;
+  const map::Pose2 truth = router_->pose(seq, frame);
+  const std::vector<map::Vec2> route = router_->route(seq, frame, truth);
+  map::Pose2 pose = truth;
   if (opts_.jitter()) {
     std::mt19937_64 rng(mix64(mix64(opts_.seed ^ 0x6a6974746572ULL) ^ mix64(draw)));
     std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -16,7 +16,7 @@ namespace dgkit::synth {
 namespace {
 
 using detail::RefPath;
-using rasterize::Vec2;
+using map::Vec2;
 
 std::string field_rule(const char* field, double v, const char* rule) {
   return std::string(field) + " = " + text::format_double(v) + ": " + rule;
@@ -134,7 +134,7 @@ std::string DriveOptions::check() const {
   return {};
 }
 
-Drive simulate_drive(const rasterize::RoadGraph& g, const DriveOptions& o) {
+Drive simulate_drive(const map::RoadGraph& g, const DriveOptions& o) {
   throw_if_invalid(o.check());
   detail::Rng rng(o.seed);
   const VehicleParams& vp = o.vehicle;

@@ -14,9 +14,9 @@
 
 namespace dgkit::synth::detail {
 
-using rasterize::Direction;
-using rasterize::RoadGraph;
-using rasterize::Vec2;
+using map::Direction;
+using map::RoadGraph;
+using map::Vec2;
 
 namespace {
 
@@ -152,7 +152,7 @@ CentreLine centre_line(const RoadGraph& g, const RoutePlan& r, const DriveOption
   for (std::size_t i = 0; i < r.edges.size(); ++i) {
     const auto& E = g.edges[r.edges[i]];
     const auto& W = g.ways[E.way];
-    const double width = W.width_m > 0 ? W.width_m : rasterize::default_width(W.cls);
+    const double width = W.width_m > 0 ? W.width_m : map::default_width(W.cls);
     const double lane = W.direction == Direction::kBoth ? side * width / 4.0 : 0.0;
     const Vec2 a = g.nodes[E.from], b = g.nodes[E.to];
     const double len = std::hypot(b.x - a.x, b.y - a.y);

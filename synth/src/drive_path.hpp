@@ -15,21 +15,21 @@ struct RoutePlan {
   double length = 0.0;
   std::int64_t legs = 0;
 };
-RoutePlan plan_route(const rasterize::RoadGraph& g, const DriveOptions& o, Rng& rng, double needed_m);
+RoutePlan plan_route(const map::RoadGraph& g, const DriveOptions& o, Rng& rng, double needed_m);
 
 struct RefPath {
-  std::vector<rasterize::Vec2> p;  // lane-offset path
+  std::vector<map::Vec2> p;        // lane-offset path
   std::vector<double> s;           // arc length along p
   std::vector<double> kappa;       // curvature (1/m)
   std::vector<double> vmax;        // speed profile
   std::vector<std::size_t> stops;  // sample indices where the vehicle stops
 };
 // The route's lane centre, rounded, with its curvature, stops and speed profile.
-RefPath build_path(const rasterize::RoadGraph& g, const RoutePlan& r, const DriveOptions& o, Rng& rng);
+RefPath build_path(const map::RoadGraph& g, const RoutePlan& r, const DriveOptions& o, Rng& rng);
 
 // The speed profile at arc length s (0 past the end).
 double profile_at(const RefPath& rp, double s);
 // Point at arc length s, offset by lat metres to the left of the path.
-rasterize::Vec2 point_at(const RefPath& rp, double s, double lat);
+map::Vec2 point_at(const RefPath& rp, double s, double lat);
 
 }  // namespace dgkit::synth::detail

@@ -8,7 +8,7 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
 #include "dgkit/core/version.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
 namespace fs = std::filesystem;
 
@@ -41,7 +41,7 @@ DriveOptions drive_options(const GenerateRequest& r, RawFormat format, double ra
   d.vehicle.cruise_speed = r.speed;
   const auto at = [&frame](const GeoPoint& g) {
     const auto p = frame.forward(g);
-    return rasterize::Vec2{p.x(), p.y()};
+    return map::Vec2{p.x(), p.y()};
   };
   if (r.route_from) d.from = at(*r.route_from);
   if (r.route_to) d.to = at(*r.route_to);
@@ -122,7 +122,7 @@ double default_rate(RawFormat f) {
 // ENU plane far from the data would lose its height, which the road graph does not keep).
 GeoPoint map_centre(const fs::path& map) {
   const LocalFrame f0(FrameKind::kKittiMercator, {0.0, 0.0, 0.0});
-  const rasterize::RoadGraph g = rasterize::read_osm(map, f0);
+  const map::RoadGraph g = map::read_osm(map, f0);
   if (g.nodes.empty()) throw DataError(map.string(), 0, "the map has no drivable roads (highway=* ways)");
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
   for (const auto& n : g.nodes) {

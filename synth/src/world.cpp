@@ -17,7 +17,7 @@ namespace detail {
 
 namespace {
 
-using rasterize::Vec2;
+using map::Vec2;
 
 // Lane marking geometry (UK / German practice, rounded): metres.
 constexpr double kLineWidth = 0.12;
@@ -56,7 +56,7 @@ void add_strip(Mesh& m, Vec2 a, Vec2 d, Vec2 n, double t0, double t1, double off
   add_quad(m, {p(t0, l), p(t1, l), p(t1, r), p(t0, r)});
 }
 
-Mesh lane_markings(const rasterize::RoadGraph& g) {
+Mesh lane_markings(const map::RoadGraph& g) {
   // Junctions are nodes with three or more distinct neighbours (two ways joined end to end are
   // one road); markings stop short of them by the widest road there plus a clearance.
   std::vector<std::vector<std::uint32_t>> neighbours(g.nodes.size());
@@ -77,9 +77,8 @@ Mesh lane_markings(const rasterize::RoadGraph& g) {
 
   Mesh m;
   for (const auto& w : g.ways) {
-    if (w.width_m < kMarkedWidth || w.cls == rasterize::RoadClass::kService || w.cls == rasterize::RoadClass::kTrack)
-      continue;
-    const int lanes = w.lanes > 0 ? w.lanes : (w.direction == rasterize::Direction::kBoth ? 2 : 1);
+    if (w.width_m < kMarkedWidth || w.cls == map::RoadClass::kService || w.cls == map::RoadClass::kTrack) continue;
+    const int lanes = w.lanes > 0 ? w.lanes : (w.direction == map::Direction::kBoth ? 2 : 1);
     double s = 0.0;  // distance along the way at the segment start (dash phase)
     for (std::size_t i = 0; i + 1 < w.nodes.size(); ++i) {
       const Vec2 a = g.nodes[w.nodes[i]], b = g.nodes[w.nodes[i + 1]];
@@ -111,13 +110,13 @@ std::uint32_t object_of(std::int64_t osm_id) {
   return static_cast<std::uint32_t>(splitmix64(static_cast<std::uint64_t>(osm_id)) >> 32);
 }
 
-Material material_of(rasterize::AreaKind k) {
+Material material_of(map::AreaKind k) {
   switch (k) {
-    case rasterize::AreaKind::kGrass: return Material::kGrass;
-    case rasterize::AreaKind::kForest: return Material::kForest;
-    case rasterize::AreaKind::kWater: return Material::kWater;
-    case rasterize::AreaKind::kPaved: return Material::kPaved;
-    case rasterize::AreaKind::kBuilding: return Material::kPaved;  // a footprint on the ground
+    case map::AreaKind::kGrass: return Material::kGrass;
+    case map::AreaKind::kForest: return Material::kForest;
+    case map::AreaKind::kWater: return Material::kWater;
+    case map::AreaKind::kPaved: return Material::kPaved;
+    case map::AreaKind::kBuilding: return Material::kPaved;  // a footprint on the ground
   }
   return Material::kGround;
 }
@@ -140,8 +139,8 @@ void attach(RTCDevice dev, RTCScene scene, const Mesh& m, bool quads, unsigned i
 
 }  // namespace
 
-WorldImpl::WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
-                     std::vector<rasterize::Area> land, const WorldOptions& opts)
+WorldImpl::WorldImpl(map::RoadGraph graph, std::vector<map::Area> buildings, std::vector<map::Area> land,
+                     const WorldOptions& opts)
     : graph_(std::move(graph)) {
   rasterize::set_denormal_flags_for_this_thread();
   const rasterize::RoadSurface surface = rasterize::build_road_surface(graph_);
@@ -216,15 +215,15 @@ WorldImpl::~WorldImpl() {
 
 }  // namespace detail
 
-std::shared_ptr<const World> World::from_parts(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
-                                               std::vector<rasterize::Area> land, const WorldOptions& opts) {
+std::shared_ptr<const World> World::from_parts(map::RoadGraph graph, std::vector<map::Area> buildings,
+                                               std::vector<map::Area> land, const WorldOptions& opts) {
   return std::make_shared<detail::WorldImpl>(std::move(graph), std::move(buildings), std::move(land), opts);
 }
 
 std::shared_ptr<const World> World::from_osm(const std::filesystem::path& osm, const LocalFrame& frame,
                                              const WorldOptions& opts) {
-  rasterize::RoadGraph g = rasterize::read_osm(osm, frame);
-  rasterize::Areas areas = rasterize::read_osm_areas(osm, frame);
+  map::RoadGraph g = map::read_osm(osm, frame);
+  map::Areas areas = map::read_osm_areas(osm, frame);
   return from_parts(std::move(g), std::move(areas.buildings), std::move(areas.land), opts);
 }
 

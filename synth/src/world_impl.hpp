@@ -63,24 +63,24 @@ inline std::uint64_t splitmix64(std::uint64_t x) {
 inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
 // Triangles of a polygon with holes (CGAL constrained Delaunay, faces inside only).
-std::vector<std::array<rasterize::Vec2, 3>> triangulate(const std::vector<rasterize::Vec2>& outer,
-                                                        const std::vector<std::vector<rasterize::Vec2>>& holes);
+std::vector<std::array<map::Vec2, 3>> triangulate(const std::vector<map::Vec2>& outer,
+                                                  const std::vector<std::vector<map::Vec2>>& holes);
 
 class WorldImpl final : public World {
  public:
-  WorldImpl(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings, std::vector<rasterize::Area> land,
+  WorldImpl(map::RoadGraph graph, std::vector<map::Area> buildings, std::vector<map::Area> land,
             const WorldOptions& opts);
   ~WorldImpl() override;
   WorldImpl(const WorldImpl&) = delete;
   WorldImpl& operator=(const WorldImpl&) = delete;
-  const rasterize::RoadGraph& graph() const override { return graph_; }
+  const map::RoadGraph& graph() const override { return graph_; }
   const WorldStats& stats() const override { return stats_; }
 
   RTCScene scene() const { return scene_; }
   const Primitive& primitive(unsigned geom, unsigned prim) const { return prims_[geom][prim]; }
 
  private:
-  rasterize::RoadGraph graph_;
+  map::RoadGraph graph_;
   WorldStats stats_;
   std::array<std::vector<Primitive>, kGeomCount> prims_;
   RTCDevice device_ = nullptr;

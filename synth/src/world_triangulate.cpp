@@ -44,7 +44,7 @@ void mark(CDT& cdt, CDT::Face_handle start, int level, std::list<CDT::Edge>& bor
   }
 }
 
-void insert_ring(CDT& cdt, const std::vector<rasterize::Vec2>& ring) {
+void insert_ring(CDT& cdt, const std::vector<map::Vec2>& ring) {
   if (ring.size() < 3) return;
   std::vector<CDT::Vertex_handle> vs;
   vs.reserve(ring.size());
@@ -58,12 +58,12 @@ void insert_ring(CDT& cdt, const std::vector<rasterize::Vec2>& ring) {
 
 }  // namespace
 
-std::vector<std::array<rasterize::Vec2, 3>> triangulate(const std::vector<rasterize::Vec2>& outer,
-                                                        const std::vector<std::vector<rasterize::Vec2>>& holes) {
+std::vector<std::array<map::Vec2, 3>> triangulate(const std::vector<map::Vec2>& outer,
+                                                  const std::vector<std::vector<map::Vec2>>& holes) {
   CDT cdt;
   insert_ring(cdt, outer);
   for (const auto& h : holes) insert_ring(cdt, h);
-  std::vector<std::array<rasterize::Vec2, 3>> out;
+  std::vector<std::array<map::Vec2, 3>> out;
   if (cdt.dimension() != 2) return out;
   std::list<CDT::Edge> border;
   mark(cdt, cdt.infinite_face(), 0, border);
@@ -75,7 +75,7 @@ std::vector<std::array<rasterize::Vec2, 3>> triangulate(const std::vector<raster
   }
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (!f->info().inside()) continue;
-    std::array<rasterize::Vec2, 3> t;
+    std::array<map::Vec2, 3> t;
     for (int i = 0; i < 3; ++i) t[i] = {f->vertex(i)->point().x(), f->vertex(i)->point().y()};
     out.push_back(t);
   }

@@ -150,13 +150,30 @@ dgkit_cli_test(NAME align.traj.usage.plot_not_png
   COMMAND ${DGA} traj --ref ${FX}/ref.tum --est ${FX}/est_sim3.tum --plot t.jpg
   EXIT 2 STDERR_MATCH "--plot: must end in .png")
 
-# Built without dgkit::align_map (DGKIT_WITH_PCL, _CGAL or _EMBREE OFF): `dgalign map` is a
+# The map options and warnings are every map reader's (tools/common/map_cli.cpp): dgraster's
+# warning on a cut extract word for word, --strict-map and its alias --strict, --map-cache. On
+# the KITTI sample, which dgconvert makes: these run in the nodeps build too (no dgraster there).
+set(KITTI_DS "execute_process(COMMAND @BIN@/dgconvert kitti @SRC@/samples/kitti/2011_09_26/2011_09_26_drive_0000_sync -o @WORK@/ds OUTPUT_QUIET)\n")
+set(CUT_MAP "@SRC@/tests/fixtures/osm/missing_node.osm")
+dgkit_cli_test(NAME align.map.cut_extract_warns_as_dgraster
+  SETUP "${KITTI_DS}"
+  COMMAND sh -c "${DGA} map --dataset ds --map ${CUT_MAP} --dry-run --map-cache g.bin > /dev/null || echo exit=$? && test -s g.bin && echo cache written"
+  STDOUT_MATCH "^exit=1\ncache written\n$"
+  STDERR_MATCH "^dgalign: warning: map '[^']*missing_node.osm': 1 drivable way\\(s\\) reference 1 node\\(s\\) not in the file \\(first: way 20 -> node 99\\)\\; kept their known parts \\(0 way\\(s\\) dropped\\)\n")
+foreach(flag --strict-map --strict)
+  dgkit_cli_test(NAME align.map.strict_${flag}
+    SETUP "${KITTI_DS}"
+    COMMAND ${DGA} map --dataset ds --map ${CUT_MAP} ${flag} --dry-run
+    EXIT 1 STDERR_MATCH "^dgalign: error: file '[^']*missing_node.osm': way 20 references node 99, which is not in the file")
+endforeach()
+
+# Built without dgkit::align_map (DGKIT_WITH_PCL OFF): `dgalign map` is a
 # usage error that says why, and --help notes it.
 if(NOT DGKIT_BUILD_ALIGN_MAP)
   add_test(NAME cli.align.map_left_out
     COMMAND sh -c "'$<TARGET_FILE:dgalign>' map --dataset ds 2>&1; echo exit=$?; '$<TARGET_FILE:dgalign>' --help | tail -1")
   set_tests_properties(cli.align.map_left_out PROPERTIES PASS_REGULAR_EXPRESSION
-    "^dgalign: error: this dgalign is built without 'dgalign map' \\(ICP onto the OSM roads needs PCL, CGAL and Embree: configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON\\)\nexit=2\nNote: this dgalign is built without 'dgalign map'")
+    "^dgalign: error: this dgalign is built without 'dgalign map' \\(ICP onto the roads needs PCL: configure dgkit with DGKIT_WITH_PCL ON\\)\nexit=2\nNote: this dgalign is built without 'dgalign map'")
 endif()
 
 # One --format vocabulary: --json is --format json; other values name the choices.

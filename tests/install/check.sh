@@ -95,11 +95,29 @@ deb)
            cmake/dgkit/dgkitConfigVersion.cmake cmake/dgkit/dgkit-core-targets.cmake libdgkit_core.a; do
     grep -q "/$f\$" dev.list || fail "$dev has no $f"
   done
+  # python3-dgkit, when the build has the Python module (PYDEB=1: tests/install.cmake): unpacked
+  # into a scratch root, Debian's python3 imports the package from there, not from the build.
+  py=""
+  if [ "${PYDEB:-0}" = 1 ]; then
+    py=$(ls python3-dgkit_*.deb) || fail "no python3-dgkit package"
+    dpkg-deb -I "$py" > py.info
+    grep -q '^ Depends: .*python3-numpy' py.info || fail "$py: Depends: $(grep Depends py.info)"
+    grep -q '^ Depends: .*libopencv-imgcodecs' py.info || fail "$py: no OpenCV in Depends (dpkg-shlibdeps)"
+    dpkg-deb -x "$py" root
+    site="$work/root/usr/lib/python3/dist-packages"
+    ls "$site"/dgkit/_dgkit*.so > /dev/null 2>&1 || fail "$py has no usr/lib/python3/dist-packages/dgkit/_dgkit*.so"
+    (cd / && env -u PYTHONPATH PYTHONPATH="$site" /usr/bin/python3 -c "
+import dgkit, dgkit.raster, dgkit.torch, dgkit.viewer
+assert dgkit.__file__.startswith('$site/'), dgkit.__file__
+assert 'validates' in dgkit.open_dataset.__doc__
+print('$py: python3 imports dgkit', dgkit.__version__, 'from the package')") || fail "import dgkit from $py"
+  fi
   # The packages resolve against this system's package database (nothing is installed).
-  apt-get install -s -q "./$tools" "./$dev" > apt.log 2>&1 || { cat apt.log; fail "apt-get install -s"; }
+  apt-get install -s -q "./$tools" "./$dev" ${py:+"./$py"} > apt.log 2>&1 || { cat apt.log; fail "apt-get install -s"; }
   grep -q "^Inst dgkit " apt.log || fail "apt-get -s would not install dgkit: $(cat apt.log)"
-  grep "Depends" tools.info dev.info
-  echo "$tools: $(wc -l < tools.list) entries; $dev: $(wc -l < dev.list) entries; apt-get -s resolves both"
+  [ -z "$py" ] || grep -q "^Inst python3-dgkit " apt.log || fail "apt-get -s would not install python3-dgkit"
+  grep "Depends" tools.info dev.info ${py:+py.info}
+  echo "$tools: $(wc -l < tools.list) entries; $dev: $(wc -l < dev.list) entries; apt-get -s resolves ${py:+$py and }both"
   ;;
 *) echo "check.sh: unknown step $step" >&2; exit 2 ;;
 esac

@@ -8,6 +8,7 @@ import pytest
 
 import dgkit
 import dgkit.raster
+import helpers
 from helpers import run_tool
 
 # (lat, lon, yaw): docs/dgraster.md's example, and the first pose of the synthetic drive.
@@ -154,3 +155,15 @@ def test_corrupt_map_cache_warns_and_is_rewritten(data, tmp_path):
     assert cache.stat().st_size > len(b"not a cache")
     with pytest.raises(dgkit.UsageError):
         dgkit.raster.load_map(data.map, origin=(lat, lon, 0.0), map_cache="")
+
+
+def test_cut_extract_warns_as_the_tools_do():
+    # dgkit::map words the warning once: dgraster and dgalign print it, load_map warns it.
+    cut = helpers.SRC / "tests" / "fixtures" / "osm" / "missing_node.osm"
+    expected = (r"map '[^']*missing_node\.osm': 1 drivable way\(s\) reference 1 node\(s\) not in the file "
+                r"\(first: way 20 -> node 99\); kept their known parts \(0 way\(s\) dropped\)$")
+    with pytest.warns(RuntimeWarning, match=expected):
+        m = dgkit.raster.load_map(cut, origin=(51.76, -1.262))
+    assert m.ways > 0
+    with pytest.raises(dgkit.DataError, match="way 20 references node 99"):
+        dgkit.raster.load_map(cut, origin=(51.76, -1.262), strict=True)

@@ -12,7 +12,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/pose.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "synthetic.hpp"
 
 namespace dgkit::align {
@@ -24,14 +24,14 @@ constexpr double kGrid = 100.0;  // block size (m)
 constexpr int kLines = 7;        // roads x = 0, 100, ..., 600 and the same in y
 
 // A grid of two-way residential roads, width 6 m, nodes every 100 m.
-rasterize::RoadGraph grid() {
-  rasterize::RoadGraph g;
+map::RoadGraph grid() {
+  map::RoadGraph g;
   std::vector<std::uint32_t> id(kLines * kLines);
   for (int i = 0; i < kLines; ++i)
     for (int j = 0; j < kLines; ++j) id[i * kLines + j] = g.add_node({i * kGrid, j * kGrid});
   for (int i = 0; i < kLines; ++i) {
-    rasterize::Way h, v;
-    h.cls = v.cls = rasterize::RoadClass::kResidential;
+    map::Way h, v;
+    h.cls = v.cls = map::RoadClass::kResidential;
     h.width_m = v.width_m = 6.0;
     for (int j = 0; j < kLines; ++j) {
       h.nodes.push_back(id[j * kLines + i]);  // along x at y = i * 100
@@ -120,7 +120,7 @@ double mean_grid_distance(const std::vector<Eigen::Vector3d>& p) {
   return sum / static_cast<double>(p.size());
 }
 
-TrackFit fit(const rasterize::RoadGraph& g, const Sequence& s, const MapAlignOptions& o) {
+TrackFit fit(const map::RoadGraph& g, const Sequence& s, const MapAlignOptions& o) {
   const auto p = positions(s);
   Eigen::Vector2d lo, hi;
   map_box(p, o, lo, hi);

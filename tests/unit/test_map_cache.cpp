@@ -1,4 +1,4 @@
-// dgkit::rasterize — the parsed road graph cache: a hit equals a fresh read bit for bit in
+// dgkit::map — the parsed road graph cache: a hit equals a fresh read bit for bit in
 // any frame; a corrupt, truncated, foreign or unwritable cache file is ignored, never an error.
 #include <gtest/gtest.h>
 
@@ -6,10 +6,10 @@
 #include <fstream>
 
 #include "dgkit/core/fs.hpp"
-#include "dgkit/rasterize/map_cache.hpp"
+#include "dgkit/map/cache.hpp"
 #include "synthetic.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 namespace {
 
 namespace fs = std::filesystem;
@@ -95,4 +95,4 @@ TEST(MapCache, CorruptTruncatedOrForeignFilesAreIgnoredAndRewritten) {
 }
 
 }  // namespace
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

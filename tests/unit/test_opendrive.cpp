@@ -11,12 +11,12 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/georeference.hpp"
-#include "dgkit/rasterize/opendrive.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/opendrive.hpp"
+#include "dgkit/map/route.hpp"
 
 namespace fs = std::filesystem;
 using namespace dgkit;
-using namespace dgkit::rasterize;
+using namespace dgkit::map;
 using opendrive::PlanGeometry;
 
 namespace {

@@ -6,13 +6,15 @@
 #include <fstream>
 
 #include "dgkit/rasterize/frames.hpp"
-#include "dgkit/rasterize/map_cache.hpp"
+#include "dgkit/map/cache.hpp"
 #include "dgkit/rasterize/raster.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "synthetic.hpp"
 
 namespace dgkit::rasterize {
 namespace {
+
+using namespace dgkit::map;
 
 const std::string kOxford = std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2";
 const LocalFrame kFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0});

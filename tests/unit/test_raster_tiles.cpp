@@ -48,7 +48,7 @@ void expect_same_crops(const Scene& whole, const Scene& tiled, const std::vector
 class RasterTilesOxford : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    graph_ = new RoadGraph(read_osm(kOxford, LocalFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0})));
+    graph_ = new RoadGraph(map::read_osm(kOxford, LocalFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0})));
     whole_ = new Scene(build_road_surface(*graph_));
   }
   static void TearDownTestSuite() {

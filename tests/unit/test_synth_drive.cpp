@@ -33,18 +33,18 @@ constexpr GeoPoint kOrigin{51.7520, -1.2577, 60.0};
 
 // A 5 x 5 street grid, 120 m blocks, nodes every 30 m, two-way 8 m residential streets; the
 // middle east-west street is one-way eastbound.
-rasterize::RoadGraph grid() {
-  rasterize::RoadGraph g;
+map::RoadGraph grid() {
+  map::RoadGraph g;
   const int n = 5, sub = 4;
   const double block = 120.0;
   std::vector<std::vector<std::uint32_t>> at(n, std::vector<std::uint32_t>(n));
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) at[i][j] = g.add_node({i * block, j * block}, 1 + i * n + j);
   std::int64_t id = 1000;
-  const auto street = [&](bool horizontal, int line, rasterize::Direction dir) {
-    rasterize::Way w;
+  const auto street = [&](bool horizontal, int line, map::Direction dir) {
+    map::Way w;
     w.osm_id = id++;
-    w.cls = rasterize::RoadClass::kResidential;
+    w.cls = map::RoadClass::kResidential;
     w.width_m = 8.0;
     w.direction = dir;
     for (int k = 0; k < n; ++k) {
@@ -52,22 +52,21 @@ rasterize::RoadGraph grid() {
       if (k + 1 < n)
         for (int s = 1; s < sub; ++s) {
           const double f = (k + static_cast<double>(s) / sub) * block;
-          w.nodes.push_back(
-              g.add_node(horizontal ? rasterize::Vec2{f, line * block} : rasterize::Vec2{line * block, f}));
+          w.nodes.push_back(g.add_node(horizontal ? map::Vec2{f, line * block} : map::Vec2{line * block, f}));
         }
     }
     g.add_way(std::move(w));
   };
   for (int l = 0; l < n; ++l) {
-    street(true, l, l == 2 ? rasterize::Direction::kForward : rasterize::Direction::kBoth);
-    street(false, l, rasterize::Direction::kBoth);
+    street(true, l, l == 2 ? map::Direction::kForward : map::Direction::kBoth);
+    street(false, l, map::Direction::kBoth);
   }
   g.finalize();
   return g;
 }
 
-const rasterize::RoadGraph& the_grid() {
-  static const rasterize::RoadGraph g = grid();
+const map::RoadGraph& the_grid() {
+  static const map::RoadGraph g = grid();
   return g;
 }
 
@@ -249,7 +248,7 @@ double mean_lane_offset(const Drive& d) {
     const auto m = g.match({s.x, s.y}, s.yaw, 6.0, 0.3);
     if (!m) continue;
     const auto& e = g.edges[m->edge];
-    if (g.ways[e.way].direction != rasterize::Direction::kBoth) continue;
+    if (g.ways[e.way].direction != map::Direction::kBoth) continue;
     const auto a = g.nodes[e.from], b = g.nodes[e.to];
     const double len = std::hypot(b.x - a.x, b.y - a.y);
     sum += ((b.x - a.x) * (s.y - a.y) - (b.y - a.y) * (s.x - a.x)) / len;
@@ -287,12 +286,12 @@ TEST(SynthDrive, RejectsBadOptionsAndGraphs) {
   DriveOptions o = drive_options(1, 10.0);
   o.vehicle.cruise_speed = -1;
   EXPECT_THROW(simulate_drive(the_grid(), o), UsageError);
-  rasterize::RoadGraph empty;
+  map::RoadGraph empty;
   empty.finalize();
   EXPECT_THROW(simulate_drive(empty, drive_options(1, 10.0)), DataError);
   // One 50 m street cannot hold a 100 s drive.
-  rasterize::RoadGraph tiny;
-  rasterize::Way w;
+  map::RoadGraph tiny;
+  map::Way w;
   w.nodes = {tiny.add_node({0, 0}, 1), tiny.add_node({50, 0}, 2)};
   tiny.add_way(w);
   tiny.finalize();

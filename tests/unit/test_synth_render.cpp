@@ -7,16 +7,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/areas.hpp"
+#include "dgkit/map/areas.hpp"
 #include "dgkit/synth/render.hpp"
 
 namespace dgkit::synth {
 namespace {
 
-using rasterize::Area;
-using rasterize::AreaKind;
-using rasterize::RoadGraph;
-using rasterize::Vec2;
+using map::Area;
+using map::AreaKind;
+using map::RoadGraph;
+using map::Vec2;
 
 const std::string kFixtures = std::string(DGKIT_SOURCE_DIR) + "/tests/fixtures/osm/";
 const std::string kOxford = std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2";
@@ -26,12 +26,11 @@ constexpr double kF = 200.0, kCx = 159.5, kCy = 119.5, kH = 1.5;
 CameraModel test_camera(double cy = kCy) { return {320, 240, kF, kF, kCx, cy}; }
 
 // A two-way road through the given points.
-RoadGraph road(std::vector<Vec2> pts, double width, rasterize::Direction dir = rasterize::Direction::kBoth,
-               int lanes = 0) {
+RoadGraph road(std::vector<Vec2> pts, double width, map::Direction dir = map::Direction::kBoth, int lanes = 0) {
   RoadGraph g;
-  rasterize::Way w;
+  map::Way w;
   w.width_m = width;
-  w.cls = rasterize::RoadClass::kResidential;
+  w.cls = map::RoadClass::kResidential;
   w.direction = dir;
   w.lanes = lanes;
   for (const auto& p : pts) w.nodes.push_back(g.add_node(p));
@@ -304,9 +303,9 @@ TEST(SynthRender, LaneMarkingsAlongTheWays) {
     RoadGraph g;
     const auto a = g.add_node({0, 0}), b = g.add_node({50, 0}), c = g.add_node({99, 0});
     for (auto [p, q] : {std::pair{a, b}, std::pair{b, c}}) {
-      rasterize::Way w;
+      map::Way w;
       w.width_m = 8.0;
-      w.cls = rasterize::RoadClass::kResidential;
+      w.cls = map::RoadClass::kResidential;
       w.nodes = {p, q};
       g.add_way(w);
     }
@@ -319,9 +318,9 @@ TEST(SynthRender, LaneMarkingsAlongTheWays) {
   {
     RoadGraph g;
     const auto a = g.add_node({0, 0}), b = g.add_node({50, 0}), c = g.add_node({100, 0}), d = g.add_node({50, 50});
-    rasterize::Way w;
+    map::Way w;
     w.width_m = 8.0;
-    w.cls = rasterize::RoadClass::kResidential;
+    w.cls = map::RoadClass::kResidential;
     w.nodes = {a, b, c};
     g.add_way(w);
     w.nodes = {b, d};
@@ -332,14 +331,13 @@ TEST(SynthRender, LaneMarkingsAlongTheWays) {
   // Narrow: none.
   EXPECT_EQ(World::from_parts(road({{0, 0}, {99, 0}}, 4.0), {}, {})->stats().marking_quads, 0u);
   // One-way, three lanes: two dashed dividers.
-  EXPECT_EQ(World::from_parts(road({{0, 0}, {99, 0}}, 9.75, rasterize::Direction::kForward, 3), {}, {})
-                ->stats()
-                .marking_quads,
-            2u + 2u * 11u);
+  EXPECT_EQ(
+      World::from_parts(road({{0, 0}, {99, 0}}, 9.75, map::Direction::kForward, 3), {}, {})->stats().marking_quads,
+      2u + 2u * 11u);
 }
 
 TEST(SynthRender, OsmAreasOfAHandMadeFile) {
-  const auto areas = rasterize::read_osm_areas(kFixtures + "areas.osm", kFrame);
+  const auto areas = map::read_osm_areas(kFixtures + "areas.osm", kFrame);
   ASSERT_EQ(areas.buildings.size(), 3u);
   ASSERT_EQ(areas.land.size(), 1u);
   EXPECT_EQ(areas.land[0].kind, AreaKind::kGrass);

@@ -9,19 +9,17 @@
 #include "dgkit/core/checksum.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
-#include "dgkit/rasterize/map.hpp"
 
 namespace dgkit::tools::dgalign {
 
 namespace {
 
-nlohmann::json args_json(const MapArgs& a) {
+nlohmann::json args_json(const AlignMapArgs& a) {
   nlohmann::json j = align::options_json(a.opts);
   j["dataset"] = a.dataset;
-  j["map"] = a.map;
+  j.update(map_args_json(a.map));
   j["name"] = a.name;
   j["dry_run"] = a.dry_run;
-  j["strict_map"] = a.strict_map;
   return j;
 }
 
@@ -32,7 +30,7 @@ std::string f3(double v) {
   return buf;
 }
 
-void run_map(const MapArgs& a) {
+void run_map(const AlignMapArgs& a) {
   throw_if_invalid(a.opts.check());
   if (!text::is_safe_name(a.name))
     throw UsageError("--name: '" + a.name + "' is not a valid pose set name ([A-Za-z0-9_.+-]{1,128})");
@@ -44,18 +42,12 @@ void run_map(const MapArgs& a) {
     throw UsageError("--name: the dataset already has a pose set '" + a.name +
                      "' (pose sets are never overwritten: choose another name)");
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
-  rasterize::MapOptions mo;
-  mo.strict = a.strict_map;
-  const rasterize::RoadGraph g = rasterize::read_map(a.map, frame, mo);
-  if (g.stats.ways_with_missing_nodes > 0)
-    std::cerr << "dgalign: warning: map '" << a.map << "': " << g.stats.ways_with_missing_nodes
-              << " drivable way(s) reference " << g.stats.missing_node_refs
-              << " node(s) not in the file; kept their known parts\n";
+  const map::RoadGraph g = load_map("dgalign", a.map, frame);
   const align::MapAlignReport r = align::align_to_map(ds, g, a.opts);
   bool written = false;
   if (r.status == "aligned" && !a.dry_run) {
-    nlohmann::json details = nlohmann::json::parse(
-        align::map_details_json(r, a.opts, std::filesystem::path(a.map).filename().string(), sha256_file(a.map)));
+    nlohmann::json details = nlohmann::json::parse(align::map_details_json(
+        r, a.opts, std::filesystem::path(a.map.map).filename().string(), sha256_file(a.map.map)));
     details["provenance"] = provenance(args_json(a));
     add_pose_set(a.dataset, a.name, "dgalign map", details.dump(), r.corrected);
     written = true;
@@ -66,7 +58,7 @@ void run_map(const MapArgs& a) {
 
 }  // namespace
 
-std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool written) {
+std::string render_map(const AlignMapArgs& a, const align::MapAlignReport& r, bool written) {
   const auto& o = a.opts;
   if (a.format == Format::kJson) {
     nlohmann::json j = align::report_json(r);
@@ -75,7 +67,7 @@ std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool wr
     j["provenance"] = provenance(args_json(a));
     return j.dump(2) + "\n";
   }
-  std::string out = "dgalign map: " + a.dataset + " onto " + a.map + " (" +
+  std::string out = "dgalign map: " + a.dataset + " onto " + a.map.map + " (" +
                     std::string(align::kMapModeNames.name(o.mode)) + ", lanes " +
                     std::string(align::kLaneModeNames.name(o.lanes)) + ", max-corr " +
                     text::format_double(o.max_corr_m) + " m, " +
@@ -110,12 +102,11 @@ std::string render_map(const MapArgs& a, const align::MapAlignReport& r, bool wr
 }
 
 void add_map(CLI::App& app) {
-  auto a = std::make_shared<MapArgs>();
+  auto a = std::make_shared<AlignMapArgs>();
   auto& o = a->opts;
   CLI::App* c = app.add_subcommand("map", "ICP of a dataset's trajectories onto OSM roads; a new pose set");
   c->add_option("--dataset", a->dataset, "dgkit dataset folder (the pose set is added to it)")->required();
-  c->add_option("--map", a->map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")
-      ->required();
+  add_map_options(c, a->map);
   add_enum(c, "--mode", o.mode, align::kMapModeNames, "2d (x, y, yaw) or 3d (6 DoF onto the map plane z = 0)");
   add_enum(c, "--lanes", o.lanes, align::kLaneModeNames,
            "pull onto way centre lines, or lane centres for right- or left-hand traffic");
@@ -145,7 +136,6 @@ void add_map(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--name", a->name, "pose set name: DATASET/poses/NAME/")->capture_default_str();
   c->add_flag("--dry-run", a->dry_run, "report only, write nothing");
-  c->add_flag("--strict-map", a->strict_map, "a way referencing a node missing from the map file is an error");
   add_format(c, a->format, {Format::kText, Format::kJson});
   c->callback([a] { run_map(*a); });
 }

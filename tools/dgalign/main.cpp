@@ -19,12 +19,12 @@ int main(int argc, char** argv) {
                "dgalign"};
   app.set_version_flag("--version", dgkit::kVersion);
   dgkit::tools::dgalign::add_traj(app);
-#ifdef DGKIT_HAVE_ALIGN_MAP  // dgkit::align_map: PCL, and rasterize (CGAL, Embree)
+#ifdef DGKIT_HAVE_ALIGN_MAP  // dgkit::align_map: PCL, on dgkit::map
   dgkit::tools::dgalign::add_map(app);
 #else
   const char* no_map =
-      "this dgalign is built without 'dgalign map' (ICP onto the OSM roads needs PCL, CGAL and Embree: "
-      "configure dgkit with DGKIT_WITH_PCL, DGKIT_WITH_CGAL and DGKIT_WITH_EMBREE ON)";
+      "this dgalign is built without 'dgalign map' (ICP onto the roads needs PCL: "
+      "configure dgkit with DGKIT_WITH_PCL ON)";
   app.footer(std::string("Note: ") + no_map + ".");
   if (argc > 1 && std::string_view(argv[1]) == "map") {
     std::cerr << "dgalign: error: " << no_map << "\n";

@@ -53,7 +53,7 @@ void run(const Args& a) {
   Dataset ds = read_dataset_poses(a.dataset);
   if (!a.poses.empty()) ds = apply_pose_set(std::move(ds), a.poses);
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
-  const auto g = load_map(a.map, frame, rasterize::map_region(ds.sequences, bo.crop, bo.route));
+  const auto g = load_map("dgraster", a.map, frame, rasterize::map_region(ds.sequences, bo.crop, bo.route));
   const auto scene = build_scene(g);
   nlohmann::json record = {
       {"dgkit_version", kVersion},
@@ -73,7 +73,7 @@ void run(const Args& a) {
   const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const auto rep = rasterize::run_batch(ds, g, *scene, bo, record);
-  std::cout << "map: " << rasterize::describe(g.stats) << "\n"
+  std::cout << "map: " << map::describe(g.stats) << "\n"
             << "surface: " << scene->stats().tiles_built << " of " << scene->stats().tiles << " tiles built, "
             << scene->stats().triangles << " triangles, " << scene->stats().edges << " edge segments\n"
             << "crops: " << rep.selected << " of " << rep.frames << " frames"
@@ -98,7 +98,7 @@ void add_batch(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--no-progress", a->no_progress, "no progress bar even on a terminal");
   add_crop_options(cmd, a->crop);
-  add_route_options(cmd, a->route, rasterize::RouteSource::kGraph);
+  add_route_options(cmd, a->route, map::RouteSource::kGraph);
   cmd->callback([a] { run(*a); });
 }
 

@@ -45,7 +45,7 @@ bool check_pose_args(const Args& a) {
   if (has_frame && (a.sequence.empty() || a.index < 0)) throw UsageError("--sequence and --index go together");
   if (!has_frame && std::isnan(a.yaw)) throw UsageError("--yaw RAD is required (ENU: 0 = east, counter-clockwise)");
   // An OpenDRIVE map has its own frame: --x/--y alone are the file's inertial x/y (m).
-  const bool file_frame = has_xy && a.dataset.empty() && a.origin.empty() && rasterize::is_opendrive_file(a.map.map);
+  const bool file_frame = has_xy && a.dataset.empty() && a.origin.empty() && map::is_opendrive_file(a.map.map);
   if ((has_xy || has_frame) && a.dataset.empty() && a.origin.empty() && !file_frame)
     throw UsageError(has_frame ? "--sequence/--index need --dataset DIR"
                                : "--x/--y need --dataset DIR or --origin LAT,LON[,ALT] (or an OpenDRIVE --map, "
@@ -60,7 +60,7 @@ struct Placement {
   const Sequence* seq = nullptr;
   std::size_t index = 0;
   LocalFrame frame{FrameKind::kEnuWgs84, GeoPoint{}};
-  rasterize::Pose2 pose;
+  map::Pose2 pose;
 };
 
 LocalFrame frame_of(const Args& a, const std::optional<Dataset>& ds) {
@@ -96,25 +96,24 @@ Placement place(const Args& a) {
   return at;
 }
 
-void check_route_source(const rasterize::RouteOptions& o, const Placement& at) {
-  if ((o.source == rasterize::RouteSource::kGtFuture || o.source == rasterize::RouteSource::kSnapped) &&
-      at.seq == nullptr)
-    throw UsageError("--route " + std::string(rasterize::kRouteSourceNames.name(o.source)) +
+void check_route_source(const map::RouteOptions& o, const Placement& at) {
+  if ((o.source == map::RouteSource::kGtFuture || o.source == map::RouteSource::kSnapped) && at.seq == nullptr)
+    throw UsageError("--route " + std::string(map::kRouteSourceNames.name(o.source)) +
                      " needs a dataset frame: --dataset DIR --sequence S --index I");
-  if (o.source == rasterize::RouteSource::kGraph && !o.goal && at.seq == nullptr)
+  if (o.source == map::RouteSource::kGraph && !o.goal && at.seq == nullptr)
     throw UsageError("--route graph needs --goal X,Y (or a dataset frame, whose sequence end is the goal)");
 }
 
-std::vector<rasterize::Vec2> route_of(const rasterize::RoadGraph& g, const rasterize::RouteOptions& o,
-                                      const Placement& at, double max_len) {
+std::vector<map::Vec2> route_of(const map::RoadGraph& g, const map::RouteOptions& o, const Placement& at,
+                                double max_len) {
   switch (o.source) {
-    case rasterize::RouteSource::kNone: return {};
-    case rasterize::RouteSource::kGtFuture: return rasterize::gt_future_route(*at.seq, at.index, o, max_len);
-    case rasterize::RouteSource::kSnapped: return rasterize::snapped_route(g, *at.seq, at.index, o.match_m, max_len);
-    case rasterize::RouteSource::kGraph: {
-      rasterize::Router router(g);
+    case map::RouteSource::kNone: return {};
+    case map::RouteSource::kGtFuture: return map::gt_future_route(*at.seq, at.index, o, max_len);
+    case map::RouteSource::kSnapped: return map::snapped_route(g, *at.seq, at.index, o.match_m, max_len);
+    case map::RouteSource::kGraph: {
+      map::Router router(g);
       const auto& last = at.seq ? at.seq->frames.back() : Frame{};
-      const rasterize::Vec2 goal = o.goal ? *o.goal : rasterize::Vec2{last.p.x(), last.p.y()};
+      const map::Vec2 goal = o.goal ? *o.goal : map::Vec2{last.p.x(), last.p.y()};
       if (router.set_goal(goal, o.goal ? -100.0 : last.yaw, o.match_m))
         return router.route_from(at.pose, o.match_m, max_len);
       return {};
@@ -125,8 +124,8 @@ std::vector<rasterize::Vec2> route_of(const rasterize::RoadGraph& g, const raste
 
 // The part of the map this crop can reach: its sequence's (the graph route's goal is the
 // sequence's last frame), or the crop's own pose's.
-std::optional<rasterize::MapRegion> region_of(const Placement& at, const rasterize::CropOptions& crop,
-                                              const rasterize::RouteOptions& route) {
+std::optional<map::MapRegion> region_of(const Placement& at, const rasterize::CropOptions& crop,
+                                        const map::RouteOptions& route) {
   if (at.seq) return rasterize::map_region({at.seq, 1}, crop, route);
   Sequence one;
   one.frames.emplace_back().p = {at.pose.x, at.pose.y, 0.0};
@@ -140,7 +139,7 @@ void run(const Args& a) {
   map_args.file_frame = check_pose_args(a);
   const Placement at = place(a);
   check_route_source(route_opts, at);
-  const auto g = load_map(map_args, at.frame, region_of(at, crop, route_opts));
+  const auto g = load_map("dgraster", map_args, at.frame, region_of(at, crop, route_opts));
   const auto scene = build_scene(g);
   rasterize::Rasterizer r(*scene, crop);
   const auto route = route_of(g, route_opts, at, rasterize::route_length(route_opts, crop));
@@ -148,10 +147,10 @@ void run(const Args& a) {
   rasterize::set_denormal_flags_for_this_thread();
   r.render(at.pose, route, img);
   write_file_atomic(a.output, encode_png(img));
-  const bool no_route = route_opts.source != rasterize::RouteSource::kNone && route.size() < 2;
+  const bool no_route = route_opts.source != map::RouteSource::kNone && route.size() < 2;
   std::cout << a.output << ": " << img.width << "x" << img.height << " px, " << crop.resolution << " m/px, pose x "
             << at.pose.x << " y " << at.pose.y << " yaw " << at.pose.yaw << ", route "
-            << rasterize::kRouteSourceNames.name(route_opts.source) << (no_route ? " (no route found)" : "") << "\n";
+            << map::kRouteSourceNames.name(route_opts.source) << (no_route ? " (no route found)" : "") << "\n";
 }
 
 }  // namespace
@@ -171,7 +170,7 @@ void add_crop(CLI::App& app) {
   cmd->add_option("--index", a->index, "frame index in --sequence");
   cmd->add_option("-o,--output", a->output, "PNG to write")->required();
   add_crop_options(cmd, a->crop);
-  add_route_options(cmd, a->route, rasterize::RouteSource::kNone);
+  add_route_options(cmd, a->route, map::RouteSource::kNone);
   cmd->callback([a] { run(*a); });
 }
 

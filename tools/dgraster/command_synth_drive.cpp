@@ -26,12 +26,12 @@ void run(const Args& a) {
   if (!(a.speed > 0.0 && a.speed < 100.0)) throw UsageError("--speed: must be in (0, 100) m/s");
   if (!(a.rate > 0.0 && a.rate <= 1000.0)) throw UsageError("--rate: must be in (0, 1000] Hz");
   const LocalFrame frame(FrameKind::kEnuWgs84, origin);
-  const auto g = load_map(a.map, frame);
+  const auto g = load_map("dgraster", a.map, frame);
   const Eigen::Vector3d pt = frame.forward(to);
-  const auto path = rasterize::shortest_path(g, {0.0, 0.0}, {pt.x(), pt.y()}, 50.0);
+  const auto path = map::shortest_path(g, {0.0, 0.0}, {pt.x(), pt.y()}, 50.0);
   if (path.size() < 2)
     throw DataError(a.map.map, 0, "no drivable path from " + a.from + " to " + a.to + " (within 50 m of a road)");
-  const Sequence seq = rasterize::synthetic_drive(path, a.speed, a.rate, frame, a.name);
+  const Sequence seq = map::synthetic_drive(path, a.speed, a.rate, frame, a.name);
   DatasetWriter w(a.output);
   const cv::Mat black(2, 4, CV_8UC3, cv::Scalar(0, 0, 0));
   std::vector<std::uint8_t> png;

@@ -5,19 +5,8 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
-#include "dgkit/rasterize/map_cache.hpp"
 
 namespace dgkit::tools::dgraster {
-
-void add_map_options(CLI::App* cmd, MapArgs& a) {
-  cmd->add_option("--map", a.map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")
-      ->required();
-  cmd->add_flag("--strict", a.strict, "a drivable way referencing a node not in the file is an error");
-  cmd->add_option("--map-cache", a.cache,
-                  "parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to the map) or a file; "
-                  "keyed by the map's SHA-256 and --strict, rewritten when it does not match")
-      ->capture_default_str();
-}
 
 void add_crop_options(CLI::App* cmd, CropArgs& a) {
   auto& c = a.crop;
@@ -35,9 +24,9 @@ void add_crop_options(CLI::App* cmd, CropArgs& a) {
       ->capture_default_str();
 }
 
-void add_route_options(CLI::App* cmd, RouteArgs& a, rasterize::RouteSource default_source) {
+void add_route_options(CLI::App* cmd, RouteArgs& a, map::RouteSource default_source) {
   a.route.source = default_source;
-  add_enum(cmd, "--route", a.route.source, rasterize::kRouteSourceNames,
+  add_enum(cmd, "--route", a.route.source, map::kRouteSourceNames,
            "route layer: none, gt-future, graph or snapped (docs/dgraster.md)");
   cmd->add_option("--goal", a.goal, "graph: goal X,Y in the frame (default: the sequence's last frame)");
   add_field(cmd, "--route-horizon", a.route.horizon_s, "horizon_s", "gt-future: seconds of future drawn")
@@ -63,11 +52,11 @@ rasterize::CropOptions resolve(const CropArgs& a) {
   return c;
 }
 
-rasterize::RouteOptions resolve(const RouteArgs& a) {
-  rasterize::RouteOptions r = a.route;
+map::RouteOptions resolve(const RouteArgs& a) {
+  map::RouteOptions r = a.route;
   if (!a.goal.empty()) {
     const auto v = parse_numbers("--goal", a.goal, 2);
-    r.goal = rasterize::Vec2{v[0], v[1]};
+    r.goal = map::Vec2{v[0], v[1]};
   }
   throw_if_invalid(r.check());
   return r;
@@ -80,46 +69,7 @@ Dataset read_dataset_poses(const std::string& dir) {
   return read_dataset(dir, ro);
 }
 
-rasterize::RoadGraph load_map(const MapArgs& a, const LocalFrame& frame, std::optional<rasterize::MapRegion> region) {
-  rasterize::MapOptions mo;
-  mo.strict = a.strict;
-  mo.file_frame = a.file_frame;
-  mo.region = region;
-  rasterize::RoadGraph g;
-  if (a.cache == "none") {
-    g = rasterize::read_map(a.map, frame, mo);
-  } else {
-    if (a.cache.empty()) throw UsageError("--map-cache: expected none, auto or a file name, got ''");
-    const auto file = a.cache == "auto" ? rasterize::default_map_cache(a.map) : std::filesystem::path(a.cache);
-    rasterize::MapCacheReport rep;
-    g = rasterize::read_map_cached(a.map, frame, mo, file, rep);
-    if (!rep.note.empty() && !rasterize::is_opendrive_file(a.map))
-      std::cerr << "dgraster: warning: --map-cache: " << rep.note << "\n";
-  }
-  const auto& s = g.stats;
-  if (s.odr_roads > 0) {
-    if (s.odr_contacts_missing > 0)
-      std::cerr << "dgraster: warning: map '" << a.map << "': " << s.odr_contacts_missing
-                << " road link(s) or junction connection(s) name a road that is not in the file; left unconnected\n";
-    if (s.drivable_ways == 0)
-      std::cerr << "dgraster: warning: map '" << a.map << "': no road has a driving lane (" << s.odr_roads
-                << " roads in all); crops will have an empty road layer\n";
-    return g;
-  }
-  if (s.ways_with_missing_nodes > 0)
-    std::cerr << "dgraster: warning: map '" << a.map << "': " << s.ways_with_missing_nodes
-              << " drivable way(s) reference " << s.missing_node_refs << " node(s) not in the file (first: way "
-              << s.first_missing_way << " -> node " << s.first_missing_node << "); kept their known parts ("
-              << s.ways_dropped << " way(s) dropped)\n";
-  if (s.drivable_ways == 0)
-    std::cerr << "dgraster: warning: map '" << a.map << "': no drivable highway ways (" << s.highway_ways
-              << " highway ways in all); crops will have an empty road layer\n";
-  return g;
-}
-
-std::unique_ptr<rasterize::Scene> build_scene(const rasterize::RoadGraph& g) {
-  return std::make_unique<rasterize::Scene>(g);
-}
+std::unique_ptr<rasterize::Scene> build_scene(const map::RoadGraph& g) { return std::make_unique<rasterize::Scene>(g); }
 
 nlohmann::json crop_json(const rasterize::CropOptions& c) {
   return {{"width", c.width},
@@ -134,8 +84,8 @@ nlohmann::json crop_json(const rasterize::CropOptions& c) {
           {"heading", "+u (right)"}};
 }
 
-nlohmann::json route_json(const rasterize::RouteOptions& r) {
-  nlohmann::json j = {{"source", rasterize::kRouteSourceNames.name(r.source)},
+nlohmann::json route_json(const map::RouteOptions& r) {
+  nlohmann::json j = {{"source", map::kRouteSourceNames.name(r.source)},
                       {"horizon_s", r.horizon_s},
                       {"step_s", r.step_s},
                       {"max_gap_s", r.max_gap_s},

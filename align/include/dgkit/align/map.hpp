@@ -1,13 +1,13 @@
 #pragma once
 // dgkit::align_map — the map half of dgalign (docs/dgalign.md#dgalign-map): ICP (PCL) of a
 // dataset's trajectories onto points sampled densely along the OSM roads of a
-// rasterize::RoadGraph (centre lines, or lane centres by driving side), per sequence or per
+// map::RoadGraph (centre lines, or lane centres by driving side), per sequence or per
 // window of path length with blending, with refusal rules; the result becomes a pose set of the
 // dataset (core/dataset.hpp).
 //
-// Layering: this library sits above dgkit::align and dgkit::rasterize (the road graph has one
-// reader, rasterize::read_osm). PCL is a private dependency of src/map_icp.cpp only: neither
-// this header nor dgkit::align (traj) nor dgkit::rasterize sees PCL.
+// Layering: this library sits above dgkit::align and dgkit::map (the road graph has one
+// reader, map::read_osm). PCL is a private dependency of src/map_icp.cpp only: neither
+// this header nor dgkit::align (traj) nor dgkit::map sees PCL.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -21,7 +21,7 @@
 #include "dgkit/align/traj.hpp"
 #include "dgkit/core/dataset.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 class RoadGraph;
 }
 
@@ -81,7 +81,7 @@ class MapTarget {
  public:
   // Samples the graph's lines (lanes mode of opts) inside [min, max] (frame xy, m); lines that
   // leave the box are cut. DataError when no road lies in the box.
-  MapTarget(const rasterize::RoadGraph& g, const MapAlignOptions& opts, Eigen::Vector2d min, Eigen::Vector2d max);
+  MapTarget(const map::RoadGraph& g, const MapAlignOptions& opts, Eigen::Vector2d min, Eigen::Vector2d max);
   ~MapTarget();
   MapTarget(const MapTarget&) = delete;
   MapTarget& operator=(const MapTarget&) = delete;
@@ -147,7 +147,7 @@ struct MapAlignReport {
   std::string message;              // for refused: which sequence and why
   std::vector<Sequence> corrected;  // the dataset's sequences with the corrected poses
 };
-MapAlignReport align_to_map(const Dataset& ds, const rasterize::RoadGraph& g, const MapAlignOptions& opts);
+MapAlignReport align_to_map(const Dataset& ds, const map::RoadGraph& g, const MapAlignOptions& opts);
 
 // JSON of the effective options and of a report (what `dgalign map --format json` prints).
 nlohmann::json options_json(const MapAlignOptions& opts);

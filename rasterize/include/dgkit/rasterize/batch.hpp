@@ -20,9 +20,14 @@
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/rasterize/raster.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/route.hpp"
 
 namespace dgkit::rasterize {
+
+// The road map's types, as the drawing uses them (dgkit/map).
+using map::RoadGraph;
+using map::RouteOptions;
+using map::RouteSource;
 
 inline constexpr const char* kRoutemapsDir = "routemaps";
 

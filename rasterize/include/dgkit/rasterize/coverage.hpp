@@ -28,9 +28,12 @@
 #include <cstring>
 #include <vector>
 
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
 namespace dgkit::rasterize {
+
+// The road map's types, as the drawing uses them (dgkit/map).
+using map::Vec2;
 
 class Coverage {
  public:

@@ -9,11 +9,21 @@
 #include <vector>
 
 #include "dgkit/core/dataset.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "dgkit/rasterize/raster.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/route.hpp"
 
 namespace dgkit::rasterize {
+
+// The road map's types, as the drawing uses them (dgkit/map).
+using map::MapOptions;
+using map::MapRegion;
+using map::Pose2;
+using map::RoadGraph;
+using map::RouteOptions;
+using map::Router;
+using map::RouteSource;
+using map::Vec2;
 
 // Distance (m) from the ego to the farthest corner of the crop window.
 double crop_reach(const CropOptions& c);

@@ -16,6 +16,10 @@
 
 namespace dgkit::rasterize {
 
+// The road map's types, as the drawing uses them (dgkit/map).
+using map::Pose2;
+using map::Vec2;
+
 struct CropOptions {
   int width = 400;             // px
   int height = 200;            // px

@@ -10,9 +10,15 @@
 #include <functional>
 #include <vector>
 
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
 namespace dgkit::rasterize {
+
+// The road map's types, as the drawing uses them (dgkit/map).
+using map::Edge;
+using map::RoadGraph;
+using map::Vec2;
+using map::Way;
 
 struct Triangle {
   Vec2 a, b, c;

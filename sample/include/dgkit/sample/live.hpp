@@ -11,7 +11,7 @@
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/rasterize/raster.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/route.hpp"
 
 namespace dgkit::rasterize {
 class FrameRouter;
@@ -23,9 +23,9 @@ struct MapStats;
 namespace dgkit::sample {
 
 struct LiveOptions {
-  std::filesystem::path map;      // OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) file
-  rasterize::CropOptions crop;    // dgraster's defaults: 400×200 at 0.5 m/px
-  rasterize::RouteOptions route;  // dgraster batch's default source: graph
+  std::filesystem::path map;    // OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) file
+  rasterize::CropOptions crop;  // dgraster's defaults: 400×200 at 0.5 m/px
+  map::RouteOptions route;      // dgraster batch's default source: graph
   // Augmentation: the crop pose is moved by a uniform draw in ±jitter_offset_m along and
   // across the heading and turned by one in ±jitter_heading_rad; 0 = the frame's pose.
   double jitter_heading_rad = 0.0;
@@ -51,14 +51,14 @@ class LiveRoutemaps {
   LiveRoutemaps& operator=(const LiveRoutemaps&) = delete;
 
   const LiveOptions& options() const { return opts_; }
-  const rasterize::MapStats& map_stats() const;
+  const map::MapStats& map_stats() const;
   // The crop of frame `frame` of sequence `seq`; draw selects the jitter (ignored without it):
   // the same (seed, draw) always gives the same pose.
   void render(std::size_t seq, std::size_t frame, std::uint64_t draw, rasterize::CropImage& out) const;
 
  private:
   LiveOptions opts_;
-  std::unique_ptr<rasterize::RoadGraph> graph_;
+  std::unique_ptr<map::RoadGraph> graph_;
   std::unique_ptr<rasterize::Scene> scene_;
   std::unique_ptr<rasterize::FrameRouter> router_;
   mutable std::mutex pool_mutex_;

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "dgkit/core/geodesy.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
 namespace dgkit::synth {
 
@@ -45,7 +45,7 @@ struct DriveOptions {
   double lateral_noise_tau_s = 4.0;  // its time constant
   double stop_probability = 0.3;     // at each junction of the route (3+ roads meet)
   double stop_duration_s = 2.0;
-  std::optional<rasterize::Vec2> from, to;  // frame metres; default random graph nodes
+  std::optional<map::Vec2> from, to;  // frame metres; default random graph nodes
   VehicleParams vehicle;
   std::string check() const;
 };
@@ -62,18 +62,18 @@ struct VehicleState {
 };
 
 struct Drive {
-  double step_s = 0.0;                 // 1 / step_hz
-  std::vector<VehicleState> states;    // states[k].t = k · step_s
-  std::vector<rasterize::Vec2> route;  // the lane-offset reference path followed (frame m)
-  std::vector<double> route_speed;     // speed profile at each route point (m/s)
-  std::int64_t route_legs = 0;         // shortest paths chained to cover the duration
-  std::int64_t stops = 0;              // planned stops (junctions and the end)
+  double step_s = 0.0;               // 1 / step_hz
+  std::vector<VehicleState> states;  // states[k].t = k · step_s
+  std::vector<map::Vec2> route;      // the lane-offset reference path followed (frame m)
+  std::vector<double> route_speed;   // speed profile at each route point (m/s)
+  std::int64_t route_legs = 0;       // shortest paths chained to cover the duration
+  std::int64_t stops = 0;            // planned stops (junctions and the end)
 };
 
 // Drives graph routes for opts.duration_s: shortest paths between seeded random nodes (or
 // from/to), chained until long enough. Throws DataError when the graph has no route of
 // usable length, UsageError on invalid options. Deterministic for a given seed.
-Drive simulate_drive(const rasterize::RoadGraph& graph, const DriveOptions& opts);
+Drive simulate_drive(const map::RoadGraph& graph, const DriveOptions& opts);
 
 // Linear interpolation of the state at time t (s) between integration steps (yaw by the
 // shortest angle); clamps outside the drive.

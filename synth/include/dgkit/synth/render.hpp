@@ -22,8 +22,8 @@
 
 #include "dgkit/core/camera.hpp"
 #include "dgkit/core/geodesy.hpp"
-#include "dgkit/rasterize/areas.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/areas.hpp"
+#include "dgkit/map/graph.hpp"
 
 namespace dgkit::synth {
 
@@ -84,17 +84,17 @@ struct WorldStats {
 
 class World {
  public:
-  // Reads the OSM file once (roads through rasterize::read_osm, buildings/land use through the
+  // Reads the OSM file once (roads through map::read_osm, buildings/land use through the
   // same libosmium reader module) and builds the Embree scene. Throws DataError naming the file.
   static std::shared_ptr<const World> from_osm(const std::filesystem::path& osm, const LocalFrame& frame,
                                                const WorldOptions& opts = {});
   // The same from parts already in the frame (tests, synthetic worlds): the graph must be
   // finalized; its road surface is built here.
   // buildings: AreaKind::kBuilding areas, land: the others (as read_osm_areas returns them).
-  static std::shared_ptr<const World> from_parts(rasterize::RoadGraph graph, std::vector<rasterize::Area> buildings,
-                                                 std::vector<rasterize::Area> land, const WorldOptions& opts = {});
+  static std::shared_ptr<const World> from_parts(map::RoadGraph graph, std::vector<map::Area> buildings,
+                                                 std::vector<map::Area> land, const WorldOptions& opts = {});
   virtual ~World() = default;
-  virtual const rasterize::RoadGraph& graph() const = 0;
+  virtual const map::RoadGraph& graph() const = 0;
   virtual const WorldStats& stats() const = 0;
 };
 

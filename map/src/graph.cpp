@@ -4,9 +4,9 @@
 #include <cstring>
 #include <limits>
 
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 namespace {
 
@@ -206,4 +206,4 @@ std::string describe(const MapStats& s) {
   return out;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -12,7 +12,7 @@
 
 #include "dgkit/core/geodesy.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 struct Vec2 {
   double x = 0.0;  // m, east (frame x)
@@ -164,4 +164,4 @@ bool is_opendrive_file(const std::filesystem::path& file);
 // Human-readable one-paragraph summary of stats (counts of what was cut or missing).
 std::string describe(const MapStats& s);
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <string>
 
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 // The default cache file of a map: next to it, "<map file name>.dgkit-graph".
 std::filesystem::path default_map_cache(const std::filesystem::path& map);
@@ -26,4 +26,4 @@ struct MapCacheReport {
 RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts,
                           const std::filesystem::path& cache_file, MapCacheReport& report);
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -4,7 +4,7 @@
 //   u32 options (bit 0: strict), u64 nodes, u64 ways, lat[nodes] lon[nodes] f64, ids[nodes]
 //   i64, per way: i64 osm id, u8 class, i8 direction, i32 lanes, f64 width, u32 n, u32[n]
 //   nodes; MapStats; then 64 hex chars, the SHA-256 of everything before.
-#include "dgkit/rasterize/map_cache.hpp"
+#include "dgkit/map/cache.hpp"
 
 #include <cstring>
 #include <span>
@@ -14,7 +14,7 @@
 #include "dgkit/core/fs.hpp"
 #include "osm_roads.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 namespace {
 
@@ -183,4 +183,4 @@ RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& f
   return g;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

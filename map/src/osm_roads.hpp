@@ -1,14 +1,14 @@
 #pragma once
-// The drivable ways of an OSM file before projection (internal to dgkit::rasterize): what
+// The drivable ways of an OSM file before projection (internal to dgkit::map): what
 // read_osm reads (src/osm.cpp) and the map cache stores (src/map_cache.cpp), so that a cached
 // map projects into any frame bit for bit as a fresh read does.
 #include <cstdint>
 #include <filesystem>
 #include <vector>
 
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 struct OsmRoads {
   std::vector<double> lat, lon;        // deg, WGS84, per graph node (the graph's numbering)
@@ -29,4 +29,4 @@ RoadGraph project(const OsmRoads& roads, const LocalFrame& frame, const std::opt
 // crops holds what the crops need, not what the file held (bench_raster figure 5).
 void release_freed_memory();
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

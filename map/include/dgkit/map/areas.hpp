@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "dgkit/core/geodesy.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 enum class AreaKind : std::uint8_t {
   kBuilding,  // building=* (not "no")
@@ -56,4 +56,4 @@ Areas read_osm_areas(const std::filesystem::path& file, const LocalFrame& frame)
 // unit or not in (0, 1000).
 double parse_length_m(const char* value);
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -1,13 +1,13 @@
-// dgkit::rasterize — OSM reading, road graph, projection, route sources.
+// dgkit::map — OSM reading, road graph, projection, route sources.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/map.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/graph.hpp"
+#include "dgkit/map/route.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 namespace {
 
 const std::string kFixtures = std::string(DGKIT_SOURCE_DIR) + "/tests/fixtures/osm/";
@@ -203,4 +203,4 @@ TEST(RasterRoute, SnappedFollowsEdgesAndExtends) {
 }
 
 }  // namespace
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -1,6 +1,6 @@
 // OpenDRIVE roads to RoadGraph ways (the parsing is in opendrive_parse.cpp): one way per road
 // side with driving lanes, joined at road contacts and junction connections.
-#include "dgkit/rasterize/opendrive.hpp"
+#include "dgkit/map/opendrive.hpp"
 
 #include "opendrive_model.hpp"
 
@@ -17,7 +17,7 @@
 #include "dgkit/core/georeference.hpp"
 #include "dgkit/core/text.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 using opendrive::Cubic;
 using opendrive::Junction;
@@ -389,4 +389,4 @@ RoadGraph read_opendrive(const std::filesystem::path& path, const LocalFrame& fr
   return g;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

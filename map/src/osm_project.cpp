@@ -7,7 +7,7 @@
 
 #include "osm_roads.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 namespace {
 
@@ -117,4 +117,4 @@ RoadGraph project(const OsmRoads& roads, const LocalFrame& frame, const std::opt
   return g;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "dgkit/rasterize/map.hpp"
-#include "dgkit/rasterize/opendrive.hpp"
+#include "dgkit/map/graph.hpp"
+#include "dgkit/map/opendrive.hpp"
 
-namespace dgkit::rasterize::opendrive {
+namespace dgkit::map::opendrive {
 
 struct Lane {
   int id = 0;
@@ -55,4 +55,4 @@ struct Document {
 // Reads and checks an OpenDRIVE file: DataError naming the file, the line and the element.
 Document parse(const std::filesystem::path& path);
 
-}  // namespace dgkit::rasterize::opendrive
+}  // namespace dgkit::map::opendrive

@@ -11,7 +11,7 @@
 #include "dgkit/core/text.hpp"
 #include "opendrive_model.hpp"
 
-namespace dgkit::rasterize::opendrive {
+namespace dgkit::map::opendrive {
 
 namespace {
 
@@ -235,4 +235,4 @@ Document parse(const std::filesystem::path& path) {
   return doc_out;
 }
 
-}  // namespace dgkit::rasterize::opendrive
+}  // namespace dgkit::map::opendrive

@@ -10,7 +10,7 @@
 
 #include "dgkit/core/error.hpp"
 
-namespace dgkit::rasterize::detail {
+namespace dgkit::map::detail {
 
 // Runs read(); a libosmium error it throws becomes a DataError for file.
 template <class Read>
@@ -31,4 +31,4 @@ void with_osm_errors(const std::string& file, Read&& read) {
   }
 }
 
-}  // namespace dgkit::rasterize::detail
+}  // namespace dgkit::map::detail

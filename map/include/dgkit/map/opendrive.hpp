@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 // Reads an OpenDRIVE file and builds the graph of its driving lanes. With a <geoReference>
 // (and without MapOptions::file_frame) every point goes file x/y -> WGS84 (PROJ, core's
@@ -70,4 +70,4 @@ RefPoint evaluate(const PlanGeometry& g, double ds);
 
 }  // namespace opendrive
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

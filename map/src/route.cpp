@@ -4,9 +4,9 @@
 #include <queue>
 
 #include "dgkit/core/future.hpp"
-#include "dgkit/rasterize/route.hpp"
+#include "dgkit/map/route.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 namespace {
 
@@ -229,4 +229,4 @@ Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rat
   return seq;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

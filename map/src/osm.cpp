@@ -16,11 +16,11 @@
 #include <algorithm>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "osm_errors.hpp"
 #include "osm_roads.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 namespace {
 
@@ -188,4 +188,4 @@ RoadGraph read_osm(const std::filesystem::path& path, const LocalFrame& frame, c
   return g;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

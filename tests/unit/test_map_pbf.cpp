@@ -1,4 +1,4 @@
-// dgkit::rasterize reads OSM PBF: the XML fixtures re-encoded as PBF by libosmium's own writer
+// dgkit::map reads OSM PBF: the XML fixtures re-encoded as PBF by libosmium's own writer
 // give the same road graph (stats, ways, edges, projected nodes).
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 #include <osmium/io/any_output.hpp>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 #include "synthetic.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 namespace {
 
 namespace fs = std::filesystem;
@@ -82,4 +82,4 @@ TEST(RasterMapPbf, TruncatedPbfIsADataErrorNamingTheFile) {
 }
 
 }  // namespace
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

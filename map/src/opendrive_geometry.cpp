@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dgkit/rasterize/opendrive.hpp"
+#include "dgkit/map/opendrive.hpp"
 
-namespace dgkit::rasterize::opendrive {
+namespace dgkit::map::opendrive {
 
 namespace {
 
@@ -114,4 +114,4 @@ RefPoint evaluate(const PlanGeometry& g, double ds) {
   return place(g, ds, 0.0, 0.0);
 }
 
-}  // namespace dgkit::rasterize::opendrive
+}  // namespace dgkit::map::opendrive

@@ -2,10 +2,10 @@
 #include <algorithm>
 #include <cctype>
 
-#include "dgkit/rasterize/map.hpp"
-#include "dgkit/rasterize/opendrive.hpp"
+#include "dgkit/map/graph.hpp"
+#include "dgkit/map/opendrive.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 bool is_opendrive_file(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
@@ -17,4 +17,4 @@ RoadGraph read_map(const std::filesystem::path& file, const LocalFrame& frame, c
   return is_opendrive_file(file) ? read_opendrive(file, frame, opts) : read_osm(file, frame, opts);
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

@@ -20,10 +20,10 @@
 #include <string_view>
 
 #include "dgkit/core/error.hpp"
-#include "dgkit/rasterize/areas.hpp"
+#include "dgkit/map/areas.hpp"
 #include "osm_errors.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 namespace {
 
@@ -180,4 +180,4 @@ Areas read_osm_areas(const std::filesystem::path& path, const LocalFrame& frame)
   return out;
 }
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map

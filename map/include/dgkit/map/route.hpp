@@ -14,9 +14,9 @@
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/enum_table.hpp"
-#include "dgkit/rasterize/map.hpp"
+#include "dgkit/map/graph.hpp"
 
-namespace dgkit::rasterize {
+namespace dgkit::map {
 
 enum class RouteSource { kNone, kGtFuture, kGraph, kSnapped };
 inline constexpr auto kRouteSourceNames = make_enum_table<RouteSource>({{RouteSource::kNone, "none"},
@@ -71,4 +71,4 @@ std::vector<Vec2> shortest_path(const RoadGraph& g, Vec2 from, Vec2 to, double m
 Sequence synthetic_drive(const std::vector<Vec2>& path, double speed, double rate_hz, const LocalFrame& frame,
                          const std::string& name);
 
-}  // namespace dgkit::rasterize
+}  // namespace dgkit::map
