@@ -91,7 +91,7 @@ function(dgkit_left_out reason)
 endfunction()
 if(NOT DGKIT_BUILD_RASTERIZE)
   dgkit_left_out("${_dgkit_no_rasterize} OFF (road surfaces need CGAL; the spatial index and dgsynth's renderer Embree)"
-    dgkit::rasterize dgkit::sample dgkit::synth dgraster dgsynth)
+    dgkit::rasterize dgkit::sample dgkit::train_options dgkit::synth dgraster dgsynth)
 endif()
 if(NOT DGKIT_BUILD_ALIGN_MAP)
   dgkit_left_out("${_dgkit_no_align_map}" dgkit::align_map "dgalign map")
@@ -134,6 +134,7 @@ find_package(Osmium REQUIRED)  # cmake/FindOsmium.cmake: dgkit::map's OpenStreet
 # Only for the parts their options enable (each find_package inside its option).
 if(DGKIT_BUILD_RASTERIZE)
   pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # libzstd-dev: packed crop sets
+  pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)  # libdeflate-dev: dgkit::sample's PNG decoder
   dgkit_require(CGAL DGKIT_WITH_CGAL "libcgal-dev")
   dgkit_require(embree DGKIT_WITH_EMBREE "libembree-dev" 3)
 endif()
@@ -173,8 +174,8 @@ if(DGKIT_BUILD_RASTERIZE)
   add_subdirectory(sample)
   add_subdirectory(synth)
 endif()
-if(DGKIT_BUILD_TRAIN)
-  add_subdirectory(train)
+if(DGKIT_BUILD_RASTERIZE)
+  add_subdirectory(train)  # dgkit::train_options always, dgkit::train (LibTorch) with DGKIT_BUILD_TRAIN
 endif()
 add_subdirectory(metrics)
 add_subdirectory(view)     # dgeval view: the HTML viewer and the MCAP export

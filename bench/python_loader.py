@@ -3,6 +3,7 @@
 plain-Python Dataset that reads the same files the way a user would write it.
 
     PYTHONPATH=build/release/python bench/python_loader.py [--dataset out/demo/rc] [--json]
+        [--routemaps SET] [--dgkit-routemaps SET]
 
 Both loaders: DataLoader(batch_size=32, shuffle=True, num_workers=2, persistent_workers=True),
 the same samples (frames with a whole 3 s future), the same tensors (image float32 [6, 50, 100]
@@ -18,7 +19,9 @@ Phases, each from iter(loader) to the last batch (the first includes starting th
   cold  epoch 1 of a new DataLoader, after evicting every file of the dataset from the page
         cache (os.posix_fadvise(POSIX_FADV_DONTNEED) on each file);
   warm  the next --warm-epochs epochs (files in the page cache).
-Each loader runs --repeat times (interleaved with the others); the medians are reported.
+Each loader runs --repeat times (interleaved with the others); the medians are reported, with
+the CPU seconds each phase took (this process, its threads and the DataLoader workers), which
+other work on a shared machine changes far less than the samples per second.
 Loaders, each with float32 images (what dgtrain trains on) and uint8 images (the same 8-bit
 values before the / 255: a quarter of the bytes the DataLoader moves between processes):
   python DTYPE         the plain reader above;
@@ -26,7 +29,14 @@ values before the / 255: a quarter of the bytes the DataLoader moves between pro
   dgkit DTYPE preload  TrajectoryDataset(cache=True) and .preload(): every sample decoded once
                        on C++ threads before the workers fork (the preload counts in the cold
                        time); the workers then serve every epoch from the shared cache.
+  zero DTYPE           zero tensors of the same shapes: the DataLoader's own cost, the floor.
 Ratios compare dgkit with the plain reader of the same dtype.
+
+Route maps: both loaders read the set --routemaps (default: the dataset's only set), PNG crops.
+--dgkit-routemaps SET has dgkit read another set of the same crops instead, e.g. a packed one
+(`dgraster batch --name packed --store packed` with the PNG set's options: the same pixels, in
+one file per 256 crops), while the plain reader keeps the PNGs. Every sample of the two loaders
+is compared (max_abs_difference; 0 = bit for bit) before anything is timed.
 Opening the dataset (validation, index, futures) is timed separately and not in samples/s.
 """
 import argparse
@@ -130,34 +140,65 @@ class PlainDataset(Dataset):
                 "env": torch.tensor(it["env"], dtype=torch.int64)}
 
 
+def cpu_seconds(loader):
+    """CPU seconds so far of this process (all its threads) and of the loader's worker processes
+    (Linux /proc; 0 for workers not started yet): the work, whatever else the machine runs."""
+    total = time.process_time()
+    for w in getattr(getattr(loader, "_iterator", None), "_workers", None) or []:
+        try:
+            with open(f"/proc/{w.pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except (OSError, ValueError, IndexError):
+            pass
+    return total
+
+
 def run_epochs(make, folder, args):
-    """[cold seconds, warm seconds...] for a freshly made dataset and one persistent DataLoader.
-    make() returns (dataset, preload or None); a preload (dgkit's decode of every sample into
-    its cache, before the workers fork) runs after the eviction and counts in the cold time."""
+    """([cold s, warm s...], [their CPU s]) for a freshly made dataset and one persistent
+    DataLoader. make() returns (dataset, preload or None); a preload (dgkit's decode of every
+    sample into its cache, before the workers fork) runs after the eviction and counts in the
+    cold epoch."""
     dataset, preload = make()
     loader = DataLoader(dataset, batch_size=args.batch, shuffle=True, num_workers=args.workers,
                         persistent_workers=args.workers > 0,
                         generator=torch.Generator().manual_seed(0))
-    times = []
+    times, cpus = [], []
     evict(folder)
     for epoch in range(1 + args.warm_epochs):
-        start, n = time.perf_counter(), 0
+        start, cpu0, n = time.perf_counter(), cpu_seconds(loader), 0
         if epoch == 0 and preload:
             preload()
         for batch in loader:
             n += batch["image"].shape[0]
         times.append(time.perf_counter() - start)
+        cpus.append(cpu_seconds(loader) - cpu0)
         assert n == len(dataset), (n, len(dataset))
     del loader
-    return times
+    return times, cpus
 
 
-def agreement(plain, dg, count=8):
-    """Largest differences between the two loaders' items (same sample order)."""
-    picks = np.linspace(0, len(plain) - 1, count).astype(int)
+class ZeroDataset(Dataset):
+    """Zero tensors of the loaders' shapes: what the DataLoader alone costs (workers, collation,
+    the shared-memory batches), the floor under both readers."""
+
+    def __init__(self, n, uint8=False):
+        self.n, self.dtype = n, torch.uint8 if uint8 else torch.float32
+
+    def __len__(self):
+        return self.n
+
+    def __getitem__(self, i):
+        return {"image": torch.zeros(6, 50, 100, dtype=self.dtype), "speed": torch.tensor(0.0),
+                "future": torch.zeros(16, 2), "heading": torch.zeros(16), "mask": torch.zeros(16),
+                "env": torch.tensor(0, dtype=torch.int64)}
+
+
+def agreement(plain, dg):
+    """Largest differences between the two loaders' items, over every sample (same order)."""
     diff = {"camera": 0.0, "route_map": 0.0, "future_m": 0.0, "heading_rad": 0.0}
-    for i in picks:
-        a, b = plain[int(i)], dg[int(i)]
+    for i in range(len(plain)):
+        a, b = plain[i], dg[i]
         diff["camera"] = max(diff["camera"], float((a["image"][:3] - b["image"][:3]).abs().max()))
         diff["route_map"] = max(diff["route_map"], float((a["image"][3:] - b["image"][3:]).abs().max()))
         diff["future_m"] = max(diff["future_m"], float((a["future"] - b["future"]).abs().max()))
@@ -174,6 +215,9 @@ def main():
     ap.add_argument("--warm-epochs", type=int, default=2, help="epochs after the cold one")
     ap.add_argument("--repeat", type=int, default=3,
                     help="runs of cold + warm epochs per loader (medians are reported)")
+    ap.add_argument("--routemaps", help="route-map set (PNG) both loaders read (default: the only set)")
+    ap.add_argument("--dgkit-routemaps",
+                    help="set dgkit reads instead, with the same crops (e.g. a --store packed copy)")
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
     args = ap.parse_args()
     if args.warm_epochs < 1 or args.repeat < 1:
@@ -183,28 +227,33 @@ def main():
                  "(scripts/quickstart.sh demo makes out/demo/rc)")
     torch.set_num_threads(1)
 
+    dg_set = args.dgkit_routemaps or args.routemaps or ""
+
     def plain(uint8):
-        return lambda: (PlainDataset(args.dataset, uint8=uint8), None)
+        return lambda: (PlainDataset(args.dataset, routemaps=args.routemaps, uint8=uint8), None)
 
     def dg(dtype, cache):
         def make():
-            d = dgkit.torch.TrajectoryDataset(args.dataset, cache=cache, image_dtype=dtype)
+            d = dgkit.torch.TrajectoryDataset(args.dataset, cache=cache, image_dtype=dtype,
+                                              routemaps=dg_set)
             return d, ((lambda: d.preload(args.workers)) if cache else None)
         return make
 
     makers = {"python float32": plain(False), "python uint8": plain(True),
               "dgkit float32": dg("float32", False), "dgkit float32 preload": dg("float32", True),
               "dgkit uint8": dg("uint8", False), "dgkit uint8 preload": dg("uint8", True)}
-    open_s = {}
-    for name, make in makers.items():
-        start = time.perf_counter()
-        d, _ = make()
-        open_s[name] = time.perf_counter() - start
     ref, dg32 = makers["python float32"]()[0], makers["dgkit float32"]()[0]
     n = len(ref)
     if len(dg32) != n:
         sys.exit(f"python_loader: sample counts differ: {n} / {len(dg32)}")
     diff = agreement(ref, dg32)
+    makers["zero float32"] = lambda: (ZeroDataset(n), None)
+    makers["zero uint8"] = lambda: (ZeroDataset(n, uint8=True), None)
+    open_s = {}
+    for name, make in makers.items():
+        start = time.perf_counter()
+        d, _ = make()
+        open_s[name] = time.perf_counter() - start
 
     names = list(makers)
     runs = {name: [] for name in names}
@@ -214,38 +263,49 @@ def main():
             runs[name].append(run_epochs(makers[name], args.dataset, args))
     results = []
     for name in names:
-        cold = statistics.median(t[0] for t in runs[name])
-        warm = statistics.median(w for t in runs[name] for w in t[1:])
+        times, cpus = [t for t, _ in runs[name]], [c for _, c in runs[name]]
+        cold = statistics.median(t[0] for t in times)
+        warm = statistics.median(w for t in times for w in t[1:])
         results.append({"loader": name, "open_s": open_s[name], "cold_s": cold, "warm_s": warm,
-                        "epochs_s": runs[name],
+                        "epochs_s": times, "epochs_cpu_s": cpus,
+                        "cold_cpu_s": statistics.median(c[0] for c in cpus),
+                        "warm_cpu_s": statistics.median(w for c in cpus for w in c[1:]),
                         "cold_samples_per_s": n / cold, "warm_samples_per_s": n / warm})
     by = {r["loader"]: r for r in results}
 
     def ratio(a, b, phase):
         return by[a][phase + "_samples_per_s"] / by[b][phase + "_samples_per_s"]
 
-    ratios = {}  # dgkit over the plain reader of the same image dtype
+    ratios, cpu_ratios = {}, {}  # dgkit over the plain reader of the same image dtype
     for dtype in ("float32", "uint8"):
         for variant in ("", " preload"):
             for phase in ("cold", "warm"):
-                ratios[f"{dtype}{variant.replace(' ', '_')}_{phase}"] = ratio(
-                    f"dgkit {dtype}{variant}", f"python {dtype}", phase)
-    report = {"dataset": args.dataset, "samples": n, "batch": args.batch, "workers": args.workers,
+                key, a, b = f"{dtype}{variant.replace(' ', '_')}_{phase}", f"dgkit {dtype}{variant}", f"python {dtype}"
+                ratios[key] = ratio(a, b, phase)
+                cpu_ratios[key] = by[b][phase + "_cpu_s"] / by[a][phase + "_cpu_s"]
+    report = {"dataset": args.dataset, "samples": n, "routemaps": args.routemaps,
+              "dgkit_routemaps": dg_set or args.routemaps, "batch": args.batch, "workers": args.workers,
               "warm_epochs": args.warm_epochs, "repeat": args.repeat, "torch": torch.__version__, "opencv": cv2.__version__,
               "dgkit": dgkit.__version__, "cpus": os.cpu_count(), "results": results,
-              "ratios_dgkit_over_python": ratios, "max_abs_difference": diff}
+              "ratios_dgkit_over_python": ratios, "cpu_ratios_python_over_dgkit": cpu_ratios,
+              "load_average": os.getloadavg(), "max_abs_difference": diff}
     if args.json:
         print(json.dumps(report, indent=2))
         return
     print(f"{n} samples of {args.dataset}, DataLoader(batch_size={args.batch}, shuffle=True, "
           f"num_workers={args.workers}), {os.cpu_count()} CPUs, medians of {args.repeat} runs")
-    print(f"{'loader':<24} {'open s':>7} {'cold samples/s':>15} {'warm samples/s':>15}")
+    if args.dgkit_routemaps:
+        print(f"route maps: plain reader set '{args.routemaps or 'the only one'}', "
+              f"dgkit set '{args.dgkit_routemaps}'")
+    print(f"{'loader':<24} {'open s':>7} {'cold samples/s':>15} {'warm samples/s':>15} "
+          f"{'cold CPU s':>11} {'warm CPU s':>11}")
     for r in results:
         print(f"{r['loader']:<24} {r['open_s']:7.2f} {r['cold_samples_per_s']:15.0f} "
-              f"{r['warm_samples_per_s']:15.0f}")
-    print("dgkit / plain Python reader of the same dtype:")
+              f"{r['warm_samples_per_s']:15.0f} {r['cold_cpu_s']:11.2f} {r['warm_cpu_s']:11.2f}")
+    print("dgkit / plain Python reader of the same dtype (samples/s; CPU seconds, plain / dgkit):")
     for key, v in ratios.items():
-        print(f"  {key:<24} {v:5.2f}x")
+        print(f"  {key:<24} {v:5.2f}x   CPU {cpu_ratios[key]:5.2f}x")
+    print("load average (1, 5, 15 min) at the end: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
     print("largest difference between the loaders' items: " +
           ", ".join(f"{k} {v:.2g}" for k, v in diff.items()))
 

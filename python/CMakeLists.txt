@@ -8,12 +8,13 @@ pybind11_add_module(dgkit_python MODULE
   src/module.cpp
   src/py_dataset.cpp
   src/py_samples.cpp
+  src/samples_options.cpp
   src/py_raster.cpp
   src/py_metrics.cpp
   src/py_view.cpp)
 set_target_properties(dgkit_python PROPERTIES OUTPUT_NAME _dgkit LIBRARY_OUTPUT_DIRECTORY ${DGKIT_PY_DIR})
-target_link_libraries(dgkit_python PRIVATE dgkit::core dgkit::sample dgkit::rasterize dgkit::metrics dgkit::view
-  opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
+target_link_libraries(dgkit_python PRIVATE dgkit::core dgkit::sample dgkit::train_options dgkit::rasterize
+  dgkit::metrics dgkit::view opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
 target_compile_definitions(dgkit_python PRIVATE DGKIT_PY_VERSION="${PROJECT_VERSION}")
 
 set(DGKIT_PY_FILES dgkit/__init__.py dgkit/raster.py dgkit/torch.py dgkit/viewer.py)

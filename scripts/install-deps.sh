@@ -14,7 +14,7 @@ libgtest-dev libbenchmark-dev python3-pandas python3-opencv
 clang-14 libclang-rt-14-dev clang-format-14
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch
 pybind11-dev python3-dev python3-numpy python3-pytest
-libpugixml-dev libproj-dev libzstd-dev libprotobuf-dev protobuf-compiler
+libpugixml-dev libproj-dev libzstd-dev libdeflate-dev libprotobuf-dev protobuf-compiler
 pandoc man-db bash-completion dpkg-dev file"
 
 # Node.js and npm for the JavaScript side of the tests (the machine's own when it has them).

@@ -39,13 +39,16 @@ if(DGKIT_BUILD_RASTERIZE)
     unit/test_raster_coverage.cpp
     unit/test_raster_crop.cpp
     unit/test_raster_packed.cpp
+    unit/test_png_decode.cpp
     unit/test_raster_tiles.cpp
     unit/test_raster_region.cpp
     unit/test_fuzz_regressions.cpp  # the OSM parser's entry point is in it
     unit/test_synth_drive.cpp
     unit/test_synth_recipe.cpp
-    unit/test_synth_render.cpp)
-  target_link_libraries(dgkit_tests PRIVATE dgkit::rasterize dgkit::synth dgkit::sample Osmium::Osmium)
+    unit/test_synth_render.cpp
+    unit/test_train_sample_options.cpp)  # dgkit::train_options, torch-free
+  target_link_libraries(dgkit_tests PRIVATE dgkit::rasterize dgkit::synth dgkit::sample dgkit::train_options
+    Osmium::Osmium)
 endif()
 if(DGKIT_BUILD_ALIGN_MAP)
   target_sources(dgkit_tests PRIVATE unit/test_align_map.cpp)
@@ -133,7 +136,7 @@ endif()
 
 # --- the Python module: pytest, one ctest entry per file (tests/python/helpers.py) ----------
 if(DGKIT_BUILD_PYTHON_MODULE)
-  foreach(f dataset evaluate raster samples torch view)
+  foreach(f dataset evaluate presets raster samples torch view)
     add_test(NAME python.${f}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
         --basetemp=${CMAKE_CURRENT_BINARY_DIR}/work/python-${f} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${f}.py)

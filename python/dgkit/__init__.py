@@ -6,6 +6,7 @@
     dgkit.evaluate(ds, "pred.csv", by="env")         # == dgeval --ade --format json
     dgkit.compare([("ours", "ds", ["s1.csv", "s2.csv"]), "cv,ds,cv.csv"], vs="cv")  # == dgeval compare --vs
     s = dgkit.Samples("out/demo/rc")                  # what dgtrain trains on
+    s = dgkit.Samples("out/demo/rc", preset="cpu")    # ... with --preset cpu (config= for --config)
     crop = dgkit.raster.crop("map.osm", 51.75, -1.26, 0.3)
     dgkit.view("out/demo/rc", predictions={"ours": "pred.csv"}, out="rc-view")  # == dgeval view
 

@@ -19,6 +19,10 @@ __all__ = ["TrajectoryDataset", "EnvironmentBatchSampler"]
 class TrajectoryDataset(_Dataset):
     """A torch Dataset of dgkit.Samples (same options; see help(dgkit.Samples)).
 
+    preset, config: dgtrain's --preset and --config, the keyword options over them, as for
+    dgkit.Samples: TrajectoryDataset(path, preset="cpu") holds the samples `dgtrain ... --preset
+    cpu` trains on.
+
     Item: dict of tensors image float32 [6, H, W] (uint8 with image_dtype="uint8": convert with
     batch["image"].float() / 255, bit-identical), speed float32 [], future float32 [K, 2],
     heading float32 [K], mask float32 [K], env int64 [] (index into .envs), dataset int64 []
@@ -26,8 +30,9 @@ class TrajectoryDataset(_Dataset):
     Picklable: a spawned DataLoader worker re-opens the dataset with the same options.
     """
 
-    def __init__(self, path, **options):
+    def __init__(self, path, preset=None, config=None, **options):
         paths = [str(p) for p in path] if isinstance(path, (list, tuple)) else str(path)
+        options.update(preset=preset, config=config)
         self._args = (paths, dict(options))
         self._samples = Samples(paths, **options)
 

@@ -1,12 +1,11 @@
 // dgkit.open_dataset and the Dataset class: frames, images and ground-truth futures.
 #include <cstring>
 #include <optional>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
-#include <opencv2/imgproc.hpp>
 
 #include "bindings.hpp"
 #include "dgkit/core/error.hpp"
+#include "dgkit/sample/image.hpp"
 
 namespace dgkit::python {
 
@@ -36,16 +35,15 @@ PyDataset open(const std::filesystem::path& dir, const std::optional<std::string
   return d;
 }
 
+// The samples' reader (sample/image.hpp): cv::imread's RGB pixels, PNGs decoded faster.
 py::array_t<std::uint8_t> read_rgb(const std::filesystem::path& file) {
-  cv::Mat rgb;
+  sample::RgbImage rgb;
   {
     py::gil_scoped_release unlocked;
-    const cv::Mat bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
-    if (bgr.empty()) throw DataError(file.string(), 0, "cannot read the image");
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    sample::read_rgb(file, rgb);
   }
-  py::array_t<std::uint8_t> out({rgb.rows, rgb.cols, 3});
-  for (int y = 0; y < rgb.rows; ++y) std::memcpy(out.mutable_data(y, 0, 0), rgb.ptr(y), std::size_t(rgb.cols) * 3);
+  py::array_t<std::uint8_t> out({rgb.height, rgb.width, 3});
+  std::memcpy(out.mutable_data(), rgb.pixels.data(), rgb.pixels.size());
   return out;
 }
 

@@ -5,19 +5,14 @@
 #include "bindings.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/sample/draw.hpp"
+#include "dgkit/sample/image.hpp"
 #include "dgkit/sample/source.hpp"
+#include "pooled_array.hpp"
+#include "samples_options.hpp"
 
 namespace dgkit::python {
 
 namespace {
-
-using Paths = std::vector<std::filesystem::path>;
-using PathOrPaths = std::variant<std::filesystem::path, Paths>;
-
-Paths as_list(const PathOrPaths& p) {
-  if (const auto* one = std::get_if<std::filesystem::path>(&p)) return {*one};
-  return std::get<Paths>(p);
-}
 
 struct PySamples {
   std::shared_ptr<const sample::DataSource> src;
@@ -25,77 +20,16 @@ struct PySamples {
   bool uint8 = false;  // images as the 8-bit planes (value * 255 of the float input)
 };
 
-struct SampleArgs {
-  std::vector<std::filesystem::path> paths;  // one or several datasets
-  int width = 100, height = 50;
-  std::string routemaps;
-  std::vector<std::filesystem::path> maps;  // live: one for all datasets or one each
-  std::string route = "graph";
-  int crop_width = 400, crop_height = 200;
-  double resolution = 0.5, jitter_heading_deg = 0.0, jitter_offset_m = 0.0;
-  std::uint64_t seed = 0;
-  std::string poses;
-  bool camera = true, all_frames = false, full_future_only = true;
-  std::string split = "train";
-  double val_fraction = 0.0;
-  int points = 16;
-  double horizon_s = 3.0, max_gap_s = 0.3;
-  bool cache = true;
-  std::string image_dtype = "float32";
-  int history_points = 0;
-  double history_s = 1.0;
-  std::string inputs;        // "" = from camera: camera+route, or route with camera False
-  bool turn_balance = true;  // draw pools as dgtrain's (its default): turns as often as straight
-};
-
-// dgtrain's inputs values (docs/dgtrain.md#input-ablations) as the source's camera and route flags.
-void set_inputs(const SampleArgs& a, sample::SourceOptions& so) {
-  so.camera = a.camera;
-  if (a.inputs.empty()) return;
-  if (a.inputs != "camera+route" && a.inputs != "route" && a.inputs != "camera" && a.inputs != "none")
-    throw UsageError("inputs: expected 'camera+route', 'route', 'camera' or 'none', got '" + a.inputs + "'");
-  const bool camera = a.inputs.find("camera") != std::string::npos;
-  if (camera && !a.camera) throw UsageError("camera=False contradicts inputs='" + a.inputs + "' (give one of them)");
-  so.camera = camera;
-  so.route = a.inputs.find("route") != std::string::npos;
-}
-
-sample::SourceOptions source_options(const SampleArgs& a) {
-  sample::SourceOptions so;
-  so.width = a.width;
-  so.height = a.height;
-  if (a.width < 1 || a.height < 1 || a.width > 4096 || a.height > 4096)
-    throw UsageError("width, height = " + std::to_string(a.width) + ", " + std::to_string(a.height) +
-                     ": must be in [1, 4096]");
-  so.routemaps = a.routemaps;
-  so.future = future_options(a.points, a.horizon_s, a.max_gap_s);
-  so.full_future_only = a.full_future_only;
-  so.cache_images = a.cache;
-  set_inputs(a, so);
-  so.val_fraction = a.val_fraction;
-  so.history_points = a.history_points;
-  so.history_s = a.history_s;
-  so.turn_balance = a.turn_balance;
-  if (so.live_routemaps()) {
-    for (const auto& m : a.maps) require_exists(m, "map");
-    so.live = sample::live_options(a.maps.empty() ? std::string() : a.maps[0].string(), a.route, a.crop_width,
-                                   a.crop_height, a.resolution, a.jitter_heading_deg, a.jitter_offset_m, a.seed);
-    if (a.maps.size() > 1) so.maps = a.maps;
-  } else if (!a.maps.empty() && so.route) {
-    throw UsageError("map: only with routemaps='live' (crop files come from DATASET/routemaps/<set>/)");
-  }
-  return so;
-}
-
 PySamples make(const SampleArgs& a) {
   if (a.split != "train" && a.split != "validation")
     throw UsageError("split: expected 'train' or 'validation', got '" + a.split + "'");
   if (a.image_dtype != "float32" && a.image_dtype != "uint8")
     throw UsageError("image_dtype: expected 'float32' or 'uint8', got '" + a.image_dtype + "'");
-  const sample::SourceOptions so = source_options(a);
+  const train::TrainOptions o = train_options(a);
+  const sample::SourceOptions so = source_options(a, o);
   if (a.paths.empty()) throw UsageError("path: no dataset given");
   std::vector<std::shared_ptr<const Dataset>> ds;
-  for (const auto& p : a.paths) ds.push_back(read_for_python(p, a.poses, false, so.camera));
+  for (const auto& p : a.paths) ds.push_back(read_for_python(p, o.poses, false, so.camera));
   py::gil_scoped_release unlocked;
   return {std::make_shared<const sample::DataSource>(
               std::move(ds), so, a.all_frames, a.split == "train" ? sample::Split::kTrain : sample::Split::kValidation),
@@ -113,7 +47,7 @@ py::dict item(const PySamples& s, std::int64_t index) {
   const auto& o = src.options();
   const py::ssize_t k = py::ssize_t(src.times().size());
   const std::vector<py::ssize_t> shape{src.channels(), o.height, o.width};
-  py::array image = s.uint8 ? py::array(py::array_t<std::uint8_t>(shape)) : py::array(py::array_t<float>(shape));
+  py::array image = s.uint8 ? py::array(pooled_array<std::uint8_t>(shape)) : py::array(pooled_array<float>(shape));
   py::array_t<float> future({k, py::ssize_t(2)}), heading(k), mask(k);
   void* img = image.mutable_data();
   float *xy = future.mutable_data(), *hd = heading.mutable_data(), *mk = mask.mutable_data();
@@ -197,6 +131,19 @@ py::dict batch(const PySamples& s, const std::vector<std::int64_t>& indices) {
   return d;
 }
 
+void prefetch(const PySamples& s, const std::vector<std::int64_t>& indices) {
+  const auto& src = *s.src;
+  std::vector<std::size_t> idx;
+  for (auto i : indices) idx.push_back(position(i, src.samples().size()));
+  if (!src.options().camera) return;
+  py::gil_scoped_release unlocked;
+  for (std::size_t i : idx) {
+    const auto& ref = src.samples()[i];
+    const auto& seq = src.sequence(ref);
+    sample::read_ahead(src.dataset(ref.part).image_path(seq, seq.frames[ref.frame]));
+  }
+}
+
 py::array_t<std::int64_t> env_of(const PySamples& s) {
   const auto& refs = s.src->samples();
   py::array_t<std::int64_t> a(py::ssize_t(refs.size()));
@@ -219,71 +166,81 @@ void bind_samples(py::module_& m) {
 
 s[i] is a dict of NumPy arrays: image float32 (6, H, W) in [0, 1] (camera RGB, then route map
 road/edges/route; (3, H, W) with inputs='camera', (0, H, W) with inputs='none'), speed float32 (), accel float32 () (m/s², the recent acceleration from past
-frames: (v(t) - v(t - 0.5 s)) / 0.5 s, as dgtrain computes it), future float32 (K, 2), heading float32 (K), mask float32
+frames: (v(t) - v(t - w)) / w, w = accel_window_s of the config or 0.5 s, as dgtrain computes it), future float32 (K, 2), heading float32 (K), mask float32
 (K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i); history float32
 (2 P,) with history_points P > 0.)")
-      .def(py::init([](const PathOrPaths& path, int width, int height, std::optional<std::string> routemaps,
-                       std::optional<PathOrPaths> map, const std::string& route, int crop_width, int crop_height,
-                       double resolution, double jitter_heading_deg, double jitter_offset_m, std::uint64_t seed,
-                       std::optional<std::string> poses, bool camera, bool all_frames, bool full_future_only,
-                       const std::string& split, double val_fraction, int future_points, double horizon_s,
-                       double max_gap_s, bool cache, const std::string& image_dtype, int history_points,
-                       double history_s, std::optional<std::string> inputs, bool turn_balance) {
-             SampleArgs a{as_list(path),
-                          width,
-                          height,
-                          routemaps.value_or(""),
-                          map ? as_list(*map) : Paths{},
-                          route,
-                          crop_width,
-                          crop_height,
-                          resolution,
-                          jitter_heading_deg,
-                          jitter_offset_m,
-                          seed,
-                          poses.value_or(""),
-                          camera,
-                          all_frames,
-                          full_future_only,
-                          split,
-                          val_fraction,
-                          future_points,
-                          horizon_s,
-                          max_gap_s,
-                          cache,
-                          image_dtype,
-                          history_points,
-                          history_s,
-                          inputs.value_or(""),
-                          turn_balance};
-             return make(a);
+      .def(py::init([](const PathOrPaths& path, Opt<int> width, Opt<int> height, Opt<std::string> routemaps,
+                       Opt<PathOrPaths> map, Opt<std::string> route, Opt<int> crop_width, Opt<int> crop_height,
+                       Opt<double> resolution, Opt<double> jitter_heading_deg, Opt<double> jitter_offset_m,
+                       Opt<std::uint64_t> seed, Opt<std::string> poses, Opt<bool> camera, bool all_frames,
+                       bool full_future_only, const std::string& split, Opt<double> val_fraction,
+                       Opt<int> future_points, Opt<double> horizon_s, Opt<double> max_gap_s, Opt<bool> cache,
+                       const std::string& image_dtype, Opt<int> history_points, Opt<double> history_s,
+                       Opt<std::string> inputs, Opt<bool> turn_balance, Opt<std::string> preset, Opt<Config> config) {
+             const Given given{.width = width,
+                               .height = height,
+                               .routemaps = routemaps,
+                               .map = map,
+                               .route = route,
+                               .crop_width = crop_width,
+                               .crop_height = crop_height,
+                               .resolution = resolution,
+                               .jitter_heading_deg = jitter_heading_deg,
+                               .jitter_offset_m = jitter_offset_m,
+                               .seed = seed,
+                               .poses = poses,
+                               .camera = camera,
+                               .val_fraction = val_fraction,
+                               .future_points = future_points,
+                               .horizon_s = horizon_s,
+                               .max_gap_s = max_gap_s,
+                               .cache = cache,
+                               .history_points = history_points,
+                               .history_s = history_s,
+                               .inputs = inputs,
+                               .turn_balance = turn_balance};
+             return make({as_list(path), given, all_frames, full_future_only, split, image_dtype, preset, config});
            }),
-           py::arg("path"), py::arg("width") = 100, py::arg("height") = 50, py::arg("routemaps") = py::none(),
-           py::arg("map") = py::none(), py::arg("route") = "graph", py::arg("crop_width") = 400,
-           py::arg("crop_height") = 200, py::arg("resolution") = 0.5, py::arg("jitter_heading_deg") = 0.0,
-           py::arg("jitter_offset_m") = 0.0, py::arg("seed") = 0, py::arg("poses") = py::none(),
-           py::arg("camera") = true, py::arg("all_frames") = false, py::arg("full_future_only") = true,
-           py::arg("split") = "train", py::arg("val_fraction") = 0.0, py::arg("future_points") = 16,
-           py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("cache") = true,
-           py::arg("image_dtype") = "float32", py::arg("history_points") = 0, py::arg("history_s") = 1.0,
-           py::arg("inputs") = py::none(), py::arg("turn_balance") = true,
+           py::arg("path"), py::arg("width") = py::none(), py::arg("height") = py::none(),
+           py::arg("routemaps") = py::none(), py::arg("map") = py::none(), py::arg("route") = py::none(),
+           py::arg("crop_width") = py::none(), py::arg("crop_height") = py::none(), py::arg("resolution") = py::none(),
+           py::arg("jitter_heading_deg") = py::none(), py::arg("jitter_offset_m") = py::none(),
+           py::arg("seed") = py::none(), py::arg("poses") = py::none(), py::arg("camera") = py::none(),
+           py::arg("all_frames") = false, py::arg("full_future_only") = true, py::arg("split") = "train",
+           py::arg("val_fraction") = py::none(), py::arg("future_points") = py::none(),
+           py::arg("horizon_s") = py::none(), py::arg("max_gap_s") = py::none(), py::arg("cache") = py::none(),
+           py::arg("image_dtype") = "float32", py::arg("history_points") = py::none(),
+           py::arg("history_s") = py::none(), py::arg("inputs") = py::none(), py::arg("turn_balance") = py::none(),
+           py::arg("preset") = py::none(), py::arg("config") = py::none(),
            R"(path: dataset folder, or a list of them (trained on together: environments stay distinct,
-a label found in several is qualified '<folder>/<env>'; s[i]['dataset'] says which). width, height: input size (px). routemaps: None = the dataset's only
+a label found in several is qualified '<folder>/<env>'; s[i]['dataset'] says which).
+
+preset, config: dgtrain's --preset and --config. preset: 'cpu-small' (the default), 'cpu' or
+'paper'; config: a JSON file of TrainOptions fields (docs/dgtrain.md), or the same object as a
+dict. The options are the preset's, then the config's, then every keyword argument that is not
+None, in that order, as dgtrain applies --preset, --config and its flags; with a preset or config
+they are then checked as dgtrain checks them. Samples(ds, preset=P) equals `dgtrain samples
+--preset P` bit for bit. A keyword argument left None takes the preset's value (the defaults
+below are cpu-small's).
+
+width, height: input size (px; 100 x 50). routemaps: None = the dataset's only
 route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM or OpenDRIVE
 file; with several datasets one for all or a list, one each) with
-route source `route` (none|gt-future|graph|snapped) at crop_width x crop_height, `resolution`
-m/px; jitter_heading_deg / jitter_offset_m perturb the crop pose (uniform, seeded by `seed`,
+route source `route` (none|gt-future|graph|snapped; graph) at crop_width x crop_height (400 x 200), `resolution`
+m/px (0.5); jitter_heading_deg / jitter_offset_m (0) perturb the crop pose (uniform, seeded by `seed` (0),
 the sample and the epoch). poses: a pose set. camera=False zeroes the camera channels.
-inputs: dgtrain's inputs, 'camera+route' (6 channels), 'route' (= camera=False), 'camera' (the 3
+inputs: dgtrain's inputs, 'camera+route' (6 channels, the default), 'route' (= camera=False), 'camera' (the 3
 camera channels; no route map read) or 'none' (image of 0 channels; no image file read).
 all_frames: every frame (else those with a complete future, or any valid point when
-full_future_only=False). split / val_fraction: dgtrain's hold-out split. cache: keep decoded
+full_future_only=False). split / val_fraction (0): dgtrain's hold-out split. future_points (16),
+horizon_s (3.0), max_gap_s (0.3): the future. cache (True): keep decoded
 inputs in memory (8-bit, up to 2 GiB). image_dtype: 'float32' (dgtrain's input, in [0, 1]) or
 'uint8' (the same values * 255: a quarter of the bytes to move between processes;
-image.float() / 255 gives the float32 input bit for bit). history_points > 0: each sample also
+image.float() / 255 gives the float32 input bit for bit). history_points P > 0: each sample also
 has history float32 (2 P,): the speeds (m/s) then the heading changes yaw(t) - yaw(then) (rad,
 left positive) at t - history_s * k / P, k = 1..P, from past frames (what dgtrain's kinematics
-"history" gives the encoder). turn_balance: the draw pools of draw() repeat each environment's
+"history" gives the encoder; None: the preset's with kinematics "history", else 0). history_s (1.0).
+turn_balance (True): the draw pools of draw() repeat each environment's
 left and right turns up to its straight samples, as dgtrain does by default (its turn_balance).)")
       .def("__len__", [](const PySamples& s) { return s.src->samples().size(); })
       .def("__getitem__", &item, py::arg("i"))
@@ -308,6 +265,11 @@ left and right turns up to its straight samples, as dgtrain does by default (its
           py::arg("threads") = 0,
           "Decodes every sample into the cache on C++ threads (0 = all cores). DataLoader workers "
           "forked afterwards share it, so every epoch is served from memory.")
+      .def("prefetch", &prefetch, py::arg("indices"),
+           "Asks the kernel to start reading these samples' camera images (posix_fadvise WILLNEED) and "
+           "returns at once, so a Dataset given a whole batch's indices (DataLoader's __getitems__) has "
+           "its files read in parallel, not one at a time as the items decode. Each item reads its "
+           "route-map crop ahead of its own camera decode. IndexError for an index out of range.")
       .def_property_readonly("image_dtype", [](const PySamples& s) { return s.uint8 ? "uint8" : "float32"; })
       .def(
           "set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),

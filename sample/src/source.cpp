@@ -4,7 +4,6 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
@@ -14,6 +13,7 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
 #include "dgkit/rasterize/crop_set.hpp"
+#include "dgkit/sample/image.hpp"
 
 namespace dgkit::sample {
 
@@ -49,13 +49,14 @@ void planes_into(cv::Mat m, int w, int h, const int (&order)[3], std::uint8_t* o
   }
 }
 
-constexpr int kFromBgr[3] = {2, 1, 0};  // imread's B, G, R -> R, G, B
 constexpr int kFromRgb[3] = {0, 1, 2};
 
+// read_rgb's pixels are cv::imread's (image.hpp), and INTER_AREA treats each channel alike, so
+// the planes are those of imread + resize, bit for bit.
 void decode_into(const std::filesystem::path& file, int w, int h, std::uint8_t* out) {
-  cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
-  if (m.empty()) throw DataError(file.string(), 0, "cannot read the image");
-  planes_into(m, w, h, kFromBgr, out);
+  thread_local RgbImage img;
+  read_rgb(file, img);
+  planes_into(cv::Mat(img.height, img.width, CV_8UC3, img.pixels.data()), w, h, kFromRgb, out);
 }
 
 }  // namespace
@@ -304,6 +305,16 @@ void DataSource::load_planes(std::size_t i, std::uint8_t* out, std::uint64_t dra
   const auto& ref = samples_.at(i);
   const Dataset& ds = *parts_[ref.part].ds;
   const auto& seq = ds.sequences[ref.seq];
+  if (opts_.camera && opts_.route) {  // the crop's bytes on their way while the camera image decodes
+    const Part& part = parts_[ref.part];
+    const auto key = std::make_pair(seq.info.name, seq.frames[ref.frame].index);
+    if (const auto p = part.packed.find(key); p != part.packed.end()) {
+      const auto& rec = p->second.first->records[p->second.second];
+      read_ahead(p->second.first->file, rec.offset, rec.length);
+    } else if (const auto it = part.routemap.find(key); it != part.routemap.end()) {
+      read_ahead(it->second);
+    }
+  }
   if (opts_.camera)
     decode_into(ds.image_path(seq, seq.frames[ref.frame]), opts_.width, opts_.height, out);
   else
@@ -375,61 +386,6 @@ void DataSource::load_future(std::size_t i, float* xy, float* heading, float* ma
 float DataSource::speed(std::size_t i) const {
   const auto& ref = samples_.at(i);
   return float(sequence(ref).frames[ref.frame].speed);
-}
-
-Batch make_batch(const DataSource& src, const std::vector<std::size_t>& samples, bool images, std::uint64_t draw) {
-  Batch b;
-  b.n = int(samples.size());
-  b.k = int(src.times().size());
-  b.channels = src.channels();
-  b.height = src.options().height;
-  b.width = src.options().width;
-  const std::size_t img = src.image_floats();
-  images = images && img > 0;
-  if (images) b.images.resize(img * b.n);
-  b.speed.resize(b.n);
-  b.accel.resize(b.n);
-  b.history_points = std::max(src.options().history_points, 0);
-  const std::size_t hrow = 2 * std::size_t(b.history_points);
-  b.history.resize(hrow * b.n);
-  b.future.resize(std::size_t(b.n) * b.k * 2);
-  b.heading.resize(std::size_t(b.n) * b.k);
-  b.mask.resize(std::size_t(b.n) * b.k);
-  b.env.resize(b.n);
-  b.sample.resize(b.n);
-  for (int j = 0; j < b.n; ++j) {
-    const std::size_t s = samples[j];
-    if (images) src.load_image(s, b.images.data() + img * j, mix64(draw ^ mix64(std::uint64_t(j))));
-    src.load_future(s, b.future.data() + std::size_t(j) * b.k * 2, b.heading.data() + std::size_t(j) * b.k,
-                    b.mask.data() + std::size_t(j) * b.k);
-    b.speed[j] = src.speed(s);
-    b.accel[j] = src.accel(s);
-    if (hrow > 0) std::copy_n(src.history(s), hrow, b.history.data() + hrow * j);
-    b.env[j] = src.samples()[s].env;
-    b.sample[j] = std::int64_t(s);
-  }
-  return b;
-}
-
-void mirror_sample(Batch& b, int j) {
-  const std::size_t k = std::size_t(b.k);
-  for (std::size_t i = 0; i < k; ++i) {
-    b.future[(std::size_t(j) * k + i) * 2 + 1] *= -1.0f;
-    b.heading[std::size_t(j) * k + i] *= -1.0f;
-  }
-  const std::size_t hp = std::size_t(b.history_points);
-  for (std::size_t i = 0; i < hp; ++i) b.history[(std::size_t(j) * 2 + 1) * hp + i] *= -1.0f;  // heading changes
-  if (b.images.empty()) return;
-  const std::size_t w = std::size_t(b.width), h = std::size_t(b.height), plane = w * h;
-  float* img = b.images.data() + std::size_t(j) * std::size_t(b.channels) * plane;
-  for (int c = 0; c < b.channels; ++c) {
-    float* p = img + std::size_t(c) * plane;
-    if (c < 3) {  // camera: columns reversed
-      for (std::size_t y = 0; y < h; ++y) std::reverse(p + y * w, p + (y + 1) * w);
-    } else {  // route map: rows reversed
-      for (std::size_t y = 0; y < h / 2; ++y) std::swap_ranges(p + y * w, p + (y + 1) * w, p + (h - 1 - y) * w);
-    }
-  }
 }
 
 }  // namespace dgkit::sample

@@ -1,5 +1,6 @@
 """dgkit.Samples: the training samples dgtrain trains on, bit for bit."""
 import json
+import re
 import shutil
 import struct
 
@@ -339,3 +340,83 @@ def test_history_is_the_past_speed_and_heading_change(data):
         assert np.array_equal(s.batch([i])["history"][0], got)
     with pytest.raises(dgkit.UsageError):
         dgkit.Samples(data.ds, history_points=-1)
+
+
+def test_every_image_is_cv2s_bit_for_bit(data):
+    """The samples' PNG decoder (libdeflate; sample/include/dgkit/sample/image.hpp) against the
+    plain OpenCV reader it replaced: every sample's 8-bit planes are cv2.imread, BGR -> RGB and
+    cv2.resize INTER_AREA of the camera image and the crop, and every dgkit.Dataset frame's image
+    is cv2.imread's, exactly."""
+    rows = {(r["sequence"], int(r["index"])): r for r in data.rows}
+    crops = {}
+    for line in (data.ds / "routemaps" / "default" / "index.csv").read_text().splitlines()[1:]:
+        seq, idx, image = line.split(",")
+        crops[(seq, int(idx))] = image
+
+    def cv2_planes(rel):
+        img = cv2.cvtColor(cv2.imread(str(data.ds / rel)), cv2.COLOR_BGR2RGB)
+        return cv2.resize(img, (100, 50), interpolation=cv2.INTER_AREA).transpose(2, 0, 1)
+
+    s = dgkit.Samples(str(data.ds), image_dtype="uint8", cache=False)
+    for i in range(len(s)):
+        item = s[i]
+        key = (item["sequence"], item["index"])
+        want = np.concatenate([cv2_planes(rows[key]["image"]), cv2_planes(crops[key])])
+        assert np.array_equal(item["image"], want), i
+    ds = dgkit.open_dataset(str(data.ds))
+    for i in range(len(ds)):
+        want = cv2.cvtColor(cv2.imread(str(data.ds / ds.frames["image"][i])), cv2.COLOR_BGR2RGB)
+        assert np.array_equal(ds[i]["image"], want), i
+
+
+def test_damaged_images_raise_data_errors_naming_the_file(copy_dataset):
+    """A truncated PNG and one with a wrong signature are dgkit.DataError naming the file, from
+    Samples (camera and crop) and from Dataset, never a crash."""
+    root = copy_dataset("damaged", routemaps=True)
+    s = dgkit.Samples(str(root), cache=False)
+    ds = dgkit.open_dataset(str(root), verify_checksums=False)
+    rows = {(seq, int(idx)): img for seq, idx, img in zip(ds.frames["sequence"], ds.frames["index"], ds.frames["image"])}
+    camera = root / rows[(s[3]["sequence"], s[3]["index"])]
+    camera.write_bytes(camera.read_bytes()[:200])
+    crop_rel = [line.split(",")[2] for line in
+                (root / "routemaps" / "default" / "index.csv").read_text().splitlines()[1:]
+                if line.startswith(f"{s[4]['sequence']},{s[4]['index']},")][0]
+    crop = root / crop_rel
+    b = bytearray(crop.read_bytes())
+    b[1:4] = b"JPG"
+    crop.write_bytes(bytes(b))
+    with pytest.raises(dgkit.DataError, match=re.escape(str(camera))):
+        s[3]
+    with pytest.raises(dgkit.DataError, match=re.escape(str(crop))):
+        s[4]
+    with pytest.raises(dgkit.DataError, match=re.escape(str(camera))):
+        ds[list(ds.frames["image"]).index(rows[(s[3]["sequence"], s[3]["index"])])]
+    assert s[5]["image"].shape == (6, 50, 100)  # the others still read
+
+
+def test_prefetch_checks_its_indices_and_changes_nothing(data):
+    """Samples.prefetch(indices) only asks the kernel to read the files ahead: the items are the
+    same afterwards, and an index out of range is an IndexError as for s[i]."""
+    s = dgkit.Samples(str(data.ds), cache=False)
+    before = s[7]["image"]
+    s.prefetch([7, 0, -1, 7])
+    assert np.array_equal(s[7]["image"], before)
+    with pytest.raises(IndexError):
+        s.prefetch([0, len(s)])
+
+
+def test_item_images_stay_valid_while_held_and_after_their_buffers_are_reused(data):
+    """Item images live on reused buffers (python/src/pooled_array.hpp): items held together
+    never share one, a view keeps its buffer, and a freed one serves later items correctly."""
+    s = dgkit.Samples(str(data.ds), cache=False)
+    n = min(len(s), 90)  # more than the pool keeps free
+    want = [s[i]["image"].copy() for i in range(n)]
+    held = [s[i]["image"] for i in range(n)]
+    assert len({a.ctypes.data for a in held}) == n
+    view = s[0]["image"][3:]  # the array itself is gone; its view holds the buffer
+    for _ in range(3):
+        for i in range(n):
+            assert np.array_equal(s[i]["image"], want[i]), i
+    assert all(np.array_equal(a, w) for a, w in zip(held, want))
+    assert np.array_equal(view, want[0][3:])
+    assert view.flags.writeable and s[1]["image"].flags.writeable

@@ -24,15 +24,7 @@ struct SamplesArgs {
 
 train::TrainOptions options_of(const SamplesArgs& a) {
   train::TrainOptions o = train::preset(a.preset);
-  if (!a.config.empty()) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(read_file(a.config));
-    } catch (const nlohmann::json::exception& e) {
-      throw UsageError("--config " + a.config + ": not valid JSON (" + e.what() + ")");
-    }
-    train::apply_json(o, j, "--config " + a.config);
-  }
+  if (!a.config.empty()) train::apply_config_arg(o, a.config);
   if (a.o_routemaps->count()) o.routemaps = a.routemaps;
   if (a.o_map->count()) {
     o.map.clear();
@@ -111,7 +103,7 @@ void add_samples(CLI::App& app) {
   c->add_option("--stage", a->stage, "--batches: of this stage's loader (0-based, the method's stage order)")
       ->capture_default_str();
   c->add_option("--preset", a->preset, "preset of the data options (image size, future)")->capture_default_str();
-  c->add_option("--config", a->config, "JSON file of options, applied over the preset");
+  c->add_option("--config", a->config, "options as a JSON file, or a JSON object inline, applied over the preset");
   a->o_routemaps = c->add_option("--routemaps", a->routemaps, "route-map set, or live (with --map)");
   a->o_map = c->add_option("--map", a->maps, "--routemaps live: OSM or OpenDRIVE map (one, or one per --dataset)")
                  ->allow_extra_args(false);

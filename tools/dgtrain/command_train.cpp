@@ -47,15 +47,7 @@ CLI::Option* add_override(CLI::App* c, TrainArgs& a, const std::string& flag, T 
 
 train::TrainOptions effective(const TrainArgs& a) {
   train::TrainOptions o = train::preset(a.preset);
-  if (!a.config.empty()) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(read_file(a.config));
-    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
-      throw UsageError("--config " + a.config + ": not valid JSON (" + e.what() + ")");
-    }
-    train::apply_json(o, j, "--config " + a.config);
-  }
+  if (!a.config.empty()) train::apply_config_arg(o, a.config);
   o.method = a.method;
   for (const auto& set : a.given) set(o);
   throw_if_invalid(o.check());
@@ -198,7 +190,8 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
   c->add_option("--preset", a->preset,
                 "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
       ->capture_default_str();
-  c->add_option("--config", a->config, "JSON file of options (docs/dgtrain.md), applied over the preset");
+  c->add_option("--config", a->config,
+                "options as a JSON file or a JSON object inline (docs/dgtrain.md), applied over the preset");
   add_overrides(c, *a);
   c->add_option("--select", a->select,
                 "model selection over --grid: train-val (held-out share of the training runs), loeo (leave one "

@@ -36,30 +36,6 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   return ec;
 }
 
-SourceOptions source_options_of(const TrainOptions& o) {
-  SourceOptions so;
-  so.width = o.image_width;
-  so.height = o.image_height;
-  so.routemaps = o.routemaps;
-  so.future = {o.future_points, o.horizon_s, o.max_gap_s};
-  so.camera = o.uses_camera();
-  so.route = o.uses_route();
-  so.cache_images = o.cache_images;
-  so.turn_balance = o.turn_balance;
-  so.val_fraction = o.val_fraction;
-  so.accel_window_s = o.accel_window_s;
-  if (o.kinematics == "history") {
-    so.history_points = o.history_points;
-    so.history_s = o.history_s;
-  }
-  if (so.live_routemaps()) {
-    so.live = sample::live_options(o.map.empty() ? std::string() : o.map[0], o.route, o.crop_width, o.crop_height,
-                                   o.crop_resolution, o.jitter_heading_deg, o.jitter_offset_m, o.seed);
-    if (o.map.size() > 1) so.maps.assign(o.map.begin(), o.map.end());
-  }
-  return so;
-}
-
 std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses, bool check_images) {
   ReadOptions ro;
   ro.verify_checksums = false;

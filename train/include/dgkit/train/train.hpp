@@ -9,6 +9,7 @@
 
 #include "dgkit/sample/source.hpp"
 #include "dgkit/train/options.hpp"
+#include "dgkit/train/sample_options.hpp"  // source_options_of: the data options of a model
 
 namespace dgkit::train {
 
@@ -82,9 +83,6 @@ struct PredictedTrajectory {
 std::vector<PredictedTrajectory> predict(const PredictOptions& opts,
                                          const std::function<void(const std::string&)>& warn = {});
 
-// The data options of a model: image size, inputs, route-map set (or live crops), the future.
-// dgtrain trains on DataSource(open_datasets(dirs, o.poses), source_options_of(o)).
-sample::SourceOptions source_options_of(const TrainOptions& o);
 // A dataset read for training or prediction (checksums not verified) with a pose set applied;
 // check_images false: a referenced image need not exist (a model that reads no camera image).
 std::shared_ptr<Dataset> open_dataset(const std::filesystem::path& dir, const std::string& poses,
