@@ -241,7 +241,9 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
   const fs::path dir =
       keep_dir ? fs::path(keep_dir) : fs::temp_directory_path() / ("dgkit-bench-maps-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::vector<Row> rows = {{"oxford", 1, 0, {}, {}}, {"tiled", 10, 0, {}, {}}, {"country", 100, 0, {}, {}}};
+  std::vector<Row> rows = {{"oxford", 1, 0, {}, {}, {}, {}, {}},
+                           {"tiled", 10, 0, {}, {}, {}, {}, {}},
+                           {"country", 100, 0, {}, {}, {}, {}, {}}};
   const int nx[] = {1, 5, 10}, ny[] = {1, 2, 10};
   const std::size_t first_edges =
       read_map(src, LocalFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0})).edges.size();

@@ -25,7 +25,8 @@ for p in Torch CGAL embree; do
   grep -q "^    CMAKE_DISABLE_FIND_PACKAGE_$p\$" "$build.configure.log" ||
     { echo "nodeps-ci: configure called find_package($p)" >&2; exit 1; }
 done
-if grep -E '^(Torch|CGAL|embree|Caffe2|VTK)_DIR:' "$build/CMakeCache.txt"; then
+# (VTK_DIR is set by PCLConfig.cmake itself, a path it never loads: configure disables VTK.)
+if grep -E '^(Torch|CGAL|embree|Caffe2)_DIR:' "$build/CMakeCache.txt"; then
   echo "nodeps-ci: configure looked for a package it must not need (above)" >&2
   exit 1
 fi

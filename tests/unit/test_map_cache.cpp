@@ -77,7 +77,8 @@ TEST(MapCache, CorruptTruncatedOrForeignFilesAreIgnoredAndRewritten) {
   check_ignored(good.substr(0, good.size() / 3), "corrupt");
   check_ignored("", "not a dgkit graph cache");
   check_ignored("dgkit-graph\n" + std::string(100, 'x'), "corrupt");
-  check_ignored(good, "other map options", MapOptions{.strict = true});
+  check_ignored(good, "other map options",
+                MapOptions{.strict = true, .file_frame = false, .opendrive_step_m = 0.5, .region = {}});
   // The file of another map (here: a tiny one) under this map's name.
   const fs::path tiny = dir / "tiny.osm";
   write_file_atomic(tiny, std::string(R"(<?xml version="1.0"?><osm version="0.6">

@@ -130,7 +130,9 @@ TEST_F(RasterTilesOxford, RoadLayerIsTheCandidateTrianglesCoverage) {
         }
       EXPECT_LE(worst, 1) << "pose " << i;
       EXPECT_LE(differ, 8) << "pose " << i;  // of 80 000 pixels
-      if (i == 12) EXPECT_GT(road, 2000);
+      if (i == 12) {
+        EXPECT_GT(road, 2000);
+      }
     }
   }
 }
