@@ -1,31 +1,30 @@
-// OSM reading with libosmium: a location index for node positions (positive and negative ids,
-// as JOSM writes them), a handler that turns drivable highway ways into graph ways, and counts
-// of what a cut extract lacks. The only translation unit that includes libosmium.
+// OSM reading with libosmium: node positions by id (positive and negative ids, as JOSM writes
+// them: osm_nodes.hpp), a handler that turns drivable highway ways into graph ways, and counts
+// of what a cut extract lacks. With osm_areas.cpp, the only translation units that include
+// libosmium.
 #include <osmium/handler.hpp>
-#include <osmium/handler/node_locations_for_ways.hpp>
-#include <osmium/index/map/sparse_mem_array.hpp>
 #include <osmium/io/any_input.hpp>
+#include <osmium/thread/pool.hpp>
 #include <osmium/visitor.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <thread>
 #if defined(__GLIBC__)
 #include <malloc.h>  // malloc_trim
 #endif
 #include <unordered_map>
-#include <algorithm>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/map/graph.hpp"
 #include "osm_errors.hpp"
+#include "osm_nodes.hpp"
 #include "osm_roads.hpp"
 
 namespace dgkit::map {
 
 namespace {
-
-using Index = osmium::index::map::SparseMemArray<osmium::unsigned_object_id_type, osmium::Location>;
-using LocationHandler = osmium::handler::NodeLocationsForWays<Index, Index>;
 
 double parse_width(const char* s) {
   if (s == nullptr) return 0.0;
@@ -56,7 +55,7 @@ class RoadHandler : public osmium::handler::Handler {
           "node " + std::to_string(n.id()) + ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
     ++g_.stats.nodes;
     if (g_.stats.has_bounds && !bounds_.contains(n.location())) ++g_.stats.nodes_outside_bounds;
-    node_ids_.push_back(n.id());
+    locations_.add(n.id(), n.location());
   }
 
   void way(const osmium::Way& w) {
@@ -75,12 +74,15 @@ class RoadHandler : public osmium::handler::Handler {
     proto.width_m = parse_width(w.tags()["width"]);
     if (proto.width_m == 0.0) proto.width_m = proto.lanes > 0 ? proto.lanes * kLaneWidth : default_width(cls);
     proto.direction = parse_direction(w.tags()["oneway"], w.tags()["junction"], cls);
+    // Only the drivable ways look their nodes up: most ways of a map are not roads.
+    if (!locations_.prepared()) locations_.prepare();
 
     // Split at missing nodes: each run of known nodes with >= 2 nodes becomes a way.
     std::vector<std::vector<std::uint32_t>> runs(1);
     bool missing = false;
     for (const auto& nr : w.nodes()) {
-      if (!nr.location().valid()) {
+      const osmium::Location location = locations_.find(nr.ref());
+      if (!location.valid()) {
         ++g_.stats.missing_node_refs;
         if (!missing && g_.stats.ways_with_missing_nodes == 0) {
           g_.stats.first_missing_way = w.id();
@@ -98,7 +100,7 @@ class RoadHandler : public osmium::handler::Handler {
       auto it = graph_index_.find(nr.ref());
       std::uint32_t idx;
       if (it == graph_index_.end()) {
-        idx = g_.add_node(nr.location().lat(), nr.location().lon(), nr.ref());
+        idx = g_.add_node(location.lat(), location.lon(), nr.ref());
         graph_index_.emplace(nr.ref(), idx);
       } else {
         idx = it->second;
@@ -126,12 +128,17 @@ class RoadHandler : public osmium::handler::Handler {
 
   void finish() {
     g_.stats.relation_members = static_cast<std::int64_t>(members_.size());
-    for (auto* ids : {&node_ids_, &way_ids_, &relation_ids_}) std::sort(ids->begin(), ids->end());
+    locations_.prepare();
+    for (auto* ids : {&way_ids_, &relation_ids_})
+      if (!std::is_sorted(ids->begin(), ids->end())) std::sort(ids->begin(), ids->end());
     for (const auto& [type, ref] : members_) {
-      const auto& ids = type == osmium::item_type::node  ? node_ids_
-                        : type == osmium::item_type::way ? way_ids_
-                                                         : relation_ids_;
-      const bool known = std::binary_search(ids.begin(), ids.end(), ref);
+      bool known = false;
+      if (type == osmium::item_type::node)
+        known = locations_.find(ref).valid();  // every node of the file has a valid location
+      else if (type == osmium::item_type::way)
+        known = std::binary_search(way_ids_.begin(), way_ids_.end(), ref);
+      else
+        known = std::binary_search(relation_ids_.begin(), relation_ids_.end(), ref);
       if (!known) ++g_.stats.relation_members_missing;
     }
   }
@@ -142,11 +149,16 @@ class RoadHandler : public osmium::handler::Handler {
   osmium::Box bounds_;
   OsmRoads& g_;
   std::unordered_map<std::int64_t, std::uint32_t> graph_index_;
-  // Every id in the file, for the relation members missing from it: sorted vectors, 8 bytes an
-  // id (a hash set took ~6x the memory and a fifth of the time of reading a large extract).
-  std::vector<std::int64_t> node_ids_, way_ids_, relation_ids_;
+  detail::NodeLocations locations_;  // every node of the file (also the nodes of relation members)
+  // The way and relation ids of the file, for the relation members missing from it: sorted
+  // vectors, 8 bytes an id (a hash set took ~6x the memory and a fifth of the time of reading a
+  // large extract).
+  std::vector<std::int64_t> way_ids_, relation_ids_;
   std::vector<std::pair<osmium::item_type, std::int64_t>> members_;
 };
+
+// Threads that inflate and decode PBF blocks: every core, at least two, at most eight.
+int decode_threads() { return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 2u, 8u)); }
 
 }  // namespace
 
@@ -162,14 +174,15 @@ OsmRoads read_osm_roads(const std::filesystem::path& path, const MapOptions& opt
   if (!std::filesystem::is_regular_file(path)) throw DataError(file, 0, "no such map file");
   OsmRoads g;
   detail::with_osm_errors(file, [&] {
-    osmium::io::Reader reader{osmium::io::File{file}};
+    // PBF blocks are inflated and decoded on this pool while the handler runs here. libosmium's
+    // default pool is the cores less two (one thread on two cores); no metadata (versions,
+    // timestamps, users) is decoded: nothing here reads it.
+    osmium::thread::Pool pool{decode_threads()};
+    osmium::io::Reader reader{osmium::io::File{file}, pool, osmium::io::read_meta::no};
     const osmium::Box bounds = reader.header().box();
     g.stats.has_bounds = bounds.valid();
-    Index pos, neg;
-    LocationHandler locations{pos, neg};
-    locations.ignore_errors();  // missing nodes are counted by RoadHandler
     RoadHandler roads{file, opts, bounds, g};
-    osmium::apply(reader, locations, roads);
+    osmium::apply(reader, roads);
     reader.close();
     roads.finish();
   });
