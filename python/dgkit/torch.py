@@ -65,6 +65,13 @@ class TrajectoryDataset(_Dataset):
             out["history"] = _torch.from_numpy(s["history"])
         return out
 
+    def __getitems__(self, indices):
+        """The items of one DataLoader batch (torch's fetcher passes the batch's indices): the
+        camera files of all of them are asked for at once (Samples.prefetch), then each item
+        decodes as __getitem__ does, so a cold batch waits on its files in parallel."""
+        self._samples.prefetch([int(i) for i in indices])
+        return [self[i] for i in indices]
+
     def preload(self, threads=0):
         """Decodes every sample into the cache now, on C++ threads (0 = all cores): workers that
         the DataLoader forks afterwards share it (needs cache=True, the default)."""

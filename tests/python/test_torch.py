@@ -61,6 +61,17 @@ def test_item_is_a_dict_of_tensors(tds, ref):
     assert np.array_equal(np.asarray(tds.env_of), ref.samples.env_of)
 
 
+def test_a_batch_of_items_is_the_items(tds, ref):
+    # __getitems__ (what torch's fetcher calls for a batch) reads the batch's files ahead and
+    # gives the items __getitem__ gives, in the order asked; an index out of range is an error.
+    batch = tds.__getitems__([7, 3, 7, 95])
+    assert len(batch) == 4
+    for item, i in zip(batch, [7, 3, 7, 95]):
+        assert_item_equals(item, ref.items[i])
+    with pytest.raises(IndexError):
+        tds.__getitems__([0, 96])
+
+
 @pytest.mark.parametrize("context", ["fork", "spawn"])
 def test_dataloader_epoch_sees_every_sample_once(tds, ref, context):
     items, by_digest = ref.items, ref.by_digest
