@@ -173,10 +173,7 @@ RoadGraph read_osm_cached(const std::filesystem::path& file, const LocalFrame& f
 RoadGraph read_map_cached(const std::filesystem::path& file, const LocalFrame& frame, const MapOptions& opts,
                           const std::filesystem::path& cache_file, MapCacheReport& report) {
   report = {};
-  if (is_opendrive_file(file)) {
-    report.note = "OpenDRIVE maps are not cached";
-    return read_map(file, frame, opts);
-  }
+  if (is_opendrive_file(file)) return read_map(file, frame, opts);  // a town: not cached, nothing to say
   if (!std::filesystem::is_regular_file(file)) return read_map(file, frame, opts);  // its error
   RoadGraph g = read_osm_cached(file, frame, opts, cache_file, report);
   release_freed_memory();  // the whole file's roads, read or loaded, are gone

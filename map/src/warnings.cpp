@@ -43,11 +43,11 @@ LoadedMap load_map(const MapLoad& how, const LocalFrame& frame) {
   if (how.cache == "none") {
     out.graph = read_map(how.map, frame, how.options);
   } else {
-    if (how.cache.empty()) throw UsageError("map cache: expected none, auto or a file name, got ''");
+    if (how.cache.empty()) throw OptionError("map_cache", "''", "expected none, auto or a file name");
     const auto file = how.cache == "auto" ? default_map_cache(how.map) : std::filesystem::path(how.cache);
     MapCacheReport rep;
     out.graph = read_map_cached(how.map, frame, how.options, file, rep);
-    if (!is_opendrive_file(how.map)) out.cache_note = rep.note;  // OpenDRIVE maps are not cached
+    out.cache_note = rep.note;
   }
   for (const std::string& w : warnings(out.graph.stats)) out.warnings.push_back("map '" + how.map.string() + "': " + w);
   return out;

@@ -32,17 +32,17 @@ void warn(const std::string& message) {
   if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) < 0) throw py::error_already_set();
 }
 
-// map_cache: empty (parse the map), "auto" (the cache file next to it) or a cache file, as the
-// tools' --map-cache; a cache that cannot be used, and what a cut extract lacks, are Python
-// warnings (the tools' warnings, word for word), never errors.
+// map_cache: "none" (parse the map), "auto" (the cache file next to it) or a cache file, as the
+// tools' --map-cache (map::load_map: "" is a UsageError); a cache that cannot be used, and what a cut extract lacks,
+// are Python warnings (the tools' warnings, word for word), never errors.
 std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, const GeoPoint& origin, bool strict,
-                            const std::string& map_cache = {}) {
+                            const std::string& map_cache = "none") {
   require_exists(file, "map");
   auto m = std::shared_ptr<PyMap>(new PyMap{file.string(), LocalFrame(kind, origin), {}, nullptr});
   map::MapLoad how;
   how.map = file;
   how.options.strict = strict;
-  how.cache = map_cache.empty() ? "none" : map_cache;
+  how.cache = map_cache;
   map::LoadedMap loaded;
   {
     py::gil_scoped_release unlocked;
@@ -57,8 +57,7 @@ std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, c
 
 std::shared_ptr<PyMap> load_py(const std::filesystem::path& file, std::optional<std::vector<double>> origin,
                                py::object dataset, bool strict, std::optional<std::filesystem::path> map_cache) {
-  const std::string cache = map_cache ? map_cache->string() : "";
-  if (map_cache && cache.empty()) throw UsageError("map_cache: expected None, 'auto' or a file name, got ''");
+  const std::string cache = map_cache ? map_cache->string() : "none";
   if (origin && !dataset.is_none()) throw UsageError("give origin or dataset, not both");
   if (dataset.is_none()) {
     if (!origin) throw UsageError("load_map needs origin=(lat, lon[, alt]) or dataset=DATASET");

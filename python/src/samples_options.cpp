@@ -2,7 +2,6 @@
 // arguments given, as dgtrain's flags go over them.
 #include "samples_options.hpp"
 
-#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "dgkit/core/error.hpp"
@@ -14,14 +13,7 @@ namespace {
 
 // dgtrain's --preset; none given is its default, cpu-small.
 train::TrainOptions preset_of(const Opt<std::string>& name) {
-  if (!name) return train::preset("cpu-small");
-  const auto names = train::preset_names();
-  if (std::find(names.begin(), names.end(), *name) == names.end()) {
-    std::string known;
-    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-    throw UsageError("preset: unknown preset '" + *name + "' (known: " + known + ")");
-  }
-  return train::preset(*name);
+  return train::preset(name.value_or("cpu-small"), "preset");
 }
 
 // The config over the preset, read as dgtrain reads --config (a dict as if it were the file's
@@ -45,10 +37,8 @@ void apply_config(const Config& c, train::TrainOptions& o) {
 // inputs (dgtrain's, docs/dgtrain.md#input-ablations) and camera=False, which drops the camera.
 void set_inputs(const Given& g, train::TrainOptions& o) {
   if (g.inputs) {
-    const auto& in = *g.inputs;
-    if (in != "camera+route" && in != "route" && in != "camera" && in != "none")
-      throw UsageError("inputs: expected 'camera+route', 'route', 'camera' or 'none', got '" + in + "'");
-    o.inputs = in;
+    throw_if_invalid(train::input_set_rule(*g.inputs));  // the values dgtrain's --inputs takes
+    o.inputs = *g.inputs;
   }
   if (g.camera.value_or(true)) return;
   if (g.inputs && g.inputs->find("camera") != std::string::npos)

@@ -2,11 +2,12 @@
 // any frame; a corrupt, truncated, foreign or unwritable cache file is ignored, never an error.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <fstream>
 
+#include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/map/cache.hpp"
+#include "dgkit/map/load.hpp"
 #include "synthetic.hpp"
 
 namespace dgkit::map {
@@ -33,7 +34,7 @@ void expect_same_graph(const RoadGraph& a, const RoadGraph& b) {
     EXPECT_EQ(a.ways[i].lanes, b.ways[i].lanes);
   }
   EXPECT_EQ(a.edges.size(), b.edges.size());
-  EXPECT_EQ(std::memcmp(&a.stats, &b.stats, sizeof(MapStats)), 0);
+  EXPECT_TRUE(a.stats == b.stats);
 }
 
 TEST(MapCache, HitEqualsAFreshReadInAnyFrame) {
@@ -92,6 +93,31 @@ TEST(MapCache, CorruptTruncatedOrForeignFilesAreIgnoredAndRewritten) {
   EXPECT_FALSE(rep.written);
   EXPECT_NE(rep.note.find("not written"), std::string::npos) << rep.note;
   expect_same_graph(g, want);
+  fs::remove_all(dir);
+}
+
+// map::load_map, what every tool and the Python module read maps with: the cache is asked for
+// by one spelling; an empty name is an option error of map_cache (each front end names its own
+// flag or keyword for it); an OpenDRIVE map is read fresh, with no cache file and nothing to say.
+TEST(MapCache, LoadMapSpellsTheCacheOnce) {
+  const auto dir = test::temp_dir("map-cache-load");
+  MapLoad how{kOxford, {}, ""};
+  try {
+    (void)load_map(how, kFrame);
+    ADD_FAILURE() << "an empty cache name was accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "map_cache");
+  }
+  how.cache = (dir / "oxford.bin").string();
+  const LoadedMap first = load_map(how, kFrame);
+  EXPECT_TRUE(first.cache_note.empty()) << first.cache_note;
+  EXPECT_TRUE(fs::is_regular_file(dir / "oxford.bin"));
+  expect_same_graph(load_map(how, kFrame).graph, first.graph);
+  const fs::path town = fs::path(DGKIT_SOURCE_DIR) / "tests/fixtures/opendrive/junction.xodr";
+  const LoadedMap odr = load_map({town, {}, (dir / "town.bin").string()}, kFrame);
+  EXPECT_TRUE(odr.cache_note.empty()) << odr.cache_note;
+  EXPECT_FALSE(fs::exists(dir / "town.bin"));
+  EXPECT_GT(odr.graph.ways.size(), 0u);
   fs::remove_all(dir);
 }
 

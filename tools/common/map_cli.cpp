@@ -9,9 +9,9 @@ void add_map_options(CLI::App* cmd, MapArgs& a) {
       ->required();
   cmd->add_flag("--strict-map,--strict", a.strict,
                 "a drivable way referencing a node not in the map file is an error (--strict: the old spelling)");
-  cmd->add_option("--map-cache", a.cache,
-                  "parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to the map) or a file; "
-                  "keyed by the map's SHA-256 and --strict-map, rewritten when it does not match")
+  add_field(cmd, "--map-cache", a.cache, "map_cache",
+            "parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to the map) or a file; "
+            "keyed by the map's SHA-256 and --strict-map, rewritten when it does not match")
       ->capture_default_str();
 }
 
@@ -23,7 +23,6 @@ map::RoadGraph load_map(const std::string& tool, const MapArgs& a, const LocalFr
   how.options.file_frame = a.file_frame;
   how.options.region = region;
   how.cache = a.cache;
-  if (a.cache.empty()) throw UsageError("--map-cache: expected none, auto or a file name, got ''");
   map::LoadedMap m = map::load_map(how, frame);
   if (!m.cache_note.empty()) std::cerr << tool << ": warning: --map-cache: " << m.cache_note << "\n";
   for (const std::string& w : m.warnings) std::cerr << tool << ": warning: " << w << "\n";

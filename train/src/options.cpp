@@ -184,11 +184,13 @@ TrainOptions cpu_preset() {
 
 }  // namespace
 
-TrainOptions preset(const std::string& name) {
+TrainOptions preset(const std::string& name, const std::string& label) {
   if (name == "cpu-small") return TrainOptions{};  // in-class defaults are cpu-small
   if (name == "cpu") return cpu_preset();
   if (name == "paper") return paper_preset();
-  throw UsageError("--preset: unknown preset '" + name + "' (known: cpu-small, cpu, paper)");
+  std::string known;
+  for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
+  throw UsageError(label + ": unknown preset '" + name + "' (known: " + known + ")");
 }
 
 nlohmann::json to_json(const TrainOptions& o) {

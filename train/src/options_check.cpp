@@ -36,8 +36,16 @@ InputSet parse_inputs(const std::string& s) {
 // inputs and kinematics: known values, something for the model to see, and the methods whose
 // extra modules need the image (DAL's domain classifier and MixStyle act on the conv trunk's
 // features, DIVA reconstructs the image).
+}  // namespace
+
+std::string input_set_rule(const std::string& s) {
+  return parse_inputs(s).valid ? std::string() : "inputs = " + s + ": expected camera+route, route, camera or none";
+}
+
+namespace {
+
 std::string inputs_rule(const TrainOptions& o) {
-  if (!parse_inputs(o.inputs).valid) return "inputs = " + o.inputs + ": expected camera+route, route, camera or none";
+  if (std::string e = input_set_rule(o.inputs); !e.empty()) return e;
   if (o.kinematics != "none" && o.kinematics != "speed" && o.kinematics != "speed+accel" && o.kinematics != "history")
     return "kinematics = " + o.kinematics + ": expected none, speed, speed+accel or history";
   if (o.inputs == "none" && o.kinematics == "none")

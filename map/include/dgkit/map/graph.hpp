@@ -91,6 +91,7 @@ struct MapStats {
   // True when the graph is in the file's own inertial frame (x east, y north, m) rather than
   // the requested LocalFrame: an OpenDRIVE file without <geoReference>, or MapOptions::file_frame.
   bool file_frame = false;
+  bool operator==(const MapStats&) const = default;  // field by field (not the padding bytes)
 };
 
 // An axis-aligned box of the frame (m).

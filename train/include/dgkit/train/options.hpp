@@ -200,9 +200,13 @@ std::pair<int, int> encoder_map_size(int height, int width, const std::vector<in
 // "route+camera" as "camera+route").
 std::vector<std::string> input_choices();       // camera+route, route, camera, none
 std::vector<std::string> kinematics_choices();  // none, speed, speed+accel, history
+// "" when s names an input set (none, or camera and route joined by '+', each at most once: the
+// values of TrainOptions::inputs), else the rule "inputs = s: expected ...".
+std::string input_set_rule(const std::string& s);
 
 // Values of a named preset ("cpu-small", "cpu", "paper"); throws UsageError for an unknown name.
-TrainOptions preset(const std::string& name);
+// label starts the message ("--preset" for dgtrain, "preset" for dgkit.Samples).
+TrainOptions preset(const std::string& name, const std::string& label = "--preset");
 std::vector<std::string> preset_names();
 
 // JSON of all fields (ordered as declared).
