@@ -60,7 +60,7 @@ if(DGKIT_BUILD_RASTERIZE)
   list(APPEND DGKIT_TOOLS dgraster)
 
   add_executable(dgsynth dgsynth/main.cpp dgsynth/command_generate.cpp)
-  target_link_libraries(dgsynth PRIVATE dgkit_cli dgkit::synth dgkit::convert dgkit::rasterize dgkit_warnings)
+  target_link_libraries(dgsynth PRIVATE dgkit_cli dgkit_cli_map dgkit::synth dgkit::convert dgkit::rasterize dgkit_warnings)
   list(APPEND DGKIT_TOOLS dgsynth)
 endif()
 

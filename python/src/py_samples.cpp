@@ -176,7 +176,8 @@ frames: (v(t) - v(t - w)) / w, w = accel_window_s of the config or 0.5 s, as dgt
                        bool full_future_only, const std::string& split, Opt<double> val_fraction,
                        Opt<int> future_points, Opt<double> horizon_s, Opt<double> max_gap_s, Opt<bool> cache,
                        const std::string& image_dtype, Opt<int> history_points, Opt<double> history_s,
-                       Opt<std::string> inputs, Opt<bool> turn_balance, Opt<std::string> preset, Opt<Config> config) {
+                       Opt<std::string> inputs, Opt<bool> turn_balance, Opt<bool> strict_map,
+                       Opt<std::filesystem::path> map_cache, Opt<std::string> preset, Opt<Config> config) {
              const Given given{.width = width,
                                .height = height,
                                .routemaps = routemaps,
@@ -198,7 +199,9 @@ frames: (v(t) - v(t - w)) / w, w = accel_window_s of the config or 0.5 s, as dgt
                                .history_points = history_points,
                                .history_s = history_s,
                                .inputs = inputs,
-                               .turn_balance = turn_balance};
+                               .turn_balance = turn_balance,
+                               .strict_map = strict_map,
+                               .map_cache = map_cache};
              return make({as_list(path), given, all_frames, full_future_only, split, image_dtype, preset, config});
            }),
            py::arg("path"), py::arg("width") = py::none(), py::arg("height") = py::none(),
@@ -211,7 +214,8 @@ frames: (v(t) - v(t - w)) / w, w = accel_window_s of the config or 0.5 s, as dgt
            py::arg("horizon_s") = py::none(), py::arg("max_gap_s") = py::none(), py::arg("cache") = py::none(),
            py::arg("image_dtype") = "float32", py::arg("history_points") = py::none(),
            py::arg("history_s") = py::none(), py::arg("inputs") = py::none(), py::arg("turn_balance") = py::none(),
-           py::arg("preset") = py::none(), py::arg("config") = py::none(),
+           py::arg("strict_map") = py::none(), py::arg("map_cache") = py::none(), py::arg("preset") = py::none(),
+           py::arg("config") = py::none(),
            R"(path: dataset folder, or a list of them (trained on together: environments stay distinct,
 a label found in several is qualified '<folder>/<env>'; s[i]['dataset'] says which).
 
@@ -228,7 +232,9 @@ route-map set, a set name, or 'live' = crops rendered at load time from `map` (O
 file; with several datasets one for all or a list, one each) with
 route source `route` (none|gt-future|graph|snapped; graph) at crop_width x crop_height (400 x 200), `resolution`
 m/px (0.5); jitter_heading_deg / jitter_offset_m (0) perturb the crop pose (uniform, seeded by `seed` (0),
-the sample and the epoch). poses: a pose set. camera=False zeroes the camera channels.
+the sample and the epoch); strict_map (False): a drivable way referencing a node not in the map
+is an error, else kept in part (s.warnings says so, as the tools warn); map_cache ('none'): the parsed-graph cache,
+'auto' (next to each map) or a file, as the tools' --map-cache. poses: a pose set. camera=False zeroes the camera channels.
 inputs: dgtrain's inputs, 'camera+route' (6 channels, the default), 'route' (= camera=False), 'camera' (the 3
 camera channels; no route map read) or 'none' (image of 0 channels; no image file read).
 all_frames: every frame (else those with a complete future, or any valid point when

@@ -73,6 +73,8 @@ void apply_given(const Given& g, train::TrainOptions& o) {
   set(o.cache_images, g.cache);
   set(o.history_s, g.history_s);
   set(o.turn_balance, g.turn_balance);
+  set(o.strict_map, g.strict_map);
+  if (g.map_cache) o.map_cache = g.map_cache->string();
   set_inputs(g, o);
 }
 

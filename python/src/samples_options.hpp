@@ -45,6 +45,8 @@ struct Given {
   Opt<double> history_s;
   Opt<std::string> inputs;
   Opt<bool> turn_balance;
+  Opt<bool> strict_map;
+  Opt<std::filesystem::path> map_cache;  // "none", "auto" or a cache file
 };
 
 // dgtrain's --config: a JSON file, or the same object as a dict.

@@ -11,6 +11,7 @@
 #include "dgkit/core/text.hpp"
 #include "dgkit/rasterize/frames.hpp"
 #include "dgkit/map/graph.hpp"
+#include "dgkit/map/load.hpp"
 #include "dgkit/rasterize/scene.hpp"
 #include "dgkit/rasterize/surface.hpp"
 
@@ -56,7 +57,10 @@ LiveRoutemaps::LiveRoutemaps(const Dataset& ds, LiveOptions opts) : opts_(std::m
   const LocalFrame frame(ds.manifest.frame, ds.manifest.origin);
   // Only what the crops reach, jittered poses included (dgraster batch reads the same).
   mo.region = rasterize::map_region(ds.sequences, opts_.crop, opts_.route, std::sqrt(2.0) * opts_.jitter_offset_m);
-  graph_ = std::make_unique<map::RoadGraph>(map::read_map(opts_.map, frame, mo));
+  map::LoadedMap loaded = map::load_map({opts_.map, mo, opts_.cache}, frame);
+  graph_ = std::make_unique<map::RoadGraph>(std::move(loaded.graph));
+  warnings_ = std::move(loaded.warnings);
+  if (!loaded.cache_note.empty()) warnings_.push_back("map_cache: " + loaded.cache_note);
   scene_ = std::make_unique<rasterize::Scene>(*graph_);
   router_ = std::make_unique<rasterize::FrameRouter>(ds, *graph_, opts_.route, opts_.crop);
 }

@@ -224,6 +224,7 @@ void DataSource::choose_routemaps(Part& part, std::size_t index) {
     LiveOptions lo = opts_.live;
     if (!opts_.maps.empty()) lo.map = opts_.maps.size() == 1 ? opts_.maps[0] : opts_.maps[index];
     part.live = std::make_unique<LiveRoutemaps>(ds, lo);
+    warnings_.insert(warnings_.end(), part.live->warnings().begin(), part.live->warnings().end());
     part.routemap_set = kLiveRoutemaps;
     return;
   }

@@ -8,6 +8,7 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
 #include "dgkit/core/version.hpp"
+#include "dgkit/map/areas.hpp"
 #include "dgkit/map/graph.hpp"
 
 namespace fs = std::filesystem;
@@ -120,10 +121,10 @@ double default_rate(RawFormat f) {
 
 // Found in a provisional Mercator frame, whose plane coordinates map back to lat/lon exactly (an
 // ENU plane far from the data would lose its height, which the road graph does not keep).
-GeoPoint map_centre(const fs::path& map) {
+GeoPoint map_centre(const map::MapLoad& map) {
   const LocalFrame f0(FrameKind::kKittiMercator, {0.0, 0.0, 0.0});
-  const map::RoadGraph g = map::read_osm(map, f0);
-  if (g.nodes.empty()) throw DataError(map.string(), 0, "the map has no drivable roads (highway=* ways)");
+  const map::RoadGraph g = map::load_map(map, f0).graph;  // its warnings: generate_log's read says them
+  if (g.nodes.empty()) throw DataError(map.map.string(), 0, "the map has no drivable roads (highway=* ways)");
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
   for (const auto& n : g.nodes) {
     const GeoPoint p = f0.reverse({n.x, n.y, 0.0});
@@ -159,13 +160,17 @@ std::string safe_env(const std::string& s) {
 
 Recipe make_recipe(const GenerateRequest& r) {
   Recipe rc;
-  rc.map = r.map;
+  if (map::is_opendrive_file(r.map))
+    throw OptionError("map", r.map.string(), "dgsynth needs an OpenStreetMap file (.osm, .osm.bz2, .pbf)");
+  rc.map.map = r.map;
+  rc.map.options.strict = r.strict_map;
+  rc.map.cache = r.map_cache;
   rc.style = &style(r.style);  // UsageError listing the names
   rc.format = format_for_style(r.style);
   throw_if_invalid(r.check());
   const double rate = r.rate_hz > 0 ? r.rate_hz : default_rate(rc.format);
   rc.env = safe_env(r.env.empty() ? r.style : r.env);
-  rc.origin = r.origin ? *r.origin : map_centre(r.map);
+  rc.origin = r.origin ? *r.origin : map_centre(rc.map);
   const LocalFrame frame(FrameKind::kEnuWgs84, rc.origin);
   rc.drive = drive_options(r, rc.format, rate, frame);
   rc.log = log_options(r, rc, rate, frame);
@@ -174,7 +179,9 @@ Recipe make_recipe(const GenerateRequest& r) {
 }
 
 GenerateSummary generate_log(const Recipe& r, const fs::path& out, bool progress) {
-  const auto world = World::from_osm(r.map, r.log.frame);
+  map::LoadedMap m = map::load_map(r.map, r.log.frame);
+  map::Areas areas = map::read_osm_areas(r.map.map, r.log.frame);
+  const auto world = World::from_parts(std::move(m.graph), std::move(areas.buildings), std::move(areas.land), {});
   const Drive drive = simulate_drive(world->graph(), r.drive);
   const Style& st = *r.style;
   const CameraModel& camera = r.log.camera;
@@ -186,7 +193,10 @@ GenerateSummary generate_log(const Recipe& r, const fs::path& out, bool progress
     *rays += stats.rays;
     return img;
   };
-  return generate(drive, r.log, out, render_image, r.json.dump(), progress);
+  GenerateSummary sum = generate(drive, r.log, out, render_image, r.json.dump(), progress);
+  sum.map_warnings = std::move(m.warnings);
+  sum.map_cache_note = std::move(m.cache_note);
+  return sum;
 }
 
 std::string convert_command(const Recipe& r, const fs::path& out) {

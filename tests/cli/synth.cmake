@@ -69,3 +69,18 @@ dgkit_cli_test(NAME synth.broken.no_roads
 dgkit_cli_test(NAME synth.default_origin_is_the_map_centre
   COMMAND ${SYN} --map ${OSM} --style ClearNoon --frames 3 --width 32 -o raw
   STDOUT_MATCH "convert: dgconvert carla raw/ClearNoon_route1 --xodr raw/ClearNoon\\.xodr --fps 20 --origin 51\\.7[4-7][0-9]*,-1\\.2[0-9]*,0 -o DATASET\n$")
+
+# The map options of every map-reading tool: a cut extract is driven on with dgraster's warning,
+# word for word, in the text summary's stderr and the JSON summary; --map-cache writes the
+# cache (and a second run reads it: the same bytes); --strict-map (alias --strict) refuses it.
+set(CUT_MAP "@SRC@/tests/fixtures/osm/missing_node.osm")
+set(CUT_WARNING "map '[^']*missing_node.osm': 1 drivable way\\(s\\) reference 1 node\\(s\\) not in the file \\(first: way 20 -> node 99\\)\\; kept their known parts \\(0 way\\(s\\) dropped\\)")
+dgkit_cli_test(NAME synth.map.cut_extract_warns_as_dgraster
+  COMMAND sh -c "${SYN} --map ${CUT_MAP} --style kitti --frames 4 --width 32 --map-cache g.bin -o raw > /dev/null && test -s g.bin && ${SYN} --map ${CUT_MAP} --style kitti --frames 4 --width 32 --map-cache g.bin -o raw2 --format json 2> /dev/null && cmp raw/2011_09_26/2011_09_26_drive_0001_sync/oxts/data/0000000003.txt raw2/2011_09_26/2011_09_26_drive_0001_sync/oxts/data/0000000003.txt"
+  STDOUT_MATCH "\"map_warnings\": \\[\n +\"${CUT_WARNING}\"\n +\\],\n +\"map_cache_note\": \"\","
+  STDERR_MATCH "^dgsynth: warning: ${CUT_WARNING}\n$")
+foreach(flag --strict-map --strict)
+  dgkit_cli_test(NAME synth.map.strict_${flag}
+    COMMAND ${SYN} --map ${CUT_MAP} ${flag} --style kitti --frames 4 --width 32 -o raw
+    EXIT 1 STDERR_MATCH "^dgsynth: error: file '[^']*missing_node.osm': way 20 references node 99, which is not in the file")
+endforeach()

@@ -180,3 +180,21 @@ dgkit_cli_test(NAME train.usage.select_unknown_option
   SETUP "${MAKE_TDS2}"
   COMMAND ${DGT} e2e-nt --dataset ds --dataset ds2 -o sel --select loeo --grid "{\"lerning_rate\": [1]}"
   EXIT 2 STDERR_MATCH "lerning_rate")
+
+# The map options of every map-reading tool (dgraster, dgalign): a cut extract is read with the
+# same warning, word for word; --map-cache writes the cache; --strict-map refuses the extract;
+# one cache file for several maps is refused before anything is read.
+set(CUT_MAP "@SRC@/tests/fixtures/osm/missing_node.osm")
+dgkit_cli_test(NAME train.live.cut_map_warns_as_dgraster
+  SETUP "${MAKE_TDS}"
+  COMMAND sh -c "${DGT} samples --dataset ds --index 0 --routemaps live --map ${CUT_MAP} --map-cache g.bin -o s.json && test -s g.bin && echo cache written"
+  STDOUT_MATCH "^wrote 1 of 123 samples to s.json\ncache written\n$"
+  STDERR_MATCH "^dgtrain: warning: map '[^']*missing_node.osm': 1 drivable way\\(s\\) reference 1 node\\(s\\) not in the file \\(first: way 20 -> node 99\\)\\; kept their known parts \\(0 way\\(s\\) dropped\\)\n$")
+dgkit_cli_test(NAME train.live.strict_map
+  SETUP "${MAKE_TDS}"
+  COMMAND ${DGT} e2e-nt --dataset ds -o run --routemaps live --map ${CUT_MAP} --strict-map --steps 1
+  EXIT 1 STDERR_MATCH "^dgtrain: error: file '[^']*missing_node.osm': way 20 references node 99, which is not in the file")
+dgkit_cli_test(NAME train.usage.one_map_cache_for_several_maps
+  SETUP "${MAKE_TDS2}"
+  COMMAND ${DGT} e2e-nt --dataset ds --dataset ds2 -o run --routemaps live --map a.osm --map b.osm --map-cache g.bin
+  EXIT 2 STDERR_MATCH "--map-cache = g.bin: one cache file for 2 maps. use auto")

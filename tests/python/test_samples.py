@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import dgkit
+import helpers
 from helpers import MAP, run_tool
 
 KEYS = ("image", "speed", "future", "heading", "mask", "env", "sequence", "index")
@@ -420,3 +421,19 @@ def test_item_images_stay_valid_while_held_and_after_their_buffers_are_reused(da
     assert all(np.array_equal(a, w) for a, w in zip(held, want))
     assert np.array_equal(view, want[0][3:])
     assert view.flags.writeable and s[1]["image"].flags.writeable
+
+
+def test_live_map_options_are_dgtrains(data, tmp_path):
+    """strict_map and map_cache are dgtrain's --strict-map and --map-cache: a cut extract is kept
+    with the tools' warning in s.warnings, the cache file is written, strict_map refuses it."""
+    cut = helpers.SRC / "tests" / "fixtures" / "osm" / "missing_node.osm"
+    cache = tmp_path / "g.bin"
+    s = dgkit.Samples(data.ds, routemaps="live", map=cut, map_cache=cache)
+    expected = (r"map '[^']*missing_node\.osm': 1 drivable way\(s\) reference 1 node\(s\) not in the file "
+                r"\(first: way 20 -> node 99\); kept their known parts \(0 way\(s\) dropped\)$")
+    assert any(re.match(expected, w) for w in s.warnings), s.warnings
+    assert cache.stat().st_size > 0
+    with pytest.raises(dgkit.DataError, match="way 20 references node 99"):
+        dgkit.Samples(data.ds, routemaps="live", map=cut, strict_map=True)
+    with pytest.raises(dgkit.UsageError, match="map_cache"):
+        dgkit.Samples(data.ds, routemaps="live", map=cut, map_cache="")

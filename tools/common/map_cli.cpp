@@ -7,12 +7,22 @@ namespace dgkit::tools {
 void add_map_options(CLI::App* cmd, MapArgs& a) {
   cmd->add_option("--map", a.map, "road map: OpenStreetMap (.osm, .osm.bz2, .osm.gz, .pbf) or OpenDRIVE (.xodr)")
       ->required();
-  cmd->add_flag("--strict-map,--strict", a.strict,
+  add_map_read_options(cmd, a.strict, a.cache);
+}
+
+void add_map_read_options(CLI::App* cmd, bool& strict, std::string& cache) {
+  cmd->add_flag("--strict-map,--strict", strict,
                 "a drivable way referencing a node not in the map file is an error (--strict: the old spelling)");
-  add_field(cmd, "--map-cache", a.cache, "map_cache",
+  add_field(cmd, "--map-cache", cache, "map_cache",
             "parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to the map) or a file; "
             "keyed by the map's SHA-256 and --strict-map, rewritten when it does not match")
       ->capture_default_str();
+}
+
+void print_map_warnings(const std::string& tool, const std::vector<std::string>& warnings,
+                        const std::string& cache_note) {
+  if (!cache_note.empty()) std::cerr << tool << ": warning: --map-cache: " << cache_note << "\n";
+  for (const std::string& w : warnings) std::cerr << tool << ": warning: " << w << "\n";
 }
 
 map::RoadGraph load_map(const std::string& tool, const MapArgs& a, const LocalFrame& frame,
@@ -24,8 +34,7 @@ map::RoadGraph load_map(const std::string& tool, const MapArgs& a, const LocalFr
   how.options.region = region;
   how.cache = a.cache;
   map::LoadedMap m = map::load_map(how, frame);
-  if (!m.cache_note.empty()) std::cerr << tool << ": warning: --map-cache: " << m.cache_note << "\n";
-  for (const std::string& w : m.warnings) std::cerr << tool << ": warning: " << w << "\n";
+  print_map_warnings(tool, m.warnings, m.cache_note);
   return std::move(m.graph);
 }
 

@@ -3,6 +3,7 @@
 // the same flags with the same names, read through map::load_map, the same warnings printed.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "dgkit/map/load.hpp"
@@ -18,6 +19,11 @@ struct MapArgs {
 
 // --map (required), --strict-map and --map-cache on cmd.
 void add_map_options(CLI::App* cmd, MapArgs& a);
+// --strict-map (alias --strict) and --map-cache alone, for a tool with its own --map (dgsynth).
+void add_map_read_options(CLI::App* cmd, bool& strict, std::string& cache);
+// "TOOL: warning: ..." for a cache file not used (cache_note), then each of warnings.
+void print_map_warnings(const std::string& tool, const std::vector<std::string>& warnings,
+                        const std::string& cache_note);
 
 // Reads the map into frame (only the ways that reach region, when given: MapOptions::region) and
 // prints "TOOL: warning: ..." for what a cut extract lacks and for a cache file not used.

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "../common/cli.hpp"
+#include "../common/map_cli.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/geodesy.hpp"
 #include "dgkit/core/progress.hpp"
@@ -45,6 +46,8 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
                                 {"images_reused", sum.images_reused},
                                 {"rays", sum.rays},
                                 {"seconds", sum.seconds},
+                                {"map_warnings", sum.map_warnings},
+                                {"map_cache_note", sum.map_cache_note},
                                 {"convert", hint},
                                 {"provenance", provenance(rc.json)}};
     std::cout << j.dump(2) << "\n";
@@ -76,6 +79,7 @@ void add_generate(CLI::App& app, Args& a) {
   app.add_option("--map", r.map, "OpenStreetMap file (.osm, .osm.bz2, .pbf): roads, buildings, land use")
       ->required()
       ->check(CLI::ExistingFile);
+  add_map_read_options(&app, r.strict_map, r.map_cache);
   std::string styles;
   for (const auto& s : synth::style_names()) styles += (styles.empty() ? "" : ", ") + s;
   app.add_option("--style", r.style,
@@ -121,6 +125,7 @@ void add_generate(CLI::App& app, Args& a) {
 int run_generate(const Args& a) {
   const synth::Recipe rc = synth::make_recipe(request(a));
   const synth::GenerateSummary sum = synth::generate_log(rc, a.output, Progress::stderr_is_terminal());
+  print_map_warnings("dgsynth", sum.map_warnings, sum.map_cache_note);
   print_summary(a, rc, sum, synth::convert_command(rc, a.output));
   return 0;
 }

@@ -48,6 +48,9 @@ void add_predict(CLI::App& app) {
   c->add_option("--map", p->map,
                 "models trained with --routemaps live: the map of this dataset (OSM or OpenDRIVE; "
                 "default: the model's own, when it was trained with one)");
+  c->add_option("--map-cache", p->map_cache,
+                "models trained with --routemaps live: parsed road graph cache: none, auto or a file "
+                "(default: the model's own)");
   c->add_option("--poses", p->poses,
                 "pose set of the dataset to predict from (default: frames.csv); "
                 "score with dgeval against the same poses");

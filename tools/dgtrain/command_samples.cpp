@@ -15,11 +15,12 @@ namespace {
 
 struct SamplesArgs {
   std::vector<std::string> datasets, maps;
-  std::string output, preset = "cpu-small", config, routemaps, route, poses, inputs;
+  std::string output, preset = "cpu-small", config, routemaps, route, poses, inputs, map_cache;
+  bool strict_map = false;
   std::vector<std::int64_t> indices;
   std::int64_t batches = 0;
   std::size_t stage = 0;
-  CLI::Option *o_routemaps = nullptr, *o_map = nullptr, *o_route = nullptr;
+  CLI::Option *o_routemaps = nullptr, *o_map = nullptr, *o_route = nullptr, *o_map_cache = nullptr;
 };
 
 train::TrainOptions options_of(const SamplesArgs& a) {
@@ -31,6 +32,8 @@ train::TrainOptions options_of(const SamplesArgs& a) {
     for (const auto& m : a.maps) o.map.push_back(std::filesystem::absolute(m).string());
   }
   if (a.o_route->count()) o.route = a.route;
+  if (a.strict_map) o.strict_map = true;
+  if (a.o_map_cache->count()) o.map_cache = a.map_cache;
   if (!a.poses.empty()) o.poses = a.poses;
   if (!a.inputs.empty()) o.inputs = a.inputs;
   throw_if_invalid(o.check());
@@ -60,10 +63,12 @@ void run(const SamplesArgs& a) {
   const train::TrainOptions o = options_of(a);
   const std::vector<std::filesystem::path> dirs(a.datasets.begin(), a.datasets.end());
   const sample::DataSource src(train::open_datasets(dirs, o.poses, o.uses_camera()), train::source_options_of(o));
+  for (const auto& w : src.warnings()) std::cerr << "dgtrain: warning: " << w << "\n";
   nlohmann::json out{{"dataset", a.datasets.size() == 1 ? nlohmann::json(a.datasets[0]) : nlohmann::json(a.datasets)},
                      {"samples_total", src.samples().size()},
                      {"envs", src.envs()},
                      {"routemap_set", src.routemap_set()},
+                     {"warnings", src.warnings()},
                      {"shape", {src.channels(), o.image_height, o.image_width}},
                      {"samples", nlohmann::json::array()}};
   if (a.batches > 0) {  // what the stage's loader draws: sample::batch_draw with its seed
@@ -108,6 +113,9 @@ void add_samples(CLI::App& app) {
   a->o_map = c->add_option("--map", a->maps, "--routemaps live: OSM or OpenDRIVE map (one, or one per --dataset)")
                  ->allow_extra_args(false);
   a->o_route = c->add_option("--route", a->route, "--routemaps live: route layer");
+  c->add_flag("--strict-map", a->strict_map, "--routemaps live: a way referencing a node not in the map is an error");
+  a->o_map_cache =
+      c->add_option("--map-cache", a->map_cache, "--routemaps live: parsed road graph cache: none, auto or a file");
   c->add_option("--poses", a->poses, "pose set of the dataset");
   c->add_option("--inputs", a->inputs, "camera+route, route, camera or none (docs/dgtrain.md#input-ablations)")
       ->check(CLI::IsMember(train::input_choices()));

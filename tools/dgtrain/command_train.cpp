@@ -84,6 +84,13 @@ void add_overrides(CLI::App* c, TrainArgs& a) {
        "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn from; one for all "
        "datasets or one per --dataset, in order")
       ->allow_extra_args(false);
+  c->add_flag_callback(
+      "--strict-map", [&a] { a.given.push_back([](train::TrainOptions& o) { o.strict_map = true; }); },
+      "--routemaps live: a drivable way referencing a node not in the map file is an error");
+  name_flag("map_cache", "--map-cache");  // map::load_map's OptionError
+  add_override(c, a, "--map-cache", &O::map_cache,
+               "--routemaps live: parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to each map) "
+               "or a file (one map)");
   add_override(c, a, "--route", &O::route,
                "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
   add_override(c, a, "--jitter-heading", &O::jitter_heading_deg,

@@ -15,7 +15,7 @@ namespace {
 // Every field once: JSON serialisation and parsing are generated from this list.
 // clang-format off
 #define DGKIT_TRAIN_FIELDS(X) \
-  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(crop_width) \
+  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(strict_map) X(map_cache) X(crop_width) \
   X(crop_height) X(crop_resolution) X(jitter_heading_deg) X(jitter_offset_m) X(poses) \
   X(future_points) X(horizon_s) X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) \
   X(kinematics) X(accel_window_s) X(accel_scale_mps2) X(history_s) X(history_points) X(turn_balance) X(mirror) X(val_fraction) \

@@ -99,6 +99,9 @@ std::string data_rule(const TrainOptions& o) {
     return bad("map", o.map[0], "only with routemaps = live (--routemaps live)");
   for (const auto& m : o.map)
     if (m.empty()) return bad("map", "\"\"", "an empty file name");
+  if (o.map_cache.empty()) return bad("map_cache", "\"\"", "expected none, auto or a cache file");
+  if (o.map.size() > 1 && o.map_cache != "none" && o.map_cache != "auto")
+    return bad("map_cache", o.map_cache, "one cache file for " + std::to_string(o.map.size()) + " maps; use auto");
   if (o.route != "none" && o.route != "gt-future" && o.route != "graph" && o.route != "snapped")
     return bad("route", o.route, "expected none, gt-future, graph or snapped");
   if (!(o.jitter_heading_deg >= 0 && o.jitter_heading_deg <= 180))

@@ -30,6 +30,7 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po,
   so.val_fraction = 0.0;
   so.live.jitter_heading_rad = so.live.jitter_offset_m = 0.0;  // live crops at the frames' poses
   if (so.live_routemaps()) {
+    if (!po.map_cache.empty()) so.live.cache = po.map_cache;
     if (!po.map.empty()) {
       so.live.map = po.map;
       so.maps.clear();
@@ -37,6 +38,9 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po,
       throw UsageError("--map: the model was trained on " + std::to_string(o.map.size()) +
                        " datasets with a map each; give the map of " + po.dataset.string());
     }
+  } else if (!po.map_cache.empty()) {
+    throw UsageError("--map-cache " + po.map_cache + ": the model draws no route maps from a map (routemaps '" +
+                     o.routemaps + "', inputs " + o.inputs + ")");
   } else if (!po.map.empty() && !so.route) {
     throw UsageError("--map " + po.map.string() + ": the model reads no route map (inputs " + o.inputs + ")");
   } else if (!po.map.empty()) {

@@ -28,6 +28,8 @@ sample::SourceOptions source_options_of(const TrainOptions& o) {
   if (so.live_routemaps()) {
     so.live = sample::live_options(o.map.empty() ? std::string() : o.map[0], o.route, o.crop_width, o.crop_height,
                                    o.crop_resolution, o.jitter_heading_deg, o.jitter_offset_m, o.seed);
+    so.live.strict = o.strict_map;
+    so.live.cache = o.map_cache;
     if (o.map.size() > 1) so.maps.assign(o.map.begin(), o.map.end());
   }
   return so;

@@ -32,6 +32,8 @@ struct LiveOptions {
   double jitter_offset_m = 0.0;
   std::uint64_t seed = 0;
   bool strict = false;  // a way referencing a missing node is a DataError
+  // The parsed-graph cache (map::MapLoad::cache): "none", "auto" (next to the map) or a file.
+  std::string cache = "none";
   bool jitter() const { return jitter_heading_rad > 0 || jitter_offset_m > 0; }
   std::string check() const;  // "" when valid, else the field, value and rule
 };
@@ -52,6 +54,9 @@ class LiveRoutemaps {
 
   const LiveOptions& options() const { return opts_; }
   const map::MapStats& map_stats() const;
+  // What reading the map found that a user should hear (map::load_map's warnings, then a
+  // cache that could not be used as "map_cache: ..."), in that order.
+  const std::vector<std::string>& warnings() const { return warnings_; }
   // The crop of frame `frame` of sequence `seq`; draw selects the jitter (ignored without it):
   // the same (seed, draw) always gives the same pose.
   void render(std::size_t seq, std::size_t frame, std::uint64_t draw, rasterize::CropImage& out) const;
@@ -63,6 +68,7 @@ class LiveRoutemaps {
   std::unique_ptr<rasterize::FrameRouter> router_;
   mutable std::mutex pool_mutex_;
   mutable std::vector<std::unique_ptr<rasterize::Rasterizer>> pool_;  // idle rasterizers
+  std::vector<std::string> warnings_;
 };
 
 // splitmix64 finaliser: the seed mixer of every seeded draw in dgkit::sample and dgtrain.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "dgkit/core/geodesy.hpp"
+#include "dgkit/map/load.hpp"
 #include "dgkit/synth/drive.hpp"
 #include "dgkit/synth/render.hpp"
 #include "dgkit/synth/writers.hpp"
@@ -34,12 +35,14 @@ struct GenerateRequest {
   double speed = 10.0;                           // cruise speed, m/s
   double lateral_noise_m = 0.15;
   double stop_probability = 0.3;
-  std::string check() const;  // "" when valid, else "field = value: rule"
+  bool strict_map = false;         // a drivable way referencing a node not in the map is a DataError
+  std::string map_cache = "none";  // road graph cache (map::MapLoad::cache): none, auto or a file
+  std::string check() const;       // "" when valid, else "field = value: rule"
 };
 
 // Everything generate_log needs, resolved from a request.
 struct Recipe {
-  std::filesystem::path map;
+  map::MapLoad map;  // the file, strict_map and map_cache (not part of json: they do not change the log)
   const Style* style = nullptr;
   RawFormat format = RawFormat::kKitti;
   GeoPoint origin;
@@ -51,8 +54,8 @@ struct Recipe {
 
 // Camera rate of each format when none is asked for: KITTI 10 Hz, RobotCar 16 Hz, CARLA 20 Hz.
 double default_rate(RawFormat f);
-// The centre of the bounding box of the map's drivable roads, altitude 0.
-GeoPoint map_centre(const std::filesystem::path& map);
+// The centre of the bounding box of the map's drivable roads, altitude 0 (read as map says).
+GeoPoint map_centre(const map::MapLoad& map);
 // The style's camera at the asked size (scale, then width and/or height keeping the aspect);
 // OptionError unless 2..8192 px.
 CameraModel render_camera(const CameraModel& c, int width, int height, double scale);

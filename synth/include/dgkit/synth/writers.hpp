@@ -95,6 +95,9 @@ struct GenerateSummary {
   std::int64_t images_rendered = 0, images_reused = 0;
   std::uint64_t rays = 0;
   double seconds = 0.0;
+  // What reading the map found (map::load_map's warnings) and why its cache was not used.
+  std::vector<std::string> map_warnings;
+  std::string map_cache_note;
 };
 
 // Writes the log into out: files go into "<out>.dgkit-partial" (the recipe first, images as

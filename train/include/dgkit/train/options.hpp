@@ -62,6 +62,8 @@ struct TrainOptions {
   // list of one ("" = none).
   std::vector<std::string> map;
   std::string route = "graph";              // live: route source (none, gt-future, graph, snapped)
+  bool strict_map = false;                  // live: a drivable way with a node not in the map is an error
+  std::string map_cache = "none";           // live: parsed-graph cache: none, auto (next to each map) or a file
   int crop_width = 400, crop_height = 200;  // live: crop size (px) before the resize ...
   double crop_resolution = 0.5;             // ... and scale (m/px), dgraster's defaults
   double jitter_heading_deg = 0.0;          // live: crop pose turned by U(-j, j) degrees per sample ...

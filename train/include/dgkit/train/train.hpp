@@ -68,6 +68,7 @@ struct PredictOptions {
   // Live route maps: the map of this dataset; "" = the model's own when it was trained with
   // one map (a model trained on several datasets with a map each needs it).
   std::filesystem::path map;
+  std::string map_cache;  // live: the parsed-graph cache (none, auto, a file); "" = the model's own
   int batch = 32;
   int threads = 0;
   std::string device = "cpu";
