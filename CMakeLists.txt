@@ -131,10 +131,11 @@ find_package(PROJ REQUIRED CONFIG)  # libproj-dev: target PROJ::proj
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # libcairo2-dev: dgeval's PNG figures
 find_package(Osmium REQUIRED)  # cmake/FindOsmium.cmake: dgkit::map's OpenStreetMap reader
+# libdeflate-dev: dgkit::map's PBF blobs and dgkit::sample's PNG decoder.
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
 # Only for the parts their options enable (each find_package inside its option).
 if(DGKIT_BUILD_RASTERIZE)
   pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # libzstd-dev: packed crop sets
-  pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)  # libdeflate-dev: dgkit::sample's PNG decoder
   dgkit_require(CGAL DGKIT_WITH_CGAL "libcgal-dev")
   dgkit_require(embree DGKIT_WITH_EMBREE "libembree-dev" 3)
 endif()

@@ -30,6 +30,7 @@ add_executable(dgkit_tests
   unit/test_mcap.cpp
   unit/test_map.cpp
   unit/test_map_pbf.cpp
+  unit/test_map_pbf_decoder.cpp
   unit/test_map_cache.cpp
   unit/test_opendrive.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::align dgkit::view
@@ -56,6 +57,8 @@ if(DGKIT_BUILD_ALIGN_MAP)
 endif()
 # The metrics' stage headers (metrics/src/*_stages.hpp), tested on their own.
 target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/metrics/src)
+# The road reader's two OSM decoders are internal to map/src (test_map_pbf_decoder.cpp).
+target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/map/src)
 # The stages of convert() are internal to convert/src (test_convert_stages.cpp).
 target_include_directories(dgkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/convert/src)
 target_compile_definitions(dgkit_tests PRIVATE

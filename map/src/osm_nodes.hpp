@@ -12,11 +12,15 @@
 #include <utility>
 #include <vector>
 
+#include "dgkit/core/runtime.hpp"
+
 namespace dgkit::map::detail {
 
 class NodeLocations {
  public:
   void add(std::int64_t id, osmium::Location location) { v_.emplace_back(id, location); }
+  // Room for n nodes, advised for huge pages (a page fault per 2 MiB, not per 4 KiB).
+  void reserve(std::size_t n) { reserve_large(v_, n); }
 
   // Orders what was added since the last call into the rest.
   void prepare() {

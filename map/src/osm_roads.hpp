@@ -19,6 +19,8 @@ struct OsmRoads {
 };
 
 OsmRoads read_osm_roads(const std::filesystem::path& file, const MapOptions& opts);
+// The same through libosmium's reader whatever the format (the tests compare the two).
+OsmRoads read_osm_roads_with_libosmium(const std::filesystem::path& file, const MapOptions& opts);
 // The road graph in frame: nodes projected, ways added in order, finalized; with a region
 // only the ways that reach it (MapOptions::region), their nodes in the same relative order.
 RoadGraph project(const OsmRoads& roads, const LocalFrame& frame, const std::optional<MapRegion>& region = {});

@@ -7,10 +7,6 @@
 
 #include <tbb/parallel_for.h>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "ade_stages.hpp"
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/text.hpp"
@@ -68,18 +64,6 @@ std::string EvalOptions::check() const {
 }
 
 namespace detail {
-
-void advise_huge_pages(const void* p, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
-#else
-  (void)p;
-  (void)bytes;
-#endif
-}
 
 namespace {
 

@@ -9,23 +9,14 @@
 
 #include "dgkit/core/dataset.hpp"
 #include "dgkit/core/future.hpp"
+#include "dgkit/core/runtime.hpp"
 #include "dgkit/metrics/ade.hpp"
 #include "dgkit/metrics/predictions.hpp"
 
 namespace dgkit::metrics::detail {
 
-// Marks the memory of [p, p + bytes) for transparent huge pages (Linux; elsewhere nothing): a
-// buffer of many megabytes then costs a page fault per 2 MiB instead of per 4 KiB, which on
-// the VMs dgkit is measured on (docs/dgeval.md, "Speed") is most of evaluate()'s time otherwise.
-void advise_huge_pages(const void* p, std::size_t bytes);
-
-// v.reserve(n), the new memory advised for huge pages before it is first written.
-template <typename T>
-void reserve_large(std::vector<T>& v, std::size_t n) {
-  if (n <= v.capacity()) return;
-  v.reserve(n);
-  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-}
+using dgkit::advise_huge_pages;  // core/runtime.hpp
+using dgkit::reserve_large;
 
 // One predicted mode, placed in the dataset.
 struct Entry {

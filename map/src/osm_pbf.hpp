@@ -1,0 +1,20 @@
+#pragma once
+// The road reader's PBF decoder (internal to dgkit::map): what libosmium's reader gives the road
+// handler, value for value and in the same order, but with the file mapped, blobs inflated by
+// libdeflate on every core and only the fields the road graph reads decoded (node ids and
+// locations, ways' ids, highway tags and node ids, relation members). bench_raster figure 5.
+#include <string>
+
+namespace dgkit::map::detail {
+
+class RoadHandler;
+
+// Reads the PBF file into h (bounds, then every object in file order, relation members looked
+// up as they come: RoadHandler::decide_members_when_read). Returns false, before
+// giving h anything, when libosmium's reader must read it instead: a blob compressed other than
+// with zlib (lzma, lz4, zstd), or no blob at all.
+// Throws osmium::pbf_error (libosmium's messages, with the blob and its byte offset) for a
+// broken file, DataError when it cannot be opened.
+bool read_pbf_roads(const std::string& file, RoadHandler& h);
+
+}  // namespace dgkit::map::detail
