@@ -130,6 +130,9 @@ find_package(pugixml REQUIRED)
 find_package(PROJ REQUIRED CONFIG)  # libproj-dev: target PROJ::proj
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # libcairo2-dev: dgeval's PNG figures
+# FFmpeg (libavformat-dev, libavcodec-dev, libswscale-dev): convert's video decoding (comma2k19's
+# video.hevc). Light: OpenCV's videoio already pulls in their runtime libraries.
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET GLOBAL libavformat libavcodec libavutil libswscale)
 find_package(Osmium REQUIRED)  # cmake/FindOsmium.cmake: dgkit::map's OpenStreetMap reader
 # libdeflate-dev: dgkit::map's PBF blobs and dgkit::sample's PNG decoder.
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)

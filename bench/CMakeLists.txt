@@ -1,8 +1,9 @@
 # Benchmarks: each prints its speed as a ratio against a baseline measured in the same run.
 find_package(benchmark REQUIRED)
-add_executable(bench_convert bench_convert.cpp)
+add_executable(bench_convert bench_convert.cpp bench_convert_sources.cpp)
 target_link_libraries(bench_convert PRIVATE dgkit::convert benchmark::benchmark
-  opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings)
+  opencv_core opencv_imgproc opencv_imgcodecs dgkit_warnings
+  opencv_videoio)  # the comma2k19 case: its HEVC video, and the bare decode loop
 target_compile_definitions(bench_convert PRIVATE DGKIT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 
 add_executable(bench_eval bench_eval.cpp)

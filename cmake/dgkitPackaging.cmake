@@ -35,7 +35,7 @@ dgraster (route-map crops), dgsynth (synthetic raw logs) and dgtrain (LibTorch t
 # The -dev packages whose headers and CMake configs the installed dgkitConfig.cmake needs.
 set(_dev_depends "dgkit (= ${PROJECT_VERSION}-${CPACK_DEBIAN_PACKAGE_RELEASE})" cmake pkg-config
   libeigen3-dev nlohmann-json3-dev libssl-dev libgeographiclib-dev libproj-dev libpugixml-dev
-  libopencv-dev libtbb-dev zlib1g-dev libcairo2-dev
+  libopencv-dev libtbb-dev zlib1g-dev libcairo2-dev libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev liblz4-dev libdeflate-dev)  # dgkit::map, in every build
 if(DGKIT_BUILD_RASTERIZE)
   list(APPEND _dev_depends libzstd-dev libcgal-dev

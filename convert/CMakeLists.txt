@@ -2,6 +2,14 @@
 add_library(dgkit_convert
   src/carla.cpp
   src/carla_recorder.cpp
+  src/bench2drive.cpp
+  src/nuscenes.cpp
+  src/json_file.cpp
+  src/map_pose.cpp
+  src/comma2k19.cpp
+  src/npy.cpp
+  src/video.cpp
+  src/video_frames.cpp
   src/frames.cpp
   src/images.cpp
   src/kitti.cpp
@@ -18,6 +26,7 @@ target_compile_definitions(dgkit_convert PRIVATE
 target_link_libraries(dgkit_convert
   PUBLIC dgkit::core
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb ZLIB::ZLIB nlohmann_json::nlohmann_json
+    PkgConfig::FFMPEG GeographicLib::GeographicLib
     $<BUILD_INTERFACE:dgkit_warnings>)
 dgkit_install_library(dgkit_convert convert)
 install(DIRECTORY data/robotcar DESTINATION ${DGKIT_INSTALL_DATADIR} COMPONENT tools)

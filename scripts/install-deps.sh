@@ -15,6 +15,7 @@ clang-14 libclang-rt-14-dev clang-format-14
 libtorch-dev libgloo-dev libopenblas0-openmp python3-torch
 pybind11-dev python3-dev python3-numpy python3-pytest
 libpugixml-dev libproj-dev libzstd-dev libdeflate-dev libprotobuf-dev protobuf-compiler
+libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
 pandoc man-db bash-completion dpkg-dev file"
 
 # Node.js and npm for the JavaScript side of the tests (the machine's own when it has them).

@@ -25,6 +25,9 @@ add_executable(dgkit_tests
   unit/test_report.cpp
   unit/test_robotcar.cpp
   unit/test_carla.cpp
+  unit/test_comma2k19.cpp
+  unit/test_bench2drive.cpp
+  unit/test_nuscenes.cpp
   unit/test_align.cpp
   unit/test_view.cpp
   unit/test_mcap.cpp
@@ -34,7 +37,8 @@ add_executable(dgkit_tests
   unit/test_map_cache.cpp
   unit/test_opendrive.cpp)
 target_link_libraries(dgkit_tests PRIVATE dgkit::core dgkit::convert dgkit::metrics dgkit::align dgkit::view
-  dgkit::map Osmium::Osmium GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings)
+  dgkit::map Osmium::Osmium GTest::gtest opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json dgkit_warnings
+  opencv_videoio)  # test_comma2k19 writes HEVC through OpenCV's FFmpeg
 if(DGKIT_BUILD_RASTERIZE)
   target_sources(dgkit_tests PRIVATE
     unit/test_raster_coverage.cpp
@@ -106,6 +110,9 @@ include(cli/eval_report.cmake)
 include(cli/robotcar.cmake)
 include(cli/raster.cmake)
 include(cli/carla.cmake)
+include(cli/comma2k19.cmake)
+include(cli/bench2drive.cmake)
+include(cli/nuscenes.cmake)
 include(cli/align.cmake)
 include(cli/synth.cmake)
 include(cli/hardening.cmake)
@@ -139,7 +146,7 @@ endif()
 
 # --- the Python module: pytest, one ctest entry per file (tests/python/helpers.py) ----------
 if(DGKIT_BUILD_PYTHON_MODULE)
-  foreach(f dataset evaluate presets raster samples torch view)
+  foreach(f dataset evaluate presets raster samples sources torch view)
     add_test(NAME python.${f}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
         --basetemp=${CMAKE_CURRENT_BINARY_DIR}/work/python-${f} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${f}.py)

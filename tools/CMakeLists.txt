@@ -15,6 +15,9 @@ add_executable(dgconvert
   dgconvert/command_kitti.cpp
   dgconvert/command_robotcar.cpp
   dgconvert/command_carla.cpp
+  dgconvert/command_comma2k19.cpp
+  dgconvert/command_bench2drive.cpp
+  dgconvert/command_nuscenes.cpp
   dgconvert/source_command.cpp
   dgconvert/command_validate.cpp
   dgconvert/command_info.cpp)

@@ -3,11 +3,8 @@
 // of the georeference.
 #include "dgkit/convert/carla.hpp"
 
-#include <zlib.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -16,6 +13,8 @@
 #include "dgkit/core/georeference.hpp"
 #include "dgkit/core/pose.hpp"
 #include "dgkit/core/text.hpp"
+#include "dgkit/convert/map_pose.hpp"
+#include "json_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -26,60 +25,6 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 const Eigen::Matrix3d kS = Eigen::Vector3d(1, -1, 1).asDiagonal();
-
-std::string gunzip(const fs::path& file) {
-  gzFile g = gzopen(file.string().c_str(), "rb");
-  if (!g) throw DataError(file.string(), 0, "cannot open");
-  std::string out;
-  char buf[1 << 15];
-  int n;
-  while ((n = gzread(g, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
-  int err = 0;
-  const char* msg = gzerror(g, &err);
-  const std::string m = msg ? msg : "";
-  gzclose(g);
-  if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
-    throw DataError(file.string(), 0, "not a readable gzip file: " + m);
-  return out;
-}
-
-// Python's json writes NaN/Infinity, which JSON forbids: turn them into null outside strings
-// so the key can be named in the error.
-std::string sanitize_nonfinite(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  bool in_str = false;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (in_str) {
-      out += c;
-      if (c == '\\' && i + 1 < s.size())
-        out += s[++i];
-      else if (c == '"')
-        in_str = false;
-      continue;
-    }
-    if (c == '"') in_str = true;
-    const auto word = [&](const char* w) { return s.compare(i, std::strlen(w), w) == 0; };
-    if (word("NaN")) {
-      out += "null";
-      i += 2;
-      continue;
-    }
-    if (word("-Infinity")) {
-      out += "null";
-      i += 8;
-      continue;
-    }
-    if (word("Infinity")) {
-      out += "null";
-      i += 7;
-      continue;
-    }
-    out += c;
-  }
-  return out;
-}
 
 double number_key(const json& j, const char* key, const std::string& file, double missing = 0.0) {
   const auto it = j.find(key);
@@ -99,18 +44,6 @@ std::optional<std::int64_t> number_stem(const fs::path& p) {
   return v;
 }
 
-PoseRecord make_pose(const LocalFrame& map, std::int64_t t_ns, const Eigen::Vector3d& p_enu,
-                     const Eigen::Quaterniond& q_enu, const Eigen::Vector3d& v_enu, std::int64_t record) {
-  PoseRecord r;
-  r.t_ns = t_ns;
-  r.record = record;
-  r.geo = map.reverse(p_enu);
-  const Eigen::Matrix3d Et = map.enu_to_frame(r.geo).transpose();
-  r.q_local = (Eigen::Quaterniond(Et) * q_enu).normalized();
-  r.v_local = Et * v_enu;
-  return r;
-}
-
 }  // namespace
 
 Eigen::Vector3d enu_from_carla(const Eigen::Vector3d& p) { return {p.x(), -p.y(), p.z()}; }
@@ -121,6 +54,15 @@ Eigen::Quaterniond enu_from_carla_rpy_deg(double roll, double pitch, double yaw)
 
 Eigen::Quaterniond enu_from_carla_matrix(const Eigen::Matrix3d& R) {
   return Eigen::Quaterniond(kS * R * kS).normalized();
+}
+
+CarlaEnuPose enu_from_carla_transform(const Eigen::Matrix4d& world_from_body) {
+  return {enu_from_carla(world_from_body.topRightCorner<3, 1>()),
+          enu_from_carla_matrix(world_from_body.topLeftCorner<3, 3>())};
+}
+
+CarlaEnuPose enu_from_carla_compass(const Eigen::Vector3d& p_carla, double compass) {
+  return {enu_from_carla(p_carla), quat_from_rpy(0.0, 0.0, std::numbers::pi / 2 - compass)};
 }
 
 GeoPoint read_xodr_georeference(const fs::path& xodr) {
@@ -176,52 +118,31 @@ std::vector<std::pair<std::int64_t, fs::path>> list_measurements(const fs::path&
 
 // One measurement file as a JSON object (gzip or not; NaN/Infinity read as null).
 json read_measurement(const fs::path& f) {
-  const std::string text = f.extension() == ".gz" ? gunzip(f) : read_file(f);
-  json j;
-  try {
-    j = json::parse(sanitize_nonfinite(text));
-  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
-    throw DataError(f.string(), 0, std::string("not valid JSON: ") + e.what());
-  }
+  json j = detail::read_json_file(f);
   if (!j.is_object()) throw DataError(f.string(), 0, "expected a JSON object");
   return j;
 }
 
 // The ego pose of a measurement in ENU: from "ego_matrix" (carla_garage), else from "pos_global"
 // or "x"/"y", "z" and the compass "theta" (rad, 0 = north, clockwise).
-void measurement_pose(const json& j, const std::string& fname, Eigen::Vector3d& p, Eigen::Quaterniond& q) {
+CarlaEnuPose measurement_pose(const json& j, const std::string& fname) {
   if (const auto it = j.find("ego_matrix"); it != j.end()) {
-    Eigen::Matrix4d M;
-    bool ok = it->is_array() && it->size() == 4;
-    for (std::size_t r = 0; ok && r < 4; ++r) {
-      ok = (*it)[r].is_array() && (*it)[r].size() == 4;
-      for (std::size_t c = 0; ok && c < 4; ++c) {
-        ok = (*it)[r][c].is_number() && std::isfinite((*it)[r][c].get<double>());
-        if (ok) M(static_cast<int>(r), static_cast<int>(c)) = (*it)[r][c].get<double>();
-      }
-    }
-    if (!ok) throw DataError(fname, 0, "key 'ego_matrix': expected a 4x4 array of finite numbers");
-    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
+    Eigen::MatrixXd M;
+    if (!detail::json_matrix(*it, M, 4, 4))
+      throw DataError(fname, 0, "key 'ego_matrix': expected a 4x4 array of finite numbers");
+    if (!detail::is_rotation(M.topLeftCorner<3, 3>()))
       throw DataError(fname, 0, "key 'ego_matrix': the upper-left 3x3 is not a rotation");
-    p = enu_from_carla(M.topRightCorner<3, 1>());
-    q = enu_from_carla_matrix(R);
-    return;
+    return enu_from_carla_transform(M);
   }
   double x, y;
   if (const auto pg = j.find("pos_global"); pg != j.end()) {
-    if (!pg->is_array() || pg->size() < 2 || !(*pg)[0].is_number() || !(*pg)[1].is_number() ||
-        !std::isfinite((*pg)[0].get<double>()) || !std::isfinite((*pg)[1].get<double>()))
+    if (!pg->is_array() || pg->size() < 2 || !detail::finite_number((*pg)[0], x) || !detail::finite_number((*pg)[1], y))
       throw DataError(fname, 0, "key 'pos_global': expected [x, y] finite numbers");
-    x = (*pg)[0].get<double>();
-    y = (*pg)[1].get<double>();
   } else {
     x = number_key(j, "x", fname);
     y = number_key(j, "y", fname);
   }
-  const double compass = number_key(j, "theta", fname);
-  p = enu_from_carla({x, y, number_key(j, "z", fname)});
-  q = quat_from_rpy(0.0, 0.0, std::numbers::pi / 2 - compass);
+  return enu_from_carla_compass({x, y, number_key(j, "z", fname)}, number_key(j, "theta", fname));
 }
 
 }  // namespace
@@ -244,12 +165,10 @@ SourceSequence CarlaReader::read_measurements(const fs::path& dir) const {
   for (const auto& [num, f] : files) {
     const json j = read_measurement(f);
     const std::int64_t t_ns = std::llround(static_cast<double>(num) * 1e9 / opts_.fps);
-    Eigen::Vector3d p;
-    Eigen::Quaterniond q;
-    measurement_pose(j, f.string(), p, q);
+    const CarlaEnuPose pose = measurement_pose(j, f.string());
     const double speed = number_key(j, "speed", f.string());
-    const Eigen::Vector3d v = speed * (q * Eigen::Vector3d::UnitX());
-    seq.poses.push_back(make_pose(map, t_ns, p, q, v, num));
+    const Eigen::Vector3d v = speed * (pose.q * Eigen::Vector3d::UnitX());
+    seq.poses.push_back(pose_in_map(map, t_ns, pose.p, pose.q, v, num));
     // Image beside it: rgb/NNNN.png or .jpg, same digits as the measurement.
     const std::string stem = f.filename().string().substr(0, f.filename().string().find('.'));
     fs::path img = rgb / (stem + ".png");
@@ -295,7 +214,7 @@ SourceSequence CarlaReader::read_recorder(const fs::path& logf) const {
     const Eigen::Vector3d v = dt > 0 ? Eigen::Vector3d((p[b] - p[a]) / dt) : Eigen::Vector3d::Zero();
     const Eigen::Quaterniond q = enu_from_carla_rpy_deg(f.rotation_deg.x(), f.rotation_deg.y(), f.rotation_deg.z());
     seq.poses.push_back(
-        make_pose(map, std::llround(f.elapsed_s * 1e9), p[i], q, v, static_cast<std::int64_t>(f.frame)));
+        pose_in_map(map, std::llround(f.elapsed_s * 1e9), p[i], q, v, static_cast<std::int64_t>(f.frame)));
   }
   seq.image_root = fs::absolute(opts_.image_dir);
   std::vector<std::pair<std::int64_t, fs::path>> imgs;

@@ -19,6 +19,10 @@ void validate_inputs(const std::vector<SourceSequence>& seqs, const ConvertOptio
   for (const auto& s : seqs) {
     if (!text::is_safe_name(s.env)) throw OptionError("env", "'" + s.env + "'", "not a valid label ([A-Za-z0-9_.+-])");
     if (!names.insert(s.name).second) throw UsageError("sequence '" + s.name + "' is given twice");
+    if (opts.images != "copy" && !s.images.empty() && s.images.front().video_frame >= 0)
+      throw OptionError("images", "'" + opts.images + "'",
+                        "sequence '" + s.name + "' has its frames in a video (" + s.images.front().file.string() +
+                            "), which only 'copy' can store");
   }
 }
 
@@ -135,7 +139,7 @@ Frames interpolate_frames(const std::vector<SourceSequence>& seqs, const LocalFr
     for (const std::size_t k : image_kept) {
       const ImageRecord& im = s.images[k];
       const std::optional<PoseSample> ps = pose_at(track, im.t_ns, reach, s.name, im.record, qa);
-      if (ps) out.pending.push_back({si, frame_from_pose(*ps, im.t_ns, frame), im.file, im.record});
+      if (ps) out.pending.push_back({si, frame_from_pose(*ps, im.t_ns, frame), im.file, im.record, im.video_frame});
     }
     Sequence seq;
     seq.info.name = s.name;

@@ -131,6 +131,24 @@ std::vector<std::optional<Lut>> prepare_decoding(const std::vector<SourceSequenc
   return luts;
 }
 
+std::string stored_image(const Pending& p, const SourceSequence& s) {
+  std::string stem = p.src.stem().string();
+  if (p.video_frame >= 0) {
+    stem = std::to_string(p.video_frame);
+    stem.insert(0, stem.size() < 6 ? 6 - stem.size() : 0, '0');
+  }
+  return std::string(kImagesDir) + "/" + s.name + "/" + stem + ".png";
+}
+
+void put_resized(const cv::Mat& img, const std::string& rel, const fs::path& src, OutputStage& output,
+                 const ConvertOptions& opts) {
+  cv::Mat small;
+  cv::resize(img, small, cv::Size(opts.width, opts.height), 0, 0, cv::INTER_AREA);
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", small, png)) throw DataError(src.string(), 0, "PNG encoding failed");
+  output.writer().put_file(rel, png);
+}
+
 namespace {
 
 // Sets one pending frame's image; false when its image cannot be used (err set).
@@ -141,7 +159,7 @@ bool store_image(Pending& p, const SourceSequence& s, const Lut* lut, OutputStag
     p.frame.image = fs::relative(p.src, s.image_root).generic_string();
     return true;
   }
-  const std::string rel = std::string(kImagesDir) + "/" + s.name + "/" + p.src.stem().string() + ".png";
+  const std::string rel = stored_image(p, s);
   p.frame.image = rel;
   if (output.resuming() && output.writer().adopt_existing(rel)) {
     ++reused;
@@ -149,11 +167,7 @@ bool store_image(Pending& p, const SourceSequence& s, const Lut* lut, OutputStag
   }
   const cv::Mat img = decode_image(p.src, s.decode, lut, native, err);
   if (img.empty()) return false;
-  cv::Mat small;
-  cv::resize(img, small, cv::Size(opts.width, opts.height), 0, 0, cv::INTER_AREA);
-  std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", small, png)) throw DataError(p.src.string(), 0, "PNG encoding failed");
-  output.writer().put_file(rel, png);
+  put_resized(img, rel, p.src, output, opts);
   ++written;
   return true;
 }
@@ -174,7 +188,10 @@ ImageResults store_images(std::vector<Pending>& pending, const std::vector<Sourc
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const int cv_threads = cv::getNumThreads();
   cv::setNumThreads(1);  // parallel over images instead of inside each resize
-  tbb::parallel_for(std::size_t{0}, pending.size(), [&](std::size_t i) {
+  std::vector<std::size_t> files;
+  const auto videos = group_video_frames(pending, files);
+  tbb::parallel_for(std::size_t{0}, files.size(), [&](std::size_t k) {
+    const std::size_t i = files[k];
     Pending& p = pending[i];
     const auto& lut = luts[p.seq];
     const bool ok =
@@ -182,6 +199,12 @@ ImageResults store_images(std::vector<Pending>& pending, const std::vector<Sourc
     if (!ok) r.failed[i] = 1;
     if (copy) progress.tick();
   });
+  for (const auto& frames : videos) {
+    const VideoCounts n = store_video_frames(pending, frames, seqs[pending[frames.front()].seq], output, opts, threads,
+                                             r, [&] { progress.tick(); });
+    written += n.written;
+    reused += n.reused;
+  }
   cv::setNumThreads(cv_threads);
   progress.finish();
   r.written = written;

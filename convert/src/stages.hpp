@@ -6,6 +6,7 @@
 //   place_frames, make_manifest.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -35,8 +36,9 @@ GeoPoint choose_origin(const std::vector<SourceSequence>& seqs, const std::optio
 struct Pending {
   std::size_t seq = 0;  // index of its sequence
   Frame frame;
-  std::filesystem::path src;  // the source image file
-  std::int64_t record = 0;    // the image's source record (for findings)
+  std::filesystem::path src;      // the source image file
+  std::int64_t record = 0;        // the image's source record (for findings)
+  std::int64_t video_frame = -1;  // >= 0: src is a video, this its frame (ImageRecord)
 };
 
 // A sequence's kept pose records in the dataset frame, in time order.
@@ -112,6 +114,34 @@ struct ImageResults {
 ImageResults store_images(std::vector<Pending>& pending, const std::vector<SourceSequence>& seqs,
                           const std::vector<std::optional<Lut>>& luts, OutputStage& output, const ConvertOptions& opts,
                           const std::string& source_kind);
+
+// --- video frames (images.cpp, video_frames.cpp) ----------------------------------------------
+
+// Where a pending frame's image is stored in copy mode: images/SEQUENCE/STEM.png, STEM the source
+// file's stem, or for a video frame its number with six digits (000042).
+std::string stored_image(const Pending& p, const SourceSequence& s);
+// The image resized to opts.width x opts.height (area interpolation), PNG-encoded and stored at
+// rel (DataError naming src if encoding fails).
+void put_resized(const cv::Mat& img, const std::string& rel, const std::filesystem::path& src, OutputStage& output,
+                 const ConvertOptions& opts);
+
+// The pending frames that come from videos: one list per video (sequence and file, in the order
+// first met), each sorted by frame number. files: the indices of the others (image files).
+std::vector<std::vector<std::size_t>> group_video_frames(const std::vector<Pending>& pending,
+                                                         std::vector<std::size_t>& files);
+
+struct VideoCounts {
+  std::int64_t written = 0, reused = 0;
+};
+// Stores the frames of one video (indices into pending, sorted by frame number): each frame is
+// adopted from the interrupted run being resumed, or decoded (the stream once, in order, skipped
+// entirely when every frame is adopted), resized and written in parallel with at most 2 x
+// threads decoded frames in memory. A frame the decoder does not reach (the stream ends or a
+// packet fails to decode: the numbers after it are no longer certain) is failed in r, with why.
+// tick() is called once per frame.
+VideoCounts store_video_frames(std::vector<Pending>& pending, const std::vector<std::size_t>& frames,
+                               const SourceSequence& s, OutputStage& output, const ConvertOptions& opts, int threads,
+                               ImageResults& r, const std::function<void()>& tick);
 
 // An "unreadable_image" finding for each failed image.
 void report_unreadable(const std::vector<Pending>& pending, const std::vector<SourceSequence>& seqs,

@@ -79,7 +79,7 @@ TEST(MapPbfDecoder, EveryEncodingOfLibosmiumsWriterGivesLibosmiumsRoads) {
           kFixtures / "lanelet2_mapping_example_karlsruhe.osm.bz2"}) {
       const auto pbf =
           to_pbf(src, dir / (std::to_string(e) + "-" + src.stem().stem().string() + ".osm.pbf"), encodings[e]);
-      expect_decoders_agree(pbf);
+      EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(pbf));
     }
   }
 }
@@ -112,7 +112,7 @@ TEST(MapPbfDecoder, NodesOutOfIdOrderGiveTheSameRoads) {
       reader.close();
     }
   writer.close();
-  expect_decoders_agree(out);
+  EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(out));
 }
 
 // The same extracts concatenated whole: the second's nodes and ways follow the first's
@@ -128,13 +128,13 @@ TEST(MapPbfDecoder, NodesAfterRelationsGiveTheSameRoads) {
     reader.close();
   }
   writer.close();
-  expect_decoders_agree(out);
+  EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(out));
 }
 
 TEST(MapPbfDecoder, Lz4BlobsAreLeftToLibosmium) {
   const auto dir = test::temp_dir("map-pbf-decoder-lz4");
   const auto pbf = to_pbf(kOxford, dir / "lz4.osm.pbf", {"pbf_compression=lz4"});
-  expect_decoders_agree(pbf);  // read_osm_roads falls back: the same result either way
+  EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(pbf));  // read_osm_roads falls back: the same result either way
 }
 
 std::string read_error(const fs::path& pbf) {

@@ -10,6 +10,9 @@ int main(int argc, char** argv) {
   dgkit::tools::dgconvert::add_kitti(app);
   dgkit::tools::dgconvert::add_robotcar(app);
   dgkit::tools::dgconvert::add_carla(app);
+  dgkit::tools::dgconvert::add_comma2k19(app);
+  dgkit::tools::dgconvert::add_bench2drive(app);
+  dgkit::tools::dgconvert::add_nuscenes(app);
   dgkit::tools::dgconvert::add_validate(app);
   dgkit::tools::dgconvert::add_info(app);
   return dgkit::tools::run_app(app, argc, argv);

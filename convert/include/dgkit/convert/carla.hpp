@@ -19,6 +19,19 @@ Eigen::Quaterniond enu_from_carla_rpy_deg(double roll, double pitch, double yaw)
 // world) as a dgkit attitude: S R S with S = diag(1, -1, 1).
 Eigen::Quaterniond enu_from_carla_matrix(const Eigen::Matrix3d& R);
 
+// An ego pose in the ENU axes of the CARLA map: the one rule of every CARLA-world source
+// (`dgconvert carla` measurements and recorders, `dgconvert bench2drive`).
+struct CarlaEnuPose {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();            // m, ENU = (x, -y, z) CARLA
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // body -> ENU
+};
+// From a world-from-body transform (carla.Transform.get_matrix(): carla_garage's ego_matrix, the
+// inverse of Bench2Drive's world2ego): position and full attitude.
+CarlaEnuPose enu_from_carla_transform(const Eigen::Matrix4d& world_from_body);
+// From a CARLA world position and the IMU compass (rad, 0 = north = -y CARLA, clockwise seen from
+// above): yaw = pi/2 - compass, roll = pitch = 0.
+CarlaEnuPose enu_from_carla_compass(const Eigen::Vector3d& p_carla, double compass);
+
 // The hero's track in a recorder file.
 struct RecorderFrame {
   std::uint64_t frame = 0;

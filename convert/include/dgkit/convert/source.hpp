@@ -31,6 +31,9 @@ struct ImageRecord {
   std::int64_t t_ns = 0;
   std::filesystem::path file;  // absolute or relative to the working folder
   std::int64_t record = 0;
+  // >= 0: file is a video and this is the frame's number in it (display order, from 0); the
+  // image stage decodes each video once, in order (copy mode only). -1: file is an image.
+  std::int64_t video_frame = -1;
 };
 
 // How the pipeline turns a source image file into a colour image before resizing (copy mode).
