@@ -57,7 +57,7 @@ LogOptions log_options(const GenerateRequest& r, const Recipe& rc, double rate, 
   l.rate_hz = rate;
   l.start_ns = start_time_ns(r.start);
   l.name = r.name;
-  l.weather = rc.format == RawFormat::kCarla ? r.style : "";
+  l.weather = rc.format == RawFormat::kCarla ? rc.look.name : "";  // CARLA's weather: what the camera sees
   l.map_name = rc.env;
   l.frame = frame;
   l.camera = render_camera(rc.style->camera, r.width, r.height, r.scale);
@@ -97,6 +97,14 @@ nlohmann::ordered_json recipe_json(const GenerateRequest& r, const Recipe& rc) {
       {"lateral_noise_m", r.lateral_noise_m},
       {"stop_probability", r.stop_probability},
       {"integration_hz", rc.drive.step_hz}};
+}
+
+// The recipe with the appearance, when it is not the style's own (recipes of the style's own look
+// stay as they were written before appearances existed, so their outputs stay up to date).
+nlohmann::ordered_json recipe_json_with_look(const GenerateRequest& r, const Recipe& rc) {
+  nlohmann::ordered_json j = recipe_json(r, rc);
+  if (rc.look.name != r.style) j["appearance"] = rc.look.name;
+  return j;
 }
 
 }  // namespace
@@ -158,6 +166,25 @@ std::string safe_env(const std::string& s) {
   return out.empty() ? "dgsynth" : out;
 }
 
+namespace {
+
+const Style& appearance_style(const std::string& name) {
+  try {
+    return style(name);
+  } catch (const UsageError& e) {
+    throw UsageError(std::string("--appearance: ") + e.what());
+  }
+}
+
+}  // namespace
+
+Style look_of(const Style& drive, const Style& appearance) {
+  Style look = appearance;
+  look.camera = drive.camera;
+  look.mount = drive.mount;
+  return look;
+}
+
 Recipe make_recipe(const GenerateRequest& r) {
   Recipe rc;
   if (map::is_opendrive_file(r.map))
@@ -167,14 +194,15 @@ Recipe make_recipe(const GenerateRequest& r) {
   rc.map.cache = r.map_cache;
   rc.style = &style(r.style);  // UsageError listing the names
   rc.format = format_for_style(r.style);
+  rc.look = look_of(*rc.style, r.appearance.empty() ? *rc.style : appearance_style(r.appearance));
   throw_if_invalid(r.check());
   const double rate = r.rate_hz > 0 ? r.rate_hz : default_rate(rc.format);
-  rc.env = safe_env(r.env.empty() ? r.style : r.env);
+  rc.env = safe_env(r.env.empty() ? rc.look.name : r.env);
   rc.origin = r.origin ? *r.origin : map_centre(rc.map);
   const LocalFrame frame(FrameKind::kEnuWgs84, rc.origin);
   rc.drive = drive_options(r, rc.format, rate, frame);
   rc.log = log_options(r, rc, rate, frame);
-  rc.json = recipe_json(r, rc);
+  rc.json = recipe_json_with_look(r, rc);
   return rc;
 }
 
@@ -183,7 +211,7 @@ GenerateSummary generate_log(const Recipe& r, const fs::path& out, bool progress
   map::Areas areas = map::read_osm_areas(r.map.map, r.log.frame);
   const auto world = World::from_parts(std::move(m.graph), std::move(areas.buildings), std::move(areas.land), {});
   const Drive drive = simulate_drive(world->graph(), r.drive);
-  const Style& st = *r.style;
+  const Style& st = r.look;
   const CameraModel& camera = r.log.camera;
   const std::uint64_t seed = r.log.seed;
   const ImageFn render_image = [&](const VehicleState& s, std::size_t slot, std::uint64_t* rays) {

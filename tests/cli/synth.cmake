@@ -84,3 +84,19 @@ foreach(flag --strict-map --strict)
     COMMAND ${SYN} --map ${CUT_MAP} ${flag} --style kitti --frames 4 --width 32 -o raw
     EXIT 1 STDERR_MATCH "^dgsynth: error: file '[^']*missing_node.osm': way 20 references node 99, which is not in the file")
 endforeach()
+
+# Appearance apart from motion: the same drive (style, seed) rendered in another style's look
+# gives byte-identical pose logs, timestamps and ground truth, and other images; every
+# combination of raw format and look is allowed.
+dgkit_cli_test(NAME synth.appearance.kitti_drive_in_fog
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 6 -o a > /dev/null && ${SYN} ${SMALL} --style kitti --appearance HeavyFogMorning --frames 6 -o b > /dev/null && D=2011_09_26/2011_09_26_drive_0001_sync && diff -r a/$D/oxts b/$D/oxts && cmp a/$D/image_02/timestamps.txt b/$D/image_02/timestamps.txt && cmp a/ground_truth.tum b/ground_truth.tum && ! cmp -s a/$D/image_02/data/0000000003.png b/$D/image_02/data/0000000003.png && echo same drive, other pixels"
+  STDOUT_MATCH "^same drive, other pixels\n$")
+dgkit_cli_test(NAME synth.appearance.robotcar_run_in_carla_look
+  COMMAND sh -c "${SYN} ${SMALL} --style robotcar --frames 6 -o a > /dev/null && ${SYN} ${SMALL} --style robotcar --appearance HardRainSunset --frames 6 -o b --format json > b.json && R=$(cd a && ls -d 20*) && diff a/$R/gps/ins.csv b/$R/gps/ins.csv && cmp a/$R/vo/vo.csv b/$R/vo/vo.csv && cmp a/$R/stereo.timestamps b/$R/stereo.timestamps && F=$(ls a/$R/stereo/centre | head -3 | tail -1) && ! cmp -s a/$R/stereo/centre/$F b/$R/stereo/centre/$F && grep -c HardRainSunset b.json"
+  STDOUT_MATCH "^[1-9][0-9]*\n$")
+dgkit_cli_test(NAME synth.usage.unknown_appearance
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --appearance Snow --frames 6 -o a"
+  EXIT 2 STDERR_MATCH "--appearance: unknown style 'Snow'")
+dgkit_cli_test(NAME synth.appearance.carla_log_in_robotcar_dusk_look
+  COMMAND sh -c "${SYN} ${SMALL} --style ClearNoon --name route --env town --frames 6 -o a > /dev/null && ${SYN} ${SMALL} --style ClearNoon --appearance robotcar-dusk --name route --env town --frames 6 -o b > /dev/null && grep -h weather b/route/measurements/0001.json && /usr/bin/python3 @SRC@/tests/cli/same_drive.py a b"
+  STDOUT_MATCH "\"weather\": \"robotcar-dusk\",?\n.*log files the same, [0-9]+ of [0-9]+ images differ\n$")

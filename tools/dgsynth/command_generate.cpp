@@ -40,6 +40,7 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
   if (a.format == Format::kJson) {
     nlohmann::ordered_json j = {{"output", a.output},
                                 {"format", format},
+                                {"appearance", rc.look.name},
                                 {"up_to_date", sum.up_to_date},
                                 {"frames", a.req.frames},
                                 {"images_rendered", sum.images_rendered},
@@ -59,8 +60,10 @@ void print_summary(const Args& a, const synth::Recipe& rc, const synth::Generate
     std::snprintf(buf, sizeof buf, "%lld frames (%lld rendered, %lld reused), %.1f s, %.2f Mrays/s overall",
                   static_cast<long long>(a.req.frames), static_cast<long long>(sum.images_rendered),
                   static_cast<long long>(sum.images_reused), sum.seconds, mrays);
-    std::cout << "dgsynth: " << format << " log (" << a.req.style << ", " << rc.log.camera.width << "x"
-              << rc.log.camera.height << ") -> " << a.output << ": " << buf << "\nconvert: " << hint << "\n";
+    std::cout << "dgsynth: " << format << " log (" << a.req.style
+              << (rc.look.name != a.req.style ? " in the " + rc.look.name + " look" : std::string()) << ", "
+              << rc.log.camera.width << "x" << rc.log.camera.height << ") -> " << a.output << ": " << buf
+              << "\nconvert: " << hint << "\n";
   }
 }
 
@@ -87,6 +90,9 @@ void add_generate(CLI::App& app, Args& a) {
                  "kitti -> KITTI raw drive, any CARLA weather -> CARLA log (" +
                      styles + ")")
       ->required();
+  app.add_option("--appearance", r.appearance,
+                 "the look of the images, any style's name (light, weather, exposure, sensor noise); the drive, its "
+                 "logs, the camera's geometry and the format stay --style's (default: --style's own look)");
   add_field(&app, "--frames", r.frames, "frames", "camera frames to generate (>= 2)")->required();
   app.add_option("--seed", r.seed, "seed of the route, the driving, the sensor noise and the render noise")
       ->capture_default_str();

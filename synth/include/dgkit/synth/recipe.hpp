@@ -20,7 +20,10 @@ namespace dgkit::synth {
 struct GenerateRequest {
   std::filesystem::path map;  // OpenStreetMap file
   std::string style;          // also picks the format (format_for_style)
-  std::int64_t frames = 0;    // camera frames, 2..1000000
+  // The look of the images (light, sky, fog, rain, wet road, exposure, sensor noise): any style's;
+  // "" = the style's own. The drive, its logs and the camera's geometry stay the style's.
+  std::string appearance;
+  std::int64_t frames = 0;  // camera frames, 2..1000000
   std::uint64_t seed = 1;
   int width = 0, height = 0;                     // render size; 0: from scale / the style's camera
   double scale = 0.0;                            // fraction of the style's camera size; 0: native
@@ -44,6 +47,8 @@ struct GenerateRequest {
 struct Recipe {
   map::MapLoad map;  // the file, strict_map and map_cache (not part of json: they do not change the log)
   const Style* style = nullptr;
+  // What the renderer draws with: the appearance's look on the style's camera and mount.
+  Style look;
   RawFormat format = RawFormat::kKitti;
   GeoPoint origin;
   std::string env;
@@ -61,6 +66,9 @@ GeoPoint map_centre(const map::MapLoad& map);
 CameraModel render_camera(const CameraModel& c, int width, int height, double scale);
 // An environment label from any text: characters outside [A-Za-z0-9_.-] become '_'.
 std::string safe_env(const std::string& s);
+// The appearance's look on the camera and mount of the drive's style (the images change, the
+// geometry the raw format's calibration describes does not).
+Style look_of(const Style& drive, const Style& appearance);
 
 // Validates the request (OptionError naming the field), reads the map's centre when needed.
 Recipe make_recipe(const GenerateRequest& r);
