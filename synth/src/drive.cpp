@@ -123,6 +123,7 @@ std::string VehicleParams::check() const {
 
 std::string DriveOptions::check() const {
   if (!(duration_s > 0 && duration_s <= 36000)) return field_rule("duration_s", duration_s, "must be in (0, 36000] s");
+  if (!(start_speed >= 0 && start_speed <= 40)) return field_rule("start_speed", start_speed, "must be in [0, 40] m/s");
   if (!(step_hz >= 10 && step_hz <= 10000)) return field_rule("step_hz", step_hz, "must be in [10, 10000]");
   if (!(lateral_noise_m >= 0 && lateral_noise_m < 2))
     return field_rule("lateral_noise_m", lateral_noise_m, "must be in [0, 2) m");
@@ -151,13 +152,13 @@ Drive simulate_drive(const map::RoadGraph& g, const DriveOptions& o) {
   const std::size_t steps = static_cast<std::size_t>(std::ceil(o.duration_s * o.step_hz - 1e-9)) + 1;
   d.states.reserve(steps);
 
-  // Start on the path, heading along it, at rest.
+  // Start on the path, heading along it, at rest or at the start speed (within the profile).
   VehicleState s;
   s.x = rp.p[0].x;
   s.y = rp.p[0].y;
   const Vec2 ahead = detail::point_at(rp, 2.0, 0.0);
   double yaw = std::atan2(ahead.y - s.y, ahead.x - s.x);  // unwrapped
-  double v = 0.0, steer = 0.0, lat_noise = 0.0, pitch = 0.0, roll = 0.0;
+  double v = std::min(o.start_speed, rp.vmax[0]), steer = 0.0, lat_noise = 0.0, pitch = 0.0, roll = 0.0;
   std::size_t near = 0;
   Stops stops;
   const double ou_a = std::exp(-dt / o.lateral_noise_tau_s);

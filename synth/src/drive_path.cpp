@@ -231,9 +231,9 @@ void curvature(RefPath& rp) {
   }
 }
 
-// Speed profile: lateral acceleration limit, stops (the junctions, the end), a start at rest,
-// then braking and acceleration limits.
-void speed_profile(const VehicleParams& v, const std::vector<std::size_t>& junctions, RefPath& rp) {
+// Speed profile: lateral acceleration limit, stops (the junctions, the end), a start at rest or
+// at most start_speed, then braking and acceleration limits.
+void speed_profile(const VehicleParams& v, double start_speed, const std::vector<std::size_t>& junctions, RefPath& rp) {
   const std::size_t n = rp.p.size();
   rp.vmax.resize(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -241,7 +241,7 @@ void speed_profile(const VehicleParams& v, const std::vector<std::size_t>& junct
   rp.stops = junctions;
   rp.stops.push_back(n - 1);  // the end of the route
   for (std::size_t i : rp.stops) rp.vmax[i] = 0.0;
-  rp.vmax[0] = 0.0;  // start at rest
+  rp.vmax[0] = std::min(rp.vmax[0], start_speed);  // 0: start at rest
   for (std::size_t i = n - 1; i-- > 0;)
     rp.vmax[i] =
         std::min(rp.vmax[i], std::sqrt(rp.vmax[i + 1] * rp.vmax[i + 1] + 2.0 * v.max_decel * (rp.s[i + 1] - rp.s[i])));
@@ -260,7 +260,7 @@ RefPath build_path(const RoadGraph& g, const RoutePlan& r, const DriveOptions& o
   RefPath rp;
   offset_path(sm, soff, rp);
   curvature(rp);
-  speed_profile(o.vehicle, line.junctions, rp);
+  speed_profile(o.vehicle, o.start_speed, line.junctions, rp);
   return rp;
 }
 

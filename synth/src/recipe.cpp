@@ -40,6 +40,7 @@ DriveOptions drive_options(const GenerateRequest& r, RawFormat format, double ra
   d.lateral_noise_m = r.lateral_noise_m;
   d.stop_probability = r.stop_probability;
   d.vehicle.cruise_speed = r.speed;
+  d.start_speed = r.start_speed;
   const auto at = [&frame](const GeoPoint& g) {
     const auto p = frame.forward(g);
     return map::Vec2{p.x(), p.y()};
@@ -99,11 +100,13 @@ nlohmann::ordered_json recipe_json(const GenerateRequest& r, const Recipe& rc) {
       {"integration_hz", rc.drive.step_hz}};
 }
 
-// The recipe with the appearance, when it is not the style's own (recipes of the style's own look
-// stay as they were written before appearances existed, so their outputs stay up to date).
+// The recipe with the appearance, when it is not the style's own, and the start speed, when the
+// drive does not start at rest (recipes without either stay as they were written before these
+// existed, so their outputs stay up to date).
 nlohmann::ordered_json recipe_json_with_look(const GenerateRequest& r, const Recipe& rc) {
   nlohmann::ordered_json j = recipe_json(r, rc);
   if (rc.look.name != r.style) j["appearance"] = rc.look.name;
+  if (r.start_speed > 0) j["start_speed"] = r.start_speed;
   return j;
 }
 

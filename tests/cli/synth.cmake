@@ -100,3 +100,13 @@ dgkit_cli_test(NAME synth.usage.unknown_appearance
 dgkit_cli_test(NAME synth.appearance.carla_log_in_robotcar_dusk_look
   COMMAND sh -c "${SYN} ${SMALL} --style ClearNoon --name route --env town --frames 6 -o a > /dev/null && ${SYN} ${SMALL} --style ClearNoon --appearance robotcar-dusk --name route --env town --frames 6 -o b > /dev/null && grep -h weather b/route/measurements/0001.json && /usr/bin/python3 @SRC@/tests/cli/same_drive.py a b"
   STDOUT_MATCH "\"weather\": \"robotcar-dusk\",?\n.*log files the same, [0-9]+ of [0-9]+ images differ\n$")
+
+# A drive can start at speed (the test domains' drives need both: a start from rest is a third of
+# a 20 s drive's futures); out of range is a usage error naming the flag.
+set(GT_SPEED "awk -F, 'NR == 2 { print ($11 > 5 ? \"moving\" : \"at rest\") }' raw/ground_truth.csv")
+dgkit_cli_test(NAME synth.start_speed
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 -o raw > /dev/null && ${GT_SPEED} && rm -r raw && ${SYN} ${SMALL} --style kitti --frames 4 --start-speed 8 -o raw > /dev/null && ${GT_SPEED}"
+  STDOUT_MATCH "^at rest\nmoving\n$")
+dgkit_cli_test(NAME synth.usage.start_speed_out_of_range
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 --start-speed 90 -o raw"
+  EXIT 2 STDERR_MATCH "--start-speed = 90: must be in \\[0, 40\\] m/s")

@@ -120,6 +120,10 @@ void add_generate(CLI::App& app, Args& a) {
       ->capture_default_str();
   app.add_option("--drive-side", a.side, "keep left or right (default: left for robotcar, right otherwise)");
   app.add_option("--speed", r.speed, "cruise speed on straight roads, m/s")->capture_default_str();
+  name_flag("start_speed", "--start-speed");  // DriveOptions::check
+  app.add_option("--start-speed", r.start_speed,
+                 "speed at the first frame, m/s (0: from rest; at most the speed profile's there)")
+      ->capture_default_str();
   add_field(&app, "--lateral-noise", r.lateral_noise_m, "lateral_noise_m", "lane keeping: std of the lateral offset, m")
       ->capture_default_str();
   add_field(&app, "--stop-probability", r.stop_probability, "stop_probability",

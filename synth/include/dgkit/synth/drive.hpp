@@ -36,9 +36,12 @@ struct VehicleParams {
 
 struct DriveOptions {
   std::uint64_t seed = 1;
-  double duration_s = 10.0;  // simulated time from the start (at rest)
-  double step_hz = 400.0;    // integration rate; every log's sample times are on it
-  bool drive_left = false;   // keep left (UK, RobotCar) instead of right
+  double duration_s = 10.0;  // simulated time from the start
+  // Speed at the start (m/s): 0 = at rest; above 0 the vehicle starts moving, at this speed or
+  // the speed profile's at the start of the route, whichever is lower.
+  double start_speed = 0.0;
+  double step_hz = 400.0;   // integration rate; every log's sample times are on it
+  bool drive_left = false;  // keep left (UK, RobotCar) instead of right
   // Lane: centre of the travel half of two-way roads (offset width/4 from the centre line),
   // the centre of one-way roads.
   double lateral_noise_m = 0.15;     // lane keeping: std of an Ornstein-Uhlenbeck lateral offset

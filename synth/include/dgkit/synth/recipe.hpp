@@ -36,6 +36,7 @@ struct GenerateRequest {
   bool noise = true;                             // sensor noise of the logs
   std::optional<bool> drive_left;                // default: left for RobotCar, right otherwise
   double speed = 10.0;                           // cruise speed, m/s
+  double start_speed = 0.0;                      // m/s at the first frame (0: from rest)
   double lateral_noise_m = 0.15;
   double stop_probability = 0.3;
   bool strict_map = false;         // a drivable way referencing a node not in the map is a DataError
