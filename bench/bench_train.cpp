@@ -62,8 +62,9 @@ struct Model {
   explicit Model(const TrainOptions& o) {
     torch::manual_seed(0);
     enc = nn::Encoder(nn::encoder_config(o));
-    dec = nn::Decoder(o.latent_dim, o.decoder_width,
-                      nn::Scales{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == "cv"});
+    dec =
+        nn::Decoder(o.latent_dim, o.decoder_width,
+                    nn::Scales{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base == DecoderBase::kCv});
     auto p = enc->parameters();
     const auto d = dec->parameters();
     p.insert(p.end(), d.begin(), d.end());

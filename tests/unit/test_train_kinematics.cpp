@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dgkit/core/error.hpp"
 #include "dgkit/core/future.hpp"
 #include "dgkit/metrics/ade.hpp"
 #include "dgkit/train/train.hpp"
@@ -54,7 +55,7 @@ TEST(TrainKinematics, SamplesCarryCoresPastAcceleration) {
 // constant acceleration exactly: what predict() writes equals dgeval's ca baseline.
 TEST(TrainKinematics, UntrainedCaModelIsTheConstantAccelerationBaseline) {
   TrainOptions o = test::tiny_options("e2e-nt");
-  o.decoder_base = "ca";
+  o.decoder_base = DecoderBase::kCa;
   o.kinematics = "speed+accel";
   o.steps = 0;
   const auto run = test::temp_dir("kin-ca");
@@ -109,8 +110,13 @@ TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
   bad.kinematics = "jerk";
   EXPECT_NE(bad.check().find("kinematics"), std::string::npos);
   bad.kinematics = "speed";
-  bad.decoder_base = "cx";
-  EXPECT_NE(bad.check().find("decoder_base"), std::string::npos);
+  // An option enum takes only its names: a config naming another is refused with them.
+  try {
+    apply_json(bad, nlohmann::json::parse(R"({"decoder_base": "cx"})"), "cfg.json");
+    FAIL() << "decoder_base = cx was taken";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("decoder_base = cx: expected none, cv or ca"), std::string::npos) << e.what();
+  }
 }
 
 // kinematics "history": each sample carries core's past_motion (speeds, then heading changes),
@@ -158,7 +164,7 @@ TEST(TrainKinematics, HistoryIsCoresPastMotionAndReachesTheEncoder) {
 TEST(TrainKinematics, FrozenRandomDecoderIsNotZeroStarted) {
   for (const std::string method : {"e2e-nt", "random-nt-nirm"}) {
     TrainOptions o = test::tiny_options(method);
-    o.decoder_base = "ca";
+    o.decoder_base = DecoderBase::kCa;
     train::detail::Net net(o, 2);
     net->eval();
     const auto t = torch::linspace(0.1875, 3.0, 16).unsqueeze(0).expand({2, 16});

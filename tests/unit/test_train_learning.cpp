@@ -191,7 +191,7 @@ TEST(TrainLearning, ZeroStartedLatentsDependOnTheFutureAlone) {
     o.gan_steps = 20;
     o.latent_steps = 30;
     o.latent_batch = 1;
-    o.latent_init = init;
+    EXPECT_TRUE(kLatentInitNames.parse(init, o.latent_init)) << init;
     o.pretrain_steps = o.steps = 1;
     const auto run = test::temp_dir("learn-latent-init-" + init);
     train_run(o, ds, run);

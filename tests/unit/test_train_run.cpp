@@ -67,8 +67,21 @@ TEST(TrainOptions, PresetsJsonAndChecks) {
   o.norm = "layer";
   EXPECT_NE(o.check().find("norm = layer"), std::string::npos);
   o = TrainOptions{};
-  o.latent_init = "uniform";
-  EXPECT_NE(o.check().find("latent_init = uniform: expected normal or zero"), std::string::npos);
+  try {
+    apply_json(o, nlohmann::json::parse(R"({"latent_init": "uniform"})"), "cfg.json");
+    FAIL() << "latent_init = uniform was taken";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("latent_init = uniform: expected normal or zero"), std::string::npos)
+        << e.what();
+  }
+  // Written back by their names, read back to the same values.
+  o.lr_schedule = LrSchedule::kCosine;
+  o.gan_optimizer = GanOptimizer::kRmsprop;
+  EXPECT_EQ(to_json(o).at("lr_schedule"), "cosine");
+  TrainOptions back;
+  apply_json(back, to_json(o), "dump");
+  EXPECT_EQ(back.lr_schedule, LrSchedule::kCosine);
+  EXPECT_EQ(back.gan_optimizer, GanOptimizer::kRmsprop);
   EXPECT_THROW(preset("huge"), UsageError);
   for (const auto& m : methods()) EXPECT_TRUE(is_method(m.name));
 }

@@ -128,7 +128,7 @@ TEST(TrainScales, PaperNirmPenaltyIsTheAuthorsFormulaInMetres) {
   const auto pred = g->forward(t, z, v);
 
   const auto r = nn::risk(pred, truth, heading, torch::ones({3, 16}, opts), o.alpha, o.dist_scale_m);
-  const auto loss = r + w.lambda * nn::grad_norm_penalty(r, params, o.penalty_norm == "mean");
+  const auto loss = r + w.lambda * nn::grad_norm_penalty(r, params, o.penalty_norm == PenaltyNorm::kMean);
 
   const auto rm = risk_m2(pred, truth, heading, o.alpha);
   const auto gm = torch::autograd::grad({rm}, params, {}, true, true);

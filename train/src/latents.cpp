@@ -24,13 +24,13 @@ Tensor Trainer::infer_latents(const std::vector<std::size_t>& ids, std::uint64_t
   Batch b = make_batch(*src_, ids, false);
   Tensors t = to_tensors(b, src_->times(), dev_, o_);
   torch::manual_seed(seed);
-  auto z = (o_.latent_init == "zero" ? torch::zeros({t.n, o_.latent_dim}, t.v.options())
-                                     : torch::randn({t.n, o_.latent_dim}, t.v.options()))
+  auto z = (o_.latent_init == LatentInit::kZero ? torch::zeros({t.n, o_.latent_dim}, t.v.options())
+                                                : torch::randn({t.n, o_.latent_dim}, t.v.options()))
                .requires_grad_(true);
   torch::optim::Adam opt({z}, torch::optim::AdamOptions(o_.latent_lr));
   auto best = z.detach().clone();
   auto best_loss = torch::full({t.n}, std::numeric_limits<float>::infinity(), t.v.options());
-  const bool mean_norm = o_.penalty_norm == "mean";
+  const bool mean_norm = o_.penalty_norm == PenaltyNorm::kMean;
   double window_start = std::numeric_limits<double>::infinity();
   int it = 0;
   for (;; ++it) {
@@ -101,11 +101,11 @@ LatentCache latent_cache(const TrainOptions& o, const LossWeights& w, const std:
                              {"latent_steps", o.latent_steps},
                              {"latent_tol", o.latent_tol},
                              {"latent_lr", o.latent_lr},
-                             {"latent_init", o.latent_init},
+                             {"latent_init", name_of(o.latent_init)},
                              {"latent_lambda", w.latent_lambda},  // the internal weights: what the result depends on
                              {"latent_lambda2", w.latent_lambda2},
                              {"latent_batch", o.latent_batch},
-                             {"penalty_norm", o.penalty_norm},
+                             {"penalty_norm", name_of(o.penalty_norm)},
                              {"alpha", o.alpha},
                              {"points", o.future_points},
                              {"horizon_s", o.horizon_s},

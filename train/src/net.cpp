@@ -18,7 +18,7 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   ec.kernels = o.encoder_kernels;
   ec.strides = o.encoder_strides;
   ec.fc = o.encoder_fc;
-  ec.pool = o.encoder_pool;
+  ec.pool = name_of(o.encoder_pool);
   // points head: the 2K points directly; diva: q(z_y | x) as (mean, log variance).
   ec.out = m.points_head ? 2 * o.future_points : m.diva ? 2 * o.latent_dim : o.latent_dim;
   ec.norm = o.norm;
@@ -75,8 +75,8 @@ bool trains_decoder(const MethodInfo& m) {
 }  // namespace
 
 NetImpl::NetImpl(const TrainOptions& o, int n_envs) : info(&method_info(o.method)) {
-  const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base != "none",
-                      o.decoder_base == "ca" && trains_decoder(*info)};
+  const nn::Scales sc{o.time_scale_s, o.dist_scale_m, o.speed_scale_mps, o.decoder_base != DecoderBase::kNone,
+                      o.decoder_base == DecoderBase::kCa && trains_decoder(*info)};
   const nn::EncoderConfig ec = nn::encoder_config(o);
   const int members = info->ensemble ? o.rip_k : 1;
   for (int k = 0; k < members; ++k) {
@@ -149,7 +149,7 @@ Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Devi
   t.sample = torch::from_blob(b.sample.data(), {b.n}, l).to(dev, false, true);
   std::vector<float> tv(times.begin(), times.end());
   t.t = torch::from_blob(tv.data(), {1, b.k}, f).to(dev, false, true).expand({b.n, b.k});
-  if (o.decoder_base == "ca") {
+  if (o.decoder_base == DecoderBase::kCa) {
     t.base = ca_offset(t.t, t.v, t.a);
     t.y = t.y - t.base;
   }

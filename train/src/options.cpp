@@ -118,7 +118,7 @@ TrainOptions paper_preset() {
   o.pretrain_steps = 20000;
   o.n_critic = 1;  // stage1_train_GAN.py: one critic and one generator update per batch
   o.gan_lr = 1e-4;
-  o.gan_optimizer = "rmsprop";
+  o.gan_optimizer = GanOptimizer::kRmsprop;
   o.gan_clip = 1.0;       // clip_grad_value_(…, 1) on both networks
   o.latent_steps = 3000;  // get_latent: 3000 Adam steps from N(0, I), best kept
   o.latent_batch = 256;
@@ -127,7 +127,7 @@ TrainOptions paper_preset() {
   o.lambda_start = 0.1;     // min(10, 0.1 + step/1000)
   o.lambda = 10.0;
   o.lambda_warmup = 9900;
-  o.penalty_norm = "mean";
+  o.penalty_norm = PenaltyNorm::kMean;
   o.checkpoint_every = 1000;
   return o;
 }
@@ -148,12 +148,12 @@ TrainOptions cpu_preset() {
   o.critic_width = 256;
   o.batch = 48;
   o.lr = 1e-3;
-  o.lr_schedule = "cosine";
+  o.lr_schedule = LrSchedule::kCosine;
   o.weight_decay = 0.625;  // (1e-3 on the risk / 25²) the camera image is memorised without it
   // G learns the deviation from constant acceleration, and the encoder sees the last second of
   // speeds and heading changes: together 0.84-1.00 m on the validation runs against 1.12-1.15
   // with the speed alone or the acceleration (docs/experiment.md).
-  o.decoder_base = "ca";
+  o.decoder_base = DecoderBase::kCa;
   o.kinematics = "history";
   // The authors' turn balancing: E2E NT 0.852 m (sd 0.011) over 3 seeds on the validation runs,
   // against 0.905 (sd 0.085) without it (docs/experiment.md, 2026-12-22).
@@ -193,9 +193,22 @@ TrainOptions preset(const std::string& name, const std::string& label) {
   throw UsageError(label + ": unknown preset '" + name + "' (known: " + known + ")");
 }
 
+namespace {
+
+// A field as JSON holds it: an option enum by its name, anything else as it is.
+template <class T>
+auto json_value(const T& v) {
+  if constexpr (std::is_enum_v<T>)
+    return name_of(v);
+  else
+    return v;
+}
+
+}  // namespace
+
 nlohmann::json to_json(const TrainOptions& o) {
   nlohmann::ordered_json j;
-#define X(f) j[#f] = o.f;
+#define X(f) j[#f] = json_value(o.f);
   DGKIT_TRAIN_FIELDS(X)
 #undef X
   return nlohmann::json::parse(j.dump());  // plain json (sorted keys) for hashing stability
@@ -203,7 +216,7 @@ nlohmann::json to_json(const TrainOptions& o) {
 
 std::string to_json_text(const TrainOptions& o) {
   nlohmann::ordered_json j;
-#define X(f) j[#f] = o.f;
+#define X(f) j[#f] = json_value(o.f);
   DGKIT_TRAIN_FIELDS(X)
 #undef X
   return j.dump(2);
@@ -237,6 +250,8 @@ bool get_checked(const nlohmann::json& v, T& out) {
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!v.is_number()) return false;
     out = v.get<T>();
+  } else if constexpr (std::is_enum_v<T>) {
+    return v.is_string() && names_of(out).parse(v.get<std::string>(), out);
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!v.is_string()) return false;
     out = v.get<std::string>();
@@ -264,16 +279,28 @@ bool get_checked(const nlohmann::json& v, T& out) {
 
 namespace {
 
+// "key = value: expected a, b or c" for a value an option enum has no name for ("" otherwise).
+template <class T>
+std::string enum_rule(const std::string& key, const nlohmann::json& v, const T& field) {
+  if constexpr (std::is_enum_v<T>) {
+    return key + " = " + (v.is_string() ? v.get<std::string>() : v.dump()) + ": expected " + names_of(field).choices();
+  } else {
+    (void)key, (void)v, (void)field;
+    return {};
+  }
+}
+
 // Each key of j over its field (the values as written).
 void apply_fields(TrainOptions& o, const nlohmann::json& j, const std::string& source) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& key = it.key();
     bool known = false;
     bool ok = true;
-#define X(f)                           \
-  if (key == #f) {                     \
-    known = true;                      \
-    ok = get_checked(it.value(), o.f); \
+#define X(f)                                                    \
+  if (key == #f) {                                              \
+    known = true;                                               \
+    ok = get_checked(it.value(), o.f);                          \
+    if (!ok) throw_if_invalid(enum_rule(key, it.value(), o.f)); \
   }
     DGKIT_TRAIN_FIELDS(X)
 #undef X

@@ -150,24 +150,14 @@ std::string sample_rule(const TrainOptions& o) {
 
 // The decoder, the losses and their optimisers' choices, validation, the future predicted.
 std::string objective_rule(const TrainOptions& o) {
-  if (o.decoder_base != "none" && o.decoder_base != "cv" && o.decoder_base != "ca")
-    return bad("decoder_base", o.decoder_base, "expected none, cv or ca");
-  if (o.encoder_pool != "flatten" && o.encoder_pool != "mean")
-    return bad("encoder_pool", o.encoder_pool, "expected flatten or mean");
   if (!(o.weight_decay >= 0)) return bad("weight_decay", std::to_string(o.weight_decay), "must be >= 0");
   if (o.loss_scale != "metres")
     return bad("loss_scale", o.loss_scale, "expected metres (options files may say dist_scale: converted when read)");
-  if (o.lr_schedule != "constant" && o.lr_schedule != "cosine")
-    return bad("lr_schedule", o.lr_schedule, "expected constant or cosine");
-  if (o.gan_optimizer != "adam" && o.gan_optimizer != "rmsprop")
-    return bad("gan_optimizer", o.gan_optimizer, "expected adam or rmsprop");
   if (!(o.gan_clip >= 0) || !(o.gan_start_weight >= 0) || !(o.gan_speed_weight >= 0))
     return "gan_clip, gan_start_weight and gan_speed_weight must be >= 0";
   if (!(o.gan_mirror >= 0 && o.gan_mirror <= 1))
     return bad("gan_mirror", std::to_string(o.gan_mirror), "must be in [0, 1]");
   if (!(o.latent_lambda >= 0) || !(o.lambda_start >= 0)) return "latent_lambda and lambda_start must be >= 0";
-  if (o.penalty_norm != "mean" && o.penalty_norm != "sum")
-    return bad("penalty_norm", o.penalty_norm, "expected mean or sum");
   if (!(o.val_fraction >= 0 && o.val_fraction < 1))
     return bad("val_fraction", std::to_string(o.val_fraction), "must be in [0, 1)");
   if (o.val_every < 0) return bad("val_every", std::to_string(o.val_every), "must be >= 0");
@@ -192,8 +182,6 @@ std::string run_rule(const TrainOptions& o) {
   if (o.latent_steps < 1 || o.latent_batch < 1) return "latent_steps and latent_batch must be >= 1";
   if (!(o.latent_tol >= 0 && o.latent_tol < 1))
     return bad("latent_tol", std::to_string(o.latent_tol), "must be in [0, 1)");
-  if (o.latent_init != "normal" && o.latent_init != "zero")
-    return bad("latent_init", o.latent_init, "expected normal or zero");
   if (o.mixstyle_p < 0 || o.mixstyle_p > 1) return bad("mixstyle_p", std::to_string(o.mixstyle_p), "must be in [0, 1]");
   if (!(o.mixstyle_alpha > 0)) return bad("mixstyle_alpha", std::to_string(o.mixstyle_alpha), "must be > 0");
   if (o.diva_zd_dim < 1 || o.diva_zx_dim < 1) return "diva_zd_dim and diva_zx_dim must be >= 1";

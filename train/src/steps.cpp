@@ -95,7 +95,7 @@ StepLog Trainer::step_regress(const Stage& st, Tensors& t, const Optimizers& opt
   const auto pred = dec->forward(t.t, z, t.v);
   const auto dparams = dec->parameters();
   const double lm = st.info.nirm ? lam(step) : 0.0;
-  const bool mean_norm = o_.penalty_norm == "mean";
+  const bool mean_norm = o_.penalty_norm == PenaltyNorm::kMean;
   Tensor loss = torch::zeros({}, pred.options());
   StepLog l;
   const auto rows = env_rows(t);

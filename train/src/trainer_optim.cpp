@@ -10,7 +10,7 @@ namespace dgkit::train::detail {
 using torch::Tensor;
 
 double Trainer::lr_factor(const Stage& st, std::int64_t step) const {
-  if (o_.lr_schedule != "cosine" || st.steps <= 1) return 1.0;
+  if (o_.lr_schedule != LrSchedule::kCosine || st.steps <= 1) return 1.0;
   constexpr double kFloor = 0.05;
   const double p = double(step) / double(st.steps - 1);
   return kFloor + (1.0 - kFloor) * 0.5 * (1.0 + std::cos(std::numbers::pi * p));
@@ -27,7 +27,7 @@ std::vector<std::unique_ptr<torch::optim::Optimizer>> Trainer::make_optimizers(c
     case StepKind::kGan:
       for (auto* mod :
            {static_cast<torch::nn::Module*>(net_->dec[0].get()), static_cast<torch::nn::Module*>(net_->critic.get())}) {
-        if (o_.gan_optimizer == "rmsprop")
+        if (o_.gan_optimizer == GanOptimizer::kRmsprop)
           opts.push_back(std::make_unique<torch::optim::RMSprop>(
               mod->parameters(), torch::optim::RMSpropOptions(o_.gan_lr).weight_decay(w_.weight_decay)));
         else

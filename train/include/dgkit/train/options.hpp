@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "dgkit/core/enum_table.hpp"
+
 namespace dgkit::train {
 
 // What one stage of a method does each step (the trainer binds one step function to each).
@@ -47,6 +49,38 @@ const MethodInfo& method_info(const std::string& name);
 
 // Iterations over which latent inference measures its progress (TrainOptions::latent_tol).
 inline constexpr int kLatentWindow = 25;
+
+// The options that take one of a few names: an enum each, its names in one table (JSON, the
+// messages, the docs' spellings), found by names_of(value).
+enum class EncoderPool { kFlatten, kMean };
+enum class DecoderBase { kNone, kCv, kCa };
+enum class LrSchedule { kConstant, kCosine };
+enum class GanOptimizer { kAdam, kRmsprop };
+enum class LatentInit { kNormal, kZero };
+enum class PenaltyNorm { kMean, kSum };
+inline constexpr auto kEncoderPoolNames =
+    make_enum_table<EncoderPool>({{EncoderPool::kFlatten, "flatten"}, {EncoderPool::kMean, "mean"}});
+inline constexpr auto kDecoderBaseNames =
+    make_enum_table<DecoderBase>({{DecoderBase::kNone, "none"}, {DecoderBase::kCv, "cv"}, {DecoderBase::kCa, "ca"}});
+inline constexpr auto kLrScheduleNames =
+    make_enum_table<LrSchedule>({{LrSchedule::kConstant, "constant"}, {LrSchedule::kCosine, "cosine"}});
+inline constexpr auto kGanOptimizerNames =
+    make_enum_table<GanOptimizer>({{GanOptimizer::kAdam, "adam"}, {GanOptimizer::kRmsprop, "rmsprop"}});
+inline constexpr auto kLatentInitNames =
+    make_enum_table<LatentInit>({{LatentInit::kNormal, "normal"}, {LatentInit::kZero, "zero"}});
+inline constexpr auto kPenaltyNormNames =
+    make_enum_table<PenaltyNorm>({{PenaltyNorm::kMean, "mean"}, {PenaltyNorm::kSum, "sum"}});
+constexpr const auto& names_of(EncoderPool) { return kEncoderPoolNames; }
+constexpr const auto& names_of(DecoderBase) { return kDecoderBaseNames; }
+constexpr const auto& names_of(LrSchedule) { return kLrScheduleNames; }
+constexpr const auto& names_of(GanOptimizer) { return kGanOptimizerNames; }
+constexpr const auto& names_of(LatentInit) { return kLatentInitNames; }
+constexpr const auto& names_of(PenaltyNorm) { return kPenaltyNormNames; }
+// The name of an option enum's value (as JSON and messages write it).
+template <class E>
+std::string name_of(E v) {
+  return std::string(names_of(v).name(v));
+}
 
 struct TrainOptions {
   std::string method = "ours";
@@ -104,18 +138,18 @@ struct TrainOptions {
   std::vector<int> encoder_channels{16, 32, 32, 32};
   std::vector<int> encoder_kernels{5, 5, 3, 3};
   std::vector<int> encoder_strides{2, 2, 1, 1};
-  std::string encoder_pool = "flatten";  // the last map: flatten (keeps position) or mean
-  int encoder_fc = 64;                   // hidden width of the head after the speed is concatenated
-  int latent_dim = 64;                   // z
-  int decoder_width = 128;               // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
-  int critic_width = 128;                // WGAN critic MLP width
-  std::string norm = "batch";            // encoder normalisation: batch, group or none
-  std::string decoder_base = "none";     // none (the paper's G) or cv: G adds (v·t, 0) to its output;
-                                         // ca: also the targets are taken relative to constant
-                                         // acceleration (accel_window_s), added back at prediction
-  double time_scale_s = 3.0;             // decoder input t / time_scale
-  double dist_scale_m = 25.0;            // decoder output * dist_scale (and risk on positions / dist_scale)
-  double speed_scale_mps = 10.0;         // speed inputs / speed_scale
+  EncoderPool encoder_pool = EncoderPool::kFlatten;  // the last map: flatten (keeps position) or mean
+  int encoder_fc = 64;                               // hidden width of the head after the speed is concatenated
+  int latent_dim = 64;                               // z
+  int decoder_width = 128;                           // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
+  int critic_width = 128;                            // WGAN critic MLP width
+  std::string norm = "batch";                        // encoder normalisation: batch, group or none
+  DecoderBase decoder_base = DecoderBase::kNone;     // none (the paper's G) or cv: G adds (v·t, 0) to its output;
+                                                     // ca: also the targets are taken relative to constant
+                                                     // acceleration (accel_window_s), added back at prediction
+  double time_scale_s = 3.0;                         // decoder input t / time_scale
+  double dist_scale_m = 25.0;                        // decoder output * dist_scale (and risk on positions / dist_scale)
+  double speed_scale_mps = 10.0;                     // speed inputs / speed_scale
 
   // --- optimisation ---
   int batch = 8;     // samples per step, split evenly over the environments
@@ -127,14 +161,14 @@ struct TrainOptions {
   // before this field existed (every dump holds method and preset) or given "dist_scale" hold
   // the weights on the risk in units of dist_scale_m² and are converted when read (apply_json).
   std::string loss_scale = "metres";
-  std::string lr_schedule = "constant";  // constant or cosine (to 5 % of lr at each stage's end)
-  std::int64_t steps = 100;              // main stage (finetune / end-to-end / regression)
-  std::int64_t gan_steps = -1;           // stage 1; -1 = steps
-  std::int64_t pretrain_steps = -1;      // stage 2 encoder regression; -1 = steps
-  int n_critic = 5;                      // critic updates per generator update
+  LrSchedule lr_schedule = LrSchedule::kConstant;  // constant or cosine (to 5 % of lr at each stage's end)
+  std::int64_t steps = 100;                        // main stage (finetune / end-to-end / regression)
+  std::int64_t gan_steps = -1;                     // stage 1; -1 = steps
+  std::int64_t pretrain_steps = -1;                // stage 2 encoder regression; -1 = steps
+  int n_critic = 5;                                // critic updates per generator update
   double gan_lr = 1e-4;
-  std::string gan_optimizer = "adam";  // adam (beta 0.5, 0.9) or rmsprop (the authors' code)
-  double gan_clip = 0.0;               // clip every gradient element to +-gan_clip in stage 1 (0 = off)
+  GanOptimizer gan_optimizer = GanOptimizer::kAdam;  // adam (beta 0.5, 0.9) or rmsprop (the authors' code)
+  double gan_clip = 0.0;                             // clip every gradient element to +-gan_clip in stage 1 (0 = off)
   double gp_weight = 10.0;
   double gan_start_weight = 10.0;  // 10 MSE(G(0)/dist_scale, 0): the trajectory starts at the ego
   double gan_speed_weight = 10.0;  // 10 MSE((|dG/dt(0)| - v)/speed_scale): ... at the speed v
@@ -144,16 +178,16 @@ struct TrainOptions {
   double latent_tol = 0.0;         // a chunk stops early once its mean best score gained less than this
                                    // fraction over the last kLatentWindow iterations (0 = all latent_steps)
   double latent_lr = 0.1;
-  std::string latent_init = "normal";  // where inference starts: normal, z ~ N(0, I) (the authors'), or
-                                       // zero (each latent then depends on its future alone)
-  double latent_lambda = 1.6e-4;       // (m²) NIRM penalty weight while inferring latents (0.1 on the risk / 25²)
+  LatentInit latent_init = LatentInit::kNormal;  // where inference starts: normal, z ~ N(0, I) (the authors'), or
+                                                 // zero (each latent then depends on its future alone)
+  double latent_lambda = 1.6e-4;    // (m²) NIRM penalty weight while inferring latents (0.1 on the risk / 25²)
   double latent_lambda2 = 6.25e-3;  // (m²) ‖z‖² weight (1e-5 on the risk / 25²; 0.01 there outweighed a 2 m error)
   int latent_batch = 64;
-  double alpha = 5.0;                 // lateral weight of the risk
-  double lambda = 1.6e-3;             // (m²) NIRM / IRMv1 penalty weight (1 on the risk / 25²)
-  double lambda_start = 0.0;          // (m²) lambda at step 0, linear to lambda over lambda_warmup steps
-  std::int64_t lambda_warmup = 0;     // (0 = lambda from the start)
-  std::string penalty_norm = "mean";  // NIRM ‖∇_w R‖²: mean (Σ_tensors mean g², the authors') or sum
+  double alpha = 5.0;                             // lateral weight of the risk
+  double lambda = 1.6e-3;                         // (m²) NIRM / IRMv1 penalty weight (1 on the risk / 25²)
+  double lambda_start = 0.0;                      // (m²) lambda at step 0, linear to lambda over lambda_warmup steps
+  std::int64_t lambda_warmup = 0;                 // (0 = lambda from the start)
+  PenaltyNorm penalty_norm = PenaltyNorm::kMean;  // NIRM ‖∇_w R‖²: mean (Σ_tensors mean g², the authors') or sum
 
   // --- baselines ---
   double mixstyle_p = 0.5;
