@@ -94,8 +94,9 @@ void python_twin(const Cfg& c, bool channels_last, const double cpp[2]) {
                           " --channels " + joined(o.encoder_channels) + " --kernels " + joined(o.encoder_kernels) +
                           " --strides " + joined(o.encoder_strides) + " --fc " + std::to_string(o.encoder_fc) +
                           " --decoder-width " + std::to_string(o.decoder_width) + " --kinematic-inputs " +
-                          std::to_string(kin_inputs) + " --norm " + o.norm + (channels_last ? " --channels-last" : "") +
-                          " --steps " + std::to_string(c.steps) + " --threads " + std::to_string(c.threads);
+                          std::to_string(kin_inputs) + " --norm " + name_of(o.norm) +
+                          (channels_last ? " --channels-last" : "") + " --steps " + std::to_string(c.steps) +
+                          " --threads " + std::to_string(c.threads);
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[512];
@@ -163,7 +164,7 @@ int main(int argc, char** argv) {
       "model (preset %s): batch %d of 6x%dx%d, encoder %s k %s s %s (%s norm) -> %lld features + %d kinematic "
       "inputs, fc %d (%zu parameters), decoder %d, Adam, %d threads\n",
       o.preset.c_str(), batch, o.image_height, o.image_width, joined(o.encoder_channels).c_str(),
-      joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(), o.norm.c_str(),
+      joined(o.encoder_kernels).c_str(), joined(o.encoder_strides).c_str(), name_of(o.norm).c_str(),
       static_cast<long long>(m.enc->feature_dim()), kin_inputs, o.encoder_fc, params, o.decoder_width, c.threads);
   std::printf("C++    step: risk %.1f ms, risk+NIRM %.1f ms; peak RSS %.0f MB\n", cpp[0], cpp[1], cpp_rss);
   if (c.python) {

@@ -270,7 +270,7 @@ TEST(TrainNn, CpuPresetEncoderIsTheSameInTrainingAndEvalMode) {
   const auto gap = [](const std::string& norm) {
     TrainOptions o = preset("cpu");
     o.method = "ours";
-    o.norm = norm;
+    EXPECT_TRUE(kNormNames.parse(norm, o.norm)) << norm;
     torch::manual_seed(3);
     nn::Encoder enc(nn::encoder_config(o));
     const auto c = enc->cfg;
@@ -282,7 +282,7 @@ TEST(TrainNn, CpuPresetEncoderIsTheSameInTrainingAndEvalMode) {
     const auto alone = enc->forward(img.narrow(0, 0, 1), kin.narrow(0, 0, 1));
     return (in_batch - alone).abs().max().item<double>();
   };
-  EXPECT_EQ(preset("cpu").norm, "group");
+  EXPECT_EQ(preset("cpu").norm, Norm::kGroup);
   EXPECT_LT(gap("group"), 1e-5);
   EXPECT_GT(gap("batch"), 1e-3);
 }
@@ -307,7 +307,7 @@ TEST(TrainNn, ChannelsLastTrunkIsTheSameNetwork) {
   EXPECT_LT((ga - gb).abs().max().item<double>(), 1e-4 * (1.0 + ga.abs().max().item<double>()));
   TrainOptions o = preset("paper");
   EXPECT_TRUE(nn::encoder_config(o).channels_last);
-  o.norm = "group";
+  o.norm = Norm::kGroup;
   EXPECT_FALSE(nn::encoder_config(o).channels_last);
 }
 

@@ -64,8 +64,7 @@ TEST(TrainOptions, PresetsJsonAndChecks) {
     EXPECT_NE(std::string(e.what()).find("option 'batch': wrong type"), std::string::npos);
   }
   o = TrainOptions{};
-  o.norm = "layer";
-  EXPECT_NE(o.check().find("norm = layer"), std::string::npos);
+  EXPECT_THROW(apply_json(o, nlohmann::json::parse(R"({"norm": "layer"})"), "cfg.json"), UsageError);
   o = TrainOptions{};
   try {
     apply_json(o, nlohmann::json::parse(R"({"latent_init": "uniform"})"), "cfg.json");
@@ -327,7 +326,7 @@ TEST(TrainRun, ResumeContinuesBitIdentically) {
 
 TEST(TrainRun, CudaFailsClearlyWithoutAGpu) {
   auto o = test::tiny_options("e2e-nt");
-  o.device = "cuda";
+  o.device = Device::kCuda;
   try {
     train_tiny(o, shared_ds(), test::temp_dir("train-cuda"));
     GTEST_SKIP() << "CUDA is available here";

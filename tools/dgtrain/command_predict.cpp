@@ -56,7 +56,7 @@ void add_predict(CLI::App& app) {
                 "score with dgeval against the same poses");
   c->add_option("--batch", p->batch, "frames per forward pass")->capture_default_str();
   c->add_option("--threads", p->threads, "torch threads (0 = all cores)")->capture_default_str();
-  c->add_option("--device", p->device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
+  add_enum(c, "--device", p->device, train::kDeviceNames, "where torch runs: " + train::kDeviceNames.choices());
   c->callback([p, out] {
     for (const auto& m : models_of(p->model)) {
       train::PredictOptions one = *p;

@@ -93,8 +93,8 @@ TrainOptions options_of(const Meta& m, const fs::path& file) {
   return o;
 }
 
-torch::Device device_of(const std::string& d) {
-  if (d == "cuda") {
+torch::Device device_of(Device d) {
+  if (d == Device::kCuda) {
     if (!torch::cuda::is_available())
       throw UsageError(
           "--device cuda: CUDA is not available (this LibTorch has no CUDA support or no GPU "

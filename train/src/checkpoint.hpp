@@ -34,6 +34,6 @@ Meta read_meta(torch::serialize::InputArchive& a, const std::filesystem::path& f
 // The options a checkpoint was trained with (DataError when they do not parse).
 TrainOptions options_of(const Meta& m, const std::filesystem::path& file);
 // cpu, or cuda when available (UsageError otherwise).
-torch::Device device_of(const std::string& d);
+torch::Device device_of(Device d);
 
 }  // namespace dgkit::train::detail

@@ -21,8 +21,8 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   ec.pool = name_of(o.encoder_pool);
   // points head: the 2K points directly; diva: q(z_y | x) as (mean, log variance).
   ec.out = m.points_head ? 2 * o.future_points : m.diva ? 2 * o.latent_dim : o.latent_dim;
-  ec.norm = o.norm;
-  ec.channels_last = o.norm != "group";  // measured: faster with batch norm or none, slower with group norm
+  ec.norm = name_of(o.norm);
+  ec.channels_last = o.norm != Norm::kGroup;  // measured: faster with batch norm or none, slower with group norm
   ec.speed_scale_mps = o.speed_scale_mps;
   ec.kinematic_inputs = o.kinematics == "none"          ? 0
                         : o.kinematics == "speed+accel" ? 2

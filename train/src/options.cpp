@@ -161,7 +161,7 @@ TrainOptions cpu_preset() {
   // Group norm, not the paper's batch norm: the same in training and in eval mode. Over seeds 1-3
   // on the validation runs Ours 0.862 m against 0.892 and E2E NT 0.850 against 0.877, every
   // seed of both lower (docs/experiment.md, 2026-12-22, evening).
-  o.norm = "group";
+  o.norm = Norm::kGroup;
   o.mirror = 0.5;
   o.steps = 3000;
   o.gan_steps = 2000;

@@ -161,8 +161,6 @@ std::string objective_rule(const TrainOptions& o) {
   if (!(o.val_fraction >= 0 && o.val_fraction < 1))
     return bad("val_fraction", std::to_string(o.val_fraction), "must be in [0, 1)");
   if (o.val_every < 0) return bad("val_every", std::to_string(o.val_every), "must be >= 0");
-  if (o.norm != "batch" && o.norm != "group" && o.norm != "none")
-    return bad("norm", o.norm, "expected batch, group or none");
   if (o.future_points < 1) return bad("future_points", std::to_string(o.future_points), "must be >= 1");
   if (!(o.horizon_s > 0)) return bad("horizon_s", std::to_string(o.horizon_s), "must be > 0");
   return {};
@@ -195,7 +193,6 @@ std::string run_rule(const TrainOptions& o) {
   if (o.rip_k < 1 || o.rip_steps < 0) return "rip_k must be >= 1 and rip_steps >= 0";
   if (o.threads < 0) return bad("threads", std::to_string(o.threads), "must be >= 0 (0 = all cores)");
   if (o.loader_threads < 1) return bad("loader_threads", std::to_string(o.loader_threads), "must be >= 1");
-  if (o.device != "cpu" && o.device != "cuda") return bad("device", o.device, "expected cpu or cuda");
   if (o.checkpoint_every < 1) return bad("checkpoint_every", std::to_string(o.checkpoint_every), "must be >= 1");
   if (!(o.time_scale_s > 0) || !(o.dist_scale_m > 0) || !(o.speed_scale_mps > 0))
     return "time_scale_s, dist_scale_m and speed_scale_mps must be > 0";

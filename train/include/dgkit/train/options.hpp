@@ -58,6 +58,8 @@ enum class LrSchedule { kConstant, kCosine };
 enum class GanOptimizer { kAdam, kRmsprop };
 enum class LatentInit { kNormal, kZero };
 enum class PenaltyNorm { kMean, kSum };
+enum class Norm { kBatch, kGroup, kNone };
+enum class Device { kCpu, kCuda };
 inline constexpr auto kEncoderPoolNames =
     make_enum_table<EncoderPool>({{EncoderPool::kFlatten, "flatten"}, {EncoderPool::kMean, "mean"}});
 inline constexpr auto kDecoderBaseNames =
@@ -70,6 +72,11 @@ inline constexpr auto kLatentInitNames =
     make_enum_table<LatentInit>({{LatentInit::kNormal, "normal"}, {LatentInit::kZero, "zero"}});
 inline constexpr auto kPenaltyNormNames =
     make_enum_table<PenaltyNorm>({{PenaltyNorm::kMean, "mean"}, {PenaltyNorm::kSum, "sum"}});
+inline constexpr auto kNormNames =
+    make_enum_table<Norm>({{Norm::kBatch, "batch"}, {Norm::kGroup, "group"}, {Norm::kNone, "none"}});
+inline constexpr auto kDeviceNames = make_enum_table<Device>({{Device::kCpu, "cpu"}, {Device::kCuda, "cuda"}});
+constexpr const auto& names_of(Norm) { return kNormNames; }
+constexpr const auto& names_of(Device) { return kDeviceNames; }
 constexpr const auto& names_of(EncoderPool) { return kEncoderPoolNames; }
 constexpr const auto& names_of(DecoderBase) { return kDecoderBaseNames; }
 constexpr const auto& names_of(LrSchedule) { return kLrScheduleNames; }
@@ -143,7 +150,7 @@ struct TrainOptions {
   int latent_dim = 64;                               // z
   int decoder_width = 128;                           // MLP (2+latent) -> W -> W -> W -> W/2 -> cos -> 2; paper: 512
   int critic_width = 128;                            // WGAN critic MLP width
-  std::string norm = "batch";                        // encoder normalisation: batch, group or none
+  Norm norm = Norm::kBatch;                          // encoder normalisation: batch, group or none
   DecoderBase decoder_base = DecoderBase::kNone;     // none (the paper's G) or cv: G adds (v·t, 0) to its output;
                                                      // ca: also the targets are taken relative to constant
                                                      // acceleration (accel_window_s), added back at prediction
@@ -207,8 +214,8 @@ struct TrainOptions {
 
   // --- run ---
   std::uint64_t seed = 0;
-  int threads = 0;             // torch intra-op threads; 0 = hardware concurrency
-  std::string device = "cpu";  // cpu or cuda
+  int threads = 0;               // torch intra-op threads; 0 = hardware concurrency
+  Device device = Device::kCpu;  // cpu or cuda
   std::int64_t checkpoint_every = 50;
 
   std::int64_t gan_steps_effective() const { return gan_steps < 0 ? steps : gan_steps; }

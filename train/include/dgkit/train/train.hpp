@@ -71,7 +71,7 @@ struct PredictOptions {
   std::string map_cache;  // live: the parsed-graph cache (none, auto, a file); "" = the model's own
   int batch = 32;
   int threads = 0;
-  std::string device = "cpu";
+  Device device = Device::kCpu;
 };
 
 struct PredictedTrajectory {
