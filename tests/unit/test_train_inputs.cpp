@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "dgkit/core/error.hpp"
 #include "dgkit/core/future.hpp"
 #include "dgkit/train/train.hpp"
 #include "net.hpp"
@@ -83,7 +84,7 @@ TEST(TrainInputs, EncoderShapesFollowTheInputs) {
     SCOPED_TRACE(c.inputs + " / " + c.kinematics);
     TrainOptions o = test::tiny_options("e2e-nt");
     o.inputs = c.inputs;
-    o.kinematics = c.kinematics;
+    ASSERT_TRUE(kKinematicsNames.parse(c.kinematics, o.kinematics));
     ASSERT_EQ(o.check(), "");
     train::detail::Net net(o, 2);
     const auto& enc = net->enc[0];
@@ -109,14 +110,19 @@ TEST(TrainInputs, CombinationsThatCannotTrainAreRejectedByName) {
     EXPECT_EQ(o.check().rfind("inputs = " + bad + ":", 0), 0u) << "'" << bad << "': " << o.check();
   }
   o.inputs = "none";
-  o.kinematics = "none";
+  o.kinematics = Kinematics::kNone;
   const std::string both = o.check();
   EXPECT_NE(both.find("inputs = none"), std::string::npos) << both;
   EXPECT_NE(both.find("kinematics = none"), std::string::npos) << both;
-  o.kinematics = "jerk";
-  o.inputs = "camera";
-  EXPECT_EQ(o.check().rfind("kinematics = jerk", 0), 0u) << o.check();
-  o.kinematics = "speed";
+  try {
+    apply_json(o, nlohmann::json::parse(R"({"kinematics": "jerk"})"), "cfg.json");
+    FAIL() << "kinematics = jerk was taken";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("kinematics = jerk: expected none, speed, speed+accel or history"),
+              std::string::npos)
+        << e.what();
+  }
+  o.kinematics = Kinematics::kSpeed;
   o.inputs = "none";
   for (const std::string m : {"dal", "mixstyle", "diva"}) {
     o.method = m;
@@ -184,7 +190,7 @@ TEST(TrainInputs, RouteOnlyReadsNoCameraImage) {
 // kinematics none: the encoder's output does not depend on the speed (the decoder still does).
 TEST(TrainInputs, KinematicsNoneKeepsTheSpeedOutOfTheEncoder) {
   TrainOptions o = test::tiny_options("e2e-nt");
-  o.kinematics = "none";
+  o.kinematics = Kinematics::kNone;
   train::detail::Net net(o, 2);
   net->eval();
   const auto dir = test::tiny_train_dataset("inputs-kin-none", 40);

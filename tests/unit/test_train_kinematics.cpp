@@ -56,7 +56,7 @@ TEST(TrainKinematics, SamplesCarryCoresPastAcceleration) {
 TEST(TrainKinematics, UntrainedCaModelIsTheConstantAccelerationBaseline) {
   TrainOptions o = test::tiny_options("e2e-nt");
   o.decoder_base = DecoderBase::kCa;
-  o.kinematics = "speed+accel";
+  o.kinematics = Kinematics::kSpeedAccel;
   o.steps = 0;
   const auto run = test::temp_dir("kin-ca");
   RunOptions r;
@@ -87,7 +87,7 @@ TEST(TrainKinematics, UntrainedCaModelIsTheConstantAccelerationBaseline) {
 TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
   for (const std::string kin : {"speed", "speed+accel"}) {
     TrainOptions o = test::tiny_options("e2e-nt");
-    o.kinematics = kin;
+    EXPECT_TRUE(kKinematicsNames.parse(kin, o.kinematics)) << kin;
     train::detail::Net net(o, 2);
     net->eval();
     const auto ds = std::make_shared<Dataset>(read_dataset(kin_dataset()));
@@ -107,9 +107,7 @@ TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
       EXPECT_GT(diff, 1e-2) << "the acceleration does not reach the encoder";
   }
   TrainOptions bad = test::tiny_options("e2e-nt");
-  bad.kinematics = "jerk";
-  EXPECT_NE(bad.check().find("kinematics"), std::string::npos);
-  bad.kinematics = "speed";
+  EXPECT_THROW(apply_json(bad, nlohmann::json::parse(R"({"kinematics": "jerk"})"), "cfg.json"), UsageError);
   // An option enum takes only its names: a config naming another is refused with them.
   try {
     apply_json(bad, nlohmann::json::parse(R"({"decoder_base": "cx"})"), "cfg.json");
@@ -123,7 +121,7 @@ TEST(TrainKinematics, AccelerationReachesTheEncoderOnlyWhenAsked) {
 // mirroring flips the heading changes with the image, and the history reaches the encoder.
 TEST(TrainKinematics, HistoryIsCoresPastMotionAndReachesTheEncoder) {
   TrainOptions o = test::tiny_options("e2e-nt");
-  o.kinematics = "history";
+  o.kinematics = Kinematics::kHistory;
   o.history_points = 4;
   o.history_s = 1.0;
   ASSERT_EQ(o.check(), "");

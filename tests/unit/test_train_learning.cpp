@@ -232,7 +232,7 @@ TEST(TrainLearning, LatentRegressionStagesAreNeverMirrored) {
                                               test::make_sequence("r", "rain", 40, 0.1, test::circle(4.0, -15.0))});
   const auto trained = [&](const std::string& method, double mirror) {
     auto o = test::tiny_options(method);
-    o.kinematics = "history";
+    o.kinematics = Kinematics::kHistory;
     o.mirror = mirror;
     o.pretrain_steps = 6;
     o.steps = 6;

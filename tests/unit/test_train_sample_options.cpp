@@ -85,7 +85,7 @@ TEST(TrainSampleOptions, DataFieldsMapOneToOne) {
   EXPECT_EQ(so.val_fraction, 0.25);
   EXPECT_EQ(so.accel_window_s, 1.0);
   EXPECT_EQ(so.history_points, 0);
-  o.kinematics = "history";
+  o.kinematics = train::Kinematics::kHistory;
   so = train::source_options_of(o);
   EXPECT_EQ(so.history_points, 4);
   EXPECT_EQ(so.history_s, 2.0);

@@ -120,9 +120,8 @@ void add_overrides(CLI::App* c, TrainArgs& a) {
   add_enum_override(c, a, "--norm", &O::norm, "encoder normalisation: " + train::kNormNames.choices());
   add_override(c, a, "--inputs", &O::inputs, "what the encoder sees: camera+route, route, camera or none")
       ->check(CLI::IsMember(train::input_choices()));
-  add_override(c, a, "--kinematics", &O::kinematics,
-               "what the encoder's head gets beside the image: none, speed, speed+accel or history")
-      ->check(CLI::IsMember(train::kinematics_choices()));
+  add_enum_override(c, a, "--kinematics", &O::kinematics,
+                    "what the encoder's head gets beside the image: " + train::kKinematicsNames.choices());
 }
 
 void warn(const std::string& s) { std::cerr << "dgtrain: warning: " << s << "\n"; }

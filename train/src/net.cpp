@@ -24,11 +24,11 @@ nn::EncoderConfig nn::encoder_config(const TrainOptions& o) {
   ec.norm = name_of(o.norm);
   ec.channels_last = o.norm != Norm::kGroup;  // measured: faster with batch norm or none, slower with group norm
   ec.speed_scale_mps = o.speed_scale_mps;
-  ec.kinematic_inputs = o.kinematics == "none"          ? 0
-                        : o.kinematics == "speed+accel" ? 2
-                        : o.kinematics == "history"     ? 1 + 2 * o.history_points
-                                                        : 1;
-  ec.history_points = o.kinematics == "history" ? o.history_points : 0;
+  ec.kinematic_inputs = o.kinematics == train::Kinematics::kNone         ? 0
+                        : o.kinematics == train::Kinematics::kSpeedAccel ? 2
+                        : o.kinematics == train::Kinematics::kHistory    ? 1 + 2 * o.history_points
+                                                                         : 1;
+  ec.history_points = o.kinematics == train::Kinematics::kHistory ? o.history_points : 0;
   ec.accel_scale_mps2 = o.accel_scale_mps2;
   ec.mixstyle = m.mixstyle;
   ec.mixstyle_p = o.mixstyle_p;
@@ -134,13 +134,13 @@ Tensors to_tensors(Batch& b, const std::vector<double>& times, const torch::Devi
     t.img = torch::from_blob(b.images.data(), {b.n, b.channels, b.height, b.width}, f).to(dev, false, true);
   t.v = torch::from_blob(b.speed.data(), {b.n}, f).to(dev, false, true);
   t.a = torch::from_blob(b.accel.data(), {b.n}, f).to(dev, false, true);
-  if (o.kinematics == "none") {
+  if (o.kinematics == train::Kinematics::kNone) {
     // the encoder's head takes no kinematic input (kin stays undefined)
-  } else if (o.kinematics == "history") {
+  } else if (o.kinematics == train::Kinematics::kHistory) {
     const auto hist = torch::from_blob(b.history.data(), {b.n, 2 * std::int64_t(b.history_points)}, f);
     t.kin = torch::cat({t.v.unsqueeze(1), hist.to(dev, false, true)}, 1);
   } else {
-    t.kin = o.kinematics == "speed+accel" ? torch::stack({t.v, t.a}, 1) : t.v;
+    t.kin = o.kinematics == train::Kinematics::kSpeedAccel ? torch::stack({t.v, t.a}, 1) : t.v;
   }
   t.y = torch::from_blob(b.future.data(), {b.n, b.k, 2}, f).to(dev, false, true);
   t.head = torch::from_blob(b.heading.data(), {b.n, b.k}, f).to(dev, false, true);

@@ -154,7 +154,7 @@ TrainOptions cpu_preset() {
   // speeds and heading changes: together 0.84-1.00 m on the validation runs against 1.12-1.15
   // with the speed alone or the acceleration (docs/experiment.md).
   o.decoder_base = DecoderBase::kCa;
-  o.kinematics = "history";
+  o.kinematics = Kinematics::kHistory;
   // The authors' turn balancing: E2E NT 0.852 m (sd 0.011) over 3 seeds on the validation runs,
   // against 0.905 (sd 0.085) without it (docs/experiment.md, 2026-12-22).
   o.turn_balance = true;

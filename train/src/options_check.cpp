@@ -46,9 +46,7 @@ namespace {
 
 std::string inputs_rule(const TrainOptions& o) {
   if (std::string e = input_set_rule(o.inputs); !e.empty()) return e;
-  if (o.kinematics != "none" && o.kinematics != "speed" && o.kinematics != "speed+accel" && o.kinematics != "history")
-    return "kinematics = " + o.kinematics + ": expected none, speed, speed+accel or history";
-  if (o.inputs == "none" && o.kinematics == "none")
+  if (o.inputs == "none" && o.kinematics == Kinematics::kNone)
     return "inputs = none and kinematics = none: the encoder would see nothing; give it the camera, the route map "
            "or a kinematic input";
   if (o.inputs == "none" && is_method(o.method)) {
@@ -63,7 +61,6 @@ std::string inputs_rule(const TrainOptions& o) {
 }  // namespace
 
 std::vector<std::string> input_choices() { return {"camera+route", "route", "camera", "none"}; }
-std::vector<std::string> kinematics_choices() { return {"none", "speed", "speed+accel", "history"}; }
 
 bool TrainOptions::uses_camera() const { return parse_inputs(inputs).camera; }
 bool TrainOptions::uses_route() const { return parse_inputs(inputs).route; }
@@ -140,7 +137,7 @@ std::string encoder_rule(const TrainOptions& o) {
 std::string sample_rule(const TrainOptions& o) {
   if (!(o.mirror >= 0 && o.mirror <= 1)) return bad("mirror", std::to_string(o.mirror), "must be in [0, 1]");
   if (std::string e = inputs_rule(o); !e.empty()) return e;
-  if (o.kinematics == "history")
+  if (o.kinematics == Kinematics::kHistory)
     if (std::string e = history_rule(o.history_s, o.history_points); !e.empty()) return e;
   if (std::string e = accel_window_rule(o.accel_window_s); !e.empty())
     return bad("accel_window_s", std::to_string(o.accel_window_s), e);

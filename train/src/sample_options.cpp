@@ -21,7 +21,7 @@ sample::SourceOptions source_options_of(const TrainOptions& o) {
   so.turn_balance = o.turn_balance;
   so.val_fraction = o.val_fraction;
   so.accel_window_s = o.accel_window_s;
-  if (o.kinematics == "history") {
+  if (o.kinematics == Kinematics::kHistory) {
     so.history_points = o.history_points;
     so.history_s = o.history_s;
   }

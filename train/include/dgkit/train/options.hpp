@@ -59,6 +59,7 @@ enum class GanOptimizer { kAdam, kRmsprop };
 enum class LatentInit { kNormal, kZero };
 enum class PenaltyNorm { kMean, kSum };
 enum class Norm { kBatch, kGroup, kNone };
+enum class Kinematics { kNone, kSpeed, kSpeedAccel, kHistory };
 enum class Device { kCpu, kCuda };
 inline constexpr auto kEncoderPoolNames =
     make_enum_table<EncoderPool>({{EncoderPool::kFlatten, "flatten"}, {EncoderPool::kMean, "mean"}});
@@ -75,6 +76,11 @@ inline constexpr auto kPenaltyNormNames =
 inline constexpr auto kNormNames =
     make_enum_table<Norm>({{Norm::kBatch, "batch"}, {Norm::kGroup, "group"}, {Norm::kNone, "none"}});
 inline constexpr auto kDeviceNames = make_enum_table<Device>({{Device::kCpu, "cpu"}, {Device::kCuda, "cuda"}});
+inline constexpr auto kKinematicsNames = make_enum_table<Kinematics>({{Kinematics::kNone, "none"},
+                                                                      {Kinematics::kSpeed, "speed"},
+                                                                      {Kinematics::kSpeedAccel, "speed+accel"},
+                                                                      {Kinematics::kHistory, "history"}});
+constexpr const auto& names_of(Kinematics) { return kKinematicsNames; }
 constexpr const auto& names_of(Norm) { return kNormNames; }
 constexpr const auto& names_of(Device) { return kDeviceNames; }
 constexpr const auto& names_of(EncoderPool) { return kEncoderPoolNames; }
@@ -131,7 +137,7 @@ struct TrainOptions {
   // times over the last history_s (core/future.hpp past_motion; speeds / speed_scale_mps,
   // heading changes / 0.1 rad). Not in the paper
   // (docs/dgtrain.md#what-differs-from-the-papers-published-code).
-  std::string kinematics = "speed";
+  Kinematics kinematics = Kinematics::kSpeed;
   double accel_window_s = 0.5;
   double accel_scale_mps2 = 2.0;
   double history_s = 1.0;
@@ -239,10 +245,9 @@ LossWeights internal_weights(const TrainOptions& o);
 std::pair<int, int> encoder_map_size(int height, int width, const std::vector<int>& kernels,
                                      const std::vector<int>& strides);
 
-// The values of inputs and kinematics, for the CLI's choices (check() also reads
-// "route+camera" as "camera+route").
-std::vector<std::string> input_choices();       // camera+route, route, camera, none
-std::vector<std::string> kinematics_choices();  // none, speed, speed+accel, history
+// The values of inputs, for the CLI's choices (check() also reads "route+camera" as
+// "camera+route"; kinematics: kKinematicsNames).
+std::vector<std::string> input_choices();  // camera+route, route, camera, none
 // "" when s names an input set (none, or camera and route joined by '+', each at most once: the
 // values of TrainOptions::inputs), else the rule "inputs = s: expected ...".
 std::string input_set_rule(const std::string& s);
