@@ -30,6 +30,22 @@ inline void osm(const std::uint8_t* d, std::size_t n) {
   expect_only_data_errors([&] { (void)map::read_osm(f, frame, strict); });
 }
 
+// (8b) An OSM PBF file, the same way: dgkit::map's own PBF decoder (map/src/osm_pbf*.cpp), or
+// libosmium's reader for the blobs it leaves to it.
+inline void osm_pbf(const std::uint8_t* d, std::size_t n) {
+  static const LocalFrame frame(FrameKind::kEnuWgs84, {51.7600, -1.2620, 0.0});
+  const fs::path f = scratch() / "map.osm.pbf";
+  put(f, d, n);
+  expect_only_data_errors([&] {
+    const map::RoadGraph g = map::read_osm(f, frame);
+    (void)map::describe(g.stats);
+    (void)g.match({0, 0}, -20, 1e4);
+  });
+  map::MapOptions strict;
+  strict.strict = true;
+  expect_only_data_errors([&] { (void)map::read_osm(f, frame, strict); });
+}
+
 // (9a) A TUM pose file.
 inline void traj_tum(const std::uint8_t* d, std::size_t n) {
   const std::string_view body(reinterpret_cast<const char*>(d), n);

@@ -15,7 +15,7 @@ BUILD=${FUZZ_BUILD:-$ROOT/build/fuzz}
 WORK=${FUZZ_WORK:-$BUILD/work}
 SEED=${FUZZ_SEED:-1}
 ALL="oxts_line kitti_timestamps kitti_calib robotcar carla_json carla_recorder manifest dataset
-predictions osm traj_tum traj_kitti train_config"
+predictions osm osm_pbf traj_tum traj_kitti train_config"
 
 if [ $# -ne 2 ]; then
   echo "usage: $0 TARGET|all SECONDS   (targets: $(echo $ALL))" >&2
@@ -29,7 +29,7 @@ max_len() {
     oxts_line) echo 1024 ;;
     kitti_timestamps) echo 4096 ;;
     carla_json) echo 8192 ;;
-    carla_recorder | manifest | osm) echo 65536 ;;
+    carla_recorder | manifest | osm | osm_pbf) echo 65536 ;;
     *) echo 16384 ;;
   esac
 }

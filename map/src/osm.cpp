@@ -1,5 +1,5 @@
-// OSM road reading: PBF files whose blocks are raw or zlib through the PBF decoder of
-// osm_pbf.cpp, everything else (XML, .bz2, other compressions) through libosmium's reader, both
+// OSM road reading: PBF files through the PBF decoder of osm_pbf.cpp, everything else (XML,
+// .bz2, .gz) through libosmium's reader, both
 // into one handler (osm_handler.hpp) that turns drivable highway ways into graph ways and counts
 // what a cut extract lacks. With osm_areas.cpp, the translation units that include libosmium.
 #include <osmium/handler.hpp>

@@ -3,6 +3,7 @@
 // error). Shared by the two readers of the one OSM reader module: osm.cpp (roads) and
 // osm_areas.cpp (buildings and land use).
 #include <osmium/io/any_input.hpp>
+#include <protozero/exception.hpp>
 
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,8 @@ void with_osm_errors(const std::string& file, Read&& read) {
     throw DataError(file, 0, std::string("OSM XML: ") + e.what());
   } catch (const osmium::pbf_error& e) {
     throw DataError(file, 0, std::string("OSM PBF: ") + e.what());
+  } catch (const protozero::exception& e) {  // libosmium's PBF reader lets protozero's errors through
+    throw DataError(file, 0, std::string("OSM PBF: malformed protobuf (") + e.what() + ")");
   } catch (const osmium::io_error& e) {
     throw DataError(file, 0, std::string("OSM: ") + e.what());
   } catch (const std::range_error& e) {  // libosmium: invalid ids / coordinates

@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 #include <libdeflate.h>
+#include <lz4.h>
 #include <osmium/io/detail/pbf.hpp>
 #include <osmium/io/detail/pbf_decoder.hpp>
 #include <osmium/io/error.hpp>
@@ -84,7 +85,8 @@ std::size_t blob_size(std::string_view header, const char* expected) {
     }
   }
   if (size == 0) throw osmium::pbf_error{"PBF format error: BlobHeader.datasize missing or zero."};
-  if (std::strncmp(expected, type.data(), type.size()) != 0)
+  // libosmium compares the type's bytes as a prefix of the expected name: an absent type matches.
+  if (!type.empty() && std::strncmp(expected, type.data(), type.size()) != 0)
     throw osmium::pbf_error{"blob does not have expected type (OSMHeader in first blob, OSMData in following blobs)"};
   return size;
 }
@@ -111,25 +113,14 @@ std::vector<BlobRef> index_blobs(std::string_view file) {
   return blobs;
 }
 
-// Whether every blob is stored raw or zlib-compressed (what inflate() reads).
-bool decodable(const std::vector<BlobRef>& blobs) {
-  for (const BlobRef& b : blobs) {
-    protozero::pbf_reader blob(b.blob.data(), b.blob.size());
-    while (blob.next()) {
-      const auto field = blob.tag();
-      if (field != 1 && field != 2 && field != 3) return false;
-      blob.skip();
-    }
-  }
-  return true;
-}
-
-// libosmium's decode_blob with libdeflate in place of zlib: the blob's content, in out when inflated.
+// libosmium's decode_blob, with libdeflate in place of zlib (and liblz4 for lz4 blobs, which
+// libosmium reads too): the blob's content, in out when inflated.
 std::string_view inflate(std::string_view blob_data, libdeflate_decompressor* d, std::vector<char>& out) {
   using osmium::io::detail::max_uncompressed_blob_size;
   protozero::pbf_reader blob(blob_data.data(), blob_data.size());
   std::int32_t raw_size = 0;
   std::string_view compressed;
+  bool lz4 = false;
   while (blob.next()) {
     switch (blob.tag()) {
       case 1: {
@@ -142,16 +133,25 @@ std::string_view inflate(std::string_view blob_data, libdeflate_decompressor* d,
         if (raw_size <= 0 || std::uint32_t(raw_size) > max_uncompressed_blob_size)
           throw osmium::pbf_error{"illegal blob size"};
         break;
-      case 3: {
+      case 3:
+      case 6: {
         const auto v = blob.get_view();
         compressed = {v.data(), v.size()};
+        lz4 = blob.tag() == 6;
         break;
       }
+      case 4: throw osmium::pbf_error{"lzma blobs not supported"};
+      case 7: throw osmium::pbf_error{"zstd blobs not supported"};
       default: throw osmium::pbf_error{"unknown compression"};
     }
   }
   if (compressed.empty() || raw_size == 0) throw osmium::pbf_error{"blob contains no data"};
   out.resize(static_cast<std::size_t>(raw_size));
+  if (lz4) {
+    const int got = LZ4_decompress_safe(compressed.data(), out.data(), static_cast<int>(compressed.size()), raw_size);
+    if (got != raw_size) throw osmium::io_error{"failed to uncompress data (lz4)"};
+    return {out.data(), out.size()};
+  }
   std::size_t got = 0;
   const auto r = libdeflate_zlib_decompress(d, compressed.data(), compressed.size(), out.data(), out.size(), &got);
   if (r != LIBDEFLATE_SUCCESS || got != out.size()) throw osmium::io_error{"failed to uncompress data"};
@@ -259,7 +259,7 @@ bool read_pbf_roads(const std::string& file, RoadHandler& h) {
   std::vector<BlobRef> blobs;
   try {
     blobs = index_blobs(mapped.view());
-    if (blobs.empty() || !decodable(blobs)) return false;  // libosmium's reader says what it makes of it
+    if (blobs.empty()) return false;  // libosmium's reader says what it makes of it
   } catch (const protozero::exception& e) {
     throw osmium::pbf_error{std::string("PBF format error in a blob header (") + e.what() + ")"};
   }

@@ -10,9 +10,9 @@ namespace dgkit::map::detail {
 class RoadHandler;
 
 // Reads the PBF file into h (bounds, then every object in file order, relation members looked
-// up as they come: RoadHandler::decide_members_when_read). Returns false, before
-// giving h anything, when libosmium's reader must read it instead: a blob compressed other than
-// with zlib (lzma, lz4, zstd), or no blob at all.
+// up as they come: RoadHandler::decide_members_when_read). Blobs are raw, zlib or lz4 (lzma and
+// zstd blobs are errors, as in libosmium). Returns false, before giving h anything, for a file
+// without a blob, which libosmium's reader then reads.
 // Throws osmium::pbf_error (libosmium's messages, with the blob and its byte offset) for a
 // broken file, DataError when it cannot be opened.
 bool read_pbf_roads(const std::string& file, RoadHandler& h);

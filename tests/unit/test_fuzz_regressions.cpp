@@ -58,6 +58,7 @@ TEST(FuzzRegressions, Dataset) { EXPECT_GT(replay("dataset", dgkit::fuzz::datase
 TEST(FuzzRegressions, Predictions) { EXPECT_GT(replay("predictions", dgkit::fuzz::predictions), 0); }
 TEST(FuzzRegressions, KittiCalib) { EXPECT_GT(replay("kitti_calib", dgkit::fuzz::kitti_calib), 0); }
 TEST(FuzzRegressions, Osm) { EXPECT_GT(replay("osm", dgkit::fuzz::osm), 0); }
+TEST(FuzzRegressions, OsmPbf) { EXPECT_GT(replay("osm_pbf", dgkit::fuzz::osm_pbf), 0); }
 TEST(FuzzRegressions, TrajTum) { EXPECT_GT(replay("traj_tum", dgkit::fuzz::traj_tum), 0); }
 TEST(FuzzRegressions, TrajKitti) { EXPECT_GT(replay("traj_kitti", dgkit::fuzz::traj_kitti), 0); }
 

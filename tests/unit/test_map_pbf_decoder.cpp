@@ -1,8 +1,8 @@
 // The road reader's own PBF decoder (map/src/osm_pbf*.cpp) against libosmium's reader on the same
 // files: the same OsmRoads, value for value (every latitude and longitude bit for bit, every way,
 // every count of MapStats), over the encodings libosmium's writer makes (dense and plain nodes,
-// zlib and uncompressed blobs, locations on ways), files whose node ids are out of order, lz4
-// blobs (left to libosmium), and broken files (errors naming the file and the blob).
+// zlib, lz4 and uncompressed blobs, locations on ways), files whose node ids are out of order,
+// and broken files (errors naming the file and the blob).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -131,10 +131,10 @@ TEST(MapPbfDecoder, NodesAfterRelationsGiveTheSameRoads) {
   EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(out));
 }
 
-TEST(MapPbfDecoder, Lz4BlobsAreLeftToLibosmium) {
+TEST(MapPbfDecoder, Lz4BlobsGiveLibosmiumsRoads) {
   const auto dir = test::temp_dir("map-pbf-decoder-lz4");
   const auto pbf = to_pbf(kOxford, dir / "lz4.osm.pbf", {"pbf_compression=lz4"});
-  EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(pbf));  // read_osm_roads falls back: the same result either way
+  EXPECT_NO_FATAL_FAILURE(expect_decoders_agree(pbf));
 }
 
 std::string read_error(const fs::path& pbf) {
