@@ -56,7 +56,11 @@ std::shared_ptr<PyMap> load(const std::filesystem::path& file, FrameKind kind, c
 }
 
 std::shared_ptr<PyMap> load_py(const std::filesystem::path& file, std::optional<std::vector<double>> origin,
-                               py::object dataset, bool strict, std::optional<std::filesystem::path> map_cache) {
+                               py::object dataset, bool strict, std::optional<std::filesystem::path> map_cache,
+                               std::optional<bool> strict_map) {
+  // strict_map is the tools' (--strict-map) and dgkit.Samples' name; strict the first spelling here.
+  if (strict_map && strict && !*strict_map) throw UsageError("strict=True and strict_map=False: give one of them");
+  strict = strict_map.value_or(strict);
   const std::string cache = map_cache ? map_cache->string() : "none";
   if (origin && !dataset.is_none()) throw UsageError("give origin or dataset, not both");
   if (dataset.is_none()) {
@@ -173,11 +177,12 @@ void bind_raster(py::module_& top) {
         return "<dgkit.raster.Map '" + p.file + "': " + std::to_string(p.graph.ways.size()) + " drivable ways>";
       });
   m.def("load_map", &load_py, py::arg("path"), py::arg("origin") = py::none(), py::arg("dataset") = py::none(),
-        py::arg("strict") = false, py::arg("map_cache") = py::none(),
+        py::arg("strict") = false, py::arg("map_cache") = py::none(), py::arg("strict_map") = py::none(),
         R"(Reads an OSM map (.osm, .osm.bz2, .osm.gz, .pbf) or an OpenDRIVE map (.xodr) into the ENU
 frame at origin=(lat, lon[, alt]), or into a dataset's frame (dataset= a dgkit.Dataset or its
 folder); the road surface is built lazily, tile by tile, as crops reach it.
-strict=True: a drivable way that references a node missing from the file is a DataError.
+strict=True (or strict_map=True, the name the tools and dgkit.Samples use): a drivable way that
+references a node missing from the file is a DataError.
 map_cache='auto' (the file MAP.dgkit-graph next to the map) or a file name: the parsed road graph
 is cached there, as `dgraster --map-cache` does (the same file serves both); a cache that
 cannot be read or written is a RuntimeWarning, never an error.)");

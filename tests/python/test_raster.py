@@ -167,3 +167,7 @@ def test_cut_extract_warns_as_the_tools_do():
     assert m.ways > 0
     with pytest.raises(dgkit.DataError, match="way 20 references node 99"):
         dgkit.raster.load_map(cut, origin=(51.76, -1.262), strict=True)
+    with pytest.raises(dgkit.DataError, match="way 20 references node 99"):
+        dgkit.raster.load_map(cut, origin=(51.76, -1.262), strict_map=True)  # the tools' and Samples' name
+    with pytest.raises(dgkit.UsageError, match="give one of them"):
+        dgkit.raster.load_map(cut, origin=(51.76, -1.262), strict=True, strict_map=False)
