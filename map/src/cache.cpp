@@ -1,9 +1,10 @@
 // The road graph cache file (map_cache.hpp). Layout, native byte order (a cache of this
 // machine, not an exchange format):
-//   "dgkit-graph\n" u32 version, u32 sizeof(MapStats), 64 hex chars of the map's SHA-256,
+//   "dgkit-graph\n" u32 version, u32 number of MapStats fields, 64 hex chars of the map's SHA-256,
 //   u32 options (bit 0: strict), u64 nodes, u64 ways, lat[nodes] lon[nodes] f64, ids[nodes]
 //   i64, per way: i64 osm id, u8 class, i8 direction, i32 lanes, f64 width, u32 n, u32[n]
-//   nodes; MapStats; then 64 hex chars, the SHA-256 of everything before.
+//   nodes; MapStats field by field (i64, bools as u8; no padding bytes, so the same map gives
+//   the same file); then 64 hex chars, the SHA-256 of everything before.
 #include "dgkit/map/cache.hpp"
 
 #include <cstring>
@@ -19,8 +20,21 @@ namespace dgkit::map {
 namespace {
 
 constexpr char kMagic[] = "dgkit-graph\n";
-constexpr std::uint32_t kVersion = 1;
-static_assert(std::is_trivially_copyable_v<MapStats>);
+constexpr std::uint32_t kVersion = 2;  // 1 wrote MapStats as its raw bytes, padding included
+
+// Every field of MapStats, in file order (a field added to MapStats must be added here).
+template <class S, class F>
+void for_each_stat(S& s, F&& f) {
+  for (auto* v : {&s.nodes, &s.ways, &s.relations, &s.highway_ways, &s.drivable_ways, &s.nodes_outside_bounds,
+                  &s.missing_node_refs, &s.ways_with_missing_nodes, &s.ways_dropped, &s.ways_split, &s.relation_members,
+                  &s.relation_members_missing, &s.first_missing_way, &s.first_missing_node, &s.odr_roads,
+                  &s.odr_junctions, &s.odr_contacts, &s.odr_contacts_missing})
+    f(*v);
+  for (auto* b : {&s.has_bounds, &s.file_frame}) f(*b);
+}
+constexpr std::uint32_t kStatFields = 20;
+// 18 int64 and 2 bools with their padding: a new field changes the size, and must be listed above.
+static_assert(sizeof(MapStats) == 160, "MapStats changed: add the new field to for_each_stat and kStatFields");
 
 class Writer {
  public:
@@ -78,7 +92,7 @@ std::string serialize(const OsmRoads& r, const std::string& sha, std::uint32_t o
   Writer w;
   w.out.append(kMagic);
   w.put(kVersion);
-  w.put(static_cast<std::uint32_t>(sizeof(MapStats)));
+  w.put(kStatFields);
   w.out.append(sha);
   w.put(options);
   w.put(static_cast<std::uint64_t>(r.node_ids.size()));
@@ -95,7 +109,12 @@ std::string serialize(const OsmRoads& r, const std::string& sha, std::uint32_t o
     w.put(static_cast<std::uint32_t>(way.nodes.size()));
     w.put_all(way.nodes);
   }
-  w.put(r.stats);
+  for_each_stat(r.stats, [&w](const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, bool>)
+      w.put(static_cast<std::uint8_t>(v ? 1 : 0));
+    else
+      w.put(v);
+  });
   const auto* p = reinterpret_cast<const std::uint8_t*>(w.out.data());
   w.out += sha256_hex(std::span(p, w.out.size()));
   return std::move(w.out);
@@ -109,7 +128,7 @@ bool deserialize(std::string_view in, const std::string& sha, std::uint32_t opti
   if (sha256_hex(std::span(p, body.size())) != in.substr(in.size() - 64)) return note = "corrupt (checksum)", false;
   Reader rd(body);
   (void)rd.take(std::strlen(kMagic));
-  if (rd.get<std::uint32_t>() != kVersion || rd.get<std::uint32_t>() != sizeof(MapStats))
+  if (rd.get<std::uint32_t>() != kVersion || rd.get<std::uint32_t>() != kStatFields)
     return note = "written by another dgkit version", false;
   if (rd.take(64) != sha) return note = "made from another version of the map", false;
   if (rd.get<std::uint32_t>() != options) return note = "made with other map options", false;
@@ -128,7 +147,12 @@ bool deserialize(std::string_view in, const std::string& sha, std::uint32_t opti
       if (n >= nodes) return note = "corrupt (node index)", false;
     r.ways.push_back(std::move(w));
   }
-  r.stats = rd.get<MapStats>();
+  for_each_stat(r.stats, [&rd](auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, bool>)
+      v = rd.get<std::uint8_t>() != 0;
+    else
+      v = rd.get<std::decay_t<decltype(v)>>();
+  });
   if (rd.bad || rd.pos() != body.size()) return note = "truncated", false;
   return true;
 }

@@ -57,6 +57,19 @@ TEST(MapCache, HitEqualsAFreshReadInAnyFrame) {
   fs::remove_all(dir);
 }
 
+// The file holds MapStats field by field, not its raw bytes: the same map and options give the
+// same cache file, byte for byte (the padding of the struct is never written).
+TEST(MapCache, TheSameMapGivesTheSameFile) {
+  const auto dir = test::temp_dir("map-cache-bytes");
+  MapCacheReport rep;
+  for (const char* name : {"a.bin", "b.bin"}) {
+    (void)read_map_cached(kOxford, kFrame, {}, dir / name, rep);
+    ASSERT_TRUE(rep.written) << rep.note;
+  }
+  EXPECT_EQ(read_file(dir / "a.bin"), read_file(dir / "b.bin"));
+  fs::remove_all(dir);
+}
+
 TEST(MapCache, CorruptTruncatedOrForeignFilesAreIgnoredAndRewritten) {
   const auto dir = test::temp_dir("map-cache-bad");
   const fs::path map = dir / "oxford.osm.bz2", cache = dir / "graph.bin";
