@@ -15,11 +15,9 @@
 
 namespace dgkit::fuzz {
 
-// (8) An OSM XML file read as dgraster reads a map (lenient, then strict), then matched.
-inline void osm(const std::uint8_t* d, std::size_t n) {
+// An OSM file (the reader picked by its name) read as dgraster reads a map: lenient, then strict.
+inline void read_map_both_ways(const fs::path& f) {
   static const LocalFrame frame(FrameKind::kEnuWgs84, {51.7600, -1.2620, 0.0});
-  const fs::path f = scratch() / "map.osm";
-  put(f, d, n);
   expect_only_data_errors([&] {
     const map::RoadGraph g = map::read_osm(f, frame);
     (void)map::describe(g.stats);
@@ -30,20 +28,18 @@ inline void osm(const std::uint8_t* d, std::size_t n) {
   expect_only_data_errors([&] { (void)map::read_osm(f, frame, strict); });
 }
 
-// (8b) An OSM PBF file, the same way: dgkit::map's own PBF decoder (map/src/osm_pbf*.cpp), or
-// libosmium's reader for the blobs it leaves to it.
+// (8) An OSM XML file, then matched.
+inline void osm(const std::uint8_t* d, std::size_t n) {
+  const fs::path f = scratch() / "map.osm";
+  put(f, d, n);
+  read_map_both_ways(f);
+}
+
+// (8b) An OSM PBF file: dgkit::map's own PBF decoder (map/src/osm_pbf*.cpp).
 inline void osm_pbf(const std::uint8_t* d, std::size_t n) {
-  static const LocalFrame frame(FrameKind::kEnuWgs84, {51.7600, -1.2620, 0.0});
   const fs::path f = scratch() / "map.osm.pbf";
   put(f, d, n);
-  expect_only_data_errors([&] {
-    const map::RoadGraph g = map::read_osm(f, frame);
-    (void)map::describe(g.stats);
-    (void)g.match({0, 0}, -20, 1e4);
-  });
-  map::MapOptions strict;
-  strict.strict = true;
-  expect_only_data_errors([&] { (void)map::read_osm(f, frame, strict); });
+  read_map_both_ways(f);
 }
 
 // (9a) A TUM pose file.

@@ -106,10 +106,11 @@ class Decoder {
   const BlockContext& c_;
   PbfBlock& out_;
 
-  // Opens a run of kind (or extends the last one) covering one more object.
-  void add_to_run(PbfBlock::Kind kind, std::size_t index) {
-    if (out_.runs.empty() || out_.runs.back().kind != kind) out_.runs.push_back({kind, index, index});
-    out_.runs.back().end = index + 1;
+  // Extends the last run (or opens one) of kind up to end, the size of its vector now.
+  void add_to_run(PbfBlock::Kind kind, std::size_t begin, std::size_t end) {
+    if (begin == end) return;
+    if (out_.runs.empty() || out_.runs.back().kind != kind) out_.runs.push_back({kind, begin, begin});
+    out_.runs.back().end = end;
   }
 
   void node(pbf_reader n) {
@@ -125,8 +126,8 @@ class Decoder {
     }
     if (lon == std::numeric_limits<std::int64_t>::max() || lat == std::numeric_limits<std::int64_t>::max())
       throw osmium::pbf_error{"illegal coordinate format"};
-    add_to_run(PbfBlock::Kind::kNodes, out_.nodes.size());
     out_.nodes.emplace_back(id, c_.location(lon, lat));
+    add_to_run(PbfBlock::Kind::kNodes, out_.nodes.size() - 1, out_.nodes.size());
   }
 
   void dense(pbf_reader d) {
@@ -145,12 +146,13 @@ class Decoder {
     }
     Delta id, lat, lon;
     auto la = lats.begin(), lo = lons.begin();
+    const std::size_t begin = out_.nodes.size();
     for (auto i = ids.begin(); i != ids.end(); ++i, ++la, ++lo) {
       if (la == lats.end() || lo == lons.end()) throw osmium::pbf_error{"PBF format error"};
-      add_to_run(PbfBlock::Kind::kNodes, out_.nodes.size());
       const std::int64_t x = lon.update(*lo), y = lat.update(*la);
       out_.nodes.emplace_back(id.update(*i), c_.location(x, y));
     }
+    add_to_run(PbfBlock::Kind::kNodes, begin, out_.nodes.size());  // one run for the group
   }
 
   // libosmium's build_tag_list: pairs while both lists last; the first of each key wins.
@@ -159,8 +161,7 @@ class Decoder {
     auto k = keys.begin(), v = vals.begin();
     for (; k != keys.end() && v != vals.end(); ++k, ++v) {
       const std::int8_t code = c_.code(*k);
-      const std::int8_t value_code = c_.code(*v);  // range-checked as libosmium does
-      (void)value_code;
+      c_.code(*v);  // the value's string id, range-checked as libosmium does
       if (code < 0 || r.has[code]) continue;
       r.has[code] = true;
       r.tags[code] = std::string(c_.strings[*v]);
@@ -193,8 +194,8 @@ class Decoder {
         default: w.skip();
       }
     }
-    add_to_run(PbfBlock::Kind::kWays, out_.ways.size());
     out_.ways.push_back(id);
+    add_to_run(PbfBlock::Kind::kWays, out_.ways.size() - 1, out_.ways.size());
     PbfBlock::Road r;
     if (!road_tags(keys, vals, r)) return;
     r.way = out_.ways.size() - 1;
@@ -227,8 +228,8 @@ class Decoder {
         default: rel.skip();
       }
     }
-    add_to_run(PbfBlock::Kind::kRelations, out_.relations.size());
     out_.relations.push_back(id);
+    add_to_run(PbfBlock::Kind::kRelations, out_.relations.size() - 1, out_.relations.size());
     Delta ref;
     auto ro = roles.begin(), ty = types.begin();
     for (auto m = memids.begin(); m != memids.end() && ro != roles.end() && ty != types.end(); ++m, ++ro, ++ty) {

@@ -35,23 +35,33 @@ CLI::Option* add_field(CLI::App* app, const std::string& flag, T& target, std::s
   return app->add_option(flag, target, help);
 }
 
-// An option whose value is one of table's names (aliases included), stored into target; --help
+// An option whose value is one of table's names (aliases included), given to use(value); --help
 // lists the canonical names, and a wrong one is a usage error that lists them:
-// "--dof = 'se2': expected se3, sim3, yaw or origin". target must outlive parsing.
-template <class E, std::size_t N>
-CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const EnumTable<E, N>& table,
-                      const std::string& help) {
+// "--dof = 'se2': expected se3, sim3, yaw or origin". table must outlive parsing.
+template <class E, std::size_t N, class Use>
+CLI::Option* add_enum_function(CLI::App* app, const std::string& flag, const EnumTable<E, N>& table, Use use,
+                               const std::string& help) {
   const std::string shown = flag.substr(flag.rfind(',') + 1);
   std::string type;
   for (const auto& n : table.names()) type += (type.empty() ? "" : "|") + n;
   return app
       ->add_option_function<std::string>(
           flag,
-          [&target, &table, shown](const std::string& v) {
-            if (!table.parse(v, target)) throw UsageError(shown + " = '" + v + "': expected " + table.choices());
+          [&table, shown, use](const std::string& v) {
+            E e{};
+            if (!table.parse(v, e)) throw UsageError(shown + " = '" + v + "': expected " + table.choices());
+            use(e);
           },
           help)
-      ->type_name("{" + type + "}")
+      ->type_name("{" + type + "}");
+}
+
+// The same stored into target (which must outlive parsing), its value the default shown.
+template <class E, std::size_t N>
+CLI::Option* add_enum(CLI::App* app, const std::string& flag, E& target, const EnumTable<E, N>& table,
+                      const std::string& help) {
+  return add_enum_function(
+             app, flag, table, [&target](E e) { target = e; }, help)
       ->default_str(std::string(table.name(target)));
 }
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <type_traits>
 
 #include "../common/cli.hpp"
 #include "commands.hpp"
@@ -41,27 +42,11 @@ struct TrainArgs {
 template <class T>
 CLI::Option* add_override(CLI::App* c, TrainArgs& a, const std::string& flag, T train::TrainOptions::*field,
                           const std::string& help) {
-  return c->add_option_function<T>(
-      flag, [&a, field](const T& v) { a.given.push_back([field, v](train::TrainOptions& o) { o.*field = v; }); }, help);
-}
-
-// The same for an option enum (train::names_of): its names are the flag's values.
-template <class E>
-CLI::Option* add_enum_override(CLI::App* c, TrainArgs& a, const std::string& flag, E train::TrainOptions::*field,
-                               const std::string& help) {
-  const auto& table = train::names_of(E{});
-  std::string type;
-  for (const auto& n : table.names()) type += (type.empty() ? "" : "|") + n;
-  return c
-      ->add_option_function<std::string>(
-          flag,
-          [&a, field, &table, flag](const std::string& v) {
-            E e{};
-            if (!table.parse(v, e)) throw UsageError(flag + " = '" + v + "': expected " + table.choices());
-            a.given.push_back([field, e](train::TrainOptions& o) { o.*field = e; });
-          },
-          help)
-      ->type_name("{" + type + "}");
+  const auto set = [&a, field](const T& v) { a.given.push_back([field, v](train::TrainOptions& o) { o.*field = v; }); };
+  if constexpr (std::is_enum_v<T>)  // an option enum: its table's names (train::names_of)
+    return add_enum_function(c, flag, train::names_of(T{}), set, help);
+  else
+    return c->add_option_function<T>(flag, set, help);
 }
 
 train::TrainOptions effective(const TrainArgs& a) {
@@ -89,7 +74,7 @@ void add_overrides(CLI::App* c, TrainArgs& a) {
   add_override(c, a, "--batch", &O::batch, "samples per step (split over environments)");
   add_override(c, a, "--lr", &O::lr, "Adam learning rate");
   add_override(c, a, "--lambda", &O::lambda, "NIRM / IRMv1 penalty weight (the authors' scale: risk in metres²)");
-  add_enum_override(c, a, "--device", &O::device, "where torch runs: " + train::kDeviceNames.choices());
+  add_override(c, a, "--device", &O::device, "where torch runs: " + train::kDeviceNames.choices());
   name_flag("routemaps", "--routemaps");  // sample::DataSource's OptionError
   add_override(c, a, "--routemaps", &O::routemaps,
                "route-map set (default: the only one), or live: crops drawn at load time from --map");
@@ -117,11 +102,11 @@ void add_overrides(CLI::App* c, TrainArgs& a) {
   add_override(c, a, "--jitter-offset", &O::jitter_offset_m,
                "--routemaps live: move each training crop by U(-M, M) m along and across");
   add_override(c, a, "--poses", &O::poses, "pose set of the dataset (e.g. icp from dgalign map; default: frames.csv)");
-  add_enum_override(c, a, "--norm", &O::norm, "encoder normalisation: " + train::kNormNames.choices());
+  add_override(c, a, "--norm", &O::norm, "encoder normalisation: " + train::kNormNames.choices());
   add_override(c, a, "--inputs", &O::inputs, "what the encoder sees: camera+route, route, camera or none")
       ->check(CLI::IsMember(train::input_choices()));
-  add_enum_override(c, a, "--kinematics", &O::kinematics,
-                    "what the encoder's head gets beside the image: " + train::kKinematicsNames.choices());
+  add_override(c, a, "--kinematics", &O::kinematics,
+               "what the encoder's head gets beside the image: " + train::kKinematicsNames.choices());
 }
 
 void warn(const std::string& s) { std::cerr << "dgtrain: warning: " << s << "\n"; }
