@@ -51,6 +51,7 @@ if(DGKIT_BUILD_RASTERIZE)
     unit/test_synth_drive.cpp
     unit/test_synth_recipe.cpp
     unit/test_synth_render.cpp
+    unit/test_synth_traffic.cpp
     unit/test_train_sample_options.cpp)  # dgkit::train_options, torch-free
   target_link_libraries(dgkit_tests PRIVATE dgkit::rasterize dgkit::synth dgkit::sample dgkit::train_options
     Osmium::Osmium)

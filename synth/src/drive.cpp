@@ -10,6 +10,7 @@
 #include "dgkit/core/pose.hpp"
 #include "dgkit/core/text.hpp"
 #include "drive_path.hpp"
+#include "traffic_sim.hpp"
 
 namespace dgkit::synth {
 
@@ -132,6 +133,7 @@ std::string DriveOptions::check() const {
     return field_rule("stop_probability", stop_probability, "must be in [0, 1]");
   if (!(stop_duration_s >= 0)) return field_rule("stop_duration_s", stop_duration_s, "must be >= 0");
   if (std::string e = vehicle.check(); !e.empty()) return "vehicle." + e;
+  if (std::string e = traffic.check(); !e.empty()) return "traffic." + e;
   return {};
 }
 
@@ -164,11 +166,17 @@ Drive simulate_drive(const map::RoadGraph& g, const DriveOptions& o) {
   const double ou_a = std::exp(-dt / o.lateral_noise_tau_s);
   const double ou_b = o.lateral_noise_m * std::sqrt(1.0 - ou_a * ou_a);
   const double lp = 1.0 - std::exp(-dt / 0.3);  // body pitch/roll low-pass
+  std::optional<detail::TrafficSim> traffic;
+  if (o.traffic.any()) traffic.emplace(rp, o);
   for (std::size_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     near = nearest_sample(rp, s.x, s.y, near);
     const double arc = rp.s[near];
-    const double a = accel(rp, o, stops, t, dt, arc, v, steer);
+    double a = accel(rp, o, stops, t, dt, arc, v, steer);
+    if (traffic) {
+      a = std::max(std::min(a, traffic->ego_limit(t, arc, v)), -v / dt);
+      traffic->step(k, t, dt, arc);
+    }
     lat_noise = ou_a * lat_noise + ou_b * rng.normal();
     steer = pursue(rp, vp, s, yaw, v, arc, lat_noise, steer, dt);
     const double omega = v * std::tan(steer) / vp.wheelbase_m;
@@ -186,6 +194,10 @@ Drive simulate_drive(const map::RoadGraph& g, const DriveOptions& o) {
     s.yaw_rate = omega;
     d.states.push_back(s);
     integrate(s, yaw, v, omega, a, dt);
+  }
+  if (traffic) {
+    d.traffic = std::move(traffic->traffic());
+    d.scene = std::move(traffic->scene());
   }
   return d;
 }

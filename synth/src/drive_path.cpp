@@ -142,9 +142,34 @@ namespace {
 // (+ = left of travel) and the samples of the junctions where the vehicle is to stop.
 struct CentreLine {
   std::vector<Vec2> c;
-  std::vector<double> off;
-  std::vector<std::size_t> junctions;
+  std::vector<double> off, width;
+  std::vector<std::size_t> junctions;  // the stops
+  std::vector<RouteJunction> all;      // every junction passed
 };
+
+// The junction at the start of route edge i: its node, and a road leaving it that is neither
+// the route's next edge nor the way back.
+RouteJunction junction_at(const RoadGraph& g, const RoutePlan& r, std::size_t i, double side, std::size_t sample) {
+  const auto& E = g.edges[r.edges[i]];
+  RouteJunction j;
+  j.sample = sample;
+  j.node = g.nodes[E.from];
+  const std::uint32_t back = g.edges[r.edges[i - 1]].from;
+  for (std::uint32_t e : g.out_edges[E.from]) {
+    const auto& X = g.edges[e];
+    if (e == r.edges[i] || X.to == back) continue;
+    const Vec2 b = g.nodes[X.to];
+    const double len = std::hypot(b.x - j.node.x, b.y - j.node.y);
+    if (len < 1.0) continue;
+    const auto& W = g.ways[X.way];
+    const double width = W.width_m > 0 ? W.width_m : map::default_width(W.cls);
+    j.has_exit = true;
+    j.exit_dir = {(b.x - j.node.x) / len, (b.y - j.node.y) / len};
+    j.exit_lane_m = W.direction == Direction::kBoth ? side * width / 4.0 : 0.0;
+    break;
+  }
+  return j;
+}
 
 CentreLine centre_line(const RoadGraph& g, const RoutePlan& r, const DriveOptions& o, Rng& rng) {
   CentreLine l;
@@ -157,16 +182,21 @@ CentreLine centre_line(const RoadGraph& g, const RoutePlan& r, const DriveOption
     const Vec2 a = g.nodes[E.from], b = g.nodes[E.to];
     const double len = std::hypot(b.x - a.x, b.y - a.y);
     if (len < 1e-6) continue;
-    if (i > 0 && degree(g, E.from) >= 3 && rng.uniform() < o.stop_probability) l.junctions.push_back(l.c.size());
+    if (i > 0 && degree(g, E.from) >= 3) {
+      if (rng.uniform() < o.stop_probability) l.junctions.push_back(l.c.size());
+      l.all.push_back(junction_at(g, r, i, side, l.c.size()));
+    }
     const int n = std::max(1, static_cast<int>(std::ceil(len / kSampleM)));
     for (int k = 0; k < n; ++k) {
       const double t = static_cast<double>(k) / n;
       l.c.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)});
       l.off.push_back(lane);
+      l.width.push_back(width);
     }
     if (i + 1 == r.edges.size()) {
       l.c.push_back(b);
       l.off.push_back(lane);
+      l.width.push_back(width);
     }
   }
   return l;
@@ -231,6 +261,18 @@ void curvature(RefPath& rp) {
   }
 }
 
+// A profile's braking and acceleration limits: backwards, the speed from which max_decel still
+// reaches the next sample's; forwards, the speed max_accel reaches from the last one.
+void limit_decelerations(const VehicleParams& v, const std::vector<double>& s, std::vector<double>& vm) {
+  for (std::size_t i = vm.size() - 1; i-- > 0;)
+    vm[i] = std::min(vm[i], std::sqrt(vm[i + 1] * vm[i + 1] + 2.0 * v.max_decel * (s[i + 1] - s[i])));
+}
+void limit_accelerations(const VehicleParams& v, const std::vector<double>& s, std::vector<double>& vm) {
+  limit_decelerations(v, s, vm);
+  for (std::size_t i = 1; i < vm.size(); ++i)
+    vm[i] = std::min(vm[i], std::sqrt(vm[i - 1] * vm[i - 1] + 2.0 * v.max_accel * (s[i] - s[i - 1])));
+}
+
 // Speed profile: lateral acceleration limit, stops (the junctions, the end), a start at rest or
 // at most start_speed, then braking and acceleration limits.
 void speed_profile(const VehicleParams& v, double start_speed, const std::vector<std::size_t>& junctions, RefPath& rp) {
@@ -238,30 +280,65 @@ void speed_profile(const VehicleParams& v, double start_speed, const std::vector
   rp.vmax.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     rp.vmax[i] = std::min(v.cruise_speed, std::sqrt(v.max_lateral_accel / std::max(std::abs(rp.kappa[i]), 1e-9)));
+  rp.vfree = rp.vmax;
+  rp.vfree[n - 1] = 0.0;  // other traffic stops at the route's end too
   rp.stops = junctions;
   rp.stops.push_back(n - 1);  // the end of the route
   for (std::size_t i : rp.stops) rp.vmax[i] = 0.0;
   rp.vmax[0] = std::min(rp.vmax[0], start_speed);  // 0: start at rest
-  for (std::size_t i = n - 1; i-- > 0;)
-    rp.vmax[i] =
-        std::min(rp.vmax[i], std::sqrt(rp.vmax[i + 1] * rp.vmax[i + 1] + 2.0 * v.max_decel * (rp.s[i + 1] - rp.s[i])));
-  for (std::size_t i = 1; i < n; ++i)
-    rp.vmax[i] =
-        std::min(rp.vmax[i], std::sqrt(rp.vmax[i - 1] * rp.vmax[i - 1] + 2.0 * v.max_accel * (rp.s[i] - rp.s[i - 1])));
+  limit_accelerations(v, rp.s, rp.vmax);
+  limit_decelerations(v, rp.s, rp.vfree);
+}
+
+}  // namespace
+
+namespace {
+
+// Which junctions have a traffic light (their own random stream, so that a drive without
+// lights draws what it drew before lights existed); a junction with a light has no random stop.
+void place_lights(const DriveOptions& o, const RefPath& rp, CentreLine& line) {
+  if (!(o.traffic.light_probability > 0)) return;
+  Rng rng(o.seed, 0x7121A5u);
+  for (RouteJunction& j : line.all) {
+    const bool room = rp.s[j.sample] - o.traffic.stop_line_m > 5.0;  // a stop line on the route
+    j.light = rng.uniform() < o.traffic.light_probability && room;
+    if (j.light) std::erase(line.junctions, j.sample);
+  }
 }
 
 }  // namespace
 
 RefPath build_path(const RoadGraph& g, const RoutePlan& r, const DriveOptions& o, Rng& rng) {
-  const CentreLine line = centre_line(g, r, o, rng);
+  CentreLine line = centre_line(g, r, o, rng);
   std::vector<Vec2> sm;
-  std::vector<double> soff;
-  smooth(line, sm, soff);
   RefPath rp;
-  offset_path(sm, soff, rp);
+  smooth(line, sm, rp.lane_off);
+  offset_path(sm, rp.lane_off, rp);
   curvature(rp);
+  place_lights(o, rp, line);
   speed_profile(o.vehicle, o.start_speed, line.junctions, rp);
+  rp.width = std::move(line.width);
+  rp.junctions = std::move(line.all);
   return rp;
+}
+
+double free_profile_at(const RefPath& rp, double s) {
+  if (s >= rp.s.back()) return 0.0;
+  return std::max(0.0, sample_at(rp, rp.vfree, s));
+}
+
+double sample_at(const RefPath& rp, const std::vector<double>& v, double s) {
+  if (s <= rp.s.front()) return v.front();
+  if (s >= rp.s.back()) return v.back();
+  const auto it = std::upper_bound(rp.s.begin(), rp.s.end(), s);
+  const std::size_t b = static_cast<std::size_t>(it - rp.s.begin()), a = b - 1;
+  const double w = (s - rp.s[a]) / std::max(rp.s[b] - rp.s[a], 1e-9);
+  return v[a] + w * (v[b] - v[a]);
+}
+
+double heading_at(const RefPath& rp, double s) {
+  const Vec2 a = point_at(rp, s - 1.0, 0.0), b = point_at(rp, s + 1.0, 0.0);
+  return std::atan2(b.y - a.y, b.x - a.x);
 }
 
 double profile_at(const RefPath& rp, double s) {

@@ -125,6 +125,8 @@ std::string summary_json(const Drive& d, const LogOptions& o, const RawLog& log,
   summary["ground_truth_rows"] = log.gt_rows;
   summary["route_legs"] = d.route_legs;
   summary["stops_planned"] = d.stops;
+  if (!d.scene.empty())
+    summary["traffic"] = {{"lights", d.traffic.lights.size()}, {"vehicles", d.traffic.vehicles.size()}};
   return summary.dump(2) + "\n";
 }
 

@@ -10,6 +10,7 @@
 #include "dgkit/core/version.hpp"
 #include "dgkit/map/areas.hpp"
 #include "dgkit/map/graph.hpp"
+#include "dgkit/synth/traffic_parts.hpp"
 
 namespace fs = std::filesystem;
 
@@ -41,6 +42,13 @@ DriveOptions drive_options(const GenerateRequest& r, RawFormat format, double ra
   d.stop_probability = r.stop_probability;
   d.vehicle.cruise_speed = r.speed;
   d.start_speed = r.start_speed;
+  d.traffic.light_probability = r.traffic_lights;
+  d.traffic.lead_per_km = r.lead_per_km;
+  d.traffic.oncoming_per_km = r.oncoming_per_km;
+  d.traffic.green_s = r.green_s;
+  d.traffic.amber_s = r.amber_s;
+  d.traffic.red_s = r.red_s;
+  d.traffic.record_hz = rate;  // the traffic's states at the camera frames
   const auto at = [&frame](const GeoPoint& g) {
     const auto p = frame.forward(g);
     return map::Vec2{p.x(), p.y()};
@@ -107,6 +115,11 @@ nlohmann::ordered_json recipe_json_with_look(const GenerateRequest& r, const Rec
   nlohmann::ordered_json j = recipe_json(r, rc);
   if (rc.look.name != r.style) j["appearance"] = rc.look.name;
   if (r.start_speed > 0) j["start_speed"] = r.start_speed;
+  if (rc.drive.traffic.any())
+    j["traffic"] = {{"lights", r.traffic_lights},
+                    {"lead_per_km", r.lead_per_km},
+                    {"oncoming_per_km", r.oncoming_per_km},
+                    {"light_cycle_s", {r.green_s, r.amber_s, r.red_s}}};
   return j;
 }
 
@@ -219,8 +232,10 @@ GenerateSummary generate_log(const Recipe& r, const fs::path& out, bool progress
   const std::uint64_t seed = r.log.seed;
   const ImageFn render_image = [&](const VehicleState& s, std::size_t slot, std::uint64_t* rays) {
     const auto pose = camera_pose({s.x, s.y, s.z}, s.yaw, s.pitch, s.roll, st.mount);
+    const auto step = static_cast<std::size_t>(std::llround(s.t / drive.step_s));
+    const std::vector<Part> parts = traffic_parts(drive.traffic, step / drive.traffic.every, s.t);
     RenderStats stats;
-    cv::Mat img = render(*world, pose, camera, st, seed * 1000003ull + slot, &stats);
+    cv::Mat img = render(*world, pose, camera, st, seed * 1000003ull + slot, parts, {}, &stats);
     *rays += stats.rays;
     return img;
   };

@@ -31,6 +31,11 @@ cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& ca
 
 cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
                std::uint64_t seed, const RenderOptions& opts, RenderStats* stats) {
+  return render(world, pose, camera, style, seed, {}, opts, stats);
+}
+
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
+               std::uint64_t seed, const std::vector<Part>& parts, const RenderOptions& opts, RenderStats* stats) {
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) || !(camera.fy > 0))
     throw UsageError("camera model: width, height, fx and fy must be positive (got " + std::to_string(camera.width) +
                      "x" + std::to_string(camera.height) + ", fx " + std::to_string(camera.fx) + ", fy " +
@@ -38,7 +43,8 @@ cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& ca
   const auto* impl = dynamic_cast<const detail::WorldImpl*>(&world);
   if (impl == nullptr) throw std::logic_error("render: the world was not made by World::from_*");
   const auto start = std::chrono::steady_clock::now();
-  const detail::Shader shader(*impl, style, pose);
+  const detail::PartScene part_scene(impl->device(), parts);
+  const detail::Shader shader(*impl, style, pose, &part_scene);
   const Eigen::Matrix3f R = pose.R_world_camera.cast<float>();
   const Eigen::Vector3f origin = pose.position.cast<float>();
 

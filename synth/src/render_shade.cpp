@@ -28,6 +28,7 @@ struct HitRec {
   unsigned geom = RTC_INVALID_GEOMETRY_ID, prim = 0;
   float t = kInf;
   Eigen::Vector3f ng = Eigen::Vector3f::Zero();
+  bool part = false;  // a moving part (PartScene) rather than the world
 };
 
 // What a ray hit, in world terms.
@@ -179,9 +180,17 @@ float value_noise(float x, float y, std::uint64_t octave) {
   return a + (b - a) * ty;
 }
 
-Surface resolve(const WorldImpl& w, const HitRec& h, const Eigen::Vector3f& org, const Eigen::Vector3f& dir) {
+Surface resolve(const WorldImpl& w, const PartScene* parts, const HitRec& h, const Eigen::Vector3f& org,
+                const Eigen::Vector3f& dir) {
   Surface s;
-  if (h.geom != RTC_INVALID_GEOMETRY_ID) {
+  if (h.part) {
+    const Part& p = parts->part(h.prim);
+    s.hit = true;
+    s.material = static_cast<Material>(static_cast<int>(Material::kPaint) + static_cast<int>(p.material));
+    s.object = p.object;
+    s.t = h.t;
+    s.n = h.ng.normalized();
+  } else if (h.geom != RTC_INVALID_GEOMETRY_ID) {
     const Primitive& p = w.primitive(h.geom, h.prim);
     s.hit = true;
     s.material = p.material;
@@ -239,9 +248,35 @@ Eigen::Vector3f albedo(const Surface& s, float& window) {
     case Material::kPaved: return Eigen::Vector3f(0.22f, 0.21f, 0.20f) * mottle(0.06f);
     case Material::kWater: return {0.03f, 0.05f, 0.07f};
     case Material::kGround: return Eigen::Vector3f(0.17f, 0.18f, 0.15f) * mottle(0.06f);
+    case Material::kPaint: {
+      static const Eigen::Vector3f palette[] = {{0.70f, 0.70f, 0.68f}, {0.03f, 0.03f, 0.035f}, {0.40f, 0.41f, 0.43f},
+                                                {0.45f, 0.04f, 0.03f}, {0.05f, 0.12f, 0.40f}, {0.15f, 0.15f, 0.16f},
+                                                {0.08f, 0.25f, 0.10f}, {0.60f, 0.50f, 0.12f}};
+      return palette[s.object % 8];
+    }
+    case Material::kGlass: return {0.03f, 0.035f, 0.045f};
+    case Material::kMetal: return {0.22f, 0.23f, 0.22f};
+    case Material::kTyre: return {0.02f, 0.02f, 0.02f};
+    case Material::kLampOff: return {0.04f, 0.04f, 0.035f};
+    case Material::kLampRed:
+    case Material::kLampAmber:
+    case Material::kLampGreen:
+    case Material::kBrakeLight: return {0.05f, 0.05f, 0.05f};
+    case Material::kPartMarking: return {0.75f, 0.75f, 0.72f};
     case Material::kSky: break;
   }
   return {0.5f, 0.5f, 0.5f};
+}
+
+// Light a surface gives off by itself (lit lamps), linear RGB.
+Eigen::Vector3f emission(Material m) {
+  switch (m) {
+    case Material::kLampRed: return {3.0f, 0.12f, 0.05f};
+    case Material::kLampAmber: return {2.8f, 1.3f, 0.05f};
+    case Material::kLampGreen: return {0.1f, 2.6f, 1.0f};
+    case Material::kBrakeLight: return {2.2f, 0.05f, 0.03f};
+    default: return Eigen::Vector3f::Zero();
+  }
 }
 
 // How much of the wet look a material takes (horizontal, hard surfaces most).
@@ -254,13 +289,15 @@ float wet_response(Material m) {
     case Material::kGround: return 0.5f;
     case Material::kWater: return 1.0f;
     case Material::kRoof: return 0.3f;
+    case Material::kPartMarking: return 0.6f;
     default: return 0.0f;
   }
 }
 
 }  // namespace
 
-Shader::Shader(const WorldImpl& world, const Style& style, const CameraPose& /*pose*/) : w_(world), s_(style) {
+Shader::Shader(const WorldImpl& world, const Style& style, const CameraPose& /*pose*/, const PartScene* parts)
+    : w_(world), s_(style), parts_(parts && parts->scene() ? parts : nullptr) {
   sun_ = rgb(style.sun_dir_enu.normalized());
   sun_rgb_ = rgb(style.sun_color) * static_cast<float>(style.sun_intensity);
   zenith_ = rgb(style.sky_zenith);
@@ -286,12 +323,43 @@ Eigen::Vector3f Shader::lambert(const Surface& s, bool lit) const {
   const Eigen::Vector3f a = albedo(s, window);
   const float hemi = 0.5f + 0.5f * s.n.z();
   const float ndl = lit ? std::max(0.0f, s.n.dot(sun_)) : 0.0f;
-  return Eigen::Vector3f(a.cwiseProduct(ambient_rgb_ * hemi + sun_rgb_ * ndl));
+  return Eigen::Vector3f(a.cwiseProduct(ambient_rgb_ * hemi + sun_rgb_ * ndl) + emission(s.material));
 }
 
 Eigen::Vector3f Shader::fog(const Eigen::Vector3f& c, float t) const {
   const float f = std::exp(-fog_density_ * t);
   return Eigen::Vector3f(c * f + fog_rgb_ * (1.0f - f));
+}
+
+// The nearest hit of each ray in the world and the moving parts (the parts' rays end at the
+// world's hit, so a part behind a wall is not seen).
+template <bool kPacket>
+void Shader::nearest(const Rays& r, HitRec out[8], bool coherent) const {
+  intersect<kPacket>(w_.scene(), r, out, coherent);
+  if (!parts_) return;
+  Rays pr = r;
+  for (int i = 0; i < 8; ++i) pr.tfar[i] = std::min(r.tfar[i], out[i].t);
+  HitRec ph[8];
+  intersect<kPacket>(parts_->scene(), pr, ph, coherent);
+  for (int i = 0; i < 8; ++i)
+    if (ph[i].geom != RTC_INVALID_GEOMETRY_ID && ph[i].t < out[i].t) out[i] = ph[i], out[i].part = true;
+}
+
+// Whether each ray is blocked by the world or a moving part.
+template <bool kPacket>
+void Shader::blocked(const Rays& r, bool out[8]) const {
+  occluded<kPacket>(w_.scene(), r, out);
+  if (!parts_) return;
+  Rays pr = r;
+  bool any = false;
+  for (int i = 0; i < 8; ++i) {
+    pr.valid[i] = r.valid[i] && !out[i] ? -1 : 0;
+    any = any || pr.valid[i];
+  }
+  if (!any) return;
+  bool po[8];
+  occluded<kPacket>(parts_->scene(), pr, po);
+  for (int i = 0; i < 8; ++i) out[i] = out[i] || po[i];
 }
 
 template <bool kPacket>
@@ -306,7 +374,7 @@ unsigned Shader::bounce(const Packet& p, Bounces& b) const {
     rays += p.valid[i] ? 1 : 0;
   }
   HitRec hits[8];
-  intersect<kPacket>(w_.scene(), prim, hits, true);
+  nearest<kPacket>(prim, hits, true);
 
   Surface* surf = b.surf;
   Rays &shadow = b.shadow, &refl = b.refl;
@@ -316,7 +384,7 @@ unsigned Shader::bounce(const Packet& p, Bounces& b) const {
     shadow.valid[i] = 0;
     refl.valid[i] = 0;
     if (!p.valid[i]) continue;
-    surf[i] = resolve(w_, hits[i], p.org[i], p.dir[i]);
+    surf[i] = resolve(w_, parts_, hits[i], p.org[i], p.dir[i]);
     if (!surf[i].hit) continue;
     const Eigen::Vector3f o = surf[i].pos + kOffset * surf[i].n;
     if (surf[i].n.dot(sun_) > 0 && sun_rgb_.maxCoeff() > 0) {
@@ -335,11 +403,11 @@ unsigned Shader::bounce(const Packet& p, Bounces& b) const {
     }
   }
   if (any_shadow) {
-    occluded<kPacket>(w_.scene(), shadow, b.in_shadow);
+    blocked<kPacket>(shadow, b.in_shadow);
     for (int i = 0; i < 8; ++i) rays += shadow.valid[i] ? 1 : 0;
   }
   if (any_refl) {
-    intersect<kPacket>(w_.scene(), refl, b.rhits, false);
+    nearest<kPacket>(refl, b.rhits, false);
     for (int i = 0; i < 8; ++i) rays += refl.valid[i] ? 1 : 0;
   }
   return rays;
@@ -361,7 +429,7 @@ Eigen::Vector3f Shader::shade(const Packet& p, int i, const Bounces& b) const {
     const float m = 1.0f - cos_i, m2 = m * m;
     const float fresnel = 0.04f + 0.96f * m2 * m2 * m;
     const float r = k * std::clamp(0.08f + fresnel, 0.0f, 1.0f);
-    const Surface rs = resolve(w_, b.rhits[i], refl.org[i], refl.dir[i]);
+    const Surface rs = resolve(w_, parts_, b.rhits[i], refl.org[i], refl.dir[i]);
     Eigen::Vector3f seen;
     if (rs.hit && rs.material != Material::kGround) {
       // One bounce: the reflected surface without its own shadow ray (lit if it faces the sun).

@@ -8,6 +8,8 @@ namespace dgkit::synth::detail {
 
 struct Surface;  // what a ray hit (render_shade.cpp)
 struct Bounces;  // the rays of a packet after its primary ones (render_shade.cpp)
+struct Rays;     // 8 rays (render_shade.cpp)
+struct HitRec;   // what one ray hit (render_shade.cpp)
 
 struct Packet {
   alignas(32) int valid[8];  // -1: a pixel of the image, 0: outside (padding)
@@ -18,7 +20,8 @@ struct Packet {
 
 class Shader {
  public:
-  Shader(const WorldImpl& world, const Style& style, const CameraPose& pose);
+  // parts: the frame's moving parts (nullptr or an empty scene: none).
+  Shader(const WorldImpl& world, const Style& style, const CameraPose& pose, const PartScene* parts = nullptr);
   // Traces and shades one packet (primary rays, shadow rays, wet-road reflections); returns
   // the number of rays cast.
   unsigned trace(Packet& p) const;
@@ -35,11 +38,16 @@ class Shader {
   // rays cast), then the colour of pixel i.
   template <bool kPacket>
   unsigned bounce(const Packet& p, Bounces& b) const;
+  template <bool kPacket>
+  void nearest(const Rays& r, HitRec out[8], bool coherent) const;
+  template <bool kPacket>
+  void blocked(const Rays& r, bool out[8]) const;
   Eigen::Vector3f shade(const Packet& p, int i, const Bounces& b) const;
   Eigen::Vector3f lambert(const Surface& s, bool lit) const;     // sky ambient and the sun
   Eigen::Vector3f fog(const Eigen::Vector3f& c, float t) const;  // c seen through t metres of fog
   const WorldImpl& w_;
   const Style& s_;
+  const PartScene* parts_;
   Eigen::Vector3f sun_, sun_rgb_, ambient_rgb_, zenith_, horizon_, fog_rgb_;
   float fog_density_;
 };

@@ -43,6 +43,17 @@ enum class Material : std::uint8_t {
   kWater,
   kGround,
   kSky,
+  // Moving parts (render.hpp's PartMaterial, same order from kPaint on).
+  kPaint,
+  kGlass,
+  kMetal,
+  kTyre,
+  kLampOff,
+  kLampRed,
+  kLampAmber,
+  kLampGreen,
+  kBrakeLight,
+  kPartMarking,
 };
 
 // What one Embree primitive is: its material and the object it belongs to (a stable hash of
@@ -66,6 +77,22 @@ inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) *
 std::vector<std::array<map::Vec2, 3>> triangulate(const std::vector<map::Vec2>& outer,
                                                   const std::vector<std::vector<map::Vec2>>& holes);
 
+// The moving parts of one frame as an Embree scene of their own (render_parts.cpp), traced
+// beside the world's: 12 triangles a box, so triangle i belongs to parts[i / 12].
+class PartScene {
+ public:
+  PartScene(RTCDevice device, const std::vector<Part>& parts);
+  ~PartScene();
+  PartScene(const PartScene&) = delete;
+  PartScene& operator=(const PartScene&) = delete;
+  RTCScene scene() const { return scene_; }  // nullptr without parts
+  const Part& part(unsigned prim) const { return parts_[prim / 12]; }
+
+ private:
+  std::vector<Part> parts_;
+  RTCScene scene_ = nullptr;
+};
+
 class WorldImpl final : public World {
  public:
   WorldImpl(map::RoadGraph graph, std::vector<map::Area> buildings, std::vector<map::Area> land,
@@ -77,6 +104,7 @@ class WorldImpl final : public World {
   const WorldStats& stats() const override { return stats_; }
 
   RTCScene scene() const { return scene_; }
+  RTCDevice device() const { return device_; }
   const Primitive& primitive(unsigned geom, unsigned prim) const { return prims_[geom][prim]; }
 
  private:

@@ -218,6 +218,11 @@ RawLog make_raw_log(const Drive& d, const LogOptions& o) {
   log.files.emplace_back("ground_truth.csv", detail::ground_truth_csv(d, s, o, gt_start));
   log.files.emplace_back("ground_truth.tum", detail::ground_truth_tum(d, s, gt_start));
   log.gt_rows = static_cast<std::int64_t>(s.all.size());
+  if (!d.scene.empty()) {
+    const std::string& input = log.inputs.front();
+    log.files.emplace_back("scene.csv", detail::scene_csv(d, log, input.substr(input.find_last_of('/') + 1)));
+    log.files.emplace_back("traffic.csv", detail::traffic_csv(d, log));
+  }
   return log;
 }
 

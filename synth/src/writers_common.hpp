@@ -74,4 +74,10 @@ void write_kitti(const Drive& d, const LogOptions& o, const Schedule& s, std::in
 void write_robotcar(const Drive& d, const LogOptions& o, const Schedule& s, std::int64_t start, RawLog& log);
 void write_carla(const Drive& d, const LogOptions& o, const Schedule& s, RawLog& log);
 
+// The traffic's ground truth at the camera frames (writers_traffic.cpp): scene.csv (sequence:
+// the name dgconvert gives the log's sequence) and traffic.csv.
+std::string scene_tag(const SceneState& sc, double speed);
+std::string scene_csv(const Drive& d, const RawLog& log, const std::string& sequence);
+std::string traffic_csv(const Drive& d, const RawLog& log);
+
 }  // namespace dgkit::synth::detail

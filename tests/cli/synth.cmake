@@ -110,3 +110,31 @@ dgkit_cli_test(NAME synth.start_speed
 dgkit_cli_test(NAME synth.usage.start_speed_out_of_range
   COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 --start-speed 90 -o raw"
   EXIT 2 STDERR_MATCH "--start-speed = 90: must be in \\[0, 40\\] m/s")
+
+# Traffic (docs/dgsynth.md "Traffic"): lights and other vehicles' ground truth joins the
+# converted dataset frame for frame in every format (dgeval --tags reads scene.csv); one drive
+# with traffic in two appearances has the same logs and ground truth, other images; bad values
+# are usage errors naming the flag.
+set(TRAFFIC "--traffic-lights 1 --lead-vehicles 10 --oncoming 10")
+set(SCENE_OK "frames joined; lights [1-9][0-9]*; vehicles yes; tags ")
+dgkit_cli_test(NAME synth.traffic.kitti_scene_joins_frames
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 120 --seed 3 ${TRAFFIC} -o raw > /dev/null && ${DGC} kitti raw/2011_09_26/2011_09_26_drive_0001_sync --origin ${ORIGIN} -o ds > /dev/null && /usr/bin/python3 @SRC@/tests/cli/scene_tags.py raw ds"
+  STDOUT_MATCH "^120 ${SCENE_OK}")
+dgkit_cli_test(NAME synth.traffic.robotcar_scene_joins_frames
+  COMMAND sh -c "${SYN} ${SMALL} --style robotcar --frames 96 --seed 3 ${TRAFFIC} -o raw > /dev/null && ${DGC} robotcar raw/2014-12-09-13-21-02 --origin ${ORIGIN} -o ds > /dev/null 2>&1 && /usr/bin/python3 @SRC@/tests/cli/scene_tags.py raw ds"
+  STDOUT_MATCH "^96 ${SCENE_OK}")
+dgkit_cli_test(NAME synth.traffic.carla_scene_joins_frames
+  COMMAND sh -c "${SYN} ${SMALL} --style ClearNoon --frames 100 --seed 3 ${TRAFFIC} -o raw > /dev/null && ${DGC} carla raw/ClearNoon_route3 --xodr raw/ClearNoon.xodr --origin ${ORIGIN} -o ds > /dev/null && /usr/bin/python3 @SRC@/tests/cli/scene_tags.py raw ds"
+  STDOUT_MATCH "^100 ${SCENE_OK}")
+dgkit_cli_test(NAME synth.traffic.same_drive_two_appearances
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 30 ${TRAFFIC} -o a > /dev/null && ${SYN} ${SMALL} --style kitti --appearance HeavyFogMorning --frames 30 ${TRAFFIC} -o b > /dev/null && cmp a/scene.csv b/scene.csv && cmp a/traffic.csv b/traffic.csv && /usr/bin/python3 @SRC@/tests/cli/same_drive.py a b"
+  STDOUT_MATCH "log files the same, [0-9]+ of 30 images differ\n$")
+dgkit_cli_test(NAME synth.usage.traffic_lights_out_of_range
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 --traffic-lights 2 -o raw"
+  EXIT 2 STDERR_MATCH "--traffic-lights = 2: must be in \\[0, 1\\]")
+dgkit_cli_test(NAME synth.usage.light_cycle
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 --light-cycle 10,3 -o raw"
+  EXIT 2 STDERR_MATCH "--light-cycle")
+dgkit_cli_test(NAME synth.traffic.no_traffic_no_files
+  COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 -o raw > /dev/null && ls raw"
+  STDOUT_MATCH "^2011_09_26\nground_truth.csv\nground_truth.tum\nsynth.json\n$")

@@ -32,6 +32,8 @@ synth::GenerateRequest request(const Args& a) {
   r.origin = geo_arg("--origin", a.origin);
   r.noise = a.noise == "on";
   if (!a.side.empty()) r.drive_left = a.side == "left";
+  const std::vector<double> cycle = parse_numbers("--light-cycle", a.light_cycle, 3);
+  r.green_s = cycle[0], r.amber_s = cycle[1], r.red_s = cycle[2];
   return r;
 }
 
@@ -77,7 +79,11 @@ void add_generate(CLI::App& app, Args& a) {
                                     {"origin", "--origin"},
                                     {"width", "--width/--height/--scale"},
                                     {"camera", "--width/--height/--scale"},
-                                    {"vehicle.cruise_speed", "--speed"}})
+                                    {"vehicle.cruise_speed", "--speed"},
+                                    {"traffic.light_probability", "--traffic-lights"},
+                                    {"traffic.lead_per_km", "--lead-vehicles"},
+                                    {"traffic.oncoming_per_km", "--oncoming"},
+                                    {"traffic.green_s/amber_s/red_s", "--light-cycle"}})
     name_flag(field, flag);
   app.add_option("--map", r.map, "OpenStreetMap file (.osm, .osm.bz2, .pbf): roads, buildings, land use")
       ->required()
@@ -128,6 +134,17 @@ void add_generate(CLI::App& app, Args& a) {
       ->capture_default_str();
   add_field(&app, "--stop-probability", r.stop_probability, "stop_probability",
             "chance of a stop at each junction of the route")
+      ->capture_default_str();
+  app.add_option("--traffic-lights", r.traffic_lights,
+                 "share of the route's junctions with a traffic light (0..1); the ego stops on red (scene.csv, "
+                 "traffic.csv: the lights' phases)")
+      ->capture_default_str();
+  app.add_option("--lead-vehicles", r.lead_per_km,
+                 "vehicles ahead of the ego on its route, per km; it follows them (IDM) and brakes when they brake")
+      ->capture_default_str();
+  app.add_option("--oncoming", r.oncoming_per_km, "oncoming vehicles in the other lane of two-way roads, per km")
+      ->capture_default_str();
+  app.add_option("--light-cycle", a.light_cycle, "GREEN,AMBER,RED: the lights' phase durations (s)")
       ->capture_default_str();
   add_format(&app, a.format, {Format::kText, Format::kJson});
 }

@@ -17,6 +17,7 @@ struct Args {
   std::string output;
   std::string route_from, route_to, origin;  // LAT,LON[,ALT]; empty: the request's default
   std::string noise = "on", side;            // on|off; left|right (empty: the format's default)
+  std::string light_cycle = "12,3,12";       // GREEN,AMBER,RED (s)
   Format format = Format::kText;             // summary: text or json
 };
 

@@ -18,6 +18,7 @@
 
 #include "dgkit/core/geodesy.hpp"
 #include "dgkit/map/graph.hpp"
+#include "dgkit/synth/traffic.hpp"
 
 namespace dgkit::synth {
 
@@ -50,6 +51,7 @@ struct DriveOptions {
   double stop_duration_s = 2.0;
   std::optional<map::Vec2> from, to;  // frame metres; default random graph nodes
   VehicleParams vehicle;
+  TrafficOptions traffic;  // lights and other vehicles (traffic.hpp); none by default
   std::string check() const;
 };
 
@@ -71,6 +73,8 @@ struct Drive {
   std::vector<double> route_speed;   // speed profile at each route point (m/s)
   std::int64_t route_legs = 0;       // shortest paths chained to cover the duration
   std::int64_t stops = 0;            // planned stops (junctions and the end)
+  Traffic traffic;                   // lights and the other vehicles (states at every step)
+  std::vector<SceneState> scene;     // scene[k]: what the ego faces at states[k * traffic.every]
 };
 
 // Drives graph routes for opts.duration_s: shortest paths between seeded random nodes (or

@@ -39,6 +39,12 @@ struct GenerateRequest {
   double start_speed = 0.0;                      // m/s at the first frame (0: from rest)
   double lateral_noise_m = 0.15;
   double stop_probability = 0.3;
+  // Traffic (traffic.hpp): a light at this share of the route's junctions, lead vehicles ahead
+  // and oncoming vehicles per km of route; 0: none. The light cycle: green, amber, red (s).
+  double traffic_lights = 0.0;
+  double lead_per_km = 0.0;
+  double oncoming_per_km = 0.0;
+  double green_s = 12.0, amber_s = 3.0, red_s = 12.0;
   bool strict_map = false;         // a drivable way referencing a node not in the map is a DataError
   std::string map_cache = "none";  // road graph cache (map::MapLoad::cache): none, auto or a file
   std::string check() const;       // "" when valid, else "field = value: rule"

@@ -121,6 +121,30 @@ struct RenderStats {
 cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
                std::uint64_t seed, RenderStats* stats = nullptr);
 
+// Things of the world that move or change between frames (the lights and vehicles of
+// traffic.hpp, traffic_parts): boxes with a material each. Lit lamps emit light (they are as
+// bright at dusk as at noon and show in wet roads); other parts are shaded like the world and
+// cast shadows.
+enum class PartMaterial : std::uint8_t {
+  kPaint,       // vehicle body, a colour per object (palette of 8)
+  kGlass,       // windows
+  kMetal,       // poles, mast arms, lamp housings
+  kTyre,        // tyres and bumpers
+  kLampOff,     // an unlit lamp
+  kLampRed,     // lit lamps of a traffic light
+  kLampAmber,
+  kLampGreen,
+  kBrakeLight,  // lit brake lights
+  kMarking,     // paint on the road (stop lines)
+};
+struct Part {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // ENU m
+  double yaw = 0.0;                                  // the box's length axis, rad (ENU, 0 = east)
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();    // length, width, height (m)
+  PartMaterial material = PartMaterial::kMetal;
+  std::uint32_t object = 0;  // the colour of kPaint (palette index)
+};
+
 // How rays are traced (the result is the same; the bench compares the speed).
 enum class TraceMode {
   kPacket8,  // rtcIntersect8 / rtcOccluded8 on 8 neighbouring pixels (what render() uses)
@@ -131,5 +155,9 @@ struct RenderOptions {
 };
 cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
                std::uint64_t seed, const RenderOptions& opts, RenderStats* stats = nullptr);
+// The same with the moving parts of this frame (no parts: the image above, bit for bit).
+cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& camera, const Style& style,
+               std::uint64_t seed, const std::vector<Part>& parts, const RenderOptions& opts,
+               RenderStats* stats = nullptr);
 
 }  // namespace dgkit::synth
