@@ -83,13 +83,12 @@ std::size_t degree(const RoadGraph& g, std::uint32_t n) {
 
 }  // namespace
 
-RoutePlan plan_route(const RoadGraph& g, const DriveOptions& o, Rng& rng, double needed_m) {
-  std::vector<std::uint32_t> usable;
-  for (std::uint32_t i = 0; i < g.nodes.size(); ++i)
-    if (!g.out_edges[i].empty()) usable.push_back(i);
-  if (usable.empty()) throw DataError("the road graph has no drivable edges");
+namespace {
+
+// One try of plan_route from the start node `at`: legs chained until long enough or stranded.
+RoutePlan plan_from(const RoadGraph& g, const DriveOptions& o, Rng& rng, double needed_m,
+                    const std::vector<std::uint32_t>& usable, std::uint32_t at) {
   RoutePlan r;
-  std::uint32_t at = o.from ? nearest_node(g, *o.from) : usable[rng.below(usable.size())];
   std::uint32_t prev = kNone;
   bool first_goal = true;
   for (int attempt = 0; r.length < needed_m && attempt < 2000; ++attempt) {
@@ -129,6 +128,21 @@ RoutePlan plan_route(const RoadGraph& g, const DriveOptions& o, Rng& rng, double
     prev = g.edges[leg.back()].from;
     at = goal;
   }
+  return r;
+}
+
+}  // namespace
+
+RoutePlan plan_route(const RoadGraph& g, const DriveOptions& o, Rng& rng, double needed_m) {
+  std::vector<std::uint32_t> usable;
+  for (std::uint32_t i = 0; i < g.nodes.size(); ++i)
+    if (!g.out_edges[i].empty()) usable.push_back(i);
+  if (usable.empty()) throw DataError("the road graph has no drivable edges");
+  RoutePlan r = plan_from(g, o, rng, needed_m, usable, o.from ? nearest_node(g, *o.from) : usable[rng.below(usable.size())]);
+  // A random start that strands the drive in a corner of the map: start elsewhere (a given
+  // start is kept, and its error reported).
+  for (int retry = 0; !o.from && r.length < needed_m && retry < 50; ++retry)
+    r = plan_from(g, o, rng, needed_m, usable, usable[rng.below(usable.size())]);
   if (r.length < needed_m)
     throw DataError("the road graph has no connected route long enough for the drive (" +
                     text::format_double(std::round(r.length)) + " m found, " +

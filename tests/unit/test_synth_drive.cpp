@@ -303,6 +303,36 @@ TEST(SynthDrive, RejectsBadOptionsAndGraphs) {
   }
 }
 
+TEST(SynthDrive, AStrandedRandomStartStartsElsewhere) {
+  // The grid and, 2 km away, a one-way road of 100 m into a 20 m cul-de-sac, with a node every
+  // metre (over a third of the graph's nodes): a random start on it drives one leg and is
+  // stranded (nothing farther than 50 m is reachable from the cul-de-sac), so the drive starts
+  // elsewhere (before 2026-12-25 it was an error).
+  map::RoadGraph g = the_grid();
+  map::Way in, sac;
+  in.osm_id = 9998, sac.osm_id = 9999;
+  in.cls = sac.cls = map::RoadClass::kResidential;
+  in.direction = map::Direction::kForward;
+  for (int x = 0; x <= 100; ++x) in.nodes.push_back(g.add_node({2000.0 + x, 2000.0}));
+  sac.nodes.push_back(in.nodes.back());
+  for (int y = 1; y <= 20; ++y) sac.nodes.push_back(g.add_node({2100.0, 2000.0 + y}));
+  g.add_way(in);
+  g.add_way(sac);
+  g.finalize();
+  int far_starts = 0;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    DriveOptions o = drive_options(seed, 30.0);
+    const Drive d = simulate_drive(g, o);  // no throw
+    EXPECT_LT(d.states.front().x, 1000.0) << "a drive of the grid, seed " << seed;
+    far_starts += d.states.front().x > 1000.0;
+  }
+  EXPECT_EQ(far_starts, 0);
+  // A given start there is kept, and the error names the route.
+  DriveOptions o = drive_options(1, 30.0);
+  o.from = map::Vec2{2000, 2000};
+  EXPECT_THROW(simulate_drive(g, o), DataError);
+}
+
 // --- generated -> converted -> ground truth recovered -------------------------------------
 
 TEST(SynthWriters, KittiRecoveredExactlyWithoutNoise) {
