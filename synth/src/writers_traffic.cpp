@@ -17,9 +17,9 @@ constexpr double kReachM = 15.0;
 
 std::string scene_tag(const SceneState& sc, double speed) {
   const double reach = speed * kHorizonS + kReachM;
-  if (sc.light >= 0 && sc.light_distance_m <= reach) return "light";
-  if (sc.lead >= 0 && sc.lead_gap_m <= reach) return "lead";
-  return "free";
+  const bool light = sc.light >= 0 && sc.light_distance_m <= reach, lead = sc.lead >= 0 && sc.lead_gap_m <= reach;
+  if (light && lead) return sc.lead_gap_m < sc.light_distance_m ? "lead" : "light";  // the nearer one
+  return light ? "light" : lead ? "lead" : "free";
 }
 
 std::string scene_csv(const Drive& d, const RawLog& log, const std::string& sequence) {

@@ -42,9 +42,9 @@ struct TrafficOptions {
   double green_s = 12.0, amber_s = 3.0, red_s = 12.0;  // the phase cycle (s)
   double stop_line_m = 8.0;                            // stop line this far before the junction's node
   double lead_per_km = 0.0;      // lead vehicles per km of route ahead of the ego at the start
-  double lead_speed_min = 0.6;   // their desired speed: a fraction of the cruise speed, uniform in
+  double lead_speed_min = 0.5;   // their desired speed: a fraction of the cruise speed, uniform in
   double lead_speed_max = 0.95;  //   [min, max]
-  double lead_turn_probability = 0.3;  // at each junction: the lead turns off the route
+  double lead_turn_probability = 0.1;  // at each junction: the lead turns off the route
   double lead_stop_rate = 0.01;        // per second of driving: the lead stops for a while
   double lead_stop_s = 3.0;            // how long (s)
   double oncoming_per_km = 0.0;        // oncoming vehicles per km of two-way road
