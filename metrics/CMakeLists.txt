@@ -15,12 +15,15 @@ add_library(dgkit_metrics
   src/diagnose_render.cpp
   src/figures.cpp
   src/figures_overlay.cpp
+  src/gap.cpp
+  src/gap_render.cpp
   src/plot.cpp
   src/plot_chart.cpp
   src/plot_overlay.cpp
   src/predictions.cpp
   src/report.cpp
-  src/routemaps.cpp)
+  src/routemaps.cpp
+  src/tags.cpp)
 add_library(dgkit::metrics ALIAS dgkit_metrics)
 target_include_directories(dgkit_metrics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dgkit_metrics PUBLIC dgkit::core nlohmann_json::nlohmann_json PRIVATE TBB::tbb Cairo::Cairo OpenSSL::Crypto

@@ -20,6 +20,8 @@ add_executable(dgkit_tests
   unit/test_metrics_render.cpp
   unit/test_bootstrap.cpp
   unit/test_metrics_intervals.cpp
+  unit/test_metrics_gap.cpp
+  unit/test_metrics_tags.cpp
   unit/test_metrics_reference.cpp
   unit/test_figures_stages.cpp
   unit/test_report.cpp
@@ -108,6 +110,7 @@ endfunction()
 include(cli/kitti.cmake)
 include(cli/eval.cmake)
 include(cli/eval_report.cmake)
+include(cli/eval_gap_tags.cmake)  # dgeval plot gap and --tags/--by tag, against dgeval ade
 include(cli/robotcar.cmake)
 include(cli/raster.cmake)
 include(cli/carla.cmake)

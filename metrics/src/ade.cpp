@@ -60,6 +60,8 @@ std::string EvalOptions::check() const {
     return bad("block_s", block_s, "expected a block length in seconds (0: automatic)");
   if (interval == IntervalMethod::kIid && block_s > 0.0)
     return bad("block_s", block_s, "needs interval = block (iid draws single frames)");
+  if (by == GroupBy::kTag && !tags) return "by = tag: needs the frames' tags (tags files)";
+  if (by != GroupBy::kTag && tags) return "tags = " + std::to_string(tags->files.size()) + " files: need by = tag";
   return {};
 }
 
@@ -267,7 +269,9 @@ EvalReport evaluate(const Dataset& ds, const Predictions& preds_in, const EvalOp
   if (opts.grid == Grid::kPaper) on_grid = on_paper_grid(preds_in, opts, off_grid);
   const Predictions& preds = opts.grid == Grid::kPaper ? on_grid : preds_in;
   const Placed placed = place_predictions(ds, preds);
-  Groups groups = make_groups(ds, opts.by);
+  FrameTags tags;
+  if (opts.by == GroupBy::kTag) tags = join_tags(*opts.tags, ds, opts.tags_by_env);
+  Groups groups = make_groups(ds, opts.by, &tags);
   std::vector<SampleResult> results;
   std::vector<FrameStatus> status;
   const std::vector<Chunk> chunks = score_frames(ds, preds, placed, groups, qt, opts, results, status);
@@ -278,6 +282,7 @@ EvalReport evaluate(const Dataset& ds, const Predictions& preds_in, const EvalOp
   rep.interval = opts.interval;
   rep.rate_hz = sequence_rates(ds);
   rep.points_off_grid = off_grid;
+  rep.tags = std::move(tags.summary);
   rep.group_keys = std::move(groups.keys);
   Merged merged = merge_horizons(chunks, rep.group_keys.size(), qt.size());
   keep_scored(results, status, merged);

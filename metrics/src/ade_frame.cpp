@@ -219,7 +219,8 @@ namespace {
 class ChunkScorer {
  public:
   static constexpr std::size_t kRun = 8;
-  ChunkScorer(const Scoring& s, Chunk& ch) : s_(s), ch_(ch), turn_(s.opts.by == GroupBy::kTurn) {}
+  ChunkScorer(const Scoring& s, Chunk& ch)
+      : s_(s), ch_(ch), turn_(s.opts.by == GroupBy::kTurn), tag_(s.opts.by == GroupBy::kTag) {}
 
   // The futures of the predicted frames f, f + 1, ..., f + n - 1 (consecutive frames of one
   // sequence, n <= kRun); returns n and sets their results' sequence, index and group.
@@ -244,7 +245,9 @@ class ChunkScorer {
       SampleResult& r = results[f + m];
       r.sequence = e.seq;
       r.index = e.frame + static_cast<std::int64_t>(m);
-      r.group = turn_ ? turn_group(gt_[m], s_.opts.turn_threshold_rad) : s_.groups.of_sequence[e.seq];
+      r.group = turn_  ? turn_group(gt_[m], s_.opts.turn_threshold_rad)
+                : tag_ ? s_.groups.of_frame[e.seq][static_cast<std::size_t>(r.index)]
+                       : s_.groups.of_sequence[e.seq];
     }
     return n;
   }
@@ -269,6 +272,7 @@ class ChunkScorer {
   const Scoring& s_;
   Chunk& ch_;
   const bool turn_;  // --by turn: the only reader of the futures' yaw
+  const bool tag_;   // --by tag: a group per frame
   std::optional<FutureSampler> sampler_;
   std::uint32_t sampler_seq_ = 0;
   std::int64_t sampler_last_ = 0;  // the last predicted frame it was prepared for

@@ -54,6 +54,7 @@ nlohmann::ordered_json ade_json(const EvalReport& r, const EvalOptions& eo, cons
   j["future"] = {{"points", eo.future.points}, {"horizon_s", eo.future.horizon_s}, {"max_gap_s", eo.future.max_gap_s}};
   j["grid"] = to_string(eo.grid);
   if (eo.grid == Grid::kPaper) j["points_off_grid"] = r.points_off_grid;
+  if (r.by == GroupBy::kTag) j["tags"] = {{"files", r.tags.files}, {"rows", r.tags.rows}, {"matched", r.tags.matched}};
   j["mask"] = to_string(eo.mask);
   j["minade_convention"] = to_string(eo.minade);
   j["miss"] = {{"rule", to_string(eo.miss)}, {"threshold_m", eo.miss_threshold_m}};

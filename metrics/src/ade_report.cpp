@@ -42,6 +42,7 @@ std::string table_notes(const EvalReport& r, const EvalOptions& eo) {
     out += "not scored: " + std::to_string(r.points_off_grid) +
            " points at t = " + text::format_double(eo.future.horizon_s) + " s (off the paper grid)\n";
   if (eo.bootstrap > 0) out += interval_note(eo, r.all.ci_block_s) + "\n";
+  if (r.by == GroupBy::kTag) out += tags_note(r.tags) + "\n";
   return out;
 }
 
@@ -60,6 +61,13 @@ std::string interval_note(const EvalOptions& eo, double block_s) {
   out += std::to_string(eo.bootstrap);
   out += " resamples";
   return out;
+}
+
+std::string tags_note(const TagSummary& s) {
+  std::string files;
+  for (const auto& f : s.files) files += (files.empty() ? "" : ", ") + f;
+  return "tags: " + std::to_string(s.matched) + " of " + std::to_string(s.rows) + " rows of " + files +
+         " named a frame of the dataset (the others are ignored; frames no row names: " + kUntagged + ")";
 }
 
 std::string grid_text(const EvalOptions& eo) {

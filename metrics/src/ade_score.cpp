@@ -2,6 +2,7 @@
 // the paper grid, the frame rates, the chunks and the message of a point off the grid.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <unordered_map>
 
 #include <tbb/parallel_for.h>
@@ -85,9 +86,15 @@ Placed place_predictions(const Dataset& ds, const Predictions& preds) {
   return out;
 }
 
-Groups make_groups(const Dataset& ds, GroupBy by) {
+Groups make_groups(const Dataset& ds, GroupBy by, FrameTags* tags) {
   Groups g;
   g.of_sequence.assign(ds.sequences.size(), 0);
+  if (by == GroupBy::kTag) {
+    if (!tags) throw std::logic_error("make_groups: by tag without tags");
+    g.keys = std::move(tags->names);
+    g.of_frame = std::move(tags->of_frame);
+    return g;
+  }
   if (by == GroupBy::kEnv || by == GroupBy::kSequence) {
     const auto key = [&](const Sequence& s) { return by == GroupBy::kEnv ? s.info.env : s.info.name; };
     std::map<std::string, std::uint32_t> ids;

@@ -38,12 +38,14 @@ struct Placed {
 Placed place_predictions(const Dataset& ds, const Predictions& preds);
 
 // Group keys and the group of each sequence: sorted environments or sequence names, the turn
-// classes (kTurnClasses order; of_sequence unused), or one group "" without grouping.
+// classes (kTurnClasses order; of_sequence unused), the tags' labels (by tag: of_frame; both
+// moved out of tags), or one group "" without grouping.
 struct Groups {
   std::vector<std::string> keys;
-  std::vector<std::uint32_t> of_sequence;  // one per Dataset::sequences
+  std::vector<std::uint32_t> of_sequence;            // one per Dataset::sequences
+  std::vector<std::vector<std::uint32_t>> of_frame;  // by tag: [sequence][frame]
 };
-Groups make_groups(const Dataset& ds, GroupBy by);
+Groups make_groups(const Dataset& ds, GroupBy by, FrameTags* tags = nullptr);
 
 // The query time t matches (qt = grid_times: k * horizon / points for k = first_k, first_k + 1,
 // ...): the index into qt of the nearest k when within tolerance_s, else -1.

@@ -203,4 +203,55 @@ Interval seeded_interval(const Resampler& r, const SeedSeries& a, const SeedSeri
   return percentile_interval(std::move(stats));
 }
 
+namespace {
+
+// Seed indices drawn with replacement (the one seed when there is one).
+void draw_seeds(std::mt19937_64& rng, std::size_t n, std::vector<std::size_t>& out) {
+  out.resize(n);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  for (auto& i : out) i = n > 1 ? pick(rng) : 0;
+}
+
+// The mean over the drawn seeds of the series' sums over the segments.
+double seeds_sum(const SeedSeries& s, const std::vector<std::size_t>& drawn, const std::vector<Segment>& segs) {
+  double total = 0;
+  for (std::size_t i : drawn) total += s[i].sum(segs);
+  return total / static_cast<double>(drawn.size());
+}
+
+// One resample's ratio of a side: the numerator over num_segs, the denominator over den_segs.
+double side_ratio(std::mt19937_64& rng, const RatioSide& side, const std::vector<Segment>& num_segs,
+                  const std::vector<Segment>& den_segs, std::vector<std::size_t>& drawn) {
+  draw_seeds(rng, side.num.size(), drawn);
+  const double num = seeds_sum(side.num, drawn, num_segs) / static_cast<double>(frames_of(num_segs));
+  if (!side.same_seeds) draw_seeds(rng, side.den.size(), drawn);
+  const double den = seeds_sum(side.den, drawn, den_segs) / static_cast<double>(frames_of(den_segs));
+  return num / den;
+}
+
+}  // namespace
+
+Interval ratio_interval(const Resampler& num_r, const Resampler* den_r, const RatioSide& a, const RatioSide* b,
+                        int resamples, std::uint64_t seed) {
+  const auto usable = [](const RatioSide& s) {
+    return !s.num.empty() && !s.den.empty() && (!s.same_seeds || s.num.size() == s.den.size());
+  };
+  if (resamples <= 0 || num_r.layout().frames() == 0 || (den_r && den_r->layout().frames() == 0) || !usable(a) ||
+      (b && !usable(*b)))
+    return {};
+  std::mt19937_64 rng(seed);
+  std::vector<double> stats;
+  std::vector<Segment> num_segs, den_segs;
+  std::vector<std::size_t> drawn;
+  for (int k = 0; k < resamples; ++k) {
+    num_r.draw(rng, num_segs);
+    if (den_r) den_r->draw(rng, den_segs);
+    const std::vector<Segment>& ds = den_r ? den_segs : num_segs;
+    const double ra = side_ratio(rng, a, num_segs, ds, drawn);
+    stats.push_back(b ? ra - side_ratio(rng, *b, num_segs, ds, drawn) : ra);
+    if (!std::isfinite(stats.back())) return {};  // a denominator of 0 (a miss rate): no interval
+  }
+  return percentile_interval(std::move(stats));
+}
+
 }  // namespace dgkit::metrics

@@ -116,7 +116,8 @@ std::string CompareTable::best(const std::string& domain) const {
 ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts_in) {
   if (runs.empty()) throw UsageError("give at least one run METHOD,DATASET,PREDICTIONS.csv");
   EvalOptions opts = opts_in;
-  opts.by = GroupBy::kEnv;
+  opts.by = opts_in.by == GroupBy::kTag ? GroupBy::kTag : GroupBy::kEnv;
+  opts.tags_by_env = opts.by == GroupBy::kTag;
   ScoredRuns out;
   out.opts = opts;
   for (const auto& r : runs) {
@@ -129,6 +130,11 @@ ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts_
     for (const auto& f : files) seeds.push_back(evaluate(it->second, read_predictions(f), opts));
     out.seeds.push_back(std::move(seeds));
     out.runs.push_back(r);
+  }
+  if (opts.by == GroupBy::kTag) {
+    std::vector<const Dataset*> dss;
+    for (const auto& [name, ds] : out.datasets) dss.push_back(&ds);
+    out.tags = summarize_tags(*opts.tags, dss);
   }
   return out;
 }
@@ -205,6 +211,9 @@ CompareTable make_table(const ScoredRuns& scored, TableMetric metric, const std:
   t.train_domains = train_domains;
   std::set<std::string> domains;
   fill_cells(scored, metric, t, domains);
+  if (scored.opts.tags_by_env)  // the columns ENV/TAG of a training environment are training domains
+    for (const auto& d : domains)
+      if (train_domains.contains(d.substr(0, d.rfind('/')))) t.train_domains.insert(d);
   t.domains.assign(domains.begin(), domains.end());
   if (scored.opts.bootstrap > 0) t.interval = table_interval_note(scored.opts);
   if (vs.empty()) return t;

@@ -8,10 +8,13 @@
 
 namespace dgkit::metrics::detail {
 
+// A frame of a run: (sequence name, frame index).
+using FrameKey = std::pair<std::string, std::int64_t>;
+
 // A run's scored frames of one domain, keyed (sequence name, frame) in sorted order, that every
 // seed scored; values[seed][i] the metric's per-frame value; rate_of each sequence's frame rate.
 struct DomainFrames {
-  std::vector<std::pair<std::string, std::int64_t>> keys;
+  std::vector<FrameKey> keys;
   std::vector<std::vector<double>> values;
   std::map<std::string, double> rate_of;
 };
@@ -19,6 +22,16 @@ DomainFrames domain_frames(const std::vector<EvalReport>& seeds, const Dataset& 
                            TableMetric metric);
 // The keys as time series of their sequences.
 SeriesLayout frames_layout(const DomainFrames& f);
+// Keeps the keys (and values) of f that are in keys (both sorted).
+void keep_keys(DomainFrames& f, const std::vector<FrameKey>& keys);
+// The keys in both (sorted).
+std::vector<FrameKey> common_keys(const std::vector<FrameKey>& a, const std::vector<FrameKey>& b);
+// The mean over seeds of each frame's value.
+std::vector<double> seed_mean(const DomainFrames& f);
+// Each seed's values as prefix sums on layout (frames_layout(f)).
+SeedSeries seed_series(const SeriesLayout& layout, const DomainFrames& f);
+// The mean of v (NaN when empty).
+double mean_of(const std::vector<double>& v);
 // The interval of the mean over seeds (seeds, then blocks sized on the seed-mean series).
 Interval seeded_cell_interval(const DomainFrames& f, const EvalOptions& o, std::uint64_t seed);
 // a minus b on their common frames (paired; blocks sized on the difference series).

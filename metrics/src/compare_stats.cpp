@@ -25,9 +25,9 @@ double sample_value(const SampleResult& r, TableMetric metric) {
 
 namespace detail {
 
-namespace {
+using Key = FrameKey;
 
-using Key = std::pair<std::string, std::int64_t>;
+namespace {
 
 // The scored frames of env in one report, as sorted keys with their values.
 std::vector<std::pair<Key, double>> frames_of_env(const EvalReport& rep, const Dataset& ds, const std::string& env,
@@ -42,7 +42,8 @@ std::vector<std::pair<Key, double>> frames_of_env(const EvalReport& rep, const D
   return out;
 }
 
-// Keeps the keys (and values) of f that are in keys (both sorted).
+}  // namespace
+
 void keep_keys(DomainFrames& f, const std::vector<Key>& keys) {
   DomainFrames out;
   out.rate_of = f.rate_of;
@@ -63,7 +64,6 @@ std::vector<Key> common_keys(const std::vector<Key>& a, const std::vector<Key>& 
   return out;
 }
 
-// The mean over seeds of each frame's value.
 std::vector<double> seed_mean(const DomainFrames& f) {
   std::vector<double> m(f.keys.size(), 0.0);
   for (const auto& v : f.values)
@@ -77,11 +77,9 @@ SeedSeries seed_series(const SeriesLayout& layout, const DomainFrames& f) {
   return out;
 }
 
-double mean(const std::vector<double>& v) {
+double mean_of(const std::vector<double>& v) {
   return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
-
-}  // namespace
 
 DomainFrames domain_frames(const std::vector<EvalReport>& seeds, const Dataset& ds, const std::string& env,
                            TableMetric metric) {
@@ -140,7 +138,7 @@ DiffCell paired_diff(DomainFrames a, DomainFrames b, const EvalOptions& o, std::
   std::vector<double> diff = seed_mean(a);
   const std::vector<double> mb = seed_mean(b);
   for (std::size_t i = 0; i < diff.size(); ++i) diff[i] -= mb[i];
-  d.value = mean(diff);
+  d.value = mean_of(diff);
   if (o.bootstrap <= 0) return d;
   SeriesLayout layout = frames_layout(a);
   std::vector<std::size_t> block = block_lengths(layout, diff, o.block_rule());
@@ -154,7 +152,7 @@ CompareCell seeds_cell(const std::vector<const Metrics*>& per_seed, TableMetric 
   CompareCell c;
   std::vector<double> v;
   for (const Metrics* m : per_seed) v.push_back(metric_value(*m, metric));
-  c.value = mean(v);
+  c.value = mean_of(v);
   c.scored = per_seed.front()->scored;
   c.seeds = static_cast<int>(v.size());
   if (v.size() > 1) {

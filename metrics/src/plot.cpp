@@ -97,6 +97,8 @@ Range range_of(const Chart& c) {
     x1 = static_cast<double>(c.categories.size()) - 0.5;
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1;
+  for (double h : c.hlines)
+    if (std::isfinite(h)) y0 = std::min(y0, h), y1 = std::max(y1, h);
   if (!std::isfinite(y0)) y0 = 0, y1 = 1;
   if (!c.bars) {  // markers at the ends stay inside the frame (a range starting at 0 keeps 0)
     const double pad = 0.02 * (x1 - x0);

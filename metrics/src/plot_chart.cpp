@@ -146,7 +146,22 @@ void draw_error_bars(cairo_t* cr, const Chart& c, const Layout& L, std::size_t s
   }
 }
 
-// Every series, clipped to the plot area.
+// The horizontal reference lines: dark grey, dashed.
+void draw_hlines(cairo_t* cr, const Chart& c, const Layout& L) {
+  const double dash[] = {6.0, 4.0};
+  cairo_save(cr);
+  cairo_set_source_rgb(cr, 0.25, 0.25, 0.25);
+  cairo_set_line_width(cr, 1.5);
+  cairo_set_dash(cr, dash, 2, 0);
+  for (double h : c.hlines) {
+    if (!std::isfinite(h)) continue;
+    const double y = std::round(L.py(h)) + 0.5;
+    stroke_line(cr, L.left, y, L.right, y);
+  }
+  cairo_restore(cr);
+}
+
+// Every series, clipped to the plot area, and the reference lines over them.
 void draw_data(cairo_t* cr, const Chart& c, const Layout& L) {
   cairo_save(cr);
   cairo_rectangle(cr, L.left, L.top, L.right - L.left, L.bottom - L.top);
@@ -159,6 +174,7 @@ void draw_data(cairo_t* cr, const Chart& c, const Layout& L) {
       draw_line(cr, c, L, si, col);
     draw_error_bars(cr, c, L, si, col);
   }
+  draw_hlines(cr, c, L);
   cairo_restore(cr);
 }
 

@@ -13,6 +13,7 @@
 #include "dgkit/core/text.hpp"
 #include "dgkit/core/version.hpp"
 #include "dgkit/metrics/figures.hpp"
+#include "dgkit/metrics/gap.hpp"
 
 namespace fs = std::filesystem;
 
@@ -206,6 +207,13 @@ html figures(const ScoredRuns& scored, const std::vector<CompareTable>& tables) 
   return out;
 }
 
+// The domain-gap section: the table and figure of the first table metric over the reference.
+html gap_section(const ScoredRuns& scored, TableMetric metric, const std::string& reference) {
+  const GapTable t = gap_table(scored, metric, reference);
+  return "<h2 id=\"gap\">Domain gap relative to " + esc(reference) + "</h2>\n" + gap_html(t) +
+         img(gap_figure(t), "fig-gap", t.metric + " per test domain over " + reference + ", a bar per method");
+}
+
 // The diagnostics section of every dataset the runs read.
 html diagnostics(const ScoredRuns& scored, const DiagnoseOptions& opts) {
   std::vector<const Dataset*> dss;
@@ -235,6 +243,8 @@ std::string render_report(const std::vector<ReportRun>& runs, const ReportOption
   out += "<h2 id=\"per-domain\">Per run and domain</h2>\n";
   for (std::size_t i = 0; i < scored.runs.size(); ++i) out += run_domain_table(i, scored.runs[i], scored.report(i));
   out += figures(scored, tables);
+  if (!opts.reference.empty())
+    out += gap_section(scored, opts.metrics.empty() ? TableMetric::kAde : opts.metrics.front(), opts.reference);
   if (opts.diagnostics) out += diagnostics(scored, opts.diagnose);
   out += "<h2 id=\"datasets\">Datasets</h2>\n";
   std::size_t di = 0;

@@ -21,7 +21,7 @@ set_tests_properties(completion.dgconvert_bench2drive_env_by PROPERTIES PASS_REG
 add_test(NAME completion.dgeval_compare_format COMMAND ${_complete} dgeval compare a,b,c --format "")
 set_tests_properties(completion.dgeval_compare_format PROPERTIES PASS_REGULAR_EXPRESSION "^csv json latex md text\n$")
 add_test(NAME completion.dgeval_plot_nested COMMAND ${_complete} dgeval plot "")
-set_tests_properties(completion.dgeval_plot_nested PROPERTIES PASS_REGULAR_EXPRESSION "^diagnostics domains horizon overlay\n$")
+set_tests_properties(completion.dgeval_plot_nested PROPERTIES PASS_REGULAR_EXPRESSION "^diagnostics domains gap horizon overlay\n$")
 add_test(NAME completion.dgalign_traj_options COMMAND ${_complete} dgalign traj --e)
 set_tests_properties(completion.dgalign_traj_options PROPERTIES PASS_REGULAR_EXPRESSION "^--est --est-format --est-times\n$")
 if(DGKIT_BUILD_RASTERIZE)

@@ -68,7 +68,7 @@ dgkit_cli_test(NAME eval.usage.pred_and_baseline
 dgkit_cli_test(NAME eval.usage.bad_by
   SETUP "${MAKE_DS}"
   COMMAND ${DGE} --ade --dataset ds --baseline cv --by weather
-  EXIT 2 STDERR_MATCH "^dgeval: error: --by = 'weather': expected none, env, sequence or turn\n$")
+  EXIT 2 STDERR_MATCH "^dgeval: error: --by = 'weather': expected none, env, sequence, turn or tag\n$")
 
 # An invalid option value is named by its flag (the library names the options field).
 dgkit_cli_test(NAME eval.usage.bad_turn_deg

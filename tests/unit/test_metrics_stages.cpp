@@ -353,8 +353,10 @@ TEST(MetricsOptions, NameTablesParseAndPrint) {
   EXPECT_EQ(g, GroupBy::kNone);
   EXPECT_TRUE(parse_group_by("turn", g));
   EXPECT_EQ(to_string(g), "turn");
+  EXPECT_TRUE(parse_group_by("tag", g));
+  EXPECT_EQ(g, GroupBy::kTag);
   EXPECT_FALSE(parse_group_by("weather", g));
-  EXPECT_EQ(kGroupBys.choices(), "none, env, sequence or turn");
+  EXPECT_EQ(kGroupBys.choices(), "none, env, sequence, turn or tag");
   Mask m;
   EXPECT_TRUE(parse_mask("l5kit", m));
   EXPECT_EQ(to_string(m), "l5kit");

@@ -1,6 +1,7 @@
 // dgeval ade (and its alias, the top-level --ade): ADE/FDE and longitudinal/lateral error of
 // predictions or a baseline (docs/dgeval.md); the metric options every scoring command shares.
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <numbers>
 
@@ -21,8 +22,23 @@ double turn_threshold_rad(double turn_deg) {
 metrics::EvalOptions eval_options(const MetricArgs& a) {
   metrics::EvalOptions eo = a.eval;
   eo.turn_threshold_rad = turn_threshold_rad(a.turn_deg);
+  if (eo.by == metrics::GroupBy::kTag && a.tag_files.empty())
+    throw UsageError("--by tag needs --tags FILE (a CSV with the columns sequence, tag and index or t_ns)");
+  if (eo.by != metrics::GroupBy::kTag && !a.tag_files.empty()) throw UsageError("--tags needs --by tag");
+  if (!a.tag_files.empty()) eo.tags = std::make_shared<const metrics::TagTable>(metrics::read_tags(a.tag_files));
   throw_if_invalid(eo.check());
   return eo;
+}
+
+void add_tags_option(CLI::App* c, MetricArgs* a) {
+  c->add_option("--tags", a->tag_files,
+                "--by tag: a CSV of frame tags, columns sequence, tag and index or t_ns (others ignored; "
+                "repeatable)");
+}
+
+void warn_unmatched_tags(const metrics::TagSummary& s, const std::string& what) {
+  if (const std::string w = metrics::unmatched_tags_warning(s, what); !w.empty())
+    std::cerr << "dgeval: warning: " << w << "\n";
 }
 
 void check_accel_window(double accel_window_s) {
@@ -75,7 +91,9 @@ void add_ade_options(CLI::App* c, AdeArgs* a) {
   c->add_option("--accel-window", a->accel_window_s, "ca: the past window of the acceleration (s)")
       ->capture_default_str();
   name_flag("accel_window_s", "--accel-window");
-  add_enum(c, "--by", a->metric.eval.by, metrics::kGroupBys, "also per group: env, sequence, turn or none");
+  add_enum(c, "--by", a->metric.eval.by, metrics::kGroupBys,
+           "also per group: env, sequence, turn, tag (--tags) or none");
+  add_tags_option(c, &a->metric);
   add_eval_options(c, &a->metric);
   add_enum(c, "--format", a->format, metrics::kAdeFormats, "text (also: table), json or csv");
   c->add_option("-o,--output", a->output, "write the report here instead of stdout");
@@ -90,6 +108,7 @@ void run_ade(const AdeArgs& a, const std::string& mode) {
   const metrics::Predictions preds = baseline ? metrics::predict_baseline(ds, a.baseline, eo.future, a.accel_window_s)
                                               : metrics::read_predictions(a.pred);
   const auto report = metrics::evaluate(ds, preds, eo);
+  if (eo.by == metrics::GroupBy::kTag) warn_unmatched_tags(report.tags, "the dataset");
   const std::string name = baseline ? "baseline " + std::string(metrics::kBaselines.name(a.baseline)) : a.pred;
   emit(a.output, metrics::render_ade(report, eo, a.format, a.dataset, name));
 }

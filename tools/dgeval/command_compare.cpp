@@ -21,6 +21,22 @@ struct CompareArgs {
 
 }  // namespace
 
+void add_table_by_options(CLI::App* c, MetricArgs* a) {
+  a->eval.by = metrics::GroupBy::kEnv;
+  add_enum(c, "--by", a->eval.by, metrics::kTableGroupBys,
+           "the columns: env (test domains) or tag (ENV/TAG: each domain's frames per tag, --tags)");
+  add_tags_option(c, a);
+}
+
+metrics::CompareTable score_table(const std::vector<metrics::RunSpec>& specs, const metrics::EvalOptions& eo,
+                                  metrics::TableMetric metric, const std::set<std::string>& train,
+                                  const std::string& vs) {
+  if (specs.empty()) throw UsageError("compare: give at least one run METHOD,DATASET,PREDICTIONS.csv");
+  const metrics::ScoredRuns scored = metrics::score_runs(specs, eo);
+  if (eo.by == metrics::GroupBy::kTag) warn_unmatched_tags(scored.tags, "the runs' datasets");
+  return metrics::make_table(scored, metric, train, vs);
+}
+
 void add_compare(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
   CLI::App* c = app.add_subcommand("compare",
@@ -37,13 +53,14 @@ void add_compare(CLI::App& app) {
   c->add_option("--train-env", a->train, "training domain(s), marked in the table (repeatable)");
   add_enum(c, "--format", a->format, metrics::kTableFormats, "text, md, csv, json or latex");
   c->add_option("-o,--output", a->output, "write the table here instead of stdout");
+  add_table_by_options(c, &a->metric_options);
   add_eval_options(c, &a->metric_options);
   c->callback([a] {
     metrics::EvalOptions eo = eval_options(a->metric_options);
     if (!a->vs.empty() && eo.bootstrap == 0) eo.bootstrap = 1000;
     std::vector<metrics::RunSpec> specs;
     for (const auto& r : a->runs) specs.push_back(metrics::parse_run_spec(r));
-    const auto table = metrics::compare_runs(specs, eo, a->metric, {a->train.begin(), a->train.end()}, a->vs);
+    const auto table = score_table(specs, eo, a->metric, {a->train.begin(), a->train.end()}, a->vs);
     emit(a->output, metrics::render_table(table, a->format));
   });
 }

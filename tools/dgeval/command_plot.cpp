@@ -1,4 +1,4 @@
-// dgeval plot horizon|domains|overlay|diagnostics: PNG figures (cairo) with the plotted numbers
+// dgeval plot horizon|domains|gap|overlay|diagnostics: PNG figures (cairo) with the plotted numbers
 // as CSV beside them (docs/dgeval.md, "plot").
 #include <iostream>
 #include <memory>
@@ -80,12 +80,38 @@ void add_domains(CLI::App* plot) {
   auto vs = std::make_shared<std::string>();
   c->add_option("--vs", *vs, "draw every other method's paired difference to this method instead");
   name_flag("vs", "--vs");
+  add_table_by_options(c, &a->metric);
   add_eval_options(c, &a->metric);
   c->callback([a, train, metric, vs] {
     const metrics::EvalOptions eo = eval_options(a->metric);
     check_png_name(a->output);
-    const auto t = metrics::compare_runs(specs_of(a->runs), eo, *metric, {train->begin(), train->end()}, *vs);
+    const auto t = score_table(specs_of(a->runs), eo, *metric, {train->begin(), train->end()}, *vs);
     write_and_report(a->output, vs->empty() ? metrics::domain_figure(t) : metrics::difference_figure(t));
+  });
+}
+
+void add_gap(CLI::App* plot) {
+  auto a = std::make_shared<RunsArgs>();
+  a->metric.eval.bootstrap = 1000;
+  auto metric = std::make_shared<metrics::TableMetric>(metrics::TableMetric::kAde);
+  auto reference = std::make_shared<std::string>();
+  auto vs = std::make_shared<std::string>();
+  CLI::App* c = plot->add_subcommand(
+      "gap",
+      "each test domain's metric over the in-domain one per method, 95 % intervals (paired where the drives are)");
+  add_runs_options(c, a.get());
+  c->add_option("--reference", *reference, "the in-domain environment the ratios divide by")->required();
+  name_flag("reference", "--reference");
+  add_enum(c, "--metric", *metric, metrics::kTableMetrics,
+           "ade, fde, long_err, lat_err, minade, minfde, miss_rate or brier_minfde");
+  c->add_option("--vs", *vs, "also every other method's ratio minus this method's, paired intervals (a second chart)");
+  name_flag("vs", "--vs");
+  add_eval_options(c, &a->metric);
+  c->callback([a, metric, reference, vs] {
+    const metrics::EvalOptions eo = eval_options(a->metric);
+    check_png_name(a->output);
+    const metrics::ScoredRuns scored = metrics::score_runs(specs_of(a->runs), eo);
+    write_and_report(a->output, metrics::gap_figure(metrics::gap_table(scored, *metric, *reference, *vs)));
   });
 }
 
@@ -158,6 +184,7 @@ void add_plot(CLI::App& app) {
   plot->require_subcommand(1);
   add_horizon(plot);
   add_domains(plot);
+  add_gap(plot);
   add_overlay(plot);
   add_diagnostics(plot);
 }

@@ -48,6 +48,9 @@ void add_report(CLI::App& app) {
   add_enum(c, "--metric", a->metrics, metrics::kTableMetrics,
            "table metrics (repeatable; default ade fde minade minfde miss_rate)");
   c->add_flag("--no-diagnostics", a->no_diagnostics, "leave out the diagnostics section (reads no images)");
+  c->add_option("--reference", a->report.reference,
+                "the in-domain environment: adds the domain-gap section (the first --metric over it, as plot gap)");
+  name_flag("reference", "--reference");
   add_eval_options(c, &a->metric);
   add_diagnose_sampling_options(c, &a->report.diagnose);
   c->callback([a] {

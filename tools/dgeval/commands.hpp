@@ -2,26 +2,42 @@
 // dgeval subcommands; each lives in command_<name>.cpp and is registered in main.cpp. The metric
 // and diagnose options they share are bound here once (command_ade.cpp, command_diagnose.cpp).
 #include <CLI/CLI.hpp>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "dgkit/metrics/ade.hpp"
 #include "dgkit/metrics/ade_report.hpp"
+#include "dgkit/metrics/compare.hpp"
 #include "dgkit/metrics/diagnose.hpp"
 
 namespace dgkit::tools::dgeval {
 
 // The options that shape the metrics (ade, compare, plot horizon|domains, report).
 struct MetricArgs {
-  metrics::EvalOptions eval;  // turn_threshold_rad from turn_deg (eval_options)
-  double turn_deg = 15.0;     // --turn-deg
+  metrics::EvalOptions eval;           // turn_threshold_rad from turn_deg, tags from tag_files (eval_options)
+  double turn_deg = 15.0;              // --turn-deg
+  std::vector<std::string> tag_files;  // --tags (ade, compare, plot domains)
 };
 
 // --mask, --minade, --miss, --miss-threshold, --turn-deg, --bootstrap, --seed, --t-tolerance,
 // --points, --horizon, --max-gap bound to a.
 void add_eval_options(CLI::App* c, MetricArgs* a);
-// The options with the turn threshold in radians; OptionError (the flag named by run_app) for an
-// invalid value.
+// --tags FILE (repeatable), the frames' tags of --by tag, bound to a.
+void add_tags_option(CLI::App* c, MetricArgs* a);
+// The options with the turn threshold in radians and the tag files read; OptionError (the flag
+// named by run_app) for an invalid value, UsageError for --by tag without --tags or the reverse,
+// DataError for a bad tags file.
 metrics::EvalOptions eval_options(const MetricArgs& a);
+// compare's and plot domains' --by env|tag (default env) and --tags, bound to a.
+void add_table_by_options(CLI::App* c, MetricArgs* a);
+// Scores the runs and tabulates metric (metrics::compare_runs), warning of tag rows that named no
+// frame of any dataset (command_compare.cpp).
+metrics::CompareTable score_table(const std::vector<metrics::RunSpec>& specs, const metrics::EvalOptions& eo,
+                                  metrics::TableMetric metric, const std::set<std::string>& train,
+                                  const std::string& vs);
+// Prints "dgeval: warning: ..." to stderr when some tag rows named no frame (what: of what).
+void warn_unmatched_tags(const metrics::TagSummary& s, const std::string& what);
 // turn_deg in radians; OptionError "turn_deg = V: ..." unless a positive angle.
 double turn_threshold_rad(double turn_deg);
 

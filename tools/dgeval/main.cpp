@@ -3,7 +3,7 @@
 //   dgeval --ade --dataset DIR --baseline cv   (the same, as a top-level mode)
 //   dgeval predict --baseline cv --dataset DIR -o PRED.csv   (command_predict.cpp)
 //   dgeval compare METHOD,DATASET,PRED.csv... [--metric ade] [--format text|md|csv|json|latex]   (command_compare.cpp)
-//   dgeval plot horizon|domains|overlay|diagnostics ... -o FILE.png   (command_plot.cpp)
+//   dgeval plot horizon|domains|gap|overlay|diagnostics ... -o FILE.png   (command_plot.cpp)
 //   dgeval report METHOD,DATASET,PRED.csv[,CONFIG.json]... -o report.html   (command_report.cpp)
 //   dgeval diagnose --dataset DIR... [--format text|json|csv]   (command_diagnose.cpp)
 //   dgeval view --dataset DIR METHOD=PRED.csv... -o VIEW [--mcap FILE.mcap]   (command_view.cpp)

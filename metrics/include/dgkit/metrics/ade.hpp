@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,12 +12,17 @@
 #include "dgkit/core/future.hpp"
 #include "dgkit/metrics/bootstrap.hpp"
 #include "dgkit/metrics/predictions.hpp"
+#include "dgkit/metrics/tags.hpp"
 
 namespace dgkit::metrics {
 
-enum class GroupBy { kNone, kEnv, kSequence, kTurn };
-inline constexpr auto kGroupBys = make_enum_table<GroupBy>(
-    {{GroupBy::kNone, "none"}, {GroupBy::kEnv, "env"}, {GroupBy::kSequence, "sequence"}, {GroupBy::kTurn, "turn"}});
+// kTag: by the frames' tags (EvalOptions::tags, tags.hpp), "untagged" for the others.
+enum class GroupBy { kNone, kEnv, kSequence, kTurn, kTag };
+inline constexpr auto kGroupBys = make_enum_table<GroupBy>({{GroupBy::kNone, "none"},
+                                                            {GroupBy::kEnv, "env"},
+                                                            {GroupBy::kSequence, "sequence"},
+                                                            {GroupBy::kTurn, "turn"},
+                                                            {GroupBy::kTag, "tag"}});
 // kGroupBys' names, and "" for none.
 bool parse_group_by(const std::string& s, GroupBy& out);
 std::string to_string(GroupBy g);
@@ -79,6 +85,10 @@ struct EvalOptions {
   std::uint64_t seed = 1;                            // bootstrap seed
   IntervalMethod interval = IntervalMethod::kBlock;  // bootstrap.hpp: blocks and clusters, or iid frames
   double block_s = 0.0;                              // block length; 0: the horizon or longer (automatic)
+  // The frames' tags (by = tag only; joined to each dataset scored, tags.hpp), and whether a
+  // group is "ENV/TAG" (compare's columns) instead of "TAG".
+  std::shared_ptr<const TagTable> tags;
+  bool tags_by_env = false;
   // The block rule of these options (the horizon from future).
   BlockRule block_rule() const { return {interval, block_s, future.horizon_s}; }
   // "" when valid, else "field = value: rule" (the future's own check as core words it).
@@ -132,6 +142,7 @@ struct EvalReport {
   std::vector<std::string> group_keys;  // SampleResult::group -> key
   std::vector<SampleResult> samples;    // scored samples, in dataset order
   std::int64_t frames_without_prediction = 0;
+  TagSummary tags;  // by = tag: the tag rows and how many named a frame of the dataset
 };
 
 // Scores every predicted frame. Throws OptionError for invalid options, DataError(file, line)

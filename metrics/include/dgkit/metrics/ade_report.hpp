@@ -42,6 +42,8 @@ std::string ade_number(double v);
 // The line that says how the intervals were drawn ("95% intervals: blocks of 3.000 s within
 // sequences ..."), block_s the mean block length resampled.
 std::string interval_note(const EvalOptions& eo, double block_s);
+// "tags: M of N rows of FILES named a frame of the dataset (...)" (by = tag).
+std::string tags_note(const TagSummary& s);
 // "16 points over 3 s" or "16 points from 0 to 2.8125 s (paper grid)".
 std::string grid_text(const EvalOptions& eo);
 

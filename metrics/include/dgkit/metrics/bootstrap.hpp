@@ -121,4 +121,23 @@ using SeedSeries = std::vector<SeriesSums>;
 Interval seeded_interval(const Resampler& r, const SeedSeries& a, const SeedSeries* b, int resamples,
                          std::uint64_t seed);
 
+// One side of a ratio of means (the domain gap, gap.hpp): its numerator's and its denominator's
+// per-frame values, one series per training seed each (num on the numerator's layout, den on the
+// denominator's). same_seeds: num[s] and den[s] come from the same model, so a draw of seeds
+// serves both (they must then be as many).
+struct RatioSide {
+  SeedSeries num, den;
+  bool same_seeds = false;
+};
+
+// The 95 % interval of the ratio a = (mean over seeds of the numerator's mean over frames) /
+// (the same of the denominator) or, with b, of the difference of ratios a - b. Each draw takes
+// the numerator's frames from num_r and the denominator's from den_r, or, without den_r (paired:
+// both on the same frames), the same segments for both; then, per side, the seeds with
+// replacement (once for both parts with same_seeds, else each part its own). b's parts use the
+// same segments as a's (paired between the sides). No interval (NaN) when a draw's ratio is not
+// finite (a denominator of 0, as a miss rate can have).
+Interval ratio_interval(const Resampler& num_r, const Resampler* den_r, const RatioSide& a, const RatioSide* b,
+                        int resamples, std::uint64_t seed);
+
 }  // namespace dgkit::metrics

@@ -12,6 +12,9 @@
 
 namespace dgkit::metrics {
 
+// What a table's columns can be: environments, or environment and tag ("ENV/TAG", with tags).
+inline constexpr auto kTableGroupBys = make_enum_table<GroupBy>({{GroupBy::kEnv, "env"}, {GroupBy::kTag, "tag"}});
+
 // One scored run: predictions of a method on a dataset, one file per training seed.
 struct RunSpec {
   std::string method;
@@ -78,19 +81,23 @@ struct CompareTable {
   std::string best(const std::string& domain) const;
 };
 
-// Runs scored per environment (EvalOptions::by forced to env), with the datasets they read
-// (each dataset folder read once, keyed by the folder as given).
+// Runs scored per environment (EvalOptions::by forced to env) or, with by = tag, per environment
+// and tag (groups "ENV/TAG", tags_by_env), with the datasets they read (each dataset folder read
+// once, keyed by the folder as given).
 struct ScoredRuns {
   std::vector<RunSpec> runs;
   std::vector<std::vector<EvalReport>> seeds;  // per run, every seed's report (at least one)
   // Run i's first seed's report.
   const EvalReport& report(std::size_t i) const { return seeds.at(i).front(); }
   std::map<std::string, Dataset> datasets;
-  EvalOptions opts;  // as scored (by = env)
+  EvalOptions opts;  // as scored (by = env, or tag)
+  TagSummary tags;   // by = tag: the rows that named a frame of any of the datasets
 };
 ScoredRuns score_runs(const std::vector<RunSpec>& runs, const EvalOptions& opts);
 
-// The table of already scored runs; a (method, domain) pair given twice is a UsageError. With vs
+// The table of already scored runs; a (method, domain) pair given twice is a UsageError. The
+// domains are the runs' groups (environments, or "ENV/TAG" when scored by tag: a column of a
+// training environment is then a training domain too). With vs
 // (a method of the runs, else a UsageError) the table also holds every other method's paired
 // difference to it on the domains both scored.
 CompareTable make_table(const ScoredRuns& scored, TableMetric metric, const std::set<std::string>& train_domains,

@@ -9,6 +9,7 @@
 #include "dgkit/core/enum_table.hpp"
 #include "dgkit/metrics/compare.hpp"
 #include "dgkit/metrics/diagnose.hpp"
+#include "dgkit/metrics/gap.hpp"
 #include "dgkit/metrics/plot.hpp"
 
 namespace dgkit::metrics {
@@ -30,6 +31,11 @@ Figure domain_figure(const CompareTable& table);
 // UsageError) per domain, as bars with their intervals.
 // CSV: method,domain,metric,vs,diff,ci_lo,ci_hi,frames,excludes_zero.
 Figure difference_figure(const CompareTable& table);
+
+// The domain gap (gap.hpp): each method's ratio per test domain as grouped bars with their
+// intervals and a line at 1, domains with an unpaired ratio marked "(unpaired)"; with the table's
+// vs, a second chart below of the differences of ratios to it, a line at 0. CSV: gap_csv.
+Figure gap_figure(const GapTable& table);
 
 // Diagnostics: speed or curvature (share of frames per histogram bin, a line per domain), turns
 // (share of each turn class, bars per domain). CSV: env,bin_lo,bin_hi,share or env,class,share.

@@ -39,6 +39,7 @@ struct Chart {
   bool bars = false;
   bool equal_aspect = false;      // one metre is as long on both axes (top-down views)
   bool y_from_zero = true;        // include 0 in the y range (errors, shares)
+  std::vector<double> hlines;     // horizontal reference lines at these y (dashed, inside the y range)
   int width = 900, height = 540;  // pixels
 };
 

@@ -29,6 +29,9 @@ struct ReportOptions {
   std::vector<TableMetric> metrics{TableMetric::kAde, TableMetric::kFde, TableMetric::kMinade, TableMetric::kMinfde,
                                    TableMetric::kMissRate};
   bool diagnostics = true;  // the diagnostics section (reads images and crops)
+  // The in-domain environment of the domain-gap section (gap.hpp: the first of metrics over
+  // it, per method and domain); "" leaves the section out.
+  std::string reference;
   DiagnoseOptions diagnose;
 };
 
