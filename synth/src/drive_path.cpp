@@ -138,7 +138,8 @@ RoutePlan plan_route(const RoadGraph& g, const DriveOptions& o, Rng& rng, double
   for (std::uint32_t i = 0; i < g.nodes.size(); ++i)
     if (!g.out_edges[i].empty()) usable.push_back(i);
   if (usable.empty()) throw DataError("the road graph has no drivable edges");
-  RoutePlan r = plan_from(g, o, rng, needed_m, usable, o.from ? nearest_node(g, *o.from) : usable[rng.below(usable.size())]);
+  RoutePlan r =
+      plan_from(g, o, rng, needed_m, usable, o.from ? nearest_node(g, *o.from) : usable[rng.below(usable.size())]);
   // A random start that strands the drive in a corner of the map: start elsewhere (a given
   // start is kept, and its error reported).
   for (int retry = 0; !o.from && r.length < needed_m && retry < 50; ++retry)

@@ -19,8 +19,8 @@ void add_box(const Part& p, float* v, unsigned* ix, unsigned base) {
     v[3 * k + 1] = static_cast<float>(p.centre.y() + s * lx + c * ly);
     v[3 * k + 2] = static_cast<float>(p.centre.z() + lz);
   }
-  static constexpr std::array<unsigned, 36> kFaces = {0, 2, 1, 1, 2, 3,  4, 5, 6, 5, 7, 6,  0, 1, 4, 1, 5, 4,
-                                                      2, 6, 3, 3, 6, 7,  0, 4, 2, 2, 4, 6,  1, 3, 5, 3, 7, 5};
+  static constexpr std::array<unsigned, 36> kFaces = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                                      2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
   for (std::size_t i = 0; i < kFaces.size(); ++i) ix[i] = base + kFaces[i];
 }
 
@@ -30,8 +30,8 @@ PartScene::PartScene(RTCDevice device, const std::vector<Part>& parts) : parts_(
   if (parts_.empty()) return;
   scene_ = rtcNewScene(device);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(
-      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 8 * parts_.size()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), 8 * parts_.size()));
   auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                             3 * sizeof(unsigned), 12 * parts_.size()));
   for (std::size_t i = 0; i < parts_.size(); ++i)

@@ -250,7 +250,7 @@ Eigen::Vector3f albedo(const Surface& s, float& window) {
     case Material::kGround: return Eigen::Vector3f(0.17f, 0.18f, 0.15f) * mottle(0.06f);
     case Material::kPaint: {
       static const Eigen::Vector3f palette[] = {{0.70f, 0.70f, 0.68f}, {0.03f, 0.03f, 0.035f}, {0.40f, 0.41f, 0.43f},
-                                                {0.45f, 0.04f, 0.03f}, {0.05f, 0.12f, 0.40f}, {0.15f, 0.15f, 0.16f},
+                                                {0.45f, 0.04f, 0.03f}, {0.05f, 0.12f, 0.40f},  {0.15f, 0.15f, 0.16f},
                                                 {0.08f, 0.25f, 0.10f}, {0.60f, 0.50f, 0.12f}};
       return palette[s.object % 8];
     }

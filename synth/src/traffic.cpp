@@ -25,7 +25,8 @@ double idm_accel(const IdmParams& p, double v, double v0, double gap, double v_l
   double a = 1.0 - r * r * r * r;
   if (std::isfinite(gap)) {
     const double want =
-        p.min_gap_m + std::max(0.0, v * p.time_headway_s + v * (v - v_lead) / (2.0 * std::sqrt(p.max_accel * p.comfort_decel)));
+        p.min_gap_m +
+        std::max(0.0, v * p.time_headway_s + v * (v - v_lead) / (2.0 * std::sqrt(p.max_accel * p.comfort_decel)));
     const double q = want / std::max(gap, 0.05);
     a -= q * q;
   }
@@ -36,7 +37,8 @@ std::string TrafficOptions::check() const {
   if (!(light_probability >= 0 && light_probability <= 1))
     return rule("light_probability", light_probability, "must be in [0, 1]");
   if (!(green_s > 0 && amber_s >= 0 && red_s > 0 && green_s + amber_s + red_s <= 600))
-    return rule("green_s/amber_s/red_s", std::min({green_s, amber_s, red_s}), "must be > 0 (amber >= 0), a cycle <= 600 s");
+    return rule("green_s/amber_s/red_s", std::min({green_s, amber_s, red_s}),
+                "must be > 0 (amber >= 0), a cycle <= 600 s");
   if (!(stop_line_m >= 0 && stop_line_m <= 50)) return rule("stop_line_m", stop_line_m, "must be in [0, 50] m");
   if (!(lead_per_km >= 0 && lead_per_km <= 100)) return rule("lead_per_km", lead_per_km, "must be in [0, 100]");
   if (!(oncoming_per_km >= 0 && oncoming_per_km <= 100))
@@ -45,11 +47,13 @@ std::string TrafficOptions::check() const {
     return rule("lead_speed_min", lead_speed_min, "must be in (0, lead_speed_max], lead_speed_max <= 1.5");
   if (!(lead_turn_probability >= 0 && lead_turn_probability <= 1))
     return rule("lead_turn_probability", lead_turn_probability, "must be in [0, 1]");
-  if (!(lead_stop_rate >= 0 && lead_stop_rate <= 1)) return rule("lead_stop_rate", lead_stop_rate, "must be in [0, 1] /s");
+  if (!(lead_stop_rate >= 0 && lead_stop_rate <= 1))
+    return rule("lead_stop_rate", lead_stop_rate, "must be in [0, 1] /s");
   if (!(lead_stop_s >= 0 && lead_stop_s <= 600)) return rule("lead_stop_s", lead_stop_s, "must be in [0, 600] s");
   if (!(record_hz >= 0)) return rule("record_hz", record_hz, "must be >= 0");
   const IdmParams& p = idm;
-  if (!(p.time_headway_s > 0 && p.min_gap_m > 0 && p.max_accel > 0 && p.comfort_decel > 0 && p.max_brake >= p.comfort_decel))
+  if (!(p.time_headway_s > 0 && p.min_gap_m > 0 && p.max_accel > 0 && p.comfort_decel > 0 &&
+        p.max_brake >= p.comfort_decel))
     return rule("idm", p.time_headway_s, "T, s0, a, b must be > 0 and max_brake >= b");
   return {};
 }
@@ -155,7 +159,8 @@ void TrafficSim::spawn() {
   if (opts_.lead_per_km > 0)
     for (double s = kEgoFront + 15.0 + exponential(rng_, 1000.0 / opts_.lead_per_km); s < end - 30.0;
          s += std::max(12.0, exponential(rng_, 1000.0 / opts_.lead_per_km)))
-      add(ActorKind::kLead, s, cruise_ * (opts_.lead_speed_min + (opts_.lead_speed_max - opts_.lead_speed_min) * rng_.uniform()));
+      add(ActorKind::kLead, s,
+          cruise_ * (opts_.lead_speed_min + (opts_.lead_speed_max - opts_.lead_speed_min) * rng_.uniform()));
   if (opts_.oncoming_per_km > 0)
     for (double s = 30.0 + exponential(rng_, 1000.0 / opts_.oncoming_per_km); s < end;
          s += std::max(15.0, exponential(rng_, 1000.0 / opts_.oncoming_per_km)))

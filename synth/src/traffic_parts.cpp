@@ -12,7 +12,8 @@ namespace {
 constexpr double kPoleHeight = 5.6, kArmZ = 5.45, kHeadZ = 4.7;  // m
 constexpr double kHeadDepth = 0.35, kHeadWidth = 0.55, kHeadHeight = 1.45, kLampSize = 0.36, kLampStep = 0.45;
 
-Part box(double x, double y, double z, double yaw, double l, double w, double h, PartMaterial m, std::uint32_t obj = 0) {
+Part box(double x, double y, double z, double yaw, double l, double w, double h, PartMaterial m,
+         std::uint32_t obj = 0) {
   Part p;
   p.centre = {x, y, z};
   p.yaw = yaw;
@@ -32,8 +33,8 @@ void add_light(const TrafficLight& L, double t, std::vector<Part>& out) {
   const double reach = L.kerb_m + 0.6;           // lane path to the pole
   const double px = L.stop.x - s * side * reach, py = L.stop.y + c * side * reach;
   out.push_back(box(px, py, kPoleHeight / 2, L.heading, 0.2, 0.2, kPoleHeight, PartMaterial::kMetal));
-  out.push_back(box(L.stop.x - s * side * reach / 2, L.stop.y + c * side * reach / 2, kArmZ, L.heading, 0.15, reach + 0.1,
-                    0.15, PartMaterial::kMetal));
+  out.push_back(box(L.stop.x - s * side * reach / 2, L.stop.y + c * side * reach / 2, kArmZ, L.heading, 0.15,
+                    reach + 0.1, 0.15, PartMaterial::kMetal));
   out.push_back(box(L.stop.x, L.stop.y, kHeadZ, L.heading, kHeadDepth, kHeadWidth, kHeadHeight, PartMaterial::kTyre));
   const LightPhase ph = L.phase_at(t);
   const double fx = L.stop.x - c * (kHeadDepth / 2 + 0.03), fy = L.stop.y - s * (kHeadDepth / 2 + 0.03);

@@ -35,11 +35,11 @@ class TrafficSim {
     double s = 0.0, v = 0.0, a = 0.0;  // arc length of its centre along the route, speed, acceleration
     double v0 = 10.0;                  // desired speed
     double length = 4.5;
-    int turn = -1;            // index of the junction where it leaves the route, -1: none
-    bool gone = false;        // left the road
-    double stop_u = -1.0;     // a stop for a while: where (along its travel), -1: none
-    double hold_until = -1.0; // standing there until
-    double stop_next_s = 0.0; // its next random stop after this many seconds of driving
+    int turn = -1;             // index of the junction where it leaves the route, -1: none
+    bool gone = false;         // left the road
+    double stop_u = -1.0;      // a stop for a while: where (along its travel), -1: none
+    double hold_until = -1.0;  // standing there until
+    double stop_next_s = 0.0;  // its next random stop after this many seconds of driving
   };
   double u_of(const Vehicle& v) const;  // position along its own direction of travel
   double light_gap(const Vehicle& v, double t, std::size_t& which) const;

@@ -103,8 +103,8 @@ void TrafficSim::update_stops(Vehicle& v, double t, double dt) {
     v.hold_until = t + opts_.lead_stop_s;
   if (v.hold_until >= 0 && t >= v.hold_until) {
     v.stop_u = v.hold_until = -1.0;
-    v.stop_next_s = opts_.lead_stop_rate > 0 ? -std::log(std::max(1.0 - rng_.uniform(), 1e-300)) / opts_.lead_stop_rate
-                                             : kInf;
+    v.stop_next_s =
+        opts_.lead_stop_rate > 0 ? -std::log(std::max(1.0 - rng_.uniform(), 1e-300)) / opts_.lead_stop_rate : kInf;
   }
 }
 
@@ -130,7 +130,8 @@ ActorState TrafficSim::state_of(const Vehicle& v) const {
   // Onto the other road: blend from the route to the lane of the exit over kTurnBlendM.
   const double w = std::min(1.0, past / kTurnBlendM);
   const map::Vec2 n{-J.exit_dir.y, J.exit_dir.x};
-  const map::Vec2 q{J.node.x + past * J.exit_dir.x + J.exit_lane_m * n.x, J.node.y + past * J.exit_dir.y + J.exit_lane_m * n.y};
+  const map::Vec2 q{J.node.x + past * J.exit_dir.x + J.exit_lane_m * n.x,
+                    J.node.y + past * J.exit_dir.y + J.exit_lane_m * n.y};
   st.x = (1 - w) * st.x + w * q.x, st.y = (1 - w) * st.y + w * q.y;
   st.yaw = wrap_angle(st.yaw + w * wrap_angle(std::atan2(J.exit_dir.y, J.exit_dir.x) - st.yaw));
   return st;
@@ -210,4 +211,4 @@ void TrafficSim::step(std::size_t k, double t, double dt, double ego_arc) {
   }
 }
 
-}  // namespace detail
+}  // namespace dgkit::synth::detail

@@ -30,8 +30,8 @@ std::string scene_csv(const Drive& d, const RawLog& log, const std::string& sequ
     const SceneState& sc = d.scene.at(k / d.traffic.every);
     const double v = d.states[k].speed;
     const bool light = sc.light >= 0, lead = sc.lead >= 0;
-    out += sequence + "," + std::to_string(i) + "," + std::to_string(log.images[i].t_ns) + "," + scene_tag(sc, v) + "," +
-           (light ? std::to_string(d.traffic.lights[static_cast<std::size_t>(sc.light)].id) : "") + "," +
+    out += sequence + "," + std::to_string(i) + "," + std::to_string(log.images[i].t_ns) + "," + scene_tag(sc, v) +
+           "," + (light ? std::to_string(d.traffic.lights[static_cast<std::size_t>(sc.light)].id) : "") + "," +
            (light ? g(sc.light_distance_m) : "") + "," +
            (light ? std::string(kLightPhaseNames.name(sc.light_phase)) : "") + "," +
            (lead ? std::to_string(d.traffic.vehicles[static_cast<std::size_t>(sc.lead)].id) : "") + "," +

@@ -126,12 +126,12 @@ cv::Mat render(const World& world, const CameraPose& pose, const CameraModel& ca
 // bright at dusk as at noon and show in wet roads); other parts are shaded like the world and
 // cast shadows.
 enum class PartMaterial : std::uint8_t {
-  kPaint,       // vehicle body, a colour per object (palette of 8)
-  kGlass,       // windows
-  kMetal,       // poles, mast arms, lamp housings
-  kTyre,        // tyres and bumpers
-  kLampOff,     // an unlit lamp
-  kLampRed,     // lit lamps of a traffic light
+  kPaint,    // vehicle body, a colour per object (palette of 8)
+  kGlass,    // windows
+  kMetal,    // poles, mast arms, lamp housings
+  kTyre,     // tyres and bumpers
+  kLampOff,  // an unlit lamp
+  kLampRed,  // lit lamps of a traffic light
   kLampAmber,
   kLampGreen,
   kBrakeLight,  // lit brake lights

@@ -38,12 +38,12 @@ struct IdmParams {
 double idm_accel(const IdmParams& p, double v, double v0, double gap, double v_lead);
 
 struct TrafficOptions {
-  double light_probability = 0.0;  // chance that a junction of the route has a traffic light
+  double light_probability = 0.0;                      // chance that a junction of the route has a traffic light
   double green_s = 12.0, amber_s = 3.0, red_s = 12.0;  // the phase cycle (s)
   double stop_line_m = 8.0;                            // stop line this far before the junction's node
-  double lead_per_km = 0.0;      // lead vehicles per km of route ahead of the ego at the start
-  double lead_speed_min = 0.5;   // their desired speed: a fraction of the cruise speed, uniform in
-  double lead_speed_max = 0.95;  //   [min, max]
+  double lead_per_km = 0.0;                            // lead vehicles per km of route ahead of the ego at the start
+  double lead_speed_min = 0.5;         // their desired speed: a fraction of the cruise speed, uniform in
+  double lead_speed_max = 0.95;        //   [min, max]
   double lead_turn_probability = 0.1;  // at each junction: the lead turns off the route
   double lead_stop_rate = 0.01;        // per second of driving: the lead stops for a while
   double lead_stop_s = 3.0;            // how long (s)
@@ -90,8 +90,8 @@ struct Actor {
   std::uint32_t id = 0;
   ActorKind kind = ActorKind::kLead;
   double length_m = 4.5, width_m = 1.8, height_m = 1.5;
-  std::uint32_t colour = 0;          // a palette index
-  std::vector<ActorState> states;    // states[k]: at Drive::states[k * Traffic::every].t
+  std::uint32_t colour = 0;        // a palette index
+  std::vector<ActorState> states;  // states[k]: at Drive::states[k * Traffic::every].t
 };
 
 struct Traffic {
