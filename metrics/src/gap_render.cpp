@@ -57,6 +57,10 @@ plot::Chart gap_bars(const GapTable& t, const std::vector<std::string>& methods,
   plot::Chart c;
   c.bars = true;
   c.categories = gap_categories(t);
+  // Wide enough that the domains' names ("look-HeavyFogMorning (unpaired)") do not overlap.
+  std::size_t longest = 0;
+  for (const auto& name : c.categories) longest = std::max(longest, name.size());
+  c.width = std::max(c.width, static_cast<int>(c.categories.size() * (7 * longest + 20)) + 300);
   c.xlabel = "test domain (reference: " + t.reference + ")";
   for (std::size_t mi = 0; mi < methods.size(); ++mi) {
     plot::Series s;
