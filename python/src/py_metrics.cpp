@@ -104,6 +104,7 @@ struct EvalArgs {
   double horizon_s = 3.0, max_gap_s = 0.3, t_tolerance = 1e-3;
   std::string interval = "block", grid = "dgkit";
   double block_s = 0.0;
+  std::vector<std::string> tags;  // by = "tag": frame tags files (dgeval --tags)
 };
 
 // name = value: expected the table's names.
@@ -121,7 +122,11 @@ metrics::EvalOptions eval_options(const EvalArgs& a) {
   eo.future = future_options(a.points, a.horizon_s, a.max_gap_s);
   eo.t_tolerance_s = a.t_tolerance;
   if (!metrics::parse_group_by(a.by, eo.by))
-    throw UsageError("by: expected env, sequence, turn or none, got '" + a.by + "'");
+    throw UsageError("by: expected " + metrics::kGroupBys.choices() + ", got '" + a.by + "'");
+  if (eo.by == metrics::GroupBy::kTag && a.tags.empty())
+    throw UsageError("by = 'tag' needs tags: CSV files with the columns sequence, tag and index or t_ns");
+  if (eo.by != metrics::GroupBy::kTag && !a.tags.empty()) throw UsageError("tags needs by = 'tag'");
+  if (!a.tags.empty()) eo.tags = std::make_shared<const metrics::TagTable>(metrics::read_tags(a.tags));
   if (!metrics::parse_mask(a.mask, eo.mask)) throw UsageError("mask: expected valid or l5kit, got '" + a.mask + "'");
   if (a.minade != "argoverse" && a.minade != "nuscenes")
     throw UsageError("minade: expected argoverse or nuscenes, got '" + a.minade + "'");
@@ -231,21 +236,23 @@ void bind_metrics(py::module_& m) {
       [](const py::object& ds, const py::object& predictions, const std::string& by, const std::string& mask,
          const std::string& minade, const std::string& miss, double miss_threshold, double turn_deg, int bootstrap,
          std::uint64_t seed, int future_points, double horizon_s, double max_gap_s, double t_tolerance,
-         const std::string& interval, double block_s, const std::string& grid) {
+         const std::string& interval, double block_s, const std::string& grid, const std::vector<std::string>& tags) {
         return evaluate(ds, predictions,
                         {by, mask, minade, miss, miss_threshold, turn_deg, bootstrap, seed, future_points, horizon_s,
-                         max_gap_s, t_tolerance, interval, grid, block_s});
+                         max_gap_s, t_tolerance, interval, grid, block_s, tags});
       },
       py::arg("dataset"), py::arg("predictions"), py::kw_only(), py::arg("by") = "none", py::arg("mask") = "valid",
       py::arg("minade") = "argoverse", py::arg("miss") = "fde", py::arg("miss_threshold") = 2.0,
       py::arg("turn_deg") = 15.0, py::arg("bootstrap") = 0, py::arg("seed") = 1, py::arg("future_points") = 16,
       py::arg("horizon_s") = 3.0, py::arg("max_gap_s") = 0.3, py::arg("t_tolerance") = 1e-3,
       py::arg("interval") = "block", py::arg("block_s") = 0.0, py::arg("grid") = "dgkit",
+      py::arg("tags") = std::vector<std::string>{},
       R"(Scores predictions as `dgeval --ade --format json` does and returns that document as a dict.
 
 dataset: a dgkit.Dataset or a dataset folder. predictions: a predictions CSV path
 (sequence,index,t,x,y[,mode,prob]), a dict of equal-length columns with those keys, or "cv"
-(the constant-velocity baseline). Options as dgeval's flags: by (none|env|sequence|turn), mask
+(the constant-velocity baseline). Options as dgeval's flags: by (none|env|sequence|turn|tag;
+tag: by the frame tags of tags, a list of CSV files as dgeval --tags, e.g. dgsynth's scene.csv), mask
 (valid|l5kit), minade (argoverse|nuscenes), miss (fde|max), miss_threshold (m), turn_deg,
 bootstrap (resamples for 95 % intervals; 0 none), seed, interval (block: contiguous blocks within
 sequences, sequences as clusters; iid: frames one by one), block_s (0: the horizon or longer),

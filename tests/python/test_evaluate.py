@@ -238,3 +238,24 @@ def test_compare_bad_arguments_are_usage_errors(data, cv_csv):
         dgkit.compare([("cv", data.ds, cv_csv)], vs="nobody")
     with pytest.raises(dgkit.UsageError):
         dgkit.compare([("cv", data.ds)])
+
+
+def test_by_tag_equals_dgeval_by_tag(data, cv_csv, tmp_path):
+    """by="tag" with tags files scores each tag's frames as `dgeval --by tag --tags` does; the
+    tags are the frames' index parity, so both groups hold frames."""
+    with open(f"{data.ds}/frames.csv", newline="") as f:
+        frames = list(csv.DictReader(f))
+    tags = tmp_path / "tags.csv"
+    with open(tags, "w", newline="") as f:
+        f.write("sequence,index,tag,extra\n")
+        for r in frames:
+            f.write(f"{r['sequence']},{r['index']},{'even' if int(r['index']) % 2 == 0 else 'odd'},x\n")
+    want = json.loads(run_tool("dgeval", "--ade", "--dataset", data.ds, "--pred", cv_csv, "--by", "tag",
+                               "--tags", tags, "--format", "json").stdout)
+    got = dgkit.evaluate(data.ds, cv_csv, by="tag", tags=[str(tags)])
+    assert sorted(want["by"]) == ["even", "odd"] and want["by"]["even"]["scored"] > 0
+    assert_same(measures(got), measures(want))
+    with pytest.raises(dgkit.UsageError, match="needs tags"):
+        dgkit.evaluate(data.ds, cv_csv, by="tag")
+    with pytest.raises(dgkit.UsageError, match="tags needs by"):
+        dgkit.evaluate(data.ds, cv_csv, by="env", tags=[str(tags)])
