@@ -14,7 +14,7 @@ target_include_directories(dgkit_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/train
 target_link_libraries(dgkit_fuzz_parsers PUBLIC dgkit::core dgkit::map nlohmann_json::nlohmann_json)
 
 set(DGKIT_FUZZ_TARGETS oxts_line kitti_timestamps kitti_calib robotcar carla_json carla_recorder
-  manifest dataset predictions osm osm_pbf traj_tum traj_kitti train_config)
+  manifest dataset predictions osm osm_pbf traj_tum traj_kitti frame_tags train_config)
 add_custom_target(dgkit_fuzz)
 foreach(t IN LISTS DGKIT_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_target.cpp)

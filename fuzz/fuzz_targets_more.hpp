@@ -11,6 +11,7 @@
 #include "dgkit/align/traj.hpp"
 #include "dgkit/core/geodesy.hpp"
 #include "dgkit/map/graph.hpp"
+#include "dgkit/metrics/tags.hpp"
 #include "fuzz_targets.hpp"
 
 namespace dgkit::fuzz {
@@ -62,6 +63,36 @@ inline void traj_kitti(const std::uint8_t* d, std::size_t n) {
     for (std::ptrdiff_t i = 0; i < lines && i < 100000; ++i) times += std::to_string(i) + ".1\n";
   }
   expect_only_data_errors([&] { (void)align::parse_kitti(poses, "fuzz.kitti", times, "fuzz.times"); });
+}
+
+// (10) A frame tags file (dgeval --tags): parsed, then joined to a small dataset of two
+// sequences (the join's index, time and duplicate paths).
+inline void frame_tags(const std::uint8_t* d, std::size_t n) {
+  static const Dataset ds = [] {
+    Dataset out;
+    for (const char* name : {"a", "b"}) {
+      Sequence s;
+      s.info.name = name;
+      s.info.env = "e";
+      for (int i = 0; i < 4; ++i) {
+        Frame f;
+        f.index = i;
+        f.t_ns = 1000 * i;
+        s.frames.push_back(f);
+      }
+      s.info.frames = 4;
+      out.sequences.push_back(s);
+    }
+    return out;
+  }();
+  const std::string body(reinterpret_cast<const char*>(d), n);
+  expect_only_data_errors([&] {
+    metrics::TagTable t;
+    metrics::parse_tags(body, "fuzz.csv", t);
+    const metrics::FrameTags tags = metrics::join_tags(t, ds, true);
+    (void)metrics::unmatched_tags_warning(metrics::summarize_tags(t, {&ds}));
+    (void)tags.names.size();
+  });
 }
 
 }  // namespace dgkit::fuzz

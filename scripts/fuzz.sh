@@ -15,7 +15,7 @@ BUILD=${FUZZ_BUILD:-$ROOT/build/fuzz}
 WORK=${FUZZ_WORK:-$BUILD/work}
 SEED=${FUZZ_SEED:-1}
 ALL="oxts_line kitti_timestamps kitti_calib robotcar carla_json carla_recorder manifest dataset
-predictions osm osm_pbf traj_tum traj_kitti train_config"
+predictions osm osm_pbf traj_tum traj_kitti frame_tags train_config"
 
 if [ $# -ne 2 ]; then
   echo "usage: $0 TARGET|all SECONDS   (targets: $(echo $ALL))" >&2

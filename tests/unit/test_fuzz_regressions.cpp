@@ -61,6 +61,7 @@ TEST(FuzzRegressions, Osm) { EXPECT_GT(replay("osm", dgkit::fuzz::osm), 0); }
 TEST(FuzzRegressions, OsmPbf) { EXPECT_GT(replay("osm_pbf", dgkit::fuzz::osm_pbf), 0); }
 TEST(FuzzRegressions, TrajTum) { EXPECT_GT(replay("traj_tum", dgkit::fuzz::traj_tum), 0); }
 TEST(FuzzRegressions, TrajKitti) { EXPECT_GT(replay("traj_kitti", dgkit::fuzz::traj_kitti), 0); }
+TEST(FuzzRegressions, FrameTags) { EXPECT_GT(replay("frame_tags", dgkit::fuzz::frame_tags), 0); }
 
 // Stamps whose nanoseconds overflow an int64 are rejected where they are parsed (signed
 // overflow, UB, further on before).
