@@ -1,12 +1,21 @@
 #pragma once
 // Private to the renderer: the shading of 8-ray packets, and the image-space steps after it.
+#include <limits>
+
 #include <opencv2/core.hpp>
 
 #include "world_impl.hpp"
 
 namespace dgkit::synth::detail {
 
-struct Surface;  // what a ray hit (render_shade.cpp)
+// What a ray hit, in world terms.
+struct Surface {
+  bool hit = false;
+  Material material = Material::kSky;
+  std::uint32_t object = 0;
+  float t = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f pos, n;  // n faces the ray
+};
 struct Bounces;  // the rays of a packet after its primary ones (render_shade.cpp)
 struct Rays;     // 8 rays (render_shade.cpp)
 struct HitRec;   // what one ray hit (render_shade.cpp)
@@ -17,6 +26,12 @@ struct Packet {
   Eigen::Vector3f org[8], dir[8];
   Eigen::Vector3f color[8];  // out: linear radiance
 };
+
+// Materials (render_material.cpp): the albedo (linear RGB) of a surface point and whether it is a
+// window pane; the light a surface gives off by itself (lit lamps); its share of the wet look.
+Eigen::Vector3f albedo(const Surface& s, float& window);
+Eigen::Vector3f emission(Material m);
+float wet_response(Material m);
 
 class Shader {
  public:
