@@ -9,6 +9,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
+#include "csv_header.hpp"
 #include "predictions_stages.hpp"
 
 namespace fs = std::filesystem;
@@ -19,23 +20,14 @@ namespace detail {
 
 PredictionColumns parse_prediction_header(std::string_view line, const std::string& f) {
   PredictionColumns c;
-  const auto cols = text::split(line, ',');
-  c.count = cols.size();
-  for (std::size_t i = 0; i < cols.size(); ++i) {
-    const auto name = text::trim(cols[i]);
-    int* slot = name == "sequence" ? &c.sequence
-                : name == "index"  ? &c.index
-                : name == "t"      ? &c.t
-                : name == "x"      ? &c.x
-                : name == "y"      ? &c.y
-                : name == "mode"   ? &c.mode
-                : name == "prob"   ? &c.prob
-                                   : nullptr;
-    if (slot) {
-      if (*slot >= 0) throw DataError(f, 1, "column '" + std::string(name) + "' appears twice");
-      *slot = static_cast<int>(i);
-    }
-  }
+  c.count = detail::locate_columns(line, f,
+                                   {{"sequence", &c.sequence},
+                                    {"index", &c.index},
+                                    {"t", &c.t},
+                                    {"x", &c.x},
+                                    {"y", &c.y},
+                                    {"mode", &c.mode},
+                                    {"prob", &c.prob}});
   for (auto [slot, name] : {std::pair{c.sequence, "sequence"}, {c.index, "index"}, {c.t, "t"}, {c.x, "x"}, {c.y, "y"}})
     if (slot < 0)
       throw DataError(f, 1,

@@ -8,6 +8,7 @@
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/text.hpp"
+#include "csv_header.hpp"
 
 namespace dgkit::metrics {
 
@@ -21,19 +22,8 @@ struct TagColumns {
 
 TagColumns parse_tag_header(std::string_view line, const std::string& f) {
   TagColumns c;
-  const auto cols = text::split(line, ',');
-  c.count = cols.size();
-  for (std::size_t i = 0; i < cols.size(); ++i) {
-    const auto name = text::trim(cols[i]);
-    int* slot = name == "sequence" ? &c.sequence
-                : name == "index"  ? &c.index
-                : name == "t_ns"   ? &c.t_ns
-                : name == "tag"    ? &c.tag
-                                   : nullptr;
-    if (!slot) continue;  // another column: ignored
-    if (*slot >= 0) throw DataError(f, 1, "column '" + std::string(name) + "' appears twice");
-    *slot = static_cast<int>(i);
-  }
+  c.count = detail::locate_columns(
+      line, f, {{"sequence", &c.sequence}, {"index", &c.index}, {"t_ns", &c.t_ns}, {"tag", &c.tag}});
   const char* expected = " (expected a header with sequence, tag and index or t_ns; other columns are ignored)";
   if (c.sequence < 0) throw DataError(f, 1, std::string("missing column 'sequence'") + expected);
   if (c.tag < 0) throw DataError(f, 1, std::string("missing column 'tag'") + expected);
