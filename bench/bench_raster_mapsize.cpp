@@ -49,8 +49,41 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-// nx x ny copies of src, copy (i, j) shifted by (i * dlon, j * dlat) degrees, ids by copy * 1e10.
-void write_tiled(const fs::path& src, const fs::path& dst, int nx, int ny) {
+// Copy k of the extract: ids shifted by k * 1e10, positions by (i * dlon, j * dlat) degrees.
+osmium::memory::Buffer shifted_copy(const osmium::memory::Buffer& all, std::int64_t k, double lon, double lat) {
+  const std::int64_t off = k * 10'000'000'000LL;
+  const auto shift = [off](std::int64_t id) { return id >= 0 ? id + off : id - off; };
+  osmium::memory::Buffer copy(all.committed(), osmium::memory::Buffer::auto_grow::yes);
+  copy.add_buffer(all);
+  copy.commit();
+  for (auto& n : copy.select<osmium::Node>()) {
+    n.set_id(shift(n.id()));
+    if (n.location().valid()) n.set_location(osmium::Location(n.location().lon() + lon, n.location().lat() + lat));
+  }
+  for (auto& w : copy.select<osmium::Way>()) {
+    w.set_id(shift(w.id()));
+    for (auto& nr : w.nodes()) nr.set_ref(shift(nr.ref()));
+  }
+  for (auto& r : copy.select<osmium::Relation>()) {
+    r.set_id(shift(r.id()));
+    for (auto& m : r.members()) m.set_ref(shift(m.ref()));
+  }
+  return copy;
+}
+
+// Only the objects of one type of buf, in order.
+template <class T>
+osmium::memory::Buffer only(const osmium::memory::Buffer& buf) {
+  osmium::memory::Buffer out(buf.committed(), osmium::memory::Buffer::auto_grow::yes);
+  for (const auto& o : buf.select<T>()) out.add_item(o);
+  out.commit();
+  return out;
+}
+
+// nx x ny copies of src. Concatenated: each copy's nodes, ways and relations in turn (nodes
+// follow relations). Sorted by type: every copy's nodes, then every copy's ways, then the
+// relations, in id order, as real extracts (Geofabrik, the planet) are written.
+void write_tiled(const fs::path& src, const fs::path& dst, int nx, int ny, bool sorted = false) {
   const osmium::memory::Buffer all = osmium::io::read_file(src.string());
   double min_lon = 1e9, max_lon = -1e9, min_lat = 1e9, max_lat = -1e9;
   for (const auto& n : all.select<osmium::Node>()) {
@@ -62,28 +95,19 @@ void write_tiled(const fs::path& src, const fs::path& dst, int nx, int ny) {
   osmium::io::Header header;
   header.set("generator", "dgkit bench_raster");
   osmium::io::Writer writer(dst.string(), header, osmium::io::overwrite::allow);
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const std::int64_t off = static_cast<std::int64_t>(j * nx + i) * 10'000'000'000LL;
-      const auto shift = [off](std::int64_t id) { return id >= 0 ? id + off : id - off; };
-      osmium::memory::Buffer copy(all.committed(), osmium::memory::Buffer::auto_grow::yes);
-      copy.add_buffer(all);
-      copy.commit();
-      for (auto& n : copy.select<osmium::Node>()) {
-        n.set_id(shift(n.id()));
-        if (n.location().valid())
-          n.set_location(osmium::Location(n.location().lon() + i * dlon, n.location().lat() + j * dlat));
+  for (int type = 0; type < (sorted ? 3 : 1); ++type)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        osmium::memory::Buffer copy = shifted_copy(all, j * nx + i, i * dlon, j * dlat);
+        if (!sorted)
+          writer(std::move(copy));
+        else if (type == 0)
+          writer(only<osmium::Node>(copy));
+        else if (type == 1)
+          writer(only<osmium::Way>(copy));
+        else
+          writer(only<osmium::Relation>(copy));
       }
-      for (auto& w : copy.select<osmium::Way>()) {
-        w.set_id(shift(w.id()));
-        for (auto& nr : w.nodes()) nr.set_ref(shift(nr.ref()));
-      }
-      for (auto& r : copy.select<osmium::Relation>()) {
-        r.set_id(shift(r.id()));
-        for (auto& m : r.members()) m.set_ref(shift(m.ref()));
-      }
-      writer(std::move(copy));
-    }
   writer.close();
 }
 
@@ -243,8 +267,9 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
   fs::create_directories(dir);
   std::vector<Row> rows = {{"oxford", 1, 0, {}, {}, {}, {}, {}},
                            {"tiled", 10, 0, {}, {}, {}, {}, {}},
-                           {"country", 100, 0, {}, {}, {}, {}, {}}};
-  const int nx[] = {1, 5, 10}, ny[] = {1, 2, 10};
+                           {"country", 100, 0, {}, {}, {}, {}, {}},
+                           {"sorted", 100, 0, {}, {}, {}, {}, {}}};  // the same, sorted by type
+  const int nx[] = {1, 5, 10, 10}, ny[] = {1, 2, 10, 10};
   const std::size_t first_edges =
       read_map(src, LocalFrame(FrameKind::kEnuWgs84, {51.7598, -1.2617, 60.0})).edges.size();
   std::printf(
@@ -253,10 +278,12 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
       "the first copy's centre, best of %d, after a first pass):\n",
       crops, repeat);
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    const fs::path f = dir / ("oxford-" + std::to_string(rows[k].copies) + "x.osm.pbf");
-    write_tiled(src, f, nx[k], ny[k]);
+    const bool sorted = rows[k].map == "sorted";
+    const fs::path f = dir / ("oxford-" + std::to_string(rows[k].copies) + (sorted ? "x-sorted" : "x") + ".osm.pbf");
+    write_tiled(src, f, nx[k], ny[k], sorted);
     rows[k].mb = static_cast<double>(fs::file_size(f)) / (1024.0 * 1024.0);
-    if (k + 1 < rows.size() || old_at_largest) rows[k].old_case = run_case(self, f, "old", crops, repeat, first_edges);
+    if (rows[k].copies < 100 || (old_at_largest && !sorted))
+      rows[k].old_case = run_case(self, f, "old", crops, repeat, first_edges);
     rows[k].new_case = run_case(self, f, "new", crops, repeat, first_edges);
     (void)run_case(self, f, "cached", 1, 1, first_edges);  // writes the cache file
     rows[k].cached_case = run_case(self, f, "cached", crops, repeat, first_edges);
@@ -277,11 +304,13 @@ int map_size_series(const char* self, int crops, int repeat, bool old_at_largest
                 num(j, "first_pass_ms_per_crop"), num(j, "ms_per_crop"), num(j, "mem_pass_mb"),
                 num(j, "tiles_built_all"));
   }
-  print_ratios(rows[0].new_case, rows.back().new_case, "lazy tiles (first run)");
-  print_ratios(rows[0].cached_case, rows.back().cached_case, "lazy tiles + graph cache (second run)");
-  print_ratios(rows[0].region_case, rows.back().region_case, "lazy tiles + map region (first run)");
-  print_ratios(rows[0].region_cached_case, rows.back().region_cached_case,
+  const Row& country = rows[2];
+  print_ratios(rows[0].new_case, country.new_case, "lazy tiles (first run)");
+  print_ratios(rows[0].cached_case, country.cached_case, "lazy tiles + graph cache (second run)");
+  print_ratios(rows[0].region_case, country.region_case, "lazy tiles + map region (first run)");
+  print_ratios(rows[0].region_cached_case, country.region_cached_case,
                "lazy tiles + map region + graph cache (second run; dgraster crop and batch)");
+  print_ratios(rows[0].region_case, rows[3].region_case, "sorted by type, lazy tiles + map region (first run)");
   if (!keep_dir) fs::remove_all(dir);
   for (const auto& r : rows)
     if (!r.new_case.is_object()) return 1;

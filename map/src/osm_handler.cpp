@@ -40,20 +40,34 @@ void RoadHandler::set_bounds(const osmium::Box& bounds) {
   g_.stats.has_bounds = bounds.valid();
 }
 
+namespace {
+
+[[noreturn]] void invalid_node(const std::string& file, std::int64_t id) {
+  // e.g. lat="1e300", or no lat/lon: not a cut extract, a broken file
+  throw DataError(file, 0,
+                  "node " + std::to_string(id) + ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
+}
+
+}  // namespace
+
 void RoadHandler::node(std::int64_t id, osmium::Location location) {
-  if (!location.valid())  // e.g. lat="1e300", or no lat/lon: not a cut extract, a broken file
-    throw DataError(file_, 0,
-                    "node " + std::to_string(id) + ": expected lat/lon inside the WGS84 range (-90..90, -180..180)");
-  ++g_.stats.nodes;
-  if (g_.stats.has_bounds && !bounds_.contains(location)) ++g_.stats.nodes_outside_bounds;
-  late_objects_ = late_objects_ || g_.stats.relations > 0;
-  locations_.add(id, location);
+  const std::pair<std::int64_t, osmium::Location> one{id, location};
+  nodes({&one, 1});
+}
+
+void RoadHandler::nodes(std::span<const std::pair<std::int64_t, osmium::Location>> run) {
+  std::int64_t outside = 0;
+  for (const auto& [id, location] : run) {
+    if (!location.valid()) invalid_node(file_, id);  // the read ends: no count matters
+    outside += g_.stats.has_bounds && !bounds_.contains(location);
+  }
+  g_.stats.nodes += static_cast<std::int64_t>(run.size());
+  g_.stats.nodes_outside_bounds += outside;
+  locations_.add(run);
 }
 
 void RoadHandler::other_way(std::int64_t id) {
   ++g_.stats.ways;
-  late_objects_ = late_objects_ || g_.stats.relations > 0;
-  ways_in_order_ = ways_in_order_ && (way_ids_.empty() || id > way_ids_.back());
   grow_large(way_ids_, 1);
   way_ids_.push_back(id);
 }
@@ -126,50 +140,47 @@ void RoadHandler::add_runs(const Way& proto) {
   if (kept > 1) g_.stats.ways_split += kept - 1;
 }
 
-// Whether the file has the node or way m among the objects read so far.
-bool RoadHandler::known_so_far(const Member& m) {
-  const auto [type, ref] = m;
-  if (type == osmium::item_type::node) {
-    if (!locations_.prepared()) locations_.prepare();
-    return locations_.find(ref).valid();  // every node of the file has a valid location
-  }
-  return std::binary_search(way_ids_.begin(), way_ids_.end(), ref);
-}
-
 void RoadHandler::relation(std::int64_t id, std::span<const Member> members) {
   ++g_.stats.relations;
+  grow_large(relation_ids_, 1);
   relation_ids_.push_back(id);
   g_.stats.relation_members += static_cast<std::int64_t>(members.size());
-  for (const Member& m : members) {
-    const bool now = decide_members_ &&
-                     (m.first == osmium::item_type::node || (m.first == osmium::item_type::way && ways_in_order_));
-    if (!now) {
-      pending_.push_back(m);
-    } else if (!known_so_far(m)) {
-      grow_large(unfound_, 1);
-      unfound_.push_back(m);
-    }
+  for (const auto& [type, ref] : members) {
+    auto& to = type == osmium::item_type::node  ? node_members_
+               : type == osmium::item_type::way ? way_members_
+                                                : relation_members_;
+    grow_large(to, 1);
+    to.push_back(ref);
   }
 }
+
+namespace {
+
+void sort_if_needed(std::vector<std::int64_t>& v) {
+  if (!std::is_sorted(v.begin(), v.end())) std::sort(v.begin(), v.end());
+}
+
+// How many entries of members (sorted, repeats counted) ids (sorted) lacks.
+template <class Ids, class Key>
+std::int64_t count_missing(const std::vector<std::int64_t>& members, const Ids& ids, Key key) {
+  std::int64_t missing = 0;
+  auto it = ids.begin();
+  for (const std::int64_t m : members) {
+    while (it != ids.end() && key(*it) < m) ++it;
+    if (it == ids.end() || key(*it) != m) ++missing;
+  }
+  return missing;
+}
+
+}  // namespace
 
 void RoadHandler::finish() {
   locations_.prepare();
-  for (auto* ids : {&way_ids_, &relation_ids_})
-    if (!std::is_sorted(ids->begin(), ids->end())) std::sort(ids->begin(), ids->end());
-  if (late_objects_)  // a node or way after a relation: the members not found then, once more
-    pending_.insert(pending_.end(), unfound_.begin(), unfound_.end());
-  else
-    g_.stats.relation_members_missing += static_cast<std::int64_t>(unfound_.size());
-  for (const auto& [type, ref] : pending_) {
-    bool known = false;
-    if (type == osmium::item_type::node)
-      known = locations_.find(ref).valid();
-    else if (type == osmium::item_type::way)
-      known = std::binary_search(way_ids_.begin(), way_ids_.end(), ref);
-    else
-      known = std::binary_search(relation_ids_.begin(), relation_ids_.end(), ref);
-    if (!known) ++g_.stats.relation_members_missing;
-  }
+  for (auto* v : {&way_ids_, &relation_ids_, &node_members_, &way_members_, &relation_members_}) sort_if_needed(*v);
+  const auto same = [](std::int64_t id) { return id; };
+  g_.stats.relation_members_missing +=
+      count_missing(node_members_, locations_.entries(), [](const auto& e) { return e.first; }) +
+      count_missing(way_members_, way_ids_, same) + count_missing(relation_members_, relation_ids_, same);
 }
 
 }  // namespace dgkit::map::detail

@@ -42,6 +42,8 @@ class RoadHandler {
   void reserve_nodes(std::size_t n) { locations_.reserve(n); }
 
   void node(std::int64_t id, osmium::Location location);
+  // Consecutive nodes of the file, as node() takes them one by one.
+  void nodes(std::span<const std::pair<std::int64_t, osmium::Location>> run);
   // A way without a highway tag.
   void other_way(std::int64_t id);
   // A way with a highway tag (tags.highway set) and its node ids in order.
@@ -50,12 +52,6 @@ class RoadHandler {
   // After the last object: the relation members missing from the file.
   void finish();
 
-  // Looks a relation's node and way members up when the relation is read: one found then is in
-  // the file; one not found is looked for again in finish() only when a node or way came after
-  // the first relation (a file not sorted by type), else it is missing. Exact either way; saves
-  // finish() a search for every member of a cut extract's relations, most of which it lacks.
-  void decide_members_when_read() { decide_members_ = true; }
-
  private:
   const std::string& file_;
   const MapOptions& opts_;
@@ -63,18 +59,12 @@ class RoadHandler {
   OsmRoads& g_;
   std::unordered_map<std::int64_t, std::uint32_t> graph_index_;
   NodeLocations locations_;  // every node of the file (also the nodes of relation members)
-  // The way and relation ids of the file, for the relation members missing from it: sorted
-  // vectors, 8 bytes an id (a hash set took ~6x the memory and a fifth of the time of reading a
-  // large extract).
+  // The way and relation ids of the file, and the relations' members by type, as sorted
+  // vectors once the file is read: finish() counts the members the file lacks in one merge
+  // of each pair, whatever the order of the file (8 bytes an id: a hash set took ~6x the
+  // memory and a fifth of the time of reading a large extract).
   std::vector<std::int64_t> way_ids_, relation_ids_;
-  bool ways_in_order_ = true;  // way_ids_ ascending (as files list them): searchable as it grows
-  bool decide_members_ = false, late_objects_ = false;
-  // Relation members looked for once the whole file is read: all of them, or with
-  // decide_members_ the relations and the ways of a file whose ways are out of id order.
-  std::vector<Member> pending_;
-  // With decide_members_: the node and way members not found when their relation was read.
-  std::vector<Member> unfound_;
-  bool known_so_far(const Member& m);
+  std::vector<std::int64_t> node_members_, way_members_, relation_members_;
   std::vector<std::vector<std::uint32_t>> runs_;  // of the way being read (reused)
   Way road(std::int64_t id, RoadClass cls, const RoadTags& tags) const;
   void add_runs(const Way& proto);

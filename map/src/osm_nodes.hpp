@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -18,7 +19,10 @@ namespace dgkit::map::detail {
 
 class NodeLocations {
  public:
-  void add(std::int64_t id, osmium::Location location) { v_.emplace_back(id, location); }
+  void add(std::span<const std::pair<std::int64_t, osmium::Location>> run) {
+    grow_large(v_, run.size());
+    v_.insert(v_.end(), run.begin(), run.end());
+  }
   // Room for n nodes, advised for huge pages (a page fault per 2 MiB, not per 4 KiB).
   void reserve(std::size_t n) { reserve_large(v_, n); }
 
@@ -31,6 +35,9 @@ class NodeLocations {
     sorted_ = v_.size();
   }
   bool prepared() const { return sorted_ == v_.size(); }
+
+  // Every node by id (after prepare()).
+  const auto& entries() const { return v_; }
 
   // The location of node id, invalid when the file has no such node (after prepare()).
   osmium::Location find(std::int64_t id) const {

@@ -265,7 +265,6 @@ bool read_pbf_roads(const std::string& file, RoadHandler& h) {
   }
   h.set_bounds(read_header(blobs.front()).box());
   h.reserve_nodes(mapped.view().size() / 8);  // dense nodes take 6-10 bytes each
-  h.decide_members_when_read();
   OrderedBlocks blocks(blobs, decode_threads());
   for (std::size_t i = 1; i < blobs.size(); ++i) blocks.take(i, [&h](const PbfBlock& b) { replay(b, h); });
   return true;

@@ -9,9 +9,8 @@ namespace dgkit::map::detail {
 
 class RoadHandler;
 
-// Reads the PBF file into h (bounds, then every object in file order, relation members looked
-// up as they come: RoadHandler::decide_members_when_read). Blobs are raw, zlib or lz4 (lzma and
-// zstd blobs are errors, as in libosmium). Returns false, before giving h anything, for a file
+// Reads the PBF file into h (bounds, then every object in file order). Blobs are raw, zlib or
+// lz4 (lzma and zstd blobs are errors, as in libosmium). Returns false, before giving h anything, for a file
 // without a blob, which libosmium's reader then reads.
 // Throws osmium::pbf_error (libosmium's messages, with the blob and its byte offset) for a
 // broken file, DataError when it cannot be opened.

@@ -279,9 +279,13 @@ RoadTags tags_of(const PbfBlock::Road& r) {
 void replay(const PbfBlock& b, RoadHandler& h) {
   std::size_t road = 0;
   for (const PbfBlock::Run& run : b.runs) {
+    if (run.kind == PbfBlock::Kind::kNodes) {
+      h.nodes({b.nodes.data() + run.begin, run.end - run.begin});
+      continue;
+    }
     for (std::size_t i = run.begin; i < run.end; ++i) {
       switch (run.kind) {
-        case PbfBlock::Kind::kNodes: h.node(b.nodes[i].first, b.nodes[i].second); break;
+        case PbfBlock::Kind::kNodes: break;  // above
         case PbfBlock::Kind::kWays:
           if (road < b.roads.size() && b.roads[road].way == i) {
             const PbfBlock::Road& r = b.roads[road++];

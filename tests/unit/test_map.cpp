@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/map/graph.hpp"
@@ -60,6 +62,32 @@ TEST(RasterMap, SmallFileEdgesAndOneway) {
       EXPECT_DOUBLE_EQ(w.width_m, default_width(RoadClass::kService));
     }
   }
+}
+
+// Relation members are counted missing when the file has no such object anywhere, whatever
+// the order of the file: here a relation comes first, members name objects listed after them,
+// a repeated member counts each time, and one of each type is absent (counted by hand: 4).
+TEST(RasterMap, RelationMembersMissingInAFileNotSortedByType) {
+  const auto file = std::filesystem::temp_directory_path() / "dgkit-test-unsorted-members.osm";
+  std::ofstream(file) << R"(<?xml version="1.0" encoding="UTF-8"?>
+<osm version="0.6" generator="hand">
+  <relation id="7"><member type="node" ref="2" role=""/><member type="node" ref="9" role=""/>
+    <member type="way" ref="50" role=""/><member type="relation" ref="8" role=""/></relation>
+  <node id="2" lat="51.7600" lon="-1.2610"/>
+  <way id="50"><nd ref="1"/><nd ref="2"/><tag k="highway" v="primary"/></way>
+  <relation id="8"><member type="way" ref="51" role=""/><member type="way" ref="50" role=""/>
+    <member type="relation" ref="6" role=""/><member type="node" ref="1" role=""/>
+    <member type="node" ref="9" role=""/><member type="relation" ref="7" role=""/></relation>
+  <node id="1" lat="51.7600" lon="-1.2620"/>
+</osm>
+)";
+  const RoadGraph g = read_osm(file, kFrame);
+  std::filesystem::remove(file);
+  EXPECT_EQ(g.stats.relations, 2);
+  EXPECT_EQ(g.stats.relation_members, 10);
+  // node 9 (twice), way 51 and relation 6; node 1 and relation 8 come later but are there
+  EXPECT_EQ(g.stats.relation_members_missing, 4);
+  EXPECT_EQ(g.stats.missing_node_refs, 1);  // way 50 is read before node 1
 }
 
 TEST(RasterMap, ProjectionAgainstKnownCoordinates) {
