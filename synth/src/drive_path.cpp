@@ -310,13 +310,20 @@ void speed_profile(const VehicleParams& v, double start_speed, const std::vector
 namespace {
 
 // Which junctions have a traffic light (their own random stream, so that a drive without
-// lights draws what it drew before lights existed); a junction with a light has no random stop.
+// lights draws what it drew before lights existed; a junction the route meets again keeps its
+// first draw); a junction with a light has no random stop.
 void place_lights(const DriveOptions& o, const RefPath& rp, CentreLine& line) {
   if (!(o.traffic.light_probability > 0)) return;
   Rng rng(o.seed, 0x7121A5u);
+  std::vector<std::pair<Vec2, bool>> drawn;  // per junction node met so far
   for (RouteJunction& j : line.all) {
+    const auto seen = std::find_if(drawn.begin(), drawn.end(), [&](const auto& d) {
+      return std::hypot(d.first.x - j.node.x, d.first.y - j.node.y) < 0.5;
+    });
+    const bool lit = seen != drawn.end() ? seen->second : rng.uniform() < o.traffic.light_probability;
+    if (seen == drawn.end()) drawn.emplace_back(j.node, lit);
     const bool room = rp.s[j.sample] - o.traffic.stop_line_m > 5.0;  // a stop line on the route
-    j.light = rng.uniform() < o.traffic.light_probability && room;
+    j.light = lit && room;
     if (j.light) std::erase(line.junctions, j.sample);
   }
 }

@@ -88,25 +88,53 @@ std::vector<double> both_ways(const RefPath& rp, double decel) {
   return v;
 }
 
+// The light of route junction j at its stop line, with the cycle's options.
+TrafficLight light_at(const RefPath& rp, const RouteJunction& j, const DriveOptions& o) {
+  const TrafficOptions& t = o.traffic;
+  TrafficLight l;
+  l.junction = j.node;
+  l.junction_s = rp.s[j.sample];
+  l.stop_s = l.junction_s - t.stop_line_m;
+  l.stop = point_at(rp, l.stop_s, 0.0);
+  l.heading = heading_at(rp, l.stop_s);
+  const double off = std::abs(sample_at(rp, rp.lane_off, l.stop_s)), width = sample_at(rp, rp.width, l.stop_s);
+  l.kerb_m = std::max(0.5, width / 2.0 - off);
+  l.lane_width_m = off > 0.1 ? width / 2.0 : width;
+  l.kerb_left = o.drive_left;
+  l.green_s = t.green_s;
+  l.amber_s = t.amber_s;
+  l.red_s = t.red_s;
+  return l;
+}
+
+// Every light of the route: a junction met again keeps the lights it had (module comment of
+// TrafficLight); each new junction draws its cycle's offset.
 std::vector<TrafficLight> place_lights(const RefPath& rp, const DriveOptions& o, Rng& rng) {
   std::vector<TrafficLight> out;
-  const TrafficOptions& t = o.traffic;
+  std::uint32_t ids = 0;
   for (const RouteJunction& j : rp.junctions) {
     if (!j.light) continue;
-    TrafficLight l;
-    l.id = static_cast<std::uint32_t>(out.size() + 1);
-    l.junction_s = rp.s[j.sample];
-    l.stop_s = l.junction_s - t.stop_line_m;
-    l.stop = point_at(rp, l.stop_s, 0.0);
-    l.heading = heading_at(rp, l.stop_s);
-    const double off = std::abs(sample_at(rp, rp.lane_off, l.stop_s)), width = sample_at(rp, rp.width, l.stop_s);
-    l.kerb_m = std::max(0.5, width / 2.0 - off);
-    l.lane_width_m = off > 0.1 ? width / 2.0 : width;
-    l.kerb_left = o.drive_left;
-    l.green_s = t.green_s;
-    l.amber_s = t.amber_s;
-    l.red_s = t.red_s;
-    l.offset_s = rng.uniform() * (t.green_s + t.amber_s + t.red_s);
+    TrafficLight l = light_at(rp, j, o);
+    const TrafficLight* first = nullptr;  // of this junction
+    const TrafficLight* same = nullptr;   // of this junction and approach
+    for (const TrafficLight& e : out) {
+      if (std::hypot(e.junction.x - l.junction.x, e.junction.y - l.junction.y) > 0.5) continue;
+      if (!first) first = &e;
+      if (!same && std::cos(e.heading - l.heading) > std::cos(M_PI / 4)) same = &e;
+    }
+    const double cycle = l.green_s + l.amber_s + l.red_s;
+    if (same) {
+      l.id = same->id;
+      l.drawn = false;
+      l.offset_s = same->offset_s;
+    } else {
+      l.id = ++ids;
+      l.offset_s = rng.uniform() * cycle;  // drawn for every new approach: one stream whatever the route
+      if (first) {
+        const bool crossing = std::abs(std::cos(first->heading - l.heading)) < std::cos(M_PI / 4);
+        l.offset_s = first->offset_s - (crossing ? l.green_s + l.amber_s : 0.0);
+      }
+    }
     out.push_back(l);
   }
   return out;

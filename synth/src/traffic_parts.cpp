@@ -67,7 +67,8 @@ bool brake_lights_on(const ActorState& s) { return s.accel < -0.4 || s.speed < 0
 
 std::vector<Part> traffic_parts(const Traffic& traffic, std::size_t record, double t) {
   std::vector<Part> out;
-  for (const TrafficLight& L : traffic.lights) add_light(L, t, out);
+  for (const TrafficLight& L : traffic.lights)
+    if (L.drawn) add_light(L, t, out);
   for (const Actor& a : traffic.vehicles)
     if (record < a.states.size() && a.states[record].present) add_vehicle(a, a.states[record], out);
   return out;

@@ -47,8 +47,9 @@ std::string traffic_csv(const Drive& d, const RawLog& log) {
     const std::string head = std::to_string(i) + "," + std::to_string(log.images[i].t_ns) + ",";
     const double t = d.states[k].t;
     for (const TrafficLight& L : d.traffic.lights)
-      out += head + "light," + std::to_string(L.id) + "," + g(L.stop.x) + "," + g(L.stop.y) + "," + g(L.heading) +
-             ",0,0," + std::string(kLightPhaseNames.name(L.phase_at(t))) + ",\n";
+      if (L.drawn)
+        out += head + "light," + std::to_string(L.id) + "," + g(L.stop.x) + "," + g(L.stop.y) + "," + g(L.heading) +
+               ",0,0," + std::string(kLightPhaseNames.name(L.phase_at(t))) + ",\n";
     for (const Actor& a : d.traffic.vehicles) {
       const ActorState& st = a.states.at(r);
       if (!st.present) continue;

@@ -1,12 +1,14 @@
 // dgsynth's traffic (traffic.hpp): the Intelligent Driver Model against its formula worked out
 // here, the light cycle, the ego stopping on red and going on green, following a lead vehicle
 // that brakes and stops without touching it, oncoming traffic in the other lane that leaves the
-// ego's drive unchanged, and the lamps where the pinhole projects them, in the phase's colour.
+// ego's drive unchanged, the lamps where the pinhole projects them, in the phase's colour, and
+// a junction the route meets again with the lights it had.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
+#include "dgkit/map/graph.hpp"
 #include "dgkit/synth/drive.hpp"
 #include "dgkit/synth/render.hpp"
 #include "dgkit/synth/traffic_parts.hpp"
@@ -113,6 +115,54 @@ TEST(SynthTraffic, EgoStopsOnRedAndGoesOnGreen) {
     }
   }
   EXPECT_GE(waited, 2) << "a 150 s drive past 8+ lights waits at some";
+}
+
+// A route that comes back to a junction meets the same lights: the same approach is the same
+// light (id, cycle, drawn once), the opposite approach shares its cycle, a crossing approach is
+// never green with it. 8-minute drives on the Oxford map, seeds tried in order until one comes
+// back along an approach it had taken.
+TEST(SynthTraffic, AJunctionMetAgainKeepsItsLights) {
+  const map::RoadGraph g = map::read_map(std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2",
+                                         LocalFrame(FrameKind::kEnuWgs84, {51.7520, -1.2577, 0.0}));
+  const auto same_node = [](const TrafficLight& a, const TrafficLight& b) {
+    return std::hypot(a.junction.x - b.junction.x, a.junction.y - b.junction.y) < 0.5;
+  };
+  int revisits = 0, pairs = 0;
+  for (std::uint64_t seed = 1; seed <= 30 && revisits == 0; ++seed) {
+    DriveOptions o;
+    o.seed = seed;
+    o.duration_s = 480.0;
+    o.traffic.light_probability = 0.5;
+    const Drive d = simulate_drive(g, o);
+    const auto& L = d.traffic.lights;
+    for (std::size_t i = 0; i < L.size(); ++i)
+      for (std::size_t k = i + 1; k < L.size(); ++k) {
+        if (!same_node(L[i], L[k])) continue;
+        ++pairs;
+        const double c = std::cos(L[i].heading - L[k].heading);
+        if (c > std::cos(std::numbers::pi / 4)) {  // the same approach
+          ++revisits;
+          EXPECT_EQ(L[i].id, L[k].id) << "seed " << seed;
+          EXPECT_NE(L[i].drawn, L[k].drawn) << "seed " << seed;
+        } else {
+          EXPECT_NE(L[i].id, L[k].id) << "seed " << seed;
+        }
+        for (double t = 0; t < o.duration_s; t += 0.5) {
+          const LightPhase a = L[i].phase_at(t), b = L[k].phase_at(t);
+          if (c > std::cos(std::numbers::pi / 4) || c < -std::cos(std::numbers::pi / 4))
+            ASSERT_EQ(a, b) << "seed " << seed << " lights " << L[i].id << ", " << L[k].id << " at t " << t;
+          else
+            ASSERT_FALSE(a == LightPhase::kGreen && b == LightPhase::kGreen) << "seed " << seed << " at t " << t;
+        }
+      }
+    for (std::size_t i = 0; i < L.size(); ++i) {  // one drawn light per id
+      int drawn = 0;
+      for (const TrafficLight& l : L) drawn += l.id == L[i].id && l.drawn;
+      EXPECT_EQ(drawn, 1) << "seed " << seed << " light " << L[i].id;
+    }
+  }
+  EXPECT_GT(revisits, 0) << "no drive of seeds 1-30 came back along an approach it had taken";
+  EXPECT_GT(pairs, revisits);
 }
 
 TEST(SynthTraffic, FollowsALeadThatStopsWithoutTouchingIt) {

@@ -60,8 +60,14 @@ enum class LightPhase { kGreen, kAmber, kRed };
 inline constexpr auto kLightPhaseNames = make_enum_table<LightPhase>(
     {{LightPhase::kGreen, "green"}, {LightPhase::kAmber, "amber"}, {LightPhase::kRed, "red"}});
 
+// The light of one approach to a junction of the ego's route. A route that passes the same
+// junction again meets the same lights: the same approach is the same light (its id, its cycle:
+// a second entry with drawn = false, for that pass's stop line), the opposite approach shares
+// its cycle, a crossing one turns green when it turns red.
 struct TrafficLight {
-  std::uint32_t id = 0;
+  std::uint32_t id = 0;     // one per approach of a junction, whichever pass of the route
+  bool drawn = true;        // false: a later pass of an approach already drawn (and written)
+  map::Vec2 junction{};     // the junction's node (frame m)
   double stop_s = 0.0;      // arc length of the stop line along the ego's route (m)
   double junction_s = 0.0;  // arc length of the junction's node
   map::Vec2 stop{};         // the stop line's point on the ego's lane path (frame m)
