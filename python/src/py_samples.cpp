@@ -7,6 +7,7 @@
 #include "dgkit/sample/draw.hpp"
 #include "dgkit/sample/image.hpp"
 #include "dgkit/sample/source.hpp"
+#include "dgkit/train/sample_options.hpp"
 #include "pooled_array.hpp"
 #include "samples_options.hpp"
 
@@ -160,63 +161,32 @@ py::list by_env(const PySamples& s) {
 
 }  // namespace
 
+py::dict keyword_table() {
+  py::dict d;
+  for (const auto& e : train::sample_keywords()) d[py::str(std::string(e.keyword))] = std::string(e.field);
+  return d;
+}
+
 void bind_samples(py::module_& m) {
-  py::class_<PySamples>(m, "Samples",
-                        R"(The training samples of a dataset, built by the same C++ code as dgtrain's loader.
+  auto cls =
+      py::class_<PySamples>(m, "Samples",
+                            R"(The training samples of a dataset, built by the same C++ code as dgtrain's loader.
 
 s[i] is a dict of NumPy arrays: image float32 (6, H, W) in [0, 1] (camera RGB, then route map
 road/edges/route; (3, H, W) with inputs='camera', (0, H, W) with inputs='none'), speed float32 (), accel float32 () (m/s², the recent acceleration from past
 frames: (v(t) - v(t - w)) / w, w = accel_window_s of the config or 0.5 s, as dgtrain computes it), future float32 (K, 2), heading float32 (K), mask float32
 (K, 1 = valid), env (index into s.envs), sequence, index (frame), sample (= i); history float32
 (2 P,) with history_points P > 0.)")
-      .def(py::init([](const PathOrPaths& path, Opt<int> width, Opt<int> height, Opt<std::string> routemaps,
-                       Opt<PathOrPaths> map, Opt<std::string> route, Opt<int> crop_width, Opt<int> crop_height,
-                       Opt<double> resolution, Opt<double> jitter_heading_deg, Opt<double> jitter_offset_m,
-                       Opt<std::uint64_t> seed, Opt<std::string> poses, Opt<bool> camera, bool all_frames,
-                       bool full_future_only, const std::string& split, Opt<double> val_fraction,
-                       Opt<int> future_points, Opt<double> horizon_s, Opt<double> max_gap_s, Opt<bool> cache,
-                       const std::string& image_dtype, Opt<int> history_points, Opt<double> history_s,
-                       Opt<std::string> inputs, Opt<bool> turn_balance, Opt<bool> strict_map,
-                       Opt<std::filesystem::path> map_cache, Opt<std::string> preset, Opt<Config> config) {
-             const Given given{.width = width,
-                               .height = height,
-                               .routemaps = routemaps,
-                               .map = map,
-                               .route = route,
-                               .crop_width = crop_width,
-                               .crop_height = crop_height,
-                               .resolution = resolution,
-                               .jitter_heading_deg = jitter_heading_deg,
-                               .jitter_offset_m = jitter_offset_m,
-                               .seed = seed,
-                               .poses = poses,
-                               .camera = camera,
-                               .val_fraction = val_fraction,
-                               .future_points = future_points,
-                               .horizon_s = horizon_s,
-                               .max_gap_s = max_gap_s,
-                               .cache = cache,
-                               .history_points = history_points,
-                               .history_s = history_s,
-                               .inputs = inputs,
-                               .turn_balance = turn_balance,
-                               .strict_map = strict_map,
-                               .map_cache = map_cache};
-             return make({as_list(path), given, all_frames, full_future_only, split, image_dtype, preset, config});
-           }),
-           py::arg("path"), py::arg("width") = py::none(), py::arg("height") = py::none(),
-           py::arg("routemaps") = py::none(), py::arg("map") = py::none(), py::arg("route") = py::none(),
-           py::arg("crop_width") = py::none(), py::arg("crop_height") = py::none(), py::arg("resolution") = py::none(),
-           py::arg("jitter_heading_deg") = py::none(), py::arg("jitter_offset_m") = py::none(),
-           py::arg("seed") = py::none(), py::arg("poses") = py::none(), py::arg("camera") = py::none(),
-           py::arg("all_frames") = false, py::arg("full_future_only") = true, py::arg("split") = "train",
-           py::arg("val_fraction") = py::none(), py::arg("future_points") = py::none(),
-           py::arg("horizon_s") = py::none(), py::arg("max_gap_s") = py::none(), py::arg("cache") = py::none(),
-           py::arg("image_dtype") = "float32", py::arg("history_points") = py::none(),
-           py::arg("history_s") = py::none(), py::arg("inputs") = py::none(), py::arg("turn_balance") = py::none(),
-           py::arg("strict_map") = py::none(), py::arg("map_cache") = py::none(), py::arg("preset") = py::none(),
-           py::arg("config") = py::none(),
-           R"(path: dataset folder, or a list of them (trained on together: environments stay distinct,
+          .def(py::init([](const PathOrPaths& path, bool all_frames, bool full_future_only, const std::string& split,
+                           const std::string& image_dtype, Opt<std::string> preset, Opt<Config> config,
+                           const py::kwargs& kwargs) {
+                 return make({as_list(path), given_of(kwargs), all_frames, full_future_only, split, image_dtype, preset,
+                              config});
+               }),
+               py::arg("path"), py::kw_only(), py::arg("all_frames") = false, py::arg("full_future_only") = true,
+               py::arg("split") = "train", py::arg("image_dtype") = "float32", py::arg("preset") = py::none(),
+               py::arg("config") = py::none(),
+               R"(path: dataset folder, or a list of them (trained on together: environments stay distinct,
 a label found in several is qualified '<folder>/<env>'; s[i]['dataset'] says which).
 
 preset, config: dgtrain's --preset and --config. preset: 'cpu-small' (the default), 'cpu' or
@@ -225,7 +195,11 @@ dict. The options are the preset's, then the config's, then every keyword argume
 None, in that order, as dgtrain applies --preset, --config and its flags; with a preset or config
 they are then checked as dgtrain checks them. Samples(ds, preset=P) equals `dgtrain samples
 --preset P` bit for bit. A keyword argument left None takes the preset's value (the defaults
-below are cpu-small's).
+below are cpu-small's). The keyword arguments besides camera are the TrainOptions fields the
+samples depend on, Samples.keywords (keyword: field; the field's own name but width, height,
+resolution and cache), each read as its field's key in a config file: a value of the wrong type
+or out of range is a UsageError naming the keyword, an unknown keyword too. kinematics and
+accel_window_s (dgtrain's) set the history and the acceleration as they do in dgtrain.
 
 width, height: input size (px; 100 x 50). routemaps: None = the dataset's only
 route-map set, a set name, or 'live' = crops rendered at load time from `map` (OSM or OpenDRIVE
@@ -248,56 +222,58 @@ left positive) at t - history_s * k / P, k = 1..P, from past frames (what dgtrai
 "history" gives the encoder; None: the preset's with kinematics "history", else 0). history_s (1.0).
 turn_balance (True): the draw pools of draw() repeat each environment's
 left and right turns up to its straight samples, as dgtrain does by default (its turn_balance).)")
-      .def("__len__", [](const PySamples& s) { return s.src->samples().size(); })
-      .def("__getitem__", &item, py::arg("i"))
-      .def("batch", &batch, py::arg("indices"), "The samples stacked along a first axis (decoded on C++ threads).")
-      .def(
-          "draw",
-          [](const PySamples& s, std::int64_t k, int batch_size, std::uint64_t seed, int rank, int world) {
-            if (batch_size < 1 || world < 1 || rank < 0 || rank >= world)
-              throw UsageError("draw: batch_size >= 1 and 0 <= rank < world expected");
-            const auto d = sample::batch_draw(*s.src, {batch_size, seed, rank, world}, k);
-            return std::vector<std::int64_t>(d.begin(), d.end());
-          },
-          py::arg("k"), py::arg("batch_size"), py::arg("seed") = 0, py::arg("rank") = 0, py::arg("world") = 1,
-          "The sample indices of training batch k, exactly as dgtrain's loader draws them with this batch size "
-          "and seed (per environment batch_size // E, uniform with replacement from its turn-balanced pool).")
-      .def(
-          "preload",
-          [](const PySamples& s, int threads) {
-            py::gil_scoped_release unlocked;
-            s.src->preload(threads);
-          },
-          py::arg("threads") = 0,
-          "Decodes every sample into the cache on C++ threads (0 = all cores). DataLoader workers "
-          "forked afterwards share it, so every epoch is served from memory.")
-      .def("prefetch", &prefetch, py::arg("indices"),
-           "Asks the kernel to start reading these samples' camera images (posix_fadvise WILLNEED) and "
-           "returns at once, so a Dataset given a whole batch's indices (DataLoader's __getitems__) has "
-           "its files read in parallel, not one at a time as the items decode. Each item reads its "
-           "route-map crop ahead of its own camera decode. IndexError for an index out of range.")
-      .def_property_readonly("image_dtype", [](const PySamples& s) { return s.uint8 ? "uint8" : "float32"; })
-      .def(
-          "set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),
-          "Selects the jitter draw of the live crops (default 0).")
-      .def_property_readonly("epoch", [](const PySamples& s) { return s.epoch; })
-      .def_property_readonly("envs", [](const PySamples& s) { return s.src->envs(); })
-      .def_property_readonly("env_of", &env_of, "Environment index of every sample.")
-      .def_property_readonly("by_env", &by_env, "Sample indices of each environment.")
-      .def_property_readonly("warnings", [](const PySamples& s) { return s.src->warnings(); })
-      .def_property_readonly("routemap_set", [](const PySamples& s) { return s.src->routemap_set(); })
-      .def_property_readonly("future_times", [](const PySamples& s) { return s.src->times(); })
-      .def_property_readonly("shape",
-                             [](const PySamples& s) {
-                               return py::make_tuple(s.src->channels(), s.src->options().height,
-                                                     s.src->options().width);
-                             })
-      .def("__repr__", [](const PySamples& s) {
-        std::string roots;
-        for (std::size_t p = 0; p < s.src->parts(); ++p) roots += (p ? "', '" : "") + s.src->dataset(p).root.string();
-        return "<dgkit.Samples " + std::to_string(s.src->samples().size()) + " samples of '" + roots +
-               "', route maps '" + s.src->routemap_set() + "'>";
-      });
+          .def("__len__", [](const PySamples& s) { return s.src->samples().size(); })
+          .def("__getitem__", &item, py::arg("i"))
+          .def("batch", &batch, py::arg("indices"), "The samples stacked along a first axis (decoded on C++ threads).")
+          .def(
+              "draw",
+              [](const PySamples& s, std::int64_t k, int batch_size, std::uint64_t seed, int rank, int world) {
+                if (batch_size < 1 || world < 1 || rank < 0 || rank >= world)
+                  throw UsageError("draw: batch_size >= 1 and 0 <= rank < world expected");
+                const auto d = sample::batch_draw(*s.src, {batch_size, seed, rank, world}, k);
+                return std::vector<std::int64_t>(d.begin(), d.end());
+              },
+              py::arg("k"), py::arg("batch_size"), py::arg("seed") = 0, py::arg("rank") = 0, py::arg("world") = 1,
+              "The sample indices of training batch k, exactly as dgtrain's loader draws them with this batch size "
+              "and seed (per environment batch_size // E, uniform with replacement from its turn-balanced pool).")
+          .def(
+              "preload",
+              [](const PySamples& s, int threads) {
+                py::gil_scoped_release unlocked;
+                s.src->preload(threads);
+              },
+              py::arg("threads") = 0,
+              "Decodes every sample into the cache on C++ threads (0 = all cores). DataLoader workers "
+              "forked afterwards share it, so every epoch is served from memory.")
+          .def("prefetch", &prefetch, py::arg("indices"),
+               "Asks the kernel to start reading these samples' camera images (posix_fadvise WILLNEED) and "
+               "returns at once, so a Dataset given a whole batch's indices (DataLoader's __getitems__) has "
+               "its files read in parallel, not one at a time as the items decode. Each item reads its "
+               "route-map crop ahead of its own camera decode. IndexError for an index out of range.")
+          .def_property_readonly("image_dtype", [](const PySamples& s) { return s.uint8 ? "uint8" : "float32"; })
+          .def(
+              "set_epoch", [](PySamples& s, std::uint64_t e) { s.epoch = e; }, py::arg("epoch"),
+              "Selects the jitter draw of the live crops (default 0).")
+          .def_property_readonly("epoch", [](const PySamples& s) { return s.epoch; })
+          .def_property_readonly("envs", [](const PySamples& s) { return s.src->envs(); })
+          .def_property_readonly("env_of", &env_of, "Environment index of every sample.")
+          .def_property_readonly("by_env", &by_env, "Sample indices of each environment.")
+          .def_property_readonly("warnings", [](const PySamples& s) { return s.src->warnings(); })
+          .def_property_readonly("routemap_set", [](const PySamples& s) { return s.src->routemap_set(); })
+          .def_property_readonly("future_times", [](const PySamples& s) { return s.src->times(); })
+          .def_property_readonly("shape",
+                                 [](const PySamples& s) {
+                                   return py::make_tuple(s.src->channels(), s.src->options().height,
+                                                         s.src->options().width);
+                                 })
+          .def("__repr__", [](const PySamples& s) {
+            std::string roots;
+            for (std::size_t p = 0; p < s.src->parts(); ++p)
+              roots += (p ? "', '" : "") + s.src->dataset(p).root.string();
+            return "<dgkit.Samples " + std::to_string(s.src->samples().size()) + " samples of '" + roots +
+                   "', route maps '" + s.src->routemap_set() + "'>";
+          });
+  cls.attr("keywords") = keyword_table();
 }
 
 }  // namespace dgkit::python

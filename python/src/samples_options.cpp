@@ -34,51 +34,78 @@ void apply_config(const Config& c, train::TrainOptions& o) {
   train::apply_json(o, j, "config");
 }
 
+// A keyword's value as JSON, as a config file would write it: bool, integer (anything with
+// __index__), float, str or os.PathLike as a string, a list or tuple of those.
+nlohmann::json json_of(const py::handle& v, const std::string& keyword) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
+  if (py::hasattr(v, "__index__") && !py::isinstance<py::float_>(v)) {
+    const py::object i = v.attr("__index__")();
+    try {
+      return i.cast<std::int64_t>();
+    } catch (const py::cast_error&) {
+      throw UsageError(keyword + " = " + py::repr(v).cast<std::string>() + ": out of range");
+    }
+  }
+  if (py::isinstance<py::float_>(v)) return v.cast<double>();
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  if (py::hasattr(v, "__fspath__")) return py::module_::import("os").attr("fspath")(v).cast<std::string>();
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& e : v) a.push_back(json_of(e, keyword));
+    return a;
+  }
+  throw UsageError(keyword + " = " + py::repr(v).cast<std::string>() +
+                   ": expected a bool, number, string, path or list of them");
+}
+
+const train::SampleKeyword* keyword_entry(std::string_view k) {
+  for (const auto& e : train::sample_keywords())
+    if (e.keyword == k) return &e;
+  return nullptr;
+}
+
 // inputs (dgtrain's, docs/dgtrain.md#input-ablations) and camera=False, which drops the camera.
 void set_inputs(const Given& g, train::TrainOptions& o) {
-  if (g.inputs) {
-    throw_if_invalid(train::input_set_rule(*g.inputs));  // the values dgtrain's --inputs takes
-    o.inputs = *g.inputs;
-  }
+  if (g.find("inputs")) throw_if_invalid(train::input_set_rule(o.inputs));  // what dgtrain's --inputs takes
   if (g.camera.value_or(true)) return;
-  if (g.inputs && g.inputs->find("camera") != std::string::npos)
-    throw UsageError("camera=False contradicts inputs='" + *g.inputs + "' (give one of them)");
+  if (g.find("inputs") && o.inputs.find("camera") != std::string::npos)
+    throw UsageError("camera=False contradicts inputs='" + o.inputs + "' (give one of them)");
   o.inputs = o.uses_route() ? "route" : "none";
 }
 
-// The keyword arguments given, over the preset and config as dgtrain's flags go over them.
+// The keyword arguments given, over the preset and config as dgtrain's flags go over them, each
+// read as its field's key in a config file.
 void apply_given(const Given& g, train::TrainOptions& o) {
-  const auto set = [](auto& field, const auto& value) {
-    if (value) field = *value;
-  };
-  set(o.image_width, g.width);
-  set(o.image_height, g.height);
-  set(o.routemaps, g.routemaps);
-  if (g.map) {
-    o.map.clear();
-    for (const auto& m : as_list(*g.map)) o.map.push_back(m.string());
+  for (const auto& [keyword, value] : g.fields) {
+    if (keyword == "history_points") continue;  // the samples' own (source_options): any kinematics
+    const std::string field(keyword_entry(keyword)->field);
+    train::apply_json(o, nlohmann::json{{field, value}}, "keyword " + keyword);
   }
-  set(o.route, g.route);
-  set(o.crop_width, g.crop_width);
-  set(o.crop_height, g.crop_height);
-  set(o.crop_resolution, g.resolution);
-  set(o.jitter_heading_deg, g.jitter_heading_deg);
-  set(o.jitter_offset_m, g.jitter_offset_m);
-  set(o.seed, g.seed);
-  set(o.poses, g.poses);
-  set(o.val_fraction, g.val_fraction);
-  set(o.future_points, g.future_points);
-  set(o.horizon_s, g.horizon_s);
-  set(o.max_gap_s, g.max_gap_s);
-  set(o.cache_images, g.cache);
-  set(o.history_s, g.history_s);
-  set(o.turn_balance, g.turn_balance);
-  set(o.strict_map, g.strict_map);
-  if (g.map_cache) o.map_cache = g.map_cache->string();
   set_inputs(g, o);
 }
 
 }  // namespace
+
+Given given_of(const py::kwargs& kwargs) {
+  Given g;
+  for (const auto& [k, v] : kwargs) {
+    const std::string keyword = py::str(k);
+    if (v.is_none()) continue;  // the preset's value
+    if (keyword == "camera") {
+      if (!py::isinstance<py::bool_>(v))
+        throw UsageError("camera = " + py::repr(v).cast<std::string>() + ": expected a bool");
+      g.camera = v.cast<bool>();
+      continue;
+    }
+    if (!keyword_entry(keyword)) {
+      std::string names = "camera";
+      for (const auto& e : train::sample_keywords()) names += ", " + std::string(e.keyword);
+      throw UsageError("unknown keyword argument '" + keyword + "' (expected one of: " + names + ")");
+    }
+    g.fields.emplace_back(keyword, json_of(v, keyword));
+  }
+  return g;
+}
 
 train::TrainOptions train_options(const SampleArgs& a) {
   train::TrainOptions o = preset_of(a.preset);
@@ -96,8 +123,10 @@ sample::SourceOptions source_options(const SampleArgs& a, const train::TrainOpti
                      ": must be in [1, 4096]");
   so.future = future_options(o.future_points, o.horizon_s, o.max_gap_s);
   so.full_future_only = a.full_future_only;
-  if (a.given.history_points) {
-    so.history_points = *a.given.history_points;
+  if (const nlohmann::json* p = a.given.find("history_points")) {  // given: kept whatever the kinematics
+    if (!p->is_number_integer() || p->get<std::int64_t>() < 0 || p->get<std::int64_t>() > 64)
+      throw UsageError("history_points = " + p->dump() + ": expected an integer in [0, 64]");
+    so.history_points = static_cast<int>(p->get<std::int64_t>());
     so.history_s = o.history_s;
   }
   if (so.live_routemaps()) {

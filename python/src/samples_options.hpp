@@ -3,8 +3,11 @@
 // arguments given (internal to python/src; py_samples.cpp binds them). Through
 // train::source_options_of, the one mapping dgtrain uses, a preset gives dgtrain's samples.
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -25,29 +28,23 @@ inline Paths as_list(const PathOrPaths& p) {
 template <class T>
 using Opt = std::optional<T>;
 
-// The keyword arguments that are fields of dgtrain's TrainOptions too. None: the value of the
-// preset with the config over it; with neither, cpu-small's (the defaults Samples always had).
+// The keyword arguments given that set TrainOptions fields (train::sample_keywords: the
+// keyword and its value as JSON, in the order given), and camera. A keyword not given (or None)
+// keeps the value of the preset with the config over it; with neither, cpu-small's (the
+// defaults Samples always had).
 struct Given {
-  Opt<int> width, height;
-  Opt<std::string> routemaps;
-  Opt<PathOrPaths> map;  // live: one for all datasets or one each
-  Opt<std::string> route;
-  Opt<int> crop_width, crop_height;
-  Opt<double> resolution, jitter_heading_deg, jitter_offset_m;
-  Opt<std::uint64_t> seed;
-  Opt<std::string> poses;
+  std::vector<std::pair<std::string, nlohmann::json>> fields;
   Opt<bool> camera;
-  Opt<double> val_fraction;
-  Opt<int> future_points;
-  Opt<double> horizon_s, max_gap_s;
-  Opt<bool> cache;
-  Opt<int> history_points;  // given: kept whatever the kinematics (dgtrain keeps it for "history")
-  Opt<double> history_s;
-  Opt<std::string> inputs;
-  Opt<bool> turn_balance;
-  Opt<bool> strict_map;
-  Opt<std::filesystem::path> map_cache;  // "none", "auto" or a cache file
+  const nlohmann::json* find(std::string_view keyword) const {
+    for (const auto& [k, v] : fields)
+      if (k == keyword) return &v;
+    return nullptr;
+  }
 };
+
+// The keyword arguments of kwargs: each a train::sample_keywords entry (UsageError naming the
+// keyword otherwise, or a value that is not a bool, number, string, path or list of them).
+Given given_of(const py::kwargs& kwargs);
 
 // dgtrain's --config: a JSON file, or the same object as a dict.
 using Config = std::variant<py::dict, std::filesystem::path>;

@@ -182,6 +182,36 @@ def test_without_preset_or_config_nothing_changes(data):
         dgkit.Samples(data.ds, preset="cpu-small", width=16, height=8)
 
 
+def test_keywords_are_fields_read_as_a_config_reads_them(data, tmp_path):
+    """The keyword arguments are TrainOptions fields (Samples.keywords): each sets its field as
+    the same key of a config would, so kinematics and accel_window_s, read by dgtrain's samples,
+    are keywords too; a wrong value is a UsageError naming the keyword, as is an unknown one."""
+    kw = dgkit.Samples.keywords
+    assert kw["width"] == "image_width" and kw["resolution"] == "crop_resolution"
+    assert kw["cache"] == "cache_images" and kw["kinematics"] == "kinematics"
+    assert len(set(kw.values())) == len(kw)
+    by_keyword = dgkit.Samples(data.ds, kinematics="history", accel_window_s=1.0, width=80, height=40)
+    by_config = dgkit.Samples(data.ds, config={"kinematics": "history", "accel_window_s": 1.0,
+                                               "image_width": 80, "image_height": 40})
+    assert by_keyword[0]["history"].shape == (16,)
+    for i in (0, 40):
+        for key in ("image", "history", "accel", "future"):
+            assert np.array_equal(by_keyword[i][key], by_config[i][key]), key
+    indices = spread(by_keyword)
+    want = dgtrain_samples(data.ds, tmp_path, indices, "--config",
+                           json.dumps({"kinematics": "history", "accel_window_s": 1.0,
+                                       "image_width": 80, "image_height": 40}))
+    assert_equals_dgtrain(by_keyword, want, indices)
+    with pytest.raises(dgkit.UsageError, match="keyword width: option 'image_width': wrong type"):
+        dgkit.Samples(data.ds, width=72.5)
+    with pytest.raises(dgkit.UsageError, match="kinematics = fast: expected"):
+        dgkit.Samples(data.ds, kinematics="fast")
+    with pytest.raises(dgkit.UsageError, match="unknown keyword argument 'widht'"):
+        dgkit.Samples(data.ds, widht=80)
+    with pytest.raises(dgkit.UsageError, match="seed = "):
+        dgkit.Samples(data.ds, seed=2**70)
+
+
 # Bad configs: each key or value dgtrain refuses, with the part of its message after the source.
 BAD = (
     ({"image_wdth": 80}, "unknown option 'image_wdth'"),

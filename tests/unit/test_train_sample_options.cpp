@@ -3,9 +3,13 @@
 // files (train::apply_config_file).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string_view>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/train/sample_options.hpp"
@@ -89,6 +93,20 @@ TEST(TrainSampleOptions, DataFieldsMapOneToOne) {
   so = train::source_options_of(o);
   EXPECT_EQ(so.history_points, 4);
   EXPECT_EQ(so.history_s, 2.0);
+}
+
+// dgkit.Samples' keywords: each names a field of the one field list, once.
+TEST(TrainSampleOptions, SampleKeywordsAreFieldsOnce) {
+  const auto& fields = train::field_names();
+  std::set<std::string_view> keywords, targets;
+  for (const auto& k : train::sample_keywords()) {
+    EXPECT_NE(std::find(fields.begin(), fields.end(), std::string(k.field)), fields.end()) << k.field;
+    EXPECT_TRUE(keywords.insert(k.keyword).second) << k.keyword;
+    EXPECT_TRUE(targets.insert(k.field).second) << k.field;
+  }
+  EXPECT_EQ(fields.size(), train::to_json(train::TrainOptions{}).size());
+  for (const char* f : {"image_width", "routemaps", "future_points", "kinematics", "history_points", "turn_balance"})
+    EXPECT_TRUE(targets.count(f)) << f;
 }
 
 TEST(TrainSampleOptions, InputsSelectCameraAndRoute) {

@@ -328,6 +328,15 @@ LossWeights internal_weights(const TrainOptions& o) {
   return {o.lambda * s2, o.lambda_start * s2, o.latent_lambda * s2, o.latent_lambda2 / s2, o.weight_decay / s2};
 }
 
+const std::vector<std::string>& field_names() {
+  static const std::vector<std::string> names = {
+#define X(f) #f,
+      DGKIT_TRAIN_FIELDS(X)
+#undef X
+  };
+  return names;
+}
+
 void apply_json(TrainOptions& o, const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw UsageError(source + ": expected a JSON object of options");
   apply_fields(o, j, source);

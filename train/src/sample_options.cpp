@@ -35,6 +35,40 @@ sample::SourceOptions source_options_of(const TrainOptions& o) {
   return so;
 }
 
+namespace {
+
+constexpr SampleKeyword kSampleKeywords[] = {
+    {"width", "image_width"},
+    {"height", "image_height"},
+    {"inputs", "inputs"},
+    {"routemaps", "routemaps"},
+    {"map", "map"},
+    {"route", "route"},
+    {"strict_map", "strict_map"},
+    {"map_cache", "map_cache"},
+    {"crop_width", "crop_width"},
+    {"crop_height", "crop_height"},
+    {"resolution", "crop_resolution"},
+    {"jitter_heading_deg", "jitter_heading_deg"},
+    {"jitter_offset_m", "jitter_offset_m"},
+    {"seed", "seed"},
+    {"poses", "poses"},
+    {"val_fraction", "val_fraction"},
+    {"future_points", "future_points"},
+    {"horizon_s", "horizon_s"},
+    {"max_gap_s", "max_gap_s"},
+    {"cache", "cache_images"},
+    {"accel_window_s", "accel_window_s"},
+    {"kinematics", "kinematics"},
+    {"history_points", "history_points"},
+    {"history_s", "history_s"},
+    {"turn_balance", "turn_balance"},
+};
+
+}  // namespace
+
+std::span<const SampleKeyword> sample_keywords() { return kSampleKeywords; }
+
 void apply_config_file(TrainOptions& o, const std::filesystem::path& file, const std::string& label) {
   nlohmann::json j;
   try {

@@ -259,6 +259,8 @@ std::vector<std::string> preset_names();
 
 // JSON of all fields (ordered as declared).
 std::string to_json_text(const TrainOptions& o);
+// The name of every field, in the one field list's order (the keys of to_json).
+const std::vector<std::string>& field_names();
 nlohmann::json to_json(const TrainOptions& o);
 // Overrides the fields present in j; throws UsageError naming an unknown key or a bad type
 // (source names the file for messages).

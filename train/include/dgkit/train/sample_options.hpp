@@ -3,7 +3,9 @@
 // Python module's dgkit.Samples(preset=, config=) build their samples from the same mapping,
 // so the two cannot drift apart.
 #include <filesystem>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "dgkit/sample/source.hpp"
 #include "dgkit/train/options.hpp"
@@ -14,6 +16,15 @@ namespace dgkit::train {
 // the acceleration window and the speed/heading history (with kinematics "history").
 // dgtrain trains on DataSource(open_datasets(dirs, o.poses), source_options_of(o)).
 sample::SourceOptions source_options_of(const TrainOptions& o);
+
+// A keyword argument of dgkit.Samples (and TrajectoryDataset) that sets a TrainOptions field,
+// read as a config file's key is (apply_json). The keyword is the field's name but for the four
+// Samples had before it took presets (width, height, resolution, cache).
+struct SampleKeyword {
+  std::string_view keyword, field;
+};
+// Every field source_options_of reads, once, in the order docs/python.md lists them.
+std::span<const SampleKeyword> sample_keywords();
 
 // dgtrain's --config: the JSON object in `file` applied over o (apply_json). label starts each
 // message ("--config run.json"); UsageError for text that is not JSON, an unknown key or a
