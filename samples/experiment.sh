@@ -9,7 +9,9 @@
 #                SELECT_GRID below) picks the recipe's options, never a test domain;
 #   development  SPLIT=dev (default): DRIVES drives per test domain, seeds 301-360;
 #   test         SPLIT=test: the same domains on seeds 401-460, frozen on 2026-12-25 before any
-#                run of this world; read once, at the end.
+#                run of this world; read once (docs/experiment.md).
+#   test2        SPLIT=test2: seeds 501-560, frozen on 2026-12-25 (later) before any run of
+#                the world whose junctions keep their lights; read once, at the end.
 # Test domains: robotcar (held-out drives in the training looks), look-kitti and look-WEATHER
 # (the same drives rendered in another look: the appearance gap, paired frame for frame), kitti
 # and the four CARLA weathers (their own format and motion: the full domain gap).
@@ -21,7 +23,7 @@
 #
 #   samples/experiment.sh [OUT]           (default out/experiment; needs a Release build:
 #                                          scripts/quickstart.sh demo builds one)
-# Sizes (environment variables): SPLIT (dev), TRAIN_FRAMES per RobotCar run (1920: two minutes
+# Sizes (environment variables): SPLIT (dev, test or test2), TRAIN_FRAMES per RobotCar run (1920: two minutes
 # at 16 Hz), DRIVES per test domain (10), DRIVE_FRAMES per drive (200), TRAFFIC the dgsynth
 # traffic options of every drive ("--traffic-lights 0.5 --lead-vehicles 20 --oncoming 8"),
 # PRESET of dgtrain (cpu), STEPS per method stage
@@ -55,7 +57,7 @@ ABLATION=${ABLATION:-1}
 SELECT_GRID=${SELECT_GRID:-}
 PAPER=${PAPER:-1}
 PAPER_METHODS=${PAPER_METHODS:-"e2e-nt ours"}
-case "$SPLIT" in dev|test) ;; *) echo "experiment: SPLIT must be dev or test" >&2; exit 2 ;; esac
+case "$SPLIT" in dev|test|test2) ;; *) echo "experiment: SPLIT must be dev, test or test2" >&2; exit 2 ;; esac
 for t in dgsynth dgconvert dgraster dgtrain dgeval; do
   [ -x "$bin/$t" ] || { echo "experiment: $bin/$t not found (build first: scripts/quickstart.sh demo)" >&2; exit 2; }
 done
@@ -124,12 +126,12 @@ done
 #                 again in the look of kitti and of each CARLA weather;
 #   kitti, WEATHER  the full domain gap: KITTI-format and CARLA-format drives with their own
 #                 motion (drive side, frame rate, camera), in their own look.
-# Development (SPLIT=dev) and test (SPLIT=test) use disjoint seeds; the test seeds were frozen
-# on 2026-12-25 before any run of this world (docs/experiment.md, Protocol).
+# Development (SPLIT=dev) and the test splits (SPLIT=test, test2) use disjoint seeds, each test
+# split frozen before any run of the world it tests (docs/experiment.md, Protocol).
 weathers="ClearNoon WetCloudySunset HardRainSunset HeavyFogMorning"
 looks="kitti $weathers"
-if [ "$SPLIT" = dev ]; then base=300; else base=400; fi
-[ "$SPLIT" = test ] && echo "experiment: SPLIT=test reads the frozen test set; docs/experiment.md says when that is allowed"
+case "$SPLIT" in dev) base=300 ;; test) base=400 ;; *) base=500 ;; esac
+[ "$SPLIT" != dev ] && echo "experiment: SPLIT=$SPLIT reads a frozen test set; docs/experiment.md says when that is allowed"
 ev=$out/$SPLIT
 speed_of() { [ $(($1 % 2)) = 0 ] && echo "--start-speed 8" || echo ""; }
 held_styles="robotcar robotcar-sun robotcar-dusk"
@@ -284,6 +286,13 @@ if [ "$ABLATION" = 1 ]; then
   cspecs="e2e-nt,$ev/robotcar,$(preds_of e2e-nt robotcar) e2e-nt-route-kin,$ev/robotcar,$(preds_of e2e-nt-route-kin robotcar)"
   # shellcheck disable=SC2086
   table camera_by_tag $cspecs $tags --by tag
+  # ... and per event: the light's colour, the ego moving or standing (samples/scene_events.py).
+  # shellcheck disable=SC2046
+  python3 "$ROOT/samples/scene_events.py" "$out/events" $(find "$raw/$SPLIT/robotcar" -name scene.csv | sort)
+  etags=""
+  for f in "$out"/events/*.csv; do etags="$etags --tags $f"; done
+  # shellcheck disable=SC2086
+  table camera_by_event $cspecs $etags --by tag
 fi
 # The gap: each domain's ADE over the in-domain ADE, per method, paired where the drives are.
 # shellcheck disable=SC2086
@@ -293,6 +302,6 @@ step "dgeval plot gap" "$bin/dgeval" plot gap $specs --reference robotcar-heldou
 step "dgeval report" "$bin/dgeval" report $rspecs $trainenv --reference robotcar-heldout --bootstrap "$BOOTSTRAP" \
   --title "dgkit: the paper's experiment on generated data ($SPLIT split)" -o "$out/report.html"
 cat "$out/table.txt"
-[ "$ABLATION" = 1 ] && cat "$out/ablation.txt" "$out/camera_by_tag.txt"
-echo "tables: $out/{table,table_paper_grid,ablation,camera_by_tag}.{txt,md,csv,json,tex}; gap: $out/gap.{png,csv};" \
+[ "$ABLATION" = 1 ] && cat "$out/ablation.txt" "$out/camera_by_tag.txt" "$out/camera_by_event.txt"
+echo "tables: $out/{table,table_paper_grid,ablation,camera_by_tag,camera_by_event}.{txt,md,csv,json,tex}; gap: $out/gap.{png,csv};" \
   "report: $out/report.html; step times: $log"

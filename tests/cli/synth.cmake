@@ -138,3 +138,9 @@ dgkit_cli_test(NAME synth.usage.light_cycle
 dgkit_cli_test(NAME synth.traffic.no_traffic_no_files
   COMMAND sh -c "${SYN} ${SMALL} --style kitti --frames 4 -o raw > /dev/null && ls raw"
   STDOUT_MATCH "^2011_09_26\nground_truth.csv\nground_truth.tum\nsynth.json\n$")
+
+# samples/scene_events.py: the frame tags the experiment's camera_by_event table reads (the
+# light's colour, the ego moving or standing, a phase change within the horizon), on a
+# hand-written scene.csv.
+dgkit_cli_test(NAME synth.traffic.scene_events
+  COMMAND sh -c "/usr/bin/python3 @SRC@/samples/scene_events.py ev @SRC@/tests/fixtures/scene_events/d1/scene.csv && cmp ev/d1.csv @SRC@/tests/fixtures/scene_events/d1.expected.csv")
