@@ -7,6 +7,7 @@
 #include <limits>
 #include <queue>
 #include <set>
+#include <unordered_map>
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/pose.hpp"
@@ -169,6 +170,7 @@ RouteJunction junction_at(const RoadGraph& g, const RoutePlan& r, std::size_t i,
   RouteJunction j;
   j.sample = sample;
   j.node = g.nodes[E.from];
+  j.graph_node = E.from;
   const std::uint32_t back = g.edges[r.edges[i - 1]].from;
   for (std::uint32_t e : g.out_edges[E.from]) {
     const auto& X = g.edges[e];
@@ -315,13 +317,11 @@ namespace {
 void place_lights(const DriveOptions& o, const RefPath& rp, CentreLine& line) {
   if (!(o.traffic.light_probability > 0)) return;
   Rng rng(o.seed, 0x7121A5u);
-  std::vector<std::pair<Vec2, bool>> drawn;  // per junction node met so far
+  std::unordered_map<std::uint32_t, bool> drawn;  // per junction node met so far
   for (RouteJunction& j : line.all) {
-    const auto seen = std::find_if(drawn.begin(), drawn.end(), [&](const auto& d) {
-      return std::hypot(d.first.x - j.node.x, d.first.y - j.node.y) < 0.5;
-    });
+    const auto seen = drawn.find(j.graph_node);
     const bool lit = seen != drawn.end() ? seen->second : rng.uniform() < o.traffic.light_probability;
-    if (seen == drawn.end()) drawn.emplace_back(j.node, lit);
+    if (seen == drawn.end()) drawn.emplace(j.graph_node, lit);
     const bool room = rp.s[j.sample] - o.traffic.stop_line_m > 5.0;  // a stop line on the route
     j.light = lit && room;
     if (j.light) std::erase(line.junctions, j.sample);

@@ -19,12 +19,13 @@ RoutePlan plan_route(const map::RoadGraph& g, const DriveOptions& o, Rng& rng, d
 
 // A junction (3+ roads) the route passes, and a road leaving it other than the route's.
 struct RouteJunction {
-  std::size_t sample = 0;    // index into RefPath::p nearest the junction's node
-  map::Vec2 node{};          // the node (frame m)
-  bool has_exit = false;     // another road leaves the junction
-  map::Vec2 exit_dir{};      // its direction from the node (unit)
-  double exit_lane_m = 0.0;  // the lane offset on it (+ = left of travel)
-  bool light = false;        // a traffic light controls the route's approach
+  std::size_t sample = 0;        // index into RefPath::p nearest the junction's node
+  map::Vec2 node{};              // the node (frame m)
+  std::uint32_t graph_node = 0;  // its index in the road graph: the same junction on every pass
+  bool has_exit = false;         // another road leaves the junction
+  map::Vec2 exit_dir{};          // its direction from the node (unit)
+  double exit_lane_m = 0.0;      // the lane offset on it (+ = left of travel)
+  bool light = false;            // a traffic light controls the route's approach
 };
 
 struct RefPath {

@@ -92,7 +92,7 @@ std::vector<double> both_ways(const RefPath& rp, double decel) {
 TrafficLight light_at(const RefPath& rp, const RouteJunction& j, const DriveOptions& o) {
   const TrafficOptions& t = o.traffic;
   TrafficLight l;
-  l.junction = j.node;
+  l.junction = j.graph_node;
   l.junction_s = rp.s[j.sample];
   l.stop_s = l.junction_s - t.stop_line_m;
   l.stop = point_at(rp, l.stop_s, 0.0);
@@ -118,7 +118,7 @@ std::vector<TrafficLight> place_lights(const RefPath& rp, const DriveOptions& o,
     const TrafficLight* first = nullptr;  // of this junction
     const TrafficLight* same = nullptr;   // of this junction and approach
     for (const TrafficLight& e : out) {
-      if (std::hypot(e.junction.x - l.junction.x, e.junction.y - l.junction.y) > 0.5) continue;
+      if (e.junction != l.junction) continue;
       if (!first) first = &e;
       if (!same && std::cos(e.heading - l.heading) > std::cos(M_PI / 4)) same = &e;
     }

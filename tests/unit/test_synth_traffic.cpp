@@ -124,8 +124,11 @@ TEST(SynthTraffic, EgoStopsOnRedAndGoesOnGreen) {
 TEST(SynthTraffic, AJunctionMetAgainKeepsItsLights) {
   const map::RoadGraph g = map::read_map(std::string(DGKIT_SAMPLES_DIR) + "/osm/oxford.osm.bz2",
                                          LocalFrame(FrameKind::kEnuWgs84, {51.7520, -1.2577, 0.0}));
-  const auto same_node = [](const TrafficLight& a, const TrafficLight& b) {
-    return std::hypot(a.junction.x - b.junction.x, a.junction.y - b.junction.y) < 0.5;
+  // Two lights whose stop lines are at one place facing one way: what the camera sees as one
+  // light, whatever the ids and node indices dgsynth keeps.
+  const auto same_place = [](const TrafficLight& a, const TrafficLight& b) {
+    return std::hypot(a.stop.x - b.stop.x, a.stop.y - b.stop.y) < 2.0 &&
+           std::cos(a.heading - b.heading) > std::cos(std::numbers::pi / 4);
   };
   int revisits = 0, pairs = 0;
   for (std::uint64_t seed = 1; seed <= 30 && revisits == 0; ++seed) {
@@ -137,11 +140,15 @@ TEST(SynthTraffic, AJunctionMetAgainKeepsItsLights) {
     const auto& L = d.traffic.lights;
     for (std::size_t i = 0; i < L.size(); ++i)
       for (std::size_t k = i + 1; k < L.size(); ++k) {
-        if (!same_node(L[i], L[k])) continue;
+        if (L[i].junction != L[k].junction) {
+          EXPECT_FALSE(same_place(L[i], L[k])) << "seed " << seed << ": two junctions' lights at one stop line";
+          continue;
+        }
         ++pairs;
         const double c = std::cos(L[i].heading - L[k].heading);
         if (c > std::cos(std::numbers::pi / 4)) {  // the same approach
           ++revisits;
+          EXPECT_TRUE(same_place(L[i], L[k])) << "seed " << seed;
           EXPECT_EQ(L[i].id, L[k].id) << "seed " << seed;
           EXPECT_NE(L[i].drawn, L[k].drawn) << "seed " << seed;
         } else {

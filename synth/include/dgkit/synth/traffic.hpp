@@ -65,14 +65,14 @@ inline constexpr auto kLightPhaseNames = make_enum_table<LightPhase>(
 // a second entry with drawn = false, for that pass's stop line), the opposite approach shares
 // its cycle, a crossing one turns green when it turns red.
 struct TrafficLight {
-  std::uint32_t id = 0;     // one per approach of a junction, whichever pass of the route
-  bool drawn = true;        // false: a later pass of an approach already drawn (and written)
-  map::Vec2 junction{};     // the junction's node (frame m)
-  double stop_s = 0.0;      // arc length of the stop line along the ego's route (m)
-  double junction_s = 0.0;  // arc length of the junction's node
-  map::Vec2 stop{};         // the stop line's point on the ego's lane path (frame m)
-  double heading = 0.0;     // direction of travel there (rad, ENU)
-  double kerb_m = 0.0;      // lane path to the kerb on the ego's side (m, > 0)
+  std::uint32_t id = 0;        // one per approach of a junction, whichever pass of the route
+  bool drawn = true;           // false: a later pass of an approach already drawn (and written)
+  std::uint32_t junction = 0;  // the junction's node in the road graph
+  double stop_s = 0.0;         // arc length of the stop line along the ego's route (m)
+  double junction_s = 0.0;     // arc length of the junction's node
+  map::Vec2 stop{};            // the stop line's point on the ego's lane path (frame m)
+  double heading = 0.0;        // direction of travel there (rad, ENU)
+  double kerb_m = 0.0;         // lane path to the kerb on the ego's side (m, > 0)
   double lane_width_m = 3.5;
   bool kerb_left = false;  // the kerb is on the left of travel (left-hand traffic)
   double offset_s = 0.0;   // the cycle's phase at t = 0
