@@ -2,6 +2,7 @@
 // arguments given, as dgtrain's flags go over them.
 #include "samples_options.hpp"
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 #include "dgkit/core/error.hpp"
@@ -76,10 +77,9 @@ void set_inputs(const Given& g, train::TrainOptions& o) {
 // The keyword arguments given, over the preset and config as dgtrain's flags go over them, each
 // read as its field's key in a config file.
 void apply_given(const Given& g, train::TrainOptions& o) {
-  for (const auto& [keyword, value] : g.fields) {
+  for (const auto& [keyword, field, value] : g.fields) {
     if (keyword == "history_points") continue;  // the samples' own (source_options): any kinematics
-    const std::string field(keyword_entry(keyword)->field);
-    train::apply_json(o, nlohmann::json{{field, value}}, "keyword " + keyword);
+    train::apply_json(o, nlohmann::json{{std::string(field), value}}, "keyword " + keyword);
   }
   set_inputs(g, o);
 }
@@ -97,12 +97,13 @@ Given given_of(const py::kwargs& kwargs) {
       g.camera = v.cast<bool>();
       continue;
     }
-    if (!keyword_entry(keyword)) {
+    const train::SampleKeyword* entry = keyword_entry(keyword);
+    if (!entry) {
       std::string names = "camera";
       for (const auto& e : train::sample_keywords()) names += ", " + std::string(e.keyword);
       throw UsageError("unknown keyword argument '" + keyword + "' (expected one of: " + names + ")");
     }
-    g.fields.emplace_back(keyword, json_of(v, keyword));
+    g.fields.push_back({keyword, entry->field, json_of(v, keyword)});
   }
   return g;
 }
@@ -124,8 +125,9 @@ sample::SourceOptions source_options(const SampleArgs& a, const train::TrainOpti
   so.future = future_options(o.future_points, o.horizon_s, o.max_gap_s);
   so.full_future_only = a.full_future_only;
   if (const nlohmann::json* p = a.given.find("history_points")) {  // given: kept whatever the kinematics
-    if (!p->is_number_integer() || p->get<std::int64_t>() < 0 || p->get<std::int64_t>() > 64)
-      throw UsageError("history_points = " + p->dump() + ": expected an integer in [0, 64]");
+    // the range is the sample layer's history_rule, checked when the samples are built
+    if (!p->is_number_integer() || std::abs(p->get<std::int64_t>()) > 1'000'000)
+      throw UsageError("history_points = " + p->dump() + ": expected an integer");
     so.history_points = static_cast<int>(p->get<std::int64_t>());
     so.history_s = o.history_s;
   }

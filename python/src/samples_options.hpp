@@ -33,11 +33,16 @@ using Opt = std::optional<T>;
 // keeps the value of the preset with the config over it; with neither, cpu-small's (the
 // defaults Samples always had).
 struct Given {
-  std::vector<std::pair<std::string, nlohmann::json>> fields;
+  struct Field {
+    std::string keyword;
+    std::string_view field;  // of train::sample_keywords
+    nlohmann::json value;
+  };
+  std::vector<Field> fields;
   Opt<bool> camera;
   const nlohmann::json* find(std::string_view keyword) const {
-    for (const auto& [k, v] : fields)
-      if (k == keyword) return &v;
+    for (const auto& f : fields)
+      if (f.keyword == keyword) return &f.value;
     return nullptr;
   }
 };
