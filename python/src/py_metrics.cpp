@@ -123,9 +123,6 @@ metrics::EvalOptions eval_options(const EvalArgs& a) {
   eo.t_tolerance_s = a.t_tolerance;
   if (!metrics::parse_group_by(a.by, eo.by))
     throw UsageError("by: expected " + metrics::kGroupBys.choices() + ", got '" + a.by + "'");
-  if (eo.by == metrics::GroupBy::kTag && a.tags.empty())
-    throw UsageError("by = 'tag' needs tags: CSV files with the columns sequence, tag and index or t_ns");
-  if (eo.by != metrics::GroupBy::kTag && !a.tags.empty()) throw UsageError("tags needs by = 'tag'");
   if (!a.tags.empty()) eo.tags = std::make_shared<const metrics::TagTable>(metrics::read_tags(a.tags));
   if (!metrics::parse_mask(a.mask, eo.mask)) throw UsageError("mask: expected valid or l5kit, got '" + a.mask + "'");
   if (a.minade != "argoverse" && a.minade != "nuscenes")

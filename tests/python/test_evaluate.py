@@ -255,7 +255,7 @@ def test_by_tag_equals_dgeval_by_tag(data, cv_csv, tmp_path):
     got = dgkit.evaluate(data.ds, cv_csv, by="tag", tags=[str(tags)])
     assert sorted(want["by"]) == ["even", "odd"] and want["by"]["even"]["scored"] > 0
     assert_same(measures(got), measures(want))
-    with pytest.raises(dgkit.UsageError, match="needs tags"):
+    with pytest.raises(dgkit.UsageError, match="by = tag: needs the frames' tags"):
         dgkit.evaluate(data.ds, cv_csv, by="tag")
-    with pytest.raises(dgkit.UsageError, match="tags needs by"):
+    with pytest.raises(dgkit.UsageError, match="need by = tag"):
         dgkit.evaluate(data.ds, cv_csv, by="env", tags=[str(tags)])
