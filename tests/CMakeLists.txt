@@ -54,7 +54,8 @@ if(DGKIT_BUILD_RASTERIZE)
     unit/test_synth_recipe.cpp
     unit/test_synth_render.cpp
     unit/test_synth_traffic.cpp
-    unit/test_train_sample_options.cpp)  # dgkit::train_options, torch-free
+    unit/test_train_option_rules.cpp  # dgkit::train_options, torch-free
+    unit/test_train_sample_options.cpp)
   target_link_libraries(dgkit_tests PRIVATE dgkit::rasterize dgkit::synth dgkit::sample dgkit::train_options
     Osmium::Osmium)
 endif()

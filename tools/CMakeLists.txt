@@ -45,7 +45,7 @@ list(APPEND DGKIT_TOOLS dgalign)
 
 if(DGKIT_BUILD_TRAIN)
   add_executable(dgtrain dgtrain/main.cpp dgtrain/command_train.cpp dgtrain/command_predict.cpp dgtrain/command_info.cpp
-    dgtrain/command_samples.cpp dgtrain/seeds.cpp dgtrain/select.cpp)
+    dgtrain/command_samples.cpp dgtrain/overrides.cpp dgtrain/seeds.cpp dgtrain/select.cpp)
   target_link_libraries(dgtrain PRIVATE dgkit_cli dgkit::train dgkit::metrics dgkit_warnings)
   list(APPEND DGKIT_TOOLS dgtrain)
 endif()

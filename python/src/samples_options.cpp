@@ -2,6 +2,7 @@
 // arguments given, as dgtrain's flags go over them.
 #include "samples_options.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
@@ -14,29 +15,12 @@ namespace {
 
 // dgtrain's --preset; none given is its default, cpu-small.
 train::TrainOptions preset_of(const Opt<std::string>& name) {
-  return train::preset(name.value_or("cpu-small"), "preset");
+  return train::preset(name.value_or(train::kDefaultPreset), "preset");
 }
 
-// The config over the preset, read as dgtrain reads --config (a dict as if it were the file's
-// object): UsageError naming the key or the file, DataError when the file cannot be read.
-void apply_config(const Config& c, train::TrainOptions& o) {
-  if (const auto* file = std::get_if<std::filesystem::path>(&c)) {
-    train::apply_config_file(o, *file, "config " + file->string());
-    return;
-  }
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(py::module_::import("json").attr("dumps")(std::get<py::dict>(c)).cast<std::string>());
-  } catch (const py::error_already_set& e) {  // json.dumps: a value JSON cannot hold
-    throw UsageError(std::string("config: not a JSON object of options (") + e.what() + ")");
-  } catch (const nlohmann::json::exception& e) {  // NaN or infinity, which json.dumps writes
-    throw UsageError(std::string("config: not valid JSON (") + e.what() + ")");
-  }
-  train::apply_json(o, j, "config");
-}
-
-// A keyword's value as JSON, as a config file would write it: bool, integer (anything with
-// __index__), float, str or os.PathLike as a string, a list or tuple of those.
+// A keyword's or a config dict's value as JSON, as a config file would write it: bool, integer
+// (anything with __index__), finite float, str or os.PathLike as a string, a list or tuple of
+// those. The one conversion of Python values to options: a dict config and the keywords alike.
 nlohmann::json json_of(const py::handle& v, const std::string& keyword) {
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
   if (py::hasattr(v, "__index__") && !py::isinstance<py::float_>(v)) {
@@ -47,7 +31,12 @@ nlohmann::json json_of(const py::handle& v, const std::string& keyword) {
       throw UsageError(keyword + " = " + py::repr(v).cast<std::string>() + ": out of range");
     }
   }
-  if (py::isinstance<py::float_>(v)) return v.cast<double>();
+  if (py::isinstance<py::float_>(v)) {
+    const double d = v.cast<double>();
+    if (!std::isfinite(d))  // a JSON file cannot hold it either
+      throw UsageError(keyword + " = " + py::repr(v).cast<std::string>() + ": expected a finite number");
+    return d;
+  }
   if (py::isinstance<py::str>(v)) return v.cast<std::string>();
   if (py::hasattr(v, "__fspath__")) return py::module_::import("os").attr("fspath")(v).cast<std::string>();
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
@@ -59,6 +48,24 @@ nlohmann::json json_of(const py::handle& v, const std::string& keyword) {
                    ": expected a bool, number, string, path or list of them");
 }
 
+// The config over the preset, read as dgtrain reads --config: a file, or a dict as if it were the
+// file's object, each value converted as a keyword's is (json_of; None as JSON's null). UsageError
+// naming the key or the file, DataError when the file cannot be read.
+void apply_config(const Config& c, train::TrainOptions& o) {
+  if (const auto* file = std::get_if<std::filesystem::path>(&c)) {
+    train::apply_config_file(o, *file, "config " + file->string());
+    return;
+  }
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : std::get<py::dict>(c)) {
+    if (!py::isinstance<py::str>(k))
+      throw UsageError("config: key " + py::repr(k).cast<std::string>() + ": expected a string");
+    const std::string key = py::str(k);
+    j[key] = v.is_none() ? nlohmann::json(nullptr) : json_of(v, "config: " + key);
+  }
+  train::apply_json(o, j, "config");
+}
+
 const train::SampleKeyword* keyword_entry(std::string_view k) {
   for (const auto& e : train::sample_keywords())
     if (e.keyword == k) return &e;
@@ -67,11 +74,10 @@ const train::SampleKeyword* keyword_entry(std::string_view k) {
 
 // inputs (dgtrain's, docs/dgtrain.md#input-ablations) and camera=False, which drops the camera.
 void set_inputs(const Given& g, train::TrainOptions& o) {
-  if (g.find("inputs")) throw_if_invalid(train::input_set_rule(o.inputs));  // what dgtrain's --inputs takes
   if (g.camera.value_or(true)) return;
-  if (g.find("inputs") && o.inputs.find("camera") != std::string::npos)
-    throw UsageError("camera=False contradicts inputs='" + o.inputs + "' (give one of them)");
-  o.inputs = o.uses_route() ? "route" : "none";
+  if (g.find("inputs") && o.uses_camera())
+    throw UsageError("camera=False contradicts inputs='" + train::name_of(o.inputs) + "' (give one of them)");
+  o.inputs = o.uses_route() ? train::Inputs::kRoute : train::Inputs::kNone;
 }
 
 // The keyword arguments given, over the preset and config as dgtrain's flags go over them, each

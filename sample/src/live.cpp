@@ -35,15 +35,14 @@ std::string LiveOptions::check() const {
   return {};
 }
 
-LiveOptions live_options(const std::string& map, const std::string& route, int crop_width, int crop_height,
+LiveOptions live_options(const std::string& map, map::RouteSource route, int crop_width, int crop_height,
                          double resolution, double jitter_heading_deg, double jitter_offset_m, std::uint64_t seed) {
   LiveOptions o;
   o.map = map;
   o.crop.width = crop_width;
   o.crop.height = crop_height;
   o.crop.resolution = resolution;
-  if (!map::kRouteSourceNames.parse(route, o.route.source))
-    throw OptionError("route", "'" + route + "'", "expected " + map::kRouteSourceNames.choices());
+  o.route.source = route;
   o.jitter_heading_rad = jitter_heading_deg * std::numbers::pi / 180.0;
   o.jitter_offset_m = jitter_offset_m;
   o.seed = seed;

@@ -55,7 +55,13 @@ dgkit_cli_test(NAME train.usage.inputs_none_and_kinematics_none
 
 dgkit_cli_test(NAME train.usage.unknown_inputs
   COMMAND ${DGT} e2e-nt --dataset ds -o run --inputs lidar
-  EXIT 2 STDERR_MATCH "--inputs: lidar not in \\{camera\\+route,route,camera,none\\}")
+  EXIT 2 STDERR_MATCH "--inputs = 'lidar': expected camera\\+route, route, camera or none")
+
+# dgtrain samples takes dgtrain METHOD's data flags, bound once (tools/dgtrain/overrides.cpp):
+# the same names, values and messages.
+dgkit_cli_test(NAME train.usage.samples_takes_the_train_data_flags
+  COMMAND ${DGT} samples --dataset ds --index 0 -o x.json --kinematics history --route shortest
+  EXIT 2 STDERR_MATCH "--route = 'shortest': expected none, gt-future, graph or snapped")
 
 # Several seeds in one command: RUN/seed-1 and RUN/seed-2, killed (--stop-after) inside seed 1
 # and resumed, predict the same as an uninterrupted --seeds run; predict on the folder writes one

@@ -248,7 +248,7 @@ def test_bad_config_is_a_usage_error_as_in_dgtrain(data, tmp_path, config, messa
 
 def test_unreadable_configs(data, tmp_path):
     """Not JSON: a UsageError naming the file, as dgtrain's; a missing file: a DataError whose
-    .file is it; a dict JSON cannot hold, or NaN: a UsageError."""
+    .file is it; a dict JSON cannot hold, or NaN: a UsageError naming the key."""
     cfg = tmp_path / "broken.json"
     cfg.write_text('{"image_width": 80,')
     with pytest.raises(dgkit.UsageError, match=f"config {re.escape(str(cfg))}: not valid JSON"):
@@ -256,10 +256,23 @@ def test_unreadable_configs(data, tmp_path):
     with pytest.raises(dgkit.DataError, match="cannot open") as e:
         dgkit.Samples(data.ds, config=tmp_path / "missing.json")
     assert e.value.file == str(tmp_path / "missing.json")
-    with pytest.raises(dgkit.UsageError, match="config: not a JSON object"):
+    with pytest.raises(dgkit.UsageError, match=re.escape("config: map = {1, 2}: expected a bool, number")):
         dgkit.Samples(data.ds, config={"map": {1, 2}})
-    with pytest.raises(dgkit.UsageError, match="config: not valid JSON"):
+    # NaN and infinity, which no JSON file holds, are refused as a dict's values and as keywords
+    # (one conversion: the keywords' and the dict's values go through the same code).
+    with pytest.raises(dgkit.UsageError, match="config: horizon_s = nan: expected a finite number"):
         dgkit.Samples(data.ds, config={"horizon_s": float("nan")})
+    with pytest.raises(dgkit.UsageError, match="horizon_s = inf: expected a finite number"):
+        dgkit.Samples(data.ds, horizon_s=float("inf"))
+    with pytest.raises(dgkit.UsageError, match="config: key 3: expected a string"):
+        dgkit.Samples(data.ds, config={3: 80})
+    # None in a dict is a file's null: the same refusal as the file's.
+    cfg.write_text('{"image_width": null}')
+    with pytest.raises(dgkit.UsageError) as from_file:
+        dgkit.Samples(data.ds, config=cfg)
+    with pytest.raises(dgkit.UsageError) as from_dict:
+        dgkit.Samples(data.ds, config={"image_width": None})
+    assert str(from_dict.value) == str(from_file.value).replace(f"config {cfg}", "config")
     with pytest.raises(TypeError):
         dgkit.Samples(data.ds, config=3)
 

@@ -83,7 +83,7 @@ TEST(TrainInputs, EncoderShapesFollowTheInputs) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.inputs + " / " + c.kinematics);
     TrainOptions o = test::tiny_options("e2e-nt");
-    o.inputs = c.inputs;
+    ASSERT_TRUE(kInputsNames.parse(c.inputs, o.inputs));
     ASSERT_TRUE(kKinematicsNames.parse(c.kinematics, o.kinematics));
     ASSERT_EQ(o.check(), "");
     train::detail::Net net(o, 2);
@@ -106,10 +106,14 @@ TEST(TrainInputs, EncoderShapesFollowTheInputs) {
 TEST(TrainInputs, CombinationsThatCannotTrainAreRejectedByName) {
   TrainOptions o = test::tiny_options("e2e-nt");
   for (const std::string bad : {"", "lidar", "camera+camera", "camera+", "+route", "camera+route+x", "none+camera"}) {
-    o.inputs = bad;
-    EXPECT_EQ(o.check().rfind("inputs = " + bad + ":", 0), 0u) << "'" << bad << "': " << o.check();
+    try {
+      apply_json(o, nlohmann::json{{"inputs", bad}}, "cfg.json");
+      ADD_FAILURE() << "inputs = '" << bad << "' was taken";
+    } catch (const UsageError& e) {
+      EXPECT_EQ(std::string(e.what()), "inputs = " + bad + ": expected camera+route, route, camera or none");
+    }
   }
-  o.inputs = "none";
+  o.inputs = Inputs::kNone;
   o.kinematics = Kinematics::kNone;
   const std::string both = o.check();
   EXPECT_NE(both.find("inputs = none"), std::string::npos) << both;
@@ -123,7 +127,7 @@ TEST(TrainInputs, CombinationsThatCannotTrainAreRejectedByName) {
         << e.what();
   }
   o.kinematics = Kinematics::kSpeed;
-  o.inputs = "none";
+  o.inputs = Inputs::kNone;
   for (const std::string m : {"dal", "mixstyle", "diva"}) {
     o.method = m;
     EXPECT_NE(o.check().find("inputs = none: method " + m + " needs the image"), std::string::npos) << o.check();
@@ -149,7 +153,7 @@ TEST(TrainInputs, CameraOnlyOpensNoRouteMap) {
   EXPECT_ANY_THROW({ const sample::DataSource several(read_unchecked(dir), train::detail::source_options_of(full)); });
 
   TrainOptions o = full;
-  o.inputs = "camera";
+  o.inputs = Inputs::kCamera;
   const sample::DataSource src3(read_unchecked(dir), train::detail::source_options_of(o));
   EXPECT_EQ(src3.routemap_set(), "");
   EXPECT_TRUE(src3.warnings().empty()) << src3.warnings()[0];
@@ -178,7 +182,7 @@ TEST(TrainInputs, RouteOnlyReadsNoCameraImage) {
   const auto dir = test::tiny_train_dataset("inputs-route", 40, true);
   fs::remove_all(dir / "images");
   TrainOptions o = test::tiny_options("e2e-nt");
-  o.inputs = "route";
+  o.inputs = Inputs::kRoute;
   const sample::DataSource src(read_unchecked(dir), train::detail::source_options_of(o));
   const sample::Batch b = sample::make_batch(src, {3});
   ASSERT_EQ(b.channels, 6);
@@ -214,7 +218,7 @@ TEST(TrainInputs, KinematicsOnlyLearnsWithoutAnyImageFile) {
   fs::remove_all(dir / "images");
   fs::remove_all(dir / "routemaps");
   TrainOptions o = test::tiny_options("e2e-nt");
-  o.inputs = "none";
+  o.inputs = Inputs::kNone;
   o.steps = 300;
   o.batch = 16;
   o.lr = 3e-3;

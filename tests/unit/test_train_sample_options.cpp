@@ -112,7 +112,7 @@ TEST(TrainSampleOptions, SampleKeywordsAreFieldsOnce) {
 TEST(TrainSampleOptions, InputsSelectCameraAndRoute) {
   train::TrainOptions o;
   const auto flags = [&](const std::string& inputs) {
-    o.inputs = inputs;
+    EXPECT_TRUE(train::kInputsNames.parse(inputs, o.inputs)) << inputs;
     const sample::SourceOptions so = train::source_options_of(o);
     return std::pair{so.camera, so.route};
   };
@@ -127,7 +127,7 @@ TEST(TrainSampleOptions, LiveCropsTakeTheMapRouteCropJitterAndSeed) {
   train::TrainOptions o;
   o.routemaps = "live";
   o.map = {"/maps/a.osm"};
-  o.route = "snapped";
+  o.route = map::RouteSource::kSnapped;
   o.crop_width = 300;
   o.crop_height = 150;
   o.crop_resolution = 0.25;
@@ -148,7 +148,7 @@ TEST(TrainSampleOptions, LiveCropsTakeTheMapRouteCropJitterAndSeed) {
   o.map.push_back("/maps/b.xodr");
   so = train::source_options_of(o);
   EXPECT_EQ(so.maps, (std::vector<std::filesystem::path>{"/maps/a.osm", "/maps/b.xodr"}));
-  o.inputs = "camera";  // no route map read: the live options are not set up
+  o.inputs = train::Inputs::kCamera;  // no route map read: the live options are not set up
   so = train::source_options_of(o);
   EXPECT_FALSE(so.live_routemaps());
   EXPECT_EQ(so.live.map, "");

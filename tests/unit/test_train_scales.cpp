@@ -78,7 +78,7 @@ TEST(TrainScales, OptionsWithoutLossScaleAreReadAsTheOldScale) {
   old["weight_decay"] = 1e-3;
   TrainOptions o;
   apply_json(o, old, "config.json");
-  EXPECT_EQ(o.loss_scale, "metres");
+  EXPECT_EQ(o.loss_scale, LossScale::kMetres);
   EXPECT_EQ(o.lambda, preset("cpu").lambda);
   EXPECT_EQ(o.weight_decay, 0.625);
   EXPECT_EQ(internal_weights(o).lambda, 625.0);
@@ -91,7 +91,7 @@ TEST(TrainScales, OptionsWithoutLossScaleAreReadAsTheOldScale) {
   TrainOptions explicit_old;
   apply_json(explicit_old, nlohmann::json{{"lambda", 625.0}, {"loss_scale", "dist_scale"}}, "--config c.json");
   EXPECT_EQ(explicit_old.lambda, 1.0);
-  EXPECT_EQ(explicit_old.loss_scale, "metres");
+  EXPECT_EQ(explicit_old.loss_scale, LossScale::kMetres);
   TrainOptions bad;
   EXPECT_THROW(apply_json(bad, nlohmann::json{{"loss_scale", "furlongs"}}, "--config c.json"), UsageError);
 }

@@ -8,34 +8,25 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/train/loader.hpp"
 #include "dgkit/train/train.hpp"
+#include "overrides.hpp"
 
 namespace dgkit::tools::dgtrain {
 
 namespace {
 
 struct SamplesArgs {
-  std::vector<std::string> datasets, maps;
-  std::string output, preset = "cpu-small", config, routemaps, route, poses, inputs, map_cache;
-  bool strict_map = false;
+  std::vector<std::string> datasets;
+  std::string output, preset = train::kDefaultPreset, config;
   std::vector<std::int64_t> indices;
   std::int64_t batches = 0;
   std::size_t stage = 0;
-  CLI::Option *o_routemaps = nullptr, *o_map = nullptr, *o_route = nullptr, *o_map_cache = nullptr;
+  Overrides given;  // the data flags, dgtrain METHOD's (overrides.hpp)
 };
 
 train::TrainOptions options_of(const SamplesArgs& a) {
   train::TrainOptions o = train::preset(a.preset);
   if (!a.config.empty()) train::apply_config_arg(o, a.config);
-  if (a.o_routemaps->count()) o.routemaps = a.routemaps;
-  if (a.o_map->count()) {
-    o.map.clear();
-    for (const auto& m : a.maps) o.map.push_back(std::filesystem::absolute(m).string());
-  }
-  if (a.o_route->count()) o.route = a.route;
-  if (a.strict_map) o.strict_map = true;
-  if (a.o_map_cache->count()) o.map_cache = a.map_cache;
-  if (!a.poses.empty()) o.poses = a.poses;
-  if (!a.inputs.empty()) o.inputs = a.inputs;
+  apply(a.given, o);
   throw_if_invalid(o.check());
   return o;
 }
@@ -109,16 +100,7 @@ void add_samples(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--preset", a->preset, "preset of the data options (image size, future)")->capture_default_str();
   c->add_option("--config", a->config, "options as a JSON file, or a JSON object inline, applied over the preset");
-  a->o_routemaps = c->add_option("--routemaps", a->routemaps, "route-map set, or live (with --map)");
-  a->o_map = c->add_option("--map", a->maps, "--routemaps live: OSM or OpenDRIVE map (one, or one per --dataset)")
-                 ->allow_extra_args(false);
-  a->o_route = c->add_option("--route", a->route, "--routemaps live: route layer");
-  c->add_flag("--strict-map", a->strict_map, "--routemaps live: a way referencing a node not in the map is an error");
-  a->o_map_cache =
-      c->add_option("--map-cache", a->map_cache, "--routemaps live: parsed road graph cache: none, auto or a file");
-  c->add_option("--poses", a->poses, "pose set of the dataset");
-  c->add_option("--inputs", a->inputs, "camera+route, route, camera or none (docs/dgtrain.md#input-ablations)")
-      ->check(CLI::IsMember(train::input_choices()));
+  add_data_overrides(c, a->given);
   c->callback([a] { run(*a); });
 }
 

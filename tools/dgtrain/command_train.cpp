@@ -1,9 +1,7 @@
 // dgtrain METHOD --dataset DIR -o RUN_DIR [--preset NAME] [--config FILE] [--steps N] ...:
 // one subcommand per training method (train::methods()).
 #include <filesystem>
-#include <functional>
 #include <iostream>
-#include <type_traits>
 
 #include "../common/cli.hpp"
 #include "commands.hpp"
@@ -11,14 +9,13 @@
 #include "dgkit/core/fs.hpp"
 #include "dgkit/core/progress.hpp"
 #include "dgkit/train/train.hpp"
+#include "overrides.hpp"
 #include "seeds.hpp"
 #include "select.hpp"
 
 namespace dgkit::tools::dgtrain {
 
 namespace {
-
-using Setter = std::function<void(train::TrainOptions&)>;
 
 // The preset, the config file over it, then each flag that was given over both.
 struct TrainArgs {
@@ -28,85 +25,52 @@ struct TrainArgs {
   bool resume = false;
   bool no_progress = false;
   std::int64_t stop_after = -1;
-  std::string preset = "cpu-small";
+  std::string preset = train::kDefaultPreset;
   std::string config;
   std::vector<std::uint64_t> seeds;  // --seeds: one run per seed under output/seed-<N>
   std::string select;                // --select RULE: a grid of runs scored by a model-selection rule
   std::string grid;                  // --grid JSON (inline, or a file)
   std::vector<std::string> oracle;   // --oracle DATASET: the test domains of --select oracle
-  std::vector<Setter> given;         // one per override flag on the command line
+  Overrides given;                   // one per override flag on the command line
 };
-
-// A flag that sets one TrainOptions field when given, declared once: the binding is the
-// override (no shadow variable, no count() check).
-template <class T>
-CLI::Option* add_override(CLI::App* c, TrainArgs& a, const std::string& flag, T train::TrainOptions::*field,
-                          const std::string& help) {
-  const auto set = [&a, field](const T& v) { a.given.push_back([field, v](train::TrainOptions& o) { o.*field = v; }); };
-  if constexpr (std::is_enum_v<T>)  // an option enum: its table's names (train::names_of)
-    return add_enum_function(c, flag, train::names_of(T{}), set, help);
-  else
-    return c->add_option_function<T>(flag, set, help);
-}
 
 train::TrainOptions effective(const TrainArgs& a) {
   train::TrainOptions o = train::preset(a.preset);
   if (!a.config.empty()) train::apply_config_arg(o, a.config);
   o.method = a.method;
-  for (const auto& set : a.given) set(o);
+  apply(a.given, o);
   throw_if_invalid(o.check());
   return o;
 }
 
 void add_overrides(CLI::App* c, TrainArgs& a) {
   using O = train::TrainOptions;
-  add_override(c, a, "--steps", &O::steps, "steps of the main stage (and of gan/pretrain unless set)");
-  add_override(c, a, "--gan-steps", &O::gan_steps, "steps of stage 1 (ours, latent-irmv1)");
-  add_override(c, a, "--pretrain-steps", &O::pretrain_steps, "steps of the encoder pre-training (ours)");
-  add_override(c, a, "--latent-steps", &O::latent_steps, "Adam iterations per latent batch (stage 2)");
-  CLI::Option* seed = add_override(c, a, "--seed", &O::seed, "seed of initialisation, sampling and batches");
+  add_override(c, a.given, "--steps", &O::steps, "steps of the main stage (and of gan/pretrain unless set)");
+  add_override(c, a.given, "--gan-steps", &O::gan_steps, "steps of stage 1 (ours, latent-irmv1)");
+  add_override(c, a.given, "--pretrain-steps", &O::pretrain_steps, "steps of the encoder pre-training (ours)");
+  add_override(c, a.given, "--latent-steps", &O::latent_steps, "Adam iterations per latent batch (stage 2)");
+  CLI::Option* seed = add_override(c, a.given, "--seed", &O::seed, "seed of initialisation, sampling and batches");
   c->add_option("--seeds", a.seeds,
                 "train one run per seed, one after the other, in RUN_DIR/seed-<N> (comma-separated, e.g. 1,2,3)")
       ->delimiter(',')
       ->excludes(seed);
-  add_override(c, a, "--threads", &O::threads, "torch threads (0 = all cores)");
-  add_override(c, a, "--loader-threads", &O::loader_threads, "data loading threads");
-  add_override(c, a, "--batch", &O::batch, "samples per step (split over environments)");
-  add_override(c, a, "--lr", &O::lr, "Adam learning rate");
-  add_override(c, a, "--lambda", &O::lambda, "NIRM / IRMv1 penalty weight (the authors' scale: risk in metres²)");
-  add_override(c, a, "--device", &O::device, "where torch runs: " + train::kDeviceNames.choices());
-  name_flag("routemaps", "--routemaps");  // sample::DataSource's OptionError
-  add_override(c, a, "--routemaps", &O::routemaps,
-               "route-map set (default: the only one), or live: crops drawn at load time from --map");
-  c->add_option_function<std::vector<std::string>>(
-       "--map",
-       [&a](const std::vector<std::string>& maps) {
-         std::vector<std::string> abs;  // stored absolute: predict runs elsewhere
-         for (const auto& m : maps) abs.push_back(std::filesystem::absolute(m).string());
-         a.given.push_back([abs](train::TrainOptions& o) { o.map = abs; });
-       },
-       "--routemaps live: OSM (.osm, .osm.bz2, .pbf) or OpenDRIVE (.xodr) map the crops are drawn from; one for all "
-       "datasets or one per --dataset, in order")
-      ->allow_extra_args(false);
-  c->add_flag_callback(
-      "--strict-map", [&a] { a.given.push_back([](train::TrainOptions& o) { o.strict_map = true; }); },
-      "--routemaps live: a drivable way referencing a node not in the map file is an error");
-  name_flag("map_cache", "--map-cache");  // map::load_map's OptionError
-  add_override(c, a, "--map-cache", &O::map_cache,
-               "--routemaps live: parsed road graph cache (OSM maps): none, auto (MAP.dgkit-graph next to each map) "
-               "or a file (one map)");
-  add_override(c, a, "--route", &O::route,
-               "--routemaps live: route layer none, gt-future, graph or snapped (default graph)");
-  add_override(c, a, "--jitter-heading", &O::jitter_heading_deg,
-               "--routemaps live: turn each training crop by U(-D, D) degrees");
-  add_override(c, a, "--jitter-offset", &O::jitter_offset_m,
-               "--routemaps live: move each training crop by U(-M, M) m along and across");
-  add_override(c, a, "--poses", &O::poses, "pose set of the dataset (e.g. icp from dgalign map; default: frames.csv)");
-  add_override(c, a, "--norm", &O::norm, "encoder normalisation: " + train::kNormNames.choices());
-  add_override(c, a, "--inputs", &O::inputs, "what the encoder sees: camera+route, route, camera or none")
-      ->check(CLI::IsMember(train::input_choices()));
-  add_override(c, a, "--kinematics", &O::kinematics,
-               "what the encoder's head gets beside the image: " + train::kKinematicsNames.choices());
+  add_override(c, a.given, "--threads", &O::threads, "torch threads (0 = all cores)");
+  add_override(c, a.given, "--loader-threads", &O::loader_threads, "data loading threads");
+  add_override(c, a.given, "--batch", &O::batch, "samples per step (split over environments)");
+  add_override(c, a.given, "--lr", &O::lr, "Adam learning rate");
+  add_override(c, a.given, "--lambda", &O::lambda, "NIRM / IRMv1 penalty weight (the authors' scale: risk in metres²)");
+  add_override(c, a.given, "--device", &O::device, "where torch runs");
+  add_override(c, a.given, "--norm", &O::norm, "encoder normalisation");
+  add_data_overrides(c, a.given);
+}
+
+// "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)"
+std::string preset_help() {
+  const auto ps = train::presets();
+  std::string s;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    s += std::string(i == 0 ? "" : i + 1 == ps.size() ? " or " : ", ") + ps[i].name + " (" + ps[i].summary + ")";
+  return s;
 }
 
 void warn(const std::string& s) { std::cerr << "dgtrain: warning: " << s << "\n"; }
@@ -197,9 +161,7 @@ void add_method(CLI::App& app, const train::MethodInfo& m) {
                 "run folder: config.json, metrics.jsonl, checkpoints, model.pt (with --seeds: one seed-<N> run folder "
                 "each)")
       ->required();
-  c->add_option("--preset", a->preset,
-                "cpu-small (tests, seconds), cpu (2 cores, minutes) or paper (the published network)")
-      ->capture_default_str();
+  c->add_option("--preset", a->preset, preset_help())->capture_default_str();
   c->add_option("--config", a->config,
                 "options as a JSON file or a JSON object inline (docs/dgtrain.md), applied over the preset");
   add_overrides(c, *a);

@@ -7,29 +7,11 @@
 
 #include "dgkit/core/error.hpp"
 #include "dgkit/core/future.hpp"
+#include "fields.hpp"
 
 namespace dgkit::train {
 
 namespace {
-
-// Every field once: JSON serialisation and parsing are generated from this list.
-// clang-format off
-#define DGKIT_TRAIN_FIELDS(X) \
-  X(method) X(preset) X(image_width) X(image_height) X(routemaps) X(map) X(route) X(strict_map) X(map_cache) X(crop_width) \
-  X(crop_height) X(crop_resolution) X(jitter_heading_deg) X(jitter_offset_m) X(poses) \
-  X(future_points) X(horizon_s) X(max_gap_s) X(loader_threads) X(cache_images) X(inputs) \
-  X(kinematics) X(accel_window_s) X(accel_scale_mps2) X(history_s) X(history_points) X(turn_balance) X(mirror) X(val_fraction) \
-  X(val_every) X(encoder_channels) X(encoder_kernels) X(encoder_strides) X(encoder_pool) \
-  X(encoder_fc) X(latent_dim) X(decoder_width) X(decoder_base) X(critic_width) X(norm) \
-  X(time_scale_s) X(dist_scale_m) X(speed_scale_mps) X(batch) X(lr) X(weight_decay) X(loss_scale) X(lr_schedule) \
-  X(steps) X(gan_steps) X(pretrain_steps) X(n_critic) X(gan_lr) X(gan_optimizer) X(gan_clip) \
-  X(gp_weight) X(gan_start_weight) X(gan_speed_weight) X(gan_mirror) X(max_speed_mps) \
-  X(latent_steps) X(latent_tol) X(latent_lr) X(latent_init) X(latent_lambda) X(latent_lambda2) X(latent_batch) \
-  X(alpha) X(lambda) X(lambda_start) X(lambda_warmup) X(penalty_norm) X(mixstyle_p) \
-  X(mixstyle_alpha) X(dal_weight) X(diva_zd_dim) X(diva_zx_dim) X(diva_beta) X(diva_beta_warmup) \
-  X(diva_alpha_d) X(diva_alpha_y) X(diva_recon_sigma) X(diva_recon_downsample) X(rip_k) \
-  X(rip_steps) X(rip_lr) X(seed) X(threads) X(device) X(checkpoint_every)
-// clang-format on
 
 const StageInfo kGan{"gan", StepKind::kGan};
 const StageInfo kLat{"latents", StepKind::kLatents};
@@ -92,8 +74,6 @@ const MethodInfo& method_info(const std::string& name) {
     if (name == m.name) return m;
   throw UsageError("unknown method '" + name + "'");
 }
-
-std::vector<std::string> preset_names() { return {"cpu-small", "cpu", "paper"}; }
 
 namespace {
 
@@ -184,10 +164,36 @@ TrainOptions cpu_preset() {
 
 }  // namespace
 
+namespace {
+
+struct PresetRow {
+  PresetInfo info;
+  TrainOptions (*make)();
+};
+// Every preset, in --help order: cpu-small is the in-class defaults.
+const PresetRow kPresets[] = {
+    {{kDefaultPreset, "tests, seconds"}, [] { return TrainOptions{}; }},
+    {{"cpu", "2 cores, minutes"}, cpu_preset},
+    {{"paper", "the published network"}, paper_preset},
+};
+
+}  // namespace
+
+std::vector<PresetInfo> presets() {
+  std::vector<PresetInfo> out;
+  for (const auto& p : kPresets) out.push_back(p.info);
+  return out;
+}
+
+std::vector<std::string> preset_names() {
+  std::vector<std::string> out;
+  for (const auto& p : kPresets) out.emplace_back(p.info.name);
+  return out;
+}
+
 TrainOptions preset(const std::string& name, const std::string& label) {
-  if (name == "cpu-small") return TrainOptions{};  // in-class defaults are cpu-small
-  if (name == "cpu") return cpu_preset();
-  if (name == "paper") return paper_preset();
+  for (const auto& p : kPresets)
+    if (name == p.info.name) return p.make();
   std::string known;
   for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
   throw UsageError(label + ": unknown preset '" + name + "' (known: " + known + ")");
@@ -343,11 +349,9 @@ void apply_json(TrainOptions& o, const nlohmann::json& j, const std::string& sou
   // Every dump of the options (config.json, checkpoints) holds method and preset: without
   // loss_scale it was written before the field, on the old scale.
   const bool old =
-      j.contains("loss_scale") ? o.loss_scale == "dist_scale" : j.contains("method") && j.contains("preset");
-  if (o.loss_scale != "metres" && o.loss_scale != "dist_scale")
-    throw UsageError(source + ": loss_scale = " + o.loss_scale + ": expected metres or dist_scale");
+      j.contains("loss_scale") ? o.loss_scale == LossScale::kDistScale : j.contains("method") && j.contains("preset");
   if (old) from_dist_scale(o, j);
-  o.loss_scale = "metres";
+  o.loss_scale = LossScale::kMetres;
 }
 
 }  // namespace dgkit::train

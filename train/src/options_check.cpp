@@ -1,55 +1,30 @@
-// TrainOptions::check (the rule of every field) and the encoder's map size.
+// TrainOptions::check (the rule of every field: the ranges in one table, the rules that
+// involve several fields after it) and the encoder's map size.
 #include <algorithm>
-#include <sstream>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string_view>
+#include <type_traits>
 
 #include "dgkit/core/future.hpp"
+#include "dgkit/core/text.hpp"
 #include "dgkit/train/options.hpp"
+#include "fields.hpp"
 
 namespace dgkit::train {
 
 namespace {
 
-struct InputSet {
-  bool valid = false, camera = false, route = false;
-};
-
-// "none", or camera and route joined by "+", each at most once.
-InputSet parse_inputs(const std::string& s) {
-  InputSet in;
-  if (s == "none") {
-    in.valid = true;
-    return in;
-  }
-  std::stringstream ss(s);
-  std::string part;
-  int parts = 0;
-  while (std::getline(ss, part, '+')) {
-    bool& flag = part == "camera" ? in.camera : in.route;
-    if ((part != "camera" && part != "route") || flag) return {};
-    flag = true;
-    ++parts;
-  }
-  in.valid = parts > 0 && s.back() != '+';
-  return in;
-}
-
-// inputs and kinematics: known values, something for the model to see, and the methods whose
-// extra modules need the image (DAL's domain classifier and MixStyle act on the conv trunk's
-// features, DIVA reconstructs the image).
-}  // namespace
-
-std::string input_set_rule(const std::string& s) {
-  return parse_inputs(s).valid ? std::string() : "inputs = " + s + ": expected camera+route, route, camera or none";
-}
-
-namespace {
-
+// inputs and kinematics: something for the model to see, and the methods whose extra modules
+// need the image (DAL's domain classifier and MixStyle act on the conv trunk's features, DIVA
+// reconstructs the image).
 std::string inputs_rule(const TrainOptions& o) {
-  if (std::string e = input_set_rule(o.inputs); !e.empty()) return e;
-  if (o.inputs == "none" && o.kinematics == Kinematics::kNone)
+  if (o.inputs == Inputs::kNone && o.kinematics == Kinematics::kNone)
     return "inputs = none and kinematics = none: the encoder would see nothing; give it the camera, the route map "
            "or a kinematic input";
-  if (o.inputs == "none" && is_method(o.method)) {
+  if (o.inputs == Inputs::kNone && is_method(o.method)) {
     const MethodInfo& m = method_info(o.method);
     if (m.domain_head || m.mixstyle || m.diva)
       return "inputs = none: method " + o.method + " needs the image (" +
@@ -59,11 +34,6 @@ std::string inputs_rule(const TrainOptions& o) {
 }
 
 }  // namespace
-
-std::vector<std::string> input_choices() { return {"camera+route", "route", "camera", "none"}; }
-
-bool TrainOptions::uses_camera() const { return parse_inputs(inputs).camera; }
-bool TrainOptions::uses_route() const { return parse_inputs(inputs).route; }
 
 std::pair<int, int> encoder_map_size(int height, int width, const std::vector<int>& kernels,
                                      const std::vector<int>& strides) {
@@ -85,7 +55,127 @@ std::string bad(const std::string& field, const std::string& value, const std::s
   return field + " = " + value + ": " + rule;
 }
 
-// The method, the image size, the route maps and their jitter.
+// The allowed values of one numeric field: [lo, hi], either end open (an infinite end is open).
+struct Range {
+  std::string_view field;
+  double lo, hi;
+  bool lo_open = false, hi_open = false;
+  std::string_view note = {};  // what a special value means, after the rule
+};
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr bool kOpen = true;
+
+// Every field whose rule is a range alone, once; check() tests them in this order. The fields
+// whose rule involves another field (the image and encoder sizes, the history, the inputs) have
+// their own rules below.
+constexpr Range kRanges[] = {
+    {"jitter_heading_deg", 0, 180},
+    {"jitter_offset_m", 0, 100},
+    {"future_points", 1, kInf},
+    {"horizon_s", 0, kInf, kOpen},
+    {"loader_threads", 1, kInf},
+    {"mirror", 0, 1},
+    {"accel_scale_mps2", 0, kInf, kOpen},
+    {"val_fraction", 0, 1, false, kOpen},
+    {"val_every", 0, kInf, false, false, "0 = at each stage's end only"},
+    {"encoder_fc", 1, kInf},
+    {"latent_dim", 1, kInf},
+    {"decoder_width", 2, kInf},
+    {"critic_width", 1, kInf},
+    {"time_scale_s", 0, kInf, kOpen},
+    {"dist_scale_m", 0, kInf, kOpen},
+    {"speed_scale_mps", 0, kInf, kOpen},
+    {"batch", 1, kInf},
+    {"lr", 0, kInf, kOpen},
+    {"weight_decay", 0, kInf},
+    {"steps", 0, kInf},
+    {"gan_steps", -1, kInf, false, false, "-1 = steps"},
+    {"pretrain_steps", -1, kInf, false, false, "-1 = steps"},
+    {"n_critic", 1, kInf},
+    {"gan_lr", 0, kInf, kOpen},
+    {"gan_clip", 0, kInf, false, false, "0 = off"},
+    {"gp_weight", 0, kInf},
+    {"gan_start_weight", 0, kInf},
+    {"gan_speed_weight", 0, kInf},
+    {"gan_mirror", 0, 1},
+    {"max_speed_mps", 0, kInf, false, false, "0 = the largest speed in the training data"},
+    {"latent_steps", 1, kInf},
+    {"latent_tol", 0, 1, false, kOpen},
+    {"latent_lr", 0, kInf, kOpen},
+    {"latent_lambda", 0, kInf},
+    {"latent_lambda2", 0, kInf},
+    {"latent_batch", 1, kInf},
+    {"alpha", 0, kInf},
+    {"lambda", 0, kInf},
+    {"lambda_start", 0, kInf},
+    {"lambda_warmup", 0, kInf},
+    {"mixstyle_p", 0, 1},
+    {"mixstyle_alpha", 0, kInf, kOpen},
+    {"dal_weight", 0, kInf},
+    {"diva_zd_dim", 1, kInf},
+    {"diva_zx_dim", 1, kInf},
+    {"diva_beta", 0, kInf},
+    {"diva_beta_warmup", 0, kInf},
+    {"diva_alpha_d", 0, kInf},
+    {"diva_alpha_y", 0, kInf},
+    {"diva_recon_sigma", 0, kInf, kOpen},
+    {"rip_k", 1, kInf},
+    {"rip_steps", 0, kInf},
+    {"rip_lr", 0, kInf, kOpen},
+    {"threads", 0, kInf, false, false, "0 = all cores"},
+    {"checkpoint_every", 1, kInf},
+};
+
+// A numeric field's value as the rules read it.
+struct Number {
+  double value = 0;
+  bool integral = false;
+};
+template <class T>
+std::optional<Number> number(const T& v) {
+  if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+    return Number{static_cast<double>(v), std::is_integral_v<T>};
+  else
+    return std::nullopt;
+}
+// The value of the field named `field`, found through the one field list; a name in kRanges
+// that is no numeric field is a mistake in this file (std::logic_error, which every check()
+// of the suite would raise).
+Number number_of(const TrainOptions& o, std::string_view field) {
+#define X(f)       \
+  if (field == #f) \
+    if (auto n = number(o.f)) return *n;
+  DGKIT_TRAIN_FIELDS(X)
+#undef X
+  throw std::logic_error("options_check.cpp: kRanges names '" + std::string(field) + "', no numeric field");
+}
+
+// "must be in [0, 1)", "must be >= 1", "must be > 0", with the note in parentheses.
+std::string range_text(const Range& r) {
+  std::string s;
+  if (r.hi == kInf)
+    s = std::string(r.lo_open ? "must be > " : "must be >= ") + text::format_double(r.lo);
+  else
+    s = "must be in " + std::string(r.lo_open ? "(" : "[") + text::format_double(r.lo) + ", " +
+        text::format_double(r.hi) + (r.hi_open ? ")" : "]");
+  if (!r.note.empty()) s += " (" + std::string(r.note) + ")";
+  return s;
+}
+
+std::string range_rule(const TrainOptions& o) {
+  for (const Range& r : kRanges) {
+    const Number n = number_of(o, r.field);
+    const double v = n.value;
+    const bool ok = (r.lo_open ? v > r.lo : v >= r.lo) && (r.hi_open || r.hi == kInf ? v < r.hi : v <= r.hi);
+    if (!ok) {
+      const std::string value = n.integral ? std::to_string(static_cast<std::int64_t>(v)) : text::format_double(v);
+      return bad(std::string(r.field), value, range_text(r));
+    }
+  }
+  return {};
+}
+
+// The method, the image size, the route maps.
 std::string data_rule(const TrainOptions& o) {
   if (!is_method(o.method)) return bad("method", o.method, "not a dgtrain method");
   if (o.image_width < 8 || o.image_height < 8)
@@ -99,12 +189,6 @@ std::string data_rule(const TrainOptions& o) {
   if (o.map_cache.empty()) return bad("map_cache", "\"\"", "expected none, auto or a cache file");
   if (o.map.size() > 1 && o.map_cache != "none" && o.map_cache != "auto")
     return bad("map_cache", o.map_cache, "one cache file for " + std::to_string(o.map.size()) + " maps; use auto");
-  if (o.route != "none" && o.route != "gt-future" && o.route != "graph" && o.route != "snapped")
-    return bad("route", o.route, "expected none, gt-future, graph or snapped");
-  if (!(o.jitter_heading_deg >= 0 && o.jitter_heading_deg <= 180))
-    return bad("jitter_heading_deg", std::to_string(o.jitter_heading_deg), "must be in [0, 180]");
-  if (!(o.jitter_offset_m >= 0 && o.jitter_offset_m <= 100))
-    return bad("jitter_offset_m", std::to_string(o.jitter_offset_m), "must be in [0, 100]");
   return {};
 }
 
@@ -133,66 +217,25 @@ std::string encoder_rule(const TrainOptions& o) {
   return {};
 }
 
-// What a sample gives the model: mirroring, inputs, kinematics, acceleration.
+// What a sample gives the model: inputs, kinematics, the history and acceleration windows.
 std::string sample_rule(const TrainOptions& o) {
-  if (!(o.mirror >= 0 && o.mirror <= 1)) return bad("mirror", std::to_string(o.mirror), "must be in [0, 1]");
   if (std::string e = inputs_rule(o); !e.empty()) return e;
   if (o.kinematics == Kinematics::kHistory)
     if (std::string e = history_rule(o.history_s, o.history_points); !e.empty()) return e;
   if (std::string e = accel_window_rule(o.accel_window_s); !e.empty())
-    return bad("accel_window_s", std::to_string(o.accel_window_s), e);
-  if (!(o.accel_scale_mps2 > 0)) return bad("accel_scale_mps2", std::to_string(o.accel_scale_mps2), "must be > 0");
+    return bad("accel_window_s", text::format_double(o.accel_window_s), e);
   return {};
 }
 
-// The decoder, the losses and their optimisers' choices, validation, the future predicted.
+// The scale options are held on, and DIVA's reconstruction size.
 std::string objective_rule(const TrainOptions& o) {
-  if (!(o.weight_decay >= 0)) return bad("weight_decay", std::to_string(o.weight_decay), "must be >= 0");
-  if (o.loss_scale != "metres")
-    return bad("loss_scale", o.loss_scale, "expected metres (options files may say dist_scale: converted when read)");
-  if (!(o.gan_clip >= 0) || !(o.gan_start_weight >= 0) || !(o.gan_speed_weight >= 0))
-    return "gan_clip, gan_start_weight and gan_speed_weight must be >= 0";
-  if (!(o.gan_mirror >= 0 && o.gan_mirror <= 1))
-    return bad("gan_mirror", std::to_string(o.gan_mirror), "must be in [0, 1]");
-  if (!(o.latent_lambda >= 0) || !(o.lambda_start >= 0)) return "latent_lambda and lambda_start must be >= 0";
-  if (!(o.val_fraction >= 0 && o.val_fraction < 1))
-    return bad("val_fraction", std::to_string(o.val_fraction), "must be in [0, 1)");
-  if (o.val_every < 0) return bad("val_every", std::to_string(o.val_every), "must be >= 0");
-  if (o.future_points < 1) return bad("future_points", std::to_string(o.future_points), "must be >= 1");
-  if (!(o.horizon_s > 0)) return bad("horizon_s", std::to_string(o.horizon_s), "must be > 0");
-  return {};
-}
-
-// Sizes, steps, rates and weights of every method, threads, device, checkpoints, scales.
-std::string run_rule(const TrainOptions& o) {
-  if (o.latent_dim < 1 || o.decoder_width < 2 || o.critic_width < 1 || o.encoder_fc < 1)
-    return "latent_dim, decoder_width (>= 2), critic_width and encoder_fc must be positive";
-  if (o.batch < 1) return bad("batch", std::to_string(o.batch), "must be >= 1");
-  if (o.steps < 0) return bad("steps", std::to_string(o.steps), "must be >= 0");
-  if (o.n_critic < 1) return bad("n_critic", std::to_string(o.n_critic), "must be >= 1");
-  if (!(o.lr > 0) || !(o.gan_lr > 0) || !(o.latent_lr > 0)) return "lr, gan_lr and latent_lr must be > 0";
-  if (o.lambda < 0 || o.alpha < 0 || o.gp_weight < 0 || o.latent_lambda2 < 0 || o.dal_weight < 0)
-    return "lambda, alpha, gp_weight, latent_lambda2 and dal_weight must be >= 0";
-  if (o.lambda_warmup < 0) return bad("lambda_warmup", std::to_string(o.lambda_warmup), "must be >= 0");
-  if (o.latent_steps < 1 || o.latent_batch < 1) return "latent_steps and latent_batch must be >= 1";
-  if (!(o.latent_tol >= 0 && o.latent_tol < 1))
-    return bad("latent_tol", std::to_string(o.latent_tol), "must be in [0, 1)");
-  if (o.mixstyle_p < 0 || o.mixstyle_p > 1) return bad("mixstyle_p", std::to_string(o.mixstyle_p), "must be in [0, 1]");
-  if (!(o.mixstyle_alpha > 0)) return bad("mixstyle_alpha", std::to_string(o.mixstyle_alpha), "must be > 0");
-  if (o.diva_zd_dim < 1 || o.diva_zx_dim < 1) return "diva_zd_dim and diva_zx_dim must be >= 1";
-  if (o.diva_beta < 0 || o.diva_alpha_d < 0 || o.diva_alpha_y < 0 || o.diva_beta_warmup < 0)
-    return "diva_beta, diva_alpha_d, diva_alpha_y and diva_beta_warmup must be >= 0";
-  if (!(o.diva_recon_sigma > 0)) return bad("diva_recon_sigma", std::to_string(o.diva_recon_sigma), "must be > 0");
+  if (o.loss_scale != LossScale::kMetres)
+    return bad("loss_scale", name_of(o.loss_scale),
+               "expected metres (options files may say dist_scale: converted when read)");
   if (o.diva_recon_downsample < 1 || o.image_height / o.diva_recon_downsample < 1 ||
       o.image_width / o.diva_recon_downsample < 1)
     return bad("diva_recon_downsample", std::to_string(o.diva_recon_downsample),
                "must be >= 1 and leave at least 1x1 pixels");
-  if (o.rip_k < 1 || o.rip_steps < 0) return "rip_k must be >= 1 and rip_steps >= 0";
-  if (o.threads < 0) return bad("threads", std::to_string(o.threads), "must be >= 0 (0 = all cores)");
-  if (o.loader_threads < 1) return bad("loader_threads", std::to_string(o.loader_threads), "must be >= 1");
-  if (o.checkpoint_every < 1) return bad("checkpoint_every", std::to_string(o.checkpoint_every), "must be >= 1");
-  if (!(o.time_scale_s > 0) || !(o.dist_scale_m > 0) || !(o.speed_scale_mps > 0))
-    return "time_scale_s, dist_scale_m and speed_scale_mps must be > 0";
   return {};
 }
 
@@ -200,7 +243,7 @@ std::string run_rule(const TrainOptions& o) {
 
 // The rules in order: the first broken one is the message.
 std::string TrainOptions::check() const {
-  for (const auto rule : {data_rule, encoder_rule, sample_rule, objective_rule, run_rule})
+  for (const auto rule : {data_rule, range_rule, encoder_rule, sample_rule, objective_rule})
     if (std::string e = rule(*this); !e.empty()) return e;
   return {};
 }

@@ -40,9 +40,9 @@ std::vector<PredictedTrajectory> predict(const PredictOptions& po,
     }
   } else if (!po.map_cache.empty()) {
     throw UsageError("--map-cache " + po.map_cache + ": the model draws no route maps from a map (routemaps '" +
-                     o.routemaps + "', inputs " + o.inputs + ")");
+                     o.routemaps + "', inputs " + name_of(o.inputs) + ")");
   } else if (!po.map.empty() && !so.route) {
-    throw UsageError("--map " + po.map.string() + ": the model reads no route map (inputs " + o.inputs + ")");
+    throw UsageError("--map " + po.map.string() + ": the model reads no route map (inputs " + name_of(o.inputs) + ")");
   } else if (!po.map.empty()) {
     throw UsageError("--map " + po.map.string() + ": the model reads route-map crops from files (set '" + o.routemaps +
                      "'), not from a map");

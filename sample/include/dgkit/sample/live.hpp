@@ -39,8 +39,8 @@ struct LiveOptions {
 };
 
 // Live options from the values a user gives (dgtrain's options, the Python arguments): the
-// route source by name, the jitter in degrees and metres. UsageError for an unknown route.
-LiveOptions live_options(const std::string& map, const std::string& route, int crop_width, int crop_height,
+// jitter in degrees and metres.
+LiveOptions live_options(const std::string& map, map::RouteSource route, int crop_width, int crop_height,
                          double resolution, double jitter_heading_deg, double jitter_offset_m, std::uint64_t seed);
 
 // Thread-safe after construction. The dataset must outlive it.

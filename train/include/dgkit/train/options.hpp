@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dgkit/core/enum_table.hpp"
+#include "dgkit/map/route.hpp"
 
 namespace dgkit::train {
 
@@ -61,6 +62,17 @@ enum class PenaltyNorm { kMean, kSum };
 enum class Norm { kBatch, kGroup, kNone };
 enum class Kinematics { kNone, kSpeed, kSpeedAccel, kHistory };
 enum class Device { kCpu, kCuda };
+// What the encoder sees (docs/dgtrain.md#input-ablations); "route+camera" is read as camera+route.
+enum class Inputs { kCameraRoute, kRoute, kCamera, kNone };
+// The scale the (m²) weights of an options file are written on (TrainOptions::loss_scale).
+enum class LossScale { kMetres, kDistScale };
+inline constexpr auto kInputsNames = make_enum_table<Inputs>({{Inputs::kCameraRoute, "camera+route"},
+                                                              {Inputs::kCameraRoute, "route+camera"},
+                                                              {Inputs::kRoute, "route"},
+                                                              {Inputs::kCamera, "camera"},
+                                                              {Inputs::kNone, "none"}});
+inline constexpr auto kLossScaleNames =
+    make_enum_table<LossScale>({{LossScale::kMetres, "metres"}, {LossScale::kDistScale, "dist_scale"}});
 inline constexpr auto kEncoderPoolNames =
     make_enum_table<EncoderPool>({{EncoderPool::kFlatten, "flatten"}, {EncoderPool::kMean, "mean"}});
 inline constexpr auto kDecoderBaseNames =
@@ -89,15 +101,21 @@ constexpr const auto& names_of(LrSchedule) { return kLrScheduleNames; }
 constexpr const auto& names_of(GanOptimizer) { return kGanOptimizerNames; }
 constexpr const auto& names_of(LatentInit) { return kLatentInitNames; }
 constexpr const auto& names_of(PenaltyNorm) { return kPenaltyNormNames; }
+constexpr const auto& names_of(Inputs) { return kInputsNames; }
+constexpr const auto& names_of(LossScale) { return kLossScaleNames; }
+constexpr const auto& names_of(map::RouteSource) { return map::kRouteSourceNames; }
 // The name of an option enum's value (as JSON and messages write it).
 template <class E>
 std::string name_of(E v) {
   return std::string(names_of(v).name(v));
 }
 
+// The preset a run starts from unless told (TrainOptions' in-class defaults).
+inline constexpr const char* kDefaultPreset = "cpu-small";
+
 struct TrainOptions {
   std::string method = "ours";
-  std::string preset = "cpu-small";  // informational: the preset the values started from
+  std::string preset = kDefaultPreset;  // informational: the preset the values started from
 
   // --- data ---
   int image_width = 100;  // encoder input size (images are resized, area interpolation)
@@ -108,7 +126,8 @@ struct TrainOptions {
   // of them or one per dataset, in the order of the datasets. A plain string in JSON is a
   // list of one ("" = none).
   std::vector<std::string> map;
-  std::string route = "graph";              // live: route source (none, gt-future, graph, snapped)
+  // live: the route source (none, gt-future, graph, snapped)
+  map::RouteSource route = map::RouteSource::kGraph;
   bool strict_map = false;                  // live: a drivable way with a node not in the map is an error
   std::string map_cache = "none";           // live: parsed-graph cache: none, auto (next to each map) or a file
   int crop_width = 400, crop_height = 200;  // live: crop size (px) before the resize ...
@@ -123,12 +142,11 @@ struct TrainOptions {
   int loader_threads = 2;    // decode/normalise threads
   bool cache_images = true;  // keep decoded, resized inputs in memory when they fit in 2 GiB
 
-  // What the encoder sees (ablations, docs/dgtrain.md#input-ablations): "camera+route" (the
-  // paper's 6 channels), "route" (camera channels zero, no camera image read), "camera" (the
-  // 3 camera channels alone; no route map read, routemaps / map ignored) or "none" (no image
-  // read at all: no conv trunk, the head is an MLP on the kinematic inputs). "route+camera"
-  // is read as "camera+route".
-  std::string inputs = "camera+route";
+  // What the encoder sees (ablations, docs/dgtrain.md#input-ablations): camera+route (the
+  // paper's 6 channels), route (camera channels zero, no camera image read), camera (the
+  // 3 camera channels alone; no route map read, routemaps / map ignored) or none (no image
+  // read at all: no conv trunk, the head is an MLP on the kinematic inputs).
+  Inputs inputs = Inputs::kCameraRoute;
   // What the encoder's head is given beside the image: "none" (nothing: the decoder still
   // takes the speed, G(t, z, v) is the method's), "speed" (the paper's v) or
   // "speed+accel": v and the recent acceleration, (v(t) - v(t - accel_window_s)) /
@@ -170,10 +188,10 @@ struct TrainOptions {
   // The weights below marked (m²) are on the authors' scale, the risk in metres²; the trainer
   // uses internal_weights() of them (docs/dgtrain.md#loss-scales).
   double weight_decay = 0.0;  // (m²) Adam/RMSprop L2 weight decay, every stage (the authors': 5e-4)
-  // The scale the (m²) weights are written on: "metres" (always, once read). Options written
-  // before this field existed (every dump holds method and preset) or given "dist_scale" hold
+  // The scale the (m²) weights are written on: metres (always, once read). Options written
+  // before this field existed (every dump holds method and preset) or given dist_scale hold
   // the weights on the risk in units of dist_scale_m² and are converted when read (apply_json).
-  std::string loss_scale = "metres";
+  LossScale loss_scale = LossScale::kMetres;
   LrSchedule lr_schedule = LrSchedule::kConstant;  // constant or cosine (to 5 % of lr at each stage's end)
   std::int64_t steps = 100;                        // main stage (finetune / end-to-end / regression)
   std::int64_t gan_steps = -1;                     // stage 1; -1 = steps
@@ -226,8 +244,8 @@ struct TrainOptions {
 
   std::int64_t gan_steps_effective() const { return gan_steps < 0 ? steps : gan_steps; }
   std::int64_t pretrain_steps_effective() const { return pretrain_steps < 0 ? steps : pretrain_steps; }
-  bool uses_camera() const;  // inputs names the camera (false for an invalid inputs)
-  bool uses_route() const;   // inputs names the route map
+  bool uses_camera() const { return inputs == Inputs::kCameraRoute || inputs == Inputs::kCamera; }
+  bool uses_route() const { return inputs == Inputs::kCameraRoute || inputs == Inputs::kRoute; }
   // Empty when valid, else a message naming the field, its value and the rule.
   std::string check() const;
 };
@@ -245,16 +263,15 @@ LossWeights internal_weights(const TrainOptions& o);
 std::pair<int, int> encoder_map_size(int height, int width, const std::vector<int>& kernels,
                                      const std::vector<int>& strides);
 
-// The values of inputs, for the CLI's choices (check() also reads "route+camera" as
-// "camera+route"; kinematics: kKinematicsNames).
-std::vector<std::string> input_choices();  // camera+route, route, camera, none
-// "" when s names an input set (none, or camera and route joined by '+', each at most once: the
-// values of TrainOptions::inputs), else the rule "inputs = s: expected ...".
-std::string input_set_rule(const std::string& s);
-
-// Values of a named preset ("cpu-small", "cpu", "paper"); throws UsageError for an unknown name.
-// label starts the message ("--preset" for dgtrain, "preset" for dgkit.Samples).
+// Values of a named preset (presets()); throws UsageError for an unknown name. label starts the
+// message ("--preset" for dgtrain, "preset" for dgkit.Samples).
 TrainOptions preset(const std::string& name, const std::string& label = "--preset");
+// The presets, in --help order: cpu-small (the in-class defaults), cpu, paper.
+struct PresetInfo {
+  const char* name;
+  const char* summary;  // for --help
+};
+std::vector<PresetInfo> presets();
 std::vector<std::string> preset_names();
 
 // JSON of all fields (ordered as declared).
