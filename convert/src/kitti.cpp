@@ -1,5 +1,6 @@
 #include "dgkit/convert/kitti.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -119,9 +120,11 @@ ReaderInfo KittiReader::info() const {
 }
 
 std::string KittiOptions::check() const {
-  if (camera.size() != 8 || !camera.starts_with("image_0") || camera.back() < '0' || camera.back() > '3')
-    return "camera = '" + camera + "': expected image_00, image_01, image_02 or image_03";
-  return {};
+  if (std::find(kKittiCameras.begin(), kKittiCameras.end(), camera) != kKittiCameras.end()) return {};
+  std::string names;
+  for (std::size_t i = 0; i < kKittiCameras.size(); ++i)
+    names += std::string(i == 0 ? "" : i + 1 == kKittiCameras.size() ? " or " : ", ") + std::string(kKittiCameras[i]);
+  return "camera = '" + camera + "': expected " + names;
 }
 
 namespace {

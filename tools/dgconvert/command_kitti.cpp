@@ -39,7 +39,7 @@ void add_kitti(CLI::App& app) {
   cmd->add_option("drives", a->drives, "KITTI raw drive folders (<date>_drive_NNNN_sync)")->required();
   cmd->add_option("-o,--output", a->output, "output dataset folder")->required();
   cmd->add_option("--camera", a->camera, "camera folder")
-      ->check(CLI::IsMember({"image_00", "image_01", "image_02", "image_03"}))
+      ->check(CLI::IsMember(std::vector<std::string>(convert::kKittiCameras.begin(), convert::kKittiCameras.end())))
       ->capture_default_str();
   name_flag("camera", "--camera");
   add_env_option(cmd, a->env, "environment label: LABEL for all drives, or DRIVE=LABEL (repeatable); default 'kitti'");

@@ -3,6 +3,7 @@
 // and <date>/calib_cam_to_cam.txt. See docs/source-kitti.md.
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "dgkit/convert/source.hpp"
 
@@ -31,8 +32,11 @@ std::vector<std::int64_t> read_kitti_timestamps(const std::filesystem::path& fil
 // Camera model of a rectified camera (P_rect_0X, S_rect_0X) from calib_cam_to_cam.txt.
 CameraModel read_kitti_camera(const std::filesystem::path& calib, int camera);
 
+// The camera folders of a KITTI raw drive (P_rect_00 .. P_rect_03), the values of --camera.
+inline constexpr std::array<std::string_view, 4> kKittiCameras{"image_00", "image_01", "image_02", "image_03"};
+
 struct KittiOptions {
-  std::string camera = "image_02";  // image_00 .. image_03
+  std::string camera = "image_02";  // one of kKittiCameras
   std::string env = "kitti";
 
   // Empty when valid, else "field = value: rule" (the camera folder).
