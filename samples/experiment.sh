@@ -72,10 +72,11 @@ log=$out/timings.csv
 [ -f "$log" ] || echo "step,seconds" > "$log"
 
 # step LABEL COMMAND...: runs once (a marker file makes a re-run skip finished steps), times it.
+mark_of() { echo "$out/.done-$(printf '%s' "$1" | tr -c 'A-Za-z0-9' '_')"; }
 step() {
   label=$1
   shift
-  mark=$out/.done-$(printf '%s' "$label" | tr -c 'A-Za-z0-9' '_')
+  mark=$(mark_of "$label")
   if [ -f "$mark" ]; then
     printf '%-64s done before\n' "$label"
     return 0
@@ -107,7 +108,6 @@ set -- robotcar robotcar-sun robotcar-dusk
 seed=10
 train_args=""
 trainenv=""
-tags_train=""
 for r in $runs; do
   seed=$((seed + 1))
   # shellcheck disable=SC2086
@@ -295,6 +295,9 @@ if [ "$ABLATION" = 1 ]; then
   table camera_by_event $cspecs $etags --by tag
 fi
 # The gap: each domain's ADE over the in-domain ADE, per method, paired where the drives are.
+# The figure and the report read every method's predictions, so they are drawn again on every
+# run (a re-run with more METHODS must not keep the figure of fewer).
+rm -f "$(mark_of "dgeval plot gap")" "$(mark_of "dgeval report")"
 # shellcheck disable=SC2086
 step "dgeval plot gap" "$bin/dgeval" plot gap $specs --reference robotcar-heldout --vs e2e-nt \
   --bootstrap "$BOOTSTRAP" -o "$out/gap.png"
