@@ -77,7 +77,7 @@ TEST(TrainOptionRules, NamedOptionsReadTheirTableEverywhere) {
 
 TEST(TrainOptionRules, PresetsAreOneTable) {
   const auto ps = presets();
-  ASSERT_EQ(ps.size(), preset_names().size());
+  ASSERT_EQ(ps.size(), 3u);
   EXPECT_STREQ(ps.front().name, kDefaultPreset);
   for (const auto& p : ps) {
     const TrainOptions o = preset(p.name);

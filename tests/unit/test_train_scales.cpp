@@ -60,7 +60,7 @@ TEST(TrainScales, PresetsKeepTheirEarlierInternalValues) {
   EXPECT_EQ(pw.latent_lambda, 0.1 * 625.0);
   EXPECT_EQ(pw.latent_lambda2, 0.01 / 625.0);
   EXPECT_EQ(pw.weight_decay, 5e-4 / 625.0);
-  for (const auto& name : preset_names()) EXPECT_EQ(preset(name).check(), "") << name;
+  for (const auto& p : presets()) EXPECT_EQ(preset(p.name).check(), "") << p.name;
 }
 
 // Options written before loss_scale existed (a run's config.json or checkpoint: every dump has

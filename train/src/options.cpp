@@ -185,17 +185,11 @@ std::vector<PresetInfo> presets() {
   return out;
 }
 
-std::vector<std::string> preset_names() {
-  std::vector<std::string> out;
-  for (const auto& p : kPresets) out.emplace_back(p.info.name);
-  return out;
-}
-
 TrainOptions preset(const std::string& name, const std::string& label) {
   for (const auto& p : kPresets)
     if (name == p.info.name) return p.make();
   std::string known;
-  for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
+  for (const auto& p : kPresets) known += (known.empty() ? "" : ", ") + std::string(p.info.name);
   throw UsageError(label + ": unknown preset '" + name + "' (known: " + known + ")");
 }
 

@@ -272,7 +272,6 @@ struct PresetInfo {
   const char* summary;  // for --help
 };
 std::vector<PresetInfo> presets();
-std::vector<std::string> preset_names();
 
 // JSON of all fields (ordered as declared).
 std::string to_json_text(const TrainOptions& o);
